@@ -1,0 +1,19 @@
+//! The built-in models, kept as TOML files under `models/` and loaded by the same code
+//! as any model file.
+
+/// (name, TOML text) of every built-in model.
+pub const BUILTINS: &[(&str, &str)] = &[
+    ("paper-3prpr", include_str!("../../../../models/paper-3prpr.toml")),
+    ("paper-3rpr", include_str!("../../../../models/paper-3rpr.toml")),
+    ("3rrr", include_str!("../../../../models/3rrr.toml")),
+];
+
+/// TOML text of the built-in model `name`.
+pub fn builtin(name: &str) -> Option<&'static str> {
+    BUILTINS.iter().find(|(n, _)| *n == name).map(|(_, t)| *t)
+}
+
+/// Names of the built-in models.
+pub fn builtin_names() -> Vec<&'static str> {
+    BUILTINS.iter().map(|(n, _)| *n).collect()
+}
