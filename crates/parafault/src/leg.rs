@@ -15,7 +15,9 @@ use thiserror::Error;
 
 use crate::joint::{Joint, JointKind};
 use crate::linalg::{pinv, Tolerances};
-use crate::screw::{pose_error, prismatic_screw, revolute_screw, task_components, wrap_angle, Pose};
+use crate::screw::{
+    pose_error, prismatic_screw, revolute_screw, task_components, wrap_angle, Pose,
+};
 
 /// The `M x l` Jacobian of a leg with `l` joints: column k is the screw of joint k at P in
 /// the base frame (eq. 3), task components only.
@@ -151,7 +153,8 @@ impl Leg {
     /// Frames of the chain at joint values `q` (rad and m, one per joint, length checked
     /// by the callers that take user input).
     pub fn frames(&self, q: &[f64]) -> LegFrames {
-        let mut t = Isometry3::from_parts(Translation3::from(self.base), UnitQuaternion::identity());
+        let mut t =
+            Isometry3::from_parts(Translation3::from(self.base), UnitQuaternion::identity());
         let mut joints = Vec::with_capacity(self.len());
         for (j, &qk) in self.joints.iter().zip(q) {
             let f = t * Translation3::from(j.origin);
@@ -293,7 +296,9 @@ impl Leg {
                 break;
             }
             let j6 = self.jacobian6_from(&self.frames(q));
-            let jf = DMatrix::from_fn(comps.len(), free.len(), |row, col| j6[(comps[row], free[col])]);
+            let jf = DMatrix::from_fn(comps.len(), free.len(), |row, col| {
+                j6[(comps[row], free[col])]
+            });
             let Ok(g) = pinv(&jf, tol) else { break };
             let dq = g.inverse * &e;
             let mut step = 1.0;

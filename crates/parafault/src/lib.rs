@@ -37,6 +37,8 @@ pub mod model;
 pub mod recovery;
 pub mod screw;
 
+pub use nalgebra;
+
 /// The names most programs need.
 pub mod prelude {
     pub use crate::failure::{FailureMode, JointFailure};

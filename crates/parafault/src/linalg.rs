@@ -143,9 +143,12 @@ fn jacobi(mut w: DMatrix<f64>) -> Result<(DMatrix<f64>, DMatrix<f64>), LinalgErr
     Err(LinalgError::SvdNotConverged)
 }
 
+/// `(left, sigma, right)` of [`thin_svd`].
+type ThinSvd = (DMatrix<f64>, Vec<f64>, DMatrix<f64>);
+
 /// Thin SVD parts of an m x n matrix as `(left, sigma, right)` pairs: `a = sum_j sigma_j
 /// left_j right_j^T` over j < min(m, n); vectors of zero singular values are zero.
-fn thin_svd(a: &DMatrix<f64>) -> Result<(DMatrix<f64>, Vec<f64>, DMatrix<f64>), LinalgError> {
+fn thin_svd(a: &DMatrix<f64>) -> Result<ThinSvd, LinalgError> {
     let (m, n) = a.shape();
     let tall = n <= m;
     let (w, v) = jacobi(if tall { a.clone() } else { a.transpose() })?;
@@ -157,7 +160,11 @@ fn thin_svd(a: &DMatrix<f64>) -> Result<(DMatrix<f64>, Vec<f64>, DMatrix<f64>), 
         }
     }
     // tall: a V = W, so left = W / sigma, right = V; wide: a^T V = W, so left = V, right = W / sigma.
-    Ok(if tall { (unit, sigma, v) } else { (v, sigma, unit) })
+    Ok(if tall {
+        (unit, sigma, v)
+    } else {
+        (v, sigma, unit)
+    })
 }
 
 /// Singular values of `a`, sorted descending, length min(rows, cols).
@@ -322,7 +329,20 @@ mod tests {
         let a = DMatrix::from_row_slice(
             3,
             4,
-            &[0.0, 0.0, 0.808736084303203, -1.1e-16, 0.0, 0.0, 0.588171697675026, 0.25, 0.0, 0.0, 0.0, 1.0],
+            &[
+                0.0,
+                0.0,
+                0.808736084303203,
+                -1.1e-16,
+                0.0,
+                0.0,
+                0.588171697675026,
+                0.25,
+                0.0,
+                0.0,
+                0.0,
+                1.0,
+            ],
         );
         let g = pinv(&a, &Tolerances::default()).unwrap();
         assert!((&a * &g.inverse * &a - &a).amax() < 1e-15);
@@ -333,7 +353,10 @@ mod tests {
     fn singular_values_of_wide_and_tall_agree() {
         let a = DMatrix::from_row_slice(2, 3, &[3.0, 0.0, 0.0, 0.0, 0.0, 2.0]);
         assert_eq!(singular_values(&a).unwrap().as_slice(), &[3.0, 2.0]);
-        assert_eq!(singular_values(&a.transpose()).unwrap().as_slice(), &[3.0, 2.0]);
+        assert_eq!(
+            singular_values(&a.transpose()).unwrap().as_slice(),
+            &[3.0, 2.0]
+        );
     }
 
     #[test]

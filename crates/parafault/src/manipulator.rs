@@ -149,7 +149,10 @@ impl<const M: usize> Manipulator<M> {
         seed: Option<&[DVector<f64>]>,
     ) -> Result<Configuration, KinematicsError> {
         let t = pose.translation.vector;
-        if t.iter().chain(pose.rotation.coords.iter()).any(|x| !x.is_finite()) {
+        if t.iter()
+            .chain(pose.rotation.coords.iter())
+            .any(|x| !x.is_finite())
+        {
             return Err(KinematicsError::NonFinite { what: "pose" });
         }
         let mut q = Vec::with_capacity(self.legs.len());
@@ -168,7 +171,11 @@ impl<const M: usize> Manipulator<M> {
 
     /// Leg Jacobian of leg `leg` (from 0) at the configuration (eq. 3).
     pub fn leg_jacobian(&self, config: &Configuration, leg: usize) -> Option<LegJacobian<M>> {
-        Some(self.legs.get(leg)?.jacobian::<M>(config.q.get(leg)?.as_slice()))
+        Some(
+            self.legs
+                .get(leg)?
+                .jacobian::<M>(config.q.get(leg)?.as_slice()),
+        )
     }
 
     /// All leg Jacobians at the configuration.

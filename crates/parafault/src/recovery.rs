@@ -86,6 +86,8 @@ pub struct RecoveryOptions {
 /// joint velocities in rad/s or m/s, in the leg's joint order.
 #[derive(Clone, Debug, PartialEq)]
 pub struct LegRecovery<const M: usize> {
+    /// The leg Jacobian `J` (eq. 3) the recovery was computed with.
+    pub jacobian: LegJacobian<M>,
     /// Required joint velocities `q_dot` (eq. 24, or as given).
     pub q_dot: DVector<f64>,
     /// Velocities after the failure, failed entries replaced by `q_dot_ch` (eq. 4).
@@ -236,6 +238,7 @@ pub fn recover_from_rates<const M: usize>(
         Verdict::Partial
     };
     Ok(LegRecovery {
+        jacobian: j.clone(),
         q_dot: q_dot.clone(),
         q_dot_f,
         v_f,

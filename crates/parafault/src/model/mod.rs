@@ -248,7 +248,10 @@ impl Builder<'_> {
         if x.is_finite() {
             Ok(x)
         } else {
-            Err(self.err(key, format!("{x} is not a finite number; give a finite value")))
+            Err(self.err(
+                key,
+                format!("{x} is not a finite number; give a finite value"),
+            ))
         }
     }
 
@@ -359,7 +362,8 @@ impl Builder<'_> {
             (3, a, None) => UnitQuaternion::from_euler_angles(
                 0.0,
                 0.0,
-                self.finite(&key("platform_angle_deg"), a.unwrap_or(0.0))?.to_radians(),
+                self.finite(&key("platform_angle_deg"), a.unwrap_or(0.0))?
+                    .to_radians(),
             ),
             (3, _, Some(_)) => {
                 return Err(self.err(
@@ -376,7 +380,10 @@ impl Builder<'_> {
             (_, None, r) => {
                 let r = r.clone().unwrap_or_else(|| vec![0.0; 3]);
                 if r.len() != 3 {
-                    return Err(self.err(key("platform_rotation_deg"), "needs [roll, pitch, yaw] in degrees"));
+                    return Err(self.err(
+                        key("platform_rotation_deg"),
+                        "needs [roll, pitch, yaw] in degrees",
+                    ));
                 }
                 for x in &r {
                     self.finite(&key("platform_rotation_deg"), *x)?;
@@ -403,7 +410,10 @@ impl Builder<'_> {
             if joints.iter().any(|j| j.name == jf.name) {
                 return Err(self.err(
                     jkey("name"),
-                    format!("joint name '{}' is used twice in this leg; give each joint its own name", jf.name),
+                    format!(
+                        "joint name '{}' is used twice in this leg; give each joint its own name",
+                        jf.name
+                    ),
                 ));
             }
             joints.push(self.joint(&jkey, jf, dim)?);
@@ -470,12 +480,18 @@ impl Builder<'_> {
             }
             Some(LimitFile::Range(r)) => {
                 if r.len() != 2 {
-                    return Err(self.err(jkey("velocity_limit"), "give one number (symmetric) or [min, max]"));
+                    return Err(self.err(
+                        jkey("velocity_limit"),
+                        "give one number (symmetric) or [min, max]",
+                    ));
                 }
                 let lo = self.finite(&jkey("velocity_limit"), r[0])?;
                 let hi = self.finite(&jkey("velocity_limit"), r[1])?;
                 if lo > 0.0 || hi < 0.0 {
-                    return Err(self.err(jkey("velocity_limit"), "[min, max] must have min <= 0 <= max"));
+                    return Err(self.err(
+                        jkey("velocity_limit"),
+                        "[min, max] must have min <= 0 <= max",
+                    ));
                 }
                 Some(VelocityLimit { min: lo, max: hi })
             }

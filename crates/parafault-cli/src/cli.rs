@@ -1,0 +1,84 @@
+//! Command-line arguments (clap). Values are parsed and checked in `input.rs`.
+
+use clap::{Args, Parser, Subcommand};
+
+/// Fault tolerance of parallel manipulators: what platform motion a failed joint takes
+/// away, whether the healthy joints recover it, and with which correctional velocities.
+#[derive(Debug, Parser)]
+#[command(name = "parafault", version, about, long_about = None)]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// List the built-in models, one line each.
+    Models,
+    /// Validate a model and print its legs, joints and limits.
+    Check(CheckArgs),
+    /// Sec. 3 of the paper at one pose: lost twist, verdict, correctional joint velocities.
+    Recover(RecoverArgs),
+}
+
+/// `parafault check`.
+#[derive(Debug, Args)]
+pub struct CheckArgs {
+    /// Built-in model name (see `parafault models`) or path to a TOML model file.
+    pub model: String,
+}
+
+/// Pose, redundant joints: what every per-pose command takes.
+#[derive(Debug, Args, Clone)]
+pub struct PoseArgs {
+    /// Built-in model name (see `parafault models`) or path to a TOML model file.
+    pub model: String,
+    /// Platform pose: planar PX,PY,PHI_DEG (m, m, degrees); spatial X,Y,Z,ROLL,PITCH,YAW
+    /// (m and degrees, fixed-axis X-Y-Z).
+    #[arg(long, allow_hyphen_values = true, value_name = "PX,PY,PHI_DEG")]
+    pub pose: String,
+    /// Value of a redundant joint, LEG.JOINT=VALUE (m or rad); default its home value.
+    /// Repeatable.
+    #[arg(
+        long = "joint",
+        allow_hyphen_values = true,
+        value_name = "LEG.JOINT=VALUE"
+    )]
+    pub joints: Vec<String>,
+}
+
+/// `parafault recover`.
+#[derive(Debug, Args)]
+pub struct RecoverArgs {
+    /// Model and pose.
+    #[command(flatten)]
+    pub pose: PoseArgs,
+    /// Required platform twist at P in the base frame: planar VX,VY,WZ (m/s, rad/s);
+    /// spatial VX,VY,VZ,WX,WY,WZ.
+    #[arg(long, allow_hyphen_values = true, value_name = "VX,VY,WZ")]
+    pub twist: String,
+    /// The leg whose joints `--fail` names (from 1); not needed when every failure is
+    /// written LEG.JOINT=VEL.
+    #[arg(long)]
+    pub leg: Option<usize>,
+    /// A failed joint and its actual velocity: JOINT=VEL or LEG.JOINT=VEL (JOINT a number
+    /// from 1 or a name; VEL in m/s or rad/s, or `jam` for 0). Repeatable.
+    #[arg(
+        long = "fail",
+        allow_hyphen_values = true,
+        value_name = "JOINT=VEL",
+        required = true
+    )]
+    pub fails: Vec<String>,
+    /// Joint weights W1,W2,... (diagonal of W in eq. 12, one per joint of the leg, > 0).
+    #[arg(long, allow_hyphen_values = true, value_name = "W1,W2,...")]
+    pub weights: Option<String>,
+    /// Null-space vector lambda of eq. 24, one value per joint of the leg (default zero).
+    #[arg(long, allow_hyphen_values = true, value_name = "L1,L2,...")]
+    pub lambda: Option<String>,
+    /// One JSON object on stdout instead of the table.
+    #[arg(long)]
+    pub json: bool,
+}

@@ -1,0 +1,110 @@
+//! `parafault check MODEL`: validates a model and prints its legs, joints and limits.
+
+use anyhow::Result;
+use parafault::joint::JointKind;
+use parafault::model::AnyManipulator;
+
+use crate::cli::CheckArgs;
+use crate::input::{bad, load_model};
+
+fn range(min: Option<f64>, max: Option<f64>, kind: JointKind) -> String {
+    let show = |x: f64| match kind {
+        JointKind::Revolute => format!("{:.2} deg", x.to_degrees()),
+        JointKind::Prismatic => format!("{x:.3} m"),
+    };
+    match (min, max) {
+        (None, None) => "-".into(),
+        (lo, hi) => format!(
+            "[{}, {}]",
+            lo.map_or("-inf".into(), show),
+            hi.map_or("inf".into(), show)
+        ),
+    }
+}
+
+/// Runs the check.
+pub fn run(a: &CheckArgs) -> Result<()> {
+    let model = load_model(&a.model)?;
+    let dim = model.dimension();
+    crate::outln!(
+        "{} ({}): {}",
+        model.name(),
+        model.source,
+        model.description()
+    );
+    crate::outln!(
+        "{} manipulator, task dimension {dim}, {} legs",
+        if dim == 3 { "planar" } else { "spatial" },
+        model.legs().len()
+    );
+    for (i, leg) in model.legs().iter().enumerate() {
+        let p = leg.platform_point;
+        crate::outln!(
+            "\nleg {} '{}' {}: A = [{:.4}, {:.4}, {:.4}] m (base frame), B = [{:.4}, {:.4}, {:.4}] m (platform frame)",
+            i + 1,
+            leg.name,
+            leg.layout(),
+            leg.base.x,
+            leg.base.y,
+            leg.base.z,
+            p.x,
+            p.y,
+            p.z
+        );
+        crate::outln!(
+            "  {:<3} {:<10} {:<10} {:<9} {:<10} {:<24} {:<20}",
+            "#",
+            "joint",
+            "type",
+            "drive",
+            "home",
+            "range",
+            "velocity limit"
+        );
+        for (k, j) in leg.joints.iter().enumerate() {
+            let home = match j.kind {
+                JointKind::Revolute => format!("{:.2} deg", j.home.to_degrees()),
+                JointKind::Prismatic => format!("{:.3} m", j.home),
+            };
+            let unit = if j.kind == JointKind::Revolute {
+                "rad/s"
+            } else {
+                "m/s"
+            };
+            let vel = j
+                .velocity_limit
+                .map_or("-".into(), |v| format!("[{}, {}] {unit}", v.min, v.max));
+            crate::outln!(
+                "  {:<3} {:<10} {:<10} {:<9} {:<10} {:<24} {:<20}",
+                k + 1,
+                j.name,
+                format!("{:?}", j.kind).to_lowercase(),
+                format!("{:?}{}", j.actuation, if j.redundant { "*" } else { "" }).to_lowercase(),
+                home,
+                range(j.min, j.max, j.kind),
+                vel
+            );
+        }
+    }
+    crate::outln!(
+        "\n(* redundant: held at its home value or --joint LEG.JOINT=VALUE by inverse kinematics)"
+    );
+    if let Some(pose) = &model.home_pose {
+        let solved = match &model.manipulator {
+            AnyManipulator::Planar(m) => m.inverse_kinematics(pose, &[], None).map(|c| c.q),
+            AnyManipulator::Spatial(m) => m.inverse_kinematics(pose, &[], None).map(|c| c.q),
+        };
+        match solved {
+            Ok(q) => {
+                crate::outln!("home pose reached by every leg:");
+                for (i, qi) in q.iter().enumerate() {
+                    let vals: Vec<String> = qi.iter().map(|x| format!("{x:.4}")).collect();
+                    crate::outln!("  leg {}: q = [{}] (rad, m)", i + 1, vals.join(", "));
+                }
+            }
+            Err(e) => return Err(bad(format!("home_pose: {e}"))),
+        }
+    }
+    crate::outln!("model OK");
+    Ok(())
+}

@@ -1,0 +1,275 @@
+//! `parafault recover`: every quantity of sec. 3.1 at one pose, for failures on one or
+//! several legs, as a table laid out like the paper's Table 1 or as JSON.
+
+use anyhow::Result;
+use parafault::failure::JointFailure;
+use parafault::joint::JointKind;
+use parafault::manipulator::{Configuration, Manipulator};
+use parafault::model::AnyManipulator;
+use parafault::recovery::{LegRecovery, RecoveryOptions};
+use parafault::screw::Twist;
+use serde_json::{json, Value};
+
+use crate::cli::RecoverArgs;
+use crate::input::{self, bad};
+use crate::output::{num_row, row, rows_json, twist_labels, twist_units, vec_json};
+
+/// Runs the command.
+pub fn run(a: &RecoverArgs) -> Result<()> {
+    let model = input::load_model(&a.pose.model)?;
+    match &model.manipulator {
+        AnyManipulator::Planar(m) => run_m(m, a),
+        AnyManipulator::Spatial(m) => run_m(m, a),
+    }
+}
+
+/// The failures of the `--fail` flags grouped by leg, legs in order of first mention.
+pub fn failures(
+    legs: &[parafault::leg::Leg],
+    flags: &[String],
+    leg: Option<usize>,
+) -> Result<Vec<(usize, Vec<JointFailure>)>> {
+    let default_leg = leg
+        .map(|n| input::leg_index("--leg", legs, &n.to_string()))
+        .transpose()?;
+    let mut out: Vec<(usize, Vec<JointFailure>)> = Vec::new();
+    for f in flags {
+        let (l, joint, v) = input::joint_ref("--fail", legs, f, default_leg)?;
+        let unit = if legs[l].joints[joint].kind == JointKind::Revolute {
+            "rad/s"
+        } else {
+            "m/s"
+        };
+        let velocity = if v.eq_ignore_ascii_case("jam") {
+            0.0
+        } else {
+            input::number("--fail", v, &format!("actual velocity in {unit}, or jam"))?
+        };
+        let slot = match out.iter().position(|(x, _)| *x == l) {
+            Some(i) => &mut out[i].1,
+            None => {
+                out.push((l, Vec::new()));
+                &mut out.last_mut().expect("just pushed").1
+            }
+        };
+        if slot.iter().any(|g| g.joint == joint) {
+            return Err(bad(format!(
+                "--fail: joint {} of leg {} is given twice",
+                joint + 1,
+                l + 1
+            )));
+        }
+        slot.push(JointFailure { joint, velocity });
+    }
+    Ok(out)
+}
+
+fn per_joint_list(
+    flag: &str,
+    text: &Option<String>,
+    legs: &[usize],
+    sizes: &[usize],
+) -> Result<Option<Vec<f64>>> {
+    let Some(t) = text else { return Ok(None) };
+    let v = input::numbers(flag, t, 0, "one number per joint of the failed leg")?;
+    for (&l, &n) in legs.iter().zip(sizes) {
+        if v.len() != n {
+            return Err(bad(format!(
+                "{flag}: leg {} has {n} joints, got {} values",
+                l + 1,
+                v.len()
+            )));
+        }
+    }
+    Ok(Some(v))
+}
+
+fn run_m<const M: usize>(robot: &Manipulator<M>, a: &RecoverArgs) -> Result<()> {
+    let coords = input::pose::<M>("--pose", &a.pose.pose)?;
+    let v = input::twist::<M>("--twist", &a.twist)?;
+    let fixed = input::fixed_joints(robot.legs(), &a.pose.joints)?;
+    let pose = robot.pose(&coords);
+    let config = input::configuration(robot, &pose, &fixed)?;
+    let fails = failures(robot.legs(), &a.fails, a.leg)?;
+    let legs: Vec<usize> = fails.iter().map(|(l, _)| *l).collect();
+    let sizes: Vec<usize> = legs.iter().map(|&l| robot.legs()[l].len()).collect();
+    let weights = per_joint_list("--weights", &a.weights, &legs, &sizes)?;
+    if let Some(w) = &weights {
+        if let Some(x) = w.iter().find(|x| **x <= 0.0) {
+            return Err(bad(format!(
+                "--weights: {x} is not positive; weights must be > 0"
+            )));
+        }
+    }
+    let opts = RecoveryOptions {
+        weights,
+        lambda: per_joint_list("--lambda", &a.lambda, &legs, &sizes)?,
+        tolerances: robot.tolerances,
+    };
+    let result = robot
+        .recover(&config, &v, &fails, &opts)
+        .map_err(|e| bad(e.to_string()))?;
+    if a.json {
+        let objs: Vec<Value> = result
+            .legs
+            .iter()
+            .map(|(l, r)| leg_json(*l, &config, r))
+            .collect();
+        let out = if objs.len() == 1 {
+            objs.into_iter().next().unwrap_or(Value::Null)
+        } else {
+            json!({ "verdict": result.verdict.as_str(), "legs": objs })
+        };
+        crate::outln!("{out}");
+    } else {
+        crate::outln!(
+            "{}: pose {}, twist V = [{}] ({})",
+            robot.name(),
+            pose_text::<M>(&coords),
+            v.iter()
+                .map(|x| format!("{x:.3}"))
+                .collect::<Vec<_>>()
+                .join(", "),
+            twist_units(M)
+        );
+        for (l, r) in &result.legs {
+            print_leg(robot, *l, &config, &v, &fails, r);
+        }
+        if result.legs.len() > 1 {
+            crate::outln!(
+                "\nplatform verdict: {} (worst over the failed legs)",
+                result.verdict.as_str()
+            );
+        }
+    }
+    Ok(())
+}
+
+fn pose_text<const M: usize>(c: &parafault::nalgebra::SVector<f64, M>) -> String {
+    if M == 3 {
+        format!(
+            "p = ({:.3}, {:.3}) m, phi = {:.3} deg",
+            c[0],
+            c[1],
+            c[2].to_degrees()
+        )
+    } else {
+        format!(
+            "p = ({:.3}, {:.3}, {:.3}) m, roll/pitch/yaw = ({:.3}, {:.3}, {:.3}) deg",
+            c[0],
+            c[1],
+            c[2],
+            c[3].to_degrees(),
+            c[4].to_degrees(),
+            c[5].to_degrees()
+        )
+    }
+}
+
+/// The JSON object of one leg (keys of the CLI contract, issue 2).
+pub fn leg_json<const M: usize>(leg: usize, config: &Configuration, r: &LegRecovery<M>) -> Value {
+    json!({
+        "leg": leg + 1,
+        "q": vec_json(config.q[leg].iter()),
+        "jacobian": rows_json(&r.jacobian),
+        "q_dot": vec_json(r.q_dot.iter()),
+        "q_dot_f": vec_json(r.q_dot_f.iter()),
+        "v_f": vec_json(r.v_f.iter()),
+        "dv_f": vec_json(r.dv_f.iter()),
+        "v_perp": vec_json(r.v_perp.iter()),
+        "verdict": r.verdict.as_str(),
+        "recoverable": r.recoverable,
+        "dq_corr": vec_json(r.dq_corr.iter()),
+        "q_dot_r": vec_json(r.q_dot_r.iter()),
+        "v_r": vec_json(r.v_r.iter()),
+        "dv_r": vec_json(r.dv_r.iter()),
+        "dv_f_held": vec_json(r.dv_f_held.iter()),
+        "rank_f": r.rank_f,
+    })
+}
+
+fn print_leg<const M: usize>(
+    robot: &Manipulator<M>,
+    leg: usize,
+    config: &Configuration,
+    v: &Twist<M>,
+    fails: &[(usize, Vec<JointFailure>)],
+    r: &LegRecovery<M>,
+) {
+    let l = &robot.legs()[leg];
+    let failed = fails
+        .iter()
+        .find(|(x, _)| *x == leg)
+        .map(|(_, f)| f.as_slice())
+        .unwrap_or(&[]);
+    crate::outln!(
+        "\nleg {} ({}), joint velocities (m/s for P, rad/s for R)",
+        leg + 1,
+        l.layout()
+    );
+    crate::outln!("{}", row("joint", l.joints.iter().map(|j| j.name.clone())));
+    let q: Vec<String> = l
+        .joints
+        .iter()
+        .zip(config.q[leg].iter())
+        .map(|(j, x)| match j.kind {
+            JointKind::Revolute => format!("{:.3}d", x.to_degrees()),
+            JointKind::Prismatic => format!("{x:.3}"),
+        })
+        .collect();
+    crate::outln!("{}", row("q (m, deg)", q));
+    crate::outln!("{}", num_row("q_dot (eq. 24)", r.q_dot.iter()));
+    let fail_cells = (0..l.len()).map(|k| {
+        failed
+            .iter()
+            .find(|f| f.joint == k)
+            .map_or("-".to_string(), |f| {
+                if f.velocity == 0.0 {
+                    "jam".into()
+                } else {
+                    format!("{:.3}", f.velocity)
+                }
+            })
+    });
+    crate::outln!("{}", row("failed: q_dot_ch", fail_cells));
+    crate::outln!("{}", num_row("q_dot_f (eq. 27)", r.q_dot_f.iter()));
+    crate::outln!("{}", num_row("dq_corr (eq. 9/13)", r.dq_corr.iter()));
+    crate::outln!("{}", num_row("q_dot_r (eq. 30)", r.q_dot_r.iter()));
+    crate::outln!(
+        "\nleg Jacobian J (eq. 3), rows {}",
+        twist_labels(M).join(", ")
+    );
+    for i in 0..M {
+        crate::outln!("{}", num_row("", r.jacobian.row(i).iter()));
+    }
+    crate::outln!("\ntwists at P, base frame ({})", twist_units(M));
+    crate::outln!("{}", row("", twist_labels(M).iter().map(|s| s.to_string())));
+    crate::outln!("{}", num_row("V", v.iter()));
+    crate::outln!("{}", num_row("V_f (eq. 4)", r.v_f.iter()));
+    crate::outln!("{}", num_row("dV_f (eq. 5)", r.dv_f.iter()));
+    crate::outln!("{}", num_row("V_perp (eq. 14)", r.v_perp.iter()));
+    crate::outln!("{}", num_row("V_r (eq. 6)", r.v_r.iter()));
+    crate::outln!("{}", num_row("dV_r (eq. 11)", r.dv_r.iter()));
+    crate::outln!("{}", num_row("eq. 16 (recoverable)", r.dv_f_held.iter()));
+    crate::outln!(
+        "{}",
+        row(
+            "recovered",
+            r.recoverable.iter().map(|b| if *b {
+                "yes".to_string()
+            } else {
+                "no".to_string()
+            })
+        )
+    );
+    crate::outln!(
+        "\nverdict: {} recovery (rank J_f = {}; from dV_r{})",
+        r.verdict.as_str(),
+        r.rank_f,
+        if r.verdict == parafault::recovery::Verdict::Full {
+            " = 0"
+        } else {
+            " != 0"
+        }
+    );
+}

@@ -1,0 +1,203 @@
+//! Raw flags -> validated inputs. Every error here is bad input (exit code 2) and names
+//! the flag or model key that fixes it.
+
+use anyhow::Result;
+use parafault::leg::Leg;
+use parafault::manipulator::{Configuration, JointValue, Manipulator};
+use parafault::model::{self, Model};
+use parafault::nalgebra::SVector;
+use parafault::screw::Pose;
+
+/// Marks an error as bad input: the process exits with code 2.
+#[derive(Debug)]
+pub struct BadInput(pub String);
+
+impl std::fmt::Display for BadInput {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for BadInput {}
+
+/// A bad-input error with this message.
+pub fn bad(msg: impl Into<String>) -> anyhow::Error {
+    anyhow::Error::new(BadInput(msg.into()))
+}
+
+/// Loads a built-in model or a model file.
+pub fn load_model(name: &str) -> Result<Model> {
+    model::load(name).map_err(|e| bad(e.to_string()))
+}
+
+/// Parses `A,B,C` into exactly `n` finite numbers (`n = 0`: any count).
+pub fn numbers(flag: &str, text: &str, n: usize, what: &str) -> Result<Vec<f64>> {
+    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+    let mut out = Vec::with_capacity(parts.len());
+    for p in &parts {
+        let x: f64 = p
+            .parse()
+            .map_err(|_| bad(format!("{flag}: '{p}' is not a number (expected {what})")))?;
+        if !x.is_finite() {
+            return Err(bad(format!(
+                "{flag}: '{p}' is not a finite number (expected {what})"
+            )));
+        }
+        out.push(x);
+    }
+    if n != 0 && out.len() != n {
+        return Err(bad(format!(
+            "{flag}: expected {n} comma-separated numbers ({what}), got {}",
+            out.len()
+        )));
+    }
+    Ok(out)
+}
+
+/// The pose flag for task dimension `M`: planar PX,PY,PHI_DEG; spatial X,Y,Z,ROLL,PITCH,YAW
+/// (angles in degrees on the command line, radians from here on).
+pub fn pose<const M: usize>(flag: &str, text: &str) -> Result<SVector<f64, M>> {
+    let what = if M == 3 {
+        "PX,PY,PHI_DEG in m, m, degrees"
+    } else {
+        "X,Y,Z,ROLL,PITCH,YAW in m and degrees"
+    };
+    let v = numbers(flag, text, M, what)?;
+    let angles_from = if M == 3 { 2 } else { 3 };
+    Ok(SVector::<f64, M>::from_fn(|r, _| {
+        if r >= angles_from {
+            v[r].to_radians()
+        } else {
+            v[r]
+        }
+    }))
+}
+
+/// A twist flag for task dimension `M` (m/s, rad/s).
+pub fn twist<const M: usize>(flag: &str, text: &str) -> Result<SVector<f64, M>> {
+    let what = if M == 3 {
+        "VX,VY,WZ in m/s, m/s, rad/s"
+    } else {
+        "VX,VY,VZ,WX,WY,WZ in m/s and rad/s"
+    };
+    Ok(SVector::<f64, M>::from_column_slice(&numbers(
+        flag, text, M, what,
+    )?))
+}
+
+/// Resolves a leg given by number (from 1) or name to its index.
+pub fn leg_index(flag: &str, legs: &[Leg], text: &str) -> Result<usize> {
+    if let Ok(n) = text.parse::<usize>() {
+        if n >= 1 && n <= legs.len() {
+            return Ok(n - 1);
+        }
+        return Err(bad(format!(
+            "{flag}: leg {n} does not exist (legs are numbered 1 to {})",
+            legs.len()
+        )));
+    }
+    legs.iter().position(|l| l.name == text).ok_or_else(|| {
+        bad(format!(
+            "{flag}: no leg '{text}' (legs are numbered 1 to {})",
+            legs.len()
+        ))
+    })
+}
+
+/// Resolves a joint given by number (from 1) or name on a leg.
+pub fn joint_index(flag: &str, leg_no: usize, leg: &Leg, text: &str) -> Result<usize> {
+    let names = || {
+        leg.joints
+            .iter()
+            .enumerate()
+            .map(|(k, j)| format!("{}={}", k + 1, j.name))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    if let Ok(n) = text.parse::<usize>() {
+        if n >= 1 && n <= leg.len() {
+            return Ok(n - 1);
+        }
+        return Err(bad(format!(
+            "{flag}: joint {n} does not exist on leg {} (joints: {})",
+            leg_no + 1,
+            names()
+        )));
+    }
+    leg.joint_index(text).ok_or_else(|| {
+        bad(format!(
+            "{flag}: no joint '{text}' on leg {} (joints: {})",
+            leg_no + 1,
+            names()
+        ))
+    })
+}
+
+/// A `[LEG.]JOINT=VALUE` reference: (leg index, joint index, value text). Without
+/// `LEG.`, the leg is `default_leg` (an error if there is none).
+pub fn joint_ref<'a>(
+    flag: &str,
+    legs: &[Leg],
+    text: &'a str,
+    default_leg: Option<usize>,
+) -> Result<(usize, usize, &'a str)> {
+    let Some((lhs, value)) = text.split_once('=') else {
+        return Err(bad(format!(
+            "{flag}: '{text}' should be JOINT=VALUE or LEG.JOINT=VALUE"
+        )));
+    };
+    let (leg, joint) = match lhs.split_once('.') {
+        Some((l, j)) => (leg_index(flag, legs, l.trim())?, j.trim()),
+        None => match default_leg {
+            Some(l) => (l, lhs.trim()),
+            None => {
+                return Err(bad(format!(
+                    "{flag}: '{text}' names no leg: write LEG.JOINT=VALUE or give --leg"
+                )))
+            }
+        },
+    };
+    let joint = joint_index(flag, leg, &legs[leg], joint)?;
+    Ok((leg, joint, value.trim()))
+}
+
+/// A finite number from a flag's value.
+pub fn number(flag: &str, text: &str, what: &str) -> Result<f64> {
+    let x: f64 = text
+        .parse()
+        .map_err(|_| bad(format!("{flag}: '{text}' is not a number ({what})")))?;
+    if !x.is_finite() {
+        return Err(bad(format!("{flag}: '{text}' is not finite ({what})")));
+    }
+    Ok(x)
+}
+
+/// `--joint LEG.JOINT=VALUE` flags: values of redundant joints.
+pub fn fixed_joints(legs: &[Leg], flags: &[String]) -> Result<Vec<JointValue>> {
+    let mut out = Vec::new();
+    for f in flags {
+        let (leg, joint, v) = joint_ref("--joint", legs, f, None)?;
+        let j = &legs[leg].joints[joint];
+        if !j.redundant {
+            return Err(bad(format!(
+                "--joint: joint '{}' of leg {} is not redundant: inverse kinematics solves it (mark it `redundant = true` in the model to hold it)",
+                j.name,
+                leg + 1
+            )));
+        }
+        let value = number("--joint", v, j.kind.unit())?;
+        out.push(JointValue { leg, joint, value });
+    }
+    Ok(out)
+}
+
+/// Solves every leg at the pose, as bad input when the pose is out of reach.
+pub fn configuration<const M: usize>(
+    robot: &Manipulator<M>,
+    pose: &Pose,
+    fixed: &[JointValue],
+) -> Result<Configuration> {
+    robot
+        .inverse_kinematics(pose, fixed, None)
+        .map_err(|e| bad(format!("--pose: {e}")))
+}

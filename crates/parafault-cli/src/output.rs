@@ -1,0 +1,71 @@
+//! Shared pieces of the exporters: fixed-width text tables and JSON conversions.
+
+use parafault::nalgebra::{Dim, Matrix, RawStorage};
+use serde_json::{json, Value};
+
+/// `println!` that ends the process quietly when stdout is closed (`parafault ... | head`)
+/// instead of panicking on the broken pipe.
+#[macro_export]
+macro_rules! outln {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        if writeln!(std::io::stdout(), $($arg)*).is_err() {
+            std::process::exit(0);
+        }
+    }};
+}
+
+/// Width of a number column in the text tables.
+pub const COL: usize = 10;
+
+/// A number as the tables print it: three decimals, like the paper.
+pub fn num(x: f64) -> String {
+    let x = if x.abs() < 5e-4 { 0.0 } else { x };
+    format!("{x:.3}")
+}
+
+/// One table row: a left label then right-aligned cells.
+pub fn row(label: &str, cells: impl IntoIterator<Item = String>) -> String {
+    let mut s = format!("{label:<22}");
+    for c in cells {
+        s.push_str(&format!("{c:>COL$}"));
+    }
+    s.trim_end().to_string()
+}
+
+/// A row of numbers.
+pub fn num_row<'a>(label: &str, xs: impl IntoIterator<Item = &'a f64>) -> String {
+    row(label, xs.into_iter().map(|x| num(*x)))
+}
+
+/// A vector as a JSON list.
+pub fn vec_json<'a>(xs: impl IntoIterator<Item = &'a f64>) -> Value {
+    Value::Array(xs.into_iter().map(|x| json!(x)).collect())
+}
+
+/// A matrix as a JSON list of rows.
+pub fn rows_json<R: Dim, C: Dim, S: RawStorage<f64, R, C>>(m: &Matrix<f64, R, C, S>) -> Value {
+    Value::Array(
+        (0..m.nrows())
+            .map(|r| Value::Array((0..m.ncols()).map(|c| json!(m[(r, c)])).collect()))
+            .collect(),
+    )
+}
+
+/// Labels of the twist components for task dimension `m`.
+pub fn twist_labels(m: usize) -> &'static [&'static str] {
+    if m == 3 {
+        &["vx", "vy", "wz"]
+    } else {
+        &["vx", "vy", "vz", "wx", "wy", "wz"]
+    }
+}
+
+/// Units of the twist components, for table headers.
+pub fn twist_units(m: usize) -> &'static str {
+    if m == 3 {
+        "m/s, m/s, rad/s"
+    } else {
+        "m/s and rad/s"
+    }
+}
