@@ -18,8 +18,11 @@ Tolerance rules (all failures are jams, failed joint velocity = 0):
   * rank / pinv cut-off  : singular value s kept iff s > max(1e-12, 1e-9 * s_1)
                            (pinv built from the stacked SVD with that rule; the
                            same rule is used for pinv(J) of the healthy leg)
-  * recoverable          : ||dV_r||_inf <= 1e-9 * (1 + ||V||_inf + ||J (qdot - qdot_f)||_inf)
+  * recoverable          : ||dV_r||_inf <= 1e-9 + 1e-9 * (||V||_inf + ||J (qdot - qdot_f)||_inf
+                                                      + ||J qdot||_inf)
                            with qdot = pinv(J) V, dV_r = (I - J_f pinv(J_f)) J (qdot - qdot_f)
+                           (the rule of parafault's `recovery` module: zero_atol = zero_rtol
+                           = 1e-9, scale = |V| + |lost twist| + |J qdot|)
   * relative manipulab.  : sqrt(det(J_f J_f^T) / det(J J^T)) = prod(s(J_f)) / prod(s(J))
 Grid: x = np.linspace(-1.5, 1.5, N), y = np.linspace(-1.2, 1.2, N), x fastest
 (row = iy*N + ix); phi = -30 deg; V = [1, 2, 0.873].
@@ -112,7 +115,8 @@ def evaluate(px, py, phi):
     # Residual dV_r = (I - U_r U_r^T) Jdq, since J_f pinv(J_f) = U_r U_r^T.
     coef = (np.swapaxes(U_f, -1, -2) @ Jdq[..., None])[..., 0] * keep_f
     dVr = Jdq - (U_f @ coef[..., None])[..., 0]
-    thresh = REC_TOL * (1.0 + np.abs(V).max() + np.abs(Jdq).max(axis=-1))
+    Jq = np.abs((J @ qdot[..., None])[..., 0]).max(axis=-1)  # (M, 3): |J qdot|_inf per leg
+    thresh = REC_TOL + REC_TOL * (np.abs(V).max() + np.abs(Jdq).max(axis=-1) + Jq[:, :, None])
     recoverable = np.abs(dVr).max(axis=-1) <= thresh       # (M, 3, 10)
 
     sigma_min = s_f[..., 2]                                # (M, 3, 10)

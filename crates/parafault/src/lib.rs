@@ -33,6 +33,7 @@ pub mod joint;
 pub mod leg;
 pub mod linalg;
 pub mod manipulator;
+pub mod map;
 pub mod model;
 pub mod recovery;
 pub mod screw;

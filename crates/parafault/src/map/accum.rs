@@ -1,0 +1,227 @@
+//! Fixed-size, mergeable summaries of a map that grow with neither the grid nor the
+//! number of shards: fixed-bin histograms of the per-pose measures and a raster of at
+//! most `max_cells` x `max_cells` cells for the heatmaps (the worst value of the poses
+//! that fall in each cell). Merging two summaries of disjoint poses gives the summary of
+//! their union.
+
+use serde::Serialize;
+
+use super::{Grid, PoseResult};
+
+/// A fixed-bin histogram over `[lo, hi)`, linear or in log10, with under- and overflow
+/// counts and the exact count, sum, minimum and maximum of what was added.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Histogram {
+    /// Lower edge of the first bin (in log10 when `log`).
+    pub lo: f64,
+    /// Upper edge of the last bin (in log10 when `log`).
+    pub hi: f64,
+    /// Whether the bins are in log10 of the value.
+    pub log: bool,
+    /// Counts per bin.
+    pub counts: Vec<u64>,
+    /// Values below `lo` (and, for log bins, zeros).
+    pub under: u64,
+    /// Values at or above `hi`.
+    pub over: u64,
+    /// Number of values added.
+    pub n: u64,
+    /// Sum of the values.
+    pub sum: f64,
+    /// Smallest value (`+inf` when empty).
+    pub min: f64,
+    /// Largest value (`-inf` when empty).
+    pub max: f64,
+}
+
+impl Histogram {
+    /// `bins` equal bins from `lo` to `hi` (log10 of the value when `log`).
+    pub fn new(lo: f64, hi: f64, bins: usize, log: bool) -> Self {
+        Histogram {
+            lo,
+            hi,
+            log,
+            counts: vec![0; bins.max(1)],
+            under: 0,
+            over: 0,
+            n: 0,
+            sum: 0.0,
+            min: f64::INFINITY,
+            max: f64::NEG_INFINITY,
+        }
+    }
+
+    /// Adds one value.
+    pub fn add(&mut self, x: f64) {
+        self.n += 1;
+        self.sum += x;
+        self.min = self.min.min(x);
+        self.max = self.max.max(x);
+        let t = if self.log {
+            if x > 0.0 {
+                x.log10()
+            } else {
+                f64::NEG_INFINITY
+            }
+        } else {
+            x
+        };
+        if t < self.lo || t.is_nan() {
+            self.under += 1;
+        } else if t >= self.hi {
+            self.over += 1;
+        } else {
+            let b = ((t - self.lo) / (self.hi - self.lo) * self.counts.len() as f64) as usize;
+            let b = b.min(self.counts.len() - 1);
+            self.counts[b] += 1;
+        }
+    }
+
+    /// Adds the counts of another histogram with the same bins.
+    pub fn merge(&mut self, o: &Histogram) {
+        for (a, b) in self.counts.iter_mut().zip(&o.counts) {
+            *a += b;
+        }
+        self.under += o.under;
+        self.over += o.over;
+        self.n += o.n;
+        self.sum += o.sum;
+        self.min = self.min.min(o.min);
+        self.max = self.max.max(o.max);
+    }
+
+    /// Mean of the values, `None` when empty.
+    pub fn mean(&self) -> Option<f64> {
+        (self.n > 0).then(|| self.sum / self.n as f64)
+    }
+}
+
+/// A raster of at most `max_cells` x `max_cells` cells over the grid: grid point
+/// (ix, iy) falls in cell (ix * cx / nx, iy * cy / ny); each cell keeps the smallest value
+/// of its reachable poses, NaN when it has none.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Raster {
+    /// Cells along x.
+    pub cx: usize,
+    /// Cells along y.
+    pub cy: usize,
+    nx: usize,
+    ny: usize,
+    /// Row-major values, row 0 at the smallest y.
+    pub values: Vec<f32>,
+}
+
+impl Raster {
+    /// An empty raster over `grid` with at most `max_cells` cells per axis.
+    pub fn new(grid: &Grid, max_cells: usize) -> Self {
+        let cx = grid.x.n.min(max_cells.max(1));
+        let cy = grid.y.n.min(max_cells.max(1));
+        Raster {
+            cx,
+            cy,
+            nx: grid.x.n,
+            ny: grid.y.n,
+            values: vec![f32::NAN; cx * cy],
+        }
+    }
+
+    /// Keeps `v` in the cell of grid point (ix, iy) when it is below what is there.
+    pub fn add(&mut self, ix: usize, iy: usize, v: f64) {
+        let i = (iy * self.cy / self.ny) * self.cx + ix * self.cx / self.nx;
+        if let Some(c) = self.values.get_mut(i) {
+            let v = v as f32;
+            if c.is_nan() || v < *c {
+                *c = v;
+            }
+        }
+    }
+
+    /// The cell-wise minimum of two rasters of the same grid.
+    pub fn merge(&mut self, o: &Raster) {
+        for (a, b) in self.values.iter_mut().zip(&o.values) {
+            if a.is_nan() || *b < *a {
+                *a = *b;
+            }
+        }
+    }
+
+    /// Value of cell (i, j) (NaN: no reachable pose in it).
+    pub fn get(&self, i: usize, j: usize) -> f32 {
+        self.values
+            .get(j * self.cx + i)
+            .copied()
+            .unwrap_or(f32::NAN)
+    }
+}
+
+/// Everything a map keeps besides its rows.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MapStats {
+    /// Poses seen.
+    pub poses: u64,
+    /// Reachable poses.
+    pub reachable: u64,
+    /// Reachable poses where every single-joint failure is fully recovered.
+    pub single_fault_tolerant: u64,
+    /// `worst_sigma_min` of reachable poses (log10 bins, 1e-6 .. 1e2).
+    pub sigma_min: Histogram,
+    /// `min_relative_manipulability` of reachable poses (linear bins, 0 .. 1).
+    pub relative_manipulability: Histogram,
+    /// `n_full` of reachable poses (one bin per count, 0 ..= sets per pose).
+    pub n_full: Histogram,
+    /// Raster of `worst_sigma_min`.
+    pub sigma_raster: Raster,
+    /// Raster of `n_full`.
+    pub n_full_raster: Raster,
+}
+
+impl MapStats {
+    /// Empty statistics of a grid with `sets` failure sets per pose.
+    pub fn new(grid: &Grid, sets: usize, max_cells: usize) -> Self {
+        MapStats {
+            poses: 0,
+            reachable: 0,
+            single_fault_tolerant: 0,
+            sigma_min: Histogram::new(-6.0, 2.0, 80, true),
+            relative_manipulability: Histogram::new(0.0, 1.0, 50, false),
+            n_full: Histogram::new(-0.5, sets as f64 + 0.5, sets + 1, false),
+            sigma_raster: Raster::new(grid, max_cells),
+            n_full_raster: Raster::new(grid, max_cells),
+        }
+    }
+
+    /// Adds the result of grid point (ix, iy).
+    pub fn add(&mut self, ix: usize, iy: usize, r: &PoseResult) {
+        self.poses += 1;
+        if !r.reachable {
+            return;
+        }
+        self.reachable += 1;
+        self.single_fault_tolerant += r.all_single_full as u64;
+        self.sigma_min.add(r.worst_sigma_min);
+        self.relative_manipulability
+            .add(r.min_relative_manipulability);
+        self.n_full.add(r.n_full as f64);
+        self.sigma_raster.add(ix, iy, r.worst_sigma_min);
+        self.n_full_raster.add(ix, iy, r.n_full as f64);
+    }
+
+    /// Adds the statistics of disjoint poses of the same grid.
+    pub fn merge(&mut self, o: &MapStats) {
+        self.poses += o.poses;
+        self.reachable += o.reachable;
+        self.single_fault_tolerant += o.single_fault_tolerant;
+        self.sigma_min.merge(&o.sigma_min);
+        self.relative_manipulability
+            .merge(&o.relative_manipulability);
+        self.n_full.merge(&o.n_full);
+        self.sigma_raster.merge(&o.sigma_raster);
+        self.n_full_raster.merge(&o.n_full_raster);
+    }
+
+    /// Fraction of the reachable poses that are fault tolerant to any single failure
+    /// (`None` when no pose is reachable).
+    pub fn fault_tolerant_fraction(&self) -> Option<f64> {
+        (self.reachable > 0).then(|| self.single_fault_tolerant as f64 / self.reachable as f64)
+    }
+}

@@ -1,0 +1,513 @@
+//! The fast fixed-size kernel of workspace maps, for planar legs of the 3-PRPR type
+//! (sec. 4.2, eq. 22-23): a held prismatic joint (the rail `d`), then a revolute joint at
+//! the rail point C, a prismatic joint through it and a revolute joint at B_i.
+//!
+//! Closed-form inverse kinematics: with the platform at (P, phi), B_i = P + R(phi) b_i and
+//! the last revolute joint at D = B_i - R(phi - rho) e, the leg length is `l = |D - C|`
+//! (its sign fixed by the joint's range) and the prismatic axis is `(D - C) / l`. The
+//! Jacobian columns (eq. 23) are `[u_0; 0]`, `s_1 [-(P_y - C_y), P_x - C_x; 1]`,
+//! `[(D - C) / l; 0]`, `s_3 [-(P_y - D_y), P_x - D_x; 1]`, no trigonometry needed.
+//!
+//! Per failure set with `h` jammed joints (velocities zero, eq. 27), for the `3 x 4` leg
+//! Jacobian `J` with columns `c_k`:
+//! - `q_dot = J^T (J J^T)^-1 V` (eq. 10, 24) by a 3x3 Cholesky factorisation;
+//! - one jammed joint: `J_f` keeps three columns `A`; `prod sigma(A) = |det A|`, and by
+//!   Cauchy-Binet `prod sigma(J) = sqrt(sum_h det(A_h)^2)`; `sigma_min^2` is the smallest
+//!   root of `det(lambda I - A^T A) = lambda^3 - t lambda^2 + c lambda - det(A)^2`, with
+//!   `t = sum |c_k|^2` and `c = sum |c_j x c_k|^2` (sums of squared 1x1 and 2x2 minors,
+//!   accurate without forming `A^T A`), found by Newton steps from 0 (monotone there);
+//!   `sigma_min = |det A| / sqrt(c - lambda (t - lambda))`; rank 3, so `dV_r = 0`;
+//! - two jammed joints: `J_f` keeps `a, b`; `sigma_2^2 = 2 |a x b|^2 / (T + sqrt(T^2 - 4 |a x b|^2))`,
+//!   `T = |a|^2 + |b|^2`; `dV_r = n (n . dV_f) / |n|^2` with `n = a x b` (eq. 11);
+//! - three or four jammed joints: projection on the one column left, or none.
+//!
+//! Where a matrix may have `sigma_min < svd_switch sigma_1` the set (or, for `J` itself,
+//! the leg) goes to the Jacobi SVD of [`crate::linalg`] through the library path.
+
+// `!(x > t)` on purpose: a NaN from degenerate input takes the SVD path.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
+use nalgebra::{Const, Dyn, OMatrix};
+
+use crate::joint::JointKind;
+use crate::leg::Leg;
+use crate::linalg::Tolerances;
+use crate::recovery::Verdict;
+use crate::screw::wrap_angle;
+
+use super::SetResult;
+
+/// Slack of the joint range checks (that of [`Leg::inverse`]).
+const RANGE_SLACK: f64 = 1e-12;
+/// A leg whose two revolute axes are closer than this (m) has no defined direction.
+const MIN_LENGTH: f64 = 1e-12;
+
+/// A planar leg of the 3-PRPR type, with everything that does not depend on the pose
+/// precomputed for the grid's orientation `phi`.
+#[derive(Clone, Debug)]
+pub struct PrprLeg {
+    /// Held prismatic joint axis (base frame, planar).
+    u0: [f64; 2],
+    /// The rail point C (first revolute axis), base frame (m).
+    c: [f64; 2],
+    /// Sign of the first revolute axis along z.
+    s1: f64,
+    /// Sign of the last revolute axis along z.
+    s3: f64,
+    /// Prismatic axis in the link frame (planar, unit).
+    u2: [f64; 2],
+    /// Sign of the leg length allowed by its range (+1 or -1).
+    l_sign: f64,
+    /// Range of the leg length (m).
+    l_range: (f64, f64),
+    /// Ranges of the two revolute joints, when they have one.
+    alpha_range: Option<(f64, f64)>,
+    beta_range: Option<(f64, f64)>,
+    /// Platform angle over the link angle, `rho` (rad).
+    rho: f64,
+    /// Platform point b_i (platform frame) and the end offset e (last link frame).
+    b: [f64; 2],
+    e: [f64; 2],
+    /// Grid orientation phi (rad) and `delta = R(phi) b - R(phi - rho) e`: D = P + delta.
+    phi: f64,
+    delta: [f64; 2],
+    /// The held joint is outside its own range: nothing is reachable.
+    held_out_of_range: bool,
+}
+
+/// The Jacobian columns of a leg at one pose (planar `[vx, vy, wz]`).
+#[derive(Clone, Copy, Debug)]
+pub struct LegState {
+    cols: [[f64; 3]; 4],
+}
+
+fn rot(a: f64, v: [f64; 2]) -> [f64; 2] {
+    let (s, c) = a.sin_cos();
+    [c * v[0] - s * v[1], s * v[0] + c * v[1]]
+}
+
+fn planar(v: &nalgebra::Vector3<f64>) -> Option<[f64; 2]> {
+    (v.z.abs() <= 1e-15).then_some([v.x, v.y])
+}
+
+fn z_sign(v: &nalgebra::Vector3<f64>) -> Option<f64> {
+    (v.x.abs() <= 1e-15 && v.y.abs() <= 1e-15 && (v.z.abs() - 1.0).abs() <= 1e-15)
+        .then_some(v.z.signum())
+}
+
+impl PrprLeg {
+    /// Recognises a leg of the 3-PRPR type and builds its kernel for the orientation
+    /// `phi` (rad); `None` when the leg has another structure or the closed form does not
+    /// reproduce [`Leg::forward`] and [`Leg::jacobian`] to 1e-9 at test configurations.
+    pub fn detect(leg: &Leg, phi: f64) -> Option<Self> {
+        let j = &leg.joints;
+        if j.len() != 4
+            || !(j[0].redundant && j[0].kind == JointKind::Prismatic)
+            || j[1].redundant
+            || j[1].kind != JointKind::Revolute
+            || j[2].redundant
+            || j[2].kind != JointKind::Prismatic
+            || j[3].redundant
+            || j[3].kind != JointKind::Revolute
+        {
+            return None;
+        }
+        if j[2].origin.norm() > 1e-15 || j[3].origin.norm() > 1e-15 {
+            return None;
+        }
+        let home = leg.home();
+        let f = leg.frames(home.as_slice());
+        // Only the held prismatic joint comes before joint 1: its frame is not rotated.
+        if f.joints[1].rotation.angle() > 1e-15 {
+            return None;
+        }
+        let u0 = planar(&(f.joints[0].rotation * j[0].axis.into_inner()))?;
+        let c3 = f.joints[1].translation.vector;
+        let s1 = z_sign(&j[1].axis)?;
+        let u2 = planar(&j[2].axis)?;
+        let s3 = z_sign(&j[3].axis)?;
+        let e = planar(&leg.end)?;
+        let b = planar(&leg.platform_point)?;
+        let (r, p, rho) = leg.platform_rotation.euler_angles();
+        if r.abs() > 1e-15 || p.abs() > 1e-15 {
+            return None;
+        }
+        let (lo, hi) = (
+            j[2].min.unwrap_or(f64::NEG_INFINITY),
+            j[2].max.unwrap_or(f64::INFINITY),
+        );
+        let l_sign = if lo >= 0.0 {
+            1.0
+        } else if hi <= 0.0 {
+            -1.0
+        } else {
+            return None; // two branches: the library's choice depends on its seeds
+        };
+        let range = |k: usize| match (j[k].min, j[k].max) {
+            (None, None) => None,
+            (a, b) => Some((a.unwrap_or(f64::NEG_INFINITY), b.unwrap_or(f64::INFINITY))),
+        };
+        let mut k = PrprLeg {
+            u0,
+            c: [c3.x, c3.y],
+            s1,
+            s3,
+            u2,
+            l_sign,
+            l_range: (lo, hi),
+            alpha_range: range(1),
+            beta_range: range(3),
+            rho,
+            b,
+            e,
+            phi: 0.0,
+            delta: [0.0; 2],
+            held_out_of_range: !j[0].in_range(home[0], RANGE_SLACK),
+        };
+        // Check the closed form against the library at a few configurations.
+        for (a, l, bt) in [
+            (0.3, 0.7, -0.4),
+            (2.5, 1.9, 1.1),
+            (-1.2, 0.45, 2.9),
+            (-2.8, 3.3, -2.2),
+        ] {
+            let q = [home[0], a, l_sign * l, bt];
+            let pose = leg.forward(&q);
+            let t = pose.translation.vector;
+            let yaw = pose.rotation.euler_angles().2;
+            k.set_phi(yaw);
+            let (qa, ql, qb) = k.ik(t.x, t.y)?;
+            let same = |x: f64, y: f64| wrap_angle(x - y).abs() < 1e-9;
+            if !(same(qa, a) && (ql - l_sign * l).abs() < 1e-9 && same(qb, bt)) {
+                return None;
+            }
+            let jl = leg.jacobian::<3>(&q);
+            let jk = k.jacobian::<3>(t.x, t.y);
+            if (jl - jk).amax() > 1e-9 {
+                return None;
+            }
+        }
+        k.set_phi(phi);
+        Some(k)
+    }
+
+    fn set_phi(&mut self, phi: f64) {
+        self.phi = phi;
+        let rb = rot(phi, self.b);
+        let re = rot(phi - self.rho, self.e);
+        self.delta = [rb[0] - re[0], rb[1] - re[1]];
+    }
+
+    /// Joint values (alpha, l, beta) at the platform position (px, py) (m) and the grid's phi.
+    fn ik(&self, px: f64, py: f64) -> Option<(f64, f64, f64)> {
+        let w = [
+            px + self.delta[0] - self.c[0],
+            py + self.delta[1] - self.c[1],
+        ];
+        let l = self.l_sign * w[0].hypot(w[1]);
+        if l.abs() < MIN_LENGTH {
+            return None;
+        }
+        let s1a = wrap_angle(w[1].atan2(w[0]) - (l * self.u2[1]).atan2(l * self.u2[0]));
+        let alpha = wrap_angle(self.s1 * s1a);
+        let beta = wrap_angle(self.s3 * (self.phi - self.rho - s1a));
+        Some((alpha, l, beta))
+    }
+
+    /// Jacobian columns at the platform position (px, py), or `None` when a leg joint
+    /// leaves its range (the pose is unreachable).
+    #[inline]
+    pub fn solve(&self, px: f64, py: f64) -> Option<LegState> {
+        if self.held_out_of_range {
+            return None;
+        }
+        let dx = px + self.delta[0];
+        let dy = py + self.delta[1];
+        let w = [dx - self.c[0], dy - self.c[1]];
+        let l = self.l_sign * (w[0] * w[0] + w[1] * w[1]).sqrt();
+        if !(l.abs() >= MIN_LENGTH)
+            || l < self.l_range.0 - RANGE_SLACK
+            || l > self.l_range.1 + RANGE_SLACK
+        {
+            return None;
+        }
+        if self.alpha_range.is_some() || self.beta_range.is_some() {
+            let (a, _, b) = self.ik(px, py)?;
+            let inr = |r: Option<(f64, f64)>, v: f64| {
+                r.is_none_or(|(lo, hi)| v >= lo - RANGE_SLACK && v <= hi + RANGE_SLACK)
+            };
+            if !(inr(self.alpha_range, a) && inr(self.beta_range, b)) {
+                return None;
+            }
+        }
+        Some(LegState {
+            cols: [
+                [self.u0[0], self.u0[1], 0.0],
+                [
+                    -self.s1 * (py - self.c[1]),
+                    self.s1 * (px - self.c[0]),
+                    self.s1,
+                ],
+                [w[0] / l, w[1] / l, 0.0],
+                [-self.s3 * (py - dy), self.s3 * (px - dx), self.s3],
+            ],
+        })
+    }
+
+    /// The leg Jacobian (eq. 23) at (px, py) as the library's type (allocates; for the
+    /// SVD path and checks). `M` must be 3; rows past 3 are zero.
+    pub fn jacobian<const M: usize>(&self, px: f64, py: f64) -> OMatrix<f64, Const<M>, Dyn> {
+        let dx = px + self.delta[0];
+        let dy = py + self.delta[1];
+        let w = [dx - self.c[0], dy - self.c[1]];
+        let l = self.l_sign * w[0].hypot(w[1]);
+        let cols = [
+            [self.u0[0], self.u0[1], 0.0],
+            [
+                -self.s1 * (py - self.c[1]),
+                self.s1 * (px - self.c[0]),
+                self.s1,
+            ],
+            [w[0] / l, w[1] / l, 0.0],
+            [-self.s3 * (py - dy), self.s3 * (px - dx), self.s3],
+        ];
+        OMatrix::<f64, Const<M>, Dyn>::from_fn_generic(Const::<M>, Dyn(4), |r, c| {
+            if r < 3 {
+                cols[c][r]
+            } else {
+                0.0
+            }
+        })
+    }
+}
+
+#[inline(always)]
+fn cross(a: &[f64; 3], b: &[f64; 3]) -> [f64; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+#[inline(always)]
+fn dot(a: &[f64; 3], b: &[f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+#[inline(always)]
+fn amax(a: &[f64; 3]) -> f64 {
+    a[0].abs().max(a[1].abs()).max(a[2].abs())
+}
+
+/// Index of the pair (j, k), j < k < 4, in the order (01, 02, 03, 12, 13, 23).
+const PAIR: [[usize; 4]; 4] = [[9, 0, 1, 2], [0, 9, 3, 4], [1, 3, 9, 5], [2, 4, 5, 9]];
+/// The pairs that do not contain joint h.
+const OTHER_PAIRS: [[usize; 3]; 4] = [[3, 4, 5], [1, 2, 5], [0, 2, 4], [0, 1, 3]];
+
+/// What the kernel found for one failure set.
+#[derive(Clone, Copy, Debug)]
+pub enum Outcome {
+    /// Computed in closed form (`leg` left 0 for the caller to fill in).
+    Done(SetResult),
+    /// The set is ill conditioned here: compute it on the SVD path.
+    NeedsSvd(u16),
+}
+
+/// Evaluates the failure sets `sets` (bit masks of jammed joints) of one leg. Returns
+/// false, having reported nothing, when `J` itself is too ill conditioned for the closed
+/// form `q_dot = J^T (J J^T)^-1 V`.
+#[inline]
+pub fn eval_sets(
+    s: &LegState,
+    v: &nalgebra::Vector3<f64>,
+    sets: &[u16],
+    tol: &Tolerances,
+    svd_switch: f64,
+    f: &mut impl FnMut(Outcome),
+) -> bool {
+    let c = &s.cols;
+    let v = [v[0], v[1], v[2]];
+    let n2 = [
+        dot(&c[0], &c[0]),
+        dot(&c[1], &c[1]),
+        dot(&c[2], &c[2]),
+        dot(&c[3], &c[3]),
+    ];
+    let x = [
+        cross(&c[0], &c[1]),
+        cross(&c[0], &c[2]),
+        cross(&c[0], &c[3]),
+        cross(&c[1], &c[2]),
+        cross(&c[1], &c[3]),
+        cross(&c[2], &c[3]),
+    ];
+    let x2 = [
+        dot(&x[0], &x[0]),
+        dot(&x[1], &x[1]),
+        dot(&x[2], &x[2]),
+        dot(&x[3], &x[3]),
+        dot(&x[4], &x[4]),
+        dot(&x[5], &x[5]),
+    ];
+    // det of the 3 columns left when joint h is dropped.
+    let det = [
+        dot(&c[1], &x[5]),
+        dot(&c[0], &x[5]),
+        dot(&c[0], &x[4]),
+        dot(&c[0], &x[3]),
+    ];
+    let sum_d2 = det[0] * det[0] + det[1] * det[1] + det[2] * det[2] + det[3] * det[3];
+    let tr_g = n2[0] + n2[1] + n2[2] + n2[3];
+    let c2_g = x2[0] + x2[1] + x2[2] + x2[3] + x2[4] + x2[5];
+    let sw2 = svd_switch * svd_switch;
+    // sigma_3(J)^2 >= det(G) / c2(G) and sigma_1(J)^2 <= tr(G), G = J J^T.
+    let lam3_lo = sum_d2 / c2_g;
+    if !(lam3_lo > sw2 * tr_g && lam3_lo.sqrt() > tol.rank_atol) {
+        return false;
+    }
+    // q_dot = J^T G^-1 V, G = J J^T by Cholesky.
+    let g = |r: usize, t: usize| {
+        c[0][r] * c[0][t] + c[1][r] * c[1][t] + c[2][r] * c[2][t] + c[3][r] * c[3][t]
+    };
+    let l00 = g(0, 0).sqrt();
+    let l10 = g(1, 0) / l00;
+    let l20 = g(2, 0) / l00;
+    let l11 = (g(1, 1) - l10 * l10).sqrt();
+    let l21 = (g(2, 1) - l20 * l10) / l11;
+    let l22 = (g(2, 2) - l20 * l20 - l21 * l21).sqrt();
+    let z0 = v[0] / l00;
+    let z1 = (v[1] - l10 * z0) / l11;
+    let z2 = (v[2] - l20 * z0 - l21 * z1) / l22;
+    let y2 = z2 / l22;
+    let y1 = (z1 - l21 * y2) / l11;
+    let y0 = (z0 - l10 * y1 - l20 * y2) / l00;
+    let y = [y0, y1, y2];
+    let qd = [
+        dot(&c[0], &y),
+        dot(&c[1], &y),
+        dot(&c[2], &y),
+        dot(&c[3], &y),
+    ];
+    let mut jq = [0.0; 3];
+    for k in 0..4 {
+        for r in 0..3 {
+            jq[r] += c[k][r] * qd[k];
+        }
+    }
+    let scale0 = amax(&v) + amax(&jq);
+    let prod_j = sum_d2.sqrt();
+    let full_if = |dv: &[f64; 3], lost: &[f64; 3]| {
+        let lim = tol.zero_atol + tol.zero_rtol * (scale0 + amax(lost));
+        if dv[0].abs() <= lim && dv[1].abs() <= lim && dv[2].abs() <= lim {
+            Verdict::Full
+        } else {
+            Verdict::Partial
+        }
+    };
+    for &mask in sets {
+        let mut lost = [0.0; 3];
+        for k in 0..4 {
+            if mask & (1 << k) != 0 {
+                for r in 0..3 {
+                    lost[r] += c[k][r] * qd[k];
+                }
+            }
+        }
+        let jammed = mask.count_ones();
+        let out = match jammed {
+            1 => {
+                let h = mask.trailing_zeros() as usize;
+                let t = tr_g - n2[h];
+                let o = OTHER_PAIRS[h];
+                let cc = x2[o[0]] + x2[o[1]] + x2[o[2]];
+                let d2 = det[h] * det[h];
+                let mut lam = d2 / cc;
+                if !(lam > sw2 * t) {
+                    f(Outcome::NeedsSvd(mask));
+                    continue;
+                }
+                let mut converged = false;
+                for _ in 0..60 {
+                    let p = ((lam - t) * lam + cc) * lam - d2;
+                    let dp = (3.0 * lam - 2.0 * t) * lam + cc;
+                    let step = p / dp;
+                    lam -= step;
+                    if step.abs() <= 4.0 * f64::EPSILON * lam {
+                        converged = true;
+                        break;
+                    }
+                }
+                let sigma = det[h].abs() / (cc - lam * (t - lam)).sqrt();
+                if !converged || !(sigma > tol.rank_atol) {
+                    f(Outcome::NeedsSvd(mask));
+                    continue;
+                }
+                SetResult {
+                    leg: 0,
+                    joints: mask,
+                    rank: 3,
+                    sigma_min: sigma,
+                    relative_manipulability: det[h].abs() / prod_j,
+                    verdict: Verdict::Full,
+                }
+            }
+            2 => {
+                let a = (!mask & 0xf).trailing_zeros() as usize;
+                let bb = 3 - ((!mask & 0xf) << 12).leading_zeros() as usize;
+                let pi = PAIR[a][bb];
+                let t = n2[a] + n2[bb];
+                let xx = x2[pi];
+                let disc = (t * t - 4.0 * xx).max(0.0).sqrt();
+                let s1sq = 0.5 * (t + disc);
+                let s2sq = 2.0 * xx / (t + disc);
+                if !(s2sq > sw2 * s1sq && s2sq.sqrt() > tol.rank_atol) {
+                    f(Outcome::NeedsSvd(mask));
+                    continue;
+                }
+                let n = &x[pi];
+                let k = dot(n, &lost) / xx;
+                let dv = [n[0] * k, n[1] * k, n[2] * k];
+                SetResult {
+                    leg: 0,
+                    joints: mask,
+                    rank: 2,
+                    sigma_min: 0.0,
+                    relative_manipulability: 0.0,
+                    verdict: full_if(&dv, &lost),
+                }
+            }
+            3 => {
+                let a = (!mask & 0xf).trailing_zeros() as usize;
+                if !(n2[a].sqrt() > tol.rank_atol) {
+                    f(Outcome::NeedsSvd(mask));
+                    continue;
+                }
+                let k = dot(&c[a], &lost) / n2[a];
+                let dv = [
+                    lost[0] - c[a][0] * k,
+                    lost[1] - c[a][1] * k,
+                    lost[2] - c[a][2] * k,
+                ];
+                SetResult {
+                    leg: 0,
+                    joints: mask,
+                    rank: 1,
+                    sigma_min: 0.0,
+                    relative_manipulability: 0.0,
+                    verdict: full_if(&dv, &lost),
+                }
+            }
+            _ => SetResult {
+                leg: 0,
+                joints: mask,
+                rank: 0,
+                sigma_min: 0.0,
+                relative_manipulability: 0.0,
+                verdict: full_if(&lost, &lost),
+            },
+        };
+        f(Outcome::Done(out));
+    }
+    true
+}

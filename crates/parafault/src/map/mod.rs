@@ -1,0 +1,460 @@
+//! Fault-tolerance maps of the workspace: at every pose of an x-y grid (the other pose
+//! coordinates fixed), every leg and every set of up to `K` jammed joints of that leg,
+//! the rank of the reduced Jacobian `J_f` (eq. 7), its `M`-th singular value `sigma_min`
+//! (sec. 3.2), the relative manipulability `prod sigma(J_f) / prod sigma(J)` and the
+//! verdict of sec. 3.1 for the required twist `V` (`dV_r = 0`, eq. 11, with
+//! `q_dot = J^# V`, eq. 24, and the jammed joints at zero velocity, eq. 27).
+//!
+//! Two evaluation paths give the same numbers:
+//! - [`kernel`]: a fixed-size, allocation-free closed form for planar legs of the 3-PRPR
+//!   type (a held prismatic joint, then revolute - prismatic - revolute), detected from
+//!   the leg's data and checked against [`Leg::forward`] and [`Leg::jacobian`] before it
+//!   is used; it switches to the SVD of [`crate::linalg`] where a matrix is ill
+//!   conditioned (see [`MapOptions::svd_switch`]);
+//! - the general path: [`Leg::inverse`] (Newton), [`crate::recovery::recover_from_rates`]
+//!   and [`crate::linalg::singular_values`], for every other leg.
+//!
+//! Decision rules (one set, used on both paths, those of [`Tolerances`]): a singular
+//! value counts when `sigma > max(rank_atol, rank_rtol sigma_1)`; a failure set is fully
+//! recoverable when every component of `dV_r` satisfies
+//! `|dV_r,k| <= zero_atol + zero_rtol (|V|_inf + |J (q_dot - q_dot_f)|_inf + |J q_dot|_inf)`,
+//! the rule of [`crate::recovery`].
+
+pub mod accum;
+pub mod grid;
+pub mod kernel;
+
+use nalgebra::SVector;
+use rayon::prelude::*;
+use thiserror::Error;
+
+use crate::failure::JointFailure;
+use crate::leg::{Leg, LegJacobian};
+use crate::linalg::{kth_singular_value, singular_values};
+use crate::manipulator::Manipulator;
+use crate::recovery::{
+    joint_rates, recover_from_rates, to_dmatrix, RecoveryError, RecoveryOptions, Verdict,
+};
+use crate::screw::{pose_from_coords, Twist};
+
+pub use grid::{Axis, Grid, Shard};
+
+/// Errors of a map.
+#[derive(Debug, Error, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum MapError {
+    /// An axis `MIN:MAX:N` that holds no points or is not increasing.
+    #[error("axis {min}:{max}:{n} must have finite MIN < MAX and N >= 2, or N = 1")]
+    BadAxis {
+        /// First value.
+        min: f64,
+        /// Last value.
+        max: f64,
+        /// Number of points.
+        n: usize,
+    },
+    /// A shard `I/N` with `I` outside `1..=N`.
+    #[error("shard {index}/{count} must have 1 <= I <= N")]
+    BadShard {
+        /// Part, from 1.
+        index: usize,
+        /// Number of parts.
+        count: usize,
+    },
+    /// The number of jammed joints per set must be at least 1.
+    #[error("--failures must be at least 1 (got {0})")]
+    BadFailureCount(usize),
+    /// A leg with more joints than the map handles (failure sets are bit masks).
+    #[error("leg {leg} has {joints} joints; maps handle at most 16")]
+    TooManyJoints {
+        /// Leg number, from 1.
+        leg: usize,
+        /// Its joints.
+        joints: usize,
+    },
+    /// A non-finite twist or fixed pose coordinate.
+    #[error("non-finite value in {0}")]
+    NonFinite(&'static str),
+    /// The recovery computation failed on the general path.
+    #[error("pose index {pose}, leg {leg}: {source}")]
+    Recovery {
+        /// Pose index in the grid.
+        pose: usize,
+        /// Leg number, from 1.
+        leg: usize,
+        /// What failed.
+        source: RecoveryError,
+    },
+}
+
+/// What a map computes, besides the grid.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MapOptions<const M: usize> {
+    /// Required platform twist `V` at P in the base frame (m/s, rad/s).
+    pub twist: Twist<M>,
+    /// Largest number of jammed joints in a failure set (`K`, at least 1; default 2).
+    pub max_failures: usize,
+    /// Task coordinates of every pose (see [`crate::screw::pose_from_coords`]);
+    /// components 0 and 1 (x and y, m) are replaced by the grid's.
+    pub fixed: SVector<f64, M>,
+    /// Where the fast kernel hands a matrix to the SVD: when its smallest singular value
+    /// may be below `svd_switch * sigma_1` (a conditioning switch, not a decision
+    /// tolerance: both paths decide with [`Tolerances`]). Default `1e-6`.
+    pub svd_switch: f64,
+    /// Use the fast kernel where a leg allows it (default true; false forces the general
+    /// path, for comparisons).
+    pub fast: bool,
+}
+
+impl<const M: usize> MapOptions<M> {
+    /// Options with the defaults: `K = 2`, `svd_switch = 1e-6`, fast kernel on.
+    pub fn new(twist: Twist<M>, fixed: SVector<f64, M>) -> Self {
+        MapOptions {
+            twist,
+            max_failures: 2,
+            fixed,
+            svd_switch: 1e-6,
+            fast: true,
+        }
+    }
+}
+
+/// One failure set of one leg at one pose.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SetResult {
+    /// Leg index, from 0.
+    pub leg: usize,
+    /// Jammed joints as a bit mask (bit k = joint k, from 0).
+    pub joints: u16,
+    /// Rank of `J_f` (eq. 7).
+    pub rank: u8,
+    /// `M`-th singular value of `J_f` (0 when fewer than `M` columns are left).
+    pub sigma_min: f64,
+    /// `prod sigma(J_f) / prod sigma(J)` over the `M` singular values (0 when the leg
+    /// itself is singular, rank `J < M`).
+    pub relative_manipulability: f64,
+    /// Whether the healthy joints of the leg recover `V` fully (eq. 11).
+    pub verdict: Verdict,
+}
+
+impl SetResult {
+    /// Number of jammed joints.
+    pub fn size(&self) -> u32 {
+        self.joints.count_ones()
+    }
+}
+
+/// The per-pose summary a map row holds.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct PoseResult {
+    /// Whether every leg reaches the pose (within its joint ranges).
+    pub reachable: bool,
+    /// Smallest `sigma_min` over the single-joint failures of every leg (0 if unreachable).
+    pub worst_sigma_min: f64,
+    /// Smallest relative manipulability over the single-joint failures (0 if unreachable).
+    pub min_relative_manipulability: f64,
+    /// Number of failure sets (all legs, all sizes up to `K`) fully recovered.
+    pub n_full: u32,
+    /// Whether every single-joint failure of every leg is fully recovered.
+    pub all_single_full: bool,
+}
+
+#[allow(clippy::large_enum_variant)] // a few per sweep
+enum LegPath {
+    Fast(kernel::PrprLeg),
+    General,
+}
+
+/// A configured sweep of one manipulator over a grid.
+pub struct Sweep<'a, const M: usize> {
+    robot: &'a Manipulator<M>,
+    opts: MapOptions<M>,
+    grid: Grid,
+    paths: Vec<LegPath>,
+    sets: Vec<Vec<u16>>,
+}
+
+/// All subsets of `0..l` with 1 to `k` elements as bit masks, by size, then in
+/// lexicographic order (`{0}, {1}, .., {0,1}, {0,2}, ..`, as `itertools.combinations`).
+pub fn failure_sets(l: usize, k: usize) -> Vec<u16> {
+    let mut out = Vec::new();
+    for size in 1..=k.min(l) {
+        let mut combo: Vec<usize> = (0..size).collect();
+        loop {
+            out.push(combo.iter().fold(0u16, |m, &j| m | (1 << j)));
+            // next combination
+            let mut i = size;
+            loop {
+                if i == 0 {
+                    break;
+                }
+                i -= 1;
+                if combo[i] < l - size + i {
+                    combo[i] += 1;
+                    for j in i + 1..size {
+                        combo[j] = combo[j - 1] + 1;
+                    }
+                    i = usize::MAX;
+                    break;
+                }
+            }
+            if i != usize::MAX {
+                break;
+            }
+        }
+    }
+    out
+}
+
+impl<'a, const M: usize> Sweep<'a, M> {
+    /// Checks the options and chooses the evaluation path of each leg.
+    pub fn new(
+        robot: &'a Manipulator<M>,
+        grid: Grid,
+        opts: MapOptions<M>,
+    ) -> Result<Self, MapError> {
+        if opts.max_failures == 0 {
+            return Err(MapError::BadFailureCount(0));
+        }
+        if opts.twist.iter().any(|x| !x.is_finite()) {
+            return Err(MapError::NonFinite("the twist"));
+        }
+        if opts.fixed.iter().any(|x| !x.is_finite()) {
+            return Err(MapError::NonFinite("the fixed pose coordinates"));
+        }
+        let mut paths = Vec::new();
+        let mut sets = Vec::new();
+        for (i, leg) in robot.legs().iter().enumerate() {
+            if leg.len() > 16 {
+                return Err(MapError::TooManyJoints {
+                    leg: i + 1,
+                    joints: leg.len(),
+                });
+            }
+            sets.push(failure_sets(leg.len(), opts.max_failures));
+            let fast = if opts.fast && M == 3 {
+                kernel::PrprLeg::detect(leg, opts.fixed[M - 1])
+            } else {
+                None
+            };
+            paths.push(match fast {
+                Some(k) => LegPath::Fast(k),
+                None => LegPath::General,
+            });
+        }
+        Ok(Sweep {
+            robot,
+            opts,
+            grid,
+            paths,
+            sets,
+        })
+    }
+
+    /// The grid.
+    pub fn grid(&self) -> &Grid {
+        &self.grid
+    }
+
+    /// The options.
+    pub fn options(&self) -> &MapOptions<M> {
+        &self.opts
+    }
+
+    /// Whether leg `leg` (from 0) runs on the fast kernel.
+    pub fn is_fast(&self, leg: usize) -> bool {
+        matches!(self.paths.get(leg), Some(LegPath::Fast(_)))
+    }
+
+    /// Number of failure sets per pose (all legs).
+    pub fn sets_per_pose(&self) -> usize {
+        self.sets.iter().map(|s| s.len()).sum()
+    }
+
+    /// Task coordinates of pose index `p`.
+    pub fn coords(&self, p: usize) -> SVector<f64, M> {
+        let (x, y) = self.grid.point(p);
+        let mut c = self.opts.fixed;
+        c[0] = x;
+        c[1] = y;
+        c
+    }
+
+    /// Every failure set at pose `p`, handed to `f` leg by leg in [`failure_sets`] order;
+    /// returns whether the pose is reachable (nothing is handed on when it is not).
+    pub fn visit(&self, p: usize, f: &mut impl FnMut(SetResult)) -> Result<bool, MapError> {
+        let c = self.coords(p);
+        // Reachability first: no set is reported for a pose some leg cannot reach.
+        let mut fast_cols: [Option<kernel::LegState>; 8] = [None; 8];
+        let mut general_j: Vec<(usize, LegJacobian<M>)> = Vec::new();
+        for (i, (leg, path)) in self.robot.legs().iter().zip(&self.paths).enumerate() {
+            match path {
+                LegPath::Fast(k) => match k.solve(c[0], c[1]) {
+                    Some(s) if i < fast_cols.len() => fast_cols[i] = Some(s),
+                    Some(_) => general_j.push((i, k.jacobian::<M>(c[0], c[1]))),
+                    None => return Ok(false),
+                },
+                LegPath::General => match self.general_jacobian(leg, i, &c) {
+                    Some(j) => general_j.push((i, j)),
+                    None => return Ok(false),
+                },
+            }
+        }
+        let tol = &self.robot.tolerances;
+        for (i, path) in self.paths.iter().enumerate() {
+            if let (LegPath::Fast(k), Some(Some(s))) = (path, fast_cols.get(i)) {
+                let sets = &self.sets[i];
+                let mut failed: Option<MapError> = None;
+                let done = kernel::eval_sets(
+                    s,
+                    &Twist::<3>::from_fn(|r, _| self.opts.twist[r]),
+                    sets,
+                    tol,
+                    self.opts.svd_switch,
+                    &mut |o| match o {
+                        kernel::Outcome::Done(r) => f(SetResult { leg: i, ..r }),
+                        kernel::Outcome::NeedsSvd(mask) => {
+                            if failed.is_none() {
+                                let j = k.jacobian::<M>(c[0], c[1]);
+                                if let Err(e) = self.general_sets(p, i, &j, Some(mask), f) {
+                                    failed = Some(e);
+                                }
+                            }
+                        }
+                    },
+                );
+                if let Some(e) = failed {
+                    return Err(e);
+                }
+                if !done {
+                    // Ill-conditioned healthy leg: the whole leg on the SVD path.
+                    let j = k.jacobian::<M>(c[0], c[1]);
+                    self.general_sets(p, i, &j, None, f)?;
+                }
+            } else if let Some((_, j)) = general_j.iter().find(|(l, _)| *l == i) {
+                self.general_sets(p, i, j, None, f)?;
+            }
+        }
+        Ok(true)
+    }
+
+    fn general_jacobian(&self, leg: &Leg, i: usize, c: &SVector<f64, M>) -> Option<LegJacobian<M>> {
+        let pose = pose_from_coords(c);
+        let fixed = vec![None; leg.len()];
+        let q = leg
+            .inverse(i, &pose, M, &fixed, None, &self.robot.tolerances)
+            .ok()?;
+        Some(leg.jacobian::<M>(q.as_slice()))
+    }
+
+    /// The library path for the sets of leg `i` with Jacobian `j` (only the sets in
+    /// `only` when given).
+    pub(crate) fn general_sets(
+        &self,
+        p: usize,
+        i: usize,
+        j: &LegJacobian<M>,
+        only: Option<u16>,
+        f: &mut impl FnMut(SetResult),
+    ) -> Result<(), MapError> {
+        let err = |source| MapError::Recovery {
+            pose: p,
+            leg: i + 1,
+            source,
+        };
+        let ropts = RecoveryOptions {
+            weights: None,
+            lambda: None,
+            tolerances: self.robot.tolerances,
+        };
+        let v = &self.opts.twist;
+        let q_dot = joint_rates(j, v, &ropts).map_err(err)?;
+        let sv = singular_values(&to_dmatrix(j)).map_err(|e| err(e.into()))?;
+        let tol = &self.robot.tolerances;
+        let full_rank =
+            kth_singular_value(&sv, M) > tol.rank_threshold(sv.get(0).copied().unwrap_or(0.0));
+        let prod_j: f64 = (1..=M).map(|k| kth_singular_value(&sv, k)).product();
+        let mut failures = Vec::with_capacity(16);
+        for &mask in &self.sets[i] {
+            if only.is_some_and(|o| o != mask) {
+                continue;
+            }
+            failures.clear();
+            failures.extend(
+                (0..j.ncols())
+                    .filter(|k| mask & (1 << k) != 0)
+                    .map(JointFailure::jam),
+            );
+            let r = recover_from_rates(j, v, &q_dot, &failures, &ropts).map_err(err)?;
+            let svf = singular_values(&to_dmatrix(&r.j_f)).map_err(|e| err(e.into()))?;
+            let prod_f: f64 = (1..=M).map(|k| kth_singular_value(&svf, k)).product();
+            f(SetResult {
+                leg: i,
+                joints: mask,
+                rank: r.rank_f as u8,
+                sigma_min: kth_singular_value(&svf, M),
+                relative_manipulability: if full_rank { prod_f / prod_j } else { 0.0 },
+                verdict: r.verdict,
+            });
+        }
+        Ok(())
+    }
+
+    /// The per-pose summary of pose index `p`.
+    pub fn evaluate(&self, p: usize) -> Result<PoseResult, MapError> {
+        let mut worst = f64::INFINITY;
+        let mut min_rel = f64::INFINITY;
+        let mut n_full = 0u32;
+        let mut all_single = true;
+        let reachable = self.visit(p, &mut |r: SetResult| {
+            let full = r.verdict == Verdict::Full;
+            n_full += full as u32;
+            if r.joints.count_ones() == 1 {
+                worst = worst.min(r.sigma_min);
+                min_rel = min_rel.min(r.relative_manipulability);
+                all_single &= full;
+            }
+        })?;
+        if !reachable {
+            return Ok(PoseResult::default());
+        }
+        Ok(PoseResult {
+            reachable,
+            worst_sigma_min: if worst.is_finite() { worst } else { 0.0 },
+            min_relative_manipulability: if min_rel.is_finite() { min_rel } else { 0.0 },
+            n_full,
+            all_single_full: all_single,
+        })
+    }
+
+    /// Every failure set at pose `p` (allocates; for reports and tests).
+    pub fn evaluate_sets(&self, p: usize) -> Result<Option<Vec<SetResult>>, MapError> {
+        let mut out = Vec::new();
+        let reachable = self.visit(p, &mut |r| out.push(r))?;
+        Ok(reachable.then_some(out))
+    }
+
+    /// Summaries of poses `start .. start + out.len()`, one thread.
+    pub fn evaluate_into(&self, start: usize, out: &mut [PoseResult]) -> Result<(), MapError> {
+        for (k, o) in out.iter_mut().enumerate() {
+            *o = self.evaluate(start + k)?;
+        }
+        Ok(())
+    }
+
+    /// Summaries of poses `start .. start + out.len()` on the current rayon pool, in
+    /// chunks of `chunk` poses.
+    pub fn par_evaluate_into(
+        &self,
+        start: usize,
+        out: &mut [PoseResult],
+        chunk: usize,
+    ) -> Result<(), MapError>
+    where
+        Self: Sync,
+    {
+        out.par_chunks_mut(chunk.max(1))
+            .enumerate()
+            .try_for_each(|(c, part)| self.evaluate_into(start + c * chunk.max(1), part))
+    }
+}
