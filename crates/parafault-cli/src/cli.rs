@@ -21,6 +21,10 @@ pub enum Command {
     Check(CheckArgs),
     /// Sec. 3 of the paper at one pose: lost twist, verdict, correctional joint velocities.
     Recover(RecoverArgs),
+    /// Fault-tolerance map of the workspace: every pose of an x-y grid, every failure set.
+    Map(MapArgs),
+    /// Join the parts of `map --shard I/N` into the files of a single run.
+    MapMerge(MapMergeArgs),
 }
 
 /// `parafault check`.
@@ -81,4 +85,61 @@ pub struct RecoverArgs {
     /// One JSON object on stdout instead of the table.
     #[arg(long)]
     pub json: bool,
+}
+
+/// `parafault map`.
+#[derive(Debug, Args)]
+pub struct MapArgs {
+    /// Built-in model name (see `parafault models`) or path to a TOML model file.
+    pub model: String,
+    /// Platform x positions MIN:MAX:N (m): N points from MIN to MAX inclusive.
+    #[arg(long, allow_hyphen_values = true, value_name = "MIN:MAX:N")]
+    pub x: String,
+    /// Platform y positions MIN:MAX:N (m).
+    #[arg(long, allow_hyphen_values = true, value_name = "MIN:MAX:N")]
+    pub y: String,
+    /// Platform orientation (degrees): phi for planar models, yaw for spatial ones.
+    #[arg(
+        long,
+        allow_hyphen_values = true,
+        default_value = "0",
+        value_name = "DEG"
+    )]
+    pub phi: String,
+    /// Spatial models: the other fixed pose coordinates, e.g. z=0.4,roll=5,pitch=0 (m,
+    /// degrees; default 0).
+    #[arg(long, allow_hyphen_values = true, value_name = "z=..,roll=..,pitch=..")]
+    pub fix: Option<String>,
+    /// Required platform twist at P in the base frame: planar VX,VY,WZ (m/s, rad/s);
+    /// spatial VX,VY,VZ,WX,WY,WZ.
+    #[arg(long, allow_hyphen_values = true, value_name = "VX,VY,WZ")]
+    pub twist: String,
+    /// Largest number of jammed joints per failure set (all sets of 1..=K joints per leg).
+    #[arg(long, default_value_t = 2, value_name = "K")]
+    pub failures: usize,
+    /// Also count the sets still fully recoverable within the joint velocity limits.
+    #[arg(long)]
+    pub limits: bool,
+    /// Output directory (map.csv, map.parquet, summary.json, sigma_min.png,
+    /// recoverable.png), written whole or not at all.
+    #[arg(long, value_name = "DIR")]
+    pub out: std::path::PathBuf,
+    /// Worker threads (default: all cores).
+    #[arg(long, value_name = "T")]
+    pub threads: Option<usize>,
+    /// Compute only part I of N contiguous parts of the grid (I from 1); join the parts
+    /// with `parafault map-merge`.
+    #[arg(long, value_name = "I/N")]
+    pub shard: Option<String>,
+}
+
+/// `parafault map-merge`.
+#[derive(Debug, Args)]
+pub struct MapMergeArgs {
+    /// Output directories of `parafault map --shard I/N`, one per part, any order.
+    #[arg(required = true, value_name = "DIR")]
+    pub parts: Vec<std::path::PathBuf>,
+    /// Output directory: the same files a single run writes.
+    #[arg(long, value_name = "DIR")]
+    pub out: std::path::PathBuf,
 }

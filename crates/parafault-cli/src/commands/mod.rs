@@ -1,5 +1,8 @@
 //! One module per subcommand.
 
 pub mod check;
+pub mod map;
+pub mod map_merge;
+pub mod map_plot;
 pub mod models;
 pub mod recover;

@@ -1,0 +1,481 @@
+//! `parafault map`: the fault-tolerance map of a workspace slice (issue 6). Poses are
+//! computed in batches on a rayon pool and streamed, in grid order, to `map.csv`,
+//! `map.parquet` (row groups of fixed size), fixed-bin histograms and a fixed-size
+//! raster, so memory stays flat as the grid grows; the directory is written whole or not
+//! at all.
+
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::Path;
+use std::sync::Arc;
+
+use anyhow::{Context, Result};
+use parafault::manipulator::Manipulator;
+use parafault::map::accum::{Histogram, MapStats};
+use parafault::map::{Axis, Grid, MapOptions, PoseResult, Shard, Sweep};
+use parafault::model::AnyManipulator;
+use parafault::nalgebra::SVector;
+use parquet::data_type::{BoolType, DoubleType, Int32Type};
+use parquet::file::properties::WriterProperties;
+use parquet::file::writer::SerializedFileWriter;
+use serde_json::{json, Value};
+
+use crate::cli::MapArgs;
+use crate::input::{self, bad};
+use crate::outln;
+use crate::progress::Progress;
+
+/// Cells per axis of the heatmap raster (memory: 2 x 800 x 800 x 4 bytes at most).
+pub const RASTER_CELLS: usize = 800;
+/// Rows per parquet row group (and per CSV flush).
+const ROW_GROUP: usize = 65_536;
+/// Poses per batch and thread.
+const BATCH_PER_THREAD: usize = 16_384;
+
+/// Runs the command.
+pub fn run(a: &MapArgs) -> Result<()> {
+    let model = input::load_model(&a.model)?;
+    match &model.manipulator {
+        AnyManipulator::Planar(m) => run_m(m, a),
+        AnyManipulator::Spatial(m) => run_m(m, a),
+    }
+}
+
+/// `MIN:MAX:N` of flag `flag`.
+pub fn axis(flag: &str, text: &str) -> Result<Axis> {
+    let parts: Vec<&str> = text.split(':').collect();
+    let msg = || {
+        bad(format!(
+            "{flag}: expected MIN:MAX:N (m, m, number of points), got '{text}'"
+        ))
+    };
+    if parts.len() != 3 {
+        return Err(msg());
+    }
+    let min: f64 = parts[0].trim().parse().map_err(|_| msg())?;
+    let max: f64 = parts[1].trim().parse().map_err(|_| msg())?;
+    let n: usize = parts[2].trim().parse().map_err(|_| msg())?;
+    Axis::new(min, max, n).map_err(|e| bad(format!("{flag}: {e}")))
+}
+
+/// `I/N` of `--shard`.
+pub fn shard(text: &str) -> Result<Shard> {
+    let msg = || {
+        bad(format!(
+            "--shard: expected I/N with 1 <= I <= N, got '{text}'"
+        ))
+    };
+    let (i, n) = text.split_once('/').ok_or_else(msg)?;
+    let i: usize = i.trim().parse().map_err(|_| msg())?;
+    let n: usize = n.trim().parse().map_err(|_| msg())?;
+    Shard::new(i, n).map_err(|_| msg())
+}
+
+/// The fixed task coordinates: planar `[0, 0, phi]`; spatial `[0, 0, z, roll, pitch, yaw]`.
+fn fixed_coords<const M: usize>(a: &MapArgs) -> Result<SVector<f64, M>> {
+    let phi = input::number("--phi", &a.phi, "degrees")?.to_radians();
+    let mut c = SVector::<f64, M>::zeros();
+    c[M - 1] = phi;
+    match (&a.fix, M) {
+        (None, _) => {}
+        (Some(_), 3) => {
+            return Err(bad(
+                "--fix: only spatial models have other pose coordinates (planar: use --phi)",
+            ))
+        }
+        (Some(text), _) => {
+            for item in text.split(',') {
+                let (k, v) = item
+                    .split_once('=')
+                    .ok_or_else(|| bad(format!("--fix: expected NAME=VALUE, got '{item}'")))?;
+                let (idx, what) = match k.trim() {
+                    "z" => (2, "m"),
+                    "roll" => (3, "degrees"),
+                    "pitch" => (4, "degrees"),
+                    other => {
+                        return Err(bad(format!(
+                            "--fix: unknown coordinate '{other}' (z, roll or pitch; yaw is --phi)"
+                        )))
+                    }
+                };
+                let x = input::number("--fix", v, what)?;
+                c[idx] = if idx == 2 { x } else { x.to_radians() };
+            }
+        }
+    }
+    Ok(c)
+}
+
+/// Everything that identifies a map (shards of one map agree on it).
+pub fn metadata<const M: usize>(robot: &Manipulator<M>, sweep: &Sweep<M>, shard: Shard) -> Value {
+    let g = sweep.grid();
+    let o = sweep.options();
+    let t = &robot.tolerances;
+    json!({
+        "model": robot.name(),
+        "grid": {
+            "x": {"min": g.x.min, "max": g.x.max, "n": g.x.n},
+            "y": {"min": g.y.min, "max": g.y.max, "n": g.y.n},
+            "order": "x fastest: row = iy * nx + ix",
+        },
+        "fixed_coordinates": o.fixed.iter().copied().collect::<Vec<f64>>(),
+        "phi_rad": o.fixed[M - 1],
+        "twist": o.twist.iter().copied().collect::<Vec<f64>>(),
+        "max_failures": o.max_failures,
+        "failure_mode": "jam",
+        "sets_per_pose": sweep.sets_per_pose(),
+        "limits": false,
+        "fast_kernel_legs": (0..robot.legs().len()).filter(|&i| sweep.is_fast(i)).map(|i| i + 1).collect::<Vec<_>>(),
+        "tolerances": {"rank_atol": t.rank_atol, "rank_rtol": t.rank_rtol, "zero_atol": t.zero_atol, "zero_rtol": t.zero_rtol},
+        "shard": {"index": shard.index, "count": shard.count},
+    })
+}
+
+fn hist_json(h: &Histogram) -> Value {
+    json!({
+        "bins": {"lo": h.lo, "hi": h.hi, "count": h.counts.len(), "log10": h.log},
+        "counts": h.counts, "under": h.under, "over": h.over,
+        "n": h.n, "min": if h.n > 0 { json!(h.min) } else { Value::Null },
+        "max": if h.n > 0 { json!(h.max) } else { Value::Null },
+        "mean": h.mean(),
+    })
+}
+
+/// The summary.json of a map with metadata `meta` and statistics `s`.
+pub fn summary(meta: &Value, first: usize, end: usize, s: &MapStats) -> Value {
+    let mut v = meta.clone();
+    v["poses"] = json!(s.poses);
+    v["pose_range"] = json!([first, end]);
+    v["reachable"] = json!(s.reachable);
+    v["single_fault_tolerant"] = json!(s.single_fault_tolerant);
+    v["fraction_single_fault_tolerant"] = json!(s.fault_tolerant_fraction());
+    v["fraction_single_fault_tolerant_within_limits"] = Value::Null;
+    v["distributions"] = json!({
+        "worst_sigma_min": hist_json(&s.sigma_min),
+        "min_relative_manipulability": hist_json(&s.relative_manipulability),
+        "n_full": hist_json(&s.n_full),
+    });
+    v
+}
+
+/// One output row, as written and as read back by `map-merge`.
+#[derive(Clone, Copy, Debug)]
+pub struct Row {
+    /// Grid point (m, m) and orientation (rad).
+    pub x: f64,
+    /// See `x`.
+    pub y: f64,
+    /// See `x`.
+    pub phi: f64,
+    /// The measures.
+    pub r: PoseResult,
+}
+
+/// The streaming writers of map.csv, map.parquet and the statistics.
+pub struct Writers {
+    csv: BufWriter<File>,
+    line: String,
+    pq: SerializedFileWriter<BufWriter<File>>,
+    cols: Columns,
+    /// Statistics and rasters.
+    pub stats: MapStats,
+    grid: Grid,
+}
+
+#[derive(Default)]
+struct Columns {
+    x: Vec<f64>,
+    y: Vec<f64>,
+    phi: Vec<f64>,
+    reachable: Vec<bool>,
+    sigma: Vec<f64>,
+    rel: Vec<f64>,
+    n_full: Vec<i32>,
+    sft: Vec<bool>,
+    def: Vec<i16>,
+}
+
+const CSV_HEADER: &str =
+    "x,y,phi,reachable,worst_sigma_min,min_relative_manipulability,n_full,single_fault_tolerant";
+
+const SCHEMA: &str = "message map {
+  REQUIRED DOUBLE x;
+  REQUIRED DOUBLE y;
+  REQUIRED DOUBLE phi;
+  REQUIRED BOOLEAN reachable;
+  OPTIONAL DOUBLE worst_sigma_min;
+  OPTIONAL DOUBLE min_relative_manipulability;
+  OPTIONAL INT32 n_full;
+  OPTIONAL BOOLEAN single_fault_tolerant;
+}";
+
+impl Writers {
+    /// Creates the files in `dir`.
+    pub fn new(dir: &Path, grid: Grid, sets: usize) -> Result<Self> {
+        let mut csv = BufWriter::with_capacity(
+            1 << 20,
+            File::create(dir.join("map.csv")).context("cannot create map.csv")?,
+        );
+        writeln!(csv, "{CSV_HEADER}")?;
+        let schema = Arc::new(
+            parquet::schema::parser::parse_message_type(SCHEMA).context("parquet schema")?,
+        );
+        let props = Arc::new(WriterProperties::builder().build());
+        let file = BufWriter::with_capacity(
+            1 << 20,
+            File::create(dir.join("map.parquet")).context("cannot create map.parquet")?,
+        );
+        let pq = SerializedFileWriter::new(file, schema, props).context("map.parquet")?;
+        Ok(Writers {
+            csv,
+            line: String::with_capacity(256),
+            pq,
+            cols: Columns::default(),
+            stats: MapStats::new(&grid, sets, RASTER_CELLS),
+            grid,
+        })
+    }
+
+    /// Appends the row of pose index `p`.
+    pub fn push(&mut self, p: usize, row: &Row) -> Result<()> {
+        use std::fmt::Write as _;
+        let (ix, iy) = self.grid.indices(p);
+        self.stats.add(ix, iy, &row.r);
+        let r = &row.r;
+        self.line.clear();
+        if r.reachable {
+            let _ = writeln!(
+                self.line,
+                "{:?},{:?},{:?},true,{:?},{:?},{},{}",
+                row.x,
+                row.y,
+                row.phi,
+                r.worst_sigma_min,
+                r.min_relative_manipulability,
+                r.n_full,
+                r.all_single_full
+            );
+        } else {
+            let _ = writeln!(self.line, "{:?},{:?},{:?},false,,,,", row.x, row.y, row.phi);
+        }
+        self.csv.write_all(self.line.as_bytes())?;
+        let c = &mut self.cols;
+        c.x.push(row.x);
+        c.y.push(row.y);
+        c.phi.push(row.phi);
+        c.reachable.push(r.reachable);
+        c.def.push(r.reachable as i16);
+        if r.reachable {
+            c.sigma.push(r.worst_sigma_min);
+            c.rel.push(r.min_relative_manipulability);
+            c.n_full.push(r.n_full as i32);
+            c.sft.push(r.all_single_full);
+        }
+        if c.x.len() >= ROW_GROUP {
+            self.flush_group()?;
+        }
+        Ok(())
+    }
+
+    fn flush_group(&mut self) -> Result<()> {
+        let c = std::mem::take(&mut self.cols);
+        if c.x.is_empty() {
+            self.cols = c;
+            return Ok(());
+        }
+        let mut rg = self.pq.next_row_group()?;
+        let mut k = 0;
+        while let Some(mut col) = rg.next_column()? {
+            match k {
+                0 => col.typed::<DoubleType>().write_batch(&c.x, None, None)?,
+                1 => col.typed::<DoubleType>().write_batch(&c.y, None, None)?,
+                2 => col.typed::<DoubleType>().write_batch(&c.phi, None, None)?,
+                3 => col
+                    .typed::<BoolType>()
+                    .write_batch(&c.reachable, None, None)?,
+                4 => col
+                    .typed::<DoubleType>()
+                    .write_batch(&c.sigma, Some(&c.def), None)?,
+                5 => col
+                    .typed::<DoubleType>()
+                    .write_batch(&c.rel, Some(&c.def), None)?,
+                6 => col
+                    .typed::<Int32Type>()
+                    .write_batch(&c.n_full, Some(&c.def), None)?,
+                _ => col
+                    .typed::<BoolType>()
+                    .write_batch(&c.sft, Some(&c.def), None)?,
+            };
+            col.close()?;
+            k += 1;
+        }
+        rg.close()?;
+        let mut c = c;
+        for v in [&mut c.x, &mut c.y, &mut c.phi, &mut c.sigma, &mut c.rel] {
+            v.clear();
+        }
+        c.reachable.clear();
+        c.n_full.clear();
+        c.sft.clear();
+        c.def.clear();
+        self.cols = c;
+        Ok(())
+    }
+
+    /// Flushes and closes the files; returns the statistics.
+    pub fn finish(mut self) -> Result<MapStats> {
+        self.flush_group()?;
+        self.csv.flush().context("map.csv")?;
+        self.pq.close().context("map.parquet")?;
+        Ok(self.stats)
+    }
+}
+
+/// Writes summary.json and the heatmaps next to the finished rows.
+pub fn finish_dir(
+    dir: &Path,
+    meta: &Value,
+    range: std::ops::Range<usize>,
+    stats: &MapStats,
+    legs: &[parafault::leg::Leg],
+    grid: &Grid,
+) -> Result<()> {
+    let s = summary(meta, range.start, range.end, stats);
+    let text = serde_json::to_string_pretty(&s)? + "\n";
+    std::fs::write(dir.join("summary.json"), text).context("cannot write summary.json")?;
+    let sets = meta["sets_per_pose"].as_u64().unwrap_or(0) as usize;
+    crate::commands::map_plot::heatmaps(dir, stats, grid, legs, sets)
+}
+
+fn run_m<const M: usize>(robot: &Manipulator<M>, a: &MapArgs) -> Result<()> {
+    if a.limits {
+        return Err(bad(
+            "--limits: recovery within joint velocity limits is not available in this build yet (issue 3); run without --limits",
+        ));
+    }
+    let grid = Grid {
+        x: axis("--x", &a.x)?,
+        y: axis("--y", &a.y)?,
+    };
+    let twist = input::twist::<M>("--twist", &a.twist)?;
+    if a.failures == 0 {
+        return Err(bad("--failures: must be at least 1"));
+    }
+    let mut opts = MapOptions::new(twist, fixed_coords::<M>(a)?);
+    opts.max_failures = a.failures;
+    let shard = a
+        .shard
+        .as_deref()
+        .map(shard)
+        .transpose()?
+        .unwrap_or_else(Shard::whole);
+    let threads = match a.threads {
+        Some(0) => return Err(bad("--threads: must be at least 1")),
+        Some(t) => t,
+        None => std::thread::available_parallelism()
+            .map(|n| n.get())
+            .unwrap_or(1),
+    };
+    let sweep = Sweep::new(robot, grid, opts).map_err(|e| bad(e.to_string()))?;
+    let meta = metadata(robot, &sweep, shard);
+    let range = shard.range(grid.len());
+    let start = std::time::Instant::now();
+    let stats = crate::atomic::write_dir(&a.out, |dir| {
+        let mut w = Writers::new(dir, grid, sweep.sets_per_pose())?;
+        compute(&sweep, range.clone(), threads, &mut w)?;
+        let stats = w.finish()?;
+        finish_dir(dir, &meta, range.clone(), &stats, robot.legs(), &grid)?;
+        Ok(stats)
+    })?;
+    let secs = start.elapsed().as_secs_f64();
+    let evals = stats.poses as f64 * sweep.sets_per_pose() as f64;
+    outln!(
+        "{} poses ({} reachable, {} fault tolerant to any single failure), {} failure sets each: {:.3} s, {:.1} ns per evaluation, {} threads -> {}",
+        stats.poses,
+        stats.reachable,
+        stats.single_fault_tolerant,
+        sweep.sets_per_pose(),
+        secs,
+        secs * 1e9 / evals.max(1.0),
+        threads,
+        a.out.display()
+    );
+    Ok(())
+}
+
+/// Computes poses `range` on `threads` threads and streams them to `w` in order.
+fn compute<const M: usize>(
+    sweep: &Sweep<M>,
+    range: std::ops::Range<usize>,
+    threads: usize,
+    w: &mut Writers,
+) -> Result<()> {
+    let mut progress = Progress::new(range.len() as u64, "map");
+    let batch = BATCH_PER_THREAD * threads;
+    let row = |p: usize, r: &PoseResult| {
+        let (x, y) = sweep.grid().point(p);
+        Row {
+            x,
+            y,
+            phi: sweep.options().fixed[M - 1],
+            r: *r,
+        }
+    };
+    if threads == 1 {
+        let mut buf = vec![PoseResult::default(); batch.min(range.len())];
+        let mut s = range.start;
+        while s < range.end {
+            let n = batch.min(range.end - s);
+            sweep
+                .evaluate_into(s, &mut buf[..n])
+                .map_err(anyhow::Error::new)?;
+            for (k, r) in buf[..n].iter().enumerate() {
+                w.push(s + k, &row(s + k, r))?;
+            }
+            progress.inc(n as u64);
+            s += n;
+        }
+        progress.finish();
+        return Ok(());
+    }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .context("--threads: cannot start the threads")?;
+    // One thread writes batch k while the pool computes batch k + 1.
+    std::thread::scope(|scope| -> Result<()> {
+        let (tx, rx) = std::sync::mpsc::sync_channel::<(usize, Vec<PoseResult>)>(1);
+        let (back_tx, back_rx) = std::sync::mpsc::channel::<Vec<PoseResult>>();
+        let writer = scope.spawn(move || -> Result<()> {
+            for (s, buf) in rx {
+                for (k, r) in buf.iter().enumerate() {
+                    w.push(s + k, &row(s + k, r))?;
+                }
+                let _ = back_tx.send(buf);
+            }
+            Ok(())
+        });
+        let mut s = range.start;
+        let mut result = Ok(());
+        while s < range.end {
+            let n = batch.min(range.end - s);
+            let mut buf = back_rx.try_recv().unwrap_or_default();
+            buf.resize(n, PoseResult::default());
+            if let Err(e) = pool.install(|| sweep.par_evaluate_into(s, &mut buf, 512)) {
+                result = Err(anyhow::Error::new(e));
+                break;
+            }
+            if tx.send((s, buf)).is_err() {
+                break; // the writer stopped on an error, reported below
+            }
+            progress.inc(n as u64);
+            s += n;
+        }
+        drop(tx);
+        let written = writer
+            .join()
+            .map_err(|_| anyhow::anyhow!("the writer thread panicked"))?;
+        progress.finish();
+        result.and(written)
+    })
+}

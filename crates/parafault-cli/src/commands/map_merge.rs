@@ -1,0 +1,167 @@
+//! `parafault map-merge`: joins the output directories of `map --shard I/N` into the files
+//! a single run writes. The parts must be of one map (same model, grid, twist, failure
+//! sets, tolerances) and together hold every part 1..N once; their rows are streamed in
+//! order through the writers of `map`, so the result equals a single run's.
+
+use std::io::BufRead;
+
+use anyhow::{Context, Result};
+use parafault::map::{Axis, Grid, PoseResult, Shard};
+use serde_json::Value;
+
+use crate::cli::MapMergeArgs;
+use crate::commands::map::{finish_dir, Row, Writers};
+use crate::input::bad;
+use crate::outln;
+
+fn read_summary(dir: &std::path::Path) -> Result<Value> {
+    let path = dir.join("summary.json");
+    let text = std::fs::read_to_string(&path).map_err(|e| {
+        bad(format!(
+            "{}: {e} (not the output of `parafault map`?)",
+            path.display()
+        ))
+    })?;
+    serde_json::from_str(&text).map_err(|e| bad(format!("{}: {e}", path.display())))
+}
+
+/// What must agree between parts: the summary without the per-part fields.
+fn identity(v: &Value) -> Value {
+    let mut v = v.clone();
+    if let Some(o) = v.as_object_mut() {
+        for k in [
+            "shard",
+            "poses",
+            "pose_range",
+            "reachable",
+            "single_fault_tolerant",
+            "fraction_single_fault_tolerant",
+            "fraction_single_fault_tolerant_within_limits",
+            "distributions",
+        ] {
+            o.remove(k);
+        }
+    }
+    v
+}
+
+fn axis(v: &Value) -> Result<Axis> {
+    let f = |k: &str| {
+        v[k].as_f64()
+            .ok_or_else(|| bad(format!("summary.json: grid axis lacks {k}")))
+    };
+    Axis::new(f("min")?, f("max")?, f("n")? as usize).map_err(|e| bad(format!("summary.json: {e}")))
+}
+
+fn parse_row(line: &str, file: &str, no: usize) -> Result<Row> {
+    let f: Vec<&str> = line.split(',').collect();
+    let msg = || bad(format!("{file}:{no}: not a map row: '{line}'"));
+    if f.len() != 8 {
+        return Err(msg());
+    }
+    let num = |s: &str| s.parse::<f64>().map_err(|_| msg());
+    let reachable = match f[3] {
+        "true" => true,
+        "false" => false,
+        _ => return Err(msg()),
+    };
+    let r = if reachable {
+        PoseResult {
+            reachable,
+            worst_sigma_min: num(f[4])?,
+            min_relative_manipulability: num(f[5])?,
+            n_full: f[6].parse().map_err(|_| msg())?,
+            all_single_full: f[7] == "true",
+        }
+    } else {
+        PoseResult::default()
+    };
+    Ok(Row {
+        x: num(f[0])?,
+        y: num(f[1])?,
+        phi: num(f[2])?,
+        r,
+    })
+}
+
+/// Runs the command.
+pub fn run(a: &MapMergeArgs) -> Result<()> {
+    let mut parts = Vec::new();
+    for d in &a.parts {
+        let s = read_summary(d)?;
+        let idx = s["shard"]["index"].as_u64().unwrap_or(0) as usize;
+        let cnt = s["shard"]["count"].as_u64().unwrap_or(0) as usize;
+        let shard = Shard::new(idx, cnt).map_err(|e| bad(format!("{}: {e}", d.display())))?;
+        parts.push((shard, d.clone(), s));
+    }
+    parts.sort_by_key(|p| p.0.index);
+    let first = identity(&parts[0].2);
+    let count = parts[0].0.count;
+    for (k, (sh, d, s)) in parts.iter().enumerate() {
+        if identity(s) != first || sh.count != count {
+            return Err(bad(format!(
+                "{}: not a part of the same map as {}",
+                d.display(),
+                parts[0].1.display()
+            )));
+        }
+        if sh.index != k + 1 {
+            return Err(bad(format!(
+                "part {} of {count} is missing or given twice",
+                k + 1
+            )));
+        }
+    }
+    if parts.len() != count {
+        return Err(bad(format!(
+            "{} parts given, the map has {count}",
+            parts.len()
+        )));
+    }
+    let grid = Grid {
+        x: axis(&first["grid"]["x"])?,
+        y: axis(&first["grid"]["y"])?,
+    };
+    let sets = first["sets_per_pose"].as_u64().unwrap_or(0) as usize;
+    let model_name = first["model"].as_str().unwrap_or_default().to_string();
+    let legs = parafault::model::load(&model_name)
+        .map(|m| m.legs().to_vec())
+        .unwrap_or_default();
+    let mut meta = first.clone();
+    meta["shard"] = serde_json::json!({"index": 1, "count": 1});
+    let stats = crate::atomic::write_dir(&a.out, |dir| {
+        let mut w = Writers::new(dir, grid, sets)?;
+        let mut p = 0usize;
+        for (sh, d, _) in &parts {
+            let range = sh.range(grid.len());
+            let path = d.join("map.csv");
+            let name = path.display().to_string();
+            let file = std::fs::File::open(&path).map_err(|e| bad(format!("{name}: {e}")))?;
+            let mut lines = std::io::BufReader::new(file).lines();
+            lines.next().transpose().with_context(|| name.clone())?;
+            for (no, line) in lines.enumerate() {
+                let line = line.with_context(|| name.clone())?;
+                w.push(p, &parse_row(&line, &name, no + 2)?)?;
+                p += 1;
+            }
+            if p != range.end {
+                return Err(bad(format!(
+                    "{name}: holds {} rows, part {} should end at row {}",
+                    p - range.start.min(p),
+                    sh.index,
+                    range.end
+                )));
+            }
+        }
+        let stats = w.finish()?;
+        finish_dir(dir, &meta, 0..grid.len(), &stats, &legs, &grid)?;
+        Ok(stats)
+    })?;
+    outln!(
+        "{} poses from {} parts -> {}",
+        stats.poses,
+        count,
+        a.out.display()
+    );
+    Ok(())
+}
