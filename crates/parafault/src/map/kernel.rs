@@ -10,15 +10,18 @@
 //!
 //! Per failure set with `h` jammed joints (velocities zero, eq. 27), for the `3 x 4` leg
 //! Jacobian `J` with columns `c_k`:
-//! - `q_dot = J^T (J J^T)^-1 V` (eq. 10, 24) by a 3x3 Cholesky factorisation;
+//! - `q_dot = J^T (J J^T)^-1 V` (eq. 10, 24) through the adjugate of the 3x3 `J J^T`;
 //! - one jammed joint: `J_f` keeps three columns `A`; `prod sigma(A) = |det A|`, and by
 //!   Cauchy-Binet `prod sigma(J) = sqrt(sum_h det(A_h)^2)`; `sigma_min^2` is the smallest
 //!   root of `det(lambda I - A^T A) = lambda^3 - t lambda^2 + c lambda - det(A)^2`, with
 //!   `t = sum |c_k|^2` and `c = sum |c_j x c_k|^2` (sums of squared 1x1 and 2x2 minors,
-//!   accurate without forming `A^T A`), found by Newton steps from 0 (monotone there);
+//!   accurate without forming `A^T A`), found by Halley steps from below;
 //!   `sigma_min = |det A| / sqrt(c - lambda (t - lambda))`; rank 3, so `dV_r = 0`;
-//! - two jammed joints: `J_f` keeps `a, b`; `sigma_2^2 = 2 |a x b|^2 / (T + sqrt(T^2 - 4 |a x b|^2))`,
-//!   `T = |a|^2 + |b|^2`; `dV_r = n (n . dV_f) / |n|^2` with `n = a x b` (eq. 11);
+//!   the four single failures of a leg are iterated together (Halley steps from
+//!   `det^2 / c`, the first Newton step from 0), so that their divisions overlap;
+//! - two jammed joints: `J_f` keeps `a, b`, rank 2 when `sigma_2 / sigma_1 >= |a x b| / T`
+//!   (`T = |a|^2 + |b|^2`) is above the switch; `dV_r = n (n . dV_f) / |n|^2` with
+//!   `n = a x b` (eq. 11), compared with the tolerance without a division;
 //! - three or four jammed joints: projection on the one column left, or none.
 //!
 //! Where a matrix may have `sigma_min < svd_switch sigma_1` the set (or, for `J` itself,
@@ -361,28 +364,28 @@ pub fn eval_sets(
     let tr_g = n2[0] + n2[1] + n2[2] + n2[3];
     let c2_g = x2[0] + x2[1] + x2[2] + x2[3] + x2[4] + x2[5];
     let sw2 = svd_switch * svd_switch;
-    // sigma_3(J)^2 >= det(G) / c2(G) and sigma_1(J)^2 <= tr(G), G = J J^T.
-    let lam3_lo = sum_d2 / c2_g;
-    if !(lam3_lo > sw2 * tr_g && lam3_lo.sqrt() > tol.rank_atol) {
+    // sigma_3(J)^2 >= det(G) / c2(G) and sigma_1(J)^2 <= tr(G), G = J J^T: J is well
+    // conditioned when det(G) > svd_switch^2 tr(G) c2(G) (no division needed).
+    if !(sum_d2 > sw2 * tr_g * c2_g && sum_d2 > tol.rank_atol * tol.rank_atol * c2_g) {
         return false;
     }
-    // q_dot = J^T G^-1 V, G = J J^T by Cholesky.
+    // q_dot = J^T G^-1 V through the adjugate of the 3x3 G = J J^T (one division).
     let g = |r: usize, t: usize| {
         c[0][r] * c[0][t] + c[1][r] * c[1][t] + c[2][r] * c[2][t] + c[3][r] * c[3][t]
     };
-    let l00 = g(0, 0).sqrt();
-    let l10 = g(1, 0) / l00;
-    let l20 = g(2, 0) / l00;
-    let l11 = (g(1, 1) - l10 * l10).sqrt();
-    let l21 = (g(2, 1) - l20 * l10) / l11;
-    let l22 = (g(2, 2) - l20 * l20 - l21 * l21).sqrt();
-    let z0 = v[0] / l00;
-    let z1 = (v[1] - l10 * z0) / l11;
-    let z2 = (v[2] - l20 * z0 - l21 * z1) / l22;
-    let y2 = z2 / l22;
-    let y1 = (z1 - l21 * y2) / l11;
-    let y0 = (z0 - l10 * y1 - l20 * y2) / l00;
-    let y = [y0, y1, y2];
+    let (g00, g01, g02, g11, g12, g22) = (g(0, 0), g(0, 1), g(0, 2), g(1, 1), g(1, 2), g(2, 2));
+    let a00 = g11 * g22 - g12 * g12;
+    let a01 = g02 * g12 - g01 * g22;
+    let a02 = g01 * g12 - g02 * g11;
+    let a11 = g00 * g22 - g02 * g02;
+    let a12 = g01 * g02 - g00 * g12;
+    let a22 = g00 * g11 - g01 * g01;
+    let inv_det = 1.0 / (g00 * a00 + g01 * a01 + g02 * a02);
+    let y = [
+        (a00 * v[0] + a01 * v[1] + a02 * v[2]) * inv_det,
+        (a01 * v[0] + a11 * v[1] + a12 * v[2]) * inv_det,
+        (a02 * v[0] + a12 * v[1] + a22 * v[2]) * inv_det,
+    ];
     let qd = [
         dot(&c[0], &y),
         dot(&c[1], &y),
@@ -396,7 +399,14 @@ pub fn eval_sets(
         }
     }
     let scale0 = amax(&v) + amax(&jq);
-    let prod_j = sum_d2.sqrt();
+    let inv_prod_j = 1.0 / sum_d2.sqrt();
+    // Lost twist of each joint when jammed, J_k q_dot_k (eq. 5).
+    let lk = [
+        [c[0][0] * qd[0], c[0][1] * qd[0], c[0][2] * qd[0]],
+        [c[1][0] * qd[1], c[1][1] * qd[1], c[1][2] * qd[1]],
+        [c[2][0] * qd[2], c[2][1] * qd[2], c[2][2] * qd[2]],
+        [c[3][0] * qd[3], c[3][1] * qd[3], c[3][2] * qd[3]],
+    ];
     let full_if = |dv: &[f64; 3], lost: &[f64; 3]| {
         let lim = tol.zero_atol + tol.zero_rtol * (scale0 + amax(lost));
         if dv[0].abs() <= lim && dv[1].abs() <= lim && dv[2].abs() <= lim {
@@ -405,76 +415,97 @@ pub fn eval_sets(
             Verdict::Partial
         }
     };
+    // Single failures, the four lanes together (independent chains hide the latency
+    // of the divisions): sigma_min^2 = smallest root of the cubic, Newton from below.
+    let mut t1 = [0.0; 4];
+    let mut c1 = [0.0; 4];
+    let mut d1 = [0.0; 4];
+    let mut lam = [0.0; 4];
+    let mut ok1 = [true; 4];
+    for h in 0..4 {
+        let o = OTHER_PAIRS[h];
+        t1[h] = tr_g - n2[h];
+        c1[h] = x2[o[0]] + x2[o[1]] + x2[o[2]];
+        d1[h] = det[h] * det[h];
+        lam[h] = d1[h] / c1[h];
+        ok1[h] = lam[h] > sw2 * t1[h];
+    }
+    let mut converged = [false; 4];
+    for _ in 0..60 {
+        for h in 0..4 {
+            let (t, cc, l) = (t1[h], c1[h], lam[h]);
+            let p = ((l - t) * l + cc) * l - d1[h];
+            let dp = (3.0 * l - 2.0 * t) * l + cc;
+            let ddp = 6.0 * l - 2.0 * t;
+            // Halley's step (cubic convergence): once it is 1e-6 of lambda, what is left
+            // is of order 1e-18 of it.
+            let step = 2.0 * p * dp / (2.0 * dp * dp - p * ddp);
+            lam[h] = l - step;
+            converged[h] = step.abs() <= 1e-6 * lam[h];
+        }
+        if converged.iter().zip(&ok1).all(|(c, o)| *c || !*o) {
+            break;
+        }
+    }
+    let mut sigma1 = [0.0; 4];
+    for h in 0..4 {
+        sigma1[h] = det[h].abs() / (c1[h] - lam[h] * (t1[h] - lam[h])).sqrt();
+        ok1[h] &= converged[h] && sigma1[h] > tol.rank_atol;
+    }
     for &mask in sets {
+        if mask.count_ones() == 1 {
+            let h = mask.trailing_zeros() as usize;
+            f(if ok1[h] {
+                Outcome::Done(SetResult {
+                    leg: 0,
+                    joints: mask,
+                    rank: 3,
+                    sigma_min: sigma1[h],
+                    relative_manipulability: det[h].abs() * inv_prod_j,
+                    verdict: Verdict::Full,
+                })
+            } else {
+                Outcome::NeedsSvd(mask)
+            });
+            continue;
+        }
         let mut lost = [0.0; 3];
-        for k in 0..4 {
+        for (k, l) in lk.iter().enumerate() {
             if mask & (1 << k) != 0 {
-                for r in 0..3 {
-                    lost[r] += c[k][r] * qd[k];
-                }
+                lost = [lost[0] + l[0], lost[1] + l[1], lost[2] + l[2]];
             }
         }
         let jammed = mask.count_ones();
         let out = match jammed {
-            1 => {
-                let h = mask.trailing_zeros() as usize;
-                let t = tr_g - n2[h];
-                let o = OTHER_PAIRS[h];
-                let cc = x2[o[0]] + x2[o[1]] + x2[o[2]];
-                let d2 = det[h] * det[h];
-                let mut lam = d2 / cc;
-                if !(lam > sw2 * t) {
-                    f(Outcome::NeedsSvd(mask));
-                    continue;
-                }
-                let mut converged = false;
-                for _ in 0..60 {
-                    let p = ((lam - t) * lam + cc) * lam - d2;
-                    let dp = (3.0 * lam - 2.0 * t) * lam + cc;
-                    let step = p / dp;
-                    lam -= step;
-                    if step.abs() <= 4.0 * f64::EPSILON * lam {
-                        converged = true;
-                        break;
-                    }
-                }
-                let sigma = det[h].abs() / (cc - lam * (t - lam)).sqrt();
-                if !converged || !(sigma > tol.rank_atol) {
-                    f(Outcome::NeedsSvd(mask));
-                    continue;
-                }
-                SetResult {
-                    leg: 0,
-                    joints: mask,
-                    rank: 3,
-                    sigma_min: sigma,
-                    relative_manipulability: det[h].abs() / prod_j,
-                    verdict: Verdict::Full,
-                }
-            }
             2 => {
                 let a = (!mask & 0xf).trailing_zeros() as usize;
                 let bb = 3 - ((!mask & 0xf) << 12).leading_zeros() as usize;
                 let pi = PAIR[a][bb];
                 let t = n2[a] + n2[bb];
                 let xx = x2[pi];
-                let disc = (t * t - 4.0 * xx).max(0.0).sqrt();
-                let s1sq = 0.5 * (t + disc);
-                let s2sq = 2.0 * xx / (t + disc);
-                if !(s2sq > sw2 * s1sq && s2sq.sqrt() > tol.rank_atol) {
+                // sigma_1^2 <= t and sigma_1 sigma_2 = |a x b|: sigma_2 / sigma_1 >=
+                // |a x b| / t, so xx > svd_switch^2 t^2 means well conditioned.
+                if !(xx > sw2 * t * t && xx > tol.rank_atol * tol.rank_atol * t) {
                     f(Outcome::NeedsSvd(mask));
                     continue;
                 }
+                // dV_r = n (n . lost) / |n|^2; |dV_r,i| <= lim tested without dividing.
                 let n = &x[pi];
-                let k = dot(n, &lost) / xx;
-                let dv = [n[0] * k, n[1] * k, n[2] * k];
+                let nl = dot(n, &lost).abs();
+                let lim = (tol.zero_atol + tol.zero_rtol * (scale0 + amax(&lost))) * xx;
+                let full =
+                    n[0].abs() * nl <= lim && n[1].abs() * nl <= lim && n[2].abs() * nl <= lim;
                 SetResult {
                     leg: 0,
                     joints: mask,
                     rank: 2,
                     sigma_min: 0.0,
                     relative_manipulability: 0.0,
-                    verdict: full_if(&dv, &lost),
+                    verdict: if full {
+                        Verdict::Full
+                    } else {
+                        Verdict::Partial
+                    },
                 }
             }
             3 => {
