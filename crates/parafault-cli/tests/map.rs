@@ -1,0 +1,241 @@
+//! `parafault map` and `map-merge` (issue 6): the files, shards merged equal a single
+//! run, the map rows equal the library's per-pose results, bad input exits 2, an
+//! interrupted run leaves no half-written output.
+
+use std::path::Path;
+use std::process::Command;
+
+use assert_cmd::prelude::*;
+
+fn bin() -> Command {
+    Command::cargo_bin("parafault").unwrap()
+}
+
+fn map(out: &Path, extra: &[&str]) -> std::process::Output {
+    let mut c = bin();
+    c.args([
+        "map",
+        "paper-3prpr",
+        "--x",
+        "-1.5:1.5:23",
+        "--y",
+        "-1.2:1.2:17",
+        "--phi",
+        "-30",
+        "--twist",
+        "1,2,0.873",
+        "--out",
+    ])
+    .arg(out)
+    .args(extra);
+    c.output().unwrap()
+}
+
+fn read(p: &Path) -> Vec<u8> {
+    std::fs::read(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
+
+#[test]
+fn map_writes_every_file_and_rows_in_grid_order() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("w1");
+    let o = map(&out, &["--threads", "2"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for f in [
+        "map.csv",
+        "map.parquet",
+        "summary.json",
+        "sigma_min.png",
+        "recoverable.png",
+    ] {
+        assert!(out.join(f).exists(), "{f} missing");
+    }
+    let csv = String::from_utf8(read(&out.join("map.csv"))).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(lines[0], "x,y,phi,reachable,worst_sigma_min,min_relative_manipulability,n_full,single_fault_tolerant");
+    assert_eq!(lines.len(), 1 + 23 * 17);
+    // x fastest: the second row is the second x at the first y.
+    let r1: Vec<&str> = lines[2].split(',').collect();
+    assert_eq!(r1[0].parse::<f64>().unwrap(), 3.0 / 22.0 - 1.5);
+    assert_eq!(r1[1].parse::<f64>().unwrap(), -1.2);
+    assert!(!csv.contains("NaN") && !csv.contains("inf"));
+    let pq = read(&out.join("map.parquet"));
+    assert_eq!(&pq[..4], b"PAR1");
+    assert_eq!(&pq[pq.len() - 4..], b"PAR1");
+    let s: serde_json::Value = serde_json::from_slice(&read(&out.join("summary.json"))).unwrap();
+    assert_eq!(s["poses"], 23 * 17);
+    assert_eq!(s["sets_per_pose"], 30);
+    let frac = s["fraction_single_fault_tolerant"].as_f64().unwrap();
+    let sft = lines[1..].iter().filter(|l| l.ends_with(",true")).count() as f64;
+    let reach = lines[1..].iter().filter(|l| l.contains(",true,")).count() as f64;
+    assert!(reach > 0.0);
+    assert!((frac - sft / reach).abs() < 1e-12);
+    let n: u64 = s["distributions"]["n_full"]["counts"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c.as_u64().unwrap())
+        .sum();
+    assert_eq!(n as f64, reach);
+}
+
+#[test]
+fn shards_merged_equal_a_single_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let whole = dir.path().join("whole");
+    assert!(map(&whole, &["--threads", "1"]).status.success());
+    let mut parts = Vec::new();
+    for i in [3, 1, 2] {
+        let p = dir.path().join(format!("part{i}"));
+        let o = map(&p, &["--shard", &format!("{i}/3"), "--threads", "2"]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        parts.push(p);
+    }
+    let merged = dir.path().join("merged");
+    let o = bin()
+        .arg("map-merge")
+        .args(&parts)
+        .arg("--out")
+        .arg(&merged)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for f in [
+        "map.csv",
+        "map.parquet",
+        "summary.json",
+        "sigma_min.png",
+        "recoverable.png",
+    ] {
+        assert!(read(&whole.join(f)) == read(&merged.join(f)), "{f} differs");
+    }
+    // A missing part is refused, and nothing is written.
+    let o = bin()
+        .arg("map-merge")
+        .args(&parts[..2])
+        .arg("--out")
+        .arg(dir.path().join("bad"))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(!dir.path().join("bad").exists());
+}
+
+#[test]
+fn map_rows_equal_the_library_per_pose() {
+    use parafault::map::{Axis, Grid, MapOptions, Sweep};
+    use parafault::model::{self, AnyManipulator};
+    use parafault::nalgebra::Vector3;
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("m");
+    assert!(map(&out, &[]).status.success());
+    let AnyManipulator::Planar(robot) = model::load("paper-3prpr").unwrap().manipulator else {
+        panic!("planar model expected")
+    };
+    let grid = Grid {
+        x: Axis::new(-1.5, 1.5, 23).unwrap(),
+        y: Axis::new(-1.2, 1.2, 17).unwrap(),
+    };
+    let mut o = MapOptions::new(
+        Vector3::new(1.0, 2.0, 0.873),
+        Vector3::new(0.0, 0.0, (-30.0f64).to_radians()),
+    );
+    o.fast = false; // the library path: Newton IK, recover_from_rates(), Jacobi SVD
+    let sweep = Sweep::new(&robot, grid, o).unwrap();
+    let csv = String::from_utf8(read(&out.join("map.csv"))).unwrap();
+    let mut checked = 0;
+    for (p, line) in csv.lines().skip(1).enumerate().step_by(5) {
+        let f: Vec<&str> = line.split(',').collect();
+        let r = sweep.evaluate(p).unwrap();
+        assert_eq!(f[3] == "true", r.reachable);
+        if r.reachable {
+            let close =
+                |s: &str, v: f64| (s.parse::<f64>().unwrap() - v).abs() <= 1e-9 * (1.0 + v.abs());
+            assert!(
+                close(f[4], r.worst_sigma_min) && close(f[5], r.min_relative_manipulability),
+                "{line} vs {r:?}"
+            );
+            assert_eq!(f[6].parse::<u32>().unwrap(), r.n_full);
+            assert_eq!(f[7] == "true", r.all_single_full);
+            checked += 1;
+        }
+    }
+    assert!(checked > 50);
+}
+
+#[test]
+fn bad_input_exits_2_naming_the_flag() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("x");
+    for (args, flag) in [
+        (vec!["--shard", "4/3"], "--shard"),
+        (vec!["--shard", "0/3"], "--shard"),
+        (vec!["--limits"], "--limits"),
+        (vec!["--fix", "z=1"], "--fix"),
+        (vec!["--threads", "0"], "--threads"),
+        (vec!["--failures", "0"], "--failures"),
+    ] {
+        let o = map(&out, &args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            err.contains(flag) && err.lines().count() == 1,
+            "{args:?}: {err}"
+        );
+    }
+    let o = bin()
+        .args([
+            "map",
+            "paper-3prpr",
+            "--x",
+            "1:0:5",
+            "--y",
+            "0:1:2",
+            "--twist",
+            "1,0,0",
+            "--out",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--x"));
+    assert!(!out.exists());
+}
+
+#[test]
+fn an_interrupted_run_leaves_no_half_written_output() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("big");
+    let mut child = bin()
+        .args([
+            "map",
+            "paper-3prpr",
+            "--x",
+            "-1.5:1.5:3000",
+            "--y",
+            "-1.2:1.2:3000",
+            "--phi",
+            "-30",
+        ])
+        .args(["--twist", "1,2,0.873", "--threads", "1", "--out"])
+        .arg(&out)
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(700));
+    assert!(
+        child.try_wait().unwrap().is_none(),
+        "the run ended before it was interrupted"
+    );
+    child.kill().unwrap();
+    let _ = child.wait();
+    assert!(
+        !out.exists(),
+        "the output directory appeared before the run finished"
+    );
+    // What was staged sits in a hidden temporary directory, never under the name asked for.
+    for e in std::fs::read_dir(dir.path()).unwrap() {
+        let name = e.unwrap().file_name().to_string_lossy().into_owned();
+        assert!(name.starts_with(".big.tmp-"), "unexpected {name}");
+    }
+}
