@@ -175,6 +175,10 @@ pub struct Row {
 pub struct Writers {
     csv: BufWriter<File>,
     line: String,
+    num: zmij::Buffer,
+    /// y and phi change once per grid row or never: their text is kept.
+    y_text: (f64, String),
+    phi_text: (f64, String),
     pq: SerializedFileWriter<BufWriter<File>>,
     cols: Columns,
     /// Statistics and rasters.
@@ -220,7 +224,12 @@ impl Writers {
         let schema = Arc::new(
             parquet::schema::parser::parse_message_type(SCHEMA).context("parquet schema")?,
         );
-        let props = Arc::new(WriterProperties::builder().build());
+        // Plain encoding: the measures rarely repeat, a dictionary only costs time.
+        let props = Arc::new(
+            WriterProperties::builder()
+                .set_dictionary_enabled(false)
+                .build(),
+        );
         let file = BufWriter::with_capacity(
             1 << 20,
             File::create(dir.join("map.parquet")).context("cannot create map.parquet")?,
@@ -229,6 +238,9 @@ impl Writers {
         Ok(Writers {
             csv,
             line: String::with_capacity(256),
+            num: zmij::Buffer::new(),
+            y_text: (f64::NAN, String::new()),
+            phi_text: (f64::NAN, String::new()),
             pq,
             cols: Columns::default(),
             stats: MapStats::new(&grid, sets, RASTER_CELLS),
@@ -238,25 +250,37 @@ impl Writers {
 
     /// Appends the row of pose index `p`.
     pub fn push(&mut self, p: usize, row: &Row) -> Result<()> {
-        use std::fmt::Write as _;
         let (ix, iy) = self.grid.indices(p);
         self.stats.add(ix, iy, &row.r);
         let r = &row.r;
-        self.line.clear();
+        // Shortest round-trip decimal text of each float (zmij; parses back exactly).
+        if self.y_text.0.to_bits() != row.y.to_bits() {
+            self.y_text = (row.y, self.num.format(row.y).to_string());
+        }
+        if self.phi_text.0.to_bits() != row.phi.to_bits() {
+            self.phi_text = (row.phi, self.num.format(row.phi).to_string());
+        }
+        let l = &mut self.line;
+        l.clear();
+        l.push_str(self.num.format(row.x));
+        l.push(',');
+        l.push_str(&self.y_text.1);
+        l.push(',');
+        l.push_str(&self.phi_text.1);
         if r.reachable {
-            let _ = writeln!(
-                self.line,
-                "{:?},{:?},{:?},true,{:?},{:?},{},{}",
-                row.x,
-                row.y,
-                row.phi,
-                r.worst_sigma_min,
-                r.min_relative_manipulability,
-                r.n_full,
-                r.all_single_full
-            );
+            l.push_str(",true,");
+            l.push_str(self.num.format(r.worst_sigma_min));
+            l.push(',');
+            l.push_str(self.num.format(r.min_relative_manipulability));
+            l.push(',');
+            l.push_str(itoa::Buffer::new().format(r.n_full));
+            l.push_str(if r.all_single_full {
+                ",true\n"
+            } else {
+                ",false\n"
+            });
         } else {
-            let _ = writeln!(self.line, "{:?},{:?},{:?},false,,,,", row.x, row.y, row.phi);
+            l.push_str(",false,,,,\n");
         }
         self.csv.write_all(self.line.as_bytes())?;
         let c = &mut self.cols;
