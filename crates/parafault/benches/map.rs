@@ -4,7 +4,7 @@
 //! - `kernel`: the fast kernel alone (Jacobian columns precomputed for 10,000 poses,
 //!   then every failure set of every leg), per pose;
 //! - `sweep_pose`: the whole per-pose evaluation (closed-form IK, Jacobians, kernel,
-//!   aggregation) over a 100 x 100 grid, one thread.
+//!   aggregation) over a 100 x 100 grid, one thread and all threads (rayon).
 //!
 //! Run: `cargo bench -p parafault --bench map`. Divide by 30 for ns per evaluation.
 
@@ -61,6 +61,13 @@ fn bench(c: &mut Criterion) {
     g.bench_function("sweep_10k_poses_1_thread", |b| {
         b.iter(|| {
             sweep.evaluate_into(0, &mut out).unwrap();
+            std::hint::black_box(out[17])
+        })
+    });
+    let threads = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1);
+    g.bench_function(format!("sweep_10k_poses_{threads}_threads"), |b| {
+        b.iter(|| {
+            sweep.par_evaluate_into(0, &mut out, 512).unwrap();
             std::hint::black_box(out[17])
         })
     });
