@@ -36,6 +36,7 @@ pub mod manipulator;
 pub mod model;
 pub mod recovery;
 pub mod screw;
+pub mod singularity;
 
 pub use nalgebra;
 
@@ -48,5 +49,6 @@ pub mod prelude {
     pub use crate::model::{AnyManipulator, Model};
     pub use crate::recovery::{recover, LegRecovery, RecoveryOptions, Verdict};
     pub use crate::screw::{Pose, Twist};
+    pub use crate::singularity::{failure_measures, inspect, FailureMeasure};
     pub use nalgebra::{DVector, Vector3, Vector6};
 }
