@@ -31,6 +31,7 @@
 pub mod failure;
 pub mod joint;
 pub mod leg;
+pub mod limits;
 pub mod linalg;
 pub mod manipulator;
 pub mod model;
