@@ -21,6 +21,9 @@ pub enum Command {
     Check(CheckArgs),
     /// Sec. 3 of the paper at one pose: lost twist, verdict, correctional joint velocities.
     Recover(RecoverArgs),
+    /// Sec. 3.2-3.3 at one pose: leg singularities, control of the platform, and the
+    /// fault-tolerance measures of every failure set of up to K joints.
+    Inspect(InspectArgs),
 }
 
 /// `parafault check`.
@@ -79,6 +82,37 @@ pub struct RecoverArgs {
     #[arg(long, allow_hyphen_values = true, value_name = "L1,L2,...")]
     pub lambda: Option<String>,
     /// One JSON object on stdout instead of the table.
+    #[arg(long)]
+    pub json: bool,
+    /// Also recover within joint velocity limits (sec. 3.1.3): the model's
+    /// `velocity_limit`s, overridden by `--limit`; the paper's iteration and the optimum.
+    #[arg(long)]
+    pub limits: bool,
+    /// A joint velocity limit, JOINT=MAX (|q_dot| <= MAX) or JOINT=MIN:MAX, JOINT or
+    /// LEG.JOINT as in --fail (m/s or rad/s); overrides the model's; implies --limits.
+    /// Repeatable.
+    #[arg(
+        long = "limit",
+        allow_hyphen_values = true,
+        value_name = "[LEG.]JOINT=MAX"
+    )]
+    pub limit: Vec<String>,
+}
+
+/// `parafault inspect`.
+#[derive(Debug, Args)]
+pub struct InspectArgs {
+    /// Model and pose.
+    #[command(flatten)]
+    pub pose: PoseArgs,
+    /// Required platform twist at P in the base frame (m/s, rad/s): adds V_perp per leg,
+    /// the verdict and |V_perp| of every failure set, and whether the platform allows it.
+    #[arg(long, allow_hyphen_values = true, value_name = "VX,VY,WZ")]
+    pub twist: Option<String>,
+    /// Largest failure set: every set of 1 up to K locked joints of each leg.
+    #[arg(long, default_value_t = 2, value_name = "K")]
+    pub failures: usize,
+    /// One JSON object on stdout instead of the tables.
     #[arg(long)]
     pub json: bool,
 }

@@ -28,6 +28,7 @@ fn main() -> ExitCode {
         Command::Models => commands::models::run(),
         Command::Check(a) => commands::check::run(&a),
         Command::Recover(a) => commands::recover::run(&a),
+        Command::Inspect(a) => commands::inspect::run(&a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,5 +1,6 @@
 //! One module per subcommand.
 
 pub mod check;
+pub mod inspect;
 pub mod models;
 pub mod recover;

@@ -3,7 +3,8 @@
 
 use anyhow::Result;
 use parafault::failure::JointFailure;
-use parafault::joint::JointKind;
+use parafault::joint::{JointKind, VelocityLimit};
+use parafault::limits::{recover_limited, LimitedComparison, LimitedRecovery};
 use parafault::manipulator::{Configuration, Manipulator};
 use parafault::model::AnyManipulator;
 use parafault::recovery::{LegRecovery, RecoveryOptions};
@@ -12,7 +13,7 @@ use serde_json::{json, Value};
 
 use crate::cli::RecoverArgs;
 use crate::input::{self, bad};
-use crate::output::{num_row, row, rows_json, twist_labels, twist_units, vec_json};
+use crate::output::{num, num_row, row, rows_json, twist_labels, twist_units, vec_json};
 
 /// Runs the command.
 pub fn run(a: &RecoverArgs) -> Result<()> {
@@ -84,6 +85,53 @@ fn per_joint_list(
     Ok(Some(v))
 }
 
+/// Velocity limits of every joint of every leg: the model's `velocity_limit`s, overridden
+/// by the `--limit [LEG.]JOINT=MAX` or `=MIN:MAX` flags.
+pub fn limits(
+    legs: &[parafault::leg::Leg],
+    flags: &[String],
+    leg: Option<usize>,
+) -> Result<Vec<Vec<Option<VelocityLimit>>>> {
+    let default_leg = leg
+        .map(|n| input::leg_index("--leg", legs, &n.to_string()))
+        .transpose()?;
+    let mut out: Vec<Vec<Option<VelocityLimit>>> = legs
+        .iter()
+        .map(|l| l.joints.iter().map(|j| j.velocity_limit).collect())
+        .collect();
+    for f in flags {
+        let (l, joint, v) = input::joint_ref("--limit", legs, f, default_leg)?;
+        let unit = if legs[l].joints[joint].kind == JointKind::Revolute {
+            "rad/s"
+        } else {
+            "m/s"
+        };
+        let what = format!("MAX or MIN:MAX in {unit}, MIN <= 0 <= MAX");
+        let lim = match v.split_once(':') {
+            Some((lo, hi)) => VelocityLimit {
+                min: input::number("--limit", lo.trim(), &what)?,
+                max: input::number("--limit", hi.trim(), &what)?,
+            },
+            None => {
+                let m = input::number("--limit", v, &what)?;
+                if m < 0.0 {
+                    return Err(bad(format!(
+                        "--limit: '{f}': MAX must be >= 0 (|q_dot| <= MAX)"
+                    )));
+                }
+                VelocityLimit::symmetric(m)
+            }
+        };
+        if lim.min > 0.0 || lim.max < 0.0 {
+            return Err(bad(format!(
+                "--limit: '{f}': the range must contain 0 (MIN <= 0 <= MAX), as in model files"
+            )));
+        }
+        out[l][joint] = Some(lim);
+    }
+    Ok(out)
+}
+
 fn run_m<const M: usize>(robot: &Manipulator<M>, a: &RecoverArgs) -> Result<()> {
     let coords = input::pose::<M>("--pose", &a.pose.pose)?;
     let v = input::twist::<M>("--twist", &a.twist)?;
@@ -109,11 +157,38 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &RecoverArgs) -> Result<()> 
     let result = robot
         .recover(&config, &v, &fails, &opts)
         .map_err(|e| bad(e.to_string()))?;
+    let limited: Option<Vec<LimitedComparison<M>>> = if a.limits || !a.limit.is_empty() {
+        let lims = limits(robot.legs(), &a.limit, a.leg)?;
+        let mut out = Vec::new();
+        for ((l, r), (_, fs)) in result.legs.iter().zip(&fails) {
+            if lims[*l].iter().all(|x| x.is_none()) {
+                return Err(bad(format!(
+                    "--limits: leg {} of model '{}' has no velocity limits; give them with --limit JOINT=MAX (the paper's models have none)",
+                    l + 1,
+                    robot.name()
+                )));
+            }
+            out.push(
+                recover_limited(&r.jacobian, &v, &r.q_dot, fs, &lims[*l], &opts)
+                    .map_err(|e| bad(format!("--limit: {e}")))?,
+            );
+        }
+        Some(out)
+    } else {
+        None
+    };
     if a.json {
         let objs: Vec<Value> = result
             .legs
             .iter()
-            .map(|(l, r)| leg_json(*l, &config, r))
+            .enumerate()
+            .map(|(i, (l, r))| {
+                let mut o = leg_json(*l, &config, r);
+                if let (Some(lim), Value::Object(map)) = (&limited, &mut o) {
+                    map.insert("limited".into(), limited_json(&lim[i]));
+                }
+                o
+            })
             .collect();
         let out = if objs.len() == 1 {
             objs.into_iter().next().unwrap_or(Value::Null)
@@ -132,8 +207,12 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &RecoverArgs) -> Result<()> 
                 .join(", "),
             twist_units(M)
         );
-        for (l, r) in &result.legs {
+        for (i, (l, r)) in result.legs.iter().enumerate() {
             print_leg(robot, *l, &config, &v, &fails, r);
+            if let Some(lim) = &limited {
+                let lims = limits(robot.legs(), &a.limit, a.leg)?;
+                print_limited(robot, *l, &lims[*l], &lim[i]);
+            }
         }
         if result.legs.len() > 1 {
             crate::outln!(
@@ -272,4 +351,86 @@ fn print_leg<const M: usize>(
             " != 0"
         }
     );
+}
+
+fn one_limited_json<const M: usize>(r: &LimitedRecovery<M>) -> Value {
+    json!({
+        "q_dot": vec_json(r.q_dot.iter()),
+        "dq_corr": vec_json(r.dq_corr.iter()),
+        "v": vec_json(r.v.iter()),
+        "dv": vec_json(r.dv.iter()),
+        "saturated": r.saturated.iter().map(|k| k + 1).collect::<Vec<_>>(),
+        "scale": r.scale,
+        "method": r.method.as_str(),
+        "verdict": r.verdict.as_str(),
+    })
+}
+
+/// The `limited` object: `paper`, `optimal` (each with `q_dot`, `v`, `dv`, `saturated`
+/// (joints from 1), `scale`, `method`, plus `dq_corr`, `verdict`) and `differ`.
+pub fn limited_json<const M: usize>(c: &LimitedComparison<M>) -> Value {
+    json!({
+        "paper": one_limited_json(&c.paper),
+        "optimal": one_limited_json(&c.optimal),
+        "differ": c.differ,
+    })
+}
+
+fn print_limited<const M: usize>(
+    robot: &Manipulator<M>,
+    leg: usize,
+    lims: &[Option<VelocityLimit>],
+    c: &LimitedComparison<M>,
+) {
+    let l = &robot.legs()[leg];
+    crate::outln!(
+        "\nwithin joint velocity limits (sec. 3.1.3), leg {}",
+        leg + 1
+    );
+    crate::outln!("{}", row("joint", l.joints.iter().map(|j| j.name.clone())));
+    crate::outln!(
+        "{}",
+        row(
+            "limit",
+            lims.iter().map(|x| match x {
+                None => "-".to_string(),
+                Some(v) if v.min == -v.max => format!("+-{}", num(v.max)),
+                Some(v) => format!("{}:{}", num(v.min), num(v.max)),
+            })
+        )
+    );
+    crate::outln!("{}", num_row("q_dot paper iteration", c.paper.q_dot.iter()));
+    crate::outln!("{}", num_row("q_dot optimum", c.optimal.q_dot.iter()));
+    crate::outln!("{}", row("", twist_labels(M).iter().map(|s| s.to_string())));
+    crate::outln!("{}", num_row("V paper iteration", c.paper.v.iter()));
+    crate::outln!("{}", num_row("dV paper iteration", c.paper.dv.iter()));
+    crate::outln!("{}", num_row("V optimum", c.optimal.v.iter()));
+    crate::outln!("{}", num_row("dV optimum", c.optimal.dv.iter()));
+    let names = |ks: &[usize]| {
+        if ks.is_empty() {
+            "none".to_string()
+        } else {
+            ks.iter()
+                .map(|&k| l.joints[k].name.clone())
+                .collect::<Vec<_>>()
+                .join(", ")
+        }
+    };
+    crate::outln!(
+        "paper iteration: {} recovery, |dV| = {}, held at a limit: {}",
+        c.paper.verdict.as_str(),
+        num(c.paper.dv.norm()),
+        names(&c.paper.saturated)
+    );
+    crate::outln!(
+        "optimum: {} ({}), scale s = {}, |dV| = {}, at a limit: {}",
+        c.optimal.method.as_str(),
+        c.optimal.verdict.as_str(),
+        c.optimal
+            .scale
+            .map_or("none".to_string(), |s| format!("{s:.6}")),
+        num(c.optimal.dv.norm()),
+        names(&c.optimal.saturated)
+    );
+    crate::outln!("the two {}", if c.differ { "differ" } else { "agree" });
 }
