@@ -30,9 +30,35 @@
 //! 0]` (error 0.28, same direction). The optimum's correction is never larger than the
 //! iteration's where the iteration reproduces `V` (a property test).
 //!
+//! ```
+//! use parafault::joint::VelocityLimit;
+//! use parafault::limits::{recover_limited, LimitedMethod};
+//! use parafault::prelude::*;
+//! use parafault::recovery::joint_rates;
+//!
+//! // eq. 25: leg 1 of the 3-PRPR at the sec. 4.2 pose; V = [1, 1, 0]; d jammed.
+//! let j = LegJacobian::<3>::from_row_slice(&[
+//!     1.0, 0.0, 1.0, 0.0, //
+//!     0.0, 2.0, 0.0, 0.25, //
+//!     0.0, 1.0, 0.0, 1.0,
+//! ]);
+//! let v = Vector3::new(1.0, 1.0, 0.0);
+//! let opts = RecoveryOptions::default();
+//! let q_dot = joint_rates(&j, &v, &opts).unwrap();
+//! let limits = [None, None, Some(VelocityLimit::symmetric(0.8)), None];
+//! let r = recover_limited(&j, &v, &q_dot, &[JointFailure::jam(0)], &limits, &opts).unwrap();
+//! assert!((r.paper.v - Vector3::new(0.8, 1.0, 0.0)).amax() < 1e-9);
+//! assert_eq!(r.optimal.method, LimitedMethod::Scaled);
+//! assert!((r.optimal.scale.unwrap() - 0.8).abs() < 1e-9);
+//! assert!((r.optimal.v - Vector3::new(0.8, 0.8, 0.0)).amax() < 1e-9);
+//! assert!(r.differ);
+//! ```
+//!
 //! Solvers: a bounded-variable least-squares (Stark and Parker's BVLS, active set, finite)
 //! decides feasibility at a scale and gives the fallback; the largest scale is found by
-//! bisection on that feasibility (the feasible scales form an interval containing 0);
+//! safeguarded Newton steps on the convex residual `min |J_H x - s T|` from the
+//! infeasible side (they never pass the largest scale), with bisection as a fallback
+//! (the feasible scales form an interval containing 0);
 //! the minimum-norm correction at that scale comes from a primal active-set QP started
 //! at the BVLS point. Sizes are tiny (`l <= 12`), all dense with the Jacobi SVD of
 //! [`crate::linalg`] for the least-squares steps.
@@ -50,7 +76,7 @@ use crate::screw::Twist;
 
 /// A task scale counts as feasible when the bounded least-squares residual
 /// `|J_H x - s T|_inf` is at most `SCALE_RESIDUAL * (1 + size)`, `size` the largest entry
-/// of `V`, `b`, `T` and `J_H q_dot_H`. This is the precision of the bisection on `s`, not a
+/// of `V`, `b`, `T` and `J_H q_dot_H`. This is the precision of the search on `s`, not a
 /// modelling tolerance: it is tight so that the twist reached is `J_c q_dot_c + s T` to
 /// ~1e-12 and `s` is never overestimated by more than that; an ill-conditioned `J_H`
 /// errs on the safe side (a slightly smaller `s`).
@@ -643,20 +669,37 @@ pub fn optimal<const M: usize>(
                 tol,
             ));
         }
+        // The residual rho(s) = min over the box of |J_H x - s T| is convex in s, zero on
+        // [0, s*]: Newton steps from the infeasible side never pass s* (the tangent lies
+        // below rho), so a feasible Newton point is s* itself; bisection every fourth
+        // step keeps the bracket shrinking.
         let (mut s_lo, mut s_hi) = (0.0f64, 1.0f64);
         let (mut y_lo, mut st_lo) = (y0, st0);
-        for _ in 0..64 {
+        let newton = |s: f64, y: &DVector<f64>| -> Option<f64> {
+            let r = &ay * y - (&t * s - &ac);
+            let rt = r.dot(&t);
+            (rt < 0.0).then(|| s + r.norm_squared() / rt)
+        };
+        let mut next = newton(1.0, &y1);
+        for step in 0..64 {
             if s_hi - s_lo <= 1e-13 {
                 break;
             }
-            let mid = 0.5 * (s_lo + s_hi);
-            let (y, st, ok) = solve_at(mid)?;
+            let cand = match next {
+                Some(c) if step % 4 != 3 && c > s_lo && c < s_hi => c,
+                _ => 0.5 * (s_lo + s_hi),
+            };
+            let (y, st, ok) = solve_at(cand)?;
             if ok {
-                s_lo = mid;
+                s_lo = cand;
                 y_lo = y;
                 st_lo = st;
+                if next == Some(cand) {
+                    break; // a feasible Newton point is s*
+                }
             } else {
-                s_hi = mid;
+                s_hi = cand;
+                next = newton(cand, &y);
             }
         }
         (s_lo, y_lo, st_lo)
