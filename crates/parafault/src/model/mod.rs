@@ -115,7 +115,10 @@ enum ActuationFile {
 }
 
 #[derive(Debug, Deserialize)]
-#[serde(untagged)]
+#[serde(
+    untagged,
+    expecting = "`velocity_limit` must be one number (|q_dot| <= v) or [min, max] with min <= 0 <= max"
+)]
 enum LimitFile {
     Symmetric(f64),
     Range(Vec<f64>),
@@ -218,17 +221,44 @@ pub fn load(name_or_path: &str) -> Result<Model, ModelError> {
 /// Parses and validates a model from TOML text; `file` names it in errors.
 pub fn parse(text: &str, file: &str) -> Result<Model, ModelError> {
     let raw: ModelFile = toml::from_str(text).map_err(|e| {
+        // Count newlines on bytes: a span need not fall on a character boundary.
         let line = e
             .span()
-            .map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1)
+            .map(|s| {
+                let end = s.start.min(text.len());
+                text.as_bytes()[..end]
+                    .iter()
+                    .filter(|b| **b == b'\n')
+                    .count()
+                    + 1
+            })
             .unwrap_or(0);
+        let message = e.message().trim().replace('\n', " ");
+        let fix = syntax_fix(&message);
         ModelError::Syntax {
             file: file.to_string(),
             line,
-            message: e.message().trim().replace('\n', " "),
+            message: format!("{message}; {fix}"),
         }
     })?;
     Builder { file }.build(raw)
+}
+
+/// How to fix an error of the TOML reader, from its message.
+fn syntax_fix(message: &str) -> &'static str {
+    if message.starts_with("missing field") {
+        "add it (the model format is in the README, \"Model files\")"
+    } else if message.starts_with("unknown field") {
+        "remove it or correct its spelling"
+    } else if message.starts_with("unknown variant") {
+        "use one of the values listed"
+    } else if message.starts_with("invalid type") || message.starts_with("invalid value") {
+        "give a value of the expected type"
+    } else if message.starts_with('`') {
+        "see the README, \"Model files\""
+    } else {
+        "fix the TOML syntax at this line"
+    }
 }
 
 struct Builder<'a> {
