@@ -61,7 +61,7 @@ pub struct RecoverArgs {
     pub twist: String,
     /// The leg whose joints `--fail` names (from 1); not needed when every failure is
     /// written LEG.JOINT=VEL.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub leg: Option<usize>,
     /// A failed joint and its actual velocity: JOINT=VEL or LEG.JOINT=VEL (JOINT a number
     /// from 1 or a name; VEL in m/s or rad/s, or `jam` for 0). Repeatable.

@@ -22,8 +22,36 @@ use clap::Parser;
 use crate::cli::{Cli, Command};
 use crate::input::BadInput;
 
+/// A clap error (unknown flag, missing argument, value clap itself parses) as one line on
+/// stderr with exit code 2, like every other bad input; help and version print as usual.
+fn clap_error(e: clap::Error) -> ExitCode {
+    use clap::error::ErrorKind;
+    if !e.use_stderr() || e.kind() == ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand {
+        let _ = e.print();
+        return ExitCode::from(if e.use_stderr() { 2 } else { 0 });
+    }
+    let text = e.render().to_string();
+    let line: Vec<&str> = text
+        .lines()
+        .map(str::trim)
+        .filter(|l| !l.is_empty() && !l.starts_with("Usage:") && !l.starts_with("For more"))
+        .collect();
+    let mut msg = String::new();
+    for l in line {
+        if !msg.is_empty() {
+            msg.push_str(if l.starts_with("tip:") { "; " } else { " " });
+        }
+        msg.push_str(l);
+    }
+    eprintln!("{msg} (see --help)");
+    ExitCode::from(2)
+}
+
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => return clap_error(e),
+    };
     let result = match cli.command {
         Command::Models => commands::models::run(),
         Command::Check(a) => commands::check::run(&a),
