@@ -670,6 +670,11 @@ fn bad_inputs_exit_2_with_one_line() {
         &["--leg", "1", "--fail", "d=5", "--lambda", "1,1"],
         "--lambda: leg 1 has 4 joints",
     );
+    // Regression (bug: overflowing results printed as JSON `null`): an error instead.
+    bad_rec(
+        &["--leg", "1", "--fail", "l=1.7e308", "--json"],
+        "overflows",
+    );
     // Unreachable pose.
     bad(
         &[

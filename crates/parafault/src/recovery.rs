@@ -57,6 +57,12 @@ pub enum RecoveryError {
     /// The linear algebra failed (non-finite input or bad weights).
     #[error(transparent)]
     Linalg(#[from] LinalgError),
+    /// Finite inputs so large that the result overflows (a NaN or infinity in `what`).
+    #[error("the {what} overflows: the twist or the joint velocities are too large")]
+    Overflow {
+        /// The first quantity that is not finite.
+        what: &'static str,
+    },
     /// A vector has the wrong length.
     #[error("{what} needs {expected} values, got {got}")]
     WrongLength {
@@ -229,6 +235,23 @@ pub fn recover_from_rates<const M: usize>(
     let v_r: Twist<M> = j * &q_dot_r;
     let dv_r = v - v_r;
     let dv_f_held = projector * lost;
+    let outputs: [(&'static str, &[f64]); 9] = [
+        ("joint velocity q_dot", q_dot.as_slice()),
+        ("twist V_f", v_f.as_slice()),
+        ("lost twist dV_f", dv_f.as_slice()),
+        ("twist V_perp", v_perp.as_slice()),
+        ("correction dq_corr", dq_corr.as_slice()),
+        ("recovered joint velocity q_dot_r", q_dot_r.as_slice()),
+        ("recovered twist V_r", v_r.as_slice()),
+        ("remaining error dV_r", dv_r.as_slice()),
+        ("eq. 16 twist", dv_f_held.as_slice()),
+    ];
+    if let Some((what, _)) = outputs
+        .iter()
+        .find(|(_, x)| x.iter().any(|y| !y.is_finite()))
+    {
+        return Err(RecoveryError::Overflow { what });
+    }
     let tol = &opts.tolerances;
     let scale = v.amax() + lost.amax() + (j * q_dot).amax();
     let recoverable: Vec<bool> = dv_r.iter().map(|x| tol.is_zero(*x, scale)).collect();

@@ -343,3 +343,34 @@ proptest! {
         }
     }
 }
+
+/// Regression (bug: finite but huge failure velocities overflowed to NaN and the CLI
+/// printed `null` in the JSON): an overflowing result is an error, not NaN.
+#[test]
+fn overflowing_failure_velocity_is_an_error_not_nan() {
+    let r = robot("paper-3prpr");
+    let pose = r.pose(&Vector3::new(1.0, 0.5, (-30.0f64).to_radians()));
+    let c = r.inverse_kinematics(&pose, &[], None).unwrap();
+    let j = r.leg_jacobian(&c, 0).unwrap();
+    let v = Vector3::new(1.0, 2.0, 0.873);
+    let huge = [JointFailure {
+        joint: 2,
+        velocity: 1.7e308,
+    }];
+    let e = recover(&j, &v, &huge, &RecoveryOptions::default()).unwrap_err();
+    assert!(
+        matches!(e, parafault::recovery::RecoveryError::Overflow { .. }),
+        "{e:?}"
+    );
+    // Large but representable velocities still give finite numbers.
+    let big = [JointFailure {
+        joint: 2,
+        velocity: 1e6,
+    }];
+    let ok = recover(&j, &v, &big, &RecoveryOptions::default()).unwrap();
+    assert!(ok
+        .dv_r
+        .iter()
+        .chain(ok.dq_corr.iter())
+        .all(|x| x.is_finite()));
+}
