@@ -747,6 +747,25 @@ fn bad_model_files_exit_2_naming_file_and_key() {
             .replacen("home = -0.3721", "home = nan", 1),
     );
     bad(&["check", &nan], "legs[1].joints[1].home");
+    // Regression (bug: an unreachable home pose was reported as "home_pose: ..." without
+    // the file): the message names file, key and fix.
+    let far = write(
+        "far.toml",
+        &parafault::model::builtin("3rrr").unwrap().replacen(
+            "home_pose = [0.0, 0.0, 0.0]",
+            "home_pose = [3.0, 0.0, 0.0]",
+            1,
+        ),
+    );
+    let out = cmd().args(["check", &far]).output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2));
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    assert!(
+        stderr.contains("far.toml: key `home_pose`: pose is out of reach of leg 1")
+            && stderr.contains("give a pose"),
+        "{stderr}"
+    );
     let dir_path = dir.path().to_str().unwrap().to_string();
     bad(&["check", &dir_path], &dir_path);
 }

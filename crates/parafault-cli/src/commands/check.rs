@@ -102,7 +102,12 @@ pub fn run(a: &CheckArgs) -> Result<()> {
                     crate::outln!("  leg {}: q = [{}] (rad, m)", i + 1, vals.join(", "));
                 }
             }
-            Err(e) => return Err(bad(format!("home_pose: {e}"))),
+            Err(e) => {
+                return Err(bad(format!(
+                    "{}: key `home_pose`: {e}; give a pose that every leg reaches",
+                    model.source
+                )))
+            }
         }
     }
     crate::outln!("model OK");
