@@ -374,3 +374,90 @@ fn overflowing_failure_velocity_is_an_error_not_nan() {
         .chain(ok.dq_corr.iter())
         .all(|x| x.is_finite()));
 }
+
+/// A random `rows x cols` matrix of rank at most `rank` with some zero columns (like the
+/// reduced Jacobians of eq. 7).
+fn low_rank(rows: usize, cols: usize, rank: usize, x: &[f64], zero: &[bool]) -> DMatrix<f64> {
+    let a = DMatrix::from_fn(rows, rank, |r, c| x[r * 4 + c]);
+    let b = DMatrix::from_fn(rank, cols, |r, c| x[16 + r * 4 + c]);
+    let mut m = a * b;
+    for (c, z) in zero.iter().take(cols).enumerate() {
+        if *z {
+            m.column_mut(c).fill(0.0);
+        }
+    }
+    m
+}
+
+proptest! {
+    #![proptest_config(cfg())]
+
+    /// Sec. 3.2 and eq. 12: the SVD pseudo-inverse and the weighted inverse
+    /// W^1/2 (A W^1/2)^+ satisfy the (weighted) Penrose conditions also when A loses rank:
+    /// A G A = A, G A G = G, A G symmetric (the orthogonal projector onto range(A)) and
+    /// W^-1 G A symmetric (G b minimises x^T W^-1 x); the rank is that of A.
+    #[test]
+    fn generalized_inverses_at_any_rank(
+        rank in 0..=3usize, cols in 2..=6usize,
+        x in proptest::collection::vec(-2.0..2.0f64, 32),
+        zero in proptest::collection::vec(any::<bool>(), 6),
+        w in proptest::collection::vec(0.1..10.0f64, 6),
+    ) {
+        use parafault::linalg::{pinv, weighted_pinv, Tolerances};
+        let a = low_rank(3, cols, rank, &x, &zero);
+        let sv = a.clone().singular_values();
+        // Keep away from the rank threshold itself: every singular value is clearly
+        // zero or clearly not.
+        prop_assume!(sv.iter().all(|s| *s < 1e-12 || *s > 1e-3));
+        let true_rank = sv.iter().filter(|s| **s > 1e-6).count();
+        let tol = Tolerances::default();
+        let wd_inv = DMatrix::from_diagonal(&DVector::from_iterator(cols, w[..cols].iter().map(|v| 1.0 / v)));
+        for (g, weighted) in [
+            (pinv(&a, &tol).unwrap(), false),
+            (weighted_pinv(&a, &w[..cols], &tol).unwrap(), true),
+        ] {
+            prop_assert_eq!(g.rank, true_rank);
+            let gi = &g.inverse;
+            let e = 1e-9 * (1.0 + a.amax() * gi.amax()).powi(2);
+            prop_assert!((&a * gi * &a - &a).amax() <= e, "A G A != A");
+            prop_assert!((gi * &a * gi - gi).amax() <= e * (1.0 + gi.amax()), "G A G != G");
+            let p = &a * gi;
+            prop_assert!((&p - p.transpose()).amax() <= e, "A G not symmetric");
+            let q = if weighted { &wd_inv * gi * &a } else { gi * &a };
+            prop_assert!((&q - q.transpose()).amax() <= e, "(W^-1) G A not symmetric");
+            // Zero columns of A give zero rows of G (eq. 7's failed joints drop out).
+            for (c, z) in zero.iter().take(cols).enumerate() {
+                if *z {
+                    prop_assert!(gi.row(c).iter().all(|v| *v == 0.0));
+                }
+            }
+        }
+    }
+}
+
+/// The rank threshold of sec. 3.2: sigma_k counts when sigma_k > max(rank_atol,
+/// rank_rtol sigma_1), here with singular values on either side of it.
+#[test]
+fn rank_threshold_is_max_of_atol_and_rtol_sigma_1() {
+    use parafault::linalg::{pinv, Tolerances};
+    let tol = Tolerances::default();
+    let rot = parafault::nalgebra::Rotation3::from_euler_angles(0.3, -0.7, 1.1).into_inner();
+    let rot2 = parafault::nalgebra::Rotation3::from_euler_angles(-1.2, 0.4, 0.2).into_inner();
+    let with = |s: [f64; 3]| {
+        let d = parafault::nalgebra::Matrix3::from_diagonal(&Vector3::from(s));
+        let m = rot * d * rot2.transpose();
+        DMatrix::from_column_slice(3, 3, m.as_slice())
+    };
+    // sigma_1 = 1: threshold 1e-9.
+    assert_eq!(pinv(&with([1.0, 2e-9, 0.5e-9]), &tol).unwrap().rank, 2);
+    assert_eq!(pinv(&with([1.0, 0.5, 0.0]), &tol).unwrap().rank, 2);
+    // sigma_1 = 1e-4: the absolute floor 1e-12 decides.
+    assert_eq!(pinv(&with([1e-4, 2e-12, 0.5e-12]), &tol).unwrap().rank, 2);
+    // A looser tolerance drops more.
+    let loose = Tolerances {
+        rank_rtol: 1e-3,
+        ..tol
+    };
+    assert_eq!(pinv(&with([1.0, 2e-3, 0.5e-3]), &loose).unwrap().rank, 2);
+    assert_eq!(pinv(&with([1.0, 2e-3, 0.5e-3]), &tol).unwrap().rank, 3);
+}
