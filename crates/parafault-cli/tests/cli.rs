@@ -800,3 +800,68 @@ fn closed_stdout_does_not_panic() {
     assert!(!stderr.contains("panicked"), "{stderr}");
     assert_ne!(out.status.code(), Some(101), "{stderr}");
 }
+
+/// Pieces people (and scripts) put in flag values.
+fn flag_value() -> impl proptest::strategy::Strategy<Value = String> {
+    use proptest::prelude::*;
+    prop_oneof![
+        "[-0-9.,=a-z]{0,12}",
+        "\\PC{0,8}",
+        Just("1,0.5,-30".to_string()),
+        Just("1,2,0.873".to_string()),
+        Just("d=5".to_string()),
+        Just("1.d=0.3".to_string()),
+        Just("2.alpha=jam".to_string()),
+        Just("9.9=9".to_string()),
+        Just("1e308,1e308,1e308".to_string()),
+        Just("=".to_string()),
+        Just(".=".to_string()),
+        Just("1..d=1".to_string()),
+        Just("-0,-0,-0".to_string()),
+    ]
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig {
+        cases: std::env::var("PROPTEST_CASES").ok().and_then(|s| s.parse().ok()).unwrap_or(48),
+        failure_persistence: None,
+        ..proptest::prelude::ProptestConfig::default()
+    })]
+
+    /// Whatever the flag values, `recover` exits 0 with output, or 2 with one line on
+    /// stderr; never a panic.
+    #[test]
+    fn random_flag_values_never_panic(
+        model in proptest::sample::select(vec!["paper-3prpr", "paper-3rpr", "3rrr"]),
+        pose in flag_value(), twist in flag_value(), fail in flag_value(),
+        leg in proptest::option::of("[-0-9a-z]{0,3}"),
+        extra in proptest::option::of((proptest::sample::select(vec!["--joint", "--weights", "--lambda"]), flag_value())),
+        as_json in proptest::bool::ANY,
+    ) {
+        let mut c = cmd();
+        c.args(["recover", model, "--pose", &pose, "--twist", &twist, "--fail", &fail]);
+        if let Some(l) = &leg {
+            c.args(["--leg", l]);
+        }
+        if let Some((flag, value)) = &extra {
+            c.args([*flag, value.as_str()]);
+        }
+        if as_json {
+            c.arg("--json");
+        }
+        let out = c.output().unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        proptest::prop_assert!(!stderr.contains("panicked"), "{}", stderr);
+        match out.status.code() {
+            Some(0) => {
+                proptest::prop_assert!(!out.stdout.is_empty());
+                if as_json {
+                    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+                    proptest::prop_assert!(!v.to_string().contains("null"), "{}", v);
+                }
+            }
+            Some(2) => proptest::prop_assert_eq!(stderr.lines().count(), 1, "{}", stderr),
+            other => proptest::prop_assert!(false, "exit {:?}: {}", other, stderr),
+        }
+    }
+}
