@@ -674,6 +674,7 @@ pub fn optimal<const M: usize>(
         // below rho), so a feasible Newton point is s* itself; bisection every fourth
         // step keeps the bracket shrinking.
         let (mut s_lo, mut s_hi) = (0.0f64, 1.0f64);
+        let zero = (y0.clone(), st0.clone());
         let (mut y_lo, mut st_lo) = (y0, st0);
         let newton = |s: f64, y: &DVector<f64>| -> Option<f64> {
             let r = &ay * y - (&t * s - &ac);
@@ -702,7 +703,12 @@ pub fn optimal<const M: usize>(
                 next = newton(cand, &y);
             }
         }
-        (s_lo, y_lo, st_lo)
+        if s_lo <= SCALE_RESIDUAL {
+            // a scale at the precision of the search is no motion at all: report s = 0
+            (0.0, zero.0, zero.1)
+        } else {
+            (s_lo, y_lo, st_lo)
+        }
     };
     let y = min_norm_qp(&ay, y0, st0, &lo, &hi, tol)?;
     let q = to_q(&y);

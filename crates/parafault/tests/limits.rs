@@ -361,3 +361,32 @@ fn no_healthy_joint_left() {
         "optimal",
     );
 }
+
+/// Table 1 case 1 (d at 5 m/s) with l held still: alpha and beta alone cannot move the
+/// platform along T = V - J_d 5 = [-4, 2, 0.873] (that needs l), so the largest scale is
+/// s = 0 and the platform keeps only the failed rail's motion [5, 0, 0]; the paper's
+/// iteration still recovers part of V with alpha and beta (a different direction).
+#[test]
+fn blocked_direction_gives_scale_zero() {
+    let r = prpr();
+    let pose = r.pose(&Vector3::new(1.0, 0.5, (-30.0f64).to_radians()));
+    let c = r.inverse_kinematics(&pose, &[], None).unwrap();
+    let j = r.leg_jacobian(&c, 0).unwrap();
+    let v = Vector3::new(1.0, 2.0, 0.873);
+    let q = joint_rates(&j, &v, &opts()).unwrap();
+    let f = [JointFailure {
+        joint: 0,
+        velocity: 5.0,
+    }];
+    let limits = [None, None, Some(VelocityLimit::symmetric(0.0)), None];
+    let cmp = recover_limited(&j, &v, &q, &f, &limits, &opts()).unwrap();
+    assert_eq!(cmp.optimal.scale, Some(0.0));
+    close(
+        cmp.optimal.v.as_slice(),
+        &[5.0, 0.0, 0.0],
+        1e-9,
+        "optimal v",
+    );
+    assert!(cmp.paper.dv.norm() < cmp.optimal.dv.norm());
+    assert_eq!(cmp.paper.q_dot[2], 0.0);
+}
