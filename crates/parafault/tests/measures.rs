@@ -193,10 +193,46 @@ fn rpr_with_zero_length_is_singular() {
     let s = leg_singularity(&j, None, &tol()).unwrap();
     assert!(s.singular);
     assert_eq!(s.rank, 2);
+    // verdicts at l = 0: the columns are [rot about A, prismatic axis, rot about A]
+    let rot_a = j.column(0).into_owned();
+    let along = j.column(1).into_owned();
+    // a rotation about A = B stays possible with l jammed (alpha or beta provide it)
+    let ms = failure_measures(&j, 1, Some(&rot_a), &tol()).unwrap();
+    assert!(
+        ms.iter().all(|m| m.verdict == Some(Verdict::Full)),
+        "{ms:?}"
+    );
+    // motion along the leg needs l: jamming l loses it, jamming alpha does not
+    let ms = failure_measures(&j, 1, Some(&along), &tol()).unwrap();
+    assert_eq!(ms[0].verdict, Some(Verdict::Full));
+    assert_eq!(ms[1].verdict, Some(Verdict::Partial));
+    assert_eq!(ms[1].rank, 1);
+    // |V_perp| is the distance of `along` from the line spanned by rot_a
+    let want = (along - rot_a * (along.dot(&rot_a) / rot_a.norm_squared())).norm();
+    assert!((ms[1].v_perp_norm.unwrap() - want).abs() < 1e-12);
+    assert!(want > 0.1);
+    // and the verdict agrees with sec. 3.1 for the same jam at the singular leg
+    let q = parafault::recovery::joint_rates(&j, &along, &RecoveryOptions::default()).unwrap();
+    let rec = parafault::recovery::recover_from_rates(
+        &j,
+        &along,
+        &q,
+        &[JointFailure::jam(1)],
+        &RecoveryOptions::default(),
+    )
+    .unwrap();
+    assert_eq!(rec.verdict, Verdict::Partial);
+    // a twist outside the range of the singular leg is refused by the leg itself
+    let lateral = Vector3::new(-along[1], along[0], 0.0);
+    let s = leg_singularity(&j, Some(&lateral), &tol()).unwrap();
+    assert_eq!(s.allows_twist, Some(false));
+
     let j = leg.jacobian::<3>(&[0.4, 1e-3, -0.1]);
-    let s = leg_singularity(&j, None, &tol()).unwrap();
+    let s = leg_singularity(&j, Some(&lateral), &tol()).unwrap();
     assert!(!s.singular);
     assert!(s.condition > 100.0);
+    // near the singularity the leg is regular: it allows the lateral twist (at a cost)
+    assert_eq!(s.allows_twist, Some(true));
 }
 
 #[test]
