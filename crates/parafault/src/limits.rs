@@ -744,6 +744,52 @@ pub fn recover_limited<const M: usize>(
     })
 }
 
+/// The optimum within limits for one failure set of locked (jammed) joints.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LimitedFailure {
+    /// The jammed joints, from 0, ascending.
+    pub joints: Vec<usize>,
+    /// `Full` when the optimum reproduces `V` exactly within the limits
+    /// ([`LimitedMethod::Exact`]).
+    pub verdict: Verdict,
+    /// Task scale of the optimum (`None` for the box least-squares fallback).
+    pub scale: Option<f64>,
+    /// How the optimum was obtained.
+    pub method: LimitedMethod,
+}
+
+/// [`optimal`] for every failure set of up to `k` joints of a leg, all jammed, in the
+/// order of [`crate::singularity::failure_sets`], with `q_dot` from eq. 24 for `V` (at P,
+/// base frame). The within-limits counterpart of
+/// [`crate::singularity::failure_measures`]: how many failure sets stay fully recoverable
+/// within the limits, and the smallest task scale.
+pub fn limited_failures<const M: usize>(
+    j: &LegJacobian<M>,
+    k: usize,
+    v: &Twist<M>,
+    limits: &[Option<VelocityLimit>],
+    opts: &RecoveryOptions,
+) -> Result<Vec<LimitedFailure>, LimitsError> {
+    let q_dot = crate::recovery::joint_rates(j, v, opts)?;
+    crate::singularity::failure_sets(j.ncols(), k)
+        .into_iter()
+        .map(|set| {
+            let jams: Vec<JointFailure> = set.iter().map(|&h| JointFailure::jam(h)).collect();
+            let o = optimal(j, v, &q_dot, &jams, limits, opts)?;
+            Ok(LimitedFailure {
+                joints: set,
+                verdict: if o.method == LimitedMethod::Exact {
+                    Verdict::Full
+                } else {
+                    Verdict::Partial
+                },
+                scale: o.scale,
+                method: o.method,
+            })
+        })
+        .collect()
+}
+
 /// Whether every healthy joint of `q_dot` is inside its limit (failed joints excluded),
 /// with the slack of the zero tolerance.
 pub fn within_limits(

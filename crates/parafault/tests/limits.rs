@@ -390,3 +390,34 @@ fn blocked_direction_gives_scale_zero() {
     assert!(cmp.paper.dv.norm() < cmp.optimal.dv.norm());
     assert_eq!(cmp.paper.q_dot[2], 0.0);
 }
+
+/// Without binding limits every failure set's optimum is exact exactly where the
+/// unlimited verdict (V_perp = 0 for jams) is full; with a limit, sets are lost.
+#[test]
+fn limited_failures_agree_with_the_measures_when_limits_are_loose() {
+    use parafault::limits::limited_failures;
+    use parafault::singularity::failure_measures;
+    let r = prpr();
+    let pose = r.pose(&Vector3::new(1.0, 0.5, (-30.0f64).to_radians()));
+    let c = r.inverse_kinematics(&pose, &[], None).unwrap();
+    let j = r.leg_jacobian(&c, 0).unwrap();
+    let v = Vector3::new(1.0, 2.0, 0.873);
+    let loose = [Some(VelocityLimit::symmetric(100.0)); 4];
+    let lf = limited_failures(&j, 2, &v, &loose, &opts()).unwrap();
+    let fm = failure_measures(&j, 2, Some(&v), &Tolerances::default()).unwrap();
+    assert_eq!(lf.len(), fm.len());
+    for (a, b) in lf.iter().zip(&fm) {
+        assert_eq!(a.joints, b.joints);
+        assert_eq!(Some(a.verdict), b.verdict, "{:?}", a.joints);
+        if a.verdict == Verdict::Full {
+            assert_eq!(a.scale, Some(1.0));
+        }
+    }
+    // |l_dot| <= 0.5: the recovery from a jammed alpha needs more (eq. 9 gives l_dot = 3.029)
+    let tight = [None, None, Some(VelocityLimit::symmetric(0.5)), None];
+    let lt = limited_failures(&j, 1, &v, &tight, &opts()).unwrap();
+    let unlimited = recover(&j, &v, &[JointFailure::jam(1)], &opts()).unwrap();
+    assert!((unlimited.q_dot_r[2] - 3.029).abs() < 1e-3);
+    assert_eq!(lt[1].verdict, Verdict::Partial);
+    assert!(lt[1].scale.unwrap() < 1.0);
+}
