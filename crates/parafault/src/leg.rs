@@ -35,6 +35,17 @@ pub enum KinematicsError {
         /// Smallest max-norm pose error reached by the Newton iterations.
         residual: f64,
     },
+    /// The Newton iterations ran out of steps while still improving: no answer is
+    /// returned rather than an unconverged one.
+    #[error("inverse kinematics of leg {leg} did not converge in {iterations} Newton steps (pose error {residual:.3e})")]
+    NotConverged {
+        /// Leg number, from 1.
+        leg: usize,
+        /// Newton steps taken from the best seed (`Tolerances::ik_max_iterations`).
+        iterations: usize,
+        /// Max-norm pose error (m and rad) reached.
+        residual: f64,
+    },
     /// The pose is reached only with a joint outside its position range.
     #[error("pose needs joint {joint} of leg {leg} at {value:.6} {unit}, outside its range [{min}, {max}]")]
     OutOfRange {
@@ -203,7 +214,9 @@ impl Leg {
     ///
     /// Redundant joints are held at `fixed[k]` when given, at their home value otherwise;
     /// the others are solved by Newton steps `dq = J_free^+ e` (SVD pseudo-inverse with
-    /// the rank tolerance, halving the step while the pose error grows). The first seed is
+    /// the rank tolerance, halving the step while the pose error grows); spatial legs of the
+    /// UPS layout (after held joints) are solved in closed form instead ([`crate::ik`]).
+    /// The first seed is
     /// `seed` (or the home configuration); further seeds turn free revolute joints by pi.
     /// The assembly branch is the first solution found whose joints all lie in their
     /// ranges: the home configuration and the ranges of the model choose it. Revolute
@@ -236,6 +249,11 @@ impl Leg {
                 what: "joint values",
             });
         }
+        if m == 6 {
+            if let Some(r) = crate::ik::closed_form(self, leg, target, &q0, tol) {
+                return r;
+            }
+        }
         let free: Vec<usize> = (0..n).filter(|&k| !self.joints[k].redundant).collect();
         let flippable: Vec<usize> = free
             .iter()
@@ -244,6 +262,7 @@ impl Leg {
             .take(4)
             .collect();
         let mut best_residual = f64::INFINITY;
+        let mut best_exhausted = false;
         let mut out_of_range: Option<KinematicsError> = None;
         for mask in 0u32..(1u32 << flippable.len()) {
             let mut q = q0.clone();
@@ -252,8 +271,11 @@ impl Leg {
                     q[k] += std::f64::consts::PI;
                 }
             }
-            let residual = self.newton(&mut q, target, comps, &free, tol);
-            best_residual = best_residual.min(residual);
+            let (residual, exhausted) = self.polish(&mut q, target, comps, &free, tol);
+            if residual < best_residual {
+                best_residual = residual;
+                best_exhausted = exhausted;
+            }
             if residual > tol.ik_residual {
                 continue;
             }
@@ -269,9 +291,17 @@ impl Leg {
                 }
             }
         }
-        Err(out_of_range.unwrap_or(KinematicsError::Unreachable {
-            leg: leg + 1,
-            residual: best_residual,
+        Err(out_of_range.unwrap_or(if best_exhausted {
+            KinematicsError::NotConverged {
+                leg: leg + 1,
+                iterations: tol.ik_max_iterations,
+                residual: best_residual,
+            }
+        } else {
+            KinematicsError::Unreachable {
+                leg: leg + 1,
+                residual: best_residual,
+            }
         }))
     }
 
@@ -281,19 +311,22 @@ impl Leg {
         (e.amax(), e)
     }
 
-    /// Newton iterations on the free joints; returns the final residual (max-norm).
-    fn newton(
+    /// Newton iterations on the joints `free` (indices) towards `target`, over the pose
+    /// error components `comps` (indices of `[v; w]`); returns the final max-norm residual
+    /// (m and rad) and whether the iterations ran out (`Tolerances::ik_max_iterations`)
+    /// while still improving.
+    pub(crate) fn polish(
         &self,
         q: &mut [f64],
         target: &Pose,
         comps: &[usize],
         free: &[usize],
         tol: &Tolerances,
-    ) -> f64 {
+    ) -> (f64, bool) {
         let (mut r, mut e) = self.residual(q, target, comps);
         for _ in 0..tol.ik_max_iterations {
             if r <= tol.ik_residual || !r.is_finite() {
-                break;
+                return (r, false);
             }
             let j6 = self.jacobian6_from(&self.frames(q));
             let jf = DMatrix::from_fn(comps.len(), free.len(), |row, col| {
@@ -319,10 +352,10 @@ impl Leg {
                 step *= 0.5;
             }
             if !improved {
-                break;
+                return (r, false);
             }
         }
-        r
+        (r, r > tol.ik_residual)
     }
 
     /// The first joint outside its position range, as an error.

@@ -29,6 +29,7 @@
 //! ```
 
 pub mod failure;
+pub mod ik;
 pub mod joint;
 pub mod leg;
 pub mod linalg;

@@ -12,6 +12,10 @@ pub const BUILTINS: &[(&str, &str)] = &[
         include_str!("../../../../models/paper-3rpr.toml"),
     ),
     ("3rrr", include_str!("../../../../models/3rrr.toml")),
+    (
+        "stewart-6ups",
+        include_str!("../../../../models/stewart-6ups.toml"),
+    ),
 ];
 
 /// TOML text of the built-in model `name`.

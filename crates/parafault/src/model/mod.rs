@@ -97,12 +97,18 @@ struct PolarFile {
     theta_deg: f64,
 }
 
-#[derive(Debug, Deserialize, Clone, Copy)]
+#[derive(Debug, Deserialize, Clone, Copy, PartialEq, Eq)]
 enum KindFile {
     #[serde(rename = "revolute", alias = "R")]
     Revolute,
     #[serde(rename = "prismatic", alias = "P")]
     Prismatic,
+    /// Shorthand for two revolute joints whose axes meet at one point (spatial only).
+    #[serde(rename = "universal", alias = "U")]
+    Universal,
+    /// Shorthand for three revolute joints whose axes meet at one point (spatial only).
+    #[serde(rename = "spherical", alias = "S")]
+    Spherical,
 }
 
 #[derive(Debug, Deserialize, Clone, Copy, Default)]
@@ -124,7 +130,8 @@ enum LimitFile {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct JointFile {
-    name: String,
+    #[serde(default)]
+    name: Option<String>,
     #[serde(rename = "type")]
     kind: KindFile,
     #[serde(default)]
@@ -132,9 +139,11 @@ struct JointFile {
     #[serde(default)]
     axis: Option<Vec<f64>>,
     #[serde(default)]
+    axes: Option<Vec<Vec<f64>>>,
+    #[serde(default)]
     origin: Option<Vec<f64>>,
     #[serde(default)]
-    home: f64,
+    home: Option<f64>,
     #[serde(default)]
     redundant: bool,
     #[serde(default)]
@@ -404,19 +413,26 @@ impl Builder<'_> {
         let mut joints: Vec<Joint> = Vec::with_capacity(l.joints.len());
         for (k, jf) in l.joints.iter().enumerate() {
             let jkey = |f: &str| format!("legs[{}].joints[{}].{f}", i + 1, k + 1);
-            if jf.name.trim().is_empty() {
-                return Err(self.err(jkey("name"), "joint names must not be empty"));
+            for joint in self.expand(&jkey, jf, dim)? {
+                if joint.name.trim().is_empty() {
+                    return Err(self.err(jkey("name"), "joint names must not be empty"));
+                }
+                if joints.iter().any(|j| j.name == joint.name) {
+                    let hint = if matches!(jf.kind, KindFile::Universal | KindFile::Spherical) {
+                        " (a U or S entry expands into NAME1, NAME2[, NAME3]: give each U or S entry of the leg its own `name`)"
+                    } else {
+                        ""
+                    };
+                    return Err(self.err(
+                        jkey("name"),
+                        format!(
+                            "joint name '{}' is used twice in this leg; give each joint its own name{hint}",
+                            joint.name
+                        ),
+                    ));
+                }
+                joints.push(joint);
             }
-            if joints.iter().any(|j| j.name == jf.name) {
-                return Err(self.err(
-                    jkey("name"),
-                    format!(
-                        "joint name '{}' is used twice in this leg; give each joint its own name",
-                        jf.name
-                    ),
-                ));
-            }
-            joints.push(self.joint(&jkey, jf, dim)?);
         }
         Ok(Leg {
             name: l.name.clone().unwrap_or_else(|| format!("{}", i + 1)),
@@ -428,6 +444,131 @@ impl Builder<'_> {
         })
     }
 
+    /// One file entry -> its joints: an R or P entry is one joint; a U (S) entry is two
+    /// (three) passive revolute joints named `NAME1, NAME2[, NAME3]` (`NAME` = its `name`,
+    /// default `u` or `s`), about `axes` (default x, y[, z] of the link frame), meeting at
+    /// `origin`: the first sits at `origin`, the others at 0 in the frame of the one before.
+    fn expand(
+        &self,
+        jkey: &dyn Fn(&str) -> String,
+        jf: &JointFile,
+        dim: usize,
+    ) -> Result<Vec<Joint>, ModelError> {
+        let (count, letter, default_prefix) = match jf.kind {
+            KindFile::Revolute | KindFile::Prismatic => {
+                return Ok(vec![self.joint(jkey, jf, dim)?])
+            }
+            KindFile::Universal => (2usize, "U", "u"),
+            KindFile::Spherical => (3usize, "S", "s"),
+        };
+        if dim != 6 {
+            return Err(self.err(
+                jkey("type"),
+                format!("{letter} joints need a spatial model (`dimension = 6`); in the plane use revolute joints"),
+            ));
+        }
+        let reject = |field: &str, given: bool, why: &str| -> Result<(), ModelError> {
+            if given {
+                Err(self.err(
+                    jkey(field),
+                    format!("a {letter} joint takes no `{field}`: {why}"),
+                ))
+            } else {
+                Ok(())
+            }
+        };
+        reject(
+            "axis",
+            jf.axis.is_some(),
+            "give its axes as `axes = [[x, y, z], ...]`",
+        )?;
+        reject(
+            "home",
+            jf.home.is_some(),
+            "its revolute joints start at 0 (the axes as given)",
+        )?;
+        reject("redundant", jf.redundant, "it is a passive joint")?;
+        if matches!(jf.actuation, ActuationFile::Active) {
+            return Err(self.err(
+                jkey("actuation"),
+                format!("a {letter} joint is passive; write its revolute joints out to drive one"),
+            ));
+        }
+        let axes: Vec<Vector3<f64>> = match &jf.axes {
+            None => [Vector3::x(), Vector3::y(), Vector3::z()][..count].to_vec(),
+            Some(a) => {
+                if a.len() != count {
+                    return Err(self.err(
+                        jkey("axes"),
+                        format!("a {letter} joint needs {count} axes, got {}", a.len()),
+                    ));
+                }
+                a.iter()
+                    .enumerate()
+                    .map(|(n, v)| self.vector(&jkey(&format!("axes[{}]", n + 1)), v, dim))
+                    .collect::<Result<_, _>>()?
+            }
+        };
+        let mut units = Vec::with_capacity(count);
+        for (n, a) in axes.iter().enumerate() {
+            let Some(u) = Unit::try_new(*a, 1e-12) else {
+                return Err(self.err(
+                    jkey(&format!("axes[{}]", n + 1)),
+                    "the axis has zero length",
+                ));
+            };
+            units.push(u);
+        }
+        // Independent axes at the zero position (the measure of `spherical` is 1 for
+        // orthogonal axes); below 1e-6 the joint is locked from the start.
+        let independent = if count == 2 {
+            units[0].cross(&units[1]).norm()
+        } else {
+            units[0].cross(&units[1]).dot(&units[2]).abs()
+        };
+        if independent < 1e-6 {
+            return Err(self.err(
+                jkey("axes"),
+                format!("the axes of a {letter} joint must be linearly independent"),
+            ));
+        }
+        let prefix = jf
+            .name
+            .clone()
+            .unwrap_or_else(|| default_prefix.to_string());
+        let origin = match &jf.origin {
+            Some(o) => self.vector(&jkey("origin"), o, dim)?,
+            None => Vector3::zeros(),
+        };
+        let min = jf.min.map(|x| self.finite(&jkey("min"), x)).transpose()?;
+        let max = jf.max.map(|x| self.finite(&jkey("max"), x)).transpose()?;
+        if let (Some(lo), Some(hi)) = (min, max) {
+            if lo > hi {
+                return Err(self.err(jkey("min"), format!("min {lo} is above max {hi}")));
+            }
+        }
+        let velocity_limit = self.velocity_limit(jkey, &jf.velocity_limit)?;
+        Ok(units
+            .into_iter()
+            .enumerate()
+            .map(|(n, axis)| Joint {
+                name: format!("{prefix}{}", n + 1),
+                kind: JointKind::Revolute,
+                actuation: match jf.actuation {
+                    ActuationFile::Lockable => Actuation::Lockable,
+                    _ => Actuation::Passive,
+                },
+                origin: if n == 0 { origin } else { Vector3::zeros() },
+                axis,
+                home: 0.0,
+                redundant: false,
+                min,
+                max,
+                velocity_limit,
+            })
+            .collect())
+    }
+
     fn joint(
         &self,
         jkey: &dyn Fn(&str) -> String,
@@ -435,9 +576,15 @@ impl Builder<'_> {
         dim: usize,
     ) -> Result<Joint, ModelError> {
         let kind = match jf.kind {
-            KindFile::Revolute => JointKind::Revolute,
             KindFile::Prismatic => JointKind::Prismatic,
+            _ => JointKind::Revolute,
         };
+        if jf.axes.is_some() {
+            return Err(self.err(
+                jkey("axes"),
+                "only U and S joints take `axes`; give a revolute or prismatic joint one `axis`",
+            ));
+        }
         let axis = match (dim, kind, &jf.axis) {
             (3, JointKind::Revolute, None) => Vector3::z(),
             (3, JointKind::Revolute, Some(_)) => {
@@ -461,7 +608,7 @@ impl Builder<'_> {
             Some(o) => self.vector(&jkey("origin"), o, dim)?,
             None => Vector3::zeros(),
         };
-        let home = self.finite(&jkey("home"), jf.home)?;
+        let home = self.finite(&jkey("home"), jf.home.unwrap_or(0.0))?;
         let min = jf.min.map(|x| self.finite(&jkey("min"), x)).transpose()?;
         let max = jf.max.map(|x| self.finite(&jkey("max"), x)).transpose()?;
         if let (Some(lo), Some(hi)) = (min, max) {
@@ -469,7 +616,33 @@ impl Builder<'_> {
                 return Err(self.err(jkey("min"), format!("min {lo} is above max {hi}")));
             }
         }
-        let velocity_limit = match &jf.velocity_limit {
+        let velocity_limit = self.velocity_limit(jkey, &jf.velocity_limit)?;
+        let Some(name) = jf.name.clone() else {
+            return Err(self.err(jkey("name"), "missing: give the joint a `name`"));
+        };
+        Ok(Joint {
+            name,
+            kind,
+            actuation: match jf.actuation {
+                ActuationFile::Active => Actuation::Active,
+                ActuationFile::Passive => Actuation::Passive,
+                ActuationFile::Lockable => Actuation::Lockable,
+            },
+            origin,
+            axis,
+            home,
+            redundant: jf.redundant,
+            min,
+            max,
+            velocity_limit,
+        })
+    }
+    fn velocity_limit(
+        &self,
+        jkey: &dyn Fn(&str) -> String,
+        limit: &Option<LimitFile>,
+    ) -> Result<Option<VelocityLimit>, ModelError> {
+        Ok(match limit {
             None => None,
             Some(LimitFile::Symmetric(v)) => {
                 let v = self.finite(&jkey("velocity_limit"), *v)?;
@@ -495,22 +668,6 @@ impl Builder<'_> {
                 }
                 Some(VelocityLimit { min: lo, max: hi })
             }
-        };
-        Ok(Joint {
-            name: jf.name.clone(),
-            kind,
-            actuation: match jf.actuation {
-                ActuationFile::Active => Actuation::Active,
-                ActuationFile::Passive => Actuation::Passive,
-                ActuationFile::Lockable => Actuation::Lockable,
-            },
-            origin,
-            axis,
-            home,
-            redundant: jf.redundant,
-            min,
-            max,
-            velocity_limit,
         })
     }
 }
