@@ -108,6 +108,7 @@ fn jacobi(mut w: DMatrix<f64>) -> Result<(DMatrix<f64>, DMatrix<f64>), LinalgErr
     let mut v = DMatrix::<f64>::identity(n, n);
     // Columns shorter than eps |g|_F are numerically zero: rotating them gains nothing.
     let tiny = (f64::EPSILON * w.norm()).powi(2);
+    let orth_tol = (w.nrows().max(1) as f64) * f64::EPSILON;
     const MAX_SWEEPS: usize = 60;
     for _ in 0..MAX_SWEEPS {
         let mut rotated = false;
@@ -116,9 +117,9 @@ fn jacobi(mut w: DMatrix<f64>) -> Result<(DMatrix<f64>, DMatrix<f64>), LinalgErr
                 let alpha = w.column(i).norm_squared();
                 let beta = w.column(j).norm_squared();
                 let gamma = w.column(i).dot(&w.column(j));
-                if alpha <= tiny
-                    || beta <= tiny
-                    || gamma.abs() <= f64::EPSILON * (alpha * beta).sqrt()
+                // Orthogonal to rounding: a dot product of `rows` terms carries an
+                // error of about rows * eps |x| |y|, so a stricter test can cycle.
+                if alpha <= tiny || beta <= tiny || gamma.abs() <= orth_tol * (alpha * beta).sqrt()
                 {
                     continue;
                 }
@@ -366,5 +367,64 @@ mod tests {
             pinv(&a, &Tolerances::default()).unwrap_err(),
             LinalgError::NonFinite
         );
+    }
+}
+
+#[cfg(test)]
+mod jacobi_regression {
+    use super::*;
+
+    /// Regression: a well-conditioned 6x6 leg Jacobian (a 6-PUPS leg with one column
+    /// removed, singular values 2.03 .. 0.437) made the Jacobi sweeps cycle at the
+    /// rounding level and report `SvdNotConverged`.
+    #[test]
+    fn jacobi_converges_on_a_well_conditioned_6x6() {
+        let cols = [
+            -0.9826944356673428,
+            -0.14605281776271697,
+            -0.11393077078653198,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            -1.2000000000000002,
+            -0.5660444431189781,
+            1.0,
+            0.0,
+            0.0,
+            0.9321999537134704,
+            -0.2897884714478792,
+            -0.7913997705692438,
+            0.0,
+            0.9390263471761194,
+            -0.3438451967224118,
+            0.28285293045899973,
+            -0.2552185247818558,
+            0.9245851633781118,
+            0.0,
+            0.0,
+            0.0,
+            -0.0202046677950507,
+            0.1692748211349148,
+            -0.4138804323743288,
+            0.016893291607531516,
+            0.9257348306653761,
+            0.37779576492016237,
+            -0.11715299232691481,
+            -0.14945607233262959,
+            -0.20056512075117744,
+            0.8408427386295444,
+            0.06242707691215349,
+            -0.5376675078170261,
+        ];
+        let a = DMatrix::from_column_slice(6, 6, &cols);
+        let sv = singular_values(&a).unwrap();
+        // numpy.linalg.svd of the same matrix.
+        let want = [
+            2.03266442, 1.65189285, 1.23290851, 0.78087111, 0.65972564, 0.43681335,
+        ];
+        for (s, w) in sv.iter().zip(want) {
+            assert!((s - w).abs() < 1e-7, "{sv:?}");
+        }
     }
 }
