@@ -37,6 +37,7 @@ pub mod manipulator;
 pub mod model;
 pub mod recovery;
 pub mod screw;
+pub mod spherical;
 
 pub use nalgebra;
 

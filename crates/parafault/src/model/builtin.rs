@@ -16,6 +16,10 @@ pub const BUILTINS: &[(&str, &str)] = &[
         "stewart-6ups",
         include_str!("../../../../models/stewart-6ups.toml"),
     ),
+    (
+        "redundant-6pups",
+        include_str!("../../../../models/redundant-6pups.toml"),
+    ),
 ];
 
 /// TOML text of the built-in model `name`.
