@@ -3,6 +3,7 @@
 use anyhow::Result;
 use parafault::joint::JointKind;
 use parafault::model::AnyManipulator;
+use parafault::spherical::{joint_parameter_singularities, leg_sigma_min};
 
 use crate::cli::CheckArgs;
 use crate::input::{bad, load_model};
@@ -20,6 +21,50 @@ fn range(min: Option<f64>, max: Option<f64>, kind: JointKind) -> String {
             hi.map_or("inf".into(), show)
         ),
     }
+}
+
+/// Leg singularity (sec. 3.2, with ideal spherical joints) and joint-parameter
+/// singularity of the U/S revolute groups at joint values `q`, one line per leg with groups.
+pub fn singularity_lines(
+    legs: &[parafault::leg::Leg],
+    q: &[parafault::nalgebra::DVector<f64>],
+    dim: usize,
+    tol: &parafault::linalg::Tolerances,
+) -> Result<()> {
+    let mut header = false;
+    for (i, (leg, qi)) in legs.iter().zip(q).enumerate() {
+        let groups = joint_parameter_singularities(leg, qi.as_slice(), tol)?;
+        if groups.is_empty() {
+            continue;
+        }
+        if !header {
+            crate::outln!("singularities at the home pose (sigma_min; 0 = singular):");
+            header = true;
+        }
+        let sigma = if dim == 3 {
+            leg_sigma_min::<3>(leg, qi.as_slice())?
+        } else {
+            leg_sigma_min::<6>(leg, qi.as_slice())?
+        };
+        let cells: Vec<String> = groups
+            .iter()
+            .map(|g| {
+                format!(
+                    "{} {:.3}{}",
+                    g.joints.join("/"),
+                    g.measure,
+                    if g.singular { " LOCKED" } else { "" }
+                )
+            })
+            .collect();
+        crate::outln!(
+            "  leg {}: leg {:.3} (ideal spherical joints); joint parameters {}",
+            i + 1,
+            sigma,
+            cells.join(", ")
+        );
+    }
+    Ok(())
 }
 
 /// Runs the check.
@@ -101,6 +146,11 @@ pub fn run(a: &CheckArgs) -> Result<()> {
                     let vals: Vec<String> = qi.iter().map(|x| format!("{x:.4}")).collect();
                     crate::outln!("  leg {}: q = [{}] (rad, m)", i + 1, vals.join(", "));
                 }
+                let tol = match &model.manipulator {
+                    AnyManipulator::Planar(m) => m.tolerances,
+                    AnyManipulator::Spatial(m) => m.tolerances,
+                };
+                singularity_lines(model.legs(), &q, dim, &tol)?;
             }
             Err(e) => return Err(bad(format!("home_pose: {e}"))),
         }

@@ -8,6 +8,7 @@ use parafault::manipulator::{Configuration, Manipulator};
 use parafault::model::AnyManipulator;
 use parafault::recovery::{LegRecovery, RecoveryOptions};
 use parafault::screw::Twist;
+use parafault::spherical::{joint_parameter_singularities, leg_sigma_min};
 use serde_json::{json, Value};
 
 use crate::cli::RecoverArgs;
@@ -113,8 +114,15 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &RecoverArgs) -> Result<()> 
         let objs: Vec<Value> = result
             .legs
             .iter()
-            .map(|(l, r)| leg_json(*l, &config, r))
-            .collect();
+            .map(|(l, r)| {
+                let mut o = leg_json(*l, &config, r);
+                let groups = joint_parameter_json(robot, *l, &config)?;
+                if let (Some(g), Some(map)) = (groups, o.as_object_mut()) {
+                    map.insert("joint_parameter_singularity".into(), g);
+                }
+                Ok(o)
+            })
+            .collect::<Result<_>>()?;
         let out = if objs.len() == 1 {
             objs.into_iter().next().unwrap_or(Value::Null)
         } else {
@@ -164,6 +172,31 @@ fn pose_text<const M: usize>(c: &parafault::nalgebra::SVector<f64, M>) -> String
             c[5].to_degrees()
         )
     }
+}
+
+/// The joint-parameter singularity of the leg's U/S revolute groups (see
+/// `parafault::spherical`) as JSON, `None` for a leg without such groups (planar legs keep
+/// the keys of issue 2 only): a list of `{joints, measure, singular}`, plus the leg's
+/// sigma_min with ideal spherical joints under `leg_sigma_min`.
+fn joint_parameter_json<const M: usize>(
+    robot: &Manipulator<M>,
+    leg: usize,
+    config: &Configuration,
+) -> Result<Option<Value>> {
+    let l = &robot.legs()[leg];
+    let q = config.q[leg].as_slice();
+    let groups = joint_parameter_singularities(l, q, &robot.tolerances)?;
+    if groups.is_empty() {
+        return Ok(None);
+    }
+    Ok(Some(json!({
+        "groups": groups.iter().map(|g| json!({
+            "joints": g.joints,
+            "measure": g.measure,
+            "singular": g.singular,
+        })).collect::<Vec<_>>(),
+        "leg_sigma_min": leg_sigma_min::<M>(l, q)?,
+    })))
 }
 
 /// The JSON object of one leg (keys of the CLI contract, issue 2).
@@ -262,6 +295,29 @@ fn print_leg<const M: usize>(
             })
         )
     );
+    let q = config.q[leg].as_slice();
+    if let Ok(groups) = joint_parameter_singularities(l, q, &robot.tolerances) {
+        if !groups.is_empty() {
+            let cells: Vec<String> = groups
+                .iter()
+                .map(|g| {
+                    format!(
+                        "{} {:.3}{}",
+                        g.joints.join("/"),
+                        g.measure,
+                        if g.singular { " (locked)" } else { "" }
+                    )
+                })
+                .collect();
+            crate::outln!(
+                "\njoint-parameter singularity (sigma_min of U/S axes, 0 = gimbal lock): {}",
+                cells.join(", ")
+            );
+            if let Ok(s) = leg_sigma_min::<M>(l, q) {
+                crate::outln!("leg singularity (sigma_min, ideal spherical joints): {s:.3}");
+            }
+        }
+    }
     crate::outln!(
         "\nverdict: {} recovery (rank J_f = {}; from dV_r{})",
         r.verdict.as_str(),
