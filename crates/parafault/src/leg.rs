@@ -230,6 +230,34 @@ impl Leg {
         seed: Option<&[f64]>,
         tol: &Tolerances,
     ) -> Result<DVector<f64>, KinematicsError> {
+        self.inverse_with(leg, target, m, fixed, seed, tol, true)
+    }
+
+    /// [`Leg::inverse`] by Newton iterations only, for every layout (the general path;
+    /// the closed form of [`crate::ik`] is not tried). Same arguments and result.
+    pub fn inverse_newton(
+        &self,
+        leg: usize,
+        target: &Pose,
+        m: usize,
+        fixed: &[Option<f64>],
+        seed: Option<&[f64]>,
+        tol: &Tolerances,
+    ) -> Result<DVector<f64>, KinematicsError> {
+        self.inverse_with(leg, target, m, fixed, seed, tol, false)
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn inverse_with(
+        &self,
+        leg: usize,
+        target: &Pose,
+        m: usize,
+        fixed: &[Option<f64>],
+        seed: Option<&[f64]>,
+        tol: &Tolerances,
+        closed_form: bool,
+    ) -> Result<DVector<f64>, KinematicsError> {
         let comps = task_components(m).unwrap_or(&[0, 1, 2, 3, 4, 5]);
         let n = self.len();
         let mut q0: Vec<f64> = match seed {
@@ -249,7 +277,7 @@ impl Leg {
                 what: "joint values",
             });
         }
-        if m == 6 {
+        if m == 6 && closed_form {
             if let Some(r) = crate::ik::closed_form(self, leg, target, &q0, tol) {
                 return r;
             }
