@@ -466,7 +466,10 @@ fn stewart_jam_of_a_leg_is_partial_and_loses_the_leg_line() {
     assert_eq!(rec.rank_f, 5);
 }
 
-fn leg_case() -> impl Strategy<Value = (String, [f64; 6], usize, Vec<(usize, f64)>, [f64; 6])> {
+/// (model, pose in [-1, 1]^6 scaled to the workspace, leg, failures (joint, velocity), twist).
+type LegCase = (String, [f64; 6], usize, Vec<(usize, f64)>, [f64; 6]);
+
+fn leg_case() -> impl Strategy<Value = LegCase> {
     let pose = prop::array::uniform6(-1.0f64..1.0);
     let twist = prop::array::uniform6(-1.0f64..1.0);
     (
