@@ -67,9 +67,9 @@ fn unknown_key() {
     error_of(
         &broken(
             r#"{ name = "b", type"#,
-            r#"{ name = "b", axes = [1.0, 0.0], type"#,
+            r#"{ name = "b", axs = [1.0, 0.0], type"#,
         ),
-        &["axes", "axis", ":9:"],
+        &["axs", "axis", ":9:"],
     );
 }
 

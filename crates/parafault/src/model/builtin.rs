@@ -20,6 +20,10 @@ pub const BUILTINS: &[(&str, &str)] = &[
         "redundant-6pups",
         include_str!("../../../../models/redundant-6pups.toml"),
     ),
+    (
+        "paper-3prpr-in-space",
+        include_str!("../../../../models/paper-3prpr-in-space.toml"),
+    ),
 ];
 
 /// TOML text of the built-in model `name`.

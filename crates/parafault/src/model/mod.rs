@@ -494,7 +494,7 @@ impl Builder<'_> {
         if dim != 6 {
             return Err(self.err(
                 jkey("type"),
-                format!("{letter} joints need a spatial model (`dimension = 6`); in the plane use revolute joints"),
+                format!("`{}` ({letter}) joints need a spatial model (`dimension = 6`); in a planar model use `revolute` or `prismatic` joints", if count == 2 { "universal" } else { "spherical" }),
             ));
         }
         let reject = |field: &str, given: bool, why: &str| -> Result<(), ModelError> {
@@ -648,7 +648,10 @@ impl Builder<'_> {
         }
         let velocity_limit = self.velocity_limit(jkey, &jf.velocity_limit)?;
         let Some(name) = jf.name.clone() else {
-            return Err(self.err(jkey("name"), "missing: give the joint a `name`"));
+            return Err(self.err(
+                jkey("name"),
+                "missing field `name`: add `name = \"..\"` (only U and S joints may leave it out)",
+            ));
         };
         Ok(Joint {
             name,
