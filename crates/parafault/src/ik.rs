@@ -180,25 +180,6 @@ pub fn closed_form(
     }
     let comps = [0, 1, 2, 3, 4, 5];
     let free: Vec<usize> = (lay.u..leg.len()).collect();
-    let mut reached: Vec<Vec<f64>> = Vec::new();
-    for mut q in candidates {
-        let mut r = pose_error(target, &leg.forward(&q)).amax();
-        if r > tol.ik_residual {
-            r = leg.polish(&mut q, target, &comps, &free, tol).0;
-        }
-        if r > tol.ik_residual || !r.is_finite() {
-            continue;
-        }
-        for (k, jt) in leg.joints.iter().enumerate() {
-            if jt.kind == JointKind::Revolute {
-                q[k] = wrap_angle(q[k]);
-            }
-        }
-        reached.push(q);
-    }
-    if reached.is_empty() {
-        return None;
-    }
     let distance = |q: &[f64]| -> f64 {
         free.iter()
             .map(|&k| {
@@ -210,15 +191,43 @@ pub fn closed_form(
             })
             .sum()
     };
-    reached.sort_by(|x, y| distance(x).total_cmp(&distance(y)));
+    for q in &mut candidates {
+        for (k, jt) in leg.joints.iter().enumerate() {
+            if jt.kind == JointKind::Revolute {
+                q[k] = wrap_angle(q[k]);
+            }
+        }
+    }
+    let mut keyed: Vec<(f64, Vec<f64>)> =
+        candidates.into_iter().map(|q| (distance(&q), q)).collect();
+    keyed.sort_by(|x, y| x.0.total_cmp(&y.0));
+    // Nearest branch first; each is checked by forward kinematics (and polished by Newton
+    // steps should rounding leave it above the tolerance) before its ranges.
+    let mut reached_any = false;
     let mut first_violation = None;
-    for q in reached {
+    for (_, mut q) in keyed {
+        let mut r = pose_error(target, &leg.forward(&q)).amax();
+        if r > tol.ik_residual {
+            r = leg.polish(&mut q, target, &comps, &free, tol).0;
+            for (k, jt) in leg.joints.iter().enumerate() {
+                if jt.kind == JointKind::Revolute {
+                    q[k] = wrap_angle(q[k]);
+                }
+            }
+        }
+        if r > tol.ik_residual || !r.is_finite() {
+            continue;
+        }
+        reached_any = true;
         match leg.range_violation(leg_index, &q) {
             None => return Some(Ok(DVector::from_vec(q))),
             Some(e) => {
                 first_violation.get_or_insert(e);
             }
         }
+    }
+    if !reached_any {
+        return None;
     }
     first_violation.map(Err)
 }
