@@ -650,3 +650,56 @@ fn planar_3prpr_embedded_in_space_gives_the_planar_recovery() {
     let control = space.control(&c6).unwrap();
     assert!(control.controlled);
 }
+
+const GENERAL_6R: &str = r#"
+name = "g6"
+dimension = 6
+[[legs]]
+base = [0.0, 0.0, 0.2]
+platform = [0.1, 0.0, 0.05]
+end = [0.0, 0.0, 0.15]
+joints = [
+  { name = "a", type = "R", axis = [0.0, 0.0, 1.0] },
+  { name = "b", type = "R", axis = [0.0, 1.0, 0.0], origin = [0.0, 0.0, 0.3] },
+  { name = "c", type = "P", axis = [1.0, 0.0, 0.2], origin = [0.4, 0.0, 0.0], home = 0.3 },
+  { name = "d", type = "R", axis = [1.0, 0.0, 0.0], origin = [0.1, 0.1, 0.0] },
+  { name = "e", type = "R", axis = [0.0, 1.0, 0.0], origin = [0.0, 0.0, 0.1] },
+  { name = "f", type = "R", axis = [0.0, 0.0, 1.0], origin = [0.05, 0.0, 0.0] },
+]
+"#;
+
+#[test]
+fn newton_solves_a_general_spatial_leg_and_reports_no_garbage() {
+    let m = parafault::model::parse(GENERAL_6R, "g6.toml").unwrap();
+    let leg = &m.legs()[0];
+    assert!(parafault::ik::ups_layout(leg).is_none());
+    let tol = Tolerances::default();
+    let fixed = [None; 6];
+    let mut runner = proptest::test_runner::TestRunner::deterministic();
+    for _ in 0..25 {
+        let q: Vec<f64> = leg
+            .joints
+            .iter()
+            .map(|j| j.home + (-0.4f64..0.4).new_tree(&mut runner).unwrap().current())
+            .collect();
+        let target = leg.forward(&q);
+        let got = leg.inverse(0, &target, 6, &fixed, None, &tol).unwrap();
+        let e = pose_error(&target, &leg.forward(got.as_slice())).amax();
+        assert!(e <= tol.ik_residual, "residual {e:e}");
+    }
+    // One Newton step is not enough from home: NotConverged with the residual, no answer.
+    let q: Vec<f64> = vec![0.3, -0.3, 0.5, 0.3, -0.2, 0.4];
+    let target = leg.forward(&q);
+    let short = Tolerances {
+        ik_max_iterations: 1,
+        ..Tolerances::default()
+    };
+    match leg.inverse_newton(0, &target, 6, &fixed, None, &short) {
+        Err(KinematicsError::NotConverged {
+            leg: 1,
+            iterations: 1,
+            residual,
+        }) => assert!(residual > short.ik_residual),
+        other => panic!("expected NotConverged, got {other:?}"),
+    }
+}
