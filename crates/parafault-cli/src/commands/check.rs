@@ -152,7 +152,12 @@ pub fn run(a: &CheckArgs) -> Result<()> {
                 };
                 singularity_lines(model.legs(), &q, dim, &tol)?;
             }
-            Err(e) => return Err(bad(format!("home_pose: {e}"))),
+            Err(e) => {
+                return Err(bad(format!(
+                    "{}: key `home_pose`: {e}; give a pose that every leg reaches",
+                    model.source
+                )))
+            }
         }
     }
     crate::outln!("model OK");
