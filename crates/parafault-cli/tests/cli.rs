@@ -341,8 +341,20 @@ fn models_and_check() {
         .lines()
         .map(|l| l.split_whitespace().next().unwrap())
         .collect();
-    assert_eq!(names, ["paper-3prpr", "paper-3rpr", "3rrr"]);
-    assert!(text.lines().all(|l| l.contains("planar")));
+    assert_eq!(
+        names,
+        [
+            "paper-3prpr",
+            "paper-3rpr",
+            "3rrr",
+            "stewart-6ups",
+            "redundant-6pups",
+            "paper-3prpr-in-space"
+        ]
+    );
+    // The planar built-ins first, then the spatial ones (issue 4).
+    assert!(text.lines().take(3).all(|l| l.contains("planar")));
+    assert!(text.lines().skip(3).all(|l| l.contains("spatial")));
     for m in ["paper-3prpr", "paper-3rpr", "3rrr"] {
         let text = run_ok(&["check", m]);
         assert!(text.trim_end().ends_with("model OK"), "{text}");
