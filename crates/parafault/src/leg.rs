@@ -212,15 +212,18 @@ impl Leg {
 
     /// Inverse kinematics: joint values that put the platform at `target` through this leg.
     ///
-    /// Redundant joints are held at `fixed[k]` when given, at their home value otherwise;
-    /// the others are solved by Newton steps `dq = J_free^+ e` (SVD pseudo-inverse with
-    /// the rank tolerance, halving the step while the pose error grows); spatial legs of the
-    /// UPS layout (after held joints) are solved in closed form instead ([`crate::ik`]).
-    /// The first seed is
-    /// `seed` (or the home configuration); further seeds turn free revolute joints by pi.
-    /// The assembly branch is the first solution found whose joints all lie in their
-    /// ranges: the home configuration and the ranges of the model choose it. Revolute
-    /// values are wrapped to (-pi, pi]. `leg` is the leg's index (for errors).
+    /// Redundant joints are held at `fixed[k]` when given, at their home value otherwise.
+    /// Spatial tasks (`m = 6`) on legs of the UPS layout (after held joints) are solved in
+    /// closed form ([`crate::ik`]); every other leg by Newton steps `dq = J_free^+ e`
+    /// (SVD pseudo-inverse with the rank tolerance, halving the step while the pose error
+    /// grows; see [`Leg::inverse_newton`]). The first seed is `seed` (or the home
+    /// configuration); further seeds turn free revolute joints by pi. The assembly branch
+    /// is the first solution found whose joints all lie in their ranges (for the closed
+    /// form: the branch nearest the seed): the home configuration and the ranges of the
+    /// model choose it. Revolute values are wrapped to (-pi, pi]. `leg` is the leg's index
+    /// (for errors). No seed converging is an error carrying the smallest residual:
+    /// [`KinematicsError::NotConverged`] if that seed ran out of iterations,
+    /// [`KinematicsError::Unreachable`] if it stalled.
     pub fn inverse(
         &self,
         leg: usize,
