@@ -5,6 +5,11 @@
 //! `_deg`. The format is documented in the README ("Model files"); every key is checked:
 //! unknown keys, missing fields, duplicate joint names, non-finite numbers, legs with no
 //! joints and axes of zero length are errors that name the file and the key.
+//!
+//! Spatial models (`dimension = 6`) may write a universal or spherical joint as one entry,
+//! `type = "U"` / `"S"`, expanded into two / three passive revolute joints `NAME1..` about
+//! `axes` meeting at one point (see [`crate::spherical`] for their joint-parameter
+//! singularity); error keys number the file's entries.
 
 mod builtin;
 
