@@ -332,3 +332,76 @@ fn the_3prpr_in_space_gives_the_planar_answers() {
         }
     }
 }
+
+#[test]
+fn spatial_recover_with_joint_limits() {
+    let o = json(&[
+        "recover",
+        "redundant-6pups",
+        "--pose",
+        POSE,
+        "--twist",
+        TWIST,
+        "--leg",
+        "1",
+        "--fail",
+        "l=jam",
+        "--limit",
+        "r=0.05",
+    ]);
+    let lim = &o["limited"];
+    for m in ["paper", "optimal"] {
+        let q = floats(&lim[m]["q_dot"]);
+        assert_eq!(q.len(), 7, "{m}");
+        assert!(q[0].abs() <= 0.05 + 1e-9, "{m}: rail {}", q[0]);
+        assert_eq!(q[3], 0.0, "{m}: the jammed l");
+        assert_eq!(floats(&lim[m]["v"]).len(), 6);
+        assert_eq!(floats(&lim[m]["dv"]).len(), 6);
+    }
+    assert_eq!(lim["paper"]["saturated"], serde_json::json!([1]));
+    assert_eq!(lim["paper"]["method"], "paper-iteration");
+}
+
+#[test]
+fn spatial_inspect_json() {
+    let out = parafault()
+        .args([
+            "inspect",
+            "stewart-6ups",
+            "--pose",
+            POSE,
+            "--twist",
+            TWIST,
+            "--json",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let o: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let legs = o["legs"].as_array().unwrap();
+    assert_eq!(legs.len(), 6);
+    for l in legs {
+        assert_eq!(floats(&l["singular_values"]).len(), 6);
+        assert_eq!(l["rank"], 6);
+        assert_eq!(floats(&l["v_perp"]).len(), 6);
+        let g = &l["joint_parameter_singularity"]["groups"];
+        assert_eq!(g.as_array().unwrap().len(), 2);
+    }
+    // Eq. 1 for the 6-UPS: 6 x 6, controlled.
+    let m = &o["manipulator"];
+    assert_eq!(m["controlled"], true);
+    assert_eq!(m["jacobian"].as_array().unwrap().len(), 6);
+    // Without redundancy one failed joint leaves rank 5: sigma_min 0.
+    assert_eq!(o["worst_single_failure_sigma_min"].as_f64(), Some(0.0));
+    // With the rails every single failure keeps rank 6.
+    let out = parafault()
+        .args(["inspect", "redundant-6pups", "--pose", POSE, "--json"])
+        .output()
+        .unwrap();
+    let o: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!(o["worst_single_failure_sigma_min"].as_f64().unwrap() > 0.08);
+}
