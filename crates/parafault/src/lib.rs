@@ -29,6 +29,7 @@
 //! ```
 
 pub mod failure;
+pub mod ik;
 pub mod joint;
 pub mod leg;
 pub mod limits;
@@ -38,6 +39,7 @@ pub mod model;
 pub mod recovery;
 pub mod screw;
 pub mod singularity;
+pub mod spherical;
 
 pub use nalgebra;
 

@@ -12,6 +12,18 @@ pub const BUILTINS: &[(&str, &str)] = &[
         include_str!("../../../../models/paper-3rpr.toml"),
     ),
     ("3rrr", include_str!("../../../../models/3rrr.toml")),
+    (
+        "stewart-6ups",
+        include_str!("../../../../models/stewart-6ups.toml"),
+    ),
+    (
+        "redundant-6pups",
+        include_str!("../../../../models/redundant-6pups.toml"),
+    ),
+    (
+        "paper-3prpr-in-space",
+        include_str!("../../../../models/paper-3prpr-in-space.toml"),
+    ),
 ];
 
 /// TOML text of the built-in model `name`.
