@@ -128,3 +128,42 @@ fn bad_limits_exit_2_naming_the_flag() {
         assert!(err.contains(flag), "{extra:?}: {err}");
     }
 }
+
+mod random_limits {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(24))]
+
+        /// Any limit values (tiny, huge, zero, one-sided) give exit 0 with limits
+        /// respected, or exit 2 with one line: never a panic.
+        #[test]
+        fn never_panics_and_respects_limits(
+            lo in prop_oneof![Just(0.0), -1e6f64..0.0, Just(-1e-300)],
+            hi in prop_oneof![Just(0.0), 0.0f64..1e6, Just(1e300)],
+            joint in 2usize..5,
+            fail in prop_oneof![Just("jam".to_string()), (-10.0f64..10.0).prop_map(|x| x.to_string())],
+        ) {
+            let spec = format!("{joint}={lo}:{hi}");
+            let failspec = format!("d={fail}");
+            let args = [
+                "recover", "paper-3prpr", "--pose", "1,0.5,-30", "--twist", "1,2,0.873",
+                "--leg", "1", "--fail", failspec.as_str(), "--limit", spec.as_str(), "--json",
+            ];
+            let out = Command::cargo_bin("parafault").unwrap().args(args).output().unwrap();
+            let code = out.status.code();
+            prop_assert!(code == Some(0) || code == Some(2), "{args:?}: {code:?}");
+            if code == Some(0) {
+                let d: Value = serde_json::from_slice(&out.stdout).unwrap();
+                for m in ["paper", "optimal"] {
+                    let q = d["limited"][m]["q_dot"][joint - 1].as_f64().unwrap();
+                    let slack = 1e-9 + 1e-9 * lo.abs().max(hi.abs()).min(1e300);
+                    prop_assert!(q >= lo - slack && q <= hi + slack, "{m}: {q} outside [{lo}, {hi}]");
+                }
+            } else {
+                prop_assert_eq!(String::from_utf8_lossy(&out.stderr).trim().lines().count(), 1);
+            }
+        }
+    }
+}
