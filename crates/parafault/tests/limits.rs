@@ -421,3 +421,32 @@ fn limited_failures_agree_with_the_measures_when_limits_are_loose() {
     assert_eq!(lt[1].verdict, Verdict::Partial);
     assert!(lt[1].scale.unwrap() < 1.0);
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(32))]
+
+    /// The spatial code path (M = 6, a 6 x 8 leg, one joint jammed): the optimum respects
+    /// the limits and reaches J_c q_dot_c + s T; the paper's iteration respects them too.
+    #[test]
+    fn spatial_limits(cols in proptest::collection::vec(-1.5f64..1.5, 48),
+                      v in proptest::collection::vec(-1.0f64..1.0, 6),
+                      lim in proptest::collection::vec(0.05f64..1.5, 8)) {
+        let j = LegJacobian::<6>::from_column_slice(&cols);
+        let v = parafault::nalgebra::Vector6::from_column_slice(&v);
+        let q = joint_rates(&j, &v, &opts()).unwrap();
+        let f = [JointFailure::jam(3)];
+        let limits: Vec<Option<VelocityLimit>> = lim.iter().map(|&m| Some(VelocityLimit::symmetric(m))).collect();
+        let cmp = recover_limited(&j, &v, &q, &f, &limits, &opts()).unwrap();
+        let tol = Tolerances::default();
+        prop_assert!(within_limits(&cmp.paper.q_dot, &f, &limits, &tol));
+        prop_assert!(within_limits(&cmp.optimal.q_dot, &f, &limits, &tol));
+        let s = cmp.optimal.scale.unwrap();
+        let jd = to_dmatrix(&j);
+        let healthy: Vec<usize> = (0..8).filter(|&k| k != 3).collect();
+        let ah = DMatrix::from_fn(6, 7, |r, i| jd[(r, healthy[i])]);
+        let b = DVector::from_column_slice(v.as_slice());
+        let t = &ah * ah.clone().svd(true, true).solve(&b, 1e-12).unwrap();
+        let x = DVector::from_fn(7, |i, _| cmp.optimal.q_dot[healthy[i]]);
+        prop_assert!((&ah * &x - &t * s).amax() < 1e-8);
+    }
+}

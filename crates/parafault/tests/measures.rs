@@ -305,3 +305,29 @@ fn prpr_is_controlled_without_an_eq_1_jacobian() {
     assert_eq!(ab.rank, 1);
     assert_eq!(ab.verdict, Some(Verdict::Partial));
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(32))]
+
+    /// The spatial code path (M = 6): mean r^2 over single failures of a 6 x 8 leg is
+    /// 2 / 8, and sigma_min matches nalgebra's SVD.
+    #[test]
+    fn spatial_measures(cols in proptest::collection::vec(-2.0f64..2.0, 48)) {
+        let j = LegJacobian::<6>::from_column_slice(&cols);
+        let full = to_dmatrix(&j);
+        let sv = nalgebra_sv(&full);
+        prop_assume!(sv[5] > 1e-3);
+        let ms = failure_measures(&j, 2, None, &tol()).unwrap();
+        prop_assert_eq!(ms.len(), 8 + 28);
+        let mean: f64 = ms[..8].iter().map(|m| m.relative_manipulability.powi(2)).sum::<f64>() / 8.0;
+        prop_assert!((mean - 0.25).abs() < 1e-9, "{}", mean);
+        for m in &ms {
+            let mut jf = full.clone();
+            for &h in &m.joints {
+                jf.column_mut(h).fill(0.0);
+            }
+            let s = nalgebra_sv(&jf);
+            prop_assert!((m.sigma_min - s[5]).abs() < 1e-9);
+        }
+    }
+}
