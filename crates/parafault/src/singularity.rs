@@ -97,7 +97,10 @@ pub struct FailureMeasure {
     /// singular (rank J < M) the ratio is 0/0 and is reported as 0.
     pub relative_manipulability: f64,
     /// With a twist: `Full` when `V_perp` (eq. 14-15) is zero, i.e. the healthy joints
-    /// recover the jams completely (eq. 11), `Partial` otherwise.
+    /// recover the jams completely (eq. 11), `Partial` otherwise. Zero means every
+    /// component has `|x| <= zero_atol + zero_rtol * |V|_inf` ([`Tolerances::is_zero`]
+    /// at the scale `|V|_inf`); `V_perp` is computed with the SVD pseudo-inverse of the
+    /// healthy columns at the rank threshold of `rank`.
     pub verdict: Option<Verdict>,
     /// With a twist: Euclidean norm of `V_perp = (I - J_f J_f^#) V` (mixed m/s and rad/s,
     /// as the twist itself).

@@ -104,7 +104,7 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &InspectArgs) -> Result<()> 
         return Ok(());
     }
     crate::outln!(
-        "{}: pose [{}], failure sets of up to {} joints{}",
+        "{}: pose [{}], failure sets of up to {} joint{}{}",
         robot.name(),
         coords
             .iter()
@@ -117,6 +117,7 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &InspectArgs) -> Result<()> 
             .collect::<Vec<_>>()
             .join(", "),
         a.failures,
+        if a.failures == 1 { "" } else { "s" },
         twist.map_or(String::new(), |v| format!(
             ", twist V = [{}] ({})",
             v.iter().map(|x| num(*x)).collect::<Vec<_>>().join(", "),
