@@ -169,8 +169,15 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &RecoverArgs) -> Result<()> 
                 )));
             }
             out.push(
-                recover_limited(&r.jacobian, &v, &r.q_dot, fs, &lims[*l], &opts)
-                    .map_err(|e| bad(format!("--limit: {e}")))?,
+                recover_limited(&r.jacobian, &v, &r.q_dot, fs, &lims[*l], &opts).map_err(|e| {
+                    match e {
+                        // a solver that did not converge is not the user's input
+                        parafault::limits::LimitsError::NotConverged { .. } => {
+                            anyhow::anyhow!("recovery within limits on leg {}: {e}", l + 1)
+                        }
+                        _ => bad(format!("--limit: {e}")),
+                    }
+                })?,
             );
         }
         Some(out)
