@@ -18,11 +18,11 @@ Tolerance rules (all failures are jams, failed joint velocity = 0):
   * rank / pinv cut-off  : singular value s kept iff s > max(1e-12, 1e-9 * s_1)
                            (pinv built from the stacked SVD with that rule; the
                            same rule is used for pinv(J) of the healthy leg)
-  * recoverable          : ||dV_r||_inf <= 1e-9 + 1e-9 * (||V||_inf + ||J (qdot - qdot_f)||_inf
-                                                      + ||J qdot||_inf)
-                           with qdot = pinv(J) V, dV_r = (I - J_f pinv(J_f)) J (qdot - qdot_f)
-                           (the rule of parafault's `recovery` module: zero_atol = zero_rtol
-                           = 1e-9, scale = |V| + |lost twist| + |J qdot|)
+  * recoverable          : every |V_perp,k| <= 1e-9 + 1e-9 * ||V||_inf, with
+                           V_perp = (I - J_f pinv(J_f)) V (eq. 14-15; for jams the same vector
+                           as dV_r of eq. 11) -- the rule of parafault's `inspect`
+                           (singularity::failure_measures: zero_atol = zero_rtol = 1e-9 at
+                           the scale |V|_inf), which `parafault map` uses too
   * relative manipulab.  : sqrt(det(J_f J_f^T) / det(J J^T)) = prod(s(J_f)) / prod(s(J))
 Grid: x = np.linspace(-1.5, 1.5, N), y = np.linspace(-1.2, 1.2, N), x fastest
 (row = iy*N + ix); phi = -30 deg; V = [1, 2, 0.873].
@@ -100,23 +100,18 @@ def evaluate(px, py, phi):
     q, J = leg_ik_jacobian(px, py, phi)                    # (M, 3, 3, 4)
     reachable = np.all(q[..., 2] >= L_MIN, axis=1)   # l >= 1e-12 on every leg
 
-    # Healthy leg: singular values and minimum-norm joint rates qdot = pinv(J) V.
-    s_h, _, _, pinv_h = svd_pinv(J)                        # s_h (M,3,3), pinv_h (M,3,4,3)
-    qdot = pinv_h @ V                                      # (M, 3, 4)
+    # Healthy leg: singular values (relative manipulability).
+    s_h, _, _, _ = svd_pinv(J, want_pinv=False)            # s_h (M,3,3)
 
     # Failed Jacobians: zero the jammed columns -> (M, 3 legs, 10 sets, 3, 4).
     healthy = ~FAILED                                      # (10, 4)
     Jf = J[:, :, None, :, :] * healthy[None, None, :, None, :]
     s_f, U_f, keep_f, _ = svd_pinv(Jf, want_pinv=False)
 
-    # J (qdot - qdot_f): contribution of the jammed joints' lost rates.
-    dq = qdot[:, :, None, :] * FAILED[None, None, :, :]    # (M, 3, 10, 4)
-    Jdq = dq @ np.swapaxes(J, -1, -2)                      # (M, 3, 10, 3), row k = J dq_k
-    # Residual dV_r = (I - U_r U_r^T) Jdq, since J_f pinv(J_f) = U_r U_r^T.
-    coef = (np.swapaxes(U_f, -1, -2) @ Jdq[..., None])[..., 0] * keep_f
-    dVr = Jdq - (U_f @ coef[..., None])[..., 0]
-    Jq = np.abs((J @ qdot[..., None])[..., 0]).max(axis=-1)  # (M, 3): |J qdot|_inf per leg
-    thresh = REC_TOL + REC_TOL * (np.abs(V).max() + np.abs(Jdq).max(axis=-1) + Jq[:, :, None])
+    # V_perp = (I - U_r U_r^T) V, since J_f pinv(J_f) = U_r U_r^T.
+    coef = (np.swapaxes(U_f, -1, -2) @ V) * keep_f           # (M, 3, 10, 3)
+    dVr = V - (U_f @ coef[..., None])[..., 0]
+    thresh = REC_TOL + REC_TOL * np.abs(V).max()
     recoverable = np.abs(dVr).max(axis=-1) <= thresh       # (M, 3, 10)
 
     sigma_min = s_f[..., 2]                                # (M, 3, 10)

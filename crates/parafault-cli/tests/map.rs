@@ -170,7 +170,6 @@ fn bad_input_exits_2_naming_the_flag() {
     for (args, flag) in [
         (vec!["--shard", "4/3"], "--shard"),
         (vec!["--shard", "0/3"], "--shard"),
-        (vec!["--limits"], "--limits"),
         (vec!["--fix", "z=1"], "--fix"),
         (vec!["--threads", "0"], "--threads"),
         (vec!["--failures", "0"], "--failures"),
@@ -237,5 +236,70 @@ fn an_interrupted_run_leaves_no_half_written_output() {
     for e in std::fs::read_dir(dir.path()).unwrap() {
         let name = e.unwrap().file_name().to_string_lossy().into_owned();
         assert!(name.starts_with(".big.tmp-"), "unexpected {name}");
+    }
+}
+
+#[test]
+fn limits_add_their_columns_and_merge_too() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../models/paper-3prpr.toml"
+    ))
+    .unwrap()
+    .replace(
+        "home = 1.0, min = 0.0 }",
+        "home = 1.0, min = 0.0, velocity_limit = 1.5 }",
+    );
+    let model = dir.path().join("limited.toml");
+    std::fs::write(&model, text).unwrap();
+    let run = |out: &Path, extra: &[&str]| {
+        let o = bin()
+            .arg("map")
+            .arg(&model)
+            .args([
+                "--x",
+                "-1.5:1.5:5",
+                "--y",
+                "-1.2:1.2:4",
+                "--phi",
+                "-30",
+                "--twist",
+                "1,2,0.873",
+                "--limits",
+                "--out",
+            ])
+            .arg(out)
+            .args(extra)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    };
+    let whole = dir.path().join("whole");
+    run(&whole, &[]);
+    let csv = String::from_utf8(read(&whole.join("map.csv"))).unwrap();
+    assert!(csv
+        .lines()
+        .next()
+        .unwrap()
+        .ends_with(",n_full_limited,min_scale,single_fault_tolerant_limited"));
+    assert!(csv.lines().skip(1).all(|l| l.split(',').count() == 11));
+    let s: serde_json::Value = serde_json::from_slice(&read(&whole.join("summary.json"))).unwrap();
+    assert!(s["fraction_single_fault_tolerant_within_limits"].is_number());
+    let (a, b) = (dir.path().join("a"), dir.path().join("b"));
+    run(&a, &["--shard", "1/2"]);
+    run(&b, &["--shard", "2/2"]);
+    let merged = dir.path().join("merged");
+    assert!(bin()
+        .arg("map-merge")
+        .args([&b, &a])
+        .arg("--out")
+        .arg(&merged)
+        .output()
+        .unwrap()
+        .status
+        .success());
+    for f in ["map.csv", "map.parquet", "summary.json"] {
+        assert!(read(&whole.join(f)) == read(&merged.join(f)), "{f} differs");
     }
 }

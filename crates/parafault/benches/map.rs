@@ -64,7 +64,9 @@ fn bench(c: &mut Criterion) {
             std::hint::black_box(out[17])
         })
     });
-    let threads = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1);
+    let threads = std::thread::available_parallelism()
+        .map(|n| n.get())
+        .unwrap_or(1);
     g.bench_function(format!("sweep_10k_poses_{threads}_threads"), |b| {
         b.iter(|| {
             sweep.par_evaluate_into(0, &mut out, 512).unwrap();

@@ -2,13 +2,13 @@
 //! Jacobi SVD) on sampled and near-singular poses, and the W1 map equals the numpy
 //! baseline's golden file `bench/w1_numpy_n100.csv` to 1e-9.
 
-use parafault::linalg::singular_values;
 use parafault::manipulator::Manipulator;
 use parafault::map::kernel::PrprLeg;
 use parafault::map::{failure_sets, Axis, Grid, MapOptions, SetResult, Sweep};
 use parafault::model::{self, AnyManipulator};
 use parafault::nalgebra::{DMatrix, Vector3};
-use parafault::recovery::{recover, to_dmatrix, RecoveryOptions, Verdict};
+use parafault::recovery::Verdict;
+use parafault::singularity::{failure_measure, inspect};
 
 fn robot(name: &str) -> Manipulator<3> {
     match model::load(name).unwrap().manipulator {
@@ -112,41 +112,49 @@ fn fast_kernel_equals_the_library_path_on_a_grid() {
 }
 
 #[test]
-fn map_values_equal_per_pose_library_calls() {
-    // Independent of the map module: IK, leg Jacobian, recover() and the Jacobi SVD.
+fn map_values_equal_per_pose_inspect() {
+    // Independent of the map module: Newton IK, then singularity::inspect (the library
+    // behind `parafault inspect`) at each pose.
     let r = robot("paper-3prpr");
     let grid = w1_grid(9);
     let sweep = Sweep::new(&r, grid, w1_options(true)).unwrap();
     let v = Vector3::new(1.0, 2.0, 0.873);
-    let opts = RecoveryOptions::default();
     for p in 0..grid.len() {
         let (x, y) = grid.point(p);
         let pose = r.pose(&Vector3::new(x, y, (-30.0f64).to_radians()));
         let config = r.inverse_kinematics(&pose, &[], None).unwrap();
+        let ins = inspect(&r, &config, Some(&v), 2).unwrap();
         let sets = sweep.evaluate_sets(p).unwrap().unwrap();
-        let mut worst = f64::INFINITY;
+        let reference: Vec<_> = ins
+            .legs
+            .iter()
+            .flat_map(|l| l.failures.iter().map(move |m| (l.leg, m)))
+            .collect();
+        assert_eq!(sets.len(), reference.len());
         let mut n_full = 0;
-        for s in &sets {
-            let j = r.leg_jacobian(&config, s.leg).unwrap();
-            let fails: Vec<_> = (0..4)
-                .filter(|k| s.joints & (1 << k) != 0)
-                .map(parafault::failure::JointFailure::jam)
-                .collect();
-            let rec = recover(&j, &v, &fails, &opts).unwrap();
-            let sv = singular_values(&to_dmatrix(&rec.j_f)).unwrap();
-            assert_eq!(rec.verdict, s.verdict);
-            assert_eq!(rec.rank_f, s.rank as usize);
-            assert!(close(sv[2], s.sigma_min, 1e-9));
-            if fails.len() == 1 {
-                let svj = singular_values(&to_dmatrix(&j)).unwrap();
-                let rel = sv.product() / svj.product();
-                assert!(close(rel, s.relative_manipulability, 1e-9));
-                worst = worst.min(sv[2]);
-            }
-            n_full += (rec.verdict == Verdict::Full) as u32;
+        for (s, (leg, m)) in sets.iter().zip(&reference) {
+            let mask = m.joints.iter().fold(0u16, |a, &k| a | (1 << k));
+            assert_eq!((s.leg, s.joints, s.rank as usize), (*leg, mask, m.rank));
+            assert_eq!(Some(s.verdict), m.verdict, "pose {p}: {s:?} vs {m:?}");
+            assert!(close(s.sigma_min, m.sigma_min, 1e-9), "{s:?} vs {m:?}");
+            assert!(close(
+                s.relative_manipulability,
+                m.relative_manipulability,
+                1e-9
+            ));
+            n_full += (s.verdict == Verdict::Full) as u32;
         }
         let pr = sweep.evaluate(p).unwrap();
-        assert!(close(pr.worst_sigma_min, worst, 1e-9));
+        assert!(close(
+            pr.worst_sigma_min,
+            ins.worst_single_failure_sigma_min,
+            1e-9
+        ));
+        assert!(close(
+            pr.min_relative_manipulability,
+            ins.min_single_failure_relative_manipulability,
+            1e-9
+        ));
         assert_eq!(pr.n_full, n_full);
     }
 }
@@ -203,26 +211,28 @@ fn near_singular_poses_agree_with_the_svd_path() {
                             continue;
                         };
                         let what = format!("leg {leg} joint {h} at x = {x}, y = {y}");
-                        // Against recover() and the Jacobi SVD on the kernel's own J: all equal.
+                        // Against failure_measure() on the kernel's own J: all equal.
                         let v = Vector3::new(1.0, 2.0, 0.873);
                         for s in &sa {
                             let kl = PrprLeg::detect(&r.legs()[s.leg], phi).unwrap();
                             let j = kl.jacobian::<3>(x, y);
-                            let fails: Vec<_> = (0..4)
-                                .filter(|c| s.joints & (1 << c) != 0)
-                                .map(parafault::failure::JointFailure::jam)
-                                .collect();
-                            let rec = recover(&j, &v, &fails, &RecoveryOptions::default()).unwrap();
-                            let sv = singular_values(&to_dmatrix(&rec.j_f)).unwrap();
+                            let joints: Vec<usize> =
+                                (0..4).filter(|c| s.joints & (1 << c) != 0).collect();
+                            let m = failure_measure(&j, &joints, Some(&v), &r.tolerances).unwrap();
                             assert_eq!(
-                                (rec.verdict, rec.rank_f),
-                                (s.verdict, s.rank as usize),
+                                (m.verdict, m.rank),
+                                (Some(s.verdict), s.rank as usize),
                                 "{what}: {s:?}"
                             );
-                            assert!(close(sv[2], s.sigma_min, 1e-9), "{what}: {s:?}");
+                            assert!(close(m.sigma_min, s.sigma_min, 1e-9), "{what}: {s:?}");
+                            assert!(
+                                close(m.relative_manipulability, s.relative_manipulability, 1e-9),
+                                "{what}: {s:?}"
+                            );
                         }
                         // Against the IK path (Newton J, 1e-12 away): equal, except the verdict
-                        // where sigma_min < 1e-6 sigma_1, which recover() decides by round-off.
+                        // where sigma_min < 1e-6 sigma_1: there V_perp is computed through a pinv
+                        // with condition 1e6 or more and its zero test turns on round-off.
                         assert_eq!(sa.len(), sb.len());
                         for (a, b) in sa.iter().zip(&sb) {
                             assert_eq!(
@@ -280,4 +290,53 @@ fn w1_map_equals_the_numpy_golden_file() {
         rows += 1;
     }
     assert_eq!(rows, 10_000);
+}
+
+#[test]
+fn limited_counts_equal_the_library_per_pose() {
+    use parafault::limits::limited_failures;
+    use parafault::recovery::RecoveryOptions;
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../models/paper-3prpr.toml"
+    ))
+    .unwrap()
+    .replace(
+        "home = 1.0, min = 0.0 }",
+        "home = 1.0, min = 0.0, velocity_limit = 1.5 }",
+    );
+    let AnyManipulator::Planar(r) = model::parse(&text, "limited.toml").unwrap().manipulator else {
+        panic!("planar model expected")
+    };
+    let grid = w1_grid(4);
+    let mut o = w1_options(true);
+    o.limits = true;
+    let sweep = Sweep::new(&r, grid, o).unwrap();
+    let v = Vector3::new(1.0, 2.0, 0.873);
+    let mut some_limited = false;
+    for p in 0..grid.len() {
+        let (x, y) = grid.point(p);
+        let config = r
+            .inverse_kinematics(
+                &r.pose(&Vector3::new(x, y, (-30.0f64).to_radians())),
+                &[],
+                None,
+            )
+            .unwrap();
+        let mut n = 0;
+        for (i, leg) in r.legs().iter().enumerate() {
+            let j = r.leg_jacobian(&config, i).unwrap();
+            let lim: Vec<_> = leg.joints.iter().map(|jt| jt.velocity_limit).collect();
+            let sets = limited_failures(&j, 2, &v, &lim, &RecoveryOptions::default()).unwrap();
+            n += sets.iter().filter(|s| s.verdict == Verdict::Full).count() as u32;
+        }
+        let pr = sweep.evaluate(p).unwrap();
+        assert_eq!(pr.n_full_limited, Some(n), "pose {p}");
+        assert!(pr.min_scale.is_some_and(|s| s > 0.0 && s <= 1.0 + 1e-12));
+        some_limited |= n < pr.n_full;
+    }
+    assert!(
+        some_limited,
+        "the limit of 1.5 m/s on l should bind somewhere"
+    );
 }

@@ -124,7 +124,7 @@ pub fn metadata<const M: usize>(robot: &Manipulator<M>, sweep: &Sweep<M>, shard:
         "max_failures": o.max_failures,
         "failure_mode": "jam",
         "sets_per_pose": sweep.sets_per_pose(),
-        "limits": false,
+        "limits": sweep.options().limits,
         "fast_kernel_legs": (0..robot.legs().len()).filter(|&i| sweep.is_fast(i)).map(|i| i + 1).collect::<Vec<_>>(),
         "tolerances": {"rank_atol": t.rank_atol, "rank_rtol": t.rank_rtol, "zero_atol": t.zero_atol, "zero_rtol": t.zero_rtol},
         "shard": {"index": shard.index, "count": shard.count},
@@ -149,12 +149,25 @@ pub fn summary(meta: &Value, first: usize, end: usize, s: &MapStats) -> Value {
     v["reachable"] = json!(s.reachable);
     v["single_fault_tolerant"] = json!(s.single_fault_tolerant);
     v["fraction_single_fault_tolerant"] = json!(s.fault_tolerant_fraction());
-    v["fraction_single_fault_tolerant_within_limits"] = Value::Null;
+    v["single_fault_tolerant_within_limits"] = json!(meta["limits"]
+        .as_bool()
+        .unwrap_or(false)
+        .then_some(s.single_fault_tolerant_limited));
+    v["fraction_single_fault_tolerant_within_limits"] =
+        json!(if meta["limits"].as_bool().unwrap_or(false) {
+            (s.reachable > 0).then(|| s.single_fault_tolerant_limited as f64 / s.reachable as f64)
+        } else {
+            None
+        });
     v["distributions"] = json!({
         "worst_sigma_min": hist_json(&s.sigma_min),
         "min_relative_manipulability": hist_json(&s.relative_manipulability),
         "n_full": hist_json(&s.n_full),
     });
+    if meta["limits"].as_bool().unwrap_or(false) {
+        v["distributions"]["n_full_limited"] = hist_json(&s.n_full_limited);
+        v["distributions"]["min_scale"] = hist_json(&s.min_scale);
+    }
     v
 }
 
@@ -184,6 +197,7 @@ pub struct Writers {
     /// Statistics and rasters.
     pub stats: MapStats,
     grid: Grid,
+    limits: bool,
 }
 
 #[derive(Default)]
@@ -197,6 +211,11 @@ struct Columns {
     n_full: Vec<i32>,
     sft: Vec<bool>,
     def: Vec<i16>,
+    n_lim: Vec<i32>,
+    sft_lim: Vec<bool>,
+    def_lim: Vec<i16>,
+    scale: Vec<f64>,
+    def_scale: Vec<i16>,
 }
 
 const CSV_HEADER: &str =
@@ -213,17 +232,34 @@ const SCHEMA: &str = "message map {
   OPTIONAL BOOLEAN single_fault_tolerant;
 }";
 
+/// The columns `--limits` adds.
+pub const LIMIT_COLUMNS: &str = ",n_full_limited,min_scale,single_fault_tolerant_limited";
+
+const LIMIT_SCHEMA: &str = "
+  OPTIONAL INT32 n_full_limited;
+  OPTIONAL DOUBLE min_scale;
+  OPTIONAL BOOLEAN single_fault_tolerant_limited;
+}";
+
 impl Writers {
     /// Creates the files in `dir`.
-    pub fn new(dir: &Path, grid: Grid, sets: usize) -> Result<Self> {
+    pub fn new(dir: &Path, grid: Grid, sets: usize, limits: bool) -> Result<Self> {
         let mut csv = BufWriter::with_capacity(
             1 << 20,
             File::create(dir.join("map.csv")).context("cannot create map.csv")?,
         );
-        writeln!(csv, "{CSV_HEADER}")?;
-        let schema = Arc::new(
-            parquet::schema::parser::parse_message_type(SCHEMA).context("parquet schema")?,
-        );
+        writeln!(
+            csv,
+            "{CSV_HEADER}{}",
+            if limits { LIMIT_COLUMNS } else { "" }
+        )?;
+        let text = if limits {
+            SCHEMA.trim_end_matches('}').to_string() + LIMIT_SCHEMA
+        } else {
+            SCHEMA.to_string()
+        };
+        let schema =
+            Arc::new(parquet::schema::parser::parse_message_type(&text).context("parquet schema")?);
         // Plain encoding: the measures rarely repeat, a dictionary only costs time.
         let props = Arc::new(
             WriterProperties::builder()
@@ -245,6 +281,7 @@ impl Writers {
             cols: Columns::default(),
             stats: MapStats::new(&grid, sets, RASTER_CELLS),
             grid,
+            limits,
         })
     }
 
@@ -274,13 +311,28 @@ impl Writers {
             l.push_str(self.num.format(r.min_relative_manipulability));
             l.push(',');
             l.push_str(itoa::Buffer::new().format(r.n_full));
-            l.push_str(if r.all_single_full {
-                ",true\n"
-            } else {
-                ",false\n"
-            });
+            l.push_str(if r.all_single_full { ",true" } else { ",false" });
+            if self.limits {
+                l.push(',');
+                if let Some(n) = r.n_full_limited {
+                    l.push_str(itoa::Buffer::new().format(n));
+                }
+                l.push(',');
+                if let Some(x) = r.min_scale {
+                    l.push_str(self.num.format(x));
+                }
+                l.push(',');
+                if let Some(b) = r.all_single_full_limited {
+                    l.push_str(if b { "true" } else { "false" });
+                }
+            }
+            l.push('\n');
         } else {
-            l.push_str(",false,,,,\n");
+            l.push_str(if self.limits {
+                ",false,,,,,,,\n"
+            } else {
+                ",false,,,,\n"
+            });
         }
         self.csv.write_all(self.line.as_bytes())?;
         let c = &mut self.cols;
@@ -294,6 +346,17 @@ impl Writers {
             c.rel.push(r.min_relative_manipulability);
             c.n_full.push(r.n_full as i32);
             c.sft.push(r.all_single_full);
+        }
+        if self.limits {
+            c.def_lim.push(r.n_full_limited.is_some() as i16);
+            if let (Some(n), Some(b)) = (r.n_full_limited, r.all_single_full_limited) {
+                c.n_lim.push(n as i32);
+                c.sft_lim.push(b);
+            }
+            c.def_scale.push(r.min_scale.is_some() as i16);
+            if let Some(x) = r.min_scale {
+                c.scale.push(x);
+            }
         }
         if c.x.len() >= ROW_GROUP {
             self.flush_group()?;
@@ -326,9 +389,18 @@ impl Writers {
                 6 => col
                     .typed::<Int32Type>()
                     .write_batch(&c.n_full, Some(&c.def), None)?,
-                _ => col
+                7 => col
                     .typed::<BoolType>()
                     .write_batch(&c.sft, Some(&c.def), None)?,
+                8 => col
+                    .typed::<Int32Type>()
+                    .write_batch(&c.n_lim, Some(&c.def_lim), None)?,
+                9 => col
+                    .typed::<DoubleType>()
+                    .write_batch(&c.scale, Some(&c.def_scale), None)?,
+                _ => col
+                    .typed::<BoolType>()
+                    .write_batch(&c.sft_lim, Some(&c.def_lim), None)?,
             };
             col.close()?;
             k += 1;
@@ -342,6 +414,11 @@ impl Writers {
         c.n_full.clear();
         c.sft.clear();
         c.def.clear();
+        c.n_lim.clear();
+        c.sft_lim.clear();
+        c.def_lim.clear();
+        c.scale.clear();
+        c.def_scale.clear();
         self.cols = c;
         Ok(())
     }
@@ -372,11 +449,6 @@ pub fn finish_dir(
 }
 
 fn run_m<const M: usize>(robot: &Manipulator<M>, a: &MapArgs) -> Result<()> {
-    if a.limits {
-        return Err(bad(
-            "--limits: recovery within joint velocity limits is not available in this build yet (issue 3); run without --limits",
-        ));
-    }
     let grid = Grid {
         x: axis("--x", &a.x)?,
         y: axis("--y", &a.y)?,
@@ -387,6 +459,7 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &MapArgs) -> Result<()> {
     }
     let mut opts = MapOptions::new(twist, fixed_coords::<M>(a)?);
     opts.max_failures = a.failures;
+    opts.limits = a.limits;
     let shard = a
         .shard
         .as_deref()
@@ -405,7 +478,7 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &MapArgs) -> Result<()> {
     let range = shard.range(grid.len());
     let start = std::time::Instant::now();
     let stats = crate::atomic::write_dir(&a.out, |dir| {
-        let mut w = Writers::new(dir, grid, sweep.sets_per_pose())?;
+        let mut w = Writers::new(dir, grid, sweep.sets_per_pose(), a.limits)?;
         compute(&sweep, range.clone(), threads, &mut w)?;
         let stats = w.finish()?;
         finish_dir(dir, &meta, range.clone(), &stats, robot.legs(), &grid)?;

@@ -36,6 +36,7 @@ fn identity(v: &Value) -> Value {
             "reachable",
             "single_fault_tolerant",
             "fraction_single_fault_tolerant",
+            "single_fault_tolerant_within_limits",
             "fraction_single_fault_tolerant_within_limits",
             "distributions",
         ] {
@@ -56,7 +57,7 @@ fn axis(v: &Value) -> Result<Axis> {
 fn parse_row(line: &str, file: &str, no: usize) -> Result<Row> {
     let f: Vec<&str> = line.split(',').collect();
     let msg = || bad(format!("{file}:{no}: not a map row: '{line}'"));
-    if f.len() != 8 {
+    if f.len() != 8 && f.len() != 11 {
         return Err(msg());
     }
     let num = |s: &str| s.parse::<f64>().map_err(|_| msg());
@@ -72,6 +73,21 @@ fn parse_row(line: &str, file: &str, no: usize) -> Result<Row> {
             min_relative_manipulability: num(f[5])?,
             n_full: f[6].parse().map_err(|_| msg())?,
             all_single_full: f[7] == "true",
+            n_full_limited: if f.len() > 8 && !f[8].is_empty() {
+                Some(f[8].parse().map_err(|_| msg())?)
+            } else {
+                None
+            },
+            min_scale: if f.len() > 9 && !f[9].is_empty() {
+                Some(num(f[9])?)
+            } else {
+                None
+            },
+            all_single_full_limited: if f.len() > 10 && !f[10].is_empty() {
+                Some(f[10] == "true")
+            } else {
+                None
+            },
         }
     } else {
         PoseResult::default()
@@ -130,7 +146,8 @@ pub fn run(a: &MapMergeArgs) -> Result<()> {
     let mut meta = first.clone();
     meta["shard"] = serde_json::json!({"index": 1, "count": 1});
     let stats = crate::atomic::write_dir(&a.out, |dir| {
-        let mut w = Writers::new(dir, grid, sets)?;
+        let limits = first["limits"].as_bool().unwrap_or(false);
+        let mut w = Writers::new(dir, grid, sets, limits)?;
         let mut p = 0usize;
         for (sh, d, _) in &parts {
             let range = sh.range(grid.len());

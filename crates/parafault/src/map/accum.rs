@@ -169,6 +169,13 @@ pub struct MapStats {
     pub relative_manipulability: Histogram,
     /// `n_full` of reachable poses (one bin per count, 0 ..= sets per pose).
     pub n_full: Histogram,
+    /// With limits: reachable poses where every single failure is fully recovered within
+    /// the joint velocity limits.
+    pub single_fault_tolerant_limited: u64,
+    /// With limits: `n_full_limited` of reachable poses (one bin per count).
+    pub n_full_limited: Histogram,
+    /// With limits: `min_scale` of reachable poses that have one (linear bins, 0 .. 1).
+    pub min_scale: Histogram,
     /// Raster of `worst_sigma_min`.
     pub sigma_raster: Raster,
     /// Raster of `n_full`.
@@ -185,6 +192,9 @@ impl MapStats {
             sigma_min: Histogram::new(-6.0, 2.0, 80, true),
             relative_manipulability: Histogram::new(0.0, 1.0, 50, false),
             n_full: Histogram::new(-0.5, sets as f64 + 0.5, sets + 1, false),
+            single_fault_tolerant_limited: 0,
+            n_full_limited: Histogram::new(-0.5, sets as f64 + 0.5, sets + 1, false),
+            min_scale: Histogram::new(0.0, 1.0 + 1e-12, 50, false),
             sigma_raster: Raster::new(grid, max_cells),
             n_full_raster: Raster::new(grid, max_cells),
         }
@@ -202,6 +212,13 @@ impl MapStats {
         self.relative_manipulability
             .add(r.min_relative_manipulability);
         self.n_full.add(r.n_full as f64);
+        if let Some(n) = r.n_full_limited {
+            self.n_full_limited.add(n as f64);
+        }
+        if let Some(x) = r.min_scale {
+            self.min_scale.add(x);
+        }
+        self.single_fault_tolerant_limited += (r.all_single_full_limited == Some(true)) as u64;
         self.sigma_raster.add(ix, iy, r.worst_sigma_min);
         self.n_full_raster.add(ix, iy, r.n_full as f64);
     }
@@ -215,6 +232,9 @@ impl MapStats {
         self.relative_manipulability
             .merge(&o.relative_manipulability);
         self.n_full.merge(&o.n_full);
+        self.single_fault_tolerant_limited += o.single_fault_tolerant_limited;
+        self.n_full_limited.merge(&o.n_full_limited);
+        self.min_scale.merge(&o.min_scale);
         self.sigma_raster.merge(&o.sigma_raster);
         self.n_full_raster.merge(&o.n_full_raster);
     }

@@ -10,18 +10,20 @@
 //!
 //! Per failure set with `h` jammed joints (velocities zero, eq. 27), for the `3 x 4` leg
 //! Jacobian `J` with columns `c_k`:
-//! - `q_dot = J^T (J J^T)^-1 V` (eq. 10, 24) through the adjugate of the 3x3 `J J^T`;
+//! - the verdict tests `V_perp = (I - J_f J_f^#) V` (eq. 14-15; for jams equal to `dV_r`
+//!   of eq. 11) with `|x| <= zero_atol + zero_rtol |V|_inf`, as
+//!   [`crate::singularity::failure_measures`] does;
 //! - one jammed joint: `J_f` keeps three columns `A`; `prod sigma(A) = |det A|`, and by
 //!   Cauchy-Binet `prod sigma(J) = sqrt(sum_h det(A_h)^2)`; `sigma_min^2` is the smallest
 //!   root of `det(lambda I - A^T A) = lambda^3 - t lambda^2 + c lambda - det(A)^2`, with
 //!   `t = sum |c_k|^2` and `c = sum |c_j x c_k|^2` (sums of squared 1x1 and 2x2 minors,
 //!   accurate without forming `A^T A`), found by Halley steps from below;
-//!   `sigma_min = |det A| / sqrt(c - lambda (t - lambda))`; rank 3, so `dV_r = 0`;
+//!   `sigma_min = |det A| / sqrt(c - lambda (t - lambda))`; rank 3, so `V_perp = 0`;
 //!   the four single failures of a leg are iterated together (Halley steps from
 //!   `det^2 / c`, the first Newton step from 0), so that their divisions overlap;
 //! - two jammed joints: `J_f` keeps `a, b`, rank 2 when `sigma_2 / sigma_1 >= |a x b| / T`
-//!   (`T = |a|^2 + |b|^2`) is above the switch; `dV_r = n (n . dV_f) / |n|^2` with
-//!   `n = a x b` (eq. 11), compared with the tolerance without a division;
+//!   (`T = |a|^2 + |b|^2`) is above the switch; `V_perp = n (n . V) / |n|^2` with
+//!   `n = a x b`, compared with the tolerance without a division;
 //! - three or four jammed joints: projection on the one column left, or none.
 //!
 //! Where a matrix may have `sigma_min < svd_switch sigma_1` the set (or, for `J` itself,
@@ -318,8 +320,8 @@ pub enum Outcome {
 }
 
 /// Evaluates the failure sets `sets` (bit masks of jammed joints) of one leg. Returns
-/// false, having reported nothing, when `J` itself is too ill conditioned for the closed
-/// form `q_dot = J^T (J J^T)^-1 V`.
+/// false, having reported nothing, when `J` itself may be near rank loss (then its rank
+/// and the relative manipulability need the SVD).
 #[inline]
 pub fn eval_sets(
     s: &LegState,
@@ -369,46 +371,10 @@ pub fn eval_sets(
     if !(sum_d2 > sw2 * tr_g * c2_g && sum_d2 > tol.rank_atol * tol.rank_atol * c2_g) {
         return false;
     }
-    // q_dot = J^T G^-1 V through the adjugate of the 3x3 G = J J^T (one division).
-    let g = |r: usize, t: usize| {
-        c[0][r] * c[0][t] + c[1][r] * c[1][t] + c[2][r] * c[2][t] + c[3][r] * c[3][t]
-    };
-    let (g00, g01, g02, g11, g12, g22) = (g(0, 0), g(0, 1), g(0, 2), g(1, 1), g(1, 2), g(2, 2));
-    let a00 = g11 * g22 - g12 * g12;
-    let a01 = g02 * g12 - g01 * g22;
-    let a02 = g01 * g12 - g02 * g11;
-    let a11 = g00 * g22 - g02 * g02;
-    let a12 = g01 * g02 - g00 * g12;
-    let a22 = g00 * g11 - g01 * g01;
-    let inv_det = 1.0 / (g00 * a00 + g01 * a01 + g02 * a02);
-    let y = [
-        (a00 * v[0] + a01 * v[1] + a02 * v[2]) * inv_det,
-        (a01 * v[0] + a11 * v[1] + a12 * v[2]) * inv_det,
-        (a02 * v[0] + a12 * v[1] + a22 * v[2]) * inv_det,
-    ];
-    let qd = [
-        dot(&c[0], &y),
-        dot(&c[1], &y),
-        dot(&c[2], &y),
-        dot(&c[3], &y),
-    ];
-    let mut jq = [0.0; 3];
-    for k in 0..4 {
-        for r in 0..3 {
-            jq[r] += c[k][r] * qd[k];
-        }
-    }
-    let scale0 = amax(&v) + amax(&jq);
+    // The verdict tests V_perp = (I - J_f J_f^#) V (eq. 14-15) at the scale |V|_inf.
+    let lim = tol.zero_atol + tol.zero_rtol * amax(&v);
     let inv_prod_j = 1.0 / sum_d2.sqrt();
-    // Lost twist of each joint when jammed, J_k q_dot_k (eq. 5).
-    let lk = [
-        [c[0][0] * qd[0], c[0][1] * qd[0], c[0][2] * qd[0]],
-        [c[1][0] * qd[1], c[1][1] * qd[1], c[1][2] * qd[1]],
-        [c[2][0] * qd[2], c[2][1] * qd[2], c[2][2] * qd[2]],
-        [c[3][0] * qd[3], c[3][1] * qd[3], c[3][2] * qd[3]],
-    ];
-    let full_if = |dv: &[f64; 3], lost: &[f64; 3]| {
-        let lim = tol.zero_atol + tol.zero_rtol * (scale0 + amax(lost));
+    let full_if = |dv: &[f64; 3]| {
         if dv[0].abs() <= lim && dv[1].abs() <= lim && dv[2].abs() <= lim {
             Verdict::Full
         } else {
@@ -469,12 +435,6 @@ pub fn eval_sets(
             });
             continue;
         }
-        let mut lost = [0.0; 3];
-        for (k, l) in lk.iter().enumerate() {
-            if mask & (1 << k) != 0 {
-                lost = [lost[0] + l[0], lost[1] + l[1], lost[2] + l[2]];
-            }
-        }
         let jammed = mask.count_ones();
         let out = match jammed {
             2 => {
@@ -489,12 +449,12 @@ pub fn eval_sets(
                     f(Outcome::NeedsSvd(mask));
                     continue;
                 }
-                // dV_r = n (n . lost) / |n|^2; |dV_r,i| <= lim tested without dividing.
+                // V_perp = n (n . V) / |n|^2; |V_perp,i| <= lim tested without dividing.
                 let n = &x[pi];
-                let nl = dot(n, &lost).abs();
-                let lim = (tol.zero_atol + tol.zero_rtol * (scale0 + amax(&lost))) * xx;
+                let nl = dot(n, &v).abs();
+                let limx = lim * xx;
                 let full =
-                    n[0].abs() * nl <= lim && n[1].abs() * nl <= lim && n[2].abs() * nl <= lim;
+                    n[0].abs() * nl <= limx && n[1].abs() * nl <= limx && n[2].abs() * nl <= limx;
                 SetResult {
                     leg: 0,
                     joints: mask,
@@ -514,19 +474,15 @@ pub fn eval_sets(
                     f(Outcome::NeedsSvd(mask));
                     continue;
                 }
-                let k = dot(&c[a], &lost) / n2[a];
-                let dv = [
-                    lost[0] - c[a][0] * k,
-                    lost[1] - c[a][1] * k,
-                    lost[2] - c[a][2] * k,
-                ];
+                let k = dot(&c[a], &v) / n2[a];
+                let dv = [v[0] - c[a][0] * k, v[1] - c[a][1] * k, v[2] - c[a][2] * k];
                 SetResult {
                     leg: 0,
                     joints: mask,
                     rank: 1,
                     sigma_min: 0.0,
                     relative_manipulability: 0.0,
-                    verdict: full_if(&dv, &lost),
+                    verdict: full_if(&dv),
                 }
             }
             _ => SetResult {
@@ -535,7 +491,7 @@ pub fn eval_sets(
                 rank: 0,
                 sigma_min: 0.0,
                 relative_manipulability: 0.0,
-                verdict: full_if(&lost, &lost),
+                verdict: full_if(&v),
             },
         };
         f(Outcome::Done(out));

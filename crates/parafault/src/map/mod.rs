@@ -11,14 +11,18 @@
 //!   the leg's data and checked against [`Leg::forward`] and [`Leg::jacobian`] before it
 //!   is used; it switches to the SVD of [`crate::linalg`] where a matrix is ill
 //!   conditioned (see [`MapOptions::svd_switch`]);
-//! - the general path: [`Leg::inverse`] (Newton), [`crate::recovery::recover_from_rates`]
-//!   and [`crate::linalg::singular_values`], for every other leg.
+//! - the general path: [`Leg::inverse`] (Newton) and
+//!   [`crate::singularity::failure_measures`] (the per-pose reference of
+//!   `parafault inspect`, Jacobi SVD), for every other leg.
 //!
-//! Decision rules (one set, used on both paths, those of [`Tolerances`]): a singular
-//! value counts when `sigma > max(rank_atol, rank_rtol sigma_1)`; a failure set is fully
-//! recoverable when every component of `dV_r` satisfies
-//! `|dV_r,k| <= zero_atol + zero_rtol (|V|_inf + |J (q_dot - q_dot_f)|_inf + |J q_dot|_inf)`,
-//! the rule of [`crate::recovery`].
+//! Decision rules (one set, used on both paths and by `inspect`, those of
+//! [`crate::linalg::Tolerances`]): a singular value counts when
+//! `sigma > max(rank_atol, rank_rtol sigma_1)`; a set of jams is fully recoverable when
+//! every component of `V_perp = (I - J_f J_f^#) V` (eq. 14-15; for jams the same vector
+//! as `dV_r` of eq. 11) has `|x| <= zero_atol + zero_rtol |V|_inf`.
+//!
+//! With [`MapOptions::limits`], [`Sweep::evaluate_limited`] counts the sets still fully
+//! recovered within the joint velocity limits ([`crate::limits::limited_failures`]).
 
 pub mod accum;
 pub mod grid;
@@ -28,14 +32,12 @@ use nalgebra::SVector;
 use rayon::prelude::*;
 use thiserror::Error;
 
-use crate::failure::JointFailure;
 use crate::leg::{Leg, LegJacobian};
-use crate::linalg::{kth_singular_value, singular_values};
+use crate::limits::{limited_failures, LimitsError};
 use crate::manipulator::Manipulator;
-use crate::recovery::{
-    joint_rates, recover_from_rates, to_dmatrix, RecoveryError, RecoveryOptions, Verdict,
-};
+use crate::recovery::{RecoveryOptions, Verdict};
 use crate::screw::{pose_from_coords, Twist};
+use crate::singularity::{failure_measure, failure_measures, FailureMeasure, SingularityError};
 
 pub use grid::{Axis, Grid, Shard};
 
@@ -75,15 +77,25 @@ pub enum MapError {
     /// A non-finite twist or fixed pose coordinate.
     #[error("non-finite value in {0}")]
     NonFinite(&'static str),
-    /// The recovery computation failed on the general path.
+    /// The measures failed on the library path.
     #[error("pose index {pose}, leg {leg}: {source}")]
-    Recovery {
+    Measure {
         /// Pose index in the grid.
         pose: usize,
         /// Leg number, from 1.
         leg: usize,
         /// What failed.
-        source: RecoveryError,
+        source: SingularityError,
+    },
+    /// The recovery within limits failed.
+    #[error("pose index {pose}, leg {leg}: {source}")]
+    Limits {
+        /// Pose index in the grid.
+        pose: usize,
+        /// Leg number, from 1.
+        leg: usize,
+        /// What failed.
+        source: LimitsError,
     },
 }
 
@@ -104,6 +116,9 @@ pub struct MapOptions<const M: usize> {
     /// Use the fast kernel where a leg allows it (default true; false forces the general
     /// path, for comparisons).
     pub fast: bool,
+    /// Also evaluate the recovery within joint velocity limits (slow: the library's
+    /// iterative optimum for every set). Default false.
+    pub limits: bool,
 }
 
 impl<const M: usize> MapOptions<M> {
@@ -115,6 +130,7 @@ impl<const M: usize> MapOptions<M> {
             fixed,
             svd_switch: 1e-6,
             fast: true,
+            limits: false,
         }
     }
 }
@@ -157,6 +173,14 @@ pub struct PoseResult {
     pub n_full: u32,
     /// Whether every single-joint failure of every leg is fully recovered.
     pub all_single_full: bool,
+    /// With limits: the sets fully recovered within the joint velocity limits.
+    pub n_full_limited: Option<u32>,
+    /// With limits: the smallest task scale of the limited optima over the sets that are
+    /// fully recovered without limits (`None` when none has a scale): the factor by which
+    /// the twist must be slowed so that every recoverable failure stays within the limits.
+    pub min_scale: Option<f64>,
+    /// With limits: whether every single failure is fully recovered within the limits.
+    pub all_single_full_limited: Option<bool>,
 }
 
 #[allow(clippy::large_enum_variant)] // a few per sweep
@@ -174,36 +198,13 @@ pub struct Sweep<'a, const M: usize> {
     sets: Vec<Vec<u16>>,
 }
 
-/// All subsets of `0..l` with 1 to `k` elements as bit masks, by size, then in
-/// lexicographic order (`{0}, {1}, .., {0,1}, {0,2}, ..`, as `itertools.combinations`).
+/// [`crate::singularity::failure_sets`] as bit masks (bit k = joint k): all subsets of
+/// `0..l` with 1 to `k` elements, by size, then in lexicographic order.
 pub fn failure_sets(l: usize, k: usize) -> Vec<u16> {
-    let mut out = Vec::new();
-    for size in 1..=k.min(l) {
-        let mut combo: Vec<usize> = (0..size).collect();
-        loop {
-            out.push(combo.iter().fold(0u16, |m, &j| m | (1 << j)));
-            // next combination
-            let mut i = size;
-            loop {
-                if i == 0 {
-                    break;
-                }
-                i -= 1;
-                if combo[i] < l - size + i {
-                    combo[i] += 1;
-                    for j in i + 1..size {
-                        combo[j] = combo[j - 1] + 1;
-                    }
-                    i = usize::MAX;
-                    break;
-                }
-            }
-            if i != usize::MAX {
-                break;
-            }
-        }
-    }
-    out
+    crate::singularity::failure_sets(l, k)
+        .iter()
+        .map(|s| s.iter().fold(0u16, |m, &j| m | (1 << j)))
+        .collect()
 }
 
 impl<'a, const M: usize> Sweep<'a, M> {
@@ -347,8 +348,9 @@ impl<'a, const M: usize> Sweep<'a, M> {
         Some(leg.jacobian::<M>(q.as_slice()))
     }
 
-    /// The library path for the sets of leg `i` with Jacobian `j` (only the sets in
-    /// `only` when given).
+    /// The library path for the sets of leg `i` with Jacobian `j` (only the set `only`
+    /// when given): [`crate::singularity::failure_measures`], the per-pose reference of
+    /// `parafault inspect`.
     pub(crate) fn general_sets(
         &self,
         p: usize,
@@ -357,47 +359,101 @@ impl<'a, const M: usize> Sweep<'a, M> {
         only: Option<u16>,
         f: &mut impl FnMut(SetResult),
     ) -> Result<(), MapError> {
-        let err = |source| MapError::Recovery {
+        let err = |source| MapError::Measure {
             pose: p,
             leg: i + 1,
             source,
         };
+        let v = &self.opts.twist;
+        let tol = &self.robot.tolerances;
+        let emit = |m: &FailureMeasure, f: &mut dyn FnMut(SetResult)| {
+            f(SetResult {
+                leg: i,
+                joints: m.joints.iter().fold(0u16, |a, &k| a | (1 << k)),
+                rank: m.rank as u8,
+                sigma_min: m.sigma_min,
+                relative_manipulability: m.relative_manipulability,
+                verdict: m.verdict.unwrap_or(Verdict::Partial),
+            })
+        };
+        match only {
+            Some(mask) => {
+                let joints: Vec<usize> = (0..j.ncols()).filter(|k| mask & (1 << k) != 0).collect();
+                let m = failure_measure(j, &joints, Some(v), tol).map_err(err)?;
+                emit(&m, f);
+            }
+            None => {
+                for m in failure_measures(j, self.opts.max_failures, Some(v), tol).map_err(err)? {
+                    emit(&m, f);
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// With [`MapOptions::limits`]: per leg, the jammed failure sets still fully
+    /// recovered within the joint velocity limits ([`crate::limits::limited_failures`],
+    /// the library's iterative optimum) at pose `p`: `(count, smallest task scale over the
+    /// sets fully recovered without limits, every single failure full)`, `None` when the
+    /// pose is unreachable.
+    pub fn evaluate_limited(&self, p: usize) -> Result<Option<(u32, Option<f64>, bool)>, MapError> {
+        let c = self.coords(p);
         let ropts = RecoveryOptions {
             weights: None,
             lambda: None,
             tolerances: self.robot.tolerances,
         };
-        let v = &self.opts.twist;
-        let q_dot = joint_rates(j, v, &ropts).map_err(err)?;
-        let sv = singular_values(&to_dmatrix(j)).map_err(|e| err(e.into()))?;
-        let tol = &self.robot.tolerances;
-        let full_rank =
-            kth_singular_value(&sv, M) > tol.rank_threshold(sv.get(0).copied().unwrap_or(0.0));
-        let prod_j: f64 = (1..=M).map(|k| kth_singular_value(&sv, k)).product();
-        let mut failures = Vec::with_capacity(16);
-        for &mask in &self.sets[i] {
-            if only.is_some_and(|o| o != mask) {
-                continue;
+        let mut n = 0u32;
+        let mut min_scale: Option<f64> = None;
+        let mut all_single = true;
+        for (i, (leg, path)) in self.robot.legs().iter().zip(&self.paths).enumerate() {
+            let j = match path {
+                LegPath::Fast(k) => match k.solve(c[0], c[1]) {
+                    Some(_) => k.jacobian::<M>(c[0], c[1]),
+                    None => return Ok(None),
+                },
+                LegPath::General => match self.general_jacobian(leg, i, &c) {
+                    Some(j) => j,
+                    None => return Ok(None),
+                },
+            };
+            let limits: Vec<_> = leg.joints.iter().map(|jt| jt.velocity_limit).collect();
+            let sets = limited_failures(
+                &j,
+                self.opts.max_failures,
+                &self.opts.twist,
+                &limits,
+                &ropts,
+            )
+            .map_err(|source| MapError::Limits {
+                pose: p,
+                leg: i + 1,
+                source,
+            })?;
+            let unlimited = failure_measures(
+                &j,
+                self.opts.max_failures,
+                Some(&self.opts.twist),
+                &self.robot.tolerances,
+            )
+            .map_err(|source| MapError::Measure {
+                pose: p,
+                leg: i + 1,
+                source,
+            })?;
+            for (s, u) in sets.iter().zip(&unlimited) {
+                let full = s.verdict == Verdict::Full;
+                n += full as u32;
+                if s.joints.len() == 1 {
+                    all_single &= full;
+                }
+                // The scale matters for the sets the healthy joints recover without limits.
+                if let (Some(x), Some(Verdict::Full)) = (s.scale, u.verdict) {
+                    min_scale = Some(min_scale.map_or(x, |m: f64| m.min(x)));
+                }
             }
-            failures.clear();
-            failures.extend(
-                (0..j.ncols())
-                    .filter(|k| mask & (1 << k) != 0)
-                    .map(JointFailure::jam),
-            );
-            let r = recover_from_rates(j, v, &q_dot, &failures, &ropts).map_err(err)?;
-            let svf = singular_values(&to_dmatrix(&r.j_f)).map_err(|e| err(e.into()))?;
-            let prod_f: f64 = (1..=M).map(|k| kth_singular_value(&svf, k)).product();
-            f(SetResult {
-                leg: i,
-                joints: mask,
-                rank: r.rank_f as u8,
-                sigma_min: kth_singular_value(&svf, M),
-                relative_manipulability: if full_rank { prod_f / prod_j } else { 0.0 },
-                verdict: r.verdict,
-            });
         }
-        Ok(())
+        Ok(Some((n, min_scale, all_single)))
     }
 
     /// The per-pose summary of pose index `p`.
@@ -418,13 +474,22 @@ impl<'a, const M: usize> Sweep<'a, M> {
         if !reachable {
             return Ok(PoseResult::default());
         }
-        Ok(PoseResult {
+        let mut r = PoseResult {
             reachable,
             worst_sigma_min: if worst.is_finite() { worst } else { 0.0 },
             min_relative_manipulability: if min_rel.is_finite() { min_rel } else { 0.0 },
             n_full,
             all_single_full: all_single,
-        })
+            ..PoseResult::default()
+        };
+        if self.opts.limits {
+            if let Some((n, scale, single)) = self.evaluate_limited(p)? {
+                r.n_full_limited = Some(n);
+                r.min_scale = scale;
+                r.all_single_full_limited = Some(single);
+            }
+        }
+        Ok(r)
     }
 
     /// Every failure set at pose `p` (allocates; for reports and tests).
