@@ -281,8 +281,9 @@ impl<'a, const M: usize> Sweep<'a, M> {
         c
     }
 
-    /// Every failure set at pose `p`, handed to `f` leg by leg in [`failure_sets`] order;
-    /// returns whether the pose is reachable (nothing is handed on when it is not).
+    /// Every failure set at pose `p`, handed to `f` leg by leg (within a leg, sets the
+    /// closed form hands to the SVD come last); returns whether the pose is reachable
+    /// (nothing is handed on when it is not).
     pub fn visit(&self, p: usize, f: &mut impl FnMut(SetResult)) -> Result<bool, MapError> {
         let c = self.coords(p);
         // Reachability first: no set is reported for a pose some leg cannot reach.
@@ -305,7 +306,10 @@ impl<'a, const M: usize> Sweep<'a, M> {
         for (i, path) in self.paths.iter().enumerate() {
             if let (LegPath::Fast(k), Some(Some(s))) = (path, fast_cols.get(i)) {
                 let sets = &self.sets[i];
-                let mut failed: Option<MapError> = None;
+                // Sets the closed form hands to the SVD: done after the leg, so that the
+                // per-set callback stays small enough to be inlined.
+                let mut pending = [0u16; 16];
+                let mut n_pending = 0;
                 let done = kernel::eval_sets(
                     s,
                     &Twist::<3>::from_fn(|r, _| self.opts.twist[r]),
@@ -315,17 +319,18 @@ impl<'a, const M: usize> Sweep<'a, M> {
                     &mut |o| match o {
                         kernel::Outcome::Done(r) => f(SetResult { leg: i, ..r }),
                         kernel::Outcome::NeedsSvd(mask) => {
-                            if failed.is_none() {
-                                let j = k.jacobian::<M>(c[0], c[1]);
-                                if let Err(e) = self.general_sets(p, i, &j, Some(mask), f) {
-                                    failed = Some(e);
-                                }
+                            if let Some(slot) = pending.get_mut(n_pending) {
+                                *slot = mask;
+                                n_pending += 1;
                             }
                         }
                     },
                 );
-                if let Some(e) = failed {
-                    return Err(e);
+                if n_pending > 0 {
+                    let j = k.jacobian::<M>(c[0], c[1]);
+                    for &mask in &pending[..n_pending] {
+                        self.general_sets(p, i, &j, Some(mask), f)?;
+                    }
                 }
                 if !done {
                     // Ill-conditioned healthy leg: the whole leg on the SVD path.
@@ -492,10 +497,12 @@ impl<'a, const M: usize> Sweep<'a, M> {
         Ok(r)
     }
 
-    /// Every failure set at pose `p` (allocates; for reports and tests).
+    /// Every failure set at pose `p`, leg by leg in [`failure_sets`] order (allocates;
+    /// for reports and tests).
     pub fn evaluate_sets(&self, p: usize) -> Result<Option<Vec<SetResult>>, MapError> {
         let mut out = Vec::new();
         let reachable = self.visit(p, &mut |r| out.push(r))?;
+        out.sort_by_key(|r| (r.leg, self.sets[r.leg].iter().position(|&m| m == r.joints)));
         Ok(reachable.then_some(out))
     }
 
