@@ -154,6 +154,10 @@ pub struct MapArgs {
     /// Also count the sets still fully recoverable within the joint velocity limits.
     #[arg(long)]
     pub limits: bool,
+    /// Also write sets.csv: rank of J_f, sigma_min, relative manipulability and verdict of
+    /// every failure set of every leg at every pose (30 rows per pose for W1).
+    #[arg(long)]
+    pub per_set: bool,
     /// Output directory (map.csv, map.parquet, summary.json, sigma_min.png,
     /// recoverable.png), written whole or not at all.
     #[arg(long, value_name = "DIR")]

@@ -303,3 +303,82 @@ fn limits_add_their_columns_and_merge_too() {
         assert!(read(&whole.join(f)) == read(&merged.join(f)), "{f} differs");
     }
 }
+
+#[test]
+fn per_set_rows_equal_inspect_and_merge() {
+    use parafault::model::{self, AnyManipulator};
+    use parafault::nalgebra::Vector3;
+    use parafault::singularity::inspect;
+    let dir = tempfile::tempdir().unwrap();
+    let whole = dir.path().join("whole");
+    assert!(map(&whole, &["--per-set"]).status.success());
+    let csv = String::from_utf8(read(&whole.join("sets.csv"))).unwrap();
+    let rows: Vec<Vec<&str>> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
+    assert_eq!(
+        csv.lines().next().unwrap(),
+        "pose,leg,jammed,rank,sigma_min,relative_manipulability,verdict"
+    );
+    assert_eq!(rows.len(), 23 * 17 * 30);
+    let AnyManipulator::Planar(robot) = model::load("paper-3prpr").unwrap().manipulator else {
+        panic!("planar model expected")
+    };
+    let v = Vector3::new(1.0, 2.0, 0.873);
+    for p in [0usize, 100, 250, 390] {
+        let (x, y) = (
+            -1.5 + 3.0 * (p % 23) as f64 / 22.0,
+            -1.2 + 2.4 * (p / 23) as f64 / 16.0,
+        );
+        let config = robot
+            .inverse_kinematics(
+                &robot.pose(&Vector3::new(x, y, (-30.0f64).to_radians())),
+                &[],
+                None,
+            )
+            .unwrap();
+        let ins = inspect(&robot, &config, Some(&v), 2).unwrap();
+        let mine: Vec<&Vec<&str>> = rows.iter().filter(|r| r[0] == p.to_string()).collect();
+        let reference: Vec<_> = ins
+            .legs
+            .iter()
+            .flat_map(|l| l.failures.iter().map(move |m| (l.leg, m)))
+            .collect();
+        assert_eq!(mine.len(), reference.len());
+        for (r, (leg, m)) in mine.iter().zip(&reference) {
+            let names: Vec<&str> = m
+                .joints
+                .iter()
+                .map(|&k| robot.legs()[*leg].joints[k].name.as_str())
+                .collect();
+            assert_eq!(
+                (r[1], r[2]),
+                ((leg + 1).to_string().as_str(), names.join("+").as_str())
+            );
+            assert_eq!(r[3].parse::<usize>().unwrap(), m.rank);
+            assert!(
+                (r[4].parse::<f64>().unwrap() - m.sigma_min).abs() <= 1e-9 * (1.0 + m.sigma_min)
+            );
+            assert!((r[5].parse::<f64>().unwrap() - m.relative_manipulability).abs() <= 1e-9);
+            assert_eq!(Some(r[6]), m.verdict.map(|v| v.as_str()));
+        }
+    }
+    let (a, b) = (dir.path().join("a"), dir.path().join("b"));
+    assert!(map(&a, &["--per-set", "--shard", "1/2"]).status.success());
+    assert!(map(&b, &["--per-set", "--shard", "2/2"]).status.success());
+    let merged = dir.path().join("merged");
+    assert!(bin()
+        .arg("map-merge")
+        .args([&a, &b])
+        .arg("--out")
+        .arg(&merged)
+        .output()
+        .unwrap()
+        .status
+        .success());
+    for f in ["sets.csv", "map.csv", "summary.json"] {
+        assert!(read(&whole.join(f)) == read(&merged.join(f)), "{f} differs");
+    }
+}

@@ -107,7 +107,12 @@ fn fixed_coords<const M: usize>(a: &MapArgs) -> Result<SVector<f64, M>> {
 }
 
 /// Everything that identifies a map (shards of one map agree on it).
-pub fn metadata<const M: usize>(robot: &Manipulator<M>, sweep: &Sweep<M>, shard: Shard) -> Value {
+pub fn metadata<const M: usize>(
+    robot: &Manipulator<M>,
+    sweep: &Sweep<M>,
+    shard: Shard,
+    per_set: bool,
+) -> Value {
     let g = sweep.grid();
     let o = sweep.options();
     let t = &robot.tolerances;
@@ -125,6 +130,7 @@ pub fn metadata<const M: usize>(robot: &Manipulator<M>, sweep: &Sweep<M>, shard:
         "failure_mode": "jam",
         "sets_per_pose": sweep.sets_per_pose(),
         "limits": sweep.options().limits,
+        "per_set": per_set,
         "fast_kernel_legs": (0..robot.legs().len()).filter(|&i| sweep.is_fast(i)).map(|i| i + 1).collect::<Vec<_>>(),
         "tolerances": {"rank_atol": t.rank_atol, "rank_rtol": t.rank_rtol, "zero_atol": t.zero_atol, "zero_rtol": t.zero_rtol},
         "shard": {"index": shard.index, "count": shard.count},
@@ -474,12 +480,20 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &MapArgs) -> Result<()> {
             .unwrap_or(1),
     };
     let sweep = Sweep::new(robot, grid, opts).map_err(|e| bad(e.to_string()))?;
-    let meta = metadata(robot, &sweep, shard);
+    let meta = metadata(robot, &sweep, shard, a.per_set);
     let range = shard.range(grid.len());
     let start = std::time::Instant::now();
     let stats = crate::atomic::write_dir(&a.out, |dir| {
         let mut w = Writers::new(dir, grid, sweep.sets_per_pose(), a.limits)?;
-        compute(&sweep, range.clone(), threads, &mut w)?;
+        let mut sw = if a.per_set {
+            Some(SetsWriter::new(dir, robot.legs())?)
+        } else {
+            None
+        };
+        compute(&sweep, range.clone(), threads, &mut w, sw.as_mut())?;
+        if let Some(sw) = sw {
+            sw.finish()?;
+        }
         let stats = w.finish()?;
         finish_dir(dir, &meta, range.clone(), &stats, robot.legs(), &grid)?;
         Ok(stats)
@@ -500,12 +514,86 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &MapArgs) -> Result<()> {
     Ok(())
 }
 
+/// The header of `sets.csv`.
+pub const SETS_HEADER: &str = "pose,leg,jammed,rank,sigma_min,relative_manipulability,verdict";
+
+/// `sets.csv` (`--per-set`): one row per pose, leg and failure set, in grid order.
+pub struct SetsWriter {
+    out: BufWriter<File>,
+    names: Vec<Vec<String>>,
+    num: zmij::Buffer,
+    line: String,
+}
+
+impl SetsWriter {
+    /// Creates `sets.csv` in `dir`; `legs` give the joint names.
+    pub fn new(dir: &Path, legs: &[parafault::leg::Leg]) -> Result<Self> {
+        let mut out = BufWriter::with_capacity(
+            1 << 20,
+            File::create(dir.join("sets.csv")).context("cannot create sets.csv")?,
+        );
+        writeln!(out, "{SETS_HEADER}")?;
+        Ok(SetsWriter {
+            out,
+            names: legs
+                .iter()
+                .map(|l| l.joints.iter().map(|j| j.name.clone()).collect())
+                .collect(),
+            num: zmij::Buffer::new(),
+            line: String::with_capacity(128),
+        })
+    }
+
+    /// Writes the sets of pose `p` (nothing for an unreachable pose).
+    pub fn write<const M: usize>(&mut self, sweep: &Sweep<M>, p: usize) -> Result<()> {
+        let Some(sets) = sweep.evaluate_sets(p).map_err(anyhow::Error::new)? else {
+            return Ok(());
+        };
+        for r in sets {
+            let l = &mut self.line;
+            l.clear();
+            l.push_str(itoa::Buffer::new().format(p));
+            l.push(',');
+            l.push_str(itoa::Buffer::new().format(r.leg + 1));
+            l.push(',');
+            let names = &self.names[r.leg];
+            let mut first = true;
+            for (k, n) in names.iter().enumerate() {
+                if r.joints & (1 << k) != 0 {
+                    if !first {
+                        l.push('+');
+                    }
+                    l.push_str(n);
+                    first = false;
+                }
+            }
+            l.push(',');
+            l.push_str(itoa::Buffer::new().format(r.rank));
+            l.push(',');
+            l.push_str(self.num.format(r.sigma_min));
+            l.push(',');
+            l.push_str(self.num.format(r.relative_manipulability));
+            l.push(',');
+            l.push_str(r.verdict.as_str());
+            l.push('\n');
+            self.out.write_all(l.as_bytes())?;
+        }
+        Ok(())
+    }
+
+    /// Flushes the file.
+    pub fn finish(mut self) -> Result<()> {
+        self.out.flush().context("sets.csv")
+    }
+}
+
 /// Computes poses `range` on `threads` threads and streams them to `w` in order.
 fn compute<const M: usize>(
     sweep: &Sweep<M>,
     range: std::ops::Range<usize>,
     threads: usize,
     w: &mut Writers,
+    mut sets: Option<&mut SetsWriter>,
 ) -> Result<()> {
     let mut progress = Progress::new(range.len() as u64, "map");
     let batch = BATCH_PER_THREAD * threads;
@@ -528,6 +616,9 @@ fn compute<const M: usize>(
                 .map_err(anyhow::Error::new)?;
             for (k, r) in buf[..n].iter().enumerate() {
                 w.push(s + k, &row(s + k, r))?;
+                if let Some(sw) = sets.as_deref_mut() {
+                    sw.write(sweep, s + k)?;
+                }
             }
             progress.inc(n as u64);
             s += n;
@@ -547,6 +638,9 @@ fn compute<const M: usize>(
             for (s, buf) in rx {
                 for (k, r) in buf.iter().enumerate() {
                     w.push(s + k, &row(s + k, r))?;
+                    if let Some(sw) = sets.as_deref_mut() {
+                        sw.write(sweep, s + k)?;
+                    }
                 }
                 let _ = back_tx.send(buf);
             }

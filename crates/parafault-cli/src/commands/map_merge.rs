@@ -3,14 +3,14 @@
 //! sets, tolerances) and together hold every part 1..N once; their rows are streamed in
 //! order through the writers of `map`, so the result equals a single run's.
 
-use std::io::BufRead;
+use std::io::{BufRead, Write};
 
 use anyhow::{Context, Result};
 use parafault::map::{Axis, Grid, PoseResult, Shard};
 use serde_json::Value;
 
 use crate::cli::MapMergeArgs;
-use crate::commands::map::{finish_dir, Row, Writers};
+use crate::commands::map::{finish_dir, Row, Writers, SETS_HEADER};
 use crate::input::bad;
 use crate::outln;
 
@@ -171,6 +171,22 @@ pub fn run(a: &MapMergeArgs) -> Result<()> {
             }
         }
         let stats = w.finish()?;
+        if first["per_set"].as_bool().unwrap_or(false) {
+            // Pose indices in sets.csv are global: the parts concatenate.
+            let mut out = std::io::BufWriter::new(
+                std::fs::File::create(dir.join("sets.csv")).context("cannot create sets.csv")?,
+            );
+            writeln!(out, "{SETS_HEADER}")?;
+            for (_, d, _) in &parts {
+                let path = d.join("sets.csv");
+                let file = std::fs::File::open(&path)
+                    .map_err(|e| bad(format!("{}: {e}", path.display())))?;
+                for line in std::io::BufReader::new(file).lines().skip(1) {
+                    writeln!(out, "{}", line.with_context(|| path.display().to_string())?)?;
+                }
+            }
+            out.flush().context("sets.csv")?;
+        }
         finish_dir(dir, &meta, 0..grid.len(), &stats, &legs, &grid)?;
         Ok(stats)
     })?;
