@@ -64,7 +64,7 @@ pub enum MapError {
         count: usize,
     },
     /// The number of jammed joints per set must be at least 1.
-    #[error("--failures must be at least 1 (got {0})")]
+    #[error("the number of jammed joints per failure set must be at least 1 (got {0})")]
     BadFailureCount(usize),
     /// A leg with more joints than the map handles (failure sets are bit masks).
     #[error("leg {leg} has {joints} joints; maps handle at most 16")]
@@ -111,7 +111,7 @@ pub struct MapOptions<const M: usize> {
     pub fixed: SVector<f64, M>,
     /// Where the fast kernel hands a matrix to the SVD: when its smallest singular value
     /// may be below `svd_switch * sigma_1` (a conditioning switch, not a decision
-    /// tolerance: both paths decide with [`Tolerances`]). Default `1e-6`.
+    /// tolerance: both paths decide with [`crate::linalg::Tolerances`]). Default `1e-6`.
     pub svd_switch: f64,
     /// Use the fast kernel where a leg allows it (default true; false forces the general
     /// path, for comparisons).
