@@ -36,6 +36,7 @@ pub mod manipulator;
 pub mod model;
 pub mod recovery;
 pub mod screw;
+pub mod sim;
 
 pub use nalgebra;
 

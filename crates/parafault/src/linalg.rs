@@ -108,6 +108,11 @@ fn jacobi(mut w: DMatrix<f64>) -> Result<(DMatrix<f64>, DMatrix<f64>), LinalgErr
     let mut v = DMatrix::<f64>::identity(n, n);
     // Columns shorter than eps |g|_F are numerically zero: rotating them gains nothing.
     let tiny = (f64::EPSILON * w.norm()).powi(2);
+    // Two columns count as orthogonal when |gamma| <= rows * eps * |w_i| |w_j| (the
+    // LAPACK-style m * eps test): with plain eps, rounding can leave gamma just above the
+    // bound and the sweeps cycle forever (regression test `jacobi_converges_when_rounding_
+    // keeps_gamma_at_eps`).
+    let orth = (w.nrows().max(2) as f64) * f64::EPSILON;
     const MAX_SWEEPS: usize = 60;
     for _ in 0..MAX_SWEEPS {
         let mut rotated = false;
@@ -116,10 +121,7 @@ fn jacobi(mut w: DMatrix<f64>) -> Result<(DMatrix<f64>, DMatrix<f64>), LinalgErr
                 let alpha = w.column(i).norm_squared();
                 let beta = w.column(j).norm_squared();
                 let gamma = w.column(i).dot(&w.column(j));
-                if alpha <= tiny
-                    || beta <= tiny
-                    || gamma.abs() <= f64::EPSILON * (alpha * beta).sqrt()
-                {
+                if alpha <= tiny || beta <= tiny || gamma.abs() <= orth * (alpha * beta).sqrt() {
                     continue;
                 }
                 rotated = true;
@@ -366,5 +368,29 @@ mod tests {
             pinv(&a, &Tolerances::default()).unwrap_err(),
             LinalgError::NonFinite
         );
+    }
+
+    #[test]
+    fn jacobi_converges_when_rounding_keeps_gamma_at_eps() {
+        // Passive columns of a 3-PRPR leg met in a simulation: with the plain eps test the
+        // rotation left gamma = +-3.3e-16 against a bound of 3.1e-16 on every sweep.
+        let a = DMatrix::from_column_slice(
+            3,
+            2,
+            &[
+                1.5065225072629422,
+                -0.134134338475028,
+                1.0,
+                0.130801098943082,
+                -0.21305180711573904,
+                1.0,
+            ],
+        );
+        let g = pinv(&a, &Tolerances::default()).unwrap();
+        assert_eq!(g.rank, 2);
+        assert!((&g.inverse * &a - DMatrix::<f64>::identity(2, 2)).amax() < 1e-14);
+        let n = left_null_space(&a, &Tolerances::default()).unwrap();
+        assert_eq!(n.ncols(), 1);
+        assert!((n.transpose() * &a).amax() < 1e-14);
     }
 }

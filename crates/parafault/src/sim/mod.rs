@@ -1,0 +1,588 @@
+//! Trajectory simulation with joint failures: sec. 3.3 ("at each pose, the mobile platform
+//! velocity should be monitored...") run over time.
+//!
+//! At each instant `t` the controller asks for the twist `V_c = V_d(t) + K e`, where
+//! `V_d` is the path's twist ([`path`]), `e` the pose error `[p_d - p; theta]`
+//! ([`pose_error`], task components) and `K` the closed-loop inverse-kinematics gain
+//! (1/s; `K = 0` is open loop). Every leg plans its joint rates for `V_c` by eq. 24
+//! (minimum norm, `q_dot = J^# V_c`). Then:
+//!
+//! * [`Controller::None`]: every active joint gets its planned rate, as if nothing failed.
+//! * [`Controller::Paper`]: on each leg with a failed joint of known velocity, the
+//!   healthy active joints get the recovered rates `q_dot_f + dq_corr` of sec. 3.1
+//!   (eq. 9, 13, 30; [`recover_from_rates`]). Free joints have no known velocity and are
+//!   left out of the correction.
+//! * [`Controller::Optimal`]: the best correction within the joint velocity limits; it
+//!   needs the limits module and is reported as [`SimError::Unavailable`] until then.
+//!
+//! Active joints with a velocity limit saturate at it (an actuator cannot run faster);
+//! such joints are reported as saturated. Failed joints run at their failure velocity
+//! ([`FailureMode::actual_velocity`] of their planned rate), and the platform moves with
+//! the twist all legs allow ([`motion`], note 4 of `paper-values.md`).
+//!
+//! Integration: classical 4th-order Runge-Kutta on the joint positions and the platform
+//! position, and its Munthe-Kaas form on the orientation (`R_{k+1} = exp(u) R_k`, stage
+//! rates corrected by `dexp^-1_u(w) = w - u x w / 2 + u x (u x w) / 12`), so the global
+//! error falls as `dt^4` (planar rotations commute and the scheme is plain RK4 there).
+//! The failure set is held constant over a step: a failure takes effect at the first step
+//! starting at or after its time (put failure times on the time grid for full order).
+//! Measured on `paper-3prpr` (see `tests/sim.rs`, `halving_dt_shrinks_the_error_as_rk4`):
+//! halving `dt` divides the end-point error by about 16.
+
+pub mod events;
+pub mod motion;
+pub mod path;
+
+use nalgebra::{DVector, SVector, UnitQuaternion, Vector3, Vector6};
+use serde::Serialize;
+use thiserror::Error;
+
+use crate::failure::{FailureMode, JointFailure};
+use crate::joint::VelocityLimit;
+use crate::leg::{KinematicsError, LegJacobian};
+use crate::linalg::LinalgError;
+use crate::manipulator::{JointValue, Manipulator};
+use crate::recovery::{joint_rates, recover_from_rates, RecoveryError, RecoveryOptions, Verdict};
+use crate::screw::{coords_from_pose, embed, pose_error, select, Pose, Twist};
+
+pub use events::FailureEvent;
+pub use motion::{platform_motion, PlatformMotion};
+pub use path::{Path, PathError};
+
+/// Errors of a simulation.
+#[derive(Debug, Error, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum SimError {
+    /// The path is ill-formed.
+    #[error(transparent)]
+    Path(#[from] PathError),
+    /// A failure event does not fit the model.
+    #[error("failure of joint {joint} of leg {leg}: {reason}")]
+    BadEvent {
+        /// Leg number, from 1.
+        leg: usize,
+        /// Joint number, from 1.
+        joint: usize,
+        /// What is wrong.
+        reason: String,
+    },
+    /// Time step or duration not positive and finite, or too many steps.
+    #[error("time step {dt} s over {duration} s: {reason}")]
+    BadStep {
+        /// Time step (s).
+        dt: f64,
+        /// Duration (s).
+        duration: f64,
+        /// What is wrong.
+        reason: &'static str,
+    },
+    /// The start pose of the path is out of reach.
+    #[error("start of the path: {0}")]
+    Start(#[from] KinematicsError),
+    /// The recovery computation failed.
+    #[error(transparent)]
+    Recovery(#[from] RecoveryError),
+    /// The linear algebra failed (non-finite state: the run went through a singularity).
+    #[error("at t = {t} s: {source}")]
+    Linalg {
+        /// Time (s).
+        t: f64,
+        /// The cause.
+        source: LinalgError,
+    },
+    /// The controller is not available in this build.
+    #[error("controller '{controller}' is not available: {reason}")]
+    Unavailable {
+        /// Its name.
+        controller: &'static str,
+        /// Why.
+        reason: &'static str,
+    },
+}
+
+/// What the healthy joints do after a failure.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Controller {
+    /// No recovery: the commands planned as if nothing failed.
+    None,
+    /// Sec. 3.1 correction on each failed leg (eq. 9, 13, 30).
+    Paper,
+    /// The best correction within the joint velocity limits.
+    Optimal,
+}
+
+impl Controller {
+    /// `"none"`, `"paper"` or `"optimal"`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Controller::None => "none",
+            Controller::Paper => "paper",
+            Controller::Optimal => "optimal",
+        }
+    }
+}
+
+/// Options of a run.
+#[derive(Clone, Debug)]
+pub struct SimOptions {
+    /// Time step (s), positive.
+    pub dt: f64,
+    /// Duration of the run (s), positive; the last step is shortened to end on it.
+    pub duration: f64,
+    /// Closed-loop inverse-kinematics gain `K` (1/s), `>= 0`; 0 = open loop.
+    pub gain: f64,
+    /// The controller.
+    pub controller: Controller,
+    /// Values of redundant joints at the start (inverse kinematics at `x_d(0)`).
+    pub fixed: Vec<JointValue>,
+    /// Weights, `lambda` and tolerances of eq. 24 and sec. 3.1.
+    pub recovery: RecoveryOptions,
+    /// Largest number of steps accepted (guards against a typo in `dt`).
+    pub max_steps: usize,
+}
+
+impl Default for SimOptions {
+    fn default() -> Self {
+        SimOptions {
+            dt: 0.01,
+            duration: 1.0,
+            gain: 0.0,
+            controller: Controller::Paper,
+            fixed: Vec::new(),
+            recovery: RecoveryOptions::default(),
+            max_steps: 10_000_000,
+        }
+    }
+}
+
+/// One time sample of a run (state at `t` and the rates evaluated there).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Sample<const M: usize> {
+    /// Time (s).
+    pub t: f64,
+    /// Desired task coordinates (m, rad).
+    pub desired: SVector<f64, M>,
+    /// Actual task coordinates (m, rad).
+    pub actual: SVector<f64, M>,
+    /// Desired twist `V_d` at P, base frame.
+    pub desired_twist: Twist<M>,
+    /// Commanded twist `V_c = V_d + K e`.
+    pub commanded_twist: Twist<M>,
+    /// Actual platform twist.
+    pub twist: Twist<M>,
+    /// `|p_d - p|` (m).
+    pub position_error: f64,
+    /// Rotation angle between desired and actual orientation (rad).
+    pub orientation_error: f64,
+    /// Joint positions per leg (rad, m).
+    pub q: Vec<DVector<f64>>,
+    /// Joint velocities per leg (rad/s, m/s).
+    pub q_dot: Vec<DVector<f64>>,
+    /// Worst verdict of sec. 3.1 over the failed legs (`None` before any failure); partial
+    /// also when a direction is uncontrolled.
+    pub verdict: Option<Verdict>,
+    /// (leg, joint) of every active joint held at its velocity limit, from 0.
+    pub saturated: Vec<(usize, usize)>,
+    /// Binding residual of the stacked constraints.
+    pub residual: f64,
+    /// Number of uncontrolled twist directions.
+    pub uncontrolled: usize,
+    /// Smallest (`M`-th) singular value of the stacked constraints: near 0 close to an
+    /// actuation singularity, where small joint errors give large platform motion.
+    pub sigma_min: f64,
+    /// Largest pose mismatch between the platform and the forward kinematics of any leg
+    /// (max-norm over the task components, m and rad): integration error, or legs binding.
+    pub closure_error: f64,
+}
+
+/// A verdict held over a time span.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct VerdictSpan {
+    /// Start (s).
+    pub start: f64,
+    /// End (s).
+    pub end: f64,
+    /// `"none"` (no failure yet), `"full"` or `"partial"`.
+    pub verdict: &'static str,
+}
+
+/// Figures of a run (units: m, rad, s).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Summary {
+    /// Controller.
+    pub controller: Controller,
+    /// Earliest failure time, `None` without failures.
+    pub fail_time: Option<f64>,
+    /// Largest `|p_d - p|` (m).
+    pub max_position_error: f64,
+    /// Root mean square of `|p_d - p|` over the samples (m).
+    pub rms_position_error: f64,
+    /// Largest orientation error (rad).
+    pub max_orientation_error: f64,
+    /// Position error at the end (m).
+    pub final_position_error: f64,
+    /// Time with at least one saturated joint (s).
+    pub saturated_time: f64,
+    /// Largest binding residual.
+    pub max_binding_residual: f64,
+    /// Time with an uncontrolled direction (s).
+    pub uncontrolled_time: f64,
+    /// Largest leg closure error (m and rad).
+    pub max_closure_error: f64,
+    /// Smallest `sigma_min` of the stacked constraints over the run.
+    pub min_sigma: f64,
+    /// Verdict over time.
+    pub verdicts: Vec<VerdictSpan>,
+}
+
+/// The result of a run.
+#[derive(Clone, Debug)]
+pub struct Trajectory<const M: usize> {
+    /// Controller used.
+    pub controller: Controller,
+    /// Samples at `t = 0, dt, 2 dt, ..., duration`.
+    pub samples: Vec<Sample<M>>,
+    /// The failure events.
+    pub events: Vec<FailureEvent>,
+}
+
+struct Rates<const M: usize> {
+    twist: Twist<M>,
+    q_dot: Vec<DVector<f64>>,
+    commanded: Twist<M>,
+    desired_twist: Twist<M>,
+    verdict: Option<Verdict>,
+    saturated: Vec<(usize, usize)>,
+    residual: f64,
+    uncontrolled: usize,
+    sigma_min: f64,
+}
+
+fn clamp(v: f64, limit: Option<VelocityLimit>) -> (f64, bool) {
+    match limit {
+        Some(l) if v > l.max => (l.max, true),
+        Some(l) if v < l.min => (l.min, true),
+        _ => (v, false),
+    }
+}
+
+struct Sim<'a, const M: usize> {
+    robot: &'a Manipulator<M>,
+    path: &'a Path<M>,
+    events: &'a [FailureEvent],
+    opts: &'a SimOptions,
+}
+
+impl<const M: usize> Sim<'_, M> {
+    fn rates(
+        &self,
+        t: f64,
+        active: &[FailureEvent],
+        pose: &Pose,
+        q: &[DVector<f64>],
+    ) -> Result<Rates<M>, SimError> {
+        let (xd, vd) = self.path.desired(t);
+        let e = select::<M>(&pose_error(&xd, pose));
+        let vc = vd + e * self.opts.gain;
+        let legs = self.robot.legs();
+        let mut jacobians: Vec<LegJacobian<M>> = Vec::with_capacity(legs.len());
+        let mut driven = Vec::with_capacity(legs.len());
+        let mut verdict: Option<Verdict> = None;
+        let mut saturated = Vec::new();
+        for (i, (leg, qi)) in legs.iter().zip(q).enumerate() {
+            let j = leg.jacobian::<M>(qi.as_slice());
+            let plan = joint_rates(&j, &vc, &self.opts.recovery)?;
+            let fails: Vec<&FailureEvent> = active.iter().filter(|f| f.leg == i).collect();
+            let known: Vec<JointFailure> = fails
+                .iter()
+                .filter_map(|f| {
+                    f.mode
+                        .actual_velocity(plan[f.joint])
+                        .map(|velocity| JointFailure {
+                            joint: f.joint,
+                            velocity,
+                        })
+                })
+                .collect();
+            let mut command = plan.clone();
+            if !fails.is_empty() {
+                let r = recover_from_rates(&j, &vc, &plan, &known, &self.opts.recovery)?;
+                verdict = Some(verdict.map_or(r.verdict, |v| v.worst(r.verdict)));
+                match self.opts.controller {
+                    Controller::None => {}
+                    Controller::Paper => command = r.q_dot_r,
+                    Controller::Optimal => {
+                        return Err(SimError::Unavailable {
+                            controller: "optimal",
+                            reason: "the recovery under joint velocity limits (limits module, issue 3) is not in this build",
+                        })
+                    }
+                }
+            }
+            let mut d: Vec<Option<f64>> = Vec::with_capacity(leg.len());
+            for (k, joint) in leg.joints.iter().enumerate() {
+                let failed = fails.iter().find(|f| f.joint == k);
+                let rate = match failed {
+                    Some(f) => f.mode.actual_velocity(plan[k]),
+                    None if joint.actuation.is_active() => {
+                        let (v, sat) = clamp(command[k], joint.velocity_limit);
+                        if sat {
+                            saturated.push((i, k));
+                        }
+                        Some(v)
+                    }
+                    None => None,
+                };
+                d.push(rate);
+            }
+            jacobians.push(j);
+            driven.push(d);
+        }
+        let m = platform_motion(&jacobians, &driven, &self.robot.tolerances)
+            .map_err(|source| SimError::Linalg { t, source })?;
+        let uncontrolled = m.uncontrolled_count();
+        if uncontrolled > 0 && !active.is_empty() {
+            verdict = Some(Verdict::Partial);
+        }
+        Ok(Rates {
+            twist: m.twist,
+            q_dot: m.joint_rates,
+            commanded: vc,
+            desired_twist: vd,
+            verdict,
+            saturated,
+            residual: m.residual,
+            uncontrolled,
+            sigma_min: m.sigma_min,
+        })
+    }
+
+    fn sample(&self, t: f64, pose: &Pose, q: &[DVector<f64>], r: Rates<M>) -> Sample<M> {
+        let (xd, _) = self.path.desired(t);
+        let e = pose_error(&xd, pose);
+        let closure_error = self
+            .robot
+            .legs()
+            .iter()
+            .zip(q)
+            .map(|(leg, qi)| select::<M>(&pose_error(&leg.forward(qi.as_slice()), pose)).amax())
+            .fold(0.0, f64::max);
+        let position_error = if M == 3 {
+            e.fixed_rows::<2>(0).norm()
+        } else {
+            e.fixed_rows::<3>(0).norm()
+        };
+        Sample {
+            t,
+            desired: coords_from_pose::<M>(&xd),
+            actual: coords_from_pose::<M>(pose),
+            desired_twist: r.desired_twist,
+            commanded_twist: r.commanded,
+            twist: r.twist,
+            position_error,
+            orientation_error: e.fixed_rows::<3>(3).norm(),
+            q: q.to_vec(),
+            q_dot: r.q_dot,
+            verdict: r.verdict,
+            saturated: r.saturated,
+            residual: r.residual,
+            uncontrolled: r.uncontrolled,
+            sigma_min: r.sigma_min,
+            closure_error,
+        }
+    }
+}
+
+/// Applies a spatial displacement `u = [dp; dtheta]` to a pose: `p + dp`, `exp(dtheta) R`.
+fn displace(pose: &Pose, u: &Vector6<f64>) -> Pose {
+    let mut out = *pose;
+    out.translation.vector += Vector3::new(u[0], u[1], u[2]);
+    out.rotation = UnitQuaternion::from_scaled_axis(Vector3::new(u[3], u[4], u[5])) * pose.rotation;
+    out
+}
+
+/// `dexp^-1_u (k)` on the angular part (truncated after the `B_2` term, enough for order 4).
+fn dexpinv(u: &Vector6<f64>, k: &Vector6<f64>) -> Vector6<f64> {
+    let uw = Vector3::new(u[3], u[4], u[5]);
+    let kw = Vector3::new(k[3], k[4], k[5]);
+    let c1 = uw.cross(&kw);
+    let w = kw - c1 * 0.5 + uw.cross(&c1) / 12.0;
+    Vector6::new(k[0], k[1], k[2], w.x, w.y, w.z)
+}
+
+fn axpy(q: &[DVector<f64>], a: f64, dq: &[DVector<f64>]) -> Vec<DVector<f64>> {
+    q.iter().zip(dq).map(|(x, d)| x + d * a).collect()
+}
+
+/// Runs a simulation: the platform starts on the path at `t = 0` (inverse kinematics with
+/// `opts.fixed` for the redundant joints) and moves under the controller for
+/// `opts.duration`. `on_step` is called after every step with (steps done, steps in all).
+pub fn simulate<const M: usize>(
+    robot: &Manipulator<M>,
+    path: &Path<M>,
+    events: &[FailureEvent],
+    opts: &SimOptions,
+    on_step: &mut dyn FnMut(usize, usize),
+) -> Result<Trajectory<M>, SimError> {
+    let (dt, duration) = (opts.dt, opts.duration);
+    let bad = |reason| SimError::BadStep {
+        dt,
+        duration,
+        reason,
+    };
+    if !(dt.is_finite() && dt > 0.0) {
+        return Err(bad("the time step must be positive"));
+    }
+    if !(duration.is_finite() && duration > 0.0) {
+        return Err(bad("the duration must be positive"));
+    }
+    if !(opts.gain.is_finite() && opts.gain >= 0.0) {
+        return Err(bad("the gain must be finite and >= 0"));
+    }
+    let steps_f = (duration / dt - 1e-9).ceil().max(1.0);
+    if steps_f > opts.max_steps as f64 {
+        return Err(bad("too many steps"));
+    }
+    let steps = steps_f as usize;
+    events::validate(robot.legs(), events)?;
+    let sim = Sim {
+        robot,
+        path,
+        events,
+        opts,
+    };
+    let (x0, _) = path.desired(0.0);
+    let config = robot.inverse_kinematics(&x0, &opts.fixed, None)?;
+    let mut pose = x0;
+    let mut q = config.q;
+    let slack = 1e-9 * dt;
+    let mut samples = Vec::with_capacity(steps + 1);
+    for n in 0..=steps {
+        let t = (n as f64 * dt).min(duration);
+        let active: Vec<FailureEvent> = sim
+            .events
+            .iter()
+            .filter(|e| e.active_at(t, slack))
+            .copied()
+            .collect();
+        let k1 = sim.rates(t, &active, &pose, &q)?;
+        if n == steps {
+            samples.push(sim.sample(t, &pose, &q, k1));
+            break;
+        }
+        let h = ((n + 1) as f64 * dt).min(duration) - t;
+        let v1 = embed(&k1.twist);
+        let u2 = v1 * (h / 2.0);
+        let k2 = sim.rates(
+            t + h / 2.0,
+            &active,
+            &displace(&pose, &u2),
+            &axpy(&q, h / 2.0, &k1.q_dot),
+        )?;
+        let v2 = dexpinv(&u2, &embed(&k2.twist));
+        let u3 = v2 * (h / 2.0);
+        let k3 = sim.rates(
+            t + h / 2.0,
+            &active,
+            &displace(&pose, &u3),
+            &axpy(&q, h / 2.0, &k2.q_dot),
+        )?;
+        let v3 = dexpinv(&u3, &embed(&k3.twist));
+        let u4 = v3 * h;
+        let k4 = sim.rates(
+            t + h,
+            &active,
+            &displace(&pose, &u4),
+            &axpy(&q, h, &k3.q_dot),
+        )?;
+        let v4 = dexpinv(&u4, &embed(&k4.twist));
+        let u = (v1 + (v2 + v3) * 2.0 + v4) * (h / 6.0);
+        let dq: Vec<DVector<f64>> = (0..q.len())
+            .map(|i| &k1.q_dot[i] + (&k2.q_dot[i] + &k3.q_dot[i]) * 2.0 + &k4.q_dot[i])
+            .collect();
+        let q_next = axpy(&q, h / 6.0, &dq);
+        samples.push(sim.sample(t, &pose, &q, k1));
+        pose = displace(&pose, &u);
+        q = q_next;
+        let finite = pose.translation.vector.iter().all(|x| x.is_finite())
+            && q.iter().all(|v| v.iter().all(|x| x.is_finite()));
+        if !finite {
+            return Err(SimError::Linalg {
+                t: t + h,
+                source: LinalgError::NonFinite,
+            });
+        }
+        on_step(n + 1, steps);
+    }
+    Ok(Trajectory {
+        controller: opts.controller,
+        samples,
+        events: events.to_vec(),
+    })
+}
+
+impl<const M: usize> Trajectory<M> {
+    /// The figures of the run.
+    pub fn summary(&self) -> Summary {
+        let s = &self.samples;
+        let n = s.len().max(1) as f64;
+        let max = |f: &dyn Fn(&Sample<M>) -> f64| s.iter().map(f).fold(0.0, f64::max);
+        // Time a condition holds: each sample stands for the step that follows it.
+        let held = |f: &dyn Fn(&Sample<M>) -> bool| {
+            s.windows(2)
+                .filter(|w| f(&w[0]))
+                .map(|w| w[1].t - w[0].t)
+                .sum::<f64>()
+        };
+        let mut verdicts: Vec<VerdictSpan> = Vec::new();
+        for w in s.windows(2) {
+            let v = w[0].verdict.map_or("none", Verdict::as_str);
+            match verdicts.last_mut() {
+                Some(last) if last.verdict == v => last.end = w[1].t,
+                _ => verdicts.push(VerdictSpan {
+                    start: w[0].t,
+                    end: w[1].t,
+                    verdict: v,
+                }),
+            }
+        }
+        Summary {
+            controller: self.controller,
+            fail_time: self
+                .events
+                .iter()
+                .map(|e| e.time)
+                .min_by(|a, b| a.total_cmp(b)),
+            max_position_error: max(&|x| x.position_error),
+            rms_position_error: (s.iter().map(|x| x.position_error.powi(2)).sum::<f64>() / n)
+                .sqrt(),
+            max_orientation_error: max(&|x| x.orientation_error),
+            final_position_error: s.last().map_or(0.0, |x| x.position_error),
+            saturated_time: held(&|x| !x.saturated.is_empty()),
+            max_binding_residual: max(&|x| x.residual),
+            uncontrolled_time: held(&|x| x.uncontrolled > 0),
+            max_closure_error: max(&|x| x.closure_error),
+            min_sigma: s.iter().map(|x| x.sigma_min).fold(f64::INFINITY, f64::min),
+            verdicts,
+        }
+    }
+}
+
+/// Convenience for the failure modes of the command line: a `FailureMode` from its name.
+pub fn failure_mode(text: &str) -> Option<FailureMode> {
+    let t = text.trim();
+    if t.eq_ignore_ascii_case("jam") {
+        return Some(FailureMode::Jammed);
+    }
+    if t.eq_ignore_ascii_case("free") {
+        return Some(FailureMode::Free);
+    }
+    let (kind, value) = t.split_once(':')?;
+    let x: f64 = value.trim().parse().ok().filter(|x: &f64| x.is_finite())?;
+    match kind.trim().to_ascii_lowercase().as_str() {
+        "vel" => Some(FailureMode::Velocity(x)),
+        "scale" => Some(FailureMode::Scaled(x)),
+        _ => None,
+    }
+}

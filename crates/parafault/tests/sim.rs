@@ -1,0 +1,261 @@
+//! Trajectory simulation with failures (sec. 3.3 over time): tracking without failure,
+//! full and partial recovery, integrator order.
+
+use parafault::failure::FailureMode;
+use parafault::failure::JointFailure;
+use parafault::manipulator::Manipulator;
+use parafault::model::{self, AnyManipulator};
+use parafault::nalgebra::{DVector, SVector};
+use parafault::recovery::{joint_rates, recover_from_rates, RecoveryOptions, Verdict};
+use parafault::screw::pose_error;
+use parafault::sim::{simulate, Controller, FailureEvent, Path, SimOptions, Trajectory};
+
+fn prpr() -> Manipulator<3> {
+    match model::load("paper-3prpr").unwrap().manipulator {
+        AnyManipulator::Planar(m) => m,
+        AnyManipulator::Spatial(_) => unreachable!(),
+    }
+}
+
+/// A line away from the actuation singularity of the 3-PRPR at phi = 0 (where the three
+/// leg lines meet near P): the smallest singular value of the stacked constraints stays
+/// above 0.2 along it, with or without the failures below.
+fn line() -> Path<3> {
+    Path::line(
+        SVector::<f64, 3>::new(-0.3, -0.2, (-60f64).to_radians()),
+        SVector::<f64, 3>::new(0.3, 0.2, (-40f64).to_radians()),
+        2.0,
+    )
+    .unwrap()
+}
+
+fn run(
+    robot: &Manipulator<3>,
+    path: &Path<3>,
+    events: &[FailureEvent],
+    controller: Controller,
+    dt: f64,
+    gain: f64,
+) -> Trajectory<3> {
+    let opts = SimOptions {
+        dt,
+        duration: path.duration(),
+        gain,
+        controller,
+        ..SimOptions::default()
+    };
+    simulate(robot, path, events, &opts, &mut |_, _| {}).unwrap()
+}
+
+fn jam_rail(t: f64) -> Vec<FailureEvent> {
+    vec![FailureEvent {
+        time: t,
+        leg: 0,
+        joint: 0,
+        mode: FailureMode::Jammed,
+    }]
+}
+
+#[test]
+fn without_failure_the_platform_follows_the_path() {
+    let r = prpr();
+    let tr = run(&r, &line(), &[], Controller::None, 0.05, 0.0);
+    let s = tr.summary();
+    assert_eq!(tr.samples.len(), 41);
+    assert!(s.max_position_error < 1e-6, "{s:?}");
+    assert!(s.max_orientation_error < 1e-6, "{s:?}");
+    assert!(s.max_binding_residual < 1e-9);
+    assert!(s.max_closure_error < 1e-6, "{s:?}");
+    assert!(s.fail_time.is_none());
+    assert_eq!(s.verdicts.len(), 1);
+    assert_eq!(s.verdicts[0].verdict, "none");
+    // The end point is the line's end.
+    let last = tr.samples.last().unwrap();
+    assert!((last.actual - SVector::<f64, 3>::new(0.3, 0.2, (-40f64).to_radians())).amax() < 1e-6);
+}
+
+#[test]
+fn fully_recoverable_jam_gives_no_drift_with_recovery_and_drift_without() {
+    let r = prpr();
+    let events = jam_rail(1.0);
+    let none = run(&r, &line(), &events, Controller::None, 0.05, 0.0).summary();
+    let paper = run(&r, &line(), &events, Controller::Paper, 0.05, 0.0).summary();
+    // The paper's verdict for the rail jam on this path: full recovery.
+    assert!(paper.verdicts.iter().any(|v| v.verdict == "full"));
+    assert!(paper.verdicts.iter().all(|v| v.verdict != "partial"));
+    assert!(paper.max_position_error < 1e-6, "{paper:?}");
+    assert!(paper.max_orientation_error < 1e-6, "{paper:?}");
+    assert!(none.max_position_error > 1e-2, "{none:?}");
+    assert!(none.min_sigma > 0.2 && paper.min_sigma > 0.2, "{none:?}");
+    assert_eq!(none.fail_time, Some(1.0));
+}
+
+#[test]
+fn jam_keeps_the_joint_still() {
+    let r = prpr();
+    let tr = run(&r, &line(), &jam_rail(1.0), Controller::Paper, 0.05, 0.0);
+    let at = |t: f64| tr.samples.iter().find(|s| (s.t - t).abs() < 1e-9).unwrap();
+    let d_fail = at(1.0).q[0][0];
+    assert!(at(1.5).q[0][0] == d_fail && tr.samples.last().unwrap().q[0][0] == d_fail);
+    assert!(at(1.0).q_dot[0][0] == 0.0);
+    assert!(
+        at(0.5).q_dot[0][0].abs() > 1e-3,
+        "the rail moved before the jam"
+    );
+}
+
+#[test]
+fn feedback_gain_pulls_the_drift_back() {
+    let r = prpr();
+    let events = jam_rail(1.0);
+    let open = run(&r, &line(), &events, Controller::None, 0.05, 0.0).summary();
+    let closed = run(&r, &line(), &events, Controller::None, 0.05, 5.0).summary();
+    assert!(
+        closed.final_position_error < 0.5 * open.final_position_error,
+        "{open:?} {closed:?}"
+    );
+}
+
+/// A single all-active PRPR leg: a serial arm, where the platform twist is exactly
+/// `J q_dot` of the leg, so the lost motion after recovery is exactly `dV_r`.
+fn serial_prpr() -> Manipulator<3> {
+    let text = r#"
+name = "serial-prpr"
+description = "leg 1 of the 3-PRPR with every joint active (test)"
+dimension = 3
+[[legs]]
+name = "1"
+base = [-2.0, -1.5]
+platform_polar = { r = 0.25, theta_deg = -150.0 }
+platform_angle_deg = 150.0
+joints = [
+  { name = "d", type = "prismatic", axis = [1.0, 0.0], actuation = "active", redundant = true },
+  { name = "alpha", type = "revolute", actuation = "active", home = 3.0 },
+  { name = "l", type = "prismatic", axis = [-1.0, 0.0], actuation = "active", home = 1.0, min = 0.0 },
+  { name = "beta", type = "revolute", actuation = "active" },
+]
+"#;
+    match model::parse(text, "serial-prpr.toml").unwrap().manipulator {
+        AnyManipulator::Planar(m) => m,
+        AnyManipulator::Spatial(_) => unreachable!(),
+    }
+}
+
+#[test]
+fn partial_case_drifts_along_dv_r_at_the_failure() {
+    // Table 1 case 2 on leg 1: alpha and beta jammed, the angular velocity is lost.
+    let r = serial_prpr();
+    let start = SVector::<f64, 3>::new(1.0, 0.5, (-30f64).to_radians());
+    let v = SVector::<f64, 3>::new(1.0, 2.0, 0.873);
+    let dt = 1e-3;
+    let path = Path::line(start, start + v * 0.01, 1.0).unwrap();
+    let events: Vec<FailureEvent> = [1, 3]
+        .iter()
+        .map(|&joint| FailureEvent {
+            time: 0.5,
+            leg: 0,
+            joint,
+            mode: FailureMode::Jammed,
+        })
+        .collect();
+    let tr = run(&r, &path, &events, Controller::Paper, dt, 0.0);
+    let k = tr
+        .samples
+        .iter()
+        .position(|s| (s.t - 0.5).abs() < 1e-9)
+        .unwrap();
+    let s = &tr.samples[k];
+    assert_eq!(s.verdict, Some(Verdict::Partial));
+    // dV_r of sec. 3.1 at the failure state, from the leg alone.
+    let j = r.legs()[0].jacobian::<3>(s.q[0].as_slice());
+    let opts = RecoveryOptions::default();
+    let plan = joint_rates(&j, &s.commanded_twist, &opts).unwrap();
+    let fails = [JointFailure::jam(1), JointFailure::jam(3)];
+    let lr = recover_from_rates(&j, &s.commanded_twist, &plan, &fails, &opts).unwrap();
+    let lost = s.commanded_twist - s.twist;
+    assert!(lr.dv_r.norm() > 1e-3);
+    assert!(
+        (lost - lr.dv_r).amax() < 1e-9,
+        "lost {lost} vs dV_r {}",
+        lr.dv_r
+    );
+    // Only the angular velocity is lost (the paper's partial case 2).
+    assert!(lost[0].abs() < 1e-9 && lost[1].abs() < 1e-9 && lost[2].abs() > 1e-3);
+    // And the pose error grows along it over the next step.
+    let next = &tr.samples[k + 1];
+    let e = pose_error(&r.pose(&next.desired), &r.pose(&next.actual));
+    let de = SVector::<f64, 3>::new(e[0], e[1], e[5]) - {
+        let e0 = pose_error(&r.pose(&s.desired), &r.pose(&s.actual));
+        SVector::<f64, 3>::new(e0[0], e0[1], e0[5])
+    };
+    let expect = lr.dv_r * dt;
+    assert!(
+        (de - expect).amax() < 0.05 * expect.amax(),
+        "{de} vs {expect}"
+    );
+}
+
+#[test]
+fn partial_case_on_the_parallel_manipulator_loses_dv_r_along_the_failed_leg_constraint() {
+    // Both active joints of leg 1 jammed: leg 1 can only swing (alpha, beta passive); the
+    // lost twist seen through leg 1's constraint row N_1^T equals N_1^T dV_r, and the other
+    // legs still get exactly what they are asked for.
+    let r = prpr();
+    let events: Vec<FailureEvent> = [0, 2]
+        .iter()
+        .map(|&joint| FailureEvent {
+            time: 1.0,
+            leg: 0,
+            joint,
+            mode: FailureMode::Jammed,
+        })
+        .collect();
+    let tr = run(&r, &line(), &events, Controller::Paper, 0.05, 0.0);
+    let s = tr
+        .samples
+        .iter()
+        .find(|s| (s.t - 1.0).abs() < 1e-9)
+        .unwrap();
+    assert_eq!(s.verdict, Some(Verdict::Partial));
+    let opts = RecoveryOptions::default();
+    let tol = r.tolerances;
+    let lost = s.commanded_twist - s.twist;
+    assert!(lost.norm() > 1e-3);
+    for (i, leg) in r.legs().iter().enumerate() {
+        let j = leg.jacobian::<3>(s.q[i].as_slice());
+        let jp = parafault::nalgebra::DMatrix::from_fn(3, 2, |row, c| j[(row, [1, 3][c])]);
+        let n = parafault::linalg::left_null_space(&jp, &tol).unwrap();
+        let seen = n.transpose() * DVector::from_column_slice(lost.as_slice());
+        if i == 0 {
+            let plan = joint_rates(&j, &s.commanded_twist, &opts).unwrap();
+            let fails = [JointFailure::jam(0), JointFailure::jam(2)];
+            let lr = recover_from_rates(&j, &s.commanded_twist, &plan, &fails, &opts).unwrap();
+            let want = n.transpose() * DVector::from_column_slice(lr.dv_r.as_slice());
+            assert!(want.amax() > 1e-3);
+            assert!((&seen - &want).amax() < 1e-9, "{seen} vs {want}");
+        } else {
+            assert!(seen.amax() < 1e-9, "leg {} sees {seen}", i + 1);
+        }
+    }
+}
+
+#[test]
+fn halving_dt_shrinks_the_error_as_rk4() {
+    // Jam without recovery: the platform's motion depends on the state, so the end point
+    // carries the integration error. Reference: dt / 8.
+    let r = prpr();
+    let events = jam_rail(1.0);
+    let end = |dt: f64| {
+        let tr = run(&r, &line(), &events, Controller::None, dt, 0.0);
+        tr.samples.last().unwrap().actual
+    };
+    let reference = end(0.1 / 8.0);
+    let e1 = (end(0.1) - reference).amax();
+    let e2 = (end(0.05) - reference).amax();
+    let ratio = e1 / e2;
+    assert!(e1 > 0.0 && e2 > 0.0);
+    assert!(
+        ratio > 10.0 && ratio < 25.0,
+        "e(0.1) = {e1:e}, e(0.05) = {e2:e}, ratio {ratio}"
+    );
+}
