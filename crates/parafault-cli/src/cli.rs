@@ -21,6 +21,8 @@ pub enum Command {
     Check(CheckArgs),
     /// Sec. 3 of the paper at one pose: lost twist, verdict, correctional joint velocities.
     Recover(RecoverArgs),
+    /// Follow a task path with joint failures: drift without recovery, the recovered path.
+    Simulate(SimulateArgs),
 }
 
 /// `parafault check`.
@@ -81,4 +83,59 @@ pub struct RecoverArgs {
     /// One JSON object on stdout instead of the table.
     #[arg(long)]
     pub json: bool,
+}
+
+/// `parafault simulate`.
+#[derive(Debug, Args)]
+pub struct SimulateArgs {
+    /// Built-in model name (see `parafault models`) or path to a TOML model file.
+    pub model: String,
+    /// The task path: `line:X0,Y0,PHI0,X1,Y1,PHI1` (m and degrees; spatial: two poses of
+    /// six numbers), `circle:CX,CY,R,PHI` (one counter-clockwise turn from (CX+R, CY) at
+    /// orientation PHI; spatial `circle:CX,CY,CZ,R,ROLL,PITCH,YAW`), both over
+    /// `--duration` with a quintic time law, or a CSV file of waypoints `t,px,py,phi_deg`
+    /// (spatial `t,px,py,pz,roll_deg,pitch_deg,yaw_deg`) joined by a cubic spline.
+    #[arg(long, allow_hyphen_values = true, value_name = "SPEC")]
+    pub path: String,
+    /// Duration of the run (s); for a CSV path, default the last waypoint's time.
+    #[arg(long, value_name = "T")]
+    pub duration: Option<f64>,
+    /// Time step (s) of the 4th-order Runge-Kutta integrator and of the output samples.
+    #[arg(long, value_name = "DT")]
+    pub dt: f64,
+    /// Time (s) of every `--fail` that does not give its own `@T`.
+    #[arg(long, value_name = "T")]
+    pub fail_at: Option<f64>,
+    /// A failed joint: LEG.JOINT=MODE or LEG.JOINT=MODE@T (LEG and JOINT numbers from 1 or
+    /// names), MODE one of `jam`, `vel:V` (runs at V m/s or rad/s), `scale:K` (runs at K
+    /// times its command), `free` (an active joint turned passive). Repeatable.
+    #[arg(
+        long = "fail",
+        allow_hyphen_values = true,
+        value_name = "LEG.JOINT=MODE[@T]"
+    )]
+    pub fails: Vec<String>,
+    /// What the healthy joints do: `none` (commands planned as if nothing failed),
+    /// `paper` (sec. 3 correction on the failed leg), `optimal` (best correction within
+    /// the joint velocity limits).
+    #[arg(long, default_value = "paper", value_name = "none|paper|optimal")]
+    pub recover: String,
+    /// Closed-loop inverse-kinematics gain K (1/s) on the pose error; 0 = open loop.
+    #[arg(long, default_value_t = 0.0, value_name = "K")]
+    pub gain: f64,
+    /// Run none, paper and optimal on the same path; all three go in the plots and summary.
+    #[arg(long)]
+    pub compare: bool,
+    /// Value of a redundant joint at the start, LEG.JOINT=VALUE (m or rad). Repeatable.
+    #[arg(
+        long = "joint",
+        allow_hyphen_values = true,
+        value_name = "LEG.JOINT=VALUE"
+    )]
+    pub joints: Vec<String>,
+    /// Output directory (timeseries.csv, summary.json, path.svg, path.png, errors.png,
+    /// joints.png),
+    /// written whole or not at all.
+    #[arg(long, value_name = "DIR")]
+    pub out: std::path::PathBuf,
 }

@@ -4,15 +4,12 @@
 //! -> one exporter per output format (text table or JSON). Bad input exits with code 2
 //! and one line on stderr that names the flag or model key to fix; other failures exit 1.
 
-#[allow(dead_code)] // used by the exporters that write --out directories
 mod atomic;
 mod cli;
 mod commands;
 mod input;
 mod output;
-#[allow(dead_code)] // used by the plotting exporters (simulate, map)
 mod plot;
-#[allow(dead_code)] // used by the long runs (simulate, map)
 mod progress;
 
 use std::process::ExitCode;
@@ -28,6 +25,7 @@ fn main() -> ExitCode {
         Command::Models => commands::models::run(),
         Command::Check(a) => commands::check::run(&a),
         Command::Recover(a) => commands::recover::run(&a),
+        Command::Simulate(a) => commands::simulate::run(&a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

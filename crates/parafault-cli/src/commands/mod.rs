@@ -3,3 +3,5 @@
 pub mod check;
 pub mod models;
 pub mod recover;
+pub mod simulate;
+pub mod simulate_plots;

@@ -533,7 +533,7 @@ impl<const M: usize> Trajectory<M> {
             s.windows(2)
                 .filter(|w| f(&w[0]))
                 .map(|w| w[1].t - w[0].t)
-                .sum::<f64>()
+                .fold(0.0, |a, b| a + b)
         };
         let mut verdicts: Vec<VerdictSpan> = Vec::new();
         for w in s.windows(2) {

@@ -1,0 +1,475 @@
+//! `parafault simulate`: a task path followed over time with joint failures (sec. 3.3 run
+//! over time). Writes `--out DIR` whole or not at all: `timeseries.csv`, `summary.json`,
+//! `path.svg`, `errors.png`, `joints.png`.
+
+use std::io::Write as _;
+use std::path::Path as FsPath;
+
+use anyhow::{Context, Result};
+use parafault::failure::FailureMode;
+use parafault::joint::JointKind;
+use parafault::manipulator::Manipulator;
+use parafault::model::AnyManipulator;
+use parafault::nalgebra::SVector;
+use parafault::recovery::RecoveryOptions;
+use parafault::sim::path::Spline;
+use parafault::sim::{
+    failure_mode, simulate, Controller, FailureEvent, Path, SimError, SimOptions, Summary,
+    Trajectory,
+};
+use serde_json::{json, Value};
+
+use crate::cli::SimulateArgs;
+use crate::input::{self, bad};
+use crate::progress::Progress;
+
+/// Runs the command.
+pub fn run(a: &SimulateArgs) -> Result<()> {
+    let model = input::load_model(&a.model)?;
+    match &model.manipulator {
+        AnyManipulator::Planar(m) => run_m(m, a),
+        AnyManipulator::Spatial(m) => run_m(m, a),
+    }
+}
+
+/// Task coordinate names (CSV headers and plots).
+pub fn coord_names(m: usize) -> &'static [&'static str] {
+    if m == 3 {
+        &["px", "py", "phi"]
+    } else {
+        &["px", "py", "pz", "roll", "pitch", "yaw"]
+    }
+}
+
+/// One controller's outcome: a trajectory, or why it could not run.
+pub enum Outcome<const M: usize> {
+    /// The run.
+    Ran(Trajectory<M>),
+    /// The controller is not available (reason).
+    Unavailable(String),
+}
+
+fn controller(text: &str) -> Result<Controller> {
+    match text.trim().to_ascii_lowercase().as_str() {
+        "none" => Ok(Controller::None),
+        "paper" => Ok(Controller::Paper),
+        "optimal" => Ok(Controller::Optimal),
+        _ => Err(bad(format!(
+            "--recover: '{text}' is not a controller (none, paper or optimal)"
+        ))),
+    }
+}
+
+/// Converts task coordinates typed on the command line (angles in degrees) to radians.
+fn to_radians<const M: usize>(v: &[f64]) -> SVector<f64, M> {
+    let from = if M == 3 { 2 } else { 3 };
+    SVector::<f64, M>::from_fn(|r, _| if r >= from { v[r].to_radians() } else { v[r] })
+}
+
+fn parse_path<const M: usize>(spec: &str, duration: Option<f64>) -> Result<Path<M>> {
+    let need_duration =
+        || duration.ok_or_else(|| bad("--duration: needed with a line: or circle: path (seconds)"));
+    let path_err = |e: parafault::sim::PathError| bad(format!("--path: {e}"));
+    if let Some(rest) = spec.strip_prefix("line:") {
+        let what = if M == 3 {
+            "X0,Y0,PHI0,X1,Y1,PHI1 in m and degrees"
+        } else {
+            "X0,Y0,Z0,ROLL0,PITCH0,YAW0,X1,...,YAW1 in m and degrees"
+        };
+        let v = input::numbers("--path", rest, 2 * M, what)?;
+        let start = to_radians::<M>(&v[..M]);
+        let end = to_radians::<M>(&v[M..]);
+        return Path::line(start, end, need_duration()?).map_err(path_err);
+    }
+    if let Some(rest) = spec.strip_prefix("circle:") {
+        let (what, n) = if M == 3 {
+            ("CX,CY,R,PHI in m and degrees", 4)
+        } else {
+            ("CX,CY,CZ,R,ROLL,PITCH,YAW in m and degrees", 7)
+        };
+        let v = input::numbers("--path", rest, n, what)?;
+        let lin = if M == 3 { 2 } else { 3 };
+        let mut c = vec![0.0; M];
+        c[..lin].copy_from_slice(&v[..lin]);
+        c[lin..].copy_from_slice(&v[lin + 1..]);
+        return Path::circle(to_radians::<M>(&c), v[lin], need_duration()?).map_err(path_err);
+    }
+    let text = std::fs::read_to_string(spec).map_err(|e| {
+        bad(format!(
+            "--path: '{spec}' is not line:..., circle:... or a readable CSV file ({e})"
+        ))
+    })?;
+    let mut times = Vec::new();
+    let mut values = Vec::new();
+    let header = if M == 3 {
+        "t,px,py,phi_deg"
+    } else {
+        "t,px,py,pz,roll_deg,pitch_deg,yaw_deg"
+    };
+    for (n, line) in text.lines().enumerate() {
+        let l = line.trim();
+        if l.is_empty() || l.starts_with('#') {
+            continue;
+        }
+        let first = l.split(',').next().unwrap_or("").trim();
+        if times.is_empty() && values.is_empty() && first.parse::<f64>().is_err() {
+            continue; // header line
+        }
+        let v = input::numbers(&format!("--path {spec} line {}", n + 1), l, M + 1, header)?;
+        times.push(v[0]);
+        values.push(to_radians::<M>(&v[1..]));
+    }
+    let spline = Spline::new(times, values).map_err(|e| bad(format!("--path {spec}: {e}")))?;
+    Ok(Path::Waypoints(spline))
+}
+
+fn parse_events<const M: usize>(
+    robot: &Manipulator<M>,
+    a: &SimulateArgs,
+) -> Result<Vec<FailureEvent>> {
+    if a.fails.is_empty() && a.fail_at.is_some() {
+        return Err(bad(
+            "--fail-at: give the failed joints with --fail LEG.JOINT=MODE",
+        ));
+    }
+    let mut out = Vec::new();
+    for f in &a.fails {
+        let (leg, joint, value) = input::joint_ref("--fail", robot.legs(), f, None)?;
+        let (mode_text, time) = match value.rsplit_once('@') {
+            Some((m, t)) => (m, input::number("--fail", t.trim(), "failure time in s")?),
+            None => match a.fail_at {
+                Some(t) => (value, t),
+                None => {
+                    return Err(bad(format!(
+                        "--fail: '{f}' has no time: write LEG.JOINT=MODE@T or give --fail-at T"
+                    )))
+                }
+            },
+        };
+        let unit = if robot.legs()[leg].joints[joint].kind == JointKind::Revolute {
+            "rad/s"
+        } else {
+            "m/s"
+        };
+        let mode = failure_mode(mode_text).ok_or_else(|| {
+            bad(format!(
+                "--fail: '{mode_text}' is not a failure mode (jam, vel:V in {unit}, scale:K, free)"
+            ))
+        })?;
+        out.push(FailureEvent {
+            time,
+            leg,
+            joint,
+            mode,
+        });
+    }
+    if let Some(e) = out.iter().find(|e| e.time < 0.0) {
+        return Err(bad(format!(
+            "--fail: failure time {} s is before the start (t = 0)",
+            e.time
+        )));
+    }
+    Ok(out)
+}
+
+fn mode_text(m: &FailureMode) -> String {
+    match m {
+        FailureMode::Jammed => "jam".into(),
+        FailureMode::Velocity(v) => format!("vel:{v}"),
+        FailureMode::Scaled(k) => format!("scale:{k}"),
+        FailureMode::Free => "free".into(),
+    }
+}
+
+fn sim_error(e: SimError) -> anyhow::Error {
+    match e {
+        SimError::Path(p) => bad(format!("--path: {p}")),
+        SimError::BadEvent { .. } => bad(format!("--fail: {e}")),
+        SimError::BadStep { .. } => bad(format!("--dt/--duration/--gain: {e}")),
+        SimError::Start(k) => bad(format!("--path: the start pose is not reachable: {k}")),
+        SimError::Unavailable { .. } => bad(format!("--recover: {e}")),
+        other => anyhow::Error::new(other).context("simulation failed"),
+    }
+}
+
+fn run_m<const M: usize>(robot: &Manipulator<M>, a: &SimulateArgs) -> Result<()> {
+    let path = parse_path::<M>(&a.path, a.duration)?;
+    let duration = match a.duration {
+        Some(d) => d,
+        None => path.duration(),
+    };
+    if !(duration.is_finite() && duration > 0.0) {
+        return Err(bad(format!("--duration: {duration} s is not positive")));
+    }
+    if !(a.dt.is_finite() && a.dt > 0.0) {
+        return Err(bad(format!("--dt: {} s is not positive", a.dt)));
+    }
+    if a.dt > duration {
+        return Err(bad(format!(
+            "--dt: {} s is longer than the run ({duration} s)",
+            a.dt
+        )));
+    }
+    if !(a.gain.is_finite() && a.gain >= 0.0) {
+        return Err(bad(format!("--gain: {} must be finite and >= 0", a.gain)));
+    }
+    let chosen = controller(&a.recover)?;
+    let events = parse_events(robot, a)?;
+    let fixed = input::fixed_joints(robot.legs(), &a.joints)?;
+    let controllers: Vec<Controller> = if a.compare {
+        vec![Controller::None, Controller::Paper, Controller::Optimal]
+    } else {
+        vec![chosen]
+    };
+    let steps = (duration / a.dt - 1e-9).ceil().max(1.0) as u64;
+    if steps > 5_000_000 {
+        return Err(bad(format!(
+            "--dt: {steps} steps is too many; use a larger time step"
+        )));
+    }
+    let mut progress = Progress::new(steps * controllers.len() as u64, "simulate");
+    let mut outcomes: Vec<(Controller, Outcome<M>)> = Vec::new();
+    for &c in &controllers {
+        let opts = SimOptions {
+            dt: a.dt,
+            duration,
+            gain: a.gain,
+            controller: c,
+            fixed: fixed.clone(),
+            recovery: RecoveryOptions {
+                tolerances: robot.tolerances,
+                ..RecoveryOptions::default()
+            },
+            max_steps: 5_000_000,
+        };
+        match simulate(robot, &path, &events, &opts, &mut |_, _| progress.inc(1)) {
+            Ok(t) => outcomes.push((c, Outcome::Ran(t))),
+            Err(e @ SimError::Unavailable { .. }) if a.compare => {
+                eprintln!("note: {e}; the comparison leaves it out");
+                outcomes.push((c, Outcome::Unavailable(e.to_string())));
+            }
+            Err(e) => {
+                progress.finish();
+                return Err(sim_error(e));
+            }
+        }
+    }
+    progress.finish();
+    let summary = summary_json(robot, a, duration, &events, &outcomes);
+    crate::atomic::write_dir(&a.out, |dir| {
+        write_timeseries(&dir.join("timeseries.csv"), robot, &outcomes)?;
+        let text = serde_json::to_string_pretty(&summary)?;
+        std::fs::write(dir.join("summary.json"), text + "\n")
+            .context("cannot write summary.json")?;
+        super::simulate_plots::path_plots(
+            &dir.join("path.svg"),
+            &dir.join("path.png"),
+            robot,
+            &path,
+            &outcomes,
+        )?;
+        super::simulate_plots::errors_png(&dir.join("errors.png"), &outcomes)?;
+        super::simulate_plots::joints_png(&dir.join("joints.png"), robot, &outcomes)?;
+        Ok(())
+    })?;
+    print_table(robot, &outcomes);
+    crate::outln!(
+        "wrote {} (timeseries.csv, summary.json, path.svg, path.png, errors.png, joints.png)",
+        a.out.display()
+    );
+    Ok(())
+}
+
+fn print_table<const M: usize>(robot: &Manipulator<M>, outcomes: &[(Controller, Outcome<M>)]) {
+    let line = |cells: [&str; 7]| {
+        let mut s = format!("{:<10}", cells[0]);
+        for c in &cells[1..] {
+            s.push_str(&format!("{c:>13}"));
+        }
+        s
+    };
+    crate::outln!("{}: {}", robot.name(), robot.description());
+    crate::outln!(
+        "{}",
+        line([
+            "controller",
+            "max |dp| m",
+            "rms |dp| m",
+            "max ang deg",
+            "final |dp| m",
+            "saturated s",
+            "binding res",
+        ])
+    );
+    for (c, o) in outcomes {
+        match o {
+            Outcome::Ran(t) => {
+                let s = t.summary();
+                crate::outln!(
+                    "{}",
+                    line([
+                        c.as_str(),
+                        &format!("{:.3e}", s.max_position_error),
+                        &format!("{:.3e}", s.rms_position_error),
+                        &format!("{:.3}", s.max_orientation_error.to_degrees()),
+                        &format!("{:.3e}", s.final_position_error),
+                        &format!("{:.3}", s.saturated_time),
+                        &format!("{:.1e}", s.max_binding_residual),
+                    ])
+                );
+                let spans: Vec<String> = s
+                    .verdicts
+                    .iter()
+                    .map(|v| format!("{} {:.3}-{:.3} s", v.verdict, v.start, v.end))
+                    .collect();
+                crate::outln!("{:<10}verdicts: {}", "", spans.join(", "));
+                if s.uncontrolled_time > 0.0 {
+                    crate::outln!(
+                        "{:<10}uncontrolled platform directions during {:.3} s",
+                        "",
+                        s.uncontrolled_time
+                    );
+                }
+                if s.min_sigma < 1e-3 {
+                    crate::outln!(
+                        "{:<10}warning: the run passes near an actuation singularity (smallest singular value of the stacked constraints {:.1e}); the motion there is ill-defined",
+                        "",
+                        s.min_sigma
+                    );
+                }
+            }
+            Outcome::Unavailable(r) => crate::outln!("{:<10}unavailable: {r}", c.as_str()),
+        }
+    }
+}
+
+fn summary_object(s: &Summary) -> Value {
+    let mut v = serde_json::to_value(s).unwrap_or(Value::Null);
+    if let Value::Object(o) = &mut v {
+        o.remove("controller");
+    }
+    v
+}
+
+fn summary_json<const M: usize>(
+    robot: &Manipulator<M>,
+    a: &SimulateArgs,
+    duration: f64,
+    events: &[FailureEvent],
+    outcomes: &[(Controller, Outcome<M>)],
+) -> Value {
+    let ev: Vec<Value> = events
+        .iter()
+        .map(|e| {
+            json!({
+                "time": e.time,
+                "leg": e.leg + 1,
+                "joint": robot.legs()[e.leg].joints[e.joint].name,
+                "mode": mode_text(&e.mode),
+            })
+        })
+        .collect();
+    let mut top = json!({
+        "model": robot.name(),
+        "path": a.path,
+        "duration": duration,
+        "dt": a.dt,
+        "gain": a.gain,
+        "failures": ev,
+        "units": "m, rad, s; errors in m and rad",
+    });
+    let Value::Object(obj) = &mut top else {
+        return top;
+    };
+    if a.compare {
+        for (c, o) in outcomes {
+            let v = match o {
+                Outcome::Ran(t) => summary_object(&t.summary()),
+                Outcome::Unavailable(r) => json!({ "unavailable": r }),
+            };
+            obj.insert(c.as_str().to_string(), v);
+        }
+    } else if let Some((c, Outcome::Ran(t))) = outcomes.first() {
+        obj.insert("controller".into(), json!(c.as_str()));
+        if let Value::Object(s) = summary_object(&t.summary()) {
+            obj.extend(s);
+        }
+    }
+    top
+}
+
+fn write_timeseries<const M: usize>(
+    file: &FsPath,
+    robot: &Manipulator<M>,
+    outcomes: &[(Controller, Outcome<M>)],
+) -> Result<()> {
+    let f = std::fs::File::create(file).context("cannot create timeseries.csv")?;
+    let mut w = std::io::BufWriter::new(f);
+    let names = coord_names(M);
+    let mut header: Vec<String> = vec!["controller".into(), "t".into()];
+    header.extend(names.iter().map(|n| format!("desired_{n}")));
+    header.extend(names.iter().map(|n| n.to_string()));
+    header.extend(["position_error".into(), "orientation_error".into()]);
+    header.extend(
+        crate::output::twist_labels(M)
+            .iter()
+            .map(|n| format!("actual_{n}")),
+    );
+    let joints: Vec<String> = robot
+        .legs()
+        .iter()
+        .enumerate()
+        .flat_map(|(i, l)| {
+            l.joints
+                .iter()
+                .map(move |j| format!("{}.{}", i + 1, j.name))
+        })
+        .collect();
+    header.extend(joints.iter().map(|j| format!("q_{j}")));
+    header.extend(joints.iter().map(|j| format!("qdot_{j}")));
+    header.extend(
+        [
+            "verdict",
+            "saturated",
+            "binding_residual",
+            "uncontrolled",
+            "sigma_min",
+            "closure_error",
+        ]
+        .iter()
+        .map(|s| s.to_string()),
+    );
+    writeln!(w, "{}", header.join(","))?;
+    for (c, o) in outcomes {
+        let Outcome::Ran(t) = o else { continue };
+        for s in &t.samples {
+            let mut cells: Vec<String> = vec![c.as_str().into(), format!("{}", s.t)];
+            cells.extend(s.desired.iter().map(|x| format!("{x}")));
+            cells.extend(s.actual.iter().map(|x| format!("{x}")));
+            cells.push(format!("{}", s.position_error));
+            cells.push(format!("{}", s.orientation_error));
+            cells.extend(s.twist.iter().map(|x| format!("{x}")));
+            cells.extend(s.q.iter().flat_map(|q| q.iter().map(|x| format!("{x}"))));
+            cells.extend(
+                s.q_dot
+                    .iter()
+                    .flat_map(|q| q.iter().map(|x| format!("{x}"))),
+            );
+            cells.push(s.verdict.map_or("none", |v| v.as_str()).into());
+            cells.push(
+                s.saturated
+                    .iter()
+                    .map(|&(l, j)| format!("{}.{}", l + 1, robot.legs()[l].joints[j].name))
+                    .collect::<Vec<_>>()
+                    .join(";"),
+            );
+            cells.push(format!("{}", s.residual));
+            cells.push(format!("{}", s.uncontrolled));
+            cells.push(format!("{}", s.sigma_min));
+            cells.push(format!("{}", s.closure_error));
+            writeln!(w, "{}", cells.join(","))?;
+        }
+    }
+    w.flush().context("cannot write timeseries.csv")?;
+    Ok(())
+}

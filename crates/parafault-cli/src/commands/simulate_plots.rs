@@ -1,0 +1,562 @@
+//! Plots of `parafault simulate` (plotters): `path.svg` (desired and actual paths, the
+//! manipulator at the failure and at the end), `errors.png` (tracking error over time),
+//! `joints.png` (joint velocities against their limits).
+
+use std::path::Path as FsPath;
+
+use anyhow::{anyhow, Result};
+use parafault::joint::JointKind;
+use parafault::manipulator::Manipulator;
+use parafault::nalgebra::DVector;
+use parafault::sim::{Controller, Path, Sample, Trajectory};
+use plotters::prelude::*;
+
+use super::simulate::Outcome;
+
+fn pe<E: std::fmt::Display>(e: E) -> anyhow::Error {
+    anyhow!("plotting failed: {e}")
+}
+
+/// Colour of a controller's curves.
+fn color(c: Controller) -> RGBColor {
+    match c {
+        Controller::None => RGBColor(214, 39, 40),
+        Controller::Paper => RGBColor(31, 119, 180),
+        Controller::Optimal => RGBColor(44, 160, 44),
+    }
+}
+
+fn label(c: Controller) -> &'static str {
+    match c {
+        Controller::None => "actual, no recovery",
+        Controller::Paper => "actual, paper's recovery (sec. 3)",
+        Controller::Optimal => "actual, optimal recovery",
+    }
+}
+
+fn ran<const M: usize>(outcomes: &[(Controller, Outcome<M>)]) -> Vec<(Controller, &Trajectory<M>)> {
+    outcomes
+        .iter()
+        .filter_map(|(c, o)| match o {
+            Outcome::Ran(t) => Some((*c, t)),
+            Outcome::Unavailable(_) => None,
+        })
+        .collect()
+}
+
+fn fail_time<const M: usize>(t: &Trajectory<M>) -> Option<f64> {
+    t.events
+        .iter()
+        .map(|e| e.time)
+        .min_by(|a, b| a.total_cmp(b))
+}
+
+/// The sample at which the failure takes effect (the first at or after its time).
+fn fail_sample<const M: usize>(t: &Trajectory<M>) -> Option<&Sample<M>> {
+    let ft = fail_time(t)?;
+    t.samples.iter().find(|s| s.t >= ft - 1e-9)
+}
+
+/// Chain points (x, y) of every leg at joint values `q`.
+fn legs_xy<const M: usize>(robot: &Manipulator<M>, q: &[DVector<f64>]) -> Vec<Vec<(f64, f64)>> {
+    robot
+        .legs()
+        .iter()
+        .zip(q)
+        .map(|(l, qi)| l.points(qi.as_slice()).iter().map(|p| (p.x, p.y)).collect())
+        .collect()
+}
+
+type XyChart<'a, DB> = ChartContext<
+    'a,
+    DB,
+    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+>;
+
+/// Draws the legs (when `legs`) and the platform polygon (points B_i) at joint values `q`.
+fn draw_manipulator<DB: DrawingBackend, const M: usize>(
+    chart: &mut XyChart<'_, DB>,
+    robot: &Manipulator<M>,
+    q: &[DVector<f64>],
+    style: ShapeStyle,
+    name: Option<String>,
+    legs: bool,
+) -> Result<()> {
+    let chains = legs_xy(robot, q);
+    let mut platform: Vec<(f64, f64)> = chains.iter().filter_map(|p| p.last().copied()).collect();
+    if let Some(&p0) = platform.first() {
+        platform.push(p0);
+    }
+    let s = chart
+        .draw_series(std::iter::once(PathElement::new(
+            platform,
+            style.stroke_width(style.stroke_width + 1),
+        )))
+        .map_err(pe)?;
+    if let Some(name) = name {
+        s.label(name)
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
+    }
+    if legs {
+        for pts in &chains {
+            chart
+                .draw_series(std::iter::once(PathElement::new(pts.clone(), style)))
+                .map_err(pe)?;
+            chart
+                .draw_series(pts.iter().map(|&p| Circle::new(p, 3, style.filled())))
+                .map_err(pe)?;
+        }
+    }
+    Ok(())
+}
+
+/// Square ranges around the points, with a margin.
+fn square(xs: &[f64], ys: &[f64], margin: f64) -> (f64, f64, f64, f64) {
+    let lo = |v: &[f64]| v.iter().cloned().fold(f64::INFINITY, f64::min);
+    let hi = |v: &[f64]| v.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+    let (x0, x1, y0, y1) = (lo(xs), hi(xs), lo(ys), hi(ys));
+    let span = ((x1 - x0).max(y1 - y0) * (1.0 + margin)).max(1e-3);
+    let (cx, cy) = ((x0 + x1) / 2.0, (y0 + y1) / 2.0);
+    (
+        cx - span / 2.0,
+        cx + span / 2.0,
+        cy - span / 2.0,
+        cy + span / 2.0,
+    )
+}
+
+/// `path.svg` and the same drawing as `path.png`: X-Y plane (spatial models: the
+/// projection on it), equal axis scales; left the whole manipulator, right a close-up.
+pub fn path_plots<const M: usize>(
+    svg: &FsPath,
+    png: &FsPath,
+    robot: &Manipulator<M>,
+    path: &Path<M>,
+    outcomes: &[(Controller, Outcome<M>)],
+) -> Result<()> {
+    crate::plot::init_fonts();
+    draw_path(
+        SVGBackend::new(svg, (1600, 850)).into_drawing_area(),
+        robot,
+        path,
+        outcomes,
+    )?;
+    draw_path(
+        BitMapBackend::new(png, (1600, 850)).into_drawing_area(),
+        robot,
+        path,
+        outcomes,
+    )
+}
+
+fn draw_path<DB: DrawingBackend, const M: usize>(
+    root: DrawingArea<DB, plotters::coord::Shift>,
+    robot: &Manipulator<M>,
+    path: &Path<M>,
+    outcomes: &[(Controller, Outcome<M>)],
+) -> Result<()> {
+    let runs = ran(outcomes);
+    let Some((_, first)) = runs.first() else {
+        return Err(anyhow!("no controller ran: nothing to plot"));
+    };
+    let duration = first.samples.last().map_or(0.0, |s| s.t);
+    // Desired path, finely sampled from the path itself.
+    let desired: Vec<(f64, f64)> = (0..=400)
+        .map(|k| {
+            let (c, _) = path.coords(duration * k as f64 / 400.0);
+            (c[0], c[1])
+        })
+        .collect();
+    let fail = fail_sample(first);
+    // The manipulator shown "before": at the failure, or at the start without failures.
+    let (before, before_name) = match fail {
+        Some(s) => (s, format!("at the failure (t = {:.2} s)", s.t)),
+        None => match first.samples.first() {
+            Some(s) => (s, "at the start".to_string()),
+            None => return Err(anyhow!("empty run: nothing to plot")),
+        },
+    };
+    let end_name = |c: Controller| match c {
+        Controller::None => "at the end, no recovery",
+        Controller::Paper => "at the end, paper's recovery",
+        Controller::Optimal => "at the end, optimal recovery",
+    };
+    root.fill(&WHITE).map_err(pe)?;
+    let root = root
+        .titled(
+            &format!("{}: path of the platform point P", robot.name()),
+            ("sans-serif", 26),
+        )
+        .map_err(pe)?;
+    let (left, right) = root.split_horizontally(root.dim_in_pixel().0 / 2);
+    let grey = RGBColor(120, 120, 120);
+    for (panel, area) in [(0, &left), (1, &right)] {
+        let whole = panel == 0;
+        let mut xs: Vec<f64> = desired.iter().map(|p| p.0).collect();
+        let mut ys: Vec<f64> = desired.iter().map(|p| p.1).collect();
+        for (_, t) in &runs {
+            xs.extend(t.samples.iter().map(|s| s.actual[0]));
+            ys.extend(t.samples.iter().map(|s| s.actual[1]));
+        }
+        let mut shown: Vec<&[DVector<f64>]> = vec![before.q.as_slice()];
+        shown.extend(
+            runs.iter()
+                .filter_map(|(_, t)| t.samples.last().map(|s| s.q.as_slice())),
+        );
+        for q in &shown {
+            for leg in legs_xy(robot, q) {
+                let pts: Vec<(f64, f64)> = if whole {
+                    leg
+                } else {
+                    leg.last().copied().into_iter().collect()
+                };
+                xs.extend(pts.iter().map(|p| p.0));
+                ys.extend(pts.iter().map(|p| p.1));
+            }
+        }
+        let (x0, x1, y0, y1) = square(&xs, &ys, if whole { 0.08 } else { 0.15 });
+        let title = if whole {
+            "whole manipulator"
+        } else {
+            "close-up of the path (platform drawn as the triangle of its joints B_i)"
+        };
+        let mut chart = ChartBuilder::on(area)
+            .caption(title, ("sans-serif", 18))
+            .margin(15)
+            .x_label_area_size(50)
+            .y_label_area_size(65)
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .map_err(pe)?;
+        chart
+            .configure_mesh()
+            .x_desc("x [m]")
+            .y_desc("y [m]")
+            .label_style(("sans-serif", 15))
+            .axis_desc_style(("sans-serif", 17))
+            .draw()
+            .map_err(pe)?;
+        draw_manipulator(
+            &mut chart,
+            robot,
+            &before.q,
+            grey.stroke_width(2),
+            Some(before_name.clone()),
+            whole,
+        )?;
+        for (c, t) in &runs {
+            if let Some(s) = t.samples.last() {
+                let col = color(*c).mix(0.6);
+                draw_manipulator(
+                    &mut chart,
+                    robot,
+                    &s.q,
+                    col.stroke_width(1),
+                    Some(end_name(*c).into()),
+                    whole,
+                )?;
+            }
+        }
+        for (c, t) in &runs {
+            let col = color(*c);
+            chart
+                .draw_series(LineSeries::new(
+                    t.samples.iter().map(|s| (s.actual[0], s.actual[1])),
+                    col.stroke_width(if *c == Controller::None { 3 } else { 5 }),
+                ))
+                .map_err(pe)?
+                .label(label(*c))
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], col.stroke_width(3))
+                });
+        }
+        for (c, t) in &runs {
+            if let Some(s) = t.samples.last() {
+                chart
+                    .draw_series(std::iter::once(Circle::new(
+                        (s.actual[0], s.actual[1]),
+                        6,
+                        color(*c).filled(),
+                    )))
+                    .map_err(pe)?;
+            }
+        }
+        chart
+            .draw_series(DashedLineSeries::new(
+                desired.iter().copied(),
+                8,
+                6,
+                BLACK.stroke_width(2),
+            ))
+            .map_err(pe)?
+            .label("desired path")
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(2)));
+        if let Some(s) = fail {
+            chart
+                .draw_series(std::iter::once(Circle::new(
+                    (s.desired[0], s.desired[1]),
+                    8,
+                    BLACK.stroke_width(2),
+                )))
+                .map_err(pe)?
+                .label("P at the failure (filled dots: P at the end)")
+                .legend(|(x, y)| Circle::new((x + 10, y), 5, BLACK.stroke_width(2)));
+        }
+        if !whole {
+            chart
+                .configure_series_labels()
+                .position(SeriesLabelPosition::UpperLeft)
+                .background_style(WHITE.mix(0.85))
+                .border_style(BLACK)
+                .label_font(("sans-serif", 15))
+                .draw()
+                .map_err(pe)?;
+        }
+    }
+    root.present().map_err(pe)?;
+    Ok(())
+}
+
+/// `errors.png`: position error (mm) and orientation error (deg) over time.
+pub fn errors_png<const M: usize>(
+    file: &FsPath,
+    outcomes: &[(Controller, Outcome<M>)],
+) -> Result<()> {
+    crate::plot::init_fonts();
+    let runs = ran(outcomes);
+    let Some((_, first)) = runs.first() else {
+        return Err(anyhow!("no controller ran: nothing to plot"));
+    };
+    let t1 = first.samples.last().map_or(1.0, |s| s.t).max(1e-9);
+    let ft = fail_time(first);
+    let root = BitMapBackend::new(file, (1100, 800)).into_drawing_area();
+    root.fill(&WHITE).map_err(pe)?;
+    let (top, bottom) = root.split_vertically(400);
+    type Get<const M: usize> = fn(&Sample<M>) -> f64;
+    let panels: [(&_, &str, &str, Get<M>); 2] = [
+        (
+            &top,
+            "Tracking error of the platform point P",
+            "position error |p_d - p| [mm]",
+            |s| s.position_error * 1e3,
+        ),
+        (
+            &bottom,
+            "Orientation error",
+            "orientation error [deg]",
+            |s| s.orientation_error.to_degrees(),
+        ),
+    ];
+    for (area, title, ydesc, get) in panels {
+        let ymax = runs
+            .iter()
+            .flat_map(|(_, t)| t.samples.iter().map(get))
+            .fold(0.0, f64::max);
+        let ymax = if ymax > 0.0 { ymax * 1.1 } else { 1.0 };
+        let ymax = ymax.max(1e-6);
+        let mut chart = ChartBuilder::on(area)
+            .caption(title, ("sans-serif", 22))
+            .margin(15)
+            .x_label_area_size(45)
+            .y_label_area_size(80)
+            .build_cartesian_2d(0.0..t1, 0.0..ymax)
+            .map_err(pe)?;
+        chart
+            .configure_mesh()
+            .x_desc("time [s]")
+            .y_desc(ydesc)
+            .label_style(("sans-serif", 15))
+            .axis_desc_style(("sans-serif", 17))
+            .draw()
+            .map_err(pe)?;
+        if let Some(ft) = ft {
+            chart
+                .draw_series(DashedLineSeries::new(
+                    [(ft, 0.0), (ft, ymax)],
+                    6,
+                    4,
+                    BLACK.stroke_width(1),
+                ))
+                .map_err(pe)?
+                .label(format!("failure at t = {ft:.2} s"))
+                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK));
+        }
+        for (c, t) in &runs {
+            let col = color(*c);
+            let name = match c {
+                Controller::None => "no recovery",
+                Controller::Paper => "paper's recovery (sec. 3)",
+                Controller::Optimal => "optimal recovery",
+            };
+            chart
+                .draw_series(LineSeries::new(
+                    t.samples.iter().map(|s| (s.t, get(s))),
+                    col.stroke_width(3),
+                ))
+                .map_err(pe)?
+                .label(name)
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], col.stroke_width(3))
+                });
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperLeft)
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 15))
+            .draw()
+            .map_err(pe)?;
+    }
+    root.present().map_err(pe)?;
+    Ok(())
+}
+
+const JOINT_COLORS: [RGBColor; 6] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+];
+
+/// `joints.png`: one panel per leg (rows) and controller (columns): every joint's velocity
+/// over time, velocity limits dashed in the joint's colour.
+pub fn joints_png<const M: usize>(
+    file: &FsPath,
+    robot: &Manipulator<M>,
+    outcomes: &[(Controller, Outcome<M>)],
+) -> Result<()> {
+    crate::plot::init_fonts();
+    let runs = ran(outcomes);
+    if runs.is_empty() {
+        return Err(anyhow!("no controller ran: nothing to plot"));
+    }
+    let legs = robot.legs();
+    let (cols, rows) = (runs.len(), legs.len());
+    let root =
+        BitMapBackend::new(file, (620 * cols as u32, 330 * rows as u32 + 50)).into_drawing_area();
+    root.fill(&WHITE).map_err(pe)?;
+    let root = root
+        .titled(
+            &format!(
+                "{}: joint velocities ({})",
+                robot.name(),
+                if legs
+                    .iter()
+                    .flat_map(|l| &l.joints)
+                    .any(|j| j.velocity_limit.is_some())
+                {
+                    "dashed: velocity limits"
+                } else {
+                    "the model gives no velocity limits"
+                }
+            ),
+            ("sans-serif", 24),
+        )
+        .map_err(pe)?;
+    let areas = root.split_evenly((rows, cols));
+    for (li, leg) in legs.iter().enumerate() {
+        for (ci, (c, t)) in runs.iter().enumerate() {
+            let area = &areas[li * cols + ci];
+            let t1 = t.samples.last().map_or(1.0, |s| s.t).max(1e-9);
+            let mut lo = 0.0f64;
+            let mut hi = 0.0f64;
+            for s in &t.samples {
+                for x in s.q_dot[li].iter() {
+                    lo = lo.min(*x);
+                    hi = hi.max(*x);
+                }
+            }
+            for j in &leg.joints {
+                if let Some(l) = j.velocity_limit {
+                    // Show a limit only if it is within reach of the plotted range.
+                    if l.max.is_finite() && l.max < 4.0 * (hi - lo).max(1e-3) + hi {
+                        hi = hi.max(l.max);
+                    }
+                    if l.min.is_finite() && l.min > lo - 4.0 * (hi - lo).max(1e-3) {
+                        lo = lo.min(l.min);
+                    }
+                }
+            }
+            let pad = ((hi - lo) * 0.08).max(1e-3);
+            let (lo, hi) = (lo - pad, hi + pad);
+            let ctrl = match c {
+                Controller::None => "no recovery",
+                Controller::Paper => "paper's recovery",
+                Controller::Optimal => "optimal recovery",
+            };
+            let mut chart = ChartBuilder::on(area)
+                .caption(
+                    format!("leg {} ({}), {ctrl}", li + 1, leg.layout()),
+                    ("sans-serif", 18),
+                )
+                .margin(10)
+                .x_label_area_size(40)
+                .y_label_area_size(70)
+                .build_cartesian_2d(0.0..t1, lo..hi)
+                .map_err(pe)?;
+            chart
+                .configure_mesh()
+                .x_desc("time [s]")
+                .y_desc("velocity [m/s or rad/s]")
+                .label_style(("sans-serif", 13))
+                .axis_desc_style(("sans-serif", 14))
+                .draw()
+                .map_err(pe)?;
+            for (k, j) in leg.joints.iter().enumerate() {
+                let col = JOINT_COLORS[k % JOINT_COLORS.len()];
+                let unit = if j.kind == JointKind::Revolute {
+                    "rad/s"
+                } else {
+                    "m/s"
+                };
+                let kind = if j.actuation.is_active() {
+                    "active"
+                } else {
+                    "passive"
+                };
+                let failed = t.events.iter().any(|e| e.leg == li && e.joint == k);
+                let name = format!(
+                    "{} [{unit}], {kind}{}",
+                    j.name,
+                    if failed { ", FAILED" } else { "" }
+                );
+                chart
+                    .draw_series(LineSeries::new(
+                        t.samples.iter().map(|s| (s.t, s.q_dot[li][k])),
+                        col.stroke_width(2),
+                    ))
+                    .map_err(pe)?
+                    .label(name)
+                    .legend(move |(x, y)| {
+                        PathElement::new(vec![(x, y), (x + 18, y)], col.stroke_width(2))
+                    });
+                if let Some(l) = j.velocity_limit {
+                    for v in [l.min, l.max] {
+                        if v >= lo && v <= hi {
+                            chart
+                                .draw_series(DashedLineSeries::new(
+                                    [(0.0, v), (t1, v)],
+                                    6,
+                                    4,
+                                    col.stroke_width(1),
+                                ))
+                                .map_err(pe)?;
+                        }
+                    }
+                }
+            }
+            chart
+                .configure_series_labels()
+                .position(SeriesLabelPosition::UpperRight)
+                .background_style(WHITE.mix(0.85))
+                .border_style(BLACK)
+                .label_font(("sans-serif", 12))
+                .draw()
+                .map_err(pe)?;
+        }
+    }
+    root.present().map_err(pe)?;
+    Ok(())
+}
