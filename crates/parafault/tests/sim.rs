@@ -86,7 +86,10 @@ fn fully_recoverable_jam_gives_no_drift_with_recovery_and_drift_without() {
     assert!(paper.max_position_error < 1e-6, "{paper:?}");
     assert!(paper.max_orientation_error < 1e-6, "{paper:?}");
     assert!(none.max_position_error > 1e-2, "{none:?}");
-    assert!(none.min_sigma > 0.2 && paper.min_sigma > 0.2, "{none:?}");
+    assert!(
+        none.min_sigma > Some(0.2) && paper.min_sigma > Some(0.2),
+        "{none:?}"
+    );
     assert_eq!(none.fail_time, Some(1.0));
 }
 
@@ -258,4 +261,52 @@ fn halving_dt_shrinks_the_error_as_rk4() {
         ratio > 10.0 && ratio < 25.0,
         "e(0.1) = {e1:e}, e(0.05) = {e2:e}, ratio {ratio}"
     );
+}
+
+#[test]
+fn free_active_joint_leaves_an_uncontrolled_direction() {
+    // Rail d of leg 1 turned passive: leg 1 has three passive joints spanning the plane
+    // and imposes no constraint; legs 2 and 3 fix two directions only.
+    let r = prpr();
+    let events = vec![FailureEvent {
+        time: 1.0,
+        leg: 0,
+        joint: 0,
+        mode: FailureMode::Free,
+    }];
+    let tr = run(&r, &line(), &events, Controller::Paper, 0.05, 0.0);
+    let before = tr
+        .samples
+        .iter()
+        .find(|s| (s.t - 0.5).abs() < 1e-9)
+        .unwrap();
+    let after = tr
+        .samples
+        .iter()
+        .find(|s| (s.t - 1.0).abs() < 1e-9)
+        .unwrap();
+    assert_eq!(before.uncontrolled, 0);
+    assert_eq!(after.uncontrolled, 1);
+    assert_eq!(after.verdict, Some(Verdict::Partial));
+    let s = tr.summary();
+    assert!((s.uncontrolled_time - 1.0).abs() < 1e-9, "{s:?}");
+}
+
+#[test]
+fn jammed_passive_joint_makes_the_legs_bind_unless_recovered() {
+    // alpha of leg 1 jammed: leg 1 now gives two constraints, five in all for three twist
+    // components. Uncorrected commands disagree (binding residual); the sec. 3.1
+    // correction on leg 1 makes them consistent again.
+    let r = prpr();
+    let events = vec![FailureEvent {
+        time: 1.0,
+        leg: 0,
+        joint: 1,
+        mode: FailureMode::Jammed,
+    }];
+    let none = run(&r, &line(), &events, Controller::None, 0.05, 0.0).summary();
+    let paper = run(&r, &line(), &events, Controller::Paper, 0.05, 0.0).summary();
+    assert!(none.max_binding_residual > 1e-2, "{none:?}");
+    assert!(paper.max_binding_residual < 1e-9, "{paper:?}");
+    assert!(paper.max_position_error < 1e-6, "{paper:?}");
 }

@@ -330,11 +330,11 @@ fn print_table<const M: usize>(robot: &Manipulator<M>, outcomes: &[(Controller, 
                         s.uncontrolled_time
                     );
                 }
-                if s.min_sigma < 1e-3 {
+                if let Some(sigma) = s.min_sigma.filter(|x| *x < 1e-3) {
                     crate::outln!(
                         "{:<10}warning: the run passes near an actuation singularity (smallest singular value of the stacked constraints {:.1e}); the motion there is ill-defined",
                         "",
-                        s.min_sigma
+                        sigma
                     );
                 }
             }
@@ -472,4 +472,36 @@ fn write_timeseries<const M: usize>(
     }
     w.flush().context("cannot write timeseries.csv")?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn writer_failing_midway_leaves_no_output_dir() {
+        let model = parafault::model::load("paper-3prpr").unwrap();
+        let AnyManipulator::Planar(robot) = &model.manipulator else {
+            panic!("planar model expected")
+        };
+        let path = parse_path::<3>("line:0,0,-60,0.1,0,-60", Some(1.0)).unwrap();
+        let opts = SimOptions {
+            dt: 0.1,
+            duration: 1.0,
+            ..SimOptions::default()
+        };
+        let t = simulate(robot, &path, &[], &opts, &mut |_, _| {}).unwrap();
+        let outcomes = vec![(Controller::Paper, Outcome::Ran(t))];
+        let tmp = tempfile::tempdir().unwrap();
+        let out = tmp.path().join("run");
+        let r: Result<()> = crate::atomic::write_dir(&out, |dir| {
+            write_timeseries(&dir.join("timeseries.csv"), robot, &outcomes)?;
+            assert!(dir.join("timeseries.csv").exists());
+            anyhow::bail!("interrupted after the first file")
+        });
+        assert!(r.is_err());
+        assert!(!out.exists(), "a half-written output directory was left");
+        let left: Vec<_> = std::fs::read_dir(tmp.path()).unwrap().collect();
+        assert!(left.is_empty(), "the staging directory was not removed");
+    }
 }

@@ -230,8 +230,10 @@ pub struct Summary {
     pub uncontrolled_time: f64,
     /// Largest leg closure error (m and rad).
     pub max_closure_error: f64,
-    /// Smallest `sigma_min` of the stacked constraints over the run.
-    pub min_sigma: f64,
+    /// Smallest `sigma_min` of the stacked constraints over the samples where they have
+    /// full rank (no uncontrolled direction); `None` if there is no such sample. Near 0:
+    /// the run passes near an actuation singularity.
+    pub min_sigma: Option<f64>,
     /// Verdict over time.
     pub verdicts: Vec<VerdictSpan>,
 }
@@ -563,7 +565,11 @@ impl<const M: usize> Trajectory<M> {
             max_binding_residual: max(&|x| x.residual),
             uncontrolled_time: held(&|x| x.uncontrolled > 0),
             max_closure_error: max(&|x| x.closure_error),
-            min_sigma: s.iter().map(|x| x.sigma_min).fold(f64::INFINITY, f64::min),
+            min_sigma: s
+                .iter()
+                .filter(|x| x.uncontrolled == 0)
+                .map(|x| x.sigma_min)
+                .min_by(|a, b| a.total_cmp(b)),
             verdicts,
         }
     }
