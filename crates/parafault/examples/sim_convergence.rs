@@ -16,7 +16,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let AnyManipulator::Planar(robot) = model::load("paper-3prpr")?.manipulator else {
         return Err("paper-3prpr is planar".into());
     };
-    let path = Path::circle(SVector::<f64, 3>::new(0.0, 0.0, (-60f64).to_radians()), 0.25, 2.0)?;
+    let path = Path::circle(
+        SVector::<f64, 3>::new(0.0, 0.0, (-60f64).to_radians()),
+        0.25,
+        2.0,
+    )?;
     let events = [FailureEvent {
         time: 1.0,
         leg: 0,

@@ -310,3 +310,99 @@ fn jammed_passive_joint_makes_the_legs_bind_unless_recovered() {
     assert!(paper.max_binding_residual < 1e-9, "{paper:?}");
     assert!(paper.max_position_error < 1e-6, "{paper:?}");
 }
+
+/// A spatial serial arm as a one-leg "manipulator": three prismatic joints along X, Y, Z
+/// then three revolute joints about X, Y, Z at the platform point. Every joint active.
+fn spatial_arm() -> Manipulator<6> {
+    let text = r#"
+name = "cartesian-wrist"
+description = "PPP + RRR serial arm, all joints active (test)"
+dimension = 6
+[[legs]]
+name = "1"
+base = [0.0, 0.0, 0.0]
+platform = [0.0, 0.0, 0.0]
+joints = [
+  { name = "x", type = "prismatic", axis = [1.0, 0.0, 0.0], actuation = "active" },
+  { name = "y", type = "prismatic", axis = [0.0, 1.0, 0.0], actuation = "active" },
+  { name = "z", type = "prismatic", axis = [0.0, 0.0, 1.0], actuation = "active" },
+  { name = "rx", type = "revolute", axis = [1.0, 0.0, 0.0], actuation = "active" },
+  { name = "ry", type = "revolute", axis = [0.0, 1.0, 0.0], actuation = "active" },
+  { name = "rz", type = "revolute", axis = [0.0, 0.0, 1.0], actuation = "active" },
+]
+"#;
+    match model::parse(text, "cartesian-wrist.toml")
+        .unwrap()
+        .manipulator
+    {
+        AnyManipulator::Spatial(m) => m,
+        AnyManipulator::Planar(_) => unreachable!(),
+    }
+}
+
+#[test]
+fn spatial_path_is_followed_and_rotations_integrate_to_fourth_order() {
+    let r = spatial_arm();
+    let deg = |x: f64| x.to_radians();
+    let path = Path::line(
+        SVector::<f64, 6>::new(0.1, 0.2, 0.3, deg(10.0), deg(-20.0), deg(30.0)),
+        SVector::<f64, 6>::new(0.4, -0.1, 0.5, deg(-30.0), deg(25.0), deg(-40.0)),
+        1.0,
+    )
+    .unwrap();
+    let opts = |dt: f64, controller| SimOptions {
+        dt,
+        duration: 1.0,
+        controller,
+        ..SimOptions::default()
+    };
+    // No failure: on the path (the twist is the coordinates' rate mapped by eq. of the
+    // fixed-axis angles), to integration accuracy.
+    let free_run = |dt: f64| {
+        let tr = simulate(&r, &path, &[], &opts(dt, Controller::None), &mut |_, _| {}).unwrap();
+        tr.summary()
+    };
+    let (coarse, fine) = (free_run(0.05), free_run(0.025));
+    assert!(
+        coarse.max_position_error < 1e-5 && coarse.max_orientation_error < 1e-5,
+        "{coarse:?}"
+    );
+    let ratio = coarse.max_orientation_error / fine.max_orientation_error;
+    assert!(
+        ratio > 10.0,
+        "orientation error ratio {ratio}: {coarse:?} {fine:?}"
+    );
+    // rz jammed half-way, no recovery: the platform turns about the other two axes only,
+    // the motion depends on the state, and halving dt divides the end error by ~16.
+    let events = [FailureEvent {
+        time: 0.5,
+        leg: 0,
+        joint: 5,
+        mode: FailureMode::Jammed,
+    }];
+    let end = |dt: f64| {
+        let t = simulate(
+            &r,
+            &path,
+            &events,
+            &opts(dt, Controller::None),
+            &mut |_, _| {},
+        )
+        .unwrap();
+        let last = t.samples.last().unwrap();
+        (r.pose(&last.actual), last.closure_error)
+    };
+    let (reference, _) = end(0.1 / 8.0);
+    let err = |dt: f64| {
+        let (p, closure) = end(dt);
+        assert!(closure < 1e-3, "closure {closure}");
+        pose_error(&reference, &p).amax()
+    };
+    let (e1, e2) = (err(0.1), err(0.05));
+    assert!(e1 > 1e-12, "the jam changes the motion: {e1}");
+    let ratio = e1 / e2;
+    assert!(
+        ratio > 10.0 && ratio < 25.0,
+        "e(0.1) = {e1:e}, e(0.05) = {e2:e}, ratio {ratio}"
+    );
+}
