@@ -406,3 +406,54 @@ fn spatial_path_is_followed_and_rotations_integrate_to_fourth_order() {
         "e(0.1) = {e1:e}, e(0.05) = {e2:e}, ratio {ratio}"
     );
 }
+
+/// The 3-PRPR with the prismatic joints `l` limited to `max` m/s.
+fn prpr_with_l_limit(max: f64) -> Manipulator<3> {
+    let text = include_str!("../../../models/paper-3prpr.toml").replace(
+        r#"home = 1.0, min = 0.0 }"#,
+        &format!("home = 1.0, min = 0.0, velocity_limit = {max} }}"),
+    );
+    assert_eq!(text.matches("velocity_limit").count(), 3);
+    match model::parse(&text, "limited.toml").unwrap().manipulator {
+        AnyManipulator::Planar(m) => m,
+        AnyManipulator::Spatial(_) => unreachable!(),
+    }
+}
+
+#[test]
+fn active_joints_saturate_at_their_velocity_limit() {
+    // Rail d of leg 1 jammed: the correction asks more of l than its limit allows.
+    let limit = 0.3;
+    let r = prpr_with_l_limit(limit);
+    let path = Path::circle(
+        SVector::<f64, 3>::new(0.0, 0.0, (-60f64).to_radians()),
+        0.25,
+        2.0,
+    )
+    .unwrap();
+    let free = run(&prpr(), &path, &jam_rail(1.0), Controller::Paper, 0.05, 0.0);
+    let needed = free
+        .samples
+        .iter()
+        .map(|s| s.q_dot[0][2].abs())
+        .fold(0.0, f64::max);
+    assert!(needed > limit, "the unlimited recovery needs {needed} m/s");
+    let tr = run(&r, &path, &jam_rail(1.0), Controller::Paper, 0.05, 0.0);
+    for s in &tr.samples {
+        for leg in &s.q_dot {
+            assert!(
+                leg[2].abs() <= limit + 1e-12,
+                "l at {} m/s at t = {}",
+                leg[2],
+                s.t
+            );
+        }
+    }
+    let s = tr.summary();
+    assert!(s.saturated_time > 0.0, "{s:?}");
+    assert!(tr.samples.iter().any(|x| x.saturated.contains(&(0, 2))));
+    assert!(
+        s.max_position_error > 1e-4,
+        "a limited l cannot hold the path: {s:?}"
+    );
+}
