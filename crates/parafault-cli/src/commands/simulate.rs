@@ -268,7 +268,7 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &SimulateArgs) -> Result<()>
             &path,
             &outcomes,
         )?;
-        super::simulate_plots::errors_png(&dir.join("errors.png"), &outcomes)?;
+        super::simulate_plots::errors_png(&dir.join("errors.png"), robot, &outcomes)?;
         super::simulate_plots::joints_png(&dir.join("joints.png"), robot, &outcomes)?;
         Ok(())
     })?;

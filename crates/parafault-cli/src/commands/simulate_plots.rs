@@ -319,6 +319,7 @@ fn draw_path<DB: DrawingBackend, const M: usize>(
 /// `errors.png`: position error (mm) and orientation error (deg) over time.
 pub fn errors_png<const M: usize>(
     file: &FsPath,
+    robot: &Manipulator<M>,
     outcomes: &[(Controller, Outcome<M>)],
 ) -> Result<()> {
     crate::plot::init_fonts();
@@ -331,11 +332,12 @@ pub fn errors_png<const M: usize>(
     let root = BitMapBackend::new(file, (1100, 800)).into_drawing_area();
     root.fill(&WHITE).map_err(pe)?;
     let (top, bottom) = root.split_vertically(400);
+    let position_title = format!("{}: tracking error of the platform point P", robot.name());
     type Get<const M: usize> = fn(&Sample<M>) -> f64;
     let panels: [(&_, &str, &str, Get<M>); 2] = [
         (
             &top,
-            "Tracking error of the platform point P",
+            &position_title,
             "position error |p_d - p| [mm]",
             |s| s.position_error * 1e3,
         ),
