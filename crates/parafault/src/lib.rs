@@ -31,11 +31,13 @@
 pub mod failure;
 pub mod joint;
 pub mod leg;
+pub mod limits;
 pub mod linalg;
 pub mod manipulator;
 pub mod model;
 pub mod recovery;
 pub mod screw;
+pub mod singularity;
 pub mod sim;
 
 pub use nalgebra;
@@ -49,5 +51,6 @@ pub mod prelude {
     pub use crate::model::{AnyManipulator, Model};
     pub use crate::recovery::{recover, LegRecovery, RecoveryOptions, Verdict};
     pub use crate::screw::{Pose, Twist};
+    pub use crate::singularity::{failure_measures, inspect, FailureMeasure};
     pub use nalgebra::{DVector, Vector3, Vector6};
 }
