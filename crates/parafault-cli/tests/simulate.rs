@@ -97,7 +97,7 @@ fn compare_writes_every_output_and_shows_drift_only_without_recovery() {
         assert!(header.contains(&col), "column {col} missing");
     }
     let rows: Vec<&str> = lines.collect();
-    assert_eq!(rows.len(), 2 * 21);
+    assert_eq!(rows.len(), 3 * 21);
     assert!(rows.iter().all(|r| r.split(',').count() == header.len()));
     // The jammed joint stands still in every row after the failure.
     let t = header.iter().position(|c| *c == "t").unwrap();
@@ -234,30 +234,66 @@ fn bad_input_exits_2_naming_the_flag() {
 }
 
 #[test]
-fn optimal_without_the_limits_module_is_reported_unavailable() {
+fn optimal_under_limits_scales_the_task_and_paper_iteration_holds_the_limit() {
+    // The 3-PRPR with |l_dot| <= 0.3 m/s on every leg, rail d of leg 1 jammed half-way.
     let tmp = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../models/paper-3prpr.toml"
+    ))
+    .unwrap()
+    .replace(
+        "home = 1.0, min = 0.0 }",
+        "home = 1.0, min = 0.0, velocity_limit = 0.3 }",
+    );
+    let model = tmp.path().join("limited.toml");
+    std::fs::write(&model, text).unwrap();
     let out = tmp.path().join("run");
     bin()
+        .arg("simulate")
+        .arg(&model)
         .args([
-            "simulate",
-            "paper-3prpr",
             "--path",
-            "line:0,0,-60,0.1,0,-60",
+            "circle:0,0,0.25,-60",
             "--duration",
-            "1",
+            "2",
             "--dt",
-            "0.1",
+            "0.05",
             "--fail",
-            "1.l=jam@0.5",
-            "--recover",
-            "optimal",
+            "1.d=jam@1",
+            "--compare",
             "--out",
         ])
         .arg(&out)
         .assert()
-        .code(2)
-        .stderr(contains("optimal").and(contains("not available")));
-    assert!(!out.exists());
+        .success();
+    let s = summary(&out);
+    for c in ["none", "paper", "optimal"] {
+        for k in KEYS {
+            assert!(s[c].get(k).is_some(), "{c}.{k} missing in {s}");
+        }
+        assert!(s[c]["saturated_time"].as_f64().unwrap() > 0.0, "{c}: {s}");
+    }
+    // The optimum scales the task somewhere (s < 1); the paper's iteration never scales.
+    assert!(
+        s["optimal"]["min_task_scale"].as_f64().unwrap() < 1.0,
+        "{s}"
+    );
+    assert!(s["paper"]["min_task_scale"].is_null());
+    // No commanded velocity of l passes its limit in any run.
+    let csv = std::fs::read_to_string(out.join("timeseries.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let cols: Vec<usize> = ["qdot_1.l", "qdot_2.l", "qdot_3.l"]
+        .iter()
+        .map(|n| header.iter().position(|h| h == n).unwrap())
+        .collect();
+    for r in lines {
+        let cells: Vec<&str> = r.split(',').collect();
+        for &c in &cols {
+            assert!(cells[c].parse::<f64>().unwrap().abs() <= 0.3 + 1e-9, "{r}");
+        }
+    }
 }
 
 /// Lists the directory's entries (names).

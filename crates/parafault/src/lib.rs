@@ -37,8 +37,8 @@ pub mod manipulator;
 pub mod model;
 pub mod recovery;
 pub mod screw;
-pub mod singularity;
 pub mod sim;
+pub mod singularity;
 
 pub use nalgebra;
 

@@ -457,3 +457,41 @@ fn active_joints_saturate_at_their_velocity_limit() {
         "a limited l cannot hold the path: {s:?}"
     );
 }
+
+#[test]
+fn optimal_recovery_matches_the_paper_without_limits_and_respects_them_with() {
+    let path = Path::circle(
+        SVector::<f64, 3>::new(0.0, 0.0, (-60f64).to_radians()),
+        0.25,
+        2.0,
+    )
+    .unwrap();
+    // No limits: the optimum is the minimum-norm correction, the paper's eq. 9.
+    let r = prpr();
+    let paper = run(&r, &path, &jam_rail(1.0), Controller::Paper, 0.05, 0.0);
+    let best = run(&r, &path, &jam_rail(1.0), Controller::Optimal, 0.05, 0.0);
+    for (a, b) in paper.samples.iter().zip(&best.samples) {
+        assert!((a.actual - b.actual).amax() < 1e-9, "t = {}", a.t);
+        for (qa, qb) in a.q_dot.iter().zip(&b.q_dot) {
+            assert!((qa - qb).amax() < 1e-7, "t = {}: {qa} vs {qb}", a.t);
+        }
+    }
+    assert!(best.summary().max_position_error < 1e-6);
+    // |l_dot| <= 0.3: the optimum stays within the limit and scales the task.
+    let limited = prpr_with_l_limit(0.3);
+    let tr = run(
+        &limited,
+        &path,
+        &jam_rail(1.0),
+        Controller::Optimal,
+        0.05,
+        0.0,
+    );
+    assert!(tr
+        .samples
+        .iter()
+        .all(|s| s.q_dot.iter().all(|q| q[2].abs() <= 0.3 + 1e-9)));
+    let s = tr.summary();
+    assert!(s.min_task_scale.is_some_and(|x| x < 1.0), "{s:?}");
+    assert!(s.saturated_time > 0.0);
+}

@@ -41,14 +41,6 @@ pub fn coord_names(m: usize) -> &'static [&'static str] {
     }
 }
 
-/// One controller's outcome: a trajectory, or why it could not run.
-pub enum Outcome<const M: usize> {
-    /// The run.
-    Ran(Trajectory<M>),
-    /// The controller is not available (reason).
-    Unavailable(String),
-}
-
 fn controller(text: &str) -> Result<Controller> {
     match text.trim().to_ascii_lowercase().as_str() {
         "none" => Ok(Controller::None),
@@ -187,7 +179,6 @@ fn sim_error(e: SimError) -> anyhow::Error {
         SimError::BadEvent { .. } => bad(format!("--fail: {e}")),
         SimError::BadStep { .. } => bad(format!("--dt/--duration/--gain: {e}")),
         SimError::Start(k) => bad(format!("--path: the start pose is not reachable: {k}")),
-        SimError::Unavailable { .. } => bad(format!("--recover: {e}")),
         other => anyhow::Error::new(other).context("simulation failed"),
     }
 }
@@ -228,7 +219,7 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &SimulateArgs) -> Result<()>
         )));
     }
     let mut progress = Progress::new(steps * controllers.len() as u64, "simulate");
-    let mut outcomes: Vec<(Controller, Outcome<M>)> = Vec::new();
+    let mut outcomes: Vec<(Controller, Trajectory<M>)> = Vec::new();
     for &c in &controllers {
         let opts = SimOptions {
             dt: a.dt,
@@ -243,11 +234,7 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &SimulateArgs) -> Result<()>
             max_steps: 5_000_000,
         };
         match simulate(robot, &path, &events, &opts, &mut |_, _| progress.inc(1)) {
-            Ok(t) => outcomes.push((c, Outcome::Ran(t))),
-            Err(e @ SimError::Unavailable { .. }) if a.compare => {
-                eprintln!("note: {e}; the comparison leaves it out");
-                outcomes.push((c, Outcome::Unavailable(e.to_string())));
-            }
+            Ok(t) => outcomes.push((c, t)),
             Err(e) => {
                 progress.finish();
                 return Err(sim_error(e));
@@ -280,7 +267,7 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &SimulateArgs) -> Result<()>
     Ok(())
 }
 
-fn print_table<const M: usize>(robot: &Manipulator<M>, outcomes: &[(Controller, Outcome<M>)]) {
+fn print_table<const M: usize>(robot: &Manipulator<M>, outcomes: &[(Controller, Trajectory<M>)]) {
     let line = |cells: [&str; 7]| {
         let mut s = format!("{:<10}", cells[0]);
         for c in &cells[1..] {
@@ -301,9 +288,9 @@ fn print_table<const M: usize>(robot: &Manipulator<M>, outcomes: &[(Controller, 
             "binding res",
         ])
     );
-    for (c, o) in outcomes {
-        match o {
-            Outcome::Ran(t) => {
+    for (c, t) in outcomes {
+        {
+            {
                 let s = t.summary();
                 crate::outln!(
                     "{}",
@@ -338,7 +325,6 @@ fn print_table<const M: usize>(robot: &Manipulator<M>, outcomes: &[(Controller, 
                     );
                 }
             }
-            Outcome::Unavailable(r) => crate::outln!("{:<10}unavailable: {r}", c.as_str()),
         }
     }
 }
@@ -356,7 +342,7 @@ fn summary_json<const M: usize>(
     a: &SimulateArgs,
     duration: f64,
     events: &[FailureEvent],
-    outcomes: &[(Controller, Outcome<M>)],
+    outcomes: &[(Controller, Trajectory<M>)],
 ) -> Value {
     let ev: Vec<Value> = events
         .iter()
@@ -382,14 +368,10 @@ fn summary_json<const M: usize>(
         return top;
     };
     if a.compare {
-        for (c, o) in outcomes {
-            let v = match o {
-                Outcome::Ran(t) => summary_object(&t.summary()),
-                Outcome::Unavailable(r) => json!({ "unavailable": r }),
-            };
-            obj.insert(c.as_str().to_string(), v);
+        for (c, t) in outcomes {
+            obj.insert(c.as_str().to_string(), summary_object(&t.summary()));
         }
-    } else if let Some((c, Outcome::Ran(t))) = outcomes.first() {
+    } else if let Some((c, t)) = outcomes.first() {
         obj.insert("controller".into(), json!(c.as_str()));
         if let Value::Object(s) = summary_object(&t.summary()) {
             obj.extend(s);
@@ -401,7 +383,7 @@ fn summary_json<const M: usize>(
 fn write_timeseries<const M: usize>(
     file: &FsPath,
     robot: &Manipulator<M>,
-    outcomes: &[(Controller, Outcome<M>)],
+    outcomes: &[(Controller, Trajectory<M>)],
 ) -> Result<()> {
     let f = std::fs::File::create(file).context("cannot create timeseries.csv")?;
     let mut w = std::io::BufWriter::new(f);
@@ -434,14 +416,14 @@ fn write_timeseries<const M: usize>(
             "binding_residual",
             "uncontrolled",
             "sigma_min",
+            "task_scale",
             "closure_error",
         ]
         .iter()
         .map(|s| s.to_string()),
     );
     writeln!(w, "{}", header.join(","))?;
-    for (c, o) in outcomes {
-        let Outcome::Ran(t) = o else { continue };
+    for (c, t) in outcomes {
         for s in &t.samples {
             let mut cells: Vec<String> = vec![c.as_str().into(), format!("{}", s.t)];
             cells.extend(s.desired.iter().map(|x| format!("{x}")));
@@ -466,6 +448,7 @@ fn write_timeseries<const M: usize>(
             cells.push(format!("{}", s.residual));
             cells.push(format!("{}", s.uncontrolled));
             cells.push(format!("{}", s.sigma_min));
+            cells.push(s.task_scale.map_or(String::new(), |x| format!("{x}")));
             cells.push(format!("{}", s.closure_error));
             writeln!(w, "{}", cells.join(","))?;
         }
@@ -491,7 +474,7 @@ mod tests {
             ..SimOptions::default()
         };
         let t = simulate(robot, &path, &[], &opts, &mut |_, _| {}).unwrap();
-        let outcomes = vec![(Controller::Paper, Outcome::Ran(t))];
+        let outcomes = vec![(Controller::Paper, t)];
         let tmp = tempfile::tempdir().unwrap();
         let out = tmp.path().join("run");
         let r: Result<()> = crate::atomic::write_dir(&out, |dir| {

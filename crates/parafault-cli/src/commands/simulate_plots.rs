@@ -11,8 +11,6 @@ use parafault::nalgebra::DVector;
 use parafault::sim::{Controller, Path, Sample, Trajectory};
 use plotters::prelude::*;
 
-use super::simulate::Outcome;
-
 fn pe<E: std::fmt::Display>(e: E) -> anyhow::Error {
     anyhow!("plotting failed: {e}")
 }
@@ -34,14 +32,10 @@ fn label(c: Controller) -> &'static str {
     }
 }
 
-fn ran<const M: usize>(outcomes: &[(Controller, Outcome<M>)]) -> Vec<(Controller, &Trajectory<M>)> {
-    outcomes
-        .iter()
-        .filter_map(|(c, o)| match o {
-            Outcome::Ran(t) => Some((*c, t)),
-            Outcome::Unavailable(_) => None,
-        })
-        .collect()
+fn ran<const M: usize>(
+    outcomes: &[(Controller, Trajectory<M>)],
+) -> Vec<(Controller, &Trajectory<M>)> {
+    outcomes.iter().map(|(c, t)| (*c, t)).collect()
 }
 
 fn fail_time<const M: usize>(t: &Trajectory<M>) -> Option<f64> {
@@ -132,7 +126,7 @@ pub fn path_plots<const M: usize>(
     png: &FsPath,
     robot: &Manipulator<M>,
     path: &Path<M>,
-    outcomes: &[(Controller, Outcome<M>)],
+    outcomes: &[(Controller, Trajectory<M>)],
 ) -> Result<()> {
     crate::plot::init_fonts();
     draw_path(
@@ -153,7 +147,7 @@ fn draw_path<DB: DrawingBackend, const M: usize>(
     root: DrawingArea<DB, plotters::coord::Shift>,
     robot: &Manipulator<M>,
     path: &Path<M>,
-    outcomes: &[(Controller, Outcome<M>)],
+    outcomes: &[(Controller, Trajectory<M>)],
 ) -> Result<()> {
     let runs = ran(outcomes);
     let Some((_, first)) = runs.first() else {
@@ -320,7 +314,7 @@ fn draw_path<DB: DrawingBackend, const M: usize>(
 pub fn errors_png<const M: usize>(
     file: &FsPath,
     robot: &Manipulator<M>,
-    outcomes: &[(Controller, Outcome<M>)],
+    outcomes: &[(Controller, Trajectory<M>)],
 ) -> Result<()> {
     crate::plot::init_fonts();
     let runs = ran(outcomes);
@@ -427,7 +421,7 @@ const JOINT_COLORS: [RGBColor; 6] = [
 pub fn joints_png<const M: usize>(
     file: &FsPath,
     robot: &Manipulator<M>,
-    outcomes: &[(Controller, Outcome<M>)],
+    outcomes: &[(Controller, Trajectory<M>)],
 ) -> Result<()> {
     crate::plot::init_fonts();
     let runs = ran(outcomes);

@@ -10,13 +10,21 @@
 //! * [`Controller::None`]: every active joint gets its planned rate, as if nothing failed.
 //! * [`Controller::Paper`]: on each leg with a failed joint of known velocity, the
 //!   healthy active joints get the recovered rates `q_dot_f + dq_corr` of sec. 3.1
-//!   (eq. 9, 13, 30; [`recover_from_rates`]). Free joints have no known velocity and are
-//!   left out of the correction.
-//! * [`Controller::Optimal`]: the best correction within the joint velocity limits; it
-//!   needs the limits module and is reported as [`SimError::Unavailable`] until then.
+//!   (eq. 9, 13, 30) with the paper's limit iteration of sec. 3.1.3
+//!   ([`paper_iteration`]: a healthy joint that passes its limit is held there and the
+//!   recovery solved again). Free joints have no known velocity and are left out of the
+//!   correction.
+//! * [`Controller::Optimal`]: the best correction within the joint velocity limits
+//!   ([`optimal`]: minimum-norm correction reaching `V_c`, else the largest task scale
+//!   `s` of SNS, else box least squares).
 //!
-//! Active joints with a velocity limit saturate at it (an actuator cannot run faster);
-//! such joints are reported as saturated. Failed joints run at their failure velocity
+//! The corrections treat every healthy joint of the failed leg as the paper does, passive
+//! ones included; only the active entries are sent, and the passive joints then move as
+//! the chain dictates (the same velocities whenever the legs agree). Active joints with a
+//! velocity limit saturate at it (an actuator cannot run faster); such joints, and the
+//! joints a limited recovery holds at a limit, are reported as saturated. The verdict of a
+//! sample is that of the recovery the controller applied (limited for `paper` and
+//! `optimal`); for `none`, the paper's unlimited verdict (what sec. 3.1 could recover). Failed joints run at their failure velocity
 //! ([`FailureMode::actual_velocity`] of their planned rate), and the platform moves with
 //! the twist all legs allow ([`motion`], note 4 of `paper-values.md`).
 //!
@@ -40,6 +48,7 @@ use thiserror::Error;
 use crate::failure::{FailureMode, JointFailure};
 use crate::joint::VelocityLimit;
 use crate::leg::{KinematicsError, LegJacobian};
+use crate::limits::{optimal, paper_iteration, LimitsError};
 use crate::linalg::LinalgError;
 use crate::manipulator::{JointValue, Manipulator};
 use crate::recovery::{joint_rates, recover_from_rates, RecoveryError, RecoveryOptions, Verdict};
@@ -90,14 +99,9 @@ pub enum SimError {
         /// The cause.
         source: LinalgError,
     },
-    /// The controller is not available in this build.
-    #[error("controller '{controller}' is not available: {reason}")]
-    Unavailable {
-        /// Its name.
-        controller: &'static str,
-        /// Why.
-        reason: &'static str,
-    },
+    /// The recovery under joint velocity limits failed.
+    #[error(transparent)]
+    Limits(#[from] LimitsError),
 }
 
 /// What the healthy joints do after a failure.
@@ -191,6 +195,9 @@ pub struct Sample<const M: usize> {
     /// Smallest (`M`-th) singular value of the stacked constraints: near 0 close to an
     /// actuation singularity, where small joint errors give large platform motion.
     pub sigma_min: f64,
+    /// Smallest task scale `s` of the optimal recovery on the failed legs (`< 1`: the
+    /// limits allow only part of the correction); `None` when no scaling took place.
+    pub task_scale: Option<f64>,
     /// Largest pose mismatch between the platform and the forward kinematics of any leg
     /// (max-norm over the task components, m and rad): integration error, or legs binding.
     pub closure_error: f64,
@@ -234,6 +241,8 @@ pub struct Summary {
     /// full rank (no uncontrolled direction); `None` if there is no such sample. Near 0:
     /// the run passes near an actuation singularity.
     pub min_sigma: Option<f64>,
+    /// Smallest task scale of the optimal recovery (`None`: never scaled).
+    pub min_task_scale: Option<f64>,
     /// Verdict over time.
     pub verdicts: Vec<VerdictSpan>,
 }
@@ -259,6 +268,7 @@ struct Rates<const M: usize> {
     residual: f64,
     uncontrolled: usize,
     sigma_min: f64,
+    task_scale: Option<f64>,
 }
 
 fn clamp(v: f64, limit: Option<VelocityLimit>) -> (f64, bool) {
@@ -292,6 +302,7 @@ impl<const M: usize> Sim<'_, M> {
         let mut driven = Vec::with_capacity(legs.len());
         let mut verdict: Option<Verdict> = None;
         let mut saturated = Vec::new();
+        let mut task_scale: Option<f64> = None;
         for (i, (leg, qi)) in legs.iter().zip(q).enumerate() {
             let j = leg.jacobian::<M>(qi.as_slice());
             let plan = joint_rates(&j, &vc, &self.opts.recovery)?;
@@ -309,18 +320,30 @@ impl<const M: usize> Sim<'_, M> {
                 .collect();
             let mut command = plan.clone();
             if !fails.is_empty() {
-                let r = recover_from_rates(&j, &vc, &plan, &known, &self.opts.recovery)?;
-                verdict = Some(verdict.map_or(r.verdict, |v| v.worst(r.verdict)));
-                match self.opts.controller {
-                    Controller::None => {}
-                    Controller::Paper => command = r.q_dot_r,
-                    Controller::Optimal => {
-                        return Err(SimError::Unavailable {
-                            controller: "optimal",
-                            reason: "the recovery under joint velocity limits (limits module, issue 3) is not in this build",
-                        })
+                let limits: Vec<Option<VelocityLimit>> =
+                    leg.joints.iter().map(|jt| jt.velocity_limit).collect();
+                let rec = &self.opts.recovery;
+                let leg_verdict = match self.opts.controller {
+                    Controller::None => recover_from_rates(&j, &vc, &plan, &known, rec)?.verdict,
+                    Controller::Paper | Controller::Optimal => {
+                        let r = if self.opts.controller == Controller::Paper {
+                            paper_iteration(&j, &vc, &plan, &known, &limits, rec)?
+                        } else {
+                            optimal(&j, &vc, &plan, &known, &limits, rec)?
+                        };
+                        for &k in &r.saturated {
+                            if !saturated.contains(&(i, k)) {
+                                saturated.push((i, k));
+                            }
+                        }
+                        if let Some(s) = r.scale {
+                            task_scale = Some(task_scale.map_or(s, |x: f64| x.min(s)));
+                        }
+                        command = r.q_dot;
+                        r.verdict
                     }
-                }
+                };
+                verdict = Some(verdict.map_or(leg_verdict, |v| v.worst(leg_verdict)));
             }
             let mut d: Vec<Option<f64>> = Vec::with_capacity(leg.len());
             for (k, joint) in leg.joints.iter().enumerate() {
@@ -329,7 +352,7 @@ impl<const M: usize> Sim<'_, M> {
                     Some(f) => f.mode.actual_velocity(plan[k]),
                     None if joint.actuation.is_active() => {
                         let (v, sat) = clamp(command[k], joint.velocity_limit);
-                        if sat {
+                        if sat && !saturated.contains(&(i, k)) {
                             saturated.push((i, k));
                         }
                         Some(v)
@@ -357,6 +380,7 @@ impl<const M: usize> Sim<'_, M> {
             residual: m.residual,
             uncontrolled,
             sigma_min: m.sigma_min,
+            task_scale,
         })
     }
 
@@ -391,6 +415,7 @@ impl<const M: usize> Sim<'_, M> {
             residual: r.residual,
             uncontrolled: r.uncontrolled,
             sigma_min: r.sigma_min,
+            task_scale: r.task_scale,
             closure_error,
         }
     }
@@ -569,6 +594,10 @@ impl<const M: usize> Trajectory<M> {
                 .iter()
                 .filter(|x| x.uncontrolled == 0)
                 .map(|x| x.sigma_min)
+                .min_by(|a, b| a.total_cmp(b)),
+            min_task_scale: s
+                .iter()
+                .filter_map(|x| x.task_scale)
                 .min_by(|a, b| a.total_cmp(b)),
             verdicts,
         }
