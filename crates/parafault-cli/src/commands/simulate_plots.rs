@@ -208,7 +208,14 @@ fn draw_path<DB: DrawingBackend, const M: usize>(
                 ys.extend(pts.iter().map(|p| p.1));
             }
         }
-        let (x0, x1, y0, y1) = square(&xs, &ys, if whole { 0.08 } else { 0.15 });
+        let (mut x0, mut x1, y0, mut y1) = square(&xs, &ys, if whole { 0.08 } else { 0.15 });
+        if whole {
+            // Room at the top for the legend, keeping the axes square.
+            let extra = 0.35 * (y1 - y0);
+            y1 += extra;
+            x0 -= extra / 2.0;
+            x1 += extra / 2.0;
+        }
         let title = if whole {
             "whole manipulator"
         } else {
@@ -255,7 +262,9 @@ fn draw_path<DB: DrawingBackend, const M: usize>(
             chart
                 .draw_series(LineSeries::new(
                     t.samples.iter().map(|s| (s.actual[0], s.actual[1])),
-                    col.stroke_width(if *c == Controller::None { 3 } else { 5 }),
+                    // The paper's path is drawn wider, below the optimum's: where the two
+                    // coincide (no limit reached) both stay visible.
+                    col.stroke_width(if *c == Controller::Paper { 7 } else { 3 }),
                 ))
                 .map_err(pe)?
                 .label(label(*c))
@@ -295,7 +304,7 @@ fn draw_path<DB: DrawingBackend, const M: usize>(
                 .label("P at the failure (filled dots: P at the end)")
                 .legend(|(x, y)| Circle::new((x + 10, y), 5, BLACK.stroke_width(2)));
         }
-        if !whole {
+        if whole {
             chart
                 .configure_series_labels()
                 .position(SeriesLabelPosition::UpperLeft)
