@@ -34,8 +34,11 @@
 //! error falls as `dt^4` (planar rotations commute and the scheme is plain RK4 there).
 //! The failure set is held constant over a step: a failure takes effect at the first step
 //! starting at or after its time (put failure times on the time grid for full order).
-//! Measured on `paper-3prpr` (see `tests/sim.rs`, `halving_dt_shrinks_the_error_as_rk4`):
-//! halving `dt` divides the end-point error by about 16.
+//! Measured on `paper-3prpr` (circle of radius 0.25 m in 2 s, leg 1's `l` jammed at 1 s,
+//! no recovery; `cargo run --release -p parafault --example sim_convergence`): end-pose
+//! error 2.2e-6, 1.3e-7, 8.8e-9, 5.9e-10, 3.8e-11 for `dt` = 0.1, 0.05, 0.025, 0.0125,
+//! 0.00625 s, a factor 15-17 per halving (`tests/sim.rs` checks the factor, planar and
+//! spatial).
 
 pub mod events;
 pub mod motion;
