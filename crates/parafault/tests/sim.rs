@@ -290,6 +290,23 @@ fn free_active_joint_leaves_an_uncontrolled_direction() {
     assert_eq!(after.verdict, Some(Verdict::Partial));
     let s = tr.summary();
     assert!((s.uncontrolled_time - 1.0).abs() < 1e-9, "{s:?}");
+    // The free direction is a unit twist that legs 2 and 3 do not constrain (their rows
+    // N_i^T vanish on it): only leg 1 held it, through its rail d.
+    let u = s.first_uncontrolled.clone().unwrap();
+    let (t, dirs) = (u.time, u.directions);
+    assert!((t - 1.0).abs() < 1e-9 && dirs.len() == 1);
+    let d = SVector::<f64, 3>::from_column_slice(&dirs[0]);
+    assert!((d.norm() - 1.0).abs() < 1e-12);
+    for (i, leg) in r.legs().iter().enumerate().skip(1) {
+        let j = leg.jacobian::<3>(after.q[i].as_slice());
+        let jp = parafault::nalgebra::DMatrix::from_fn(3, 2, |row, c| j[(row, [1, 3][c])]);
+        let n = parafault::linalg::left_null_space(&jp, &r.tolerances).unwrap();
+        let seen = n.transpose() * DVector::from_column_slice(d.as_slice());
+        assert!(
+            seen.amax() < 1e-9,
+            "legs 2 and 3 do not constrain it: {seen}"
+        );
+    }
 }
 
 #[test]

@@ -195,6 +195,9 @@ pub struct Sample<const M: usize> {
     pub residual: f64,
     /// Number of uncontrolled twist directions.
     pub uncontrolled: usize,
+    /// Those directions: an orthonormal basis of unit twists (at P, base frame) along which
+    /// no driven joint fixes the platform's motion.
+    pub uncontrolled_directions: Vec<Twist<M>>,
     /// Smallest (`M`-th) singular value of the stacked constraints: near 0 close to an
     /// actuation singularity, where small joint errors give large platform motion.
     pub sigma_min: f64,
@@ -215,6 +218,15 @@ pub struct VerdictSpan {
     pub end: f64,
     /// `"none"` (no failure yet), `"full"` or `"partial"`.
     pub verdict: &'static str,
+}
+
+/// Twist directions no driven joint controls, at one time.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Uncontrolled {
+    /// Time (s).
+    pub time: f64,
+    /// Orthonormal unit twists at P (base frame), one list of `M` components each.
+    pub directions: Vec<Vec<f64>>,
 }
 
 /// Figures of a run (units: m, rad, s).
@@ -238,6 +250,9 @@ pub struct Summary {
     pub max_binding_residual: f64,
     /// Time with an uncontrolled direction (s).
     pub uncontrolled_time: f64,
+    /// The first sample with uncontrolled directions: its time (s) and the directions
+    /// (unit twists `[vx, vy, wz]` or `[vx, vy, vz, wx, wy, wz]`).
+    pub first_uncontrolled: Option<Uncontrolled>,
     /// Largest leg closure error (m and rad).
     pub max_closure_error: f64,
     /// Smallest `sigma_min` of the stacked constraints over the samples where they have
@@ -270,6 +285,7 @@ struct Rates<const M: usize> {
     saturated: Vec<(usize, usize)>,
     residual: f64,
     uncontrolled: usize,
+    uncontrolled_directions: Vec<Twist<M>>,
     sigma_min: f64,
     task_scale: Option<f64>,
 }
@@ -370,6 +386,9 @@ impl<const M: usize> Sim<'_, M> {
         let m = platform_motion(&jacobians, &driven, &self.robot.tolerances)
             .map_err(|source| SimError::Linalg { t, source })?;
         let uncontrolled = m.uncontrolled_count();
+        let uncontrolled_directions = (0..uncontrolled)
+            .map(|c| Twist::<M>::from_fn(|r, _| m.uncontrolled[(r, c)]))
+            .collect();
         if uncontrolled > 0 && !active.is_empty() {
             verdict = Some(Verdict::Partial);
         }
@@ -382,6 +401,7 @@ impl<const M: usize> Sim<'_, M> {
             saturated,
             residual: m.residual,
             uncontrolled,
+            uncontrolled_directions,
             sigma_min: m.sigma_min,
             task_scale,
         })
@@ -417,6 +437,7 @@ impl<const M: usize> Sim<'_, M> {
             saturated: r.saturated,
             residual: r.residual,
             uncontrolled: r.uncontrolled,
+            uncontrolled_directions: r.uncontrolled_directions,
             sigma_min: r.sigma_min,
             task_scale: r.task_scale,
             closure_error,
@@ -592,6 +613,14 @@ impl<const M: usize> Trajectory<M> {
             saturated_time: held(&|x| !x.saturated.is_empty()),
             max_binding_residual: max(&|x| x.residual),
             uncontrolled_time: held(&|x| x.uncontrolled > 0),
+            first_uncontrolled: s.iter().find(|x| x.uncontrolled > 0).map(|x| Uncontrolled {
+                time: x.t,
+                directions: x
+                    .uncontrolled_directions
+                    .iter()
+                    .map(|d| d.iter().copied().collect())
+                    .collect(),
+            }),
             max_closure_error: max(&|x| x.closure_error),
             min_sigma: s
                 .iter()
