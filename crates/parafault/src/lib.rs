@@ -29,6 +29,7 @@
 //! ```
 
 pub mod failure;
+pub mod ik;
 pub mod joint;
 pub mod leg;
 pub mod limits;
@@ -39,6 +40,7 @@ pub mod recovery;
 pub mod screw;
 pub mod sim;
 pub mod singularity;
+pub mod spherical;
 
 pub use nalgebra;
 

@@ -361,3 +361,92 @@ fn no_healthy_joint_left() {
         "optimal",
     );
 }
+
+/// Table 1 case 1 (d at 5 m/s) with l held still: alpha and beta alone cannot move the
+/// platform along T = V - J_d 5 = [-4, 2, 0.873] (that needs l), so the largest scale is
+/// s = 0 and the platform keeps only the failed rail's motion [5, 0, 0]; the paper's
+/// iteration still recovers part of V with alpha and beta (a different direction).
+#[test]
+fn blocked_direction_gives_scale_zero() {
+    let r = prpr();
+    let pose = r.pose(&Vector3::new(1.0, 0.5, (-30.0f64).to_radians()));
+    let c = r.inverse_kinematics(&pose, &[], None).unwrap();
+    let j = r.leg_jacobian(&c, 0).unwrap();
+    let v = Vector3::new(1.0, 2.0, 0.873);
+    let q = joint_rates(&j, &v, &opts()).unwrap();
+    let f = [JointFailure {
+        joint: 0,
+        velocity: 5.0,
+    }];
+    let limits = [None, None, Some(VelocityLimit::symmetric(0.0)), None];
+    let cmp = recover_limited(&j, &v, &q, &f, &limits, &opts()).unwrap();
+    assert_eq!(cmp.optimal.scale, Some(0.0));
+    close(
+        cmp.optimal.v.as_slice(),
+        &[5.0, 0.0, 0.0],
+        1e-9,
+        "optimal v",
+    );
+    assert!(cmp.paper.dv.norm() < cmp.optimal.dv.norm());
+    assert_eq!(cmp.paper.q_dot[2], 0.0);
+}
+
+/// Without binding limits every failure set's optimum is exact exactly where the
+/// unlimited verdict (V_perp = 0 for jams) is full; with a limit, sets are lost.
+#[test]
+fn limited_failures_agree_with_the_measures_when_limits_are_loose() {
+    use parafault::limits::limited_failures;
+    use parafault::singularity::failure_measures;
+    let r = prpr();
+    let pose = r.pose(&Vector3::new(1.0, 0.5, (-30.0f64).to_radians()));
+    let c = r.inverse_kinematics(&pose, &[], None).unwrap();
+    let j = r.leg_jacobian(&c, 0).unwrap();
+    let v = Vector3::new(1.0, 2.0, 0.873);
+    let loose = [Some(VelocityLimit::symmetric(100.0)); 4];
+    let lf = limited_failures(&j, 2, &v, &loose, &opts()).unwrap();
+    let fm = failure_measures(&j, 2, Some(&v), &Tolerances::default()).unwrap();
+    assert_eq!(lf.len(), fm.len());
+    for (a, b) in lf.iter().zip(&fm) {
+        assert_eq!(a.joints, b.joints);
+        assert_eq!(Some(a.verdict), b.verdict, "{:?}", a.joints);
+        if a.verdict == Verdict::Full {
+            assert_eq!(a.scale, Some(1.0));
+        }
+    }
+    // |l_dot| <= 0.5: the recovery from a jammed alpha needs more (eq. 9 asks more of l)
+    let tight = [None, None, Some(VelocityLimit::symmetric(0.5)), None];
+    let lt = limited_failures(&j, 1, &v, &tight, &opts()).unwrap();
+    let unlimited = recover(&j, &v, &[JointFailure::jam(1)], &opts()).unwrap();
+    assert!(unlimited.q_dot_r[2].abs() > 0.5); // the premise of the case
+    assert_eq!(lt[1].verdict, Verdict::Partial);
+    assert!(lt[1].scale.unwrap() < 1.0);
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(32))]
+
+    /// The spatial code path (M = 6, a 6 x 8 leg, one joint jammed): the optimum respects
+    /// the limits and reaches J_c q_dot_c + s T; the paper's iteration respects them too.
+    #[test]
+    fn spatial_limits(cols in proptest::collection::vec(-1.5f64..1.5, 48),
+                      v in proptest::collection::vec(-1.0f64..1.0, 6),
+                      lim in proptest::collection::vec(0.05f64..1.5, 8)) {
+        let j = LegJacobian::<6>::from_column_slice(&cols);
+        let v = parafault::nalgebra::Vector6::from_column_slice(&v);
+        let q = joint_rates(&j, &v, &opts()).unwrap();
+        let f = [JointFailure::jam(3)];
+        let limits: Vec<Option<VelocityLimit>> = lim.iter().map(|&m| Some(VelocityLimit::symmetric(m))).collect();
+        let cmp = recover_limited(&j, &v, &q, &f, &limits, &opts()).unwrap();
+        let tol = Tolerances::default();
+        prop_assert!(within_limits(&cmp.paper.q_dot, &f, &limits, &tol));
+        prop_assert!(within_limits(&cmp.optimal.q_dot, &f, &limits, &tol));
+        let s = cmp.optimal.scale.unwrap();
+        let jd = to_dmatrix(&j);
+        let healthy: Vec<usize> = (0..8).filter(|&k| k != 3).collect();
+        let ah = DMatrix::from_fn(6, 7, |r, i| jd[(r, healthy[i])]);
+        let b = DVector::from_column_slice(v.as_slice());
+        let t = &ah * ah.clone().svd(true, true).solve(&b, 1e-12).unwrap();
+        let x = DVector::from_fn(7, |i, _| cmp.optimal.q_dot[healthy[i]]);
+        prop_assert!((&ah * &x - &t * s).amax() < 1e-8);
+    }
+}

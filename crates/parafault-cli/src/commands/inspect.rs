@@ -100,11 +100,24 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &InspectArgs) -> Result<()> 
     }
     let p = inspect(robot, &config, twist.as_ref(), a.failures).context("inspecting the pose")?;
     if a.json {
-        crate::outln!("{}", inspection_json(&config, &p));
+        let mut out = inspection_json(&config, &p);
+        // Spatial legs with U/S groups: their joint-parameter singularity (issue 4), apart
+        // from the leg singularity above.
+        if let Some(legs) = out.get_mut("legs").and_then(Value::as_array_mut) {
+            for (i, obj) in legs.iter_mut().enumerate() {
+                if let (Some(g), Value::Object(map)) = (
+                    crate::commands::recover::joint_parameter_json(robot, i, &config)?,
+                    obj,
+                ) {
+                    map.insert("joint_parameter_singularity".into(), g);
+                }
+            }
+        }
+        crate::outln!("{out}");
         return Ok(());
     }
     crate::outln!(
-        "{}: pose [{}], failure sets of up to {} joints{}",
+        "{}: pose [{}], failure sets of up to {} joint{}{}",
         robot.name(),
         coords
             .iter()
@@ -117,6 +130,7 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &InspectArgs) -> Result<()> 
             .collect::<Vec<_>>()
             .join(", "),
         a.failures,
+        if a.failures == 1 { "" } else { "s" },
         twist.map_or(String::new(), |v| format!(
             ", twist V = [{}] ({})",
             v.iter().map(|x| num(*x)).collect::<Vec<_>>().join(", "),
