@@ -512,3 +512,59 @@ fn optimal_recovery_matches_the_paper_without_limits_and_respects_them_with() {
     assert!(s.min_task_scale.is_some_and(|x| x < 1.0), "{s:?}");
     assert!(s.saturated_time > 0.0);
 }
+
+#[test]
+fn spatial_redundant_platform_recovers_a_jammed_leg_and_the_stewart_platform_cannot() {
+    let load = |name: &str| match model::load(name).unwrap().manipulator {
+        AnyManipulator::Spatial(m) => m,
+        AnyManipulator::Planar(_) => unreachable!(),
+    };
+    let deg = |x: f64| x.to_radians();
+    let path = Path::line(
+        SVector::<f64, 6>::new(0.0, 0.0, 1.0, 0.0, 0.0, 0.0),
+        SVector::<f64, 6>::new(0.1, 0.05, 1.1, deg(5.0), deg(-5.0), deg(10.0)),
+        1.0,
+    )
+    .unwrap();
+    let go = |robot: &Manipulator<6>, controller| {
+        // Leg 1's l, its main actuator, jammed half-way.
+        let events = [FailureEvent {
+            time: 0.5,
+            leg: 0,
+            joint: robot.legs()[0].joint_index("l").unwrap(),
+            mode: FailureMode::Jammed,
+        }];
+        let opts = SimOptions {
+            dt: 0.05,
+            duration: 1.0,
+            controller,
+            ..SimOptions::default()
+        };
+        simulate(robot, &path, &events, &opts, &mut |_, _| {})
+            .unwrap()
+            .summary()
+    };
+    let redundant = load("redundant-6pups");
+    let (none, paper) = (
+        go(&redundant, Controller::None),
+        go(&redundant, Controller::Paper),
+    );
+    assert!(none.max_position_error > 1e-3, "{none:?}");
+    assert!(
+        paper.max_position_error < 1e-6 && paper.max_orientation_error < 1e-6,
+        "{paper:?}"
+    );
+    assert!(paper.verdicts.iter().all(|v| v.verdict != "partial"));
+    let stewart = load("stewart-6ups");
+    let (none, paper) = (
+        go(&stewart, Controller::None),
+        go(&stewart, Controller::Paper),
+    );
+    assert!(paper.verdicts.iter().any(|v| v.verdict == "partial"));
+    // No joint left on leg 1 to correct with: the correction changes nothing.
+    assert!(
+        (none.max_position_error - paper.max_position_error).abs() < 1e-9,
+        "{none:?} {paper:?}"
+    );
+    assert!(paper.max_position_error > 1e-4, "{paper:?}");
+}

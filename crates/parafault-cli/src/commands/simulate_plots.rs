@@ -178,7 +178,15 @@ fn draw_path<DB: DrawingBackend, const M: usize>(
     root.fill(&WHITE).map_err(pe)?;
     let root = root
         .titled(
-            &format!("{}: path of the platform point P", robot.name()),
+            &format!(
+                "{}: path of the platform point P{}",
+                robot.name(),
+                if M == 3 {
+                    ""
+                } else {
+                    " (projection on the base X-Y plane)"
+                }
+            ),
             ("sans-serif", 26),
         )
         .map_err(pe)?;
@@ -219,7 +227,7 @@ fn draw_path<DB: DrawingBackend, const M: usize>(
         let title = if whole {
             "whole manipulator"
         } else {
-            "close-up of the path (platform drawn as the triangle of its joints B_i)"
+            "close-up of the path (platform: the polygon of its joints B_i)"
         };
         let mut chart = ChartBuilder::on(area)
             .caption(title, ("sans-serif", 18))
