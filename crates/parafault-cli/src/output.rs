@@ -69,3 +69,21 @@ pub fn twist_units(m: usize) -> &'static str {
         "m/s and rad/s"
     }
 }
+
+/// Cells `s1/s2/s3 0.923` for the joint-parameter (gimbal) singularity measures of a leg's
+/// U/S joint groups, `(locked)` where a group is at gimbal lock.
+pub fn joint_parameter_cells(
+    groups: &[parafault::spherical::JointParameterSingularity],
+) -> Vec<String> {
+    groups
+        .iter()
+        .map(|g| {
+            format!(
+                "{} {:.3}{}",
+                g.joints.join("/"),
+                g.measure,
+                if g.singular { " (locked)" } else { "" }
+            )
+        })
+        .collect()
+}

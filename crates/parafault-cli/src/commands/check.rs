@@ -46,17 +46,7 @@ pub fn singularity_lines(
         } else {
             leg_sigma_min::<6>(leg, qi.as_slice())?
         };
-        let cells: Vec<String> = groups
-            .iter()
-            .map(|g| {
-                format!(
-                    "{} {:.3}{}",
-                    g.joints.join("/"),
-                    g.measure,
-                    if g.singular { " LOCKED" } else { "" }
-                )
-            })
-            .collect();
+        let cells: Vec<String> = crate::output::joint_parameter_cells(&groups);
         crate::outln!(
             "  leg {}: leg {:.3} (ideal spherical joints); joint parameters {}",
             i + 1,

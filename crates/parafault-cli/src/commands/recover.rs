@@ -383,17 +383,7 @@ fn print_leg<const M: usize>(
     let q = config.q[leg].as_slice();
     if let Ok(groups) = joint_parameter_singularities(l, q, &robot.tolerances) {
         if !groups.is_empty() {
-            let cells: Vec<String> = groups
-                .iter()
-                .map(|g| {
-                    format!(
-                        "{} {:.3}{}",
-                        g.joints.join("/"),
-                        g.measure,
-                        if g.singular { " (locked)" } else { "" }
-                    )
-                })
-                .collect();
+            let cells: Vec<String> = crate::output::joint_parameter_cells(&groups);
             crate::outln!(
                 "\njoint-parameter singularity (sigma_min of U/S axes, 0 = gimbal lock): {}",
                 cells.join(", ")
