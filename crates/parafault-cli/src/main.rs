@@ -54,6 +54,7 @@ fn main() -> ExitCode {
         Command::Check(a) => commands::check::run(&a),
         Command::Recover(a) => commands::recover::run(&a),
         Command::Inspect(a) => commands::inspect::run(&a),
+        Command::Simulate(a) => commands::simulate::run(&a),
         Command::Map(a) => commands::map::run(&a),
         Command::MapMerge(a) => commands::map_merge::run(&a),
     };

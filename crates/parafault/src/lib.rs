@@ -39,6 +39,7 @@ pub mod map;
 pub mod model;
 pub mod recovery;
 pub mod screw;
+pub mod sim;
 pub mod singularity;
 pub mod spherical;
 

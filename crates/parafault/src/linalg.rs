@@ -368,6 +368,30 @@ mod tests {
             LinalgError::NonFinite
         );
     }
+
+    #[test]
+    fn jacobi_converges_when_rounding_keeps_gamma_at_eps() {
+        // Passive columns of a 3-PRPR leg met in a simulation: with the plain eps test the
+        // rotation left gamma = +-3.3e-16 against a bound of 3.1e-16 on every sweep.
+        let a = DMatrix::from_column_slice(
+            3,
+            2,
+            &[
+                1.5065225072629422,
+                -0.134134338475028,
+                1.0,
+                0.130801098943082,
+                -0.21305180711573904,
+                1.0,
+            ],
+        );
+        let g = pinv(&a, &Tolerances::default()).unwrap();
+        assert_eq!(g.rank, 2);
+        assert!((&g.inverse * &a - DMatrix::<f64>::identity(2, 2)).amax() < 1e-14);
+        let n = left_null_space(&a, &Tolerances::default()).unwrap();
+        assert_eq!(n.ncols(), 1);
+        assert!((n.transpose() * &a).amax() < 1e-14);
+    }
 }
 
 #[cfg(test)]

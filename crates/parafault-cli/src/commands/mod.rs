@@ -7,3 +7,5 @@ pub mod map_merge;
 pub mod map_plot;
 pub mod models;
 pub mod recover;
+pub mod simulate;
+pub mod simulate_plots;
