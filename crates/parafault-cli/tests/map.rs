@@ -80,6 +80,51 @@ fn map_writes_every_file_and_rows_in_grid_order() {
 }
 
 #[test]
+fn one_thread_and_two_threads_write_identical_files() {
+    // 190 x 180 poses: more than one batch of the two-thread run (2 x 16,384 poses) and
+    // many chunks of 512, so the order of the chunks' CSV text is exercised.
+    let dir = tempfile::tempdir().unwrap();
+    let run = |name: &str, threads: &str| {
+        let out = dir.path().join(name);
+        let o = bin()
+            .args([
+                "map",
+                "paper-3prpr",
+                "--x",
+                "-1.5:1.5:190",
+                "--y",
+                "-1.2:1.2:180",
+            ])
+            .args([
+                "--phi",
+                "-30",
+                "--twist",
+                "1,2,0.873",
+                "--threads",
+                threads,
+                "--out",
+            ])
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        out
+    };
+    let (one, two) = (run("t1", "1"), run("t2", "2"));
+    let csv = read(&one.join("map.csv"));
+    assert_eq!(csv.iter().filter(|&&b| b == b'\n').count(), 1 + 190 * 180);
+    for f in [
+        "map.csv",
+        "map.parquet",
+        "summary.json",
+        "sigma_min.png",
+        "recoverable.png",
+    ] {
+        assert!(read(&one.join(f)) == read(&two.join(f)), "{f} differs");
+    }
+}
+
+#[test]
 fn shards_merged_equal_a_single_run() {
     let dir = tempfile::tempdir().unwrap();
     let whole = dir.path().join("whole");

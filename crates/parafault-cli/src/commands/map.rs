@@ -190,14 +190,84 @@ pub struct Row {
     pub r: PoseResult,
 }
 
-/// The streaming writers of map.csv, map.parquet and the statistics.
-pub struct Writers {
-    csv: BufWriter<File>,
-    line: String,
+/// The CSV text of rows: per row and independent of the others, so the workers of the
+/// pool run it on their own chunks and the writer only appends the bytes in grid order.
+pub struct RowText {
     num: zmij::Buffer,
     /// y and phi change once per grid row or never: their text is kept.
     y_text: (f64, String),
     phi_text: (f64, String),
+    limits: bool,
+}
+
+impl RowText {
+    /// A formatter for rows with (`limits`) or without the `--limits` columns.
+    pub fn new(limits: bool) -> Self {
+        RowText {
+            num: zmij::Buffer::new(),
+            y_text: (f64::NAN, String::new()),
+            phi_text: (f64::NAN, String::new()),
+            limits,
+        }
+    }
+
+    /// Appends the CSV line of `row` (with its newline) to `l`.
+    pub fn format(&mut self, row: &Row, l: &mut Vec<u8>) {
+        let r = &row.r;
+        // Shortest round-trip decimal text of each float (zmij; parses back exactly).
+        if self.y_text.0.to_bits() != row.y.to_bits() {
+            self.y_text = (row.y, self.num.format(row.y).to_string());
+        }
+        if self.phi_text.0.to_bits() != row.phi.to_bits() {
+            self.phi_text = (row.phi, self.num.format(row.phi).to_string());
+        }
+        l.extend_from_slice(self.num.format(row.x).as_bytes());
+        l.push(b',');
+        l.extend_from_slice(self.y_text.1.as_bytes());
+        l.push(b',');
+        l.extend_from_slice(self.phi_text.1.as_bytes());
+        if r.reachable {
+            l.extend_from_slice(b",true,");
+            l.extend_from_slice(self.num.format(r.worst_sigma_min).as_bytes());
+            l.push(b',');
+            l.extend_from_slice(self.num.format(r.min_relative_manipulability).as_bytes());
+            l.push(b',');
+            l.extend_from_slice(itoa::Buffer::new().format(r.n_full).as_bytes());
+            l.extend_from_slice(if r.all_single_full {
+                b",true"
+            } else {
+                b",false"
+            });
+            if self.limits {
+                l.push(b',');
+                if let Some(n) = r.n_full_limited {
+                    l.extend_from_slice(itoa::Buffer::new().format(n).as_bytes());
+                }
+                l.push(b',');
+                if let Some(x) = r.min_scale {
+                    l.extend_from_slice(self.num.format(x).as_bytes());
+                }
+                l.push(b',');
+                if let Some(b) = r.all_single_full_limited {
+                    l.extend_from_slice(if b { b"true" } else { b"false" });
+                }
+            }
+            l.push(b'\n');
+        } else {
+            l.extend_from_slice(if self.limits {
+                b",false,,,,,,,\n"
+            } else {
+                b",false,,,,\n"
+            });
+        }
+    }
+}
+
+/// The streaming writers of map.csv, map.parquet and the statistics.
+pub struct Writers {
+    csv: BufWriter<File>,
+    line: Vec<u8>,
+    text: RowText,
     pq: SerializedFileWriter<BufWriter<File>>,
     cols: Columns,
     /// Statistics and rasters.
@@ -279,10 +349,8 @@ impl Writers {
         let pq = SerializedFileWriter::new(file, schema, props).context("map.parquet")?;
         Ok(Writers {
             csv,
-            line: String::with_capacity(256),
-            num: zmij::Buffer::new(),
-            y_text: (f64::NAN, String::new()),
-            phi_text: (f64::NAN, String::new()),
+            line: Vec::with_capacity(256),
+            text: RowText::new(limits),
             pq,
             cols: Columns::default(),
             stats: MapStats::new(&grid, sets, RASTER_CELLS),
@@ -293,54 +361,27 @@ impl Writers {
 
     /// Appends the row of pose index `p`.
     pub fn push(&mut self, p: usize, row: &Row) -> Result<()> {
+        self.line.clear();
+        self.text.format(row, &mut self.line);
+        self.csv.write_all(&self.line)?;
+        self.record(p, row)
+    }
+
+    /// Appends `text`, the CSV lines (by [`RowText`]) of `rows`, the rows of pose
+    /// indices `start ..`.
+    pub fn push_formatted(&mut self, start: usize, rows: &[Row], text: &[u8]) -> Result<()> {
+        self.csv.write_all(text)?;
+        for (k, row) in rows.iter().enumerate() {
+            self.record(start + k, row)?;
+        }
+        Ok(())
+    }
+
+    /// The statistics and the parquet columns of one row.
+    fn record(&mut self, p: usize, row: &Row) -> Result<()> {
         let (ix, iy) = self.grid.indices(p);
         self.stats.add(ix, iy, &row.r);
         let r = &row.r;
-        // Shortest round-trip decimal text of each float (zmij; parses back exactly).
-        if self.y_text.0.to_bits() != row.y.to_bits() {
-            self.y_text = (row.y, self.num.format(row.y).to_string());
-        }
-        if self.phi_text.0.to_bits() != row.phi.to_bits() {
-            self.phi_text = (row.phi, self.num.format(row.phi).to_string());
-        }
-        let l = &mut self.line;
-        l.clear();
-        l.push_str(self.num.format(row.x));
-        l.push(',');
-        l.push_str(&self.y_text.1);
-        l.push(',');
-        l.push_str(&self.phi_text.1);
-        if r.reachable {
-            l.push_str(",true,");
-            l.push_str(self.num.format(r.worst_sigma_min));
-            l.push(',');
-            l.push_str(self.num.format(r.min_relative_manipulability));
-            l.push(',');
-            l.push_str(itoa::Buffer::new().format(r.n_full));
-            l.push_str(if r.all_single_full { ",true" } else { ",false" });
-            if self.limits {
-                l.push(',');
-                if let Some(n) = r.n_full_limited {
-                    l.push_str(itoa::Buffer::new().format(n));
-                }
-                l.push(',');
-                if let Some(x) = r.min_scale {
-                    l.push_str(self.num.format(x));
-                }
-                l.push(',');
-                if let Some(b) = r.all_single_full_limited {
-                    l.push_str(if b { "true" } else { "false" });
-                }
-            }
-            l.push('\n');
-        } else {
-            l.push_str(if self.limits {
-                ",false,,,,,,,\n"
-            } else {
-                ",false,,,,\n"
-            });
-        }
-        self.csv.write_all(self.line.as_bytes())?;
         let c = &mut self.cols;
         c.x.push(row.x);
         c.y.push(row.y);
@@ -587,6 +628,76 @@ impl SetsWriter {
     }
 }
 
+/// Poses per chunk: a worker computes a chunk and formats its CSV text.
+const CHUNK: usize = 512;
+
+/// A batch of rows and, per chunk of [`CHUNK`] rows, their CSV text.
+#[derive(Default)]
+struct Batch {
+    start: usize,
+    rows: Vec<Row>,
+    text: Vec<Vec<u8>>,
+}
+
+impl Batch {
+    /// Sizes the batch for poses `start .. start + n`, keeping the buffers.
+    fn reset(&mut self, start: usize, n: usize) {
+        self.start = start;
+        self.rows.resize(
+            n,
+            Row {
+                x: 0.0,
+                y: 0.0,
+                phi: 0.0,
+                r: PoseResult::default(),
+            },
+        );
+        self.text.resize_with(n.div_ceil(CHUNK), Vec::new);
+    }
+
+    /// Hands the rows and text to the writers, in grid order.
+    fn write<const M: usize>(
+        &self,
+        sweep: &Sweep<M>,
+        w: &mut Writers,
+        mut sets: Option<&mut SetsWriter>,
+    ) -> Result<()> {
+        for (c, (rows, text)) in self.rows.chunks(CHUNK).zip(&self.text).enumerate() {
+            let s = self.start + c * CHUNK;
+            w.push_formatted(s, rows, text)?;
+            if let Some(sw) = sets.as_deref_mut() {
+                for p in s..s + rows.len() {
+                    sw.write(sweep, p)?;
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Computes the chunk of poses `start .. start + rows.len()` (at most [`CHUNK`]) into
+/// `rows` and their CSV lines into `text`.
+fn fill_chunk<const M: usize>(
+    sweep: &Sweep<M>,
+    start: usize,
+    rows: &mut [Row],
+    text: &mut Vec<u8>,
+    limits: bool,
+) -> Result<(), parafault::map::MapError> {
+    let mut res = [PoseResult::default(); CHUNK];
+    let res = &mut res[..rows.len()];
+    sweep.evaluate_into(start, res)?;
+    let phi = sweep.options().fixed[M - 1];
+    let mut fmt = RowText::new(limits);
+    text.clear();
+    for (k, (row, r)) in rows.iter_mut().zip(res.iter()).enumerate() {
+        let (x, y) = sweep.grid().point(start + k);
+        *row = Row { x, y, phi, r: *r };
+        fmt.format(row, text);
+    }
+    Ok(())
+}
+
 /// Computes poses `range` on `threads` threads and streams them to `w` in order.
 fn compute<const M: usize>(
     sweep: &Sweep<M>,
@@ -597,29 +708,17 @@ fn compute<const M: usize>(
 ) -> Result<()> {
     let mut progress = Progress::new(range.len() as u64, "map");
     let batch = BATCH_PER_THREAD * threads;
-    let row = |p: usize, r: &PoseResult| {
-        let (x, y) = sweep.grid().point(p);
-        Row {
-            x,
-            y,
-            phi: sweep.options().fixed[M - 1],
-            r: *r,
-        }
-    };
+    let limits = sweep.options().limits;
     if threads == 1 {
-        let mut buf = vec![PoseResult::default(); batch.min(range.len())];
+        let mut b = Batch::default();
         let mut s = range.start;
         while s < range.end {
             let n = batch.min(range.end - s);
-            sweep
-                .evaluate_into(s, &mut buf[..n])
-                .map_err(anyhow::Error::new)?;
-            for (k, r) in buf[..n].iter().enumerate() {
-                w.push(s + k, &row(s + k, r))?;
-                if let Some(sw) = sets.as_deref_mut() {
-                    sw.write(sweep, s + k)?;
-                }
+            b.reset(s, n);
+            for (c, (rows, text)) in b.rows.chunks_mut(CHUNK).zip(&mut b.text).enumerate() {
+                fill_chunk(sweep, s + c * CHUNK, rows, text, limits).map_err(anyhow::Error::new)?;
             }
+            b.write(sweep, w, sets.as_deref_mut())?;
             progress.inc(n as u64);
             s += n;
         }
@@ -630,19 +729,15 @@ fn compute<const M: usize>(
         .num_threads(threads)
         .build()
         .context("--threads: cannot start the threads")?;
-    // One thread writes batch k while the pool computes batch k + 1.
+    // The pool computes and formats batch k + 1 while one thread appends batch k to the
+    // files and statistics (in grid order).
     std::thread::scope(|scope| -> Result<()> {
-        let (tx, rx) = std::sync::mpsc::sync_channel::<(usize, Vec<PoseResult>)>(1);
-        let (back_tx, back_rx) = std::sync::mpsc::channel::<Vec<PoseResult>>();
+        let (tx, rx) = std::sync::mpsc::sync_channel::<Batch>(1);
+        let (back_tx, back_rx) = std::sync::mpsc::channel::<Batch>();
         let writer = scope.spawn(move || -> Result<()> {
-            for (s, buf) in rx {
-                for (k, r) in buf.iter().enumerate() {
-                    w.push(s + k, &row(s + k, r))?;
-                    if let Some(sw) = sets.as_deref_mut() {
-                        sw.write(sweep, s + k)?;
-                    }
-                }
-                let _ = back_tx.send(buf);
+            for b in rx {
+                b.write(sweep, w, sets.as_deref_mut())?;
+                let _ = back_tx.send(b);
             }
             Ok(())
         });
@@ -650,13 +745,23 @@ fn compute<const M: usize>(
         let mut result = Ok(());
         while s < range.end {
             let n = batch.min(range.end - s);
-            let mut buf = back_rx.try_recv().unwrap_or_default();
-            buf.resize(n, PoseResult::default());
-            if let Err(e) = pool.install(|| sweep.par_evaluate_into(s, &mut buf, 512)) {
+            let mut b = back_rx.try_recv().unwrap_or_default();
+            b.reset(s, n);
+            let filled = pool.install(|| {
+                use rayon::prelude::*;
+                b.rows
+                    .par_chunks_mut(CHUNK)
+                    .zip(b.text.par_iter_mut())
+                    .enumerate()
+                    .try_for_each(|(c, (rows, text))| {
+                        fill_chunk(sweep, s + c * CHUNK, rows, text, limits)
+                    })
+            });
+            if let Err(e) = filled {
                 result = Err(anyhow::Error::new(e));
                 break;
             }
-            if tx.send((s, buf)).is_err() {
+            if tx.send(b).is_err() {
                 break; // the writer stopped on an error, reported below
             }
             progress.inc(n as u64);
