@@ -30,7 +30,7 @@ pub const RASTER_CELLS: usize = 800;
 /// Rows per parquet row group (and per CSV flush).
 const ROW_GROUP: usize = 65_536;
 /// Poses per batch and thread.
-const BATCH_PER_THREAD: usize = 16_384;
+const BATCH_PER_THREAD: usize = 8_192;
 
 /// Runs the command.
 pub fn run(a: &MapArgs) -> Result<()> {
