@@ -479,7 +479,8 @@ impl Writers {
     }
 }
 
-/// Writes summary.json and the heatmaps next to the finished rows.
+/// Writes summary.json and the heatmaps next to the finished rows (the heatmaps on two
+/// threads when `threads` is at least 2).
 pub fn finish_dir(
     dir: &Path,
     meta: &Value,
@@ -487,12 +488,13 @@ pub fn finish_dir(
     stats: &MapStats,
     legs: &[parafault::leg::Leg],
     grid: &Grid,
+    threads: usize,
 ) -> Result<()> {
     let s = summary(meta, range.start, range.end, stats);
     let text = serde_json::to_string_pretty(&s)? + "\n";
     std::fs::write(dir.join("summary.json"), text).context("cannot write summary.json")?;
     let sets = meta["sets_per_pose"].as_u64().unwrap_or(0) as usize;
-    crate::commands::map_plot::heatmaps(dir, stats, grid, legs, sets)
+    crate::commands::map_plot::heatmaps(dir, stats, grid, legs, sets, threads)
 }
 
 fn run_m<const M: usize>(robot: &Manipulator<M>, a: &MapArgs) -> Result<()> {
@@ -536,7 +538,15 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &MapArgs) -> Result<()> {
             sw.finish()?;
         }
         let stats = w.finish()?;
-        finish_dir(dir, &meta, range.clone(), &stats, robot.legs(), &grid)?;
+        finish_dir(
+            dir,
+            &meta,
+            range.clone(),
+            &stats,
+            robot.legs(),
+            &grid,
+            threads,
+        )?;
         Ok(stats)
     })?;
     let secs = start.elapsed().as_secs_f64();
@@ -730,9 +740,9 @@ fn compute<const M: usize>(
         .build()
         .context("--threads: cannot start the threads")?;
     // The pool computes and formats batch k + 1 while one thread appends batch k to the
-    // files and statistics (in grid order).
+    // files and statistics (in grid order); a rendezvous channel: two batches in memory.
     std::thread::scope(|scope| -> Result<()> {
-        let (tx, rx) = std::sync::mpsc::sync_channel::<Batch>(1);
+        let (tx, rx) = std::sync::mpsc::sync_channel::<Batch>(0);
         let (back_tx, back_rx) = std::sync::mpsc::channel::<Batch>();
         let writer = scope.spawn(move || -> Result<()> {
             for b in rx {

@@ -187,7 +187,7 @@ pub fn run(a: &MapMergeArgs) -> Result<()> {
             }
             out.flush().context("sets.csv")?;
         }
-        finish_dir(dir, &meta, 0..grid.len(), &stats, &legs, &grid)?;
+        finish_dir(dir, &meta, 0..grid.len(), &stats, &legs, &grid, 1)?;
         Ok(stats)
     })?;
     outln!(

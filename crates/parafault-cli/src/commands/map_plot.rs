@@ -33,33 +33,57 @@ fn colour(t: f64) -> RGBColor {
     RGBColor(m(a.0, b.0), m(a.1, b.1), m(a.2, b.2))
 }
 
-/// Writes both heatmaps into `dir`.
-pub fn heatmaps(dir: &Path, s: &MapStats, grid: &Grid, legs: &[Leg], sets: usize) -> Result<()> {
+/// Writes both heatmaps into `dir`, on two threads when `threads` is at least 2.
+pub fn heatmaps(
+    dir: &Path,
+    s: &MapStats,
+    grid: &Grid,
+    legs: &[Leg],
+    sets: usize,
+    threads: usize,
+) -> Result<()> {
     let (lo, hi) = if s.sigma_min.n > 0 && s.sigma_min.min > 0.0 {
         (s.sigma_min.min.log10(), s.sigma_min.max.log10())
     } else {
         (-6.0, 0.0)
     };
-    heatmap(
-        &dir.join("sigma_min.png"),
-        &s.sigma_raster,
-        grid,
-        legs,
-        "worst sigma_min of J_f over single joint failures",
-        "log10 sigma_min (J entries in m and 1)",
-        (lo, hi),
-        true,
-    )?;
-    heatmap(
-        &dir.join("recoverable.png"),
-        &s.n_full_raster,
-        grid,
-        legs,
-        "fully recoverable failure sets per pose",
-        &format!("failure sets fully recovered (of {sets})"),
-        (0.0, sets as f64),
-        false,
-    )
+    let sigma = || {
+        heatmap(
+            &dir.join("sigma_min.png"),
+            &s.sigma_raster,
+            grid,
+            legs,
+            "worst sigma_min of J_f over single joint failures",
+            "log10 sigma_min (J entries in m and 1)",
+            (lo, hi),
+            true,
+        )
+    };
+    let recoverable = || {
+        heatmap(
+            &dir.join("recoverable.png"),
+            &s.n_full_raster,
+            grid,
+            legs,
+            "fully recoverable failure sets per pose",
+            &format!("failure sets fully recovered (of {sets})"),
+            (0.0, sets as f64),
+            false,
+        )
+    };
+    if threads < 2 {
+        sigma()?;
+        return recoverable();
+    }
+    // The two images are independent: drawn on two threads.
+    std::thread::scope(|scope| {
+        let other = scope.spawn(sigma);
+        let r = recoverable();
+        other
+            .join()
+            .map_err(|_| anyhow!("the drawing thread panicked"))?
+            .and(r)
+    })
 }
 
 #[allow(clippy::too_many_arguments)]
