@@ -202,9 +202,10 @@ pub struct MapArgs {
     #[arg(long, allow_hyphen_values = true, value_name = "z=..,roll=..,pitch=..")]
     pub fix: Option<String>,
     /// Required platform twist at P in the base frame: planar VX,VY,WZ (m/s, rad/s);
-    /// spatial VX,VY,VZ,WX,WY,WZ.
+    /// spatial VX,VY,VZ,WX,WY,WZ. Without it a failure set counts as fully recoverable
+    /// when J_f keeps full rank (every twist recoverable).
     #[arg(long, allow_hyphen_values = true, value_name = "VX,VY,WZ")]
-    pub twist: String,
+    pub twist: Option<String>,
     /// Largest number of jammed joints per failure set (all sets of 1..=K joints per leg).
     #[arg(long, default_value_t = 2, value_name = "K")]
     pub failures: usize,

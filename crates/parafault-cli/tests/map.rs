@@ -427,3 +427,52 @@ fn per_set_rows_equal_inspect_and_merge() {
         assert!(read(&whole.join(f)) == read(&merged.join(f)), "{f} differs");
     }
 }
+
+#[test]
+fn without_twist_the_map_counts_full_rank_sets_and_limits_need_a_twist() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("m");
+    let o = bin()
+        .args([
+            "map",
+            "paper-3prpr",
+            "--x",
+            "-1:1:5",
+            "--y",
+            "-1:1:4",
+            "--phi",
+            "-30",
+            "--out",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let summary: serde_json::Value =
+        serde_json::from_slice(&read(&out.join("summary.json"))).unwrap();
+    assert!(summary["twist"].is_null());
+    let csv = String::from_utf8(read(&out.join("map.csv"))).unwrap();
+    // Away from singular poses every single jam of the 3-PRPR keeps rank 3, no pair does.
+    for line in csv.lines().skip(1) {
+        let n_full: u32 = line.split(',').nth(6).unwrap().parse().unwrap();
+        assert_eq!(n_full, 12, "{line}");
+    }
+    let o = bin()
+        .args([
+            "map",
+            "paper-3prpr",
+            "--x",
+            "-1:1:5",
+            "--y",
+            "-1:1:4",
+            "--limits",
+            "--out",
+        ])
+        .arg(dir.path().join("n"))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("--limits needs --twist"), "{err}");
+    assert_eq!(err.trim_end().lines().count(), 1);
+}

@@ -340,3 +340,40 @@ fn limited_counts_equal_the_library_per_pose() {
         "the limit of 1.5 m/s on l should bind somewhere"
     );
 }
+
+#[test]
+fn without_a_twist_full_means_rank_m_for_every_twist() {
+    // `map` without --twist: a set is fully recoverable for every twist exactly when J_f
+    // keeps rank 3. Reference: the ranks of singularity::inspect (no twist) at each pose,
+    // on a grid that crosses the singular column near x = -0.12 m.
+    let r = robot("paper-3prpr");
+    let grid = Grid {
+        x: Axis::new(-0.2, 0.0, 11).unwrap(),
+        y: Axis::new(-1.0, 1.0, 5).unwrap(),
+    };
+    let mut o = w1_options(true);
+    o.any_twist = true;
+    let sweep = Sweep::new(&r, grid, o.clone()).unwrap();
+    for p in 0..grid.len() {
+        let (x, y) = grid.point(p);
+        let pose = r.pose(&Vector3::new(x, y, (-30.0f64).to_radians()));
+        let config = r.inverse_kinematics(&pose, &[], None).unwrap();
+        let ins = inspect(&r, &config, None, 2).unwrap();
+        let mut n_full = 0;
+        for l in &ins.legs {
+            for m in &l.failures {
+                n_full += (m.rank == 3) as u32;
+            }
+        }
+        assert_eq!(
+            sweep.evaluate(p).unwrap().n_full,
+            n_full,
+            "pose {p} ({x}, {y})"
+        );
+    }
+    // Pairs of jams always leave rank 2 in a 4-joint leg: at most the 12 singles count.
+    assert!(sweep.evaluate(0).unwrap().n_full <= 12);
+    // The recovery within limits needs a twist to scale.
+    o.limits = true;
+    assert!(Sweep::new(&r, grid, o).is_err());
+}

@@ -125,7 +125,8 @@ pub fn metadata<const M: usize>(
         },
         "fixed_coordinates": o.fixed.iter().copied().collect::<Vec<f64>>(),
         "phi_rad": o.fixed[M - 1],
-        "twist": o.twist.iter().copied().collect::<Vec<f64>>(),
+        "twist": if o.any_twist { serde_json::Value::Null } else { serde_json::json!(o.twist.iter().copied().collect::<Vec<f64>>()) },
+        "verdict_rule": if o.any_twist { "rank J_f = m (every twist)" } else { "V_perp = 0 for the twist (eq. 14-15)" },
         "max_failures": o.max_failures,
         "failure_mode": "jam",
         "sets_per_pose": sweep.sets_per_pose(),
@@ -502,11 +503,23 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &MapArgs) -> Result<()> {
         x: axis("--x", &a.x)?,
         y: axis("--y", &a.y)?,
     };
-    let twist = input::twist::<M>("--twist", &a.twist)?;
+    let twist = match &a.twist {
+        Some(t) => Some(input::twist::<M>("--twist", t)?),
+        None if a.limits => {
+            return Err(bad(
+                "--limits needs --twist: the recovery within limits scales a required twist",
+            ))
+        }
+        None => None,
+    };
     if a.failures == 0 {
         return Err(bad("--failures: must be at least 1"));
     }
-    let mut opts = MapOptions::new(twist, fixed_coords::<M>(a)?);
+    let mut opts = MapOptions::new(
+        twist.unwrap_or_else(parafault::screw::Twist::<M>::zeros),
+        fixed_coords::<M>(a)?,
+    );
+    opts.any_twist = twist.is_none();
     opts.max_failures = a.failures;
     opts.limits = a.limits;
     let shard = a

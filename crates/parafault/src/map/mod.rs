@@ -74,6 +74,9 @@ pub enum MapError {
         /// Its joints.
         joints: usize,
     },
+    /// The recovery within limits scales a required twist: it needs one.
+    #[error("the recovery within joint velocity limits needs a required twist")]
+    LimitsNeedTwist,
     /// A non-finite twist or fixed pose coordinate.
     #[error("non-finite value in {0}")]
     NonFinite(&'static str),
@@ -119,6 +122,10 @@ pub struct MapOptions<const M: usize> {
     /// Also evaluate the recovery within joint velocity limits (slow: the library's
     /// iterative optimum for every set). Default false.
     pub limits: bool,
+    /// No required twist: a failure set counts as fully recoverable when `J_f` keeps rank
+    /// `M`, i.e. for every twist (`V_perp = 0` for all `V`, eq. 15); `twist` is then
+    /// ignored. Default false. Cannot go with `limits`, which needs a twist to scale.
+    pub any_twist: bool,
 }
 
 impl<const M: usize> MapOptions<M> {
@@ -131,6 +138,7 @@ impl<const M: usize> MapOptions<M> {
             svd_switch: 1e-6,
             fast: true,
             limits: false,
+            any_twist: false,
         }
     }
 }
@@ -217,6 +225,9 @@ impl<'a, const M: usize> Sweep<'a, M> {
         if opts.max_failures == 0 {
             return Err(MapError::BadFailureCount(0));
         }
+        if opts.limits && opts.any_twist {
+            return Err(MapError::LimitsNeedTwist);
+        }
         if opts.twist.iter().any(|x| !x.is_finite()) {
             return Err(MapError::NonFinite("the twist"));
         }
@@ -285,6 +296,23 @@ impl<'a, const M: usize> Sweep<'a, M> {
     /// closed form hands to the SVD come last); returns whether the pose is reachable
     /// (nothing is handed on when it is not).
     pub fn visit(&self, p: usize, f: &mut impl FnMut(SetResult)) -> Result<bool, MapError> {
+        if self.opts.any_twist {
+            // Full for every twist exactly when J_f keeps rank M (eq. 15 for all V).
+            let mut g = |r: SetResult| {
+                let verdict = if usize::from(r.rank) == M {
+                    Verdict::Full
+                } else {
+                    Verdict::Partial
+                };
+                f(SetResult { verdict, ..r })
+            };
+            return self.visit_sets(p, &mut g);
+        }
+        self.visit_sets(p, f)
+    }
+
+    /// [`Sweep::visit`] with the verdicts for the required twist.
+    fn visit_sets(&self, p: usize, f: &mut impl FnMut(SetResult)) -> Result<bool, MapError> {
         let c = self.coords(p);
         // Reachability first: no set is reported for a pose some leg cannot reach.
         let mut fast_cols: [Option<kernel::LegState>; 8] = [None; 8];
