@@ -47,13 +47,14 @@ pub fn failures(
         } else {
             input::number("--fail", v, &format!("actual velocity in {unit}, or jam"))?
         };
-        let slot = match out.iter().position(|(x, _)| *x == l) {
-            Some(i) => &mut out[i].1,
+        let i = match out.iter().position(|(x, _)| *x == l) {
+            Some(i) => i,
             None => {
                 out.push((l, Vec::new()));
-                &mut out.last_mut().expect("just pushed").1
+                out.len() - 1
             }
         };
+        let slot = &mut out[i].1;
         if slot.iter().any(|g| g.joint == joint) {
             return Err(bad(format!(
                 "--fail: joint {} of leg {} is given twice",
