@@ -275,6 +275,14 @@ fn syntax_fix(message: &str) -> &'static str {
     }
 }
 
+/// Origin, position range and velocity limit of a joint entry, checked.
+struct Placement {
+    origin: Vector3<f64>,
+    min: Option<f64>,
+    max: Option<f64>,
+    velocity_limit: Option<VelocityLimit>,
+}
+
 struct Builder<'a> {
     file: &'a str,
 }
@@ -571,18 +579,12 @@ impl Builder<'_> {
             .name
             .clone()
             .unwrap_or_else(|| default_prefix.to_string());
-        let origin = match &jf.origin {
-            Some(o) => self.vector(&jkey("origin"), o, dim)?,
-            None => Vector3::zeros(),
-        };
-        let min = jf.min.map(|x| self.finite(&jkey("min"), x)).transpose()?;
-        let max = jf.max.map(|x| self.finite(&jkey("max"), x)).transpose()?;
-        if let (Some(lo), Some(hi)) = (min, max) {
-            if lo > hi {
-                return Err(self.err(jkey("min"), format!("min {lo} is above max {hi}")));
-            }
-        }
-        let velocity_limit = self.velocity_limit(jkey, &jf.velocity_limit)?;
+        let Placement {
+            origin,
+            min,
+            max,
+            velocity_limit,
+        } = self.placement(jkey, jf, dim)?;
         Ok(units
             .into_iter()
             .enumerate()
@@ -639,19 +641,13 @@ impl Builder<'_> {
         let Some(axis) = Unit::try_new(axis, 1e-12) else {
             return Err(self.err(jkey("axis"), "the axis has zero length"));
         };
-        let origin = match &jf.origin {
-            Some(o) => self.vector(&jkey("origin"), o, dim)?,
-            None => Vector3::zeros(),
-        };
+        let Placement {
+            origin,
+            min,
+            max,
+            velocity_limit,
+        } = self.placement(jkey, jf, dim)?;
         let home = self.finite(&jkey("home"), jf.home.unwrap_or(0.0))?;
-        let min = jf.min.map(|x| self.finite(&jkey("min"), x)).transpose()?;
-        let max = jf.max.map(|x| self.finite(&jkey("max"), x)).transpose()?;
-        if let (Some(lo), Some(hi)) = (min, max) {
-            if lo > hi {
-                return Err(self.err(jkey("min"), format!("min {lo} is above max {hi}")));
-            }
-        }
-        let velocity_limit = self.velocity_limit(jkey, &jf.velocity_limit)?;
         let Some(name) = jf.name.clone() else {
             return Err(self.err(
                 jkey("name"),
@@ -675,6 +671,34 @@ impl Builder<'_> {
             velocity_limit,
         })
     }
+    /// The keys every joint entry shares, checked: `origin` (default 0), the position
+    /// range `min <= max` and `velocity_limit`.
+    fn placement(
+        &self,
+        jkey: &dyn Fn(&str) -> String,
+        jf: &JointFile,
+        dim: usize,
+    ) -> Result<Placement, ModelError> {
+        let origin = match &jf.origin {
+            Some(o) => self.vector(&jkey("origin"), o, dim)?,
+            None => Vector3::zeros(),
+        };
+        let min = jf.min.map(|x| self.finite(&jkey("min"), x)).transpose()?;
+        let max = jf.max.map(|x| self.finite(&jkey("max"), x)).transpose()?;
+        if let (Some(lo), Some(hi)) = (min, max) {
+            if lo > hi {
+                return Err(self.err(jkey("min"), format!("min {lo} is above max {hi}")));
+            }
+        }
+        let velocity_limit = self.velocity_limit(jkey, &jf.velocity_limit)?;
+        Ok(Placement {
+            origin,
+            min,
+            max,
+            velocity_limit,
+        })
+    }
+
     fn velocity_limit(
         &self,
         jkey: &dyn Fn(&str) -> String,
