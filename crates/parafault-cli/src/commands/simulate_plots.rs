@@ -11,6 +11,22 @@ use parafault::nalgebra::DVector;
 use parafault::sim::{Controller, Path, Sample, Trajectory};
 use plotters::prelude::*;
 
+/// The legend box every plot here uses: white, framed, at `position`, text of `size` px.
+fn legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    position: SeriesLabelPosition,
+    size: u32,
+) -> Result<()> {
+    chart
+        .configure_series_labels()
+        .position(position)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", size))
+        .draw()
+        .map_err(pe)
+}
+
 fn pe<E: std::fmt::Display>(e: E) -> anyhow::Error {
     anyhow!("plotting failed: {e}")
 }
@@ -313,14 +329,7 @@ fn draw_path<DB: DrawingBackend, const M: usize>(
                 .legend(|(x, y)| Circle::new((x + 10, y), 5, BLACK.stroke_width(2)));
         }
         if whole {
-            chart
-                .configure_series_labels()
-                .position(SeriesLabelPosition::UpperLeft)
-                .background_style(WHITE.mix(0.85))
-                .border_style(BLACK)
-                .label_font(("sans-serif", 15))
-                .draw()
-                .map_err(pe)?;
+            legend(&mut chart, SeriesLabelPosition::UpperLeft, 15)?;
         }
     }
     root.present().map_err(pe)?;
@@ -411,14 +420,7 @@ pub fn errors_png<const M: usize>(
                     PathElement::new(vec![(x, y), (x + 20, y)], col.stroke_width(3))
                 });
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperLeft)
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .label_font(("sans-serif", 15))
-            .draw()
-            .map_err(pe)?;
+        legend(&mut chart, SeriesLabelPosition::UpperLeft, 15)?;
     }
     root.present().map_err(pe)?;
     Ok(())
@@ -560,14 +562,7 @@ pub fn joints_png<const M: usize>(
                     }
                 }
             }
-            chart
-                .configure_series_labels()
-                .position(SeriesLabelPosition::UpperRight)
-                .background_style(WHITE.mix(0.85))
-                .border_style(BLACK)
-                .label_font(("sans-serif", 12))
-                .draw()
-                .map_err(pe)?;
+            legend(&mut chart, SeriesLabelPosition::UpperRight, 12)?;
         }
     }
     root.present().map_err(pe)?;
