@@ -352,7 +352,7 @@ fn without_a_twist_full_means_rank_m_for_every_twist() {
         y: Axis::new(-1.0, 1.0, 5).unwrap(),
     };
     let mut o = w1_options(true);
-    o.any_twist = true;
+    o.twist = None;
     let sweep = Sweep::new(&r, grid, o.clone()).unwrap();
     for p in 0..grid.len() {
         let (x, y) = grid.point(p);

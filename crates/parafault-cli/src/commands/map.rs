@@ -125,8 +125,8 @@ pub fn metadata<const M: usize>(
         },
         "fixed_coordinates": o.fixed.iter().copied().collect::<Vec<f64>>(),
         "phi_rad": o.fixed[M - 1],
-        "twist": if o.any_twist { serde_json::Value::Null } else { serde_json::json!(o.twist.iter().copied().collect::<Vec<f64>>()) },
-        "verdict_rule": if o.any_twist { "rank J_f = m (every twist)" } else { "V_perp = 0 for the twist (eq. 14-15)" },
+        "twist": o.twist.map(|v| v.iter().copied().collect::<Vec<f64>>()),
+        "verdict_rule": if o.twist.is_none() { "rank J_f = m (every twist)" } else { "V_perp = 0 for the twist (eq. 14-15)" },
         "max_failures": o.max_failures,
         "failure_mode": "jam",
         "sets_per_pose": sweep.sets_per_pose(),
@@ -519,7 +519,7 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &MapArgs) -> Result<()> {
         twist.unwrap_or_else(parafault::screw::Twist::<M>::zeros),
         fixed_coords::<M>(a)?,
     );
-    opts.any_twist = twist.is_none();
+    opts.twist = twist;
     opts.max_failures = a.failures;
     opts.limits = a.limits;
     let shard = a

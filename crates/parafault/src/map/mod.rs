@@ -105,8 +105,10 @@ pub enum MapError {
 /// What a map computes, besides the grid.
 #[derive(Clone, Debug, PartialEq)]
 pub struct MapOptions<const M: usize> {
-    /// Required platform twist `V` at P in the base frame (m/s, rad/s).
-    pub twist: Twist<M>,
+    /// Required platform twist `V` at P in the base frame (m/s, rad/s). `None`: a failure
+    /// set counts as fully recoverable when `J_f` keeps rank `M`, i.e. for every twist
+    /// (`V_perp = 0` for all `V`, eq. 15); cannot go with `limits`, which scales a twist.
+    pub twist: Option<Twist<M>>,
     /// Largest number of jammed joints in a failure set (`K`, at least 1; default 2).
     pub max_failures: usize,
     /// Task coordinates of every pose (see [`crate::screw::pose_from_coords`]);
@@ -122,23 +124,18 @@ pub struct MapOptions<const M: usize> {
     /// Also evaluate the recovery within joint velocity limits (slow: the library's
     /// iterative optimum for every set). Default false.
     pub limits: bool,
-    /// No required twist: a failure set counts as fully recoverable when `J_f` keeps rank
-    /// `M`, i.e. for every twist (`V_perp = 0` for all `V`, eq. 15); `twist` is then
-    /// ignored. Default false. Cannot go with `limits`, which needs a twist to scale.
-    pub any_twist: bool,
 }
 
 impl<const M: usize> MapOptions<M> {
     /// Options with the defaults: `K = 2`, `svd_switch = 1e-6`, fast kernel on.
     pub fn new(twist: Twist<M>, fixed: SVector<f64, M>) -> Self {
         MapOptions {
-            twist,
+            twist: Some(twist),
             max_failures: 2,
             fixed,
             svd_switch: 1e-6,
             fast: true,
             limits: false,
-            any_twist: false,
         }
     }
 }
@@ -225,10 +222,10 @@ impl<'a, const M: usize> Sweep<'a, M> {
         if opts.max_failures == 0 {
             return Err(MapError::BadFailureCount(0));
         }
-        if opts.limits && opts.any_twist {
+        if opts.limits && opts.twist.is_none() {
             return Err(MapError::LimitsNeedTwist);
         }
-        if opts.twist.iter().any(|x| !x.is_finite()) {
+        if opts.twist.iter().flatten().any(|x| !x.is_finite()) {
             return Err(MapError::NonFinite("the twist"));
         }
         if opts.fixed.iter().any(|x| !x.is_finite()) {
@@ -292,11 +289,16 @@ impl<'a, const M: usize> Sweep<'a, M> {
         c
     }
 
+    /// The required twist; zero without one, whose verdicts [`Sweep::visit`] replaces.
+    fn twist(&self) -> Twist<M> {
+        self.opts.twist.unwrap_or_else(Twist::<M>::zeros)
+    }
+
     /// Every failure set at pose `p`, handed to `f` leg by leg (within a leg, sets the
     /// closed form hands to the SVD come last); returns whether the pose is reachable
     /// (nothing is handed on when it is not).
     pub fn visit(&self, p: usize, f: &mut impl FnMut(SetResult)) -> Result<bool, MapError> {
-        if self.opts.any_twist {
+        if self.opts.twist.is_none() {
             // Full for every twist exactly when J_f keeps rank M (eq. 15 for all V).
             let mut g = |r: SetResult| {
                 let verdict = if usize::from(r.rank) == M {
@@ -340,7 +342,7 @@ impl<'a, const M: usize> Sweep<'a, M> {
                 let mut n_pending = 0;
                 let done = kernel::eval_sets(
                     s,
-                    &Twist::<3>::from_fn(|r, _| self.opts.twist[r]),
+                    &Twist::<3>::from_fn(|r, _| self.twist()[r]),
                     sets,
                     tol,
                     self.opts.svd_switch,
@@ -397,7 +399,7 @@ impl<'a, const M: usize> Sweep<'a, M> {
             leg: i + 1,
             source,
         };
-        let v = &self.opts.twist;
+        let v = &self.twist();
         let tol = &self.robot.tolerances;
         let emit = |m: &FailureMeasure, f: &mut dyn FnMut(SetResult)| {
             f(SetResult {
@@ -451,22 +453,16 @@ impl<'a, const M: usize> Sweep<'a, M> {
                 },
             };
             let limits: Vec<_> = leg.joints.iter().map(|jt| jt.velocity_limit).collect();
-            let sets = limited_failures(
-                &j,
-                self.opts.max_failures,
-                &self.opts.twist,
-                &limits,
-                &ropts,
-            )
-            .map_err(|source| MapError::Limits {
-                pose: p,
-                leg: i + 1,
-                source,
-            })?;
+            let sets = limited_failures(&j, self.opts.max_failures, &self.twist(), &limits, &ropts)
+                .map_err(|source| MapError::Limits {
+                    pose: p,
+                    leg: i + 1,
+                    source,
+                })?;
             let unlimited = failure_measures(
                 &j,
                 self.opts.max_failures,
-                Some(&self.opts.twist),
+                Some(&self.twist()),
                 &self.robot.tolerances,
             )
             .map_err(|source| MapError::Measure {
