@@ -4,15 +4,28 @@ use parafault::nalgebra::{Dim, Matrix, RawStorage};
 use serde_json::{json, Value};
 
 /// `println!` that ends the process quietly when stdout is closed (`parafault ... | head`)
-/// instead of panicking on the broken pipe.
+/// instead of panicking on the broken pipe; any other write error (a full disk,
+/// `> /dev/full`) ends it with exit code 1 and a message, so that no truncated result
+/// passes for a whole one.
 #[macro_export]
 macro_rules! outln {
     ($($arg:tt)*) => {{
         use std::io::Write as _;
-        if writeln!(std::io::stdout(), $($arg)*).is_err() {
-            std::process::exit(0);
+        let mut out = std::io::stdout().lock();
+        if let Err(e) = writeln!(out, $($arg)*).and_then(|()| out.flush()) {
+            $crate::output::stdout_failed(e);
         }
     }};
+}
+
+/// Ends the process after a failed write to stdout: quietly (code 0) for a closed pipe,
+/// with a message and code 1 for anything else.
+pub fn stdout_failed(e: std::io::Error) -> ! {
+    if e.kind() == std::io::ErrorKind::BrokenPipe {
+        std::process::exit(0);
+    }
+    eprintln!("error: cannot write to standard output: {e}");
+    std::process::exit(1);
 }
 
 /// Width of a number column in the text tables.
