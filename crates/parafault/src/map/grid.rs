@@ -16,10 +16,19 @@ pub struct Axis {
 }
 
 impl Axis {
-    /// Checks the axis: finite ends, `min <= max`, `n >= 1`, `min = max` only when `n = 1`.
+    /// Checks the axis: finite ends and a finite span `max - min` (`-1e308:1e308` would
+    /// overflow to inf and give NaN points), `min <= max`, `n >= 1`, `min = max` only when
+    /// `n = 1`.
+    ///
+    /// # Errors
+    /// [`MapError::BadAxis`] when any of these fails.
     pub fn new(min: f64, max: f64, n: usize) -> Result<Self, MapError> {
-        let ok =
-            min.is_finite() && max.is_finite() && n >= 1 && min <= max && (n == 1 || min < max);
+        let ok = min.is_finite()
+            && max.is_finite()
+            && (max - min).is_finite()
+            && n >= 1
+            && min <= max
+            && (n == 1 || min < max);
         if !ok {
             return Err(MapError::BadAxis { min, max, n });
         }
@@ -117,6 +126,15 @@ mod tests {
         assert!(Axis::new(1.0, 0.0, 3).is_err());
         assert!(Axis::new(0.0, 0.0, 3).is_err());
         assert!(Axis::new(0.0, 1.0, 0).is_err());
+    }
+
+    #[test]
+    fn an_axis_whose_span_overflows_is_refused() {
+        // Regression: -1e308:1e308 made the step inf, the points NaN and the heatmap's
+        // tick computation loop forever.
+        assert!(Axis::new(-1e308, 1e308, 2).is_err());
+        assert!(Axis::new(-f64::MAX, f64::MAX, 3).is_err());
+        assert!(Axis::new(-1e307, 1e307, 3).is_ok());
     }
 
     #[test]
