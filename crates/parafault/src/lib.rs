@@ -28,6 +28,8 @@
 //! assert!((r.v_f[0] - 5.086).abs() < 1e-3);
 //! ```
 
+#![deny(missing_docs)]
+
 pub mod failure;
 pub mod ik;
 pub mod joint;
