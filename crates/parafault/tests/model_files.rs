@@ -438,3 +438,30 @@ proptest! {
         exercise(&out.into_iter().collect::<String>());
     }
 }
+
+/// The built-in models live inside the crate (`crates/parafault/models/`, so that `cargo
+/// package` includes them); the repository's `models/` holds the user-facing copies. The
+/// two folders hold the same files, byte for byte, and every built-in is one of them.
+#[test]
+fn builtin_models_equal_the_repository_copies() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models");
+    let mut files: Vec<String> = std::fs::read_dir(&root)
+        .expect("the repository's models/ folder")
+        .filter_map(|e| e.ok())
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".toml"))
+        .collect();
+    files.sort();
+    let mut names: Vec<String> = builtin_names().iter().map(|n| format!("{n}.toml")).collect();
+    names.sort();
+    assert_eq!(files, names, "models/ and the built-ins list different files");
+    for name in builtin_names() {
+        let user = std::fs::read_to_string(root.join(format!("{name}.toml")))
+            .expect("a user-facing model file");
+        assert_eq!(
+            builtin(name),
+            Some(user.as_str()),
+            "models/{name}.toml differs from crates/parafault/models/{name}.toml"
+        );
+    }
+}

@@ -1,28 +1,30 @@
-//! The built-in models, kept as TOML files under `models/` and loaded by the same code
-//! as any model file.
+//! The built-in models, kept as TOML files under `crates/parafault/models/` (inside the
+//! crate, so that it packages; the repository's `models/` holds the same files for users,
+//! byte for byte, checked by `tests/model_files.rs`) and loaded by the same code as any
+//! model file.
 
 /// (name, TOML text) of every built-in model.
 pub const BUILTINS: &[(&str, &str)] = &[
     (
         "paper-3prpr",
-        include_str!("../../../../models/paper-3prpr.toml"),
+        include_str!("../../models/paper-3prpr.toml"),
     ),
     (
         "paper-3rpr",
-        include_str!("../../../../models/paper-3rpr.toml"),
+        include_str!("../../models/paper-3rpr.toml"),
     ),
-    ("3rrr", include_str!("../../../../models/3rrr.toml")),
+    ("3rrr", include_str!("../../models/3rrr.toml")),
     (
         "stewart-6ups",
-        include_str!("../../../../models/stewart-6ups.toml"),
+        include_str!("../../models/stewart-6ups.toml"),
     ),
     (
         "redundant-6pups",
-        include_str!("../../../../models/redundant-6pups.toml"),
+        include_str!("../../models/redundant-6pups.toml"),
     ),
     (
         "paper-3prpr-in-space",
-        include_str!("../../../../models/paper-3prpr-in-space.toml"),
+        include_str!("../../models/paper-3prpr-in-space.toml"),
     ),
 ];
 
