@@ -9,14 +9,13 @@
 //! `platform_point` (m, platform frame). The Jacobian columns are the joint screws at P in
 //! the base frame, so that `V = J q_dot` (eq. 3).
 
-use nalgebra::{Const, DMatrix, DVector, Dyn, Isometry3, OMatrix, Translation3, UnitQuaternion};
+use nalgebra::{Const, DVector, Dyn, Isometry3, OMatrix, Translation3, UnitQuaternion};
 use nalgebra::{Matrix6xX, Vector3};
 use thiserror::Error;
 
 use crate::joint::{Joint, JointKind};
-use crate::linalg::{pinv, Tolerances};
 use crate::screw::{
-    pose_error, prismatic_screw, revolute_screw, task_components, wrap_angle, Pose,
+    prismatic_screw, revolute_screw, task_components, Pose,
 };
 
 /// The `M x l` Jacobian of a leg with `l` joints: column k is the screw of joint k at P in
@@ -145,7 +144,7 @@ impl Leg {
         DVector::from_iterator(self.len(), self.joints.iter().map(|j| j.home))
     }
 
-    fn check_len(&self, leg: usize, q: &[f64]) -> Result<(), KinematicsError> {
+    pub(crate) fn check_len(&self, leg: usize, q: &[f64]) -> Result<(), KinematicsError> {
         if q.len() != self.len() {
             return Err(KinematicsError::WrongLength {
                 leg: leg + 1,
@@ -208,185 +207,6 @@ impl Leg {
     pub fn jacobian<const M: usize>(&self, q: &[f64]) -> LegJacobian<M> {
         let j6 = self.jacobian6_from(&self.frames(q));
         select_rows::<M>(&j6)
-    }
-
-    /// Inverse kinematics: joint values that put the platform at `target` through this leg.
-    ///
-    /// Redundant joints are held at `fixed[k]` when given, at their home value otherwise.
-    /// Spatial tasks (`m = 6`) on legs of the UPS layout (after held joints) are solved in
-    /// closed form ([`crate::ik`]); every other leg by Newton steps `dq = J_free^+ e`
-    /// (SVD pseudo-inverse with the rank tolerance, halving the step while the pose error
-    /// grows; see [`Leg::inverse_newton`]). The first seed is `seed` (or the home
-    /// configuration); further seeds turn free revolute joints by pi. The assembly branch
-    /// is the first solution found whose joints all lie in their ranges (for the closed
-    /// form: the branch nearest the seed): the home configuration and the ranges of the
-    /// model choose it. Revolute values are wrapped to (-pi, pi]. `leg` is the leg's index
-    /// (for errors). No seed converging is an error carrying the smallest residual:
-    /// [`KinematicsError::NotConverged`] if that seed ran out of iterations,
-    /// [`KinematicsError::Unreachable`] if it stalled.
-    pub fn inverse(
-        &self,
-        leg: usize,
-        target: &Pose,
-        m: usize,
-        fixed: &[Option<f64>],
-        seed: Option<&[f64]>,
-        tol: &Tolerances,
-    ) -> Result<DVector<f64>, KinematicsError> {
-        self.inverse_with(leg, target, m, fixed, seed, tol, true)
-    }
-
-    /// [`Leg::inverse`] by Newton iterations only, for every layout (the general path;
-    /// the closed form of [`crate::ik`] is not tried). Same arguments and result.
-    pub fn inverse_newton(
-        &self,
-        leg: usize,
-        target: &Pose,
-        m: usize,
-        fixed: &[Option<f64>],
-        seed: Option<&[f64]>,
-        tol: &Tolerances,
-    ) -> Result<DVector<f64>, KinematicsError> {
-        self.inverse_with(leg, target, m, fixed, seed, tol, false)
-    }
-
-    #[allow(clippy::too_many_arguments)]
-    fn inverse_with(
-        &self,
-        leg: usize,
-        target: &Pose,
-        m: usize,
-        fixed: &[Option<f64>],
-        seed: Option<&[f64]>,
-        tol: &Tolerances,
-        closed_form: bool,
-    ) -> Result<DVector<f64>, KinematicsError> {
-        let comps = task_components(m).unwrap_or(&[0, 1, 2, 3, 4, 5]);
-        let n = self.len();
-        let mut q0: Vec<f64> = match seed {
-            Some(s) => {
-                self.check_len(leg, s)?;
-                s.to_vec()
-            }
-            None => self.joints.iter().map(|j| j.home).collect(),
-        };
-        for (k, j) in self.joints.iter().enumerate() {
-            if j.redundant {
-                q0[k] = fixed.get(k).copied().flatten().unwrap_or(j.home);
-            }
-        }
-        if q0.iter().any(|x| !x.is_finite()) {
-            return Err(KinematicsError::NonFinite {
-                what: "joint values",
-            });
-        }
-        if m == 6 && closed_form {
-            if let Some(r) = crate::ik::closed_form(self, leg, target, &q0, tol) {
-                return r;
-            }
-        }
-        let free: Vec<usize> = (0..n).filter(|&k| !self.joints[k].redundant).collect();
-        let flippable: Vec<usize> = free
-            .iter()
-            .copied()
-            .filter(|&k| self.joints[k].kind == JointKind::Revolute)
-            .take(4)
-            .collect();
-        let mut best_residual = f64::INFINITY;
-        let mut best_exhausted = false;
-        let mut out_of_range: Option<KinematicsError> = None;
-        for mask in 0u32..(1u32 << flippable.len()) {
-            let mut q = q0.clone();
-            for (b, &k) in flippable.iter().enumerate() {
-                if mask & (1 << b) != 0 {
-                    q[k] += std::f64::consts::PI;
-                }
-            }
-            let (residual, exhausted) = self.polish(&mut q, target, comps, &free, tol);
-            if residual < best_residual {
-                best_residual = residual;
-                best_exhausted = exhausted;
-            }
-            if residual > tol.ik_residual {
-                continue;
-            }
-            for (k, j) in self.joints.iter().enumerate() {
-                if j.kind == JointKind::Revolute {
-                    q[k] = wrap_angle(q[k]);
-                }
-            }
-            match self.range_violation(leg, &q) {
-                None => return Ok(DVector::from_vec(q)),
-                Some(e) => {
-                    out_of_range.get_or_insert(e);
-                }
-            }
-        }
-        Err(out_of_range.unwrap_or(if best_exhausted {
-            KinematicsError::NotConverged {
-                leg: leg + 1,
-                iterations: tol.ik_max_iterations,
-                residual: best_residual,
-            }
-        } else {
-            KinematicsError::Unreachable {
-                leg: leg + 1,
-                residual: best_residual,
-            }
-        }))
-    }
-
-    fn residual(&self, q: &[f64], target: &Pose, comps: &[usize]) -> (f64, DVector<f64>) {
-        let e6 = pose_error(target, &self.forward(q));
-        let e = DVector::from_iterator(comps.len(), comps.iter().map(|&c| e6[c]));
-        (e.amax(), e)
-    }
-
-    /// Newton iterations on the joints `free` (indices) towards `target`, over the pose
-    /// error components `comps` (indices of `[v; w]`); returns the final max-norm residual
-    /// (m and rad) and whether the iterations ran out (`Tolerances::ik_max_iterations`)
-    /// while still improving.
-    pub(crate) fn polish(
-        &self,
-        q: &mut [f64],
-        target: &Pose,
-        comps: &[usize],
-        free: &[usize],
-        tol: &Tolerances,
-    ) -> (f64, bool) {
-        let (mut r, mut e) = self.residual(q, target, comps);
-        for _ in 0..tol.ik_max_iterations {
-            if r <= tol.ik_residual || !r.is_finite() {
-                return (r, false);
-            }
-            let j6 = self.jacobian6_from(&self.frames(q));
-            let jf = DMatrix::from_fn(comps.len(), free.len(), |row, col| {
-                j6[(comps[row], free[col])]
-            });
-            let Ok(g) = pinv(&jf, tol) else { break };
-            let dq = g.inverse * &e;
-            let mut step = 1.0;
-            let mut improved = false;
-            for _ in 0..30 {
-                let mut trial = q.to_vec();
-                for (c, &k) in free.iter().enumerate() {
-                    trial[k] += step * dq[c];
-                }
-                let (rt, et) = self.residual(&trial, target, comps);
-                if rt < r {
-                    q.copy_from_slice(&trial);
-                    r = rt;
-                    e = et;
-                    improved = true;
-                    break;
-                }
-                step *= 0.5;
-            }
-            if !improved {
-                return (r, false);
-            }
-        }
-        (r, r > tol.ik_residual)
     }
 
     /// The first joint outside its position range, as an error.
