@@ -14,9 +14,7 @@ use nalgebra::{Matrix6xX, Vector3};
 use thiserror::Error;
 
 use crate::joint::{Joint, JointKind};
-use crate::screw::{
-    prismatic_screw, revolute_screw, task_components, Pose,
-};
+use crate::screw::{prismatic_screw, revolute_screw, task_components, Pose};
 
 /// The `M x l` Jacobian of a leg with `l` joints: column k is the screw of joint k at P in
 /// the base frame (eq. 3), task components only.

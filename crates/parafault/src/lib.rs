@@ -9,6 +9,25 @@
 //! Data flows one way: model ([`model`]) -> pose ([`screw`]) -> leg Jacobians ([`leg`],
 //! [`manipulator`]) -> failure ([`failure`]) -> recovery ([`recovery`]).
 //!
+//! # Layers
+//!
+//! A module imports only from layers below its own (check with `grep -rn "use crate::"
+//! crates/parafault/src`); modules of one layer do not import each other in a circle.
+//!
+//! 1. [`linalg`], [`screw`]: generalized inverses, projectors, rank; twists and poses.
+//! 2. [`joint`], [`failure`]: joints; the failure vocabulary (sec. 2).
+//! 3. [`leg`]: a leg's forward kinematics and Jacobian (eq. 3, 23).
+//! 4. [`ik`]: inverse kinematics of a leg, closed forms and Newton
+//!    ([`ik::closed`] uses [`ik::newton`]'s polishing; `leg` does not import `ik`).
+//! 5. [`manipulator`], [`spherical`]: legs and platform, kinematics only (no failures).
+//! 6. [`recovery`]: sec. 3.1 per leg (eq. 4-16, 24) and
+//!    [`Manipulator::recover`](manipulator::Manipulator::recover) for a whole manipulator.
+//! 7. [`solvers`]: generic bounded least squares and minimum-norm QP (own error type).
+//! 8. [`limits`], [`singularity`]: velocity limits (paper iteration, optimum, sweep over
+//!    failure sets) and sec. 3.2-3.3 monitoring and measures.
+//! 9. [`model`]: file schema, builder (U/S expansion) and loading of models, built-ins.
+//! 10. [`sim`], [`map`]: trajectories with failures; workspace sweeps.
+//!
 //! Conventions: twists at the platform point P in the base frame, linear part first
 //! (planar `[vx, vy, wz]`, spatial `[vx, vy, vz, wx, wy, wz]`); SI units and radians.
 //!
@@ -16,16 +35,18 @@
 //! use parafault::prelude::*;
 //!
 //! // Table 1 of the paper, case 1: leg 1 of the 3-PRPR, rail joint d running at 5 m/s.
-//! let model = parafault::model::load("paper-3prpr").unwrap();
-//! let AnyManipulator::Planar(robot) = &model.manipulator else { unreachable!() };
+//! let model = parafault::model::load("paper-3prpr")?;
+//! let AnyManipulator::Planar(robot) = &model.manipulator else {
+//!     return Err("paper-3prpr is a planar model".into());
+//! };
 //! let pose = robot.pose(&Vector3::new(1.0, 0.5, (-30.0f64).to_radians()));
-//! let config = robot.inverse_kinematics(&pose, &[], None).unwrap();
-//! let j = robot.leg_jacobian(&config, 0).unwrap();
+//! let config = robot.inverse_kinematics(&pose, &[], None)?;
 //! let v = Vector3::new(1.0, 2.0, 0.873);
-//! let failures = [JointFailure { joint: 0, velocity: 5.0 }];
-//! let r = recover(&j, &v, &failures, &RecoveryOptions::default()).unwrap();
+//! let failures = [(0, vec![JointFailure { joint: 0, velocity: 5.0 }])];
+//! let r = robot.recover(&config, &v, &failures, &robot.recovery_options())?;
 //! assert_eq!(r.verdict, Verdict::Full);
-//! assert!((r.v_f[0] - 5.086).abs() < 1e-3);
+//! assert!((r.legs[0].1.v_f[0] - 5.086).abs() < 1e-3);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
 #![deny(missing_docs)]
@@ -43,6 +64,7 @@ pub mod recovery;
 pub mod screw;
 pub mod sim;
 pub mod singularity;
+pub mod solvers;
 pub mod spherical;
 
 pub use nalgebra;

@@ -7,11 +7,9 @@
 use nalgebra::{DMatrix, DVector, SVector};
 use thiserror::Error;
 
-use crate::failure::{FailureError, JointFailure};
 use crate::leg::{KinematicsError, Leg, LegJacobian};
 use crate::linalg::{left_null_space, pinv, singular_values, LinalgError, Tolerances};
-use crate::recovery::{recover, LegRecovery, RecoveryError, RecoveryOptions, Verdict};
-use crate::screw::{pose_from_coords, task_components, Pose, Twist};
+use crate::screw::{pose_from_coords, task_components, Pose};
 
 /// Errors in putting a manipulator together.
 #[derive(Debug, Error, Clone, PartialEq)]
@@ -83,15 +81,6 @@ pub struct Control<const M: usize> {
     /// -B^-1 A`. `None` with kinematic redundancy in the legs (3-PRPR) or at an actuation
     /// singularity.
     pub jacobian: Option<DMatrix<f64>>,
-}
-
-/// Result of failures on one or several legs: each failed leg analysed, the worst verdict.
-#[derive(Clone, Debug)]
-pub struct ManipulatorRecovery<const M: usize> {
-    /// (leg index from 0, its recovery), in the order the legs were given.
-    pub legs: Vec<(usize, LegRecovery<M>)>,
-    /// Partial if any leg is partial.
-    pub verdict: Verdict,
 }
 
 impl<const M: usize> Manipulator<M> {
@@ -236,39 +225,5 @@ impl<const M: usize> Manipulator<M> {
             controlled: rank == M,
             jacobian,
         })
-    }
-
-    /// Sec. 3.1 on every leg that has failures. `failures` holds (leg from 0, its failed
-    /// joints); a leg may appear once. The platform verdict is the worst of the legs'.
-    pub fn recover(
-        &self,
-        config: &Configuration,
-        v: &Twist<M>,
-        failures: &[(usize, Vec<JointFailure>)],
-        opts: &RecoveryOptions,
-    ) -> Result<ManipulatorRecovery<M>, RecoveryError> {
-        let mut legs = Vec::with_capacity(failures.len());
-        let mut verdict = Verdict::Full;
-        for (i, (leg, fs)) in failures.iter().enumerate() {
-            let Some(j) = self.leg_jacobian(config, *leg) else {
-                return Err(FailureError::NoSuchLeg {
-                    leg: leg + 1,
-                    legs: self.legs.len(),
-                }
-                .into());
-            };
-            if failures[..i].iter().any(|(l, _)| l == leg) {
-                return Err(FailureError::Duplicate {
-                    leg: leg + 1,
-                    joint: fs.first().map_or(0, |f| f.joint + 1),
-                }
-                .into());
-            }
-            crate::failure::validate(*leg, j.ncols(), fs)?;
-            let r = recover(&j, v, fs, opts)?;
-            verdict = verdict.worst(r.verdict);
-            legs.push((*leg, r));
-        }
-        Ok(ManipulatorRecovery { legs, verdict })
     }
 }

@@ -452,9 +452,15 @@ fn builtin_models_equal_the_repository_copies() {
         .filter(|n| n.ends_with(".toml"))
         .collect();
     files.sort();
-    let mut names: Vec<String> = builtin_names().iter().map(|n| format!("{n}.toml")).collect();
+    let mut names: Vec<String> = builtin_names()
+        .iter()
+        .map(|n| format!("{n}.toml"))
+        .collect();
     names.sort();
-    assert_eq!(files, names, "models/ and the built-ins list different files");
+    assert_eq!(
+        files, names,
+        "models/ and the built-ins list different files"
+    );
     for name in builtin_names() {
         let user = std::fs::read_to_string(root.join(format!("{name}.toml")))
             .expect("a user-facing model file");

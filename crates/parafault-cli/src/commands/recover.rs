@@ -154,7 +154,7 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &RecoverArgs) -> Result<()> 
     let opts = RecoveryOptions {
         weights,
         lambda: per_joint_list("--lambda", &a.lambda, &legs, &sizes)?,
-        tolerances: robot.tolerances,
+        ..robot.recovery_options()
     };
     let result = robot
         .recover(&config, &v, &fails, &opts)

@@ -227,10 +227,7 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &SimulateArgs) -> Result<()>
             gain: a.gain,
             controller: c,
             fixed: fixed.clone(),
-            recovery: RecoveryOptions {
-                tolerances: robot.tolerances,
-                ..RecoveryOptions::default()
-            },
+            recovery: RecoveryOptions::default(),
             max_steps: 5_000_000,
         };
         match simulate(robot, &path, &events, &opts, &mut |_, _| progress.inc(1)) {

@@ -35,7 +35,7 @@ use thiserror::Error;
 use crate::leg::{Leg, LegJacobian};
 use crate::limits::{limited_failures, LimitsError};
 use crate::manipulator::Manipulator;
-use crate::recovery::{RecoveryOptions, Verdict};
+use crate::recovery::Verdict;
 use crate::screw::{pose_from_coords, Twist};
 use crate::singularity::{failure_measure, failure_measures, FailureMeasure, SingularityError};
 
@@ -433,11 +433,7 @@ impl<'a, const M: usize> Sweep<'a, M> {
     /// pose is unreachable.
     pub fn evaluate_limited(&self, p: usize) -> Result<Option<(u32, Option<f64>, bool)>, MapError> {
         let c = self.coords(p);
-        let ropts = RecoveryOptions {
-            weights: None,
-            lambda: None,
-            tolerances: self.robot.tolerances,
-        };
+        let ropts = self.robot.recovery_options();
         let mut n = 0u32;
         let mut min_scale: Option<f64> = None;
         let mut all_single = true;

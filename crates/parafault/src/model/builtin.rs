@@ -5,14 +5,8 @@
 
 /// (name, TOML text) of every built-in model.
 pub const BUILTINS: &[(&str, &str)] = &[
-    (
-        "paper-3prpr",
-        include_str!("../../models/paper-3prpr.toml"),
-    ),
-    (
-        "paper-3rpr",
-        include_str!("../../models/paper-3rpr.toml"),
-    ),
+    ("paper-3prpr", include_str!("../../models/paper-3prpr.toml")),
+    ("paper-3rpr", include_str!("../../models/paper-3rpr.toml")),
     ("3rrr", include_str!("../../models/3rrr.toml")),
     (
         "stewart-6ups",

@@ -143,7 +143,8 @@ pub struct SimOptions {
     pub controller: Controller,
     /// Values of redundant joints at the start (inverse kinematics at `x_d(0)`).
     pub fixed: Vec<JointValue>,
-    /// Weights, `lambda` and tolerances of eq. 24 and sec. 3.1.
+    /// Weights and `lambda` of eq. 24 and sec. 3.1. Its `tolerances` are replaced by the
+    /// manipulator's ([`Manipulator::tolerances`], their one owner).
     pub recovery: RecoveryOptions,
     /// Largest number of steps accepted (guards against a typo in `dt`).
     pub max_steps: usize,
@@ -303,6 +304,8 @@ struct Sim<'a, const M: usize> {
     path: &'a Path<M>,
     events: &'a [FailureEvent],
     opts: &'a SimOptions,
+    /// `opts.recovery` with the manipulator's tolerances.
+    recovery: RecoveryOptions,
 }
 
 impl<const M: usize> Sim<'_, M> {
@@ -324,7 +327,7 @@ impl<const M: usize> Sim<'_, M> {
         let mut task_scale: Option<f64> = None;
         for (i, (leg, qi)) in legs.iter().zip(q).enumerate() {
             let j = leg.jacobian::<M>(qi.as_slice());
-            let plan = joint_rates(&j, &vc, &self.opts.recovery)?;
+            let plan = joint_rates(&j, &vc, &self.recovery)?;
             let fails: Vec<&FailureEvent> = active.iter().filter(|f| f.leg == i).collect();
             let known: Vec<JointFailure> = fails
                 .iter()
@@ -341,7 +344,7 @@ impl<const M: usize> Sim<'_, M> {
             if !fails.is_empty() {
                 let limits: Vec<Option<VelocityLimit>> =
                     leg.joints.iter().map(|jt| jt.velocity_limit).collect();
-                let rec = &self.opts.recovery;
+                let rec = &self.recovery;
                 let leg_verdict = match self.opts.controller {
                     Controller::None => recover_from_rates(&j, &vc, &plan, &known, rec)?.verdict,
                     Controller::Paper | Controller::Optimal => {
@@ -502,6 +505,7 @@ pub fn simulate<const M: usize>(
         path,
         events,
         opts,
+        recovery: robot.with_own_tolerances(&opts.recovery),
     };
     let (x0, _) = path.desired(0.0);
     let config = robot.inverse_kinematics(&x0, &opts.fixed, None)?;
