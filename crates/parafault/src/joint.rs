@@ -32,7 +32,20 @@ impl JointKind {
             JointKind::Prismatic => "m",
         }
     }
+
+    /// Unit of velocity (`"rad/s"` or `"m/s"`).
+    pub fn velocity_unit(self) -> &'static str {
+        match self {
+            JointKind::Revolute => "rad/s",
+            JointKind::Prismatic => "m/s",
+        }
+    }
 }
+
+/// Slack (rad or m) of every joint position range check: a value counts as inside
+/// `[min, max]` when it lies within `RANGE_SLACK` of it (rounding of the inverse
+/// kinematics, not a modelling tolerance).
+pub const RANGE_SLACK: f64 = 1e-12;
 
 /// How a joint is driven (sec. 2).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]

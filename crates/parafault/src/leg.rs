@@ -13,7 +13,7 @@ use nalgebra::{Const, DVector, Dyn, Isometry3, OMatrix, Translation3, UnitQuater
 use nalgebra::{Matrix6xX, Vector3};
 use thiserror::Error;
 
-use crate::joint::{Joint, JointKind};
+use crate::joint::{Joint, JointKind, RANGE_SLACK};
 use crate::screw::{prismatic_screw, revolute_screw, task_components, Pose};
 
 /// The `M x l` Jacobian of a leg with `l` joints: column k is the screw of joint k at P in
@@ -209,9 +209,8 @@ impl Leg {
 
     /// The first joint outside its position range, as an error.
     pub fn range_violation(&self, leg: usize, q: &[f64]) -> Option<KinematicsError> {
-        const SLACK: f64 = 1e-12;
         self.joints.iter().zip(q).find_map(|(j, &v)| {
-            (!j.in_range(v, SLACK)).then(|| KinematicsError::OutOfRange {
+            (!j.in_range(v, RANGE_SLACK)).then(|| KinematicsError::OutOfRange {
                 leg: leg + 1,
                 joint: j.name.clone(),
                 value: v,

@@ -101,11 +101,7 @@ pub fn run(a: &CheckArgs) -> Result<()> {
                 JointKind::Revolute => format!("{:.2} deg", j.home.to_degrees()),
                 JointKind::Prismatic => format!("{:.3} m", j.home),
             };
-            let unit = if j.kind == JointKind::Revolute {
-                "rad/s"
-            } else {
-                "m/s"
-            };
+            let unit = j.kind.velocity_unit();
             let vel = j
                 .velocity_limit
                 .map_or("-".into(), |v| format!("[{}, {}] {unit}", v.min, v.max));

@@ -37,11 +37,7 @@ pub fn failures(
     let mut out: Vec<(usize, Vec<JointFailure>)> = Vec::new();
     for f in flags {
         let (l, joint, v) = input::joint_ref("--fail", legs, f, default_leg)?;
-        let unit = if legs[l].joints[joint].kind == JointKind::Revolute {
-            "rad/s"
-        } else {
-            "m/s"
-        };
+        let unit = legs[l].joints[joint].kind.velocity_unit();
         let velocity = if v.eq_ignore_ascii_case("jam") {
             0.0
         } else {
@@ -103,11 +99,7 @@ pub fn limits(
         .collect();
     for f in flags {
         let (l, joint, v) = input::joint_ref("--limit", legs, f, default_leg)?;
-        let unit = if legs[l].joints[joint].kind == JointKind::Revolute {
-            "rad/s"
-        } else {
-            "m/s"
-        };
+        let unit = legs[l].joints[joint].kind.velocity_unit();
         let what = format!("MAX or MIN:MAX in {unit}, MIN <= 0 <= MAX");
         let lim = match v.split_once(':') {
             Some((lo, hi)) => VelocityLimit {

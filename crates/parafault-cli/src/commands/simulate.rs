@@ -7,7 +7,6 @@ use std::path::Path as FsPath;
 
 use anyhow::{Context, Result};
 use parafault::failure::FailureMode;
-use parafault::joint::JointKind;
 use parafault::manipulator::Manipulator;
 use parafault::model::AnyManipulator;
 use parafault::nalgebra::SVector;
@@ -138,11 +137,7 @@ fn parse_events<const M: usize>(
                 }
             },
         };
-        let unit = if robot.legs()[leg].joints[joint].kind == JointKind::Revolute {
-            "rad/s"
-        } else {
-            "m/s"
-        };
+        let unit = robot.legs()[leg].joints[joint].kind.velocity_unit();
         let mode = failure_mode(mode_text).ok_or_else(|| {
             bad(format!(
                 "--fail: '{mode_text}' is not a failure mode (jam, vel:V in {unit}, scale:K, free)"

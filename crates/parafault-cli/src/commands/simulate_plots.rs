@@ -5,7 +5,6 @@
 use std::path::Path as FsPath;
 
 use anyhow::{anyhow, Result};
-use parafault::joint::JointKind;
 use parafault::manipulator::Manipulator;
 use parafault::nalgebra::DVector;
 use parafault::sim::{Controller, Path, Sample, Trajectory};
@@ -52,19 +51,6 @@ fn ran<const M: usize>(
     outcomes: &[(Controller, Trajectory<M>)],
 ) -> Vec<(Controller, &Trajectory<M>)> {
     outcomes.iter().map(|(c, t)| (*c, t)).collect()
-}
-
-fn fail_time<const M: usize>(t: &Trajectory<M>) -> Option<f64> {
-    t.events
-        .iter()
-        .map(|e| e.time)
-        .min_by(|a, b| a.total_cmp(b))
-}
-
-/// The sample at which the failure takes effect (the first at or after its time).
-fn fail_sample<const M: usize>(t: &Trajectory<M>) -> Option<&Sample<M>> {
-    let ft = fail_time(t)?;
-    t.samples.iter().find(|s| s.t >= ft - 1e-9)
 }
 
 /// Chain points (x, y) of every leg at joint values `q`.
@@ -177,7 +163,7 @@ fn draw_path<DB: DrawingBackend, const M: usize>(
             (c[0], c[1])
         })
         .collect();
-    let fail = fail_sample(first);
+    let fail = first.fail_sample();
     // The manipulator shown "before": at the failure, or at the start without failures.
     let (before, before_name) = match fail {
         Some(s) => (s, format!("at the failure (t = {:.2} s)", s.t)),
@@ -348,7 +334,7 @@ pub fn errors_png<const M: usize>(
         return Err(anyhow!("no controller ran: nothing to plot"));
     };
     let t1 = first.samples.last().map_or(1.0, |s| s.t).max(1e-9);
-    let ft = fail_time(first);
+    let ft = first.fail_time();
     let root = BitMapBackend::new(file, (1100, 800)).into_drawing_area();
     root.fill(&WHITE).map_err(pe)?;
     let (top, bottom) = root.split_vertically(400);
@@ -521,11 +507,7 @@ pub fn joints_png<const M: usize>(
                 .map_err(pe)?;
             for (k, j) in leg.joints.iter().enumerate() {
                 let col = JOINT_COLORS[k % JOINT_COLORS.len()];
-                let unit = if j.kind == JointKind::Revolute {
-                    "rad/s"
-                } else {
-                    "m/s"
-                };
+                let unit = j.kind.velocity_unit();
                 let kind = if j.actuation.is_active() {
                     "active"
                 } else {

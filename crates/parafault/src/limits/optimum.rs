@@ -17,7 +17,7 @@ use crate::solvers::{bvls, min_norm_qp};
 
 /// The optimum within limits (see the module documentation): minimum-norm correction
 /// reproducing `V` where one exists within the limits, else the largest task scale `s`,
-/// else box-constrained least squares. Arguments as for [`paper_iteration`]; the metric
+/// else box-constrained least squares. Arguments as for [`paper_iteration`](super::paper_iteration); the metric
 /// is `opts.weights` (eq. 12) when given.
 pub fn optimal<const M: usize>(
     j: &LegJacobian<M>,

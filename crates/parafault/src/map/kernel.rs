@@ -34,7 +34,7 @@
 
 use nalgebra::{Const, Dyn, OMatrix};
 
-use crate::joint::JointKind;
+use crate::joint::{JointKind, RANGE_SLACK};
 use crate::leg::Leg;
 use crate::linalg::Tolerances;
 use crate::recovery::Verdict;
@@ -42,8 +42,6 @@ use crate::screw::wrap_angle;
 
 use super::SetResult;
 
-/// Slack of the joint range checks (that of [`Leg::inverse`]).
-const RANGE_SLACK: f64 = 1e-12;
 /// A leg whose two revolute axes are closer than this (m) has no defined direction.
 const MIN_LENGTH: f64 = 1e-12;
 

@@ -58,6 +58,10 @@ use crate::recovery::{joint_rates, recover_from_rates, RecoveryError, RecoveryOp
 use crate::screw::{coords_from_pose, embed, pose_error, select, Pose, Twist};
 
 pub use events::FailureEvent;
+
+/// Relative slack of the time grid: a failure at time `t_f` is in effect from the first
+/// sample at or after `t_f - TIME_SLACK * dt` (absorbs rounding of `n * dt`).
+pub const TIME_SLACK: f64 = 1e-9;
 pub use motion::{platform_motion, PlatformMotion};
 pub use path::{Path, PathError};
 
@@ -511,7 +515,7 @@ pub fn simulate<const M: usize>(
     let config = robot.inverse_kinematics(&x0, &opts.fixed, None)?;
     let mut pose = x0;
     let mut q = config.q;
-    let slack = 1e-9 * dt;
+    let slack = TIME_SLACK * dt;
     let mut samples = Vec::with_capacity(steps + 1);
     for n in 0..=steps {
         let t = (n as f64 * dt).min(duration);
@@ -578,6 +582,28 @@ pub fn simulate<const M: usize>(
 }
 
 impl<const M: usize> Trajectory<M> {
+    /// Earliest failure time (s), `None` without failures ([`Summary::fail_time`]).
+    pub fn fail_time(&self) -> Option<f64> {
+        self.events
+            .iter()
+            .map(|e| e.time)
+            .min_by(|a, b| a.total_cmp(b))
+    }
+
+    /// The first sample at which the earliest failure is in effect, with the slack of the
+    /// time grid that the simulation itself uses ([`FailureEvent::active_at`] with
+    /// `TIME_SLACK * dt`, `dt` the sample spacing). `None` without failures or when the
+    /// failure comes after the last sample.
+    pub fn fail_sample(&self) -> Option<&Sample<M>> {
+        let ft = self.fail_time()?;
+        let dt = match self.samples.as_slice() {
+            [a, b, ..] => b.t - a.t,
+            _ => 0.0,
+        };
+        let slack = TIME_SLACK * dt;
+        self.samples.iter().find(|s| s.t >= ft - slack)
+    }
+
     /// The figures of the run.
     pub fn summary(&self) -> Summary {
         let s = &self.samples;
@@ -604,11 +630,7 @@ impl<const M: usize> Trajectory<M> {
         }
         Summary {
             controller: self.controller,
-            fail_time: self
-                .events
-                .iter()
-                .map(|e| e.time)
-                .min_by(|a, b| a.total_cmp(b)),
+            fail_time: self.fail_time(),
             max_position_error: max(&|x| x.position_error),
             rms_position_error: (s.iter().map(|x| x.position_error.powi(2)).sum::<f64>() / n)
                 .sqrt(),
