@@ -352,7 +352,7 @@ fn models_and_check() {
             "paper-3prpr-in-space"
         ]
     );
-    // The planar built-ins first, then the spatial ones (issue 4).
+    // The planar built-ins first, then the spatial ones.
     assert!(text.lines().take(3).all(|l| l.contains("planar")));
     assert!(text.lines().skip(3).all(|l| l.contains("spatial")));
     for m in ["paper-3prpr", "paper-3rpr", "3rrr"] {

@@ -1,4 +1,4 @@
-//! `parafault map` and `map-merge` (issue 6): the files, shards merged equal a single
+//! `parafault map` and `map-merge`: the files, shards merged equal a single
 //! run, the map rows equal the library's per-pose results, bad input exits 2, an
 //! interrupted run leaves no half-written output.
 

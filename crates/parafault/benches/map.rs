@@ -1,4 +1,4 @@
-//! Benchmarks of workload W1 (issue 6): `paper-3prpr`, phi = -30 deg, V = [1, 2, 0.873],
+//! Benchmarks of workload W1 (bench/README.md): `paper-3prpr`, phi = -30 deg, V = [1, 2, 0.873],
 //! all failure sets of 1 and 2 joints (30 per pose).
 //!
 //! - `kernel`: the fast kernel alone (Jacobian columns precomputed for 10,000 poses,

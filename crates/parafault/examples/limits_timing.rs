@@ -1,4 +1,4 @@
-//! Rough timing of the per-leg computations of issue 3 (not a benchmark harness: one
+//! Rough timing of the per-leg computations of sec. 3.1.3 and 3.2 (not a benchmark harness: one
 //! loop, wall clock, release build):
 //!
 //!     cargo run --release -p parafault --example limits_timing

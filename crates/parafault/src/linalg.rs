@@ -1,7 +1,7 @@
 //! Generalized inverses with explicit tolerances: the SVD pseudo-inverse of sec. 3.2
 //! (which is eq. 10 and eq. 21 wherever those exist), the weighted inverse of eq. 12,
 //! range projectors `J J^#` (eq. 11, 14-16) and left null spaces (note 4 of
-//! `paper-values.md`).
+//! `docs/paper-values.md`).
 //!
 //! The matrices are small (3x2 up to 6x12). Every rank decision goes through
 //! [`Tolerances`]: a singular value counts when `sigma_k > max(rank_atol, rank_rtol * sigma_1)`.
@@ -180,7 +180,7 @@ pub fn singular_values(a: &DMatrix<f64>) -> Result<DVector<f64>, LinalgError> {
 
 /// The k-th singular value (1-based) of an m x n matrix, 0 when k > min(m, n).
 ///
-/// With `k = m` this is `sigma_min` of sec. 3.2 / issue 3: the m-th singular value of the
+/// With `k = m` this is `sigma_min` of sec. 3.2 (`docs/notation.md`): the m-th singular value of the
 /// m x l leg Jacobian, zero when fewer than m columns are left.
 pub fn kth_singular_value(sv: &DVector<f64>, k: usize) -> f64 {
     if k == 0 {

@@ -1,5 +1,5 @@
 //! Legs and platform together: a pose gives every leg's joint values, leg Jacobians
-//! (eq. 3), the stacked constraints of the active joints (note 4 of `paper-values.md`)
+//! (eq. 3), the stacked constraints of the active joints (note 4 of `docs/paper-values.md`)
 //! and, where it exists, the manipulator Jacobian of eq. 1 (eq. 18-21 for the 3-RPR).
 //!
 //! `M` is the task dimension: 3 (planar, twists `[vx, vy, wz]`) or 6 (spatial).
@@ -56,7 +56,7 @@ pub struct Configuration {
     pub q: Vec<DVector<f64>>,
 }
 
-/// Whether and how the active joints control the platform (note 4 of `paper-values.md`).
+/// Whether and how the active joints control the platform (note 4 of `docs/paper-values.md`).
 ///
 /// Per leg, with `N_i` an orthonormal basis of the left null space of the leg's passive
 /// columns, `N_i^T V = N_i^T J_a,i q_dot_a,i`. Stacked: `A V = B q_dot_a`.

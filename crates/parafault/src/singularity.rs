@@ -13,11 +13,11 @@
 //! the measure of Maciejewski and Roberts), the relative manipulability
 //! `r = sqrt(det(J_f J_f^T) / det(J J^T))` over the healthy columns and, with a twist,
 //! `V_perp = (I - J_f J_f^#) V` (eq. 14-15) and the verdict. For a jam `V_perp` is
-//! exactly the remaining error `dV_r` of eq. 11 (`paper-values.md`, "why dV_r = V_perp for
+//! exactly the remaining error `dV_r` of eq. 11 (`docs/paper-values.md`, "why dV_r = V_perp for
 //! a jam"), so the verdict here is that of [`crate::recovery::recover`] for the same jams.
 //!
 //! The manipulator level is [`Manipulator::control`] (the stacked `N_i^T` of note 4 of
-//! `paper-values.md`, rank M = controlled, the Jacobian of eq. 1 where it exists) plus
+//! `docs/paper-values.md`, rank M = controlled, the Jacobian of eq. 1 where it exists) plus
 //! [`inspect`], which puts everything together at one pose. The paper's manipulator test
 //! `(I - J^# J) V` is zero at every regular pose and is not used (note 4).
 //!

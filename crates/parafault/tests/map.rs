@@ -1,4 +1,4 @@
-//! Workspace maps (issue 6): the fast kernel equals the library path (IK, eq. 7, 9-11,
+//! Workspace maps: the fast kernel equals the library path (IK, eq. 7, 9-11,
 //! Jacobi SVD) on sampled and near-singular poses, and the W1 map equals the numpy
 //! baseline's golden file `bench/w1_numpy_n100.csv` to 1e-9.
 

@@ -1,4 +1,4 @@
-//! The paper's worked numbers (shared reference `paper-values.md`): eq. 25-32 and
+//! The paper's worked numbers (`docs/paper-values.md`): eq. 25-32 and
 //! Table 1 cases 1-4, with both readings of the case-4 erratum.
 
 use parafault::prelude::*;
@@ -236,7 +236,7 @@ fn table_1_case_4_as_printed_rail_at_0_4() {
         "dq_corr",
     );
     close(r.dv_r.as_slice(), &[0.299, -0.411, 0.103], PRINT, "dV_r");
-    // recomputed to four decimals in paper-values.md
+    // recomputed to four decimals in docs/paper-values.md
     close(
         r.v_f.as_slice(),
         &[0.6529, 0.4388, 1.0193],

@@ -1,4 +1,4 @@
-//! Joint velocity limits (sec. 3.1.3, issue 3) on spatial models: limits given to U and S
+//! Joint velocity limits (sec. 3.1.3) on spatial models: limits given to U and S
 //! entries apply to each of their revolute joints, and the limited recoveries keep every
 //! healthy joint of a 6-PUPS leg within its limit with six-component twists.
 

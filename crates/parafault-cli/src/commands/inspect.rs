@@ -42,7 +42,7 @@ fn failure_json(m: &FailureMeasure) -> Value {
     })
 }
 
-/// The JSON object of `inspect` (keys of issue 3).
+/// The JSON object of `inspect` (keys documented in the README, `parafault inspect`).
 pub fn inspection_json<const M: usize>(
     config: &parafault::manipulator::Configuration,
     p: &PoseInspection<M>,
@@ -101,7 +101,7 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &InspectArgs) -> Result<()> 
     let p = inspect(robot, &config, twist.as_ref(), a.failures).context("inspecting the pose")?;
     if a.json {
         let mut out = inspection_json(&config, &p);
-        // Spatial legs with U/S groups: their joint-parameter singularity (issue 4), apart
+        // Spatial legs with U/S groups: their joint-parameter singularity, apart
         // from the leg singularity above.
         if let Some(legs) = out.get_mut("legs").and_then(Value::as_array_mut) {
             for (i, obj) in legs.iter_mut().enumerate() {

@@ -1,4 +1,4 @@
-//! `parafault map`: the fault-tolerance map of a workspace slice (issue 6). Poses are
+//! `parafault map`: the fault-tolerance map of a workspace slice (README, `parafault map`). Poses are
 //! computed in batches on a rayon pool and streamed, in grid order, to `map.csv`,
 //! `map.parquet` (row groups of fixed size), fixed-bin histograms and a fixed-size
 //! raster, so memory stays flat as the grid grows; the directory is written whole or not

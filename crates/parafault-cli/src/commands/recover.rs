@@ -254,7 +254,7 @@ fn pose_text<const M: usize>(c: &parafault::nalgebra::SVector<f64, M>) -> String
 
 /// The joint-parameter singularity of the leg's U/S revolute groups (see
 /// `parafault::spherical`) as JSON, `None` for a leg without such groups (planar legs keep
-/// the keys of issue 2 only): a list of `{joints, measure, singular}`, plus the leg's
+/// the keys documented in the README only): a list of `{joints, measure, singular}`, plus the leg's
 /// sigma_min with ideal spherical joints under `leg_sigma_min`.
 pub fn joint_parameter_json<const M: usize>(
     robot: &Manipulator<M>,
@@ -277,7 +277,7 @@ pub fn joint_parameter_json<const M: usize>(
     })))
 }
 
-/// The JSON object of one leg (keys of the CLI contract, issue 2).
+/// The JSON object of one leg (keys of the CLI contract documented in the README).
 pub fn leg_json<const M: usize>(leg: usize, config: &Configuration, r: &LegRecovery<M>) -> Value {
     json!({
         "leg": leg + 1,

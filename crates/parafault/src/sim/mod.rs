@@ -26,7 +26,7 @@
 //! sample is that of the recovery the controller applied (limited for `paper` and
 //! `optimal`); for `none`, the paper's unlimited verdict (what sec. 3.1 could recover). Failed joints run at their failure velocity
 //! ([`FailureMode::actual_velocity`] of their planned rate), and the platform moves with
-//! the twist all legs allow ([`motion`], note 4 of `paper-values.md`).
+//! the twist all legs allow ([`motion`], note 4 of `docs/paper-values.md`).
 //!
 //! Integration: classical 4th-order Runge-Kutta on the joint positions and the platform
 //! position, and its Munthe-Kaas form on the orientation (`R_{k+1} = exp(u) R_k`, stage

@@ -1,5 +1,5 @@
 //! The platform's actual motion when every driven joint's velocity is given (note 4 of
-//! `paper-values.md`, eq. 3).
+//! `docs/paper-values.md`, eq. 3).
 //!
 //! Per leg `i`, split the joints into driven ones `D` (active joints at their command,
 //! failed joints at their failure velocity) and free ones `P` (passive joints and active
