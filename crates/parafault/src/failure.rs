@@ -93,6 +93,12 @@ pub enum FailureError {
 
 /// Checks a leg's failure set: joints exist, none twice, velocities finite.
 /// `leg` is the leg index from 0, `joints` its number of joints.
+///
+/// # Errors
+///
+/// [`FailureError::NoSuchJoint`], [`FailureError::NonFinite`] or
+/// [`FailureError::Duplicate`] for the first failure that does not exist on the leg,
+/// has a non-finite velocity or names a joint twice.
 pub fn validate(leg: usize, joints: usize, failures: &[JointFailure]) -> Result<(), FailureError> {
     for (i, f) in failures.iter().enumerate() {
         if f.joint >= joints {

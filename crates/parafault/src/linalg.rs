@@ -169,6 +169,11 @@ fn thin_svd(a: &DMatrix<f64>) -> Result<ThinSvd, LinalgError> {
 }
 
 /// Singular values of `a`, sorted descending, length min(rows, cols).
+///
+/// # Errors
+///
+/// [`LinalgError::NonFinite`] for a NaN or infinite entry,
+/// [`LinalgError::SvdNotConverged`] if the SVD does not converge.
 pub fn singular_values(a: &DMatrix<f64>) -> Result<DVector<f64>, LinalgError> {
     if a.is_empty() {
         return Ok(DVector::zeros(0));
@@ -193,6 +198,10 @@ pub fn kth_singular_value(sv: &DVector<f64>, k: usize) -> f64 {
 /// threshold of [`Tolerances::rank_threshold`] (sec. 3.2). Equals eq. 10 when `A` has
 /// full row rank and eq. 21 when it has full column rank. Zero columns of `A` give zero
 /// rows of `A^+`, which is how eq. 7's zeroed columns drop out of eq. 9.
+///
+/// # Errors
+///
+/// As [`singular_values`].
 pub fn pinv(a: &DMatrix<f64>, tol: &Tolerances) -> Result<GeneralizedInverse, LinalgError> {
     let (m, n) = a.shape();
     let k = m.min(n);
@@ -228,6 +237,11 @@ pub fn pinv(a: &DMatrix<f64>, tol: &Tolerances) -> Result<GeneralizedInverse, Li
 /// `W^1/2 (A W^1/2)^+` so that it also holds when `A` loses rank. `weights` is the
 /// diagonal of `W` (one positive entry per column); the solution `x = A^# b` minimises
 /// `x^T W^-1 x` among the least-squares solutions of `A x = b`.
+///
+/// # Errors
+///
+/// [`LinalgError::BadWeights`] for weights of the wrong length or not positive and
+/// finite; otherwise as [`singular_values`].
 pub fn weighted_pinv(
     a: &DMatrix<f64>,
     weights: &[f64],
@@ -253,6 +267,10 @@ pub fn weighted_pinv(
 }
 
 /// Either inverse: weighted (eq. 12) when weights are given, plain (sec. 3.2) otherwise.
+///
+/// # Errors
+///
+/// As [`weighted_pinv`] (with weights) or [`pinv`].
 pub fn generalized_inverse(
     a: &DMatrix<f64>,
     weights: Option<&[f64]>,
@@ -266,6 +284,10 @@ pub fn generalized_inverse(
 
 /// Orthonormal basis of the left null space of `a` (m x n): an m x (m - rank) matrix `N`
 /// with `N^T a = 0`. Used for the constraint rows `N_i^T` of note 4.
+///
+/// # Errors
+///
+/// As [`singular_values`].
 pub fn left_null_space(a: &DMatrix<f64>, tol: &Tolerances) -> Result<DMatrix<f64>, LinalgError> {
     let m = a.nrows();
     if a.ncols() == 0 {

@@ -85,6 +85,12 @@ pub struct Control<const M: usize> {
 
 impl<const M: usize> Manipulator<M> {
     /// Builds a manipulator from its legs; checks the dimension and that no leg is empty.
+    ///
+    /// # Errors
+    ///
+    /// [`ManipulatorError::Dimension`] when `M` is not 3 or 6,
+    /// [`ManipulatorError::NoLegs`] without legs, [`ManipulatorError::EmptyLeg`] for a
+    /// leg with no joint.
     pub fn new(
         name: impl Into<String>,
         description: impl Into<String>,
@@ -131,6 +137,11 @@ impl<const M: usize> Manipulator<M> {
     /// Inverse kinematics of every leg (see [`Leg::inverse`]); redundant joints take the
     /// values in `fixed`, their home values otherwise. `seed` (one vector per leg) starts
     /// the Newton iterations, as a trajectory does from the previous pose.
+    ///
+    /// # Errors
+    ///
+    /// [`KinematicsError::NonFinite`] for a non-finite pose; otherwise the first leg's
+    /// error of [`Leg::inverse`].
     pub fn inverse_kinematics(
         &self,
         pose: &Pose,
@@ -177,6 +188,10 @@ impl<const M: usize> Manipulator<M> {
     }
 
     /// Control analysis of note 4 at the configuration.
+    ///
+    /// # Errors
+    ///
+    /// [`LinalgError`] when an SVD fails (non-finite joint values).
     pub fn control(&self, config: &Configuration) -> Result<Control<M>, LinalgError> {
         let tol = &self.tolerances;
         let mut rows: Vec<DMatrix<f64>> = Vec::new();

@@ -154,6 +154,11 @@ fn volume(sv: &[f64], m: usize) -> f64 {
 
 /// Singularity analysis of one leg (sec. 3.2): singular values, rank, condition number,
 /// and with a twist `V` (at P, base frame, m/s and rad/s) the paper's `V_perp`.
+///
+/// # Errors
+///
+/// [`SingularityError::Linalg`] when an SVD fails, [`SingularityError::NonFiniteTwist`]
+/// for a non-finite twist.
 pub fn leg_singularity<const M: usize>(
     j: &LegJacobian<M>,
     twist: Option<&Twist<M>>,
@@ -192,6 +197,12 @@ pub fn leg_singularity<const M: usize>(
 
 /// The measures of one failure set (`joints` from 0, distinct; empty = no failure, which
 /// gives `r = 1` at a regular leg). `twist`: the required `V` at P, base frame.
+///
+/// # Errors
+///
+/// [`SingularityError::BadFailureSet`] for joints that do not exist or repeat,
+/// [`SingularityError::NonFiniteTwist`] for a non-finite twist,
+/// [`SingularityError::Linalg`] when an SVD fails.
 pub fn failure_measure<const M: usize>(
     j: &LegJacobian<M>,
     joints: &[usize],
@@ -273,6 +284,10 @@ fn pinv_rank_from(sv: &[f64], tol: &Tolerances) -> usize {
 /// eq. 3), in the order of [`failure_sets`]`(l, k)`. With a twist `V` (at P, base frame)
 /// each set also gets its verdict and `|V_perp|`. This is the per-pose reference of the
 /// fault-tolerance measures.
+///
+/// # Errors
+///
+/// As [`failure_measure`].
 pub fn failure_measures<const M: usize>(
     j: &LegJacobian<M>,
     k: usize,
@@ -335,6 +350,11 @@ pub struct PoseInspection<const M: usize> {
 /// failure measures (sets of up to `k` joints), the control analysis of note 4 and, with a
 /// twist `V` (at P, base frame), whether the platform may have it. Tolerances are the
 /// manipulator's.
+///
+/// # Errors
+///
+/// [`SingularityError::WrongConfiguration`] when the configuration does not fit the
+/// manipulator; otherwise as [`leg_singularity`].
 pub fn inspect<const M: usize>(
     robot: &Manipulator<M>,
     config: &Configuration,

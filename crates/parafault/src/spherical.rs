@@ -91,6 +91,10 @@ pub struct JointParameterSingularity {
 /// The joint-parameter singularity measure of every group of the leg at joint values
 /// `q` (rad, m). A U group of two independent axes never locks (its measure stays at
 /// its value at zero, 1 for orthogonal axes); an S group locks when the measure reaches 0.
+///
+/// # Errors
+///
+/// [`LinalgError`] when an SVD fails (non-finite joint values).
 pub fn joint_parameter_singularities(
     leg: &Leg,
     q: &[f64],
@@ -149,6 +153,10 @@ pub fn ideal_jacobian6(leg: &Leg, q: &[f64]) -> Matrix6xX<f64> {
 /// Smallest of the `m` singular values of the leg with ideal spherical joints
 /// ([`ideal_jacobian6`], task rows of dimension `M`): 0 at a leg singularity (sec. 3.2).
 /// Units mix m and 1 as the Jacobian's columns do.
+///
+/// # Errors
+///
+/// [`LinalgError`] when an SVD fails (non-finite joint values).
 pub fn leg_sigma_min<const M: usize>(leg: &Leg, q: &[f64]) -> Result<f64, LinalgError> {
     let j = crate::leg::select_rows::<M>(&ideal_jacobian6(leg, q));
     let d = DMatrix::from_column_slice(M, j.ncols(), j.as_slice());

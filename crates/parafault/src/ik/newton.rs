@@ -29,6 +29,13 @@ impl Leg {
     /// (for errors). No seed converging is an error carrying the smallest residual:
     /// [`KinematicsError::NotConverged`] if that seed ran out of iterations,
     /// [`KinematicsError::Unreachable`] if it stalled.
+    ///
+    /// # Errors
+    ///
+    /// [`KinematicsError::WrongLength`] or [`KinematicsError::NonFinite`] for a bad
+    /// seed or held value; [`KinematicsError::OutOfRange`] when every solution found
+    /// leaves a joint range; [`KinematicsError::NotConverged`] or
+    /// [`KinematicsError::Unreachable`] when no seed converges (see above).
     pub fn inverse(
         &self,
         leg: usize,
@@ -43,6 +50,10 @@ impl Leg {
 
     /// [`Leg::inverse`] by Newton iterations only, for every layout (the general path;
     /// the closed form of [`crate::ik::closed`] is not tried). Same arguments and result.
+    ///
+    /// # Errors
+    ///
+    /// As [`Leg::inverse`].
     pub fn inverse_newton(
         &self,
         leg: usize,

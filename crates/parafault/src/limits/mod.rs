@@ -263,6 +263,10 @@ pub(crate) fn finish<const M: usize>(
 
 /// Both limited recoveries for one leg and whether they differ. Arguments as for
 /// [`paper_iteration`].
+///
+/// # Errors
+///
+/// As [`paper_iteration`] and [`optimal`].
 pub fn recover_limited<const M: usize>(
     j: &LegJacobian<M>,
     v: &Twist<M>,

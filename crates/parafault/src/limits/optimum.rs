@@ -19,6 +19,13 @@ use crate::solvers::{bvls, min_norm_qp};
 /// reproducing `V` where one exists within the limits, else the largest task scale `s`,
 /// else box-constrained least squares. Arguments as for [`paper_iteration`](super::paper_iteration); the metric
 /// is `opts.weights` (eq. 12) when given.
+///
+/// # Errors
+///
+/// [`LimitsError::WrongLength`] or [`LimitsError::BadLimit`] for limits that do not fit
+/// the leg; [`LimitsError::Recovery`] for a bad failure set, weights or rate vector;
+/// [`LimitsError::Linalg`] for non-finite input; [`LimitsError::NotConverged`] when a
+/// solver of [`crate::solvers`] cycles.
 pub fn optimal<const M: usize>(
     j: &LegJacobian<M>,
     v: &Twist<M>,

@@ -14,6 +14,12 @@ use crate::screw::Twist;
 /// required joint velocities (eq. 24); `failures`: failed joints from 0 with their actual
 /// velocities; `limits`: one optional limit per joint (failed joints' limits are ignored:
 /// they move as they fail). Uses [`recover_from_rates`] at every step.
+///
+/// # Errors
+///
+/// [`LimitsError::WrongLength`] or [`LimitsError::BadLimit`] for limits that do not fit
+/// the leg; [`LimitsError::Recovery`] when a recovery step fails (bad failure set,
+/// weights, lengths, non-finite input).
 pub fn paper_iteration<const M: usize>(
     j: &LegJacobian<M>,
     v: &Twist<M>,

@@ -30,6 +30,11 @@ pub struct LimitedFailure {
 /// base frame). The within-limits counterpart of
 /// [`crate::singularity::failure_measures`]: how many failure sets stay fully recoverable
 /// within the limits, and the smallest task scale.
+///
+/// # Errors
+///
+/// As [`optimal`](super::optimal), and [`LimitsError::Recovery`] when the rates of eq.
+/// 24 cannot be computed.
 pub fn limited_failures<const M: usize>(
     j: &LegJacobian<M>,
     k: usize,

@@ -17,6 +17,10 @@ pub struct Axis {
 
 impl Axis {
     /// Checks the axis: finite ends, `min <= max`, `n >= 1`, `min = max` only when `n = 1`.
+    ///
+    /// # Errors
+    ///
+    /// [`MapError`] for an empty, reversed, non-finite or oversized range or shard.
     pub fn new(min: f64, max: f64, n: usize) -> Result<Self, MapError> {
         let ok =
             min.is_finite() && max.is_finite() && n >= 1 && min <= max && (n == 1 || min < max);
@@ -83,6 +87,10 @@ pub struct Shard {
 
 impl Shard {
     /// Checks `1 <= index <= count`.
+    ///
+    /// # Errors
+    ///
+    /// [`MapError`] for an empty, reversed, non-finite or oversized range or shard.
     pub fn new(index: usize, count: usize) -> Result<Self, MapError> {
         if index == 0 || index > count {
             return Err(MapError::BadShard { index, count });

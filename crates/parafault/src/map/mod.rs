@@ -214,6 +214,11 @@ pub fn failure_sets(l: usize, k: usize) -> Vec<u16> {
 
 impl<'a, const M: usize> Sweep<'a, M> {
     /// Checks the options and chooses the evaluation path of each leg.
+    ///
+    /// # Errors
+    ///
+    /// [`MapError`] for options that do not fit the manipulator (failure count, joints,
+    /// limits without a twist, non-finite values).
     pub fn new(
         robot: &'a Manipulator<M>,
         grid: Grid,
@@ -297,6 +302,10 @@ impl<'a, const M: usize> Sweep<'a, M> {
     /// Every failure set at pose `p`, handed to `f` leg by leg (within a leg, sets the
     /// closed form hands to the SVD come last); returns whether the pose is reachable
     /// (nothing is handed on when it is not).
+    ///
+    /// # Errors
+    ///
+    /// [`MapError`] when a pose's evaluation fails (see [`Sweep::evaluate`]).
     pub fn visit(&self, p: usize, f: &mut impl FnMut(SetResult)) -> Result<bool, MapError> {
         if self.opts.twist.is_none() {
             // Full for every twist exactly when J_f keeps rank M (eq. 15 for all V).
@@ -431,6 +440,10 @@ impl<'a, const M: usize> Sweep<'a, M> {
     /// the library's iterative optimum) at pose `p`: `(count, smallest task scale over the
     /// sets fully recovered without limits, every single failure full)`, `None` when the
     /// pose is unreachable.
+    ///
+    /// # Errors
+    ///
+    /// [`MapError::Limits`] when the limited recovery fails at a reachable pose.
     pub fn evaluate_limited(&self, p: usize) -> Result<Option<(u32, Option<f64>, bool)>, MapError> {
         let c = self.coords(p);
         let ropts = self.robot.recovery_options();
@@ -482,6 +495,11 @@ impl<'a, const M: usize> Sweep<'a, M> {
     }
 
     /// The per-pose summary of pose index `p`.
+    ///
+    /// # Errors
+    ///
+    /// [`MapError::Measure`] or [`MapError::Limits`] when a measure or a limited
+    /// recovery fails at a reachable pose.
     pub fn evaluate(&self, p: usize) -> Result<PoseResult, MapError> {
         let mut worst = f64::INFINITY;
         let mut min_rel = f64::INFINITY;
@@ -519,6 +537,10 @@ impl<'a, const M: usize> Sweep<'a, M> {
 
     /// Every failure set at pose `p`, leg by leg in [`failure_sets`] order (allocates;
     /// for reports and tests).
+    ///
+    /// # Errors
+    ///
+    /// As [`Sweep::evaluate`].
     pub fn evaluate_sets(&self, p: usize) -> Result<Option<Vec<SetResult>>, MapError> {
         let mut out = Vec::new();
         let reachable = self.visit(p, &mut |r| out.push(r))?;
@@ -527,6 +549,10 @@ impl<'a, const M: usize> Sweep<'a, M> {
     }
 
     /// Summaries of poses `start .. start + out.len()`, one thread.
+    ///
+    /// # Errors
+    ///
+    /// As [`Sweep::evaluate`], for the first pose that fails.
     pub fn evaluate_into(&self, start: usize, out: &mut [PoseResult]) -> Result<(), MapError> {
         for (k, o) in out.iter_mut().enumerate() {
             *o = self.evaluate(start + k)?;
@@ -536,6 +562,10 @@ impl<'a, const M: usize> Sweep<'a, M> {
 
     /// Summaries of poses `start .. start + out.len()` on the current rayon pool, in
     /// chunks of `chunk` poses.
+    ///
+    /// # Errors
+    ///
+    /// As [`Sweep::evaluate`], for a pose that fails.
     pub fn par_evaluate_into(
         &self,
         start: usize,

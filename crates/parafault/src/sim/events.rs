@@ -33,6 +33,11 @@ impl FailureEvent {
 
 /// Checks events against the legs: joints exist, each joint fails once, times and mode
 /// values are finite, `free` only on active joints.
+///
+/// # Errors
+///
+/// [`SimError::BadEvent`] for the first event that names a joint that does not exist,
+/// fails a joint twice, has a non-finite time or value, or frees a passive joint.
 pub fn validate(legs: &[Leg], events: &[FailureEvent]) -> Result<(), SimError> {
     for (n, e) in events.iter().enumerate() {
         let bad = |reason: String| SimError::BadEvent {

@@ -476,6 +476,13 @@ fn axpy(q: &[DVector<f64>], a: f64, dq: &[DVector<f64>]) -> Vec<DVector<f64>> {
 /// Runs a simulation: the platform starts on the path at `t = 0` (inverse kinematics with
 /// `opts.fixed` for the redundant joints) and moves under the controller for
 /// `opts.duration`. `on_step` is called after every step with (steps done, steps in all).
+///
+/// # Errors
+///
+/// [`SimError::BadStep`] for a bad `dt`, gain or step count; [`SimError::BadEvent`] for
+/// bad events; [`SimError::Start`] when the start pose is unreachable;
+/// [`SimError::Recovery`], [`SimError::Limits`] or [`SimError::Linalg`] when a step's
+/// computation fails.
 pub fn simulate<const M: usize>(
     robot: &Manipulator<M>,
     path: &Path<M>,

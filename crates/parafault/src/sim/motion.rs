@@ -55,6 +55,10 @@ impl<const M: usize> PlatformMotion<M> {
 ///
 /// `jacobians[i]` is leg `i`'s Jacobian (`M x l_i`, eq. 3) and `driven[i]` the velocity of
 /// each of its joints (`None` = free). Returns an error only for non-finite input.
+///
+/// # Errors
+///
+/// [`LinalgError`] when an SVD fails (non-finite input).
 pub fn platform_motion<const M: usize>(
     jacobians: &[LegJacobian<M>],
     driven: &[DrivenRates],

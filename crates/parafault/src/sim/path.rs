@@ -94,6 +94,11 @@ pub fn time_law(t: f64, duration: f64) -> (f64, f64) {
 
 impl<const M: usize> Spline<M> {
     /// Builds the spline through `(times[k], values[k])`; times strictly increasing.
+    ///
+    /// # Errors
+    ///
+    /// [`PathError`] for fewer than two waypoints, times that do not increase, or non-
+    /// finite values.
     pub fn new(times: Vec<f64>, values: Vec<SVector<f64, M>>) -> Result<Self, PathError> {
         let n = times.len();
         if n < 2 || values.len() != n {
@@ -187,6 +192,11 @@ impl<const M: usize> Spline<M> {
 
 impl<const M: usize> Path<M> {
     /// A straight line; checks the duration and the coordinates.
+    ///
+    /// # Errors
+    ///
+    /// [`PathError`] for a duration that is not positive and finite, or non-finite
+    /// poses.
     pub fn line(
         start: SVector<f64, M>,
         end: SVector<f64, M>,
@@ -204,6 +214,11 @@ impl<const M: usize> Path<M> {
     }
 
     /// A circle; checks the duration, radius and centre.
+    ///
+    /// # Errors
+    ///
+    /// [`PathError`] for a radius or duration that is not positive and finite, or non-
+    /// finite values.
     pub fn circle(center: SVector<f64, M>, radius: f64, duration: f64) -> Result<Self, PathError> {
         check_duration(duration)?;
         if !(radius.is_finite() && radius > 0.0) {
