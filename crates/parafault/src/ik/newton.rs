@@ -1,11 +1,12 @@
-//! Newton inverse kinematics of any leg (the general path), and the entry point
-//! [`Leg::inverse`] that tries the closed form of [`super::closed`] first.
+//! Newton inverse kinematics of any leg (the general path of [`Leg::inverse`], whose
+//! entry point in [`super`] tries the closed form of [`super::closed`] first).
 //!
 //! Newton steps `dq = J_free^+ e` on the eq. 3 Jacobian of the leg's free (non-redundant)
 //! joints, `J_free^+` the SVD pseudo-inverse with the rank tolerance of [`Tolerances`],
 //! halving the step while the pose error grows. These are inherent methods of
 //! [`Leg`] written here, so that the kinematics layer (`leg.rs`) does not import the
-//! inverse kinematics that uses it.
+//! inverse kinematics that uses it; this file imports neither [`super`] nor
+//! [`super::closed`] (which uses its polishing).
 
 use nalgebra::{DMatrix, DVector};
 
@@ -15,70 +16,14 @@ use crate::linalg::{pinv, Tolerances};
 use crate::screw::{pose_error, task_components, wrap_angle, Pose};
 
 impl Leg {
-    /// Inverse kinematics: joint values that put the platform at `target` through this leg.
-    ///
-    /// Redundant joints are held at `fixed[k]` when given, at their home value otherwise.
-    /// Spatial tasks (`m = 6`) on legs of the UPS layout (after held joints) are solved in
-    /// closed form ([`crate::ik::closed`]); every other leg by Newton steps `dq = J_free^+ e`
-    /// (SVD pseudo-inverse with the rank tolerance, halving the step while the pose error
-    /// grows; see [`Leg::inverse_newton`]). The first seed is `seed` (or the home
-    /// configuration); further seeds turn free revolute joints by pi. The assembly branch
-    /// is the first solution found whose joints all lie in their ranges (for the closed
-    /// form: the branch nearest the seed): the home configuration and the ranges of the
-    /// model choose it. Revolute values are wrapped to (-pi, pi]. `leg` is the leg's index
-    /// (for errors). No seed converging is an error carrying the smallest residual:
-    /// [`KinematicsError::NotConverged`] if that seed ran out of iterations,
-    /// [`KinematicsError::Unreachable`] if it stalled.
-    ///
-    /// # Errors
-    ///
-    /// [`KinematicsError::WrongLength`] or [`KinematicsError::NonFinite`] for a bad
-    /// seed or held value; [`KinematicsError::OutOfRange`] when every solution found
-    /// leaves a joint range; [`KinematicsError::NotConverged`] or
-    /// [`KinematicsError::Unreachable`] when no seed converges (see above).
-    pub fn inverse(
+    /// The first seed of the inverse kinematics: `seed` (or the home configuration)
+    /// with the redundant joints held at `fixed[k]` (or their home values).
+    pub(crate) fn first_seed(
         &self,
         leg: usize,
-        target: &Pose,
-        m: usize,
         fixed: &[Option<f64>],
         seed: Option<&[f64]>,
-        tol: &Tolerances,
-    ) -> Result<DVector<f64>, KinematicsError> {
-        self.inverse_with(leg, target, m, fixed, seed, tol, true)
-    }
-
-    /// [`Leg::inverse`] by Newton iterations only, for every layout (the general path;
-    /// the closed form of [`crate::ik::closed`] is not tried). Same arguments and result.
-    ///
-    /// # Errors
-    ///
-    /// As [`Leg::inverse`].
-    pub fn inverse_newton(
-        &self,
-        leg: usize,
-        target: &Pose,
-        m: usize,
-        fixed: &[Option<f64>],
-        seed: Option<&[f64]>,
-        tol: &Tolerances,
-    ) -> Result<DVector<f64>, KinematicsError> {
-        self.inverse_with(leg, target, m, fixed, seed, tol, false)
-    }
-
-    #[allow(clippy::too_many_arguments)]
-    fn inverse_with(
-        &self,
-        leg: usize,
-        target: &Pose,
-        m: usize,
-        fixed: &[Option<f64>],
-        seed: Option<&[f64]>,
-        tol: &Tolerances,
-        closed_form: bool,
-    ) -> Result<DVector<f64>, KinematicsError> {
-        let comps = task_components(m).unwrap_or(&[0, 1, 2, 3, 4, 5]);
-        let n = self.len();
+    ) -> Result<Vec<f64>, KinematicsError> {
         let mut q0: Vec<f64> = match seed {
             Some(s) => {
                 self.check_len(leg, s)?;
@@ -96,11 +41,21 @@ impl Leg {
                 what: "joint values",
             });
         }
-        if m == 6 && closed_form {
-            if let Some(r) = super::closed::closed_form(self, leg, target, &q0, tol) {
-                return r;
-            }
-        }
+        Ok(q0)
+    }
+
+    /// Newton iterations from the seed `q0` (and from the seeds that turn free revolute
+    /// joints by pi), the general path of [`Leg::inverse`].
+    pub(crate) fn newton_inverse(
+        &self,
+        leg: usize,
+        target: &Pose,
+        m: usize,
+        q0: Vec<f64>,
+        tol: &Tolerances,
+    ) -> Result<DVector<f64>, KinematicsError> {
+        let comps = task_components(m).unwrap_or(&[0, 1, 2, 3, 4, 5]);
+        let n = self.len();
         let free: Vec<usize> = (0..n).filter(|&k| !self.joints[k].redundant).collect();
         let flippable: Vec<usize> = free
             .iter()
