@@ -3,10 +3,8 @@
 
 use anyhow::Result;
 use parafault::leg::Leg;
-use parafault::manipulator::{Configuration, JointValue, Manipulator};
-use parafault::model::{self, Model};
-use parafault::nalgebra::SVector;
-use parafault::screw::Pose;
+use parafault::manipulator::{Configuration, JointValue};
+use parafault::robot::Robot;
 
 /// Marks an error as bad input: the process exits with code 2.
 #[derive(Debug)]
@@ -26,8 +24,8 @@ pub fn bad(msg: impl Into<String>) -> anyhow::Error {
 }
 
 /// Loads a built-in model or a model file.
-pub fn load_model(name: &str) -> Result<Model> {
-    model::load(name).map_err(|e| bad(e.to_string()))
+pub fn load_robot(name: &str) -> Result<Robot> {
+    Robot::load(name).map_err(|e| bad(e.to_string()))
 }
 
 /// Parses `A,B,C` into exactly `n` finite numbers (`n = 0`: any count).
@@ -54,35 +52,78 @@ pub fn numbers(flag: &str, text: &str, n: usize, what: &str) -> Result<Vec<f64>>
     Ok(out)
 }
 
-/// The pose flag for task dimension `M`: planar PX,PY,PHI_DEG; spatial X,Y,Z,ROLL,PITCH,YAW
-/// (angles in degrees on the command line, radians from here on).
-pub fn pose<const M: usize>(flag: &str, text: &str) -> Result<SVector<f64, M>> {
-    let what = if M == 3 {
+/// The pose flag for task dimension `dim`: planar PX,PY,PHI_DEG; spatial
+/// X,Y,Z,ROLL,PITCH,YAW (angles in degrees on the command line, radians from here on).
+pub fn pose(flag: &str, text: &str, dim: usize) -> Result<Vec<f64>> {
+    let what = if dim == 3 {
         "PX,PY,PHI_DEG in m, m, degrees"
     } else {
         "X,Y,Z,ROLL,PITCH,YAW in m and degrees"
     };
-    let v = numbers(flag, text, M, what)?;
-    let angles_from = if M == 3 { 2 } else { 3 };
-    Ok(SVector::<f64, M>::from_fn(|r, _| {
-        if r >= angles_from {
-            v[r].to_radians()
-        } else {
-            v[r]
+    let mut v = numbers(flag, text, dim, what)?;
+    for (i, x) in v.iter_mut().enumerate() {
+        if is_angle(i, dim) {
+            *x = x.to_radians();
         }
-    }))
+    }
+    Ok(v)
 }
 
-/// A twist flag for task dimension `M` (m/s, rad/s).
-pub fn twist<const M: usize>(flag: &str, text: &str) -> Result<SVector<f64, M>> {
-    let what = if M == 3 {
+/// Whether task coordinate `i` of a pose of dimension `dim` is an angle (planar phi;
+/// spatial roll, pitch, yaw).
+fn is_angle(i: usize, dim: usize) -> bool {
+    i >= if dim == 3 { 2 } else { 3 }
+}
+
+/// Pose coordinates (m, rad) as `0.000` text, angles in degrees.
+fn pose_cells(c: &[f64], range: std::ops::Range<usize>) -> Vec<String> {
+    range
+        .filter_map(|i| c.get(i).map(|x| (i, *x)))
+        .map(|(i, x)| {
+            let x = if is_angle(i, c.len()) {
+                x.to_degrees()
+            } else {
+                x
+            };
+            format!("{x:.3}")
+        })
+        .collect()
+}
+
+/// A pose (m, rad) as `recover` prints it: `p = (...) m, phi = ... deg` or
+/// `p = (...) m, roll/pitch/yaw = (...) deg`.
+pub fn pose_text(c: &[f64]) -> String {
+    let n = c.len();
+    let k = if n == 3 { 2 } else { 3 };
+    let (p, a) = (
+        pose_cells(c, 0..k).join(", "),
+        pose_cells(c, k..n).join(", "),
+    );
+    if n == 3 {
+        format!("p = ({p}) m, phi = {a} deg")
+    } else {
+        format!("p = ({p}) m, roll/pitch/yaw = ({a}) deg")
+    }
+}
+
+/// A pose (m, rad) as `inspect` prints it: `1.000 m, 0.500 m, -30.000 deg`.
+pub fn pose_list(c: &[f64]) -> String {
+    pose_cells(c, 0..c.len())
+        .into_iter()
+        .enumerate()
+        .map(|(i, x)| format!("{x} {}", if is_angle(i, c.len()) { "deg" } else { "m" }))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// A twist flag for task dimension `dim` (m/s, rad/s).
+pub fn twist(flag: &str, text: &str, dim: usize) -> Result<Vec<f64>> {
+    let what = if dim == 3 {
         "VX,VY,WZ in m/s, m/s, rad/s"
     } else {
         "VX,VY,VZ,WX,WY,WZ in m/s and rad/s"
     };
-    Ok(SVector::<f64, M>::from_column_slice(&numbers(
-        flag, text, M, what,
-    )?))
+    numbers(flag, text, dim, what)
 }
 
 /// Resolves a leg given by number (from 1) or name to its index.
@@ -191,13 +232,9 @@ pub fn fixed_joints(legs: &[Leg], flags: &[String]) -> Result<Vec<JointValue>> {
     Ok(out)
 }
 
-/// Solves every leg at the pose, as bad input when the pose is out of reach.
-pub fn configuration<const M: usize>(
-    robot: &Manipulator<M>,
-    pose: &Pose,
-    fixed: &[JointValue],
-) -> Result<Configuration> {
+/// Solves every leg at the pose (m, rad), as bad input when the pose is out of reach.
+pub fn configuration(robot: &Robot, pose: &[f64], fixed: &[JointValue]) -> Result<Configuration> {
     robot
-        .inverse_kinematics(pose, fixed, None)
+        .inverse_kinematics(pose, fixed)
         .map_err(|e| bad(format!("--pose: {e}")))
 }

@@ -1,6 +1,7 @@
 //! `parafault`: the command-line front of the parafault library.
 //!
-//! A straight pipeline: clap arguments -> validated inputs (`input.rs`) -> library calls
+//! A straight pipeline: clap arguments -> validated inputs (`input.rs`) -> calls to the
+//! library's dimension-erased façade (`parafault::robot::Robot`)
 //! -> one exporter per output format (text table or JSON). Bad input exits with code 2
 //! and one line on stderr that names the flag or model key to fix; other failures exit 1.
 

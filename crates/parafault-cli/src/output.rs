@@ -1,7 +1,4 @@
-//! Shared pieces of the exporters: fixed-width text tables and JSON conversions.
-
-use parafault::nalgebra::{Dim, Matrix, RawStorage};
-use serde_json::{json, Value};
+//! Shared pieces of the exporters: fixed-width text tables.
 
 /// `println!` that ends the process quietly when stdout is closed (`parafault ... | head`)
 /// instead of panicking on the broken pipe.
@@ -38,20 +35,6 @@ pub fn num_row<'a>(label: &str, xs: impl IntoIterator<Item = &'a f64>) -> String
     row(label, xs.into_iter().map(|x| num(*x)))
 }
 
-/// A vector as a JSON list.
-pub fn vec_json<'a>(xs: impl IntoIterator<Item = &'a f64>) -> Value {
-    Value::Array(xs.into_iter().map(|x| json!(x)).collect())
-}
-
-/// A matrix as a JSON list of rows.
-pub fn rows_json<R: Dim, C: Dim, S: RawStorage<f64, R, C>>(m: &Matrix<f64, R, C, S>) -> Value {
-    Value::Array(
-        (0..m.nrows())
-            .map(|r| Value::Array((0..m.ncols()).map(|c| json!(m[(r, c)])).collect()))
-            .collect(),
-    )
-}
-
 /// Labels of the twist components for task dimension `m`.
 pub fn twist_labels(m: usize) -> &'static [&'static str] {
     if m == 3 {
@@ -72,9 +55,7 @@ pub fn twist_units(m: usize) -> &'static str {
 
 /// Cells `s1/s2/s3 0.923` for the joint-parameter (gimbal) singularity measures of a leg's
 /// U/S joint groups, `(locked)` where a group is at gimbal lock.
-pub fn joint_parameter_cells(
-    groups: &[parafault::spherical::JointParameterSingularity],
-) -> Vec<String> {
+pub fn joint_parameter_cells(groups: &[parafault::robot::JointGroupReport]) -> Vec<String> {
     groups
         .iter()
         .map(|g| {

@@ -7,25 +7,27 @@
 //! Joint Failure in Parallel Manipulators" (sec. 3, eq. 1-24).
 //!
 //! Data flows one way: model ([`model`]) -> pose ([`screw`]) -> leg Jacobians ([`leg`],
-//! [`manipulator`]) -> failure ([`failure`]) -> recovery ([`recovery`]).
+//! [`manipulator`]) -> failure ([`failure`]) -> recovery ([`recovery`]); [`robot`] puts a
+//! dimension-erased façade over all of it.
 //!
 //! Conventions: twists at the platform point P in the base frame, linear part first
 //! (planar `[vx, vy, wz]`, spatial `[vx, vy, vz, wx, wy, wz]`); SI units and radians.
+//!
+//! The [`robot::Robot`] façade is the entry point for planar and spatial models alike
+//! (poses, twists and joint vectors as slices, serialisable reports out); the
+//! const-generic [`manipulator::Manipulator`] underneath is there for speed.
 //!
 //! ```
 //! use parafault::prelude::*;
 //!
 //! // Table 1 of the paper, case 1: leg 1 of the 3-PRPR, rail joint d running at 5 m/s.
-//! let model = parafault::model::load("paper-3prpr").unwrap();
-//! let AnyManipulator::Planar(robot) = &model.manipulator else { unreachable!() };
-//! let pose = robot.pose(&Vector3::new(1.0, 0.5, (-30.0f64).to_radians()));
-//! let config = robot.inverse_kinematics(&pose, &[], None).unwrap();
-//! let j = robot.leg_jacobian(&config, 0).unwrap();
-//! let v = Vector3::new(1.0, 2.0, 0.873);
-//! let failures = [JointFailure { joint: 0, velocity: 5.0 }];
-//! let r = recover(&j, &v, &failures, &RecoveryOptions::default()).unwrap();
+//! let robot = Robot::load("paper-3prpr")?;
+//! let config = robot.inverse_kinematics(&[1.0, 0.5, (-30.0f64).to_radians()], &[])?;
+//! let failures = [(0, vec![JointFailure { joint: 0, velocity: 5.0 }])];
+//! let r = robot.recover(&config, &[1.0, 2.0, 0.873], &failures, &RecoverOptions::default())?;
 //! assert_eq!(r.verdict, Verdict::Full);
-//! assert!((r.v_f[0] - 5.086).abs() < 1e-3);
+//! assert!((r.legs[0].v_f[0] - 5.086).abs() < 1e-3);
+//! # Ok::<(), parafault::robot::RobotError>(())
 //! ```
 
 pub mod failure;
@@ -38,6 +40,7 @@ pub mod manipulator;
 pub mod map;
 pub mod model;
 pub mod recovery;
+pub mod robot;
 pub mod screw;
 pub mod sim;
 pub mod singularity;
@@ -53,6 +56,7 @@ pub mod prelude {
     pub use crate::manipulator::{Configuration, JointValue, Manipulator};
     pub use crate::model::{AnyManipulator, Model};
     pub use crate::recovery::{recover, LegRecovery, RecoveryOptions, Verdict};
+    pub use crate::robot::{RecoverOptions, Robot, RobotError};
     pub use crate::screw::{Pose, Twist};
     pub use crate::singularity::{failure_measures, inspect, FailureMeasure};
     pub use nalgebra::{DVector, Vector3, Vector6};

@@ -2,11 +2,11 @@
 
 use anyhow::Result;
 use parafault::joint::JointKind;
-use parafault::model::AnyManipulator;
-use parafault::spherical::{joint_parameter_singularities, leg_sigma_min};
+use parafault::nalgebra::DVector;
+use parafault::robot::Robot;
 
 use crate::cli::CheckArgs;
-use crate::input::{bad, load_model};
+use crate::input::{bad, load_robot};
 
 fn range(min: Option<f64>, max: Option<f64>, kind: JointKind) -> String {
     let show = |x: f64| match kind {
@@ -25,33 +25,21 @@ fn range(min: Option<f64>, max: Option<f64>, kind: JointKind) -> String {
 
 /// Leg singularity (sec. 3.2, with ideal spherical joints) and joint-parameter
 /// singularity of the U/S revolute groups at joint values `q`, one line per leg with groups.
-pub fn singularity_lines(
-    legs: &[parafault::leg::Leg],
-    q: &[parafault::nalgebra::DVector<f64>],
-    dim: usize,
-    tol: &parafault::linalg::Tolerances,
-) -> Result<()> {
+fn singularity_lines(robot: &Robot, q: &[DVector<f64>]) -> Result<()> {
     let mut header = false;
-    for (i, (leg, qi)) in legs.iter().zip(q).enumerate() {
-        let groups = joint_parameter_singularities(leg, qi.as_slice(), tol)?;
-        if groups.is_empty() {
+    for (i, qi) in q.iter().enumerate() {
+        let Some(g) = robot.joint_parameter(i, qi.as_slice())? else {
             continue;
-        }
+        };
         if !header {
             crate::outln!("singularities at the home pose (sigma_min; 0 = singular):");
             header = true;
         }
-        let sigma = if dim == 3 {
-            leg_sigma_min::<3>(leg, qi.as_slice())?
-        } else {
-            leg_sigma_min::<6>(leg, qi.as_slice())?
-        };
-        let cells: Vec<String> = crate::output::joint_parameter_cells(&groups);
         crate::outln!(
             "  leg {}: leg {:.3} (ideal spherical joints); joint parameters {}",
             i + 1,
-            sigma,
-            cells.join(", ")
+            g.leg_sigma_min,
+            crate::output::joint_parameter_cells(&g.groups).join(", ")
         );
     }
     Ok(())
@@ -59,12 +47,12 @@ pub fn singularity_lines(
 
 /// Runs the check.
 pub fn run(a: &CheckArgs) -> Result<()> {
-    let model = load_model(&a.model)?;
+    let model = load_robot(&a.model)?;
     let dim = model.dimension();
     crate::outln!(
         "{} ({}): {}",
         model.name(),
-        model.source,
+        model.source(),
         model.description()
     );
     crate::outln!(
@@ -124,28 +112,20 @@ pub fn run(a: &CheckArgs) -> Result<()> {
     crate::outln!(
         "\n(* redundant: held at its home value or --joint LEG.JOINT=VALUE by inverse kinematics)"
     );
-    if let Some(pose) = &model.home_pose {
-        let solved = match &model.manipulator {
-            AnyManipulator::Planar(m) => m.inverse_kinematics(pose, &[], None).map(|c| c.q),
-            AnyManipulator::Spatial(m) => m.inverse_kinematics(pose, &[], None).map(|c| c.q),
-        };
-        match solved {
+    if let Some(solved) = model.home_configuration() {
+        match solved.map(|c| c.q) {
             Ok(q) => {
                 crate::outln!("home pose reached by every leg:");
                 for (i, qi) in q.iter().enumerate() {
                     let vals: Vec<String> = qi.iter().map(|x| format!("{x:.4}")).collect();
                     crate::outln!("  leg {}: q = [{}] (rad, m)", i + 1, vals.join(", "));
                 }
-                let tol = match &model.manipulator {
-                    AnyManipulator::Planar(m) => m.tolerances,
-                    AnyManipulator::Spatial(m) => m.tolerances,
-                };
-                singularity_lines(model.legs(), &q, dim, &tol)?;
+                singularity_lines(&model, &q)?;
             }
             Err(e) => {
                 return Err(bad(format!(
                     "{}: key `home_pose`: {e}; give a pose that every leg reaches",
-                    model.source
+                    model.source()
                 )))
             }
         }

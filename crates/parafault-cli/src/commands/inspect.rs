@@ -3,94 +3,23 @@
 //! fault-tolerance measures of every failure set of up to K joints, as tables or JSON.
 
 use anyhow::{Context, Result};
-use parafault::manipulator::Manipulator;
-use parafault::model::AnyManipulator;
-use parafault::singularity::{inspect, FailureMeasure, PoseInspection};
-use serde_json::{json, Value};
 
 use crate::cli::InspectArgs;
 use crate::input::{self, bad};
-use crate::output::{num, num_row, row, rows_json, twist_labels, twist_units, vec_json};
+use crate::output::{num, num_row, row, twist_labels, twist_units};
 
 /// Runs the command.
 pub fn run(a: &InspectArgs) -> Result<()> {
-    let model = input::load_model(&a.pose.model)?;
-    match &model.manipulator {
-        AnyManipulator::Planar(m) => run_m(m, a),
-        AnyManipulator::Spatial(m) => run_m(m, a),
-    }
-}
-
-/// A finite number as JSON, `null` for infinity (a singular leg's condition number, a
-/// worst case over no failure set).
-fn finite(x: f64) -> Value {
-    if x.is_finite() {
-        json!(x)
-    } else {
-        Value::Null
-    }
-}
-
-fn failure_json(m: &FailureMeasure) -> Value {
-    json!({
-        "joints": m.joints.iter().map(|j| j + 1).collect::<Vec<_>>(),
-        "rank": m.rank,
-        "sigma_min": m.sigma_min,
-        "relative_manipulability": m.relative_manipulability,
-        "verdict": m.verdict.map(|v| v.as_str()),
-        "v_perp_norm": m.v_perp_norm,
-    })
-}
-
-/// The JSON object of `inspect` (keys of issue 3).
-pub fn inspection_json<const M: usize>(
-    config: &parafault::manipulator::Configuration,
-    p: &PoseInspection<M>,
-) -> Value {
-    let legs: Vec<Value> = p
-        .legs
-        .iter()
-        .map(|l| {
-            json!({
-                "leg": l.leg + 1,
-                "q": vec_json(config.q[l.leg].iter()),
-                "jacobian": rows_json(&l.jacobian),
-                "singular_values": vec_json(l.singularity.singular_values.iter()),
-                "rank": l.singularity.rank,
-                "condition": finite(l.singularity.condition),
-                "singular": l.singularity.singular,
-                "v_perp": l.singularity.v_perp.as_ref().map(|v| vec_json(v.iter())),
-                "failures": l.failures.iter().map(failure_json).collect::<Vec<_>>(),
-            })
-        })
-        .collect();
-    let c = &p.control;
-    json!({
-        "legs": legs,
-        "manipulator": {
-            "constraints": rows_json(&c.constraints),
-            "singular_values": vec_json(c.singular_values.iter()),
-            "rank": c.rank,
-            "controlled": c.controlled,
-            "jacobian": c.jacobian.as_ref().map(rows_json),
-            "allows_twist": p.allows_twist,
-        },
-        "worst_single_failure_sigma_min": finite(p.worst_single_failure_sigma_min),
-        "min_single_failure_relative_manipulability":
-            finite(p.min_single_failure_relative_manipulability),
-    })
-}
-
-fn run_m<const M: usize>(robot: &Manipulator<M>, a: &InspectArgs) -> Result<()> {
-    let coords = input::pose::<M>("--pose", &a.pose.pose)?;
+    let robot = input::load_robot(&a.pose.model)?;
+    let dim = robot.dimension();
+    let coords = input::pose("--pose", &a.pose.pose, dim)?;
     let twist = a
         .twist
         .as_deref()
-        .map(|t| input::twist::<M>("--twist", t))
+        .map(|t| input::twist("--twist", t, dim))
         .transpose()?;
     let fixed = input::fixed_joints(robot.legs(), &a.pose.joints)?;
-    let pose = robot.pose(&coords);
-    let config = input::configuration(robot, &pose, &fixed)?;
+    let config = input::configuration(&robot, &coords, &fixed)?;
     let max_l = robot.legs().iter().map(|l| l.len()).max().unwrap_or(0);
     if a.failures > max_l {
         return Err(bad(format!(
@@ -98,54 +27,34 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &InspectArgs) -> Result<()> 
             a.failures
         )));
     }
-    let p = inspect(robot, &config, twist.as_ref(), a.failures).context("inspecting the pose")?;
+    let p = robot
+        .inspect(&config, twist.as_deref(), a.failures)
+        .context("inspecting the pose")?;
     if a.json {
-        let mut out = inspection_json(&config, &p);
-        // Spatial legs with U/S groups: their joint-parameter singularity (issue 4), apart
-        // from the leg singularity above.
-        if let Some(legs) = out.get_mut("legs").and_then(Value::as_array_mut) {
-            for (i, obj) in legs.iter_mut().enumerate() {
-                if let (Some(g), Value::Object(map)) = (
-                    crate::commands::recover::joint_parameter_json(robot, i, &config)?,
-                    obj,
-                ) {
-                    map.insert("joint_parameter_singularity".into(), g);
-                }
-            }
-        }
-        crate::outln!("{out}");
+        crate::outln!("{}", serde_json::to_value(&p)?);
         return Ok(());
     }
     crate::outln!(
         "{}: pose [{}], failure sets of up to {} joint{}{}",
         robot.name(),
-        coords
-            .iter()
-            .enumerate()
-            .map(|(i, x)| if (M == 3 && i == 2) || (M == 6 && i >= 3) {
-                format!("{:.3} deg", x.to_degrees())
-            } else {
-                format!("{x:.3} m")
-            })
-            .collect::<Vec<_>>()
-            .join(", "),
+        input::pose_list(&coords),
         a.failures,
         if a.failures == 1 { "" } else { "s" },
-        twist.map_or(String::new(), |v| format!(
+        twist.as_ref().map_or(String::new(), |v| format!(
             ", twist V = [{}] ({})",
             v.iter().map(|x| num(*x)).collect::<Vec<_>>().join(", "),
-            twist_units(M)
+            twist_units(dim)
         ))
     );
     for l in &p.legs {
-        let leg = &robot.legs()[l.leg];
-        let s = &l.singularity;
+        let leg = &robot.legs()[l.leg - 1];
+        let s = l;
         crate::outln!(
             "\nleg {} ({}): rank {} of {}, condition {}, {}",
-            l.leg + 1,
+            l.leg,
             leg.layout(),
             s.rank,
-            M,
+            dim,
             if s.condition.is_finite() {
                 format!("{:.3}", s.condition)
             } else {
@@ -176,7 +85,7 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &InspectArgs) -> Result<()> 
                 let names: Vec<&str> = m
                     .joints
                     .iter()
-                    .map(|&k| leg.joints[k].name.as_str())
+                    .filter_map(|&k| leg.joints.get(k - 1).map(|j| j.name.as_str()))
                     .collect();
                 let mut cells = vec![
                     m.rank.to_string(),
@@ -191,39 +100,36 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &InspectArgs) -> Result<()> 
             }
         }
     }
-    let c = &p.control;
+    let c = &p.manipulator;
     crate::outln!(
         "\nmanipulator: stacked constraints N_i^T ({} x {}, note 4), rank {} of {}: {}",
-        c.constraints.nrows(),
-        M,
+        c.constraints.len(),
+        dim,
         c.rank,
-        M,
+        dim,
         if c.controlled {
             "the active joints control the platform"
         } else {
             "NOT controlled by the active joints"
         }
     );
-    crate::outln!("{}", row("", twist_labels(M).iter().map(|s| s.to_string())));
-    for r in 0..c.constraints.nrows() {
-        crate::outln!(
-            "{}",
-            num_row(
-                &format!("  leg {}", c.row_leg[r] + 1),
-                c.constraints.row(r).iter()
-            )
-        );
+    crate::outln!(
+        "{}",
+        row("", twist_labels(dim).iter().map(|s| s.to_string()))
+    );
+    for (leg, r) in c.row_leg.iter().zip(&c.constraints) {
+        crate::outln!("{}", num_row(&format!("  leg {}", leg + 1), r.iter()));
     }
     crate::outln!("{}", num_row("singular values", c.singular_values.iter()));
     match &c.jacobian {
         Some(j) => {
             crate::outln!("Jacobian of eq. 1 (q_dot_a = -J V), rows = active joints:");
-            for (r, (leg, k)) in c.active.iter().enumerate() {
+            for ((leg, k), r) in c.active.iter().zip(j) {
                 crate::outln!(
                     "{}",
                     num_row(
                         &format!("  {}.{}", leg + 1, robot.legs()[*leg].joints[*k].name),
-                        j.row(r).iter()
+                        r.iter()
                     )
                 );
             }
@@ -232,7 +138,7 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &InspectArgs) -> Result<()> 
             "Jacobian of eq. 1: none (kinematic redundancy in the legs, or an actuation singularity)"
         ),
     }
-    if let Some(allows) = p.allows_twist {
+    if let Some(allows) = c.allows_twist {
         crate::outln!("platform allows V: {}", if allows { "yes" } else { "no" });
     }
     if a.failures > 0 {

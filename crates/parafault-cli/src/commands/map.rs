@@ -13,7 +13,6 @@ use anyhow::{Context, Result};
 use parafault::manipulator::Manipulator;
 use parafault::map::accum::{Histogram, MapStats};
 use parafault::map::{Axis, Grid, MapOptions, PoseResult, Shard, Sweep};
-use parafault::model::AnyManipulator;
 use parafault::nalgebra::SVector;
 use parquet::data_type::{BoolType, DoubleType, Int32Type};
 use parquet::file::properties::WriterProperties;
@@ -34,10 +33,16 @@ const BATCH_PER_THREAD: usize = 8_192;
 
 /// Runs the command.
 pub fn run(a: &MapArgs) -> Result<()> {
-    let model = input::load_model(&a.model)?;
-    match &model.manipulator {
-        AnyManipulator::Planar(m) => run_m(m, a),
-        AnyManipulator::Spatial(m) => run_m(m, a),
+    input::load_robot(&a.model)?.visit(Run(a))
+}
+
+/// The command as code generic over the task dimension, dispatched by the façade.
+struct Run<'a>(&'a MapArgs);
+
+impl parafault::robot::ManipulatorVisitor for Run<'_> {
+    type Output = Result<()>;
+    fn visit<const M: usize>(self, robot: &Manipulator<M>) -> Result<()> {
+        run_m(robot, self.0)
     }
 }
 
@@ -504,7 +509,9 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &MapArgs) -> Result<()> {
         y: axis("--y", &a.y)?,
     };
     let twist = match &a.twist {
-        Some(t) => Some(input::twist::<M>("--twist", t)?),
+        Some(t) => Some(SVector::<f64, M>::from_column_slice(&input::twist(
+            "--twist", t, M,
+        )?)),
         None if a.limits => {
             return Err(bad(
                 "--limits needs --twist: the recovery within limits scales a required twist",

@@ -4,26 +4,14 @@
 use anyhow::Result;
 use parafault::failure::JointFailure;
 use parafault::joint::{JointKind, VelocityLimit};
-use parafault::limits::{recover_limited, LimitedComparison, LimitedRecovery};
-use parafault::manipulator::{Configuration, Manipulator};
-use parafault::model::AnyManipulator;
-use parafault::recovery::{LegRecovery, RecoveryOptions};
-use parafault::screw::Twist;
-use parafault::spherical::{joint_parameter_singularities, leg_sigma_min};
-use serde_json::{json, Value};
+use parafault::leg::Leg;
+use parafault::limits::LimitsError;
+use parafault::recovery::Verdict;
+use parafault::robot::{LegRecoveryReport, LimitedComparisonReport, RecoverOptions, RobotError};
 
 use crate::cli::RecoverArgs;
 use crate::input::{self, bad};
-use crate::output::{num, num_row, row, rows_json, twist_labels, twist_units, vec_json};
-
-/// Runs the command.
-pub fn run(a: &RecoverArgs) -> Result<()> {
-    let model = input::load_model(&a.pose.model)?;
-    match &model.manipulator {
-        AnyManipulator::Planar(m) => run_m(m, a),
-        AnyManipulator::Spatial(m) => run_m(m, a),
-    }
-}
+use crate::output::{num, num_row, row, twist_labels, twist_units};
 
 /// The failures of the `--fail` flags grouped by leg, legs in order of first mention.
 pub fn failures(
@@ -134,12 +122,14 @@ pub fn limits(
     Ok(out)
 }
 
-fn run_m<const M: usize>(robot: &Manipulator<M>, a: &RecoverArgs) -> Result<()> {
-    let coords = input::pose::<M>("--pose", &a.pose.pose)?;
-    let v = input::twist::<M>("--twist", &a.twist)?;
+/// Runs the command.
+pub fn run(a: &RecoverArgs) -> Result<()> {
+    let robot = input::load_robot(&a.pose.model)?;
+    let dim = robot.dimension();
+    let coords = input::pose("--pose", &a.pose.pose, dim)?;
+    let v = input::twist("--twist", &a.twist, dim)?;
     let fixed = input::fixed_joints(robot.legs(), &a.pose.joints)?;
-    let pose = robot.pose(&coords);
-    let config = input::configuration(robot, &pose, &fixed)?;
+    let config = input::configuration(&robot, &coords, &fixed)?;
     let fails = failures(robot.legs(), &a.fails, a.leg)?;
     let legs: Vec<usize> = fails.iter().map(|(l, _)| *l).collect();
     let sizes: Vec<usize> = legs.iter().map(|&l| robot.legs()[l].len()).collect();
@@ -151,186 +141,84 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &RecoverArgs) -> Result<()> 
             )));
         }
     }
-    let opts = RecoveryOptions {
-        weights,
-        lambda: per_joint_list("--lambda", &a.lambda, &legs, &sizes)?,
-        tolerances: robot.tolerances,
-    };
-    let result = robot
-        .recover(&config, &v, &fails, &opts)
-        .map_err(|e| bad(e.to_string()))?;
-    let limited: Option<Vec<LimitedComparison<M>>> = if a.limits || !a.limit.is_empty() {
+    let lambda = per_joint_list("--lambda", &a.lambda, &legs, &sizes)?;
+    let limits = if a.limits || !a.limit.is_empty() {
         let lims = limits(robot.legs(), &a.limit, a.leg)?;
-        let mut out = Vec::new();
-        for ((l, r), (_, fs)) in result.legs.iter().zip(&fails) {
-            if lims[*l].iter().all(|x| x.is_none()) {
-                return Err(bad(format!(
-                    "--limits: leg {} of model '{}' has no velocity limits; give them with --limit JOINT=MAX (the paper's models have none)",
-                    l + 1,
-                    robot.name()
-                )));
-            }
-            out.push(
-                recover_limited(&r.jacobian, &v, &r.q_dot, fs, &lims[*l], &opts).map_err(|e| {
-                    match e {
-                        // a solver that did not converge is not the user's input
-                        parafault::limits::LimitsError::NotConverged { .. } => {
-                            anyhow::anyhow!("recovery within limits on leg {}: {e}", l + 1)
-                        }
-                        _ => bad(format!("--limit: {e}")),
-                    }
-                })?,
-            );
+        if let Some(l) = legs.iter().find(|&&l| lims[l].iter().all(|x| x.is_none())) {
+            return Err(bad(format!(
+                "--limits: leg {} of model '{}' has no velocity limits; give them with --limit JOINT=MAX (the paper's models have none)",
+                l + 1,
+                robot.name()
+            )));
         }
-        Some(out)
+        Some(lims)
     } else {
         None
     };
+    let opts = RecoverOptions {
+        weights,
+        lambda,
+        limits,
+    };
+    let result = robot
+        .recover(&config, &v, &fails, &opts)
+        .map_err(|e| match e {
+            // a solver that did not converge is not the user's input
+            RobotError::Limits {
+                leg,
+                source: source @ LimitsError::NotConverged { .. },
+            } => anyhow::anyhow!("recovery within limits on leg {}: {source}", leg + 1),
+            RobotError::Limits { source, .. } => bad(format!("--limit: {source}")),
+            RobotError::Linalg(e) => anyhow::Error::new(e),
+            e => bad(e.to_string()),
+        })?;
     if a.json {
-        let objs: Vec<Value> = result
-            .legs
-            .iter()
-            .enumerate()
-            .map(|(i, (l, r))| {
-                let mut o = leg_json(*l, &config, r);
-                let groups = joint_parameter_json(robot, *l, &config)?;
-                if let Value::Object(map) = &mut o {
-                    if let Some(lim) = &limited {
-                        map.insert("limited".into(), limited_json(&lim[i]));
-                    }
-                    if let Some(g) = groups {
-                        map.insert("joint_parameter_singularity".into(), g);
-                    }
-                }
-                Ok(o)
-            })
-            .collect::<Result<_>>()?;
-        let out = if objs.len() == 1 {
-            objs.into_iter().next().unwrap_or(Value::Null)
+        let out = if let [one] = result.legs.as_slice() {
+            serde_json::to_value(one)?
         } else {
-            json!({ "verdict": result.verdict.as_str(), "legs": objs })
+            serde_json::to_value(&result)?
         };
         crate::outln!("{out}");
-    } else {
+        return Ok(());
+    }
+    crate::outln!(
+        "{}: pose {}, twist V = [{}] ({})",
+        robot.name(),
+        input::pose_text(&coords),
+        v.iter()
+            .map(|x| format!("{x:.3}"))
+            .collect::<Vec<_>>()
+            .join(", "),
+        twist_units(dim)
+    );
+    for (r, (_, fs)) in result.legs.iter().zip(&fails) {
+        let leg = &robot.legs()[r.leg - 1];
+        print_leg(leg, &v, fs, r);
+        if let (Some(lims), Some(c)) = (&opts.limits, &r.limited) {
+            print_limited(leg, r.leg, &lims[r.leg - 1], c);
+        }
+    }
+    if result.legs.len() > 1 {
         crate::outln!(
-            "{}: pose {}, twist V = [{}] ({})",
-            robot.name(),
-            pose_text::<M>(&coords),
-            v.iter()
-                .map(|x| format!("{x:.3}"))
-                .collect::<Vec<_>>()
-                .join(", "),
-            twist_units(M)
+            "\nplatform verdict: {} (worst over the failed legs)",
+            result.verdict.as_str()
         );
-        for (i, (l, r)) in result.legs.iter().enumerate() {
-            print_leg(robot, *l, &config, &v, &fails, r);
-            if let Some(lim) = &limited {
-                let lims = limits(robot.legs(), &a.limit, a.leg)?;
-                print_limited(robot, *l, &lims[*l], &lim[i]);
-            }
-        }
-        if result.legs.len() > 1 {
-            crate::outln!(
-                "\nplatform verdict: {} (worst over the failed legs)",
-                result.verdict.as_str()
-            );
-        }
     }
     Ok(())
 }
 
-fn pose_text<const M: usize>(c: &parafault::nalgebra::SVector<f64, M>) -> String {
-    if M == 3 {
-        format!(
-            "p = ({:.3}, {:.3}) m, phi = {:.3} deg",
-            c[0],
-            c[1],
-            c[2].to_degrees()
-        )
-    } else {
-        format!(
-            "p = ({:.3}, {:.3}, {:.3}) m, roll/pitch/yaw = ({:.3}, {:.3}, {:.3}) deg",
-            c[0],
-            c[1],
-            c[2],
-            c[3].to_degrees(),
-            c[4].to_degrees(),
-            c[5].to_degrees()
-        )
-    }
-}
-
-/// The joint-parameter singularity of the leg's U/S revolute groups (see
-/// `parafault::spherical`) as JSON, `None` for a leg without such groups (planar legs keep
-/// the keys of issue 2 only): a list of `{joints, measure, singular}`, plus the leg's
-/// sigma_min with ideal spherical joints under `leg_sigma_min`.
-pub fn joint_parameter_json<const M: usize>(
-    robot: &Manipulator<M>,
-    leg: usize,
-    config: &Configuration,
-) -> Result<Option<Value>> {
-    let l = &robot.legs()[leg];
-    let q = config.q[leg].as_slice();
-    let groups = joint_parameter_singularities(l, q, &robot.tolerances)?;
-    if groups.is_empty() {
-        return Ok(None);
-    }
-    Ok(Some(json!({
-        "groups": groups.iter().map(|g| json!({
-            "joints": g.joints,
-            "measure": g.measure,
-            "singular": g.singular,
-        })).collect::<Vec<_>>(),
-        "leg_sigma_min": leg_sigma_min::<M>(l, q)?,
-    })))
-}
-
-/// The JSON object of one leg (keys of the CLI contract, issue 2).
-pub fn leg_json<const M: usize>(leg: usize, config: &Configuration, r: &LegRecovery<M>) -> Value {
-    json!({
-        "leg": leg + 1,
-        "q": vec_json(config.q[leg].iter()),
-        "jacobian": rows_json(&r.jacobian),
-        "q_dot": vec_json(r.q_dot.iter()),
-        "q_dot_f": vec_json(r.q_dot_f.iter()),
-        "v_f": vec_json(r.v_f.iter()),
-        "dv_f": vec_json(r.dv_f.iter()),
-        "v_perp": vec_json(r.v_perp.iter()),
-        "verdict": r.verdict.as_str(),
-        "recoverable": r.recoverable,
-        "dq_corr": vec_json(r.dq_corr.iter()),
-        "q_dot_r": vec_json(r.q_dot_r.iter()),
-        "v_r": vec_json(r.v_r.iter()),
-        "dv_r": vec_json(r.dv_r.iter()),
-        "dv_f_held": vec_json(r.dv_f_held.iter()),
-        "rank_f": r.rank_f,
-    })
-}
-
-fn print_leg<const M: usize>(
-    robot: &Manipulator<M>,
-    leg: usize,
-    config: &Configuration,
-    v: &Twist<M>,
-    fails: &[(usize, Vec<JointFailure>)],
-    r: &LegRecovery<M>,
-) {
-    let l = &robot.legs()[leg];
-    let failed = fails
-        .iter()
-        .find(|(x, _)| *x == leg)
-        .map(|(_, f)| f.as_slice())
-        .unwrap_or(&[]);
+fn print_leg(l: &Leg, v: &[f64], failed: &[JointFailure], r: &LegRecoveryReport) {
+    let m = v.len();
     crate::outln!(
         "\nleg {} ({}), joint velocities (m/s for P, rad/s for R)",
-        leg + 1,
+        r.leg,
         l.layout()
     );
     crate::outln!("{}", row("joint", l.joints.iter().map(|j| j.name.clone())));
     let q: Vec<String> = l
         .joints
         .iter()
-        .zip(config.q[leg].iter())
+        .zip(r.q.iter())
         .map(|(j, x)| match j.kind {
             JointKind::Revolute => format!("{:.3}d", x.to_degrees()),
             JointKind::Prismatic => format!("{x:.3}"),
@@ -356,13 +244,13 @@ fn print_leg<const M: usize>(
     crate::outln!("{}", num_row("q_dot_r (eq. 30)", r.q_dot_r.iter()));
     crate::outln!(
         "\nleg Jacobian J (eq. 3), rows {}",
-        twist_labels(M).join(", ")
+        twist_labels(m).join(", ")
     );
-    for i in 0..M {
-        crate::outln!("{}", num_row("", r.jacobian.row(i).iter()));
+    for jr in &r.jacobian {
+        crate::outln!("{}", num_row("", jr.iter()));
     }
-    crate::outln!("\ntwists at P, base frame ({})", twist_units(M));
-    crate::outln!("{}", row("", twist_labels(M).iter().map(|s| s.to_string())));
+    crate::outln!("\ntwists at P, base frame ({})", twist_units(m));
+    crate::outln!("{}", row("", twist_labels(m).iter().map(|s| s.to_string())));
     crate::outln!("{}", num_row("V", v.iter()));
     crate::outln!("{}", num_row("V_f (eq. 4)", r.v_f.iter()));
     crate::outln!("{}", num_row("dV_f (eq. 5)", r.dv_f.iter()));
@@ -381,24 +269,21 @@ fn print_leg<const M: usize>(
             })
         )
     );
-    let q = config.q[leg].as_slice();
-    if let Ok(groups) = joint_parameter_singularities(l, q, &robot.tolerances) {
-        if !groups.is_empty() {
-            let cells: Vec<String> = crate::output::joint_parameter_cells(&groups);
-            crate::outln!(
-                "\njoint-parameter singularity (sigma_min of U/S axes, 0 = gimbal lock): {}",
-                cells.join(", ")
-            );
-            if let Ok(s) = leg_sigma_min::<M>(l, q) {
-                crate::outln!("leg singularity (sigma_min, ideal spherical joints): {s:.3}");
-            }
-        }
+    if let Some(g) = &r.joint_parameter_singularity {
+        crate::outln!(
+            "\njoint-parameter singularity (sigma_min of U/S axes, 0 = gimbal lock): {}",
+            crate::output::joint_parameter_cells(&g.groups).join(", ")
+        );
+        crate::outln!(
+            "leg singularity (sigma_min, ideal spherical joints): {:.3}",
+            g.leg_sigma_min
+        );
     }
     crate::outln!(
         "\nverdict: {} recovery (rank J_f = {}; from dV_r{})",
         r.verdict.as_str(),
         r.rank_f,
-        if r.verdict == parafault::recovery::Verdict::Full {
+        if r.verdict == Verdict::Full {
             " = 0"
         } else {
             " != 0"
@@ -406,40 +291,14 @@ fn print_leg<const M: usize>(
     );
 }
 
-fn one_limited_json<const M: usize>(r: &LimitedRecovery<M>) -> Value {
-    json!({
-        "q_dot": vec_json(r.q_dot.iter()),
-        "dq_corr": vec_json(r.dq_corr.iter()),
-        "v": vec_json(r.v.iter()),
-        "dv": vec_json(r.dv.iter()),
-        "saturated": r.saturated.iter().map(|k| k + 1).collect::<Vec<_>>(),
-        "scale": r.scale,
-        "method": r.method.as_str(),
-        "verdict": r.verdict.as_str(),
-    })
-}
-
-/// The `limited` object: `paper`, `optimal` (each with `q_dot`, `v`, `dv`, `saturated`
-/// (joints from 1), `scale`, `method`, plus `dq_corr`, `verdict`) and `differ`.
-pub fn limited_json<const M: usize>(c: &LimitedComparison<M>) -> Value {
-    json!({
-        "paper": one_limited_json(&c.paper),
-        "optimal": one_limited_json(&c.optimal),
-        "differ": c.differ,
-    })
-}
-
-fn print_limited<const M: usize>(
-    robot: &Manipulator<M>,
-    leg: usize,
+fn print_limited(
+    l: &Leg,
+    leg_no: usize,
     lims: &[Option<VelocityLimit>],
-    c: &LimitedComparison<M>,
+    c: &LimitedComparisonReport,
 ) {
-    let l = &robot.legs()[leg];
-    crate::outln!(
-        "\nwithin joint velocity limits (sec. 3.1.3), leg {}",
-        leg + 1
-    );
+    let norm = |x: &[f64]| x.iter().map(|v| v * v).sum::<f64>().sqrt();
+    crate::outln!("\nwithin joint velocity limits (sec. 3.1.3), leg {leg_no}");
     crate::outln!("{}", row("joint", l.joints.iter().map(|j| j.name.clone())));
     crate::outln!(
         "{}",
@@ -454,7 +313,13 @@ fn print_limited<const M: usize>(
     );
     crate::outln!("{}", num_row("q_dot paper iteration", c.paper.q_dot.iter()));
     crate::outln!("{}", num_row("q_dot optimum", c.optimal.q_dot.iter()));
-    crate::outln!("{}", row("", twist_labels(M).iter().map(|s| s.to_string())));
+    crate::outln!(
+        "{}",
+        row(
+            "",
+            twist_labels(c.paper.v.len()).iter().map(|s| s.to_string())
+        )
+    );
     crate::outln!("{}", num_row("V paper iteration", c.paper.v.iter()));
     crate::outln!("{}", num_row("dV paper iteration", c.paper.dv.iter()));
     crate::outln!("{}", num_row("V optimum", c.optimal.v.iter()));
@@ -464,7 +329,7 @@ fn print_limited<const M: usize>(
             "none".to_string()
         } else {
             ks.iter()
-                .map(|&k| l.joints[k].name.clone())
+                .filter_map(|&k| l.joints.get(k - 1).map(|j| j.name.clone()))
                 .collect::<Vec<_>>()
                 .join(", ")
         }
@@ -472,7 +337,7 @@ fn print_limited<const M: usize>(
     crate::outln!(
         "paper iteration: {} recovery, |dV| = {}, held at a limit: {}",
         c.paper.verdict.as_str(),
-        num(c.paper.dv.norm()),
+        num(norm(&c.paper.dv)),
         names(&c.paper.saturated)
     );
     crate::outln!(
@@ -482,7 +347,7 @@ fn print_limited<const M: usize>(
         c.optimal
             .scale
             .map_or("none".to_string(), |s| format!("{s:.6}")),
-        num(c.optimal.dv.norm()),
+        num(norm(&c.optimal.dv)),
         names(&c.optimal.saturated)
     );
     crate::outln!("the two {}", if c.differ { "differ" } else { "agree" });

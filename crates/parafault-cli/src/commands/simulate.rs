@@ -9,7 +9,6 @@ use anyhow::{Context, Result};
 use parafault::failure::FailureMode;
 use parafault::joint::JointKind;
 use parafault::manipulator::Manipulator;
-use parafault::model::AnyManipulator;
 use parafault::nalgebra::SVector;
 use parafault::recovery::RecoveryOptions;
 use parafault::sim::path::Spline;
@@ -25,10 +24,16 @@ use crate::progress::Progress;
 
 /// Runs the command.
 pub fn run(a: &SimulateArgs) -> Result<()> {
-    let model = input::load_model(&a.model)?;
-    match &model.manipulator {
-        AnyManipulator::Planar(m) => run_m(m, a),
-        AnyManipulator::Spatial(m) => run_m(m, a),
+    input::load_robot(&a.model)?.visit(Run(a))
+}
+
+/// The command as code generic over the task dimension, dispatched by the façade.
+struct Run<'a>(&'a SimulateArgs);
+
+impl parafault::robot::ManipulatorVisitor for Run<'_> {
+    type Output = Result<()>;
+    fn visit<const M: usize>(self, robot: &Manipulator<M>) -> Result<()> {
+        run_m(robot, self.0)
     }
 }
 
@@ -463,10 +468,8 @@ mod tests {
 
     #[test]
     fn writer_failing_midway_leaves_no_output_dir() {
-        let model = parafault::model::load("paper-3prpr").unwrap();
-        let AnyManipulator::Planar(robot) = &model.manipulator else {
-            panic!("planar model expected")
-        };
+        let model = parafault::robot::Robot::load("paper-3prpr").unwrap();
+        let robot = model.as_planar().expect("planar model expected");
         let path = parse_path::<3>("line:0,0,-60,0.1,0,-60", Some(1.0)).unwrap();
         let opts = SimOptions {
             dt: 0.1,

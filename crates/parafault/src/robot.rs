@@ -1,0 +1,677 @@
+//! The dimension-erased façade: one [`Robot`] type for planar (task dimension 3) and
+//! spatial (6) models, with poses, twists and joint vectors as slices in and
+//! dimension-erased, [`Serialize`] report structs out. The command-line tool and the
+//! Python binding call this API; the const-generic core ([`Manipulator<M>`]) stays
+//! underneath for speed, and this module is the one place that matches on
+//! [`AnyManipulator`].
+//!
+//! Conventions as in the rest of the crate: poses are task coordinates (planar
+//! `[px, py, phi]`, spatial `[x, y, z, roll, pitch, yaw]`, m and rad, see
+//! [`crate::screw::pose_from_coords`]); twists at the platform point P in the base frame,
+//! linear part first (m/s, rad/s); joint values in rad or m in each leg's joint order.
+//! Report fields that the JSON of the command line numbers from 1 (`leg`, `joints`,
+//! `saturated`) are numbered from 1 here too; everything else is indexed from 0.
+
+use nalgebra::{DMatrix, DVector, SVector};
+use serde::Serialize;
+use thiserror::Error;
+
+use crate::failure::JointFailure;
+use crate::joint::VelocityLimit;
+use crate::leg::{KinematicsError, Leg};
+use crate::limits::{
+    recover_limited, LimitedComparison, LimitedMethod, LimitedRecovery, LimitsError,
+};
+use crate::linalg::{LinalgError, Tolerances};
+use crate::manipulator::{Configuration, JointValue, Manipulator};
+use crate::model::{AnyManipulator, Model, ModelError};
+use crate::recovery::{LegRecovery, RecoveryError, RecoveryOptions, Verdict};
+use crate::screw::coords_from_pose;
+use crate::singularity::{FailureMeasure, PoseInspection, SingularityError};
+use crate::spherical::{joint_parameter_singularities, leg_sigma_min};
+
+/// Errors of the façade. Each wraps the core error it comes from, so that a front end
+/// can tell the user which input to fix.
+#[derive(Debug, Error, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum RobotError {
+    /// The model could not be loaded or is invalid.
+    #[error(transparent)]
+    Model(#[from] ModelError),
+    /// A pose, twist or per-leg list of the wrong length.
+    #[error("{what} needs {expected} values, got {got}")]
+    WrongLength {
+        /// Which vector.
+        what: &'static str,
+        /// Length needed (the task dimension, or the number of legs).
+        expected: usize,
+        /// Length given.
+        got: usize,
+    },
+    /// A leg index out of range.
+    #[error("leg {leg} does not exist (legs are numbered 1 to {legs})")]
+    NoSuchLeg {
+        /// The leg, from 1.
+        leg: usize,
+        /// Number of legs.
+        legs: usize,
+    },
+    /// Inverse kinematics failed (pose out of reach, non-finite pose).
+    #[error(transparent)]
+    Kinematics(#[from] KinematicsError),
+    /// The recovery of sec. 3.1 failed (bad failure set, weights, overflow).
+    #[error(transparent)]
+    Recovery(#[from] RecoveryError),
+    /// The recovery within velocity limits (sec. 3.1.3) failed on a leg.
+    #[error("{source}")]
+    Limits {
+        /// The leg, from 0.
+        leg: usize,
+        /// What went wrong.
+        source: LimitsError,
+    },
+    /// The inspection of sec. 3.2-3.3 failed.
+    #[error(transparent)]
+    Singularity(#[from] SingularityError),
+    /// Linear algebra failed on non-finite values.
+    #[error(transparent)]
+    Linalg(#[from] LinalgError),
+}
+
+/// Code generic over the task dimension, run on a [`Robot`]'s manipulator by
+/// [`Robot::visit`]: the one dispatch point for front ends that need the const-generic
+/// core itself (simulation plots, map sweeps).
+pub trait ManipulatorVisitor {
+    /// What the visit returns.
+    type Output;
+    /// Runs on the manipulator, `M` = 3 (planar) or 6 (spatial).
+    fn visit<const M: usize>(self, robot: &Manipulator<M>) -> Self::Output;
+}
+
+/// A loaded manipulator, planar or spatial, behind one dimension-erased API.
+#[derive(Clone, Debug)]
+pub struct Robot {
+    model: Model,
+}
+
+/// One group of revolute joints of a U or S joint at gimbal-lock check (see
+/// [`crate::spherical::JointParameterSingularity`]).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct JointGroupReport {
+    /// Names of the group's joints.
+    pub joints: Vec<String>,
+    /// Smallest singular value of the group's unit axes (dimensionless, 0 = gimbal lock).
+    pub measure: f64,
+    /// Whether the group is at gimbal lock.
+    pub singular: bool,
+}
+
+/// Joint-parameter singularity of a leg's U/S groups and the leg's `sigma_min` with
+/// ideal spherical joints (sec. 3.2; `crate::spherical`).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct JointParameterReport {
+    /// Every U/S group of the leg.
+    pub groups: Vec<JointGroupReport>,
+    /// Smallest singular value of the leg Jacobian with ideal spherical joints.
+    pub leg_sigma_min: f64,
+}
+
+/// One recovery within velocity limits (sec. 3.1.3), dimension-erased
+/// ([`LimitedRecovery`]).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct LimitedReport {
+    /// Joint velocities, failed joints at their failed velocity (m/s, rad/s).
+    pub q_dot: Vec<f64>,
+    /// Correction from the healthy joints.
+    pub dq_corr: Vec<f64>,
+    /// Twist reached `J q_dot` (m/s, rad/s).
+    pub v: Vec<f64>,
+    /// Remaining twist error `V - J q_dot`.
+    pub dv: Vec<f64>,
+    /// Healthy joints at a limit, numbered from 1.
+    pub saturated: Vec<usize>,
+    /// Task scale `s` of the optimum, if any.
+    pub scale: Option<f64>,
+    /// How it was obtained.
+    pub method: LimitedMethod,
+    /// `Full` when `dv` is zero within the tolerances.
+    pub verdict: Verdict,
+}
+
+/// The paper's iteration and the optimum within limits for one leg.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct LimitedComparisonReport {
+    /// The paper's iteration.
+    pub paper: LimitedReport,
+    /// The optimum within limits.
+    pub optimal: LimitedReport,
+    /// Whether their joint velocities differ.
+    pub differ: bool,
+}
+
+/// Every quantity of sec. 3.1 for one failed leg (eq. 4-16, 24), dimension-erased
+/// ([`LegRecovery`]); twists at P in the base frame, joint vectors in joint order.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct LegRecoveryReport {
+    /// The leg, numbered from 1.
+    pub leg: usize,
+    /// Joint values of the leg (rad, m).
+    pub q: Vec<f64>,
+    /// Leg Jacobian `J` (eq. 3), rows of the twist components.
+    pub jacobian: Vec<Vec<f64>>,
+    /// Required joint velocities (eq. 24).
+    pub q_dot: Vec<f64>,
+    /// Velocities after the failure (eq. 4).
+    pub q_dot_f: Vec<f64>,
+    /// Twist after the failure (eq. 4).
+    pub v_f: Vec<f64>,
+    /// Lost twist (eq. 5).
+    pub dv_f: Vec<f64>,
+    /// `V_perp` (eq. 14).
+    pub v_perp: Vec<f64>,
+    /// From `dV_r`.
+    pub verdict: Verdict,
+    /// Per twist component: whether it is recovered.
+    pub recoverable: Vec<bool>,
+    /// Correction of the healthy joints (eq. 9, 13).
+    pub dq_corr: Vec<f64>,
+    /// Recovered joint velocities (eq. 30).
+    pub q_dot_r: Vec<f64>,
+    /// Recovered twist (eq. 6).
+    pub v_r: Vec<f64>,
+    /// Remaining error (eq. 8, 11).
+    pub dv_r: Vec<f64>,
+    /// Eq. 16 as printed.
+    pub dv_f_held: Vec<f64>,
+    /// Rank of `J_f` (eq. 7).
+    pub rank_f: usize,
+    /// With velocity limits: both limited recoveries (sec. 3.1.3).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub limited: Option<LimitedComparisonReport>,
+    /// Legs with U/S joint groups: their joint-parameter singularity.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub joint_parameter_singularity: Option<JointParameterReport>,
+}
+
+/// Failures on one or several legs: each failed leg, the worst verdict.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct RecoveryReport {
+    /// Partial if any leg is partial.
+    pub verdict: Verdict,
+    /// The failed legs in the order given.
+    pub legs: Vec<LegRecoveryReport>,
+}
+
+/// Options of [`Robot::recover`].
+#[derive(Clone, Debug, Default)]
+pub struct RecoverOptions {
+    /// Joint weights of eq. 12 (one per joint of every failed leg), `None`: `W = I`.
+    pub weights: Option<Vec<f64>>,
+    /// The vector `lambda` of eq. 24 (one per joint), `None`: zero.
+    pub lambda: Option<Vec<f64>>,
+    /// Velocity limits of every joint of every leg (m/s, rad/s): with them, the limited
+    /// recoveries of sec. 3.1.3 are computed for each failed leg too.
+    pub limits: Option<Vec<Vec<Option<VelocityLimit>>>>,
+}
+
+/// One failure set's measures (all joints jammed), dimension-erased ([`FailureMeasure`]).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct FailureMeasureReport {
+    /// Failed joints, numbered from 1.
+    pub joints: Vec<usize>,
+    /// Rank of `J_f` (eq. 7).
+    pub rank: usize,
+    /// M-th singular value of the healthy columns.
+    pub sigma_min: f64,
+    /// Relative manipulability `r`.
+    pub relative_manipulability: f64,
+    /// With a twist: from `V_perp` (eq. 14-15).
+    pub verdict: Option<Verdict>,
+    /// With a twist: `|V_perp|`.
+    pub v_perp_norm: Option<f64>,
+}
+
+/// One leg at one pose (sec. 3.2): Jacobian, singular values, failure measures.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct LegInspectionReport {
+    /// The leg, numbered from 1.
+    pub leg: usize,
+    /// Joint values (rad, m).
+    pub q: Vec<f64>,
+    /// Leg Jacobian `J` (eq. 3), rows of the twist components.
+    pub jacobian: Vec<Vec<f64>>,
+    /// Singular values of `J`, descending.
+    pub singular_values: Vec<f64>,
+    /// Rank of `J`.
+    pub rank: usize,
+    /// `sigma_1 / sigma_M`, infinite (JSON `null`) when singular.
+    pub condition: f64,
+    /// Rank below the task dimension.
+    pub singular: bool,
+    /// With a twist: `V_perp = (I - J J^#) V`.
+    pub v_perp: Option<Vec<f64>>,
+    /// With a twist: whether the leg allows `V` (not in the JSON).
+    #[serde(skip)]
+    pub allows_twist: Option<bool>,
+    /// Every failure set of up to K joints.
+    pub failures: Vec<FailureMeasureReport>,
+    /// Legs with U/S joint groups: their joint-parameter singularity.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub joint_parameter_singularity: Option<JointParameterReport>,
+}
+
+/// The control analysis of note 4 of `paper-values.md`, dimension-erased.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ControlReport {
+    /// Stacked `N_i^T` (`K x M`), as rows.
+    pub constraints: Vec<Vec<f64>>,
+    /// Leg of each constraint row, from 0 (not in the JSON).
+    #[serde(skip)]
+    pub row_leg: Vec<usize>,
+    /// (leg, joint) from 0 of each active joint, rows of `jacobian` (not in the JSON).
+    #[serde(skip)]
+    pub active: Vec<(usize, usize)>,
+    /// Singular values of the constraints, descending.
+    pub singular_values: Vec<f64>,
+    /// Rank of the constraints.
+    pub rank: usize,
+    /// Rank equal to the task dimension.
+    pub controlled: bool,
+    /// Eq. 1 Jacobian (`q_dot_a = -J V`), when it exists.
+    pub jacobian: Option<Vec<Vec<f64>>>,
+    /// With a twist: whether the platform may have it.
+    pub allows_twist: Option<bool>,
+}
+
+/// Sec. 3.2-3.3 and the fault-tolerance measures at one pose ([`PoseInspection`]).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct InspectionReport {
+    /// Per leg, model order.
+    pub legs: Vec<LegInspectionReport>,
+    /// Control analysis of the whole manipulator.
+    pub manipulator: ControlReport,
+    /// Worst `sigma_min` over single failures (infinite, JSON `null`, with none).
+    pub worst_single_failure_sigma_min: f64,
+    /// Smallest relative manipulability over single failures.
+    pub min_single_failure_relative_manipulability: f64,
+}
+
+fn rows<R: nalgebra::Dim, C: nalgebra::Dim, S: nalgebra::RawStorage<f64, R, C>>(
+    m: &nalgebra::Matrix<f64, R, C, S>,
+) -> Vec<Vec<f64>> {
+    (0..m.nrows())
+        .map(|r| (0..m.ncols()).map(|c| m[(r, c)]).collect())
+        .collect()
+}
+
+fn vec<'a>(x: impl IntoIterator<Item = &'a f64>) -> Vec<f64> {
+    x.into_iter().copied().collect()
+}
+
+fn limited_report<const M: usize>(r: &LimitedRecovery<M>) -> LimitedReport {
+    LimitedReport {
+        q_dot: vec(r.q_dot.iter()),
+        dq_corr: vec(r.dq_corr.iter()),
+        v: vec(r.v.iter()),
+        dv: vec(r.dv.iter()),
+        saturated: r.saturated.iter().map(|k| k + 1).collect(),
+        scale: r.scale,
+        method: r.method,
+        verdict: r.verdict,
+    }
+}
+
+fn comparison_report<const M: usize>(c: &LimitedComparison<M>) -> LimitedComparisonReport {
+    LimitedComparisonReport {
+        paper: limited_report(&c.paper),
+        optimal: limited_report(&c.optimal),
+        differ: c.differ,
+    }
+}
+
+fn leg_report<const M: usize>(
+    leg: usize,
+    q: &DVector<f64>,
+    r: &LegRecovery<M>,
+) -> LegRecoveryReport {
+    LegRecoveryReport {
+        leg: leg + 1,
+        q: vec(q.iter()),
+        jacobian: rows(&r.jacobian),
+        q_dot: vec(r.q_dot.iter()),
+        q_dot_f: vec(r.q_dot_f.iter()),
+        v_f: vec(r.v_f.iter()),
+        dv_f: vec(r.dv_f.iter()),
+        v_perp: vec(r.v_perp.iter()),
+        verdict: r.verdict,
+        recoverable: r.recoverable.clone(),
+        dq_corr: vec(r.dq_corr.iter()),
+        q_dot_r: vec(r.q_dot_r.iter()),
+        v_r: vec(r.v_r.iter()),
+        dv_r: vec(r.dv_r.iter()),
+        dv_f_held: vec(r.dv_f_held.iter()),
+        rank_f: r.rank_f,
+        limited: None,
+        joint_parameter_singularity: None,
+    }
+}
+
+fn failure_report(m: &FailureMeasure) -> FailureMeasureReport {
+    FailureMeasureReport {
+        joints: m.joints.iter().map(|j| j + 1).collect(),
+        rank: m.rank,
+        sigma_min: m.sigma_min,
+        relative_manipulability: m.relative_manipulability,
+        verdict: m.verdict,
+        v_perp_norm: m.v_perp_norm,
+    }
+}
+
+fn inspection_report<const M: usize>(
+    config: &Configuration,
+    p: &PoseInspection<M>,
+) -> InspectionReport {
+    let c = &p.control;
+    InspectionReport {
+        legs: p
+            .legs
+            .iter()
+            .map(|l| LegInspectionReport {
+                leg: l.leg + 1,
+                q: config.q.get(l.leg).map_or_else(Vec::new, |q| vec(q.iter())),
+                jacobian: rows(&l.jacobian),
+                singular_values: l.singularity.singular_values.clone(),
+                rank: l.singularity.rank,
+                condition: l.singularity.condition,
+                singular: l.singularity.singular,
+                v_perp: l.singularity.v_perp.as_ref().map(|v| vec(v.iter())),
+                allows_twist: l.singularity.allows_twist,
+                failures: l.failures.iter().map(failure_report).collect(),
+                joint_parameter_singularity: None,
+            })
+            .collect(),
+        manipulator: ControlReport {
+            constraints: rows(&c.constraints),
+            row_leg: c.row_leg.clone(),
+            active: c.active.clone(),
+            singular_values: vec(c.singular_values.iter()),
+            rank: c.rank,
+            controlled: c.controlled,
+            jacobian: c.jacobian.as_ref().map(rows),
+            allows_twist: p.allows_twist,
+        },
+        worst_single_failure_sigma_min: p.worst_single_failure_sigma_min,
+        min_single_failure_relative_manipulability: p.min_single_failure_relative_manipulability,
+    }
+}
+
+fn fixed<const M: usize>(what: &'static str, x: &[f64]) -> Result<SVector<f64, M>, RobotError> {
+    if x.len() != M {
+        return Err(RobotError::WrongLength {
+            what,
+            expected: M,
+            got: x.len(),
+        });
+    }
+    Ok(SVector::<f64, M>::from_column_slice(x))
+}
+
+/// The generic bodies of the façade's methods, instantiated for `M` = 3 and 6.
+impl Robot {
+    fn recover_m<const M: usize>(
+        m: &Manipulator<M>,
+        config: &Configuration,
+        twist: &[f64],
+        failures: &[(usize, Vec<JointFailure>)],
+        options: &RecoverOptions,
+    ) -> Result<RecoveryReport, RobotError> {
+        let v = fixed::<M>("twist", twist)?;
+        let opts = RecoveryOptions {
+            weights: options.weights.clone(),
+            lambda: options.lambda.clone(),
+            tolerances: m.tolerances,
+        };
+        let r = m.recover(config, &v, failures, &opts)?;
+        let mut legs = Vec::with_capacity(r.legs.len());
+        for ((l, lr), (_, fs)) in r.legs.iter().zip(failures) {
+            let q = config.q.get(*l).ok_or(RobotError::NoSuchLeg {
+                leg: l + 1,
+                legs: config.q.len(),
+            })?;
+            let mut rep = leg_report(*l, q, lr);
+            if let Some(lims) = &options.limits {
+                let lim = lims.get(*l).ok_or(RobotError::WrongLength {
+                    what: "velocity limits (one list per leg)",
+                    expected: m.legs().len(),
+                    got: lims.len(),
+                })?;
+                let c = recover_limited(&lr.jacobian, &v, &lr.q_dot, fs, lim, &opts)
+                    .map_err(|source| RobotError::Limits { leg: *l, source })?;
+                rep.limited = Some(comparison_report(&c));
+            }
+            rep.joint_parameter_singularity = joint_parameter_m(m, *l, q.as_slice())?;
+            legs.push(rep);
+        }
+        Ok(RecoveryReport {
+            verdict: r.verdict,
+            legs,
+        })
+    }
+
+    fn inspect_m<const M: usize>(
+        m: &Manipulator<M>,
+        config: &Configuration,
+        twist: Option<&[f64]>,
+        k: usize,
+    ) -> Result<InspectionReport, RobotError> {
+        let v = twist.map(|t| fixed::<M>("twist", t)).transpose()?;
+        let p = crate::singularity::inspect(m, config, v.as_ref(), k)?;
+        let mut rep = inspection_report(config, &p);
+        for l in &mut rep.legs {
+            if let Some(q) = config.q.get(l.leg - 1) {
+                l.joint_parameter_singularity = joint_parameter_m(m, l.leg - 1, q.as_slice())?;
+            }
+        }
+        Ok(rep)
+    }
+}
+
+fn joint_parameter_m<const M: usize>(
+    m: &Manipulator<M>,
+    leg: usize,
+    q: &[f64],
+) -> Result<Option<JointParameterReport>, RobotError> {
+    let l = m.legs().get(leg).ok_or(RobotError::NoSuchLeg {
+        leg: leg + 1,
+        legs: m.legs().len(),
+    })?;
+    let groups = joint_parameter_singularities(l, q, &m.tolerances)?;
+    if groups.is_empty() {
+        return Ok(None);
+    }
+    Ok(Some(JointParameterReport {
+        groups: groups
+            .into_iter()
+            .map(|g| JointGroupReport {
+                joints: g.joints,
+                measure: g.measure,
+                singular: g.singular,
+            })
+            .collect(),
+        leg_sigma_min: leg_sigma_min::<M>(l, q)?,
+    }))
+}
+
+/// Dispatches once on the task dimension: `$m` is a `&Manipulator<3>` or `&Manipulator<6>`.
+macro_rules! dispatch {
+    ($self:expr, $m:ident => $body:expr) => {
+        match &$self.model.manipulator {
+            AnyManipulator::Planar($m) => $body,
+            AnyManipulator::Spatial($m) => $body,
+        }
+    };
+}
+
+impl Robot {
+    /// Loads a built-in model by name, or else a model file by path ([`crate::model::load`]).
+    pub fn load(name_or_path: &str) -> Result<Robot, RobotError> {
+        Ok(Robot {
+            model: crate::model::load(name_or_path)?,
+        })
+    }
+
+    /// Wraps a model already loaded or parsed.
+    pub fn from_model(model: Model) -> Robot {
+        Robot { model }
+    }
+
+    /// The model underneath.
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+
+    /// Runs dimension-generic code on the manipulator (see [`ManipulatorVisitor`]).
+    pub fn visit<V: ManipulatorVisitor>(&self, v: V) -> V::Output {
+        dispatch!(self, m => v.visit(m))
+    }
+
+    /// The const-generic core of a planar model, `None` for a spatial one.
+    pub fn as_planar(&self) -> Option<&Manipulator<3>> {
+        match &self.model.manipulator {
+            AnyManipulator::Planar(m) => Some(m),
+            AnyManipulator::Spatial(_) => None,
+        }
+    }
+
+    /// The const-generic core of a spatial model, `None` for a planar one.
+    pub fn as_spatial(&self) -> Option<&Manipulator<6>> {
+        match &self.model.manipulator {
+            AnyManipulator::Spatial(m) => Some(m),
+            AnyManipulator::Planar(_) => None,
+        }
+    }
+
+    /// Task dimension: 3 (planar) or 6 (spatial); the length of poses and twists.
+    pub fn dimension(&self) -> usize {
+        self.model.dimension()
+    }
+
+    /// Model name.
+    pub fn name(&self) -> &str {
+        self.model.name()
+    }
+
+    /// One-line description.
+    pub fn description(&self) -> &str {
+        self.model.description()
+    }
+
+    /// `builtin:NAME` or the model file's path.
+    pub fn source(&self) -> &str {
+        &self.model.source
+    }
+
+    /// The legs, in model order (joints, kinds, limits, redundancy).
+    pub fn legs(&self) -> &[Leg] {
+        self.model.legs()
+    }
+
+    /// Tolerances of every rank, verdict and inverse-kinematics decision.
+    pub fn tolerances(&self) -> Tolerances {
+        dispatch!(self, m => m.tolerances)
+    }
+
+    /// The model's home pose as task coordinates (m, rad), if it has one.
+    pub fn home_pose(&self) -> Option<Vec<f64>> {
+        let pose = self.model.home_pose.as_ref()?;
+        Some(match &self.model.manipulator {
+            AnyManipulator::Planar(_) => coords_from_pose::<3>(pose).as_slice().to_vec(),
+            AnyManipulator::Spatial(_) => coords_from_pose::<6>(pose).as_slice().to_vec(),
+        })
+    }
+
+    /// Inverse kinematics of every leg at the pose given as task coordinates (m, rad);
+    /// redundant joints take the values in `fixed`, their home values otherwise
+    /// ([`Manipulator::inverse_kinematics`]).
+    pub fn inverse_kinematics(
+        &self,
+        pose: &[f64],
+        fixed_joints: &[JointValue],
+    ) -> Result<Configuration, RobotError> {
+        dispatch!(self, m => {
+            let p = m.pose(&fixed("pose", pose)?);
+            Ok(m.inverse_kinematics(&p, fixed_joints, None)?)
+        })
+    }
+
+    /// Inverse kinematics at the model's home pose, `None` without one.
+    pub fn home_configuration(&self) -> Option<Result<Configuration, RobotError>> {
+        let pose = self.model.home_pose.as_ref()?;
+        Some(dispatch!(self, m => m.inverse_kinematics(pose, &[], None).map_err(RobotError::from)))
+    }
+
+    /// Leg Jacobian `J` of leg `leg` (from 0) at the configuration (eq. 3), as a
+    /// `dimension() x joints` matrix.
+    pub fn leg_jacobian(
+        &self,
+        config: &Configuration,
+        leg: usize,
+    ) -> Result<DMatrix<f64>, RobotError> {
+        let no_leg = RobotError::NoSuchLeg {
+            leg: leg + 1,
+            legs: self.legs().len(),
+        };
+        dispatch!(self, m => {
+            let j = m.leg_jacobian(config, leg).ok_or(no_leg)?;
+            Ok(crate::recovery::to_dmatrix(&j))
+        })
+    }
+
+    /// Smallest singular value of leg `leg` (from 0) with ideal spherical joints at joint
+    /// values `q` (sec. 3.2, `crate::spherical`).
+    pub fn leg_sigma_min(&self, leg: usize, q: &[f64]) -> Result<f64, RobotError> {
+        let l = self.legs().get(leg).ok_or(RobotError::NoSuchLeg {
+            leg: leg + 1,
+            legs: self.legs().len(),
+        })?;
+        Ok(match self.dimension() {
+            3 => leg_sigma_min::<3>(l, q)?,
+            _ => leg_sigma_min::<6>(l, q)?,
+        })
+    }
+
+    /// Joint-parameter singularity of leg `leg`'s U/S groups at joint values `q`, `None`
+    /// for a leg without such groups.
+    pub fn joint_parameter(
+        &self,
+        leg: usize,
+        q: &[f64],
+    ) -> Result<Option<JointParameterReport>, RobotError> {
+        dispatch!(self, m => joint_parameter_m(m, leg, q))
+    }
+
+    /// Sec. 3.1 on every failed leg at the configuration: `twist` is the required `V`
+    /// (m/s, rad/s), `failures` holds (leg from 0, its failed joints); with
+    /// `options.limits`, the limited recoveries of sec. 3.1.3 too.
+    pub fn recover(
+        &self,
+        config: &Configuration,
+        twist: &[f64],
+        failures: &[(usize, Vec<JointFailure>)],
+        options: &RecoverOptions,
+    ) -> Result<RecoveryReport, RobotError> {
+        dispatch!(self, m => Self::recover_m(m, config, twist, failures, options))
+    }
+
+    /// Sec. 3.2-3.3 at the configuration: every leg's singularity analysis, the measures
+    /// of every failure set of up to `k` joints, the control analysis of note 4 and, with
+    /// a twist (m/s, rad/s), whether the platform may have it.
+    pub fn inspect(
+        &self,
+        config: &Configuration,
+        twist: Option<&[f64]>,
+        k: usize,
+    ) -> Result<InspectionReport, RobotError> {
+        dispatch!(self, m => Self::inspect_m(m, config, twist, k))
+    }
+}
