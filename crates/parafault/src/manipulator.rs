@@ -1,5 +1,5 @@
 //! Legs and platform together: a pose gives every leg's joint values, leg Jacobians
-//! (eq. 3), the stacked constraints of the active joints (note 4 of `paper-values.md`)
+//! (eq. 3), the stacked constraints of the active joints (note 4 of `docs/paper-values.md`)
 //! and, where it exists, the manipulator Jacobian of eq. 1 (eq. 18-21 for the 3-RPR).
 //!
 //! `M` is the task dimension: 3 (planar, twists `[vx, vy, wz]`) or 6 (spatial).
@@ -7,11 +7,9 @@
 use nalgebra::{DMatrix, DVector, SVector};
 use thiserror::Error;
 
-use crate::failure::{FailureError, JointFailure};
 use crate::leg::{KinematicsError, Leg, LegJacobian};
 use crate::linalg::{left_null_space, pinv, singular_values, LinalgError, Tolerances};
-use crate::recovery::{recover, LegRecovery, RecoveryError, RecoveryOptions, Verdict};
-use crate::screw::{pose_from_coords, task_components, Pose, Twist};
+use crate::screw::{pose_from_coords, task_components, Pose};
 
 /// Errors in putting a manipulator together.
 #[derive(Debug, Error, Clone, PartialEq)]
@@ -58,7 +56,7 @@ pub struct Configuration {
     pub q: Vec<DVector<f64>>,
 }
 
-/// Whether and how the active joints control the platform (note 4 of `paper-values.md`).
+/// Whether and how the active joints control the platform (note 4 of `docs/paper-values.md`).
 ///
 /// Per leg, with `N_i` an orthonormal basis of the left null space of the leg's passive
 /// columns, `N_i^T V = N_i^T J_a,i q_dot_a,i`. Stacked: `A V = B q_dot_a`.
@@ -85,17 +83,14 @@ pub struct Control<const M: usize> {
     pub jacobian: Option<DMatrix<f64>>,
 }
 
-/// Result of failures on one or several legs: each failed leg analysed, the worst verdict.
-#[derive(Clone, Debug)]
-pub struct ManipulatorRecovery<const M: usize> {
-    /// (leg index from 0, its recovery), in the order the legs were given.
-    pub legs: Vec<(usize, LegRecovery<M>)>,
-    /// Partial if any leg is partial.
-    pub verdict: Verdict,
-}
-
 impl<const M: usize> Manipulator<M> {
     /// Builds a manipulator from its legs; checks the dimension and that no leg is empty.
+    ///
+    /// # Errors
+    ///
+    /// [`ManipulatorError::Dimension`] when `M` is not 3 or 6,
+    /// [`ManipulatorError::NoLegs`] without legs, [`ManipulatorError::EmptyLeg`] for a
+    /// leg with no joint.
     pub fn new(
         name: impl Into<String>,
         description: impl Into<String>,
@@ -142,6 +137,11 @@ impl<const M: usize> Manipulator<M> {
     /// Inverse kinematics of every leg (see [`Leg::inverse`]); redundant joints take the
     /// values in `fixed`, their home values otherwise. `seed` (one vector per leg) starts
     /// the Newton iterations, as a trajectory does from the previous pose.
+    ///
+    /// # Errors
+    ///
+    /// [`KinematicsError::NonFinite`] for a non-finite pose; otherwise the first leg's
+    /// error of [`Leg::inverse`].
     pub fn inverse_kinematics(
         &self,
         pose: &Pose,
@@ -188,6 +188,10 @@ impl<const M: usize> Manipulator<M> {
     }
 
     /// Control analysis of note 4 at the configuration.
+    ///
+    /// # Errors
+    ///
+    /// [`LinalgError`] when an SVD fails (non-finite joint values).
     pub fn control(&self, config: &Configuration) -> Result<Control<M>, LinalgError> {
         let tol = &self.tolerances;
         let mut rows: Vec<DMatrix<f64>> = Vec::new();
@@ -236,39 +240,5 @@ impl<const M: usize> Manipulator<M> {
             controlled: rank == M,
             jacobian,
         })
-    }
-
-    /// Sec. 3.1 on every leg that has failures. `failures` holds (leg from 0, its failed
-    /// joints); a leg may appear once. The platform verdict is the worst of the legs'.
-    pub fn recover(
-        &self,
-        config: &Configuration,
-        v: &Twist<M>,
-        failures: &[(usize, Vec<JointFailure>)],
-        opts: &RecoveryOptions,
-    ) -> Result<ManipulatorRecovery<M>, RecoveryError> {
-        let mut legs = Vec::with_capacity(failures.len());
-        let mut verdict = Verdict::Full;
-        for (i, (leg, fs)) in failures.iter().enumerate() {
-            let Some(j) = self.leg_jacobian(config, *leg) else {
-                return Err(FailureError::NoSuchLeg {
-                    leg: leg + 1,
-                    legs: self.legs.len(),
-                }
-                .into());
-            };
-            if failures[..i].iter().any(|(l, _)| l == leg) {
-                return Err(FailureError::Duplicate {
-                    leg: leg + 1,
-                    joint: fs.first().map_or(0, |f| f.joint + 1),
-                }
-                .into());
-            }
-            crate::failure::validate(*leg, j.ncols(), fs)?;
-            let r = recover(&j, v, fs, opts)?;
-            verdict = verdict.worst(r.verdict);
-            legs.push((*leg, r));
-        }
-        Ok(ManipulatorRecovery { legs, verdict })
     }
 }

@@ -7,9 +7,7 @@ use std::path::Path as FsPath;
 
 use anyhow::{Context, Result};
 use parafault::failure::FailureMode;
-use parafault::joint::JointKind;
 use parafault::manipulator::Manipulator;
-use parafault::model::AnyManipulator;
 use parafault::nalgebra::SVector;
 use parafault::recovery::RecoveryOptions;
 use parafault::sim::path::Spline;
@@ -25,10 +23,16 @@ use crate::progress::Progress;
 
 /// Runs the command.
 pub fn run(a: &SimulateArgs) -> Result<()> {
-    let model = input::load_model(&a.model)?;
-    match &model.manipulator {
-        AnyManipulator::Planar(m) => run_m(m, a),
-        AnyManipulator::Spatial(m) => run_m(m, a),
+    input::load_robot(&a.model)?.visit(Run(a))
+}
+
+/// The command as code generic over the task dimension, dispatched by the façade.
+struct Run<'a>(&'a SimulateArgs);
+
+impl parafault::robot::ManipulatorVisitor for Run<'_> {
+    type Output = Result<()>;
+    fn visit<const M: usize>(self, robot: &Manipulator<M>) -> Result<()> {
+        run_m(robot, self.0)
     }
 }
 
@@ -138,11 +142,7 @@ fn parse_events<const M: usize>(
                 }
             },
         };
-        let unit = if robot.legs()[leg].joints[joint].kind == JointKind::Revolute {
-            "rad/s"
-        } else {
-            "m/s"
-        };
+        let unit = robot.legs()[leg].joints[joint].kind.velocity_unit();
         let mode = failure_mode(mode_text).ok_or_else(|| {
             bad(format!(
                 "--fail: '{mode_text}' is not a failure mode (jam, vel:V in {unit}, scale:K, free)"
@@ -227,10 +227,7 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &SimulateArgs) -> Result<()>
             gain: a.gain,
             controller: c,
             fixed: fixed.clone(),
-            recovery: RecoveryOptions {
-                tolerances: robot.tolerances,
-                ..RecoveryOptions::default()
-            },
+            recovery: RecoveryOptions::default(),
             max_steps: 5_000_000,
         };
         match simulate(robot, &path, &events, &opts, &mut |_, _| progress.inc(1)) {
@@ -463,10 +460,8 @@ mod tests {
 
     #[test]
     fn writer_failing_midway_leaves_no_output_dir() {
-        let model = parafault::model::load("paper-3prpr").unwrap();
-        let AnyManipulator::Planar(robot) = &model.manipulator else {
-            panic!("planar model expected")
-        };
+        let model = parafault::robot::Robot::load("paper-3prpr").unwrap();
+        let robot = model.as_planar().expect("planar model expected");
         let path = parse_path::<3>("line:0,0,-60,0.1,0,-60", Some(1.0)).unwrap();
         let opts = SimOptions {
             dt: 0.1,

@@ -21,6 +21,7 @@ impl Axis {
     /// `n = 1`.
     ///
     /// # Errors
+    ///
     /// [`MapError::BadAxis`] when any of these fails.
     pub fn new(min: f64, max: f64, n: usize) -> Result<Self, MapError> {
         let ok = min.is_finite()
@@ -92,6 +93,10 @@ pub struct Shard {
 
 impl Shard {
     /// Checks `1 <= index <= count`.
+    ///
+    /// # Errors
+    ///
+    /// [`MapError`] for an empty, reversed, non-finite or oversized range or shard.
     pub fn new(index: usize, count: usize) -> Result<Self, MapError> {
         if index == 0 || index > count {
             return Err(MapError::BadShard { index, count });

@@ -35,7 +35,7 @@ use thiserror::Error;
 use crate::leg::{Leg, LegJacobian};
 use crate::limits::{limited_failures, LimitsError};
 use crate::manipulator::Manipulator;
-use crate::recovery::{RecoveryOptions, Verdict};
+use crate::recovery::Verdict;
 use crate::screw::{pose_from_coords, Twist};
 use crate::singularity::{failure_measure, failure_measures, FailureMeasure, SingularityError};
 
@@ -214,6 +214,11 @@ pub fn failure_sets(l: usize, k: usize) -> Vec<u16> {
 
 impl<'a, const M: usize> Sweep<'a, M> {
     /// Checks the options and chooses the evaluation path of each leg.
+    ///
+    /// # Errors
+    ///
+    /// [`MapError`] for options that do not fit the manipulator (failure count, joints,
+    /// limits without a twist, non-finite values).
     pub fn new(
         robot: &'a Manipulator<M>,
         grid: Grid,
@@ -297,6 +302,10 @@ impl<'a, const M: usize> Sweep<'a, M> {
     /// Every failure set at pose `p`, handed to `f` leg by leg (within a leg, sets the
     /// closed form hands to the SVD come last); returns whether the pose is reachable
     /// (nothing is handed on when it is not).
+    ///
+    /// # Errors
+    ///
+    /// [`MapError`] when a pose's evaluation fails (see [`Sweep::evaluate`]).
     pub fn visit(&self, p: usize, f: &mut impl FnMut(SetResult)) -> Result<bool, MapError> {
         if self.opts.twist.is_none() {
             // Full for every twist exactly when J_f keeps rank M (eq. 15 for all V).
@@ -431,13 +440,13 @@ impl<'a, const M: usize> Sweep<'a, M> {
     /// the library's iterative optimum) at pose `p`: `(count, smallest task scale over the
     /// sets fully recovered without limits, every single failure full)`, `None` when the
     /// pose is unreachable.
+    ///
+    /// # Errors
+    ///
+    /// [`MapError::Limits`] when the limited recovery fails at a reachable pose.
     pub fn evaluate_limited(&self, p: usize) -> Result<Option<(u32, Option<f64>, bool)>, MapError> {
         let c = self.coords(p);
-        let ropts = RecoveryOptions {
-            weights: None,
-            lambda: None,
-            tolerances: self.robot.tolerances,
-        };
+        let ropts = self.robot.recovery_options();
         let mut n = 0u32;
         let mut min_scale: Option<f64> = None;
         let mut all_single = true;
@@ -486,6 +495,11 @@ impl<'a, const M: usize> Sweep<'a, M> {
     }
 
     /// The per-pose summary of pose index `p`.
+    ///
+    /// # Errors
+    ///
+    /// [`MapError::Measure`] or [`MapError::Limits`] when a measure or a limited
+    /// recovery fails at a reachable pose.
     pub fn evaluate(&self, p: usize) -> Result<PoseResult, MapError> {
         let mut worst = f64::INFINITY;
         let mut min_rel = f64::INFINITY;
@@ -523,6 +537,10 @@ impl<'a, const M: usize> Sweep<'a, M> {
 
     /// Every failure set at pose `p`, leg by leg in [`failure_sets`] order (allocates;
     /// for reports and tests).
+    ///
+    /// # Errors
+    ///
+    /// As [`Sweep::evaluate`].
     pub fn evaluate_sets(&self, p: usize) -> Result<Option<Vec<SetResult>>, MapError> {
         let mut out = Vec::new();
         let reachable = self.visit(p, &mut |r| out.push(r))?;
@@ -531,6 +549,10 @@ impl<'a, const M: usize> Sweep<'a, M> {
     }
 
     /// Summaries of poses `start .. start + out.len()`, one thread.
+    ///
+    /// # Errors
+    ///
+    /// As [`Sweep::evaluate`], for the first pose that fails.
     pub fn evaluate_into(&self, start: usize, out: &mut [PoseResult]) -> Result<(), MapError> {
         for (k, o) in out.iter_mut().enumerate() {
             *o = self.evaluate(start + k)?;
@@ -540,6 +562,10 @@ impl<'a, const M: usize> Sweep<'a, M> {
 
     /// Summaries of poses `start .. start + out.len()` on the current rayon pool, in
     /// chunks of `chunk` poses.
+    ///
+    /// # Errors
+    ///
+    /// As [`Sweep::evaluate`], for a pose that fails.
     pub fn par_evaluate_into(
         &self,
         start: usize,

@@ -26,7 +26,7 @@
 //! sample is that of the recovery the controller applied (limited for `paper` and
 //! `optimal`); for `none`, the paper's unlimited verdict (what sec. 3.1 could recover). Failed joints run at their failure velocity
 //! ([`FailureMode::actual_velocity`] of their planned rate), and the platform moves with
-//! the twist all legs allow ([`motion`], note 4 of `paper-values.md`).
+//! the twist all legs allow ([`motion`], note 4 of `docs/paper-values.md`).
 //!
 //! Integration: classical 4th-order Runge-Kutta on the joint positions and the platform
 //! position, and its Munthe-Kaas form on the orientation (`R_{k+1} = exp(u) R_k`, stage
@@ -58,6 +58,10 @@ use crate::recovery::{joint_rates, recover_from_rates, RecoveryError, RecoveryOp
 use crate::screw::{coords_from_pose, embed, pose_error, select, Pose, Twist};
 
 pub use events::FailureEvent;
+
+/// Relative slack of the time grid: a failure at time `t_f` is in effect from the first
+/// sample at or after `t_f - TIME_SLACK * dt` (absorbs rounding of `n * dt`).
+pub const TIME_SLACK: f64 = 1e-9;
 pub use motion::{platform_motion, PlatformMotion};
 pub use path::{Path, PathError};
 
@@ -143,7 +147,8 @@ pub struct SimOptions {
     pub controller: Controller,
     /// Values of redundant joints at the start (inverse kinematics at `x_d(0)`).
     pub fixed: Vec<JointValue>,
-    /// Weights, `lambda` and tolerances of eq. 24 and sec. 3.1.
+    /// Weights and `lambda` of eq. 24 and sec. 3.1. Its `tolerances` are replaced by the
+    /// manipulator's ([`Manipulator::tolerances`], their one owner).
     pub recovery: RecoveryOptions,
     /// Largest number of steps accepted (guards against a typo in `dt`).
     pub max_steps: usize,
@@ -303,6 +308,8 @@ struct Sim<'a, const M: usize> {
     path: &'a Path<M>,
     events: &'a [FailureEvent],
     opts: &'a SimOptions,
+    /// `opts.recovery` with the manipulator's tolerances.
+    recovery: RecoveryOptions,
 }
 
 impl<const M: usize> Sim<'_, M> {
@@ -324,7 +331,7 @@ impl<const M: usize> Sim<'_, M> {
         let mut task_scale: Option<f64> = None;
         for (i, (leg, qi)) in legs.iter().zip(q).enumerate() {
             let j = leg.jacobian::<M>(qi.as_slice());
-            let plan = joint_rates(&j, &vc, &self.opts.recovery)?;
+            let plan = joint_rates(&j, &vc, &self.recovery)?;
             let fails: Vec<&FailureEvent> = active.iter().filter(|f| f.leg == i).collect();
             let known: Vec<JointFailure> = fails
                 .iter()
@@ -341,7 +348,7 @@ impl<const M: usize> Sim<'_, M> {
             if !fails.is_empty() {
                 let limits: Vec<Option<VelocityLimit>> =
                     leg.joints.iter().map(|jt| jt.velocity_limit).collect();
-                let rec = &self.opts.recovery;
+                let rec = &self.recovery;
                 let leg_verdict = match self.opts.controller {
                     Controller::None => recover_from_rates(&j, &vc, &plan, &known, rec)?.verdict,
                     Controller::Paper | Controller::Optimal => {
@@ -469,6 +476,13 @@ fn axpy(q: &[DVector<f64>], a: f64, dq: &[DVector<f64>]) -> Vec<DVector<f64>> {
 /// Runs a simulation: the platform starts on the path at `t = 0` (inverse kinematics with
 /// `opts.fixed` for the redundant joints) and moves under the controller for
 /// `opts.duration`. `on_step` is called after every step with (steps done, steps in all).
+///
+/// # Errors
+///
+/// [`SimError::BadStep`] for a bad `dt`, gain or step count; [`SimError::BadEvent`] for
+/// bad events; [`SimError::Start`] when the start pose is unreachable;
+/// [`SimError::Recovery`], [`SimError::Limits`] or [`SimError::Linalg`] when a step's
+/// computation fails.
 pub fn simulate<const M: usize>(
     robot: &Manipulator<M>,
     path: &Path<M>,
@@ -502,12 +516,13 @@ pub fn simulate<const M: usize>(
         path,
         events,
         opts,
+        recovery: robot.with_own_tolerances(&opts.recovery),
     };
     let (x0, _) = path.desired(0.0);
     let config = robot.inverse_kinematics(&x0, &opts.fixed, None)?;
     let mut pose = x0;
     let mut q = config.q;
-    let slack = 1e-9 * dt;
+    let slack = TIME_SLACK * dt;
     let mut samples = Vec::with_capacity(steps + 1);
     for n in 0..=steps {
         let t = (n as f64 * dt).min(duration);
@@ -574,6 +589,28 @@ pub fn simulate<const M: usize>(
 }
 
 impl<const M: usize> Trajectory<M> {
+    /// Earliest failure time (s), `None` without failures ([`Summary::fail_time`]).
+    pub fn fail_time(&self) -> Option<f64> {
+        self.events
+            .iter()
+            .map(|e| e.time)
+            .min_by(|a, b| a.total_cmp(b))
+    }
+
+    /// The first sample at which the earliest failure is in effect, with the slack of the
+    /// time grid that the simulation itself uses ([`FailureEvent::active_at`] with
+    /// `TIME_SLACK * dt`, `dt` the sample spacing). `None` without failures or when the
+    /// failure comes after the last sample.
+    pub fn fail_sample(&self) -> Option<&Sample<M>> {
+        let ft = self.fail_time()?;
+        let dt = match self.samples.as_slice() {
+            [a, b, ..] => b.t - a.t,
+            _ => 0.0,
+        };
+        let slack = TIME_SLACK * dt;
+        self.samples.iter().find(|s| s.t >= ft - slack)
+    }
+
     /// The figures of the run.
     pub fn summary(&self) -> Summary {
         let s = &self.samples;
@@ -600,11 +637,7 @@ impl<const M: usize> Trajectory<M> {
         }
         Summary {
             controller: self.controller,
-            fail_time: self
-                .events
-                .iter()
-                .map(|e| e.time)
-                .min_by(|a, b| a.total_cmp(b)),
+            fail_time: self.fail_time(),
             max_position_error: max(&|x| x.position_error),
             rms_position_error: (s.iter().map(|x| x.position_error.powi(2)).sum::<f64>() / n)
                 .sqrt(),

@@ -1,5 +1,5 @@
 //! The platform's actual motion when every driven joint's velocity is given (note 4 of
-//! `paper-values.md`, eq. 3).
+//! `docs/paper-values.md`, eq. 3).
 //!
 //! Per leg `i`, split the joints into driven ones `D` (active joints at their command,
 //! failed joints at their failure velocity) and free ones `P` (passive joints and active
@@ -55,6 +55,10 @@ impl<const M: usize> PlatformMotion<M> {
 ///
 /// `jacobians[i]` is leg `i`'s Jacobian (`M x l_i`, eq. 3) and `driven[i]` the velocity of
 /// each of its joints (`None` = free). Returns an error only for non-finite input.
+///
+/// # Errors
+///
+/// [`LinalgError`] when an SVD fails (non-finite input).
 pub fn platform_motion<const M: usize>(
     jacobians: &[LegJacobian<M>],
     driven: &[DrivenRates],
