@@ -65,6 +65,7 @@ impl Builder<'_> {
         Ok(Vector3::new(v[0], v[1], if n == 3 { v[2] } else { 0.0 }))
     }
 
+    /// Builds a model from its file contents (every key checked).
     pub(super) fn build(&self, raw: ModelFile) -> Result<Model, ModelError> {
         let dim = raw.dimension;
         if dim != 3 && dim != 6 {
@@ -293,7 +294,7 @@ impl Builder<'_> {
         };
         let mut units = Vec::with_capacity(count);
         for (n, a) in axes.iter().enumerate() {
-            let Some(u) = Unit::try_new(*a, 1e-12) else {
+            let Some(u) = unit_axis(a) else {
                 return Err(self.err(
                     jkey(&format!("axes[{}]", n + 1)),
                     "the axis has zero length",
@@ -377,7 +378,7 @@ impl Builder<'_> {
                 ))
             }
         };
-        let Some(axis) = Unit::try_new(axis, 1e-12) else {
+        let Some(axis) = unit_axis(&axis) else {
             return Err(self.err(jkey("axis"), "the axis has zero length"));
         };
         let Placement {
@@ -471,4 +472,16 @@ impl Builder<'_> {
             }
         })
     }
+}
+
+/// The unit vector along a joint axis given in any length; `None` for a zero vector.
+/// The axis is scaled by its largest component first, so that `[1e200, 0]` (whose norm
+/// overflows to inf) and `[1e-200, 0]` (whose norm underflows) both give the x axis
+/// instead of a zero column in the Jacobian.
+fn unit_axis(a: &Vector3<f64>) -> Option<Unit<Vector3<f64>>> {
+    let scale = a.amax();
+    if !scale.is_finite() || scale <= 0.0 {
+        return None;
+    }
+    Unit::try_new(a / scale, 1e-12)
 }

@@ -120,25 +120,54 @@ impl Model {
     }
 }
 
-/// Loads a built-in model by name, or else a model file by path.
+/// Largest model file read (bytes): the built-ins are about 2 KB; a manipulator of
+/// [`MAX_LEGS`] legs of [`MAX_JOINTS`] joints fits in far less. Reading stops there, so a
+/// device such as `/dev/urandom` or a huge file is refused at once.
+pub const MAX_MODEL_BYTES: u64 = 1 << 20;
+
+/// Most legs a model may have.
+pub const MAX_LEGS: usize = 64;
+
+/// Most joint entries a leg may have in a model file (a `U` or `S` entry counts once).
+pub const MAX_JOINTS: usize = 32;
+
+/// Loads a built-in model by name, or else a model file by path (at most
+/// [`MAX_MODEL_BYTES`] of UTF-8 text).
 ///
 /// # Errors
 ///
 /// [`ModelError::NotFound`] when the name is no built-in and no readable file;
-/// otherwise as [`parse`].
+/// [`ModelError::Invalid`] for a file over the size limit or not UTF-8 text; otherwise as
+/// [`parse`].
 pub fn load(name_or_path: &str) -> Result<Model, ModelError> {
     if let Some(text) = builtin(name_or_path) {
         return parse(text, &format!("builtin:{name_or_path}"));
     }
-    let path = Path::new(name_or_path);
-    match std::fs::read_to_string(path) {
-        Ok(text) => parse(&text, name_or_path),
-        Err(e) => Err(ModelError::NotFound {
-            name: name_or_path.to_string(),
-            reason: e.to_string(),
-            builtins: builtin_names().join(", "),
-        }),
+    let not_found = |e: std::io::Error| ModelError::NotFound {
+        name: name_or_path.to_string(),
+        reason: e.to_string(),
+        builtins: builtin_names().join(", "),
+    };
+    let invalid = |message: String| ModelError::Invalid {
+        file: name_or_path.to_string(),
+        key: "(file)".to_string(),
+        message,
+    };
+    let file = std::fs::File::open(Path::new(name_or_path)).map_err(not_found)?;
+    let mut bytes = Vec::new();
+    use std::io::Read as _;
+    file.take(MAX_MODEL_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .map_err(not_found)?;
+    if bytes.len() as u64 > MAX_MODEL_BYTES {
+        return Err(invalid(format!(
+            "the file is larger than {MAX_MODEL_BYTES} bytes, the limit for a model file; \
+             is it a model (TOML text)?"
+        )));
     }
+    let text = String::from_utf8(bytes)
+        .map_err(|_| invalid("the file is not UTF-8 text; a model is a TOML file".into()))?;
+    parse(&text, name_or_path)
 }
 
 /// Parses and validates a model from TOML text; `file` names it in errors.
@@ -170,7 +199,36 @@ pub fn parse(text: &str, file: &str) -> Result<Model, ModelError> {
             message: format!("{message}; {fix}"),
         }
     })?;
+    check_sizes(&raw, file)?;
     Builder { file }.build(raw)
+}
+
+/// Refuses more than [`MAX_LEGS`] legs or [`MAX_JOINTS`] joint entries per leg before
+/// anything is built (a model of 10^5 legs made `inspect` allocate 160 GB).
+fn check_sizes(raw: &ModelFile, file: &str) -> Result<(), ModelError> {
+    let invalid = |key: String, message: String| ModelError::Invalid {
+        file: file.to_string(),
+        key,
+        message,
+    };
+    if raw.legs.len() > MAX_LEGS {
+        return Err(invalid(
+            "legs".into(),
+            format!("{} legs; at most {MAX_LEGS} are supported", raw.legs.len()),
+        ));
+    }
+    for (i, leg) in raw.legs.iter().enumerate() {
+        if leg.joints.len() > MAX_JOINTS {
+            return Err(invalid(
+                format!("legs[{}].joints", i + 1),
+                format!(
+                    "{} joints; at most {MAX_JOINTS} per leg are supported",
+                    leg.joints.len()
+                ),
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// How to fix an error of the TOML reader, from its message.
