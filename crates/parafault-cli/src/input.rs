@@ -175,12 +175,14 @@ pub fn joint_index(flag: &str, leg_no: usize, leg: &Leg, text: &str) -> Result<u
 }
 
 /// A `[LEG.]JOINT=VALUE` reference: (leg index, joint index, value text). Without
-/// `LEG.`, the leg is `default_leg` (an error if there is none).
+/// `LEG.`, the leg is `default_leg` (an error if there is none; `has_leg_flag`: the
+/// command has a `--leg` flag the message may point to).
 pub fn joint_ref<'a>(
     flag: &str,
     legs: &[Leg],
     text: &'a str,
     default_leg: Option<usize>,
+    has_leg_flag: bool,
 ) -> Result<(usize, usize, &'a str)> {
     let Some((lhs, value)) = text.split_once('=') else {
         return Err(bad(format!(
@@ -192,9 +194,12 @@ pub fn joint_ref<'a>(
         None => match default_leg {
             Some(l) => (l, lhs.trim()),
             None => {
+                let or_leg = if has_leg_flag { " or give --leg" } else { "" };
                 return Err(bad(format!(
-                    "{flag}: '{text}' names no leg: write LEG.JOINT=VALUE or give --leg"
-                )))
+                    "{flag}: '{text}' names no leg: write it LEG.{}={}, e.g. 1.{text}{or_leg}",
+                    lhs.trim(),
+                    value.trim()
+                )));
             }
         },
     };
@@ -217,8 +222,18 @@ pub fn number(flag: &str, text: &str, what: &str) -> Result<f64> {
 pub fn fixed_joints(legs: &[Leg], flags: &[String]) -> Result<Vec<JointValue>> {
     let mut out = Vec::new();
     for f in flags {
-        let (leg, joint, v) = joint_ref("--joint", legs, f, None)?;
+        let (leg, joint, v) = joint_ref("--joint", legs, f, None, false)?;
         let j = &legs[leg].joints[joint];
+        if out
+            .iter()
+            .any(|o: &JointValue| o.leg == leg && o.joint == joint)
+        {
+            return Err(bad(format!(
+                "--joint: joint '{}' of leg {} is given twice; give each joint once",
+                j.name,
+                leg + 1
+            )));
+        }
         if !j.redundant {
             return Err(bad(format!(
                 "--joint: joint '{}' of leg {} is not redundant: inverse kinematics solves it (mark it `redundant = true` in the model to hold it)",

@@ -24,7 +24,7 @@ pub fn failures(
         .transpose()?;
     let mut out: Vec<(usize, Vec<JointFailure>)> = Vec::new();
     for f in flags {
-        let (l, joint, v) = input::joint_ref("--fail", legs, f, default_leg)?;
+        let (l, joint, v) = input::joint_ref("--fail", legs, f, default_leg, true)?;
         let unit = legs[l].joints[joint].kind.velocity_unit();
         let velocity = if v.eq_ignore_ascii_case("jam") {
             0.0
@@ -86,7 +86,7 @@ pub fn limits(
         .map(|l| l.joints.iter().map(|j| j.velocity_limit).collect())
         .collect();
     for f in flags {
-        let (l, joint, v) = input::joint_ref("--limit", legs, f, default_leg)?;
+        let (l, joint, v) = input::joint_ref("--limit", legs, f, default_leg, true)?;
         let unit = legs[l].joints[joint].kind.velocity_unit();
         let what = format!("MAX or MIN:MAX in {unit}, MIN <= 0 <= MAX");
         let lim = match v.split_once(':') {

@@ -130,7 +130,7 @@ fn parse_events<const M: usize>(
     }
     let mut out = Vec::new();
     for f in &a.fails {
-        let (leg, joint, value) = input::joint_ref("--fail", robot.legs(), f, None)?;
+        let (leg, joint, value) = input::joint_ref("--fail", robot.legs(), f, None, false)?;
         let (mode_text, time) = match value.rsplit_once('@') {
             Some((m, t)) => (m, input::number("--fail", t.trim(), "failure time in s")?),
             None => match a.fail_at {
