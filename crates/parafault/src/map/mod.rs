@@ -27,6 +27,7 @@
 pub mod accum;
 pub mod grid;
 pub mod kernel;
+pub mod spatial_kernel;
 
 use nalgebra::SVector;
 use rayon::prelude::*;
@@ -191,6 +192,8 @@ pub struct PoseResult {
 #[allow(clippy::large_enum_variant)] // a few per sweep
 enum LegPath {
     Fast(kernel::PrprLeg),
+    /// A spatial leg of 6 or 7 joints: library IK, then [`spatial_kernel`] for the sets.
+    Spatial,
     General,
 }
 
@@ -246,8 +249,12 @@ impl<'a, const M: usize> Sweep<'a, M> {
             } else {
                 None
             };
+            let spatial = opts.fast
+                && M == 6
+                && (spatial_kernel::MIN_JOINTS..=spatial_kernel::MAX_JOINTS).contains(&leg.len());
             paths.push(match fast {
                 Some(k) => LegPath::Fast(k),
+                None if spatial => LegPath::Spatial,
                 None => LegPath::General,
             });
         }
@@ -272,7 +279,10 @@ impl<'a, const M: usize> Sweep<'a, M> {
 
     /// Whether leg `leg` (from 0) runs on the fast kernel.
     pub fn is_fast(&self, leg: usize) -> bool {
-        matches!(self.paths.get(leg), Some(LegPath::Fast(_)))
+        matches!(
+            self.paths.get(leg),
+            Some(LegPath::Fast(_) | LegPath::Spatial)
+        )
     }
 
     /// Number of failure sets per pose (all legs).
@@ -326,7 +336,7 @@ impl<'a, const M: usize> Sweep<'a, M> {
                     Some(_) => general_j.push((i, k.jacobian::<M>(c[0], c[1]))),
                     None => return Ok(false),
                 },
-                LegPath::General => match self.general_jacobian(leg, i, &c) {
+                LegPath::General | LegPath::Spatial => match self.general_jacobian(leg, i, &c) {
                     Some(j) => general_j.push((i, j)),
                     None => return Ok(false),
                 },
@@ -368,10 +378,60 @@ impl<'a, const M: usize> Sweep<'a, M> {
                     self.general_sets(p, i, &j, None, f)?;
                 }
             } else if let Some((_, j)) = general_j.iter().find(|(l, _)| *l == i) {
-                self.general_sets(p, i, j, None, f)?;
+                if matches!(path, LegPath::Spatial) {
+                    self.spatial_sets(p, i, j, f)?;
+                } else {
+                    self.general_sets(p, i, j, None, f)?;
+                }
             }
         }
         Ok(true)
+    }
+
+    /// The sets of leg `i` with Jacobian `j` on [`spatial_kernel`] (`M = 6`, 6 or 7
+    /// joints), the ill-conditioned ones (or the whole leg) on the library path.
+    fn spatial_sets(
+        &self,
+        p: usize,
+        i: usize,
+        j: &LegJacobian<M>,
+        f: &mut impl FnMut(SetResult),
+    ) -> Result<(), MapError> {
+        let jac = match spatial_kernel::SpatialJacobian::from_fn(j.ncols(), |r, c| j[(r, c)]) {
+            Some(jac) if M == 6 => jac,
+            _ => return self.general_sets(p, i, j, None, f),
+        };
+        let tw = self.twist();
+        let v: [f64; 6] = std::array::from_fn(|r| tw[r]);
+        let mut pending = [0u16; 128];
+        let mut n_pending = 0;
+        let mut overflow = false;
+        let done = spatial_kernel::eval_sets(
+            &jac,
+            &v,
+            &self.sets[i],
+            &self.robot.tolerances,
+            self.opts.svd_switch,
+            &mut |o| match o {
+                kernel::Outcome::Done(r) => f(SetResult { leg: i, ..r }),
+                kernel::Outcome::NeedsSvd(mask) => match pending.get_mut(n_pending) {
+                    Some(slot) => {
+                        *slot = mask;
+                        n_pending += 1;
+                    }
+                    None => overflow = true,
+                },
+            },
+        );
+        if !done {
+            return self.general_sets(p, i, j, None, f);
+        }
+        for &mask in &pending[..n_pending] {
+            self.general_sets(p, i, j, Some(mask), f)?;
+        }
+        // At most 127 sets for 7 joints: the pending list cannot overflow.
+        debug_assert!(!overflow);
+        Ok(())
     }
 
     fn general_jacobian(&self, leg: &Leg, i: usize, c: &SVector<f64, M>) -> Option<LegJacobian<M>> {
@@ -447,7 +507,7 @@ impl<'a, const M: usize> Sweep<'a, M> {
                     Some(_) => k.jacobian::<M>(c[0], c[1]),
                     None => return Ok(None),
                 },
-                LegPath::General => match self.general_jacobian(leg, i, &c) {
+                LegPath::General | LegPath::Spatial => match self.general_jacobian(leg, i, &c) {
                     Some(j) => j,
                     None => return Ok(None),
                 },

@@ -1,0 +1,488 @@
+//! The fast fixed-size path of workspace maps for spatial legs (`M = 6`) of 6 or 7
+//! joints (every U-P-S and P-U-P-S leg, and any other leg of 6 or 7 joints): the failure
+//! sets of a leg share one factorization of its Jacobian per pose, then each set is a
+//! small projection (sec. 3.1-3.2, eq. 7, 14-15).
+//!
+//! Per leg and pose, for the `6 x l` leg Jacobian `J` (eq. 3) with columns `c_k`:
+//! - `J^T = Q R` by classical Gram-Schmidt with re-orthogonalisation (`Q` is `l x 6` with
+//!   orthonormal columns, `R` upper triangular), so that `P = J^+ = Q R^-T` (eq. 10, rows
+//!   `p_k`) with the accuracy of a QR factorization (no Gram matrix is formed), and for
+//!   `l = 7` the unit null vector `z` of `J` (`J z = 0`, orthogonal to the columns of `Q`);
+//! - `J` is well conditioned when `|J|_F^2 |P|_F^2 < 1 / s^2` (`sigma_1 <= |J|_F`,
+//!   `sigma_6 >= 1 / |P|_F`), `s = max(svd_switch, rank_rtol)`; otherwise the whole leg
+//!   goes to the Jacobi SVD of the library path ([`crate::singularity::failure_measures`]).
+//!
+//! Per failure set `F` of `h` jammed joints (velocities zero, eq. 27), `A = J_f` the
+//! `n = l - h` healthy columns:
+//! - `l = 6`: `J` is square and invertible, and `range(A)` is the orthogonal complement of
+//!   the rows `F` of `J^-1 = P`: for `y = A x`, `p_j . y = x_j = 0` for `j` in `F`. So
+//!   `V_perp = (I - A A^#) V` (eq. 14-15) is the projection of `V` on `span {p_j, j in F}`
+//!   (orthonormalised, twice), `rank A = n` because `sigma_n(A) >= sigma_6(J)`, and
+//!   `sigma_min = 0` and the relative manipulability is 0 (fewer than 6 columns);
+//! - `l = 7`: with a pivot `k` in `F` (`z_k != 0`), the square `B_k = J` without column
+//!   `k` has `B_k^-1` with rows `p_j - (z_j / z_k) p_k` (`j != k`; from `x = P y + t z`
+//!   with `x_k = 0`), so `|B_k^-1|_F^2 = |P|_F^2 + |p_k|^2 / z_k^2` (using `P^T z = 0`),
+//!   and `A` is `B_k` with the columns `F \ {k}` removed: `V_perp` is the projection on
+//!   those rows of `B_k^-1`, the pivot being the `k` in `F` with the smallest
+//!   `|B_k^-1|_F`; `sigma_n(A) >= sigma_6(B_k) >= 1 / |B_k^-1|_F`;
+//! - `l = 7`, one jammed joint `k` (`A = B_k`, square): the relative manipulability
+//!   `|det B_k| / sqrt(det J J^T) = |z_k|` (Cauchy-Binet: `(det B_k)_k` is a null vector of
+//!   `J`), `V_perp = 0` (rank 6), and `sigma_min = sigma_6(B_k) = 1 / sqrt(lambda_max)`
+//!   of `B_k^-1 B_k^-T`, whose eigenvalues are those of `(P - z w^T)^T (P - z w^T) =
+//!   H + w w^T` (`w = p_k / z_k`, `H = P^T P = R^-1 R^-T`): one Jacobi eigendecomposition
+//!   `H = U diag(d) U^T` per leg, then per set the largest root of the secular equation
+//!   `1 = sum_i u_i^2 / (lambda - d_i)`, `u = U^T w`, by Newton steps from a lower bound
+//!   (monotone: the function is increasing and concave right of `max d`). The largest
+//!   eigenvalue is computed to a relative accuracy of rounding, so `sigma_min` is too.
+//!
+//! Exactness rule (that of [`super::kernel`]): a set whose healthy columns may have
+//! `sigma_min < s sigma_1` (bounded as above, or for single jams of 7-joint legs with the
+//! computed `sigma_6`) goes to the SVD of [`crate::linalg`] through the library path; so do
+//! sets where an iteration does not converge. Everywhere else rank, `sigma_min`, relative
+//! manipulability and verdict equal the SVD path's (tests in `tests/spatial_map.rs`).
+
+// `!(x > t)` on purpose: a NaN from degenerate input takes the SVD path.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+#![allow(clippy::needless_range_loop)] // index loops over fixed-size matrices read best
+
+use crate::linalg::Tolerances;
+use crate::recovery::Verdict;
+
+use super::kernel::Outcome;
+use super::SetResult;
+
+/// Largest number of joints of a leg on this path.
+pub const MAX_JOINTS: usize = 7;
+/// Smallest number of joints of a leg on this path.
+pub const MIN_JOINTS: usize = 6;
+
+/// Jacobian columns of one leg at one pose: `cols[k]` is the screw of joint `k` (eq. 3,
+/// `[v; w]` at P in the base frame, m/s and rad/s per unit joint rate); `l` of them used.
+#[derive(Clone, Copy, Debug)]
+pub struct SpatialJacobian {
+    /// Columns, `cols[k][r]` = row `r` of column `k`.
+    pub cols: [[f64; 6]; MAX_JOINTS],
+    /// Number of joints (6 or 7).
+    pub l: usize,
+}
+
+impl SpatialJacobian {
+    /// The columns of a `6 x l` matrix given by entry (`None` when `l` is not 6 or 7).
+    pub fn from_fn(l: usize, entry: impl Fn(usize, usize) -> f64) -> Option<Self> {
+        if !(MIN_JOINTS..=MAX_JOINTS).contains(&l) {
+            return None;
+        }
+        let mut cols = [[0.0; 6]; MAX_JOINTS];
+        for (k, c) in cols.iter_mut().enumerate().take(l) {
+            for (r, x) in c.iter_mut().enumerate() {
+                *x = entry(r, k);
+            }
+        }
+        Some(SpatialJacobian { cols, l })
+    }
+}
+
+#[inline(always)]
+fn dot<const N: usize>(a: &[f64; N], b: &[f64; N]) -> f64 {
+    let mut s = 0.0;
+    for i in 0..N {
+        s += a[i] * b[i];
+    }
+    s
+}
+
+/// Orthonormalises `v[..n]` in place (classical Gram-Schmidt, twice); false when a vector
+/// is (numerically) dependent on the ones before it.
+#[inline]
+fn orthonormalise(v: &mut [[f64; 6]; 6], n: usize) -> bool {
+    for i in 0..n {
+        let before = dot(&v[i], &v[i]).sqrt();
+        for _ in 0..2 {
+            for m in 0..i {
+                let c = dot(&v[m], &v[i]);
+                for r in 0..6 {
+                    v[i][r] -= c * v[m][r];
+                }
+            }
+        }
+        let nn = dot(&v[i], &v[i]).sqrt();
+        if !(nn > 1e-8 * before) {
+            return false;
+        }
+        for r in 0..6 {
+            v[i][r] /= nn;
+        }
+    }
+    true
+}
+
+/// Eigendecomposition of a symmetric 6 x 6 matrix by cyclic Jacobi rotations: returns the
+/// eigenvalues and the eigenvectors as columns (`u[k][i]` = entry k of vector i), `None`
+/// when 30 sweeps do not converge.
+fn sym_eigen(mut a: [[f64; 6]; 6]) -> Option<([f64; 6], [[f64; 6]; 6])> {
+    let mut u = [[0.0; 6]; 6];
+    for (i, row) in u.iter_mut().enumerate() {
+        row[i] = 1.0;
+    }
+    for _ in 0..30 {
+        let mut rotated = false;
+        for p in 0..6 {
+            for q in p + 1..6 {
+                let apq = a[p][q];
+                if !(apq.abs() > f64::EPSILON * (a[p][p] * a[q][q]).abs().sqrt()) {
+                    continue;
+                }
+                rotated = true;
+                let theta = (a[q][q] - a[p][p]) / (2.0 * apq);
+                let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
+                let c = 1.0 / (t * t + 1.0).sqrt();
+                let s = t * c;
+                for k in 0..6 {
+                    let (x, y) = (a[k][p], a[k][q]);
+                    a[k][p] = c * x - s * y;
+                    a[k][q] = s * x + c * y;
+                }
+                for k in 0..6 {
+                    let (x, y) = (a[p][k], a[q][k]);
+                    a[p][k] = c * x - s * y;
+                    a[q][k] = s * x + c * y;
+                }
+                for row in u.iter_mut() {
+                    let (x, y) = (row[p], row[q]);
+                    row[p] = c * x - s * y;
+                    row[q] = s * x + c * y;
+                }
+            }
+        }
+        if !rotated {
+            let d = [a[0][0], a[1][1], a[2][2], a[3][3], a[4][4], a[5][5]];
+            return Some((d, u));
+        }
+    }
+    None
+}
+
+/// Largest eigenvalue of `diag(d) + u u^T`: the largest root of `1 = sum u_i^2 /
+/// (lambda - d_i)`, by Newton steps from below (`None` if they do not converge).
+fn secular_max(d: &[f64; 6], u: &[f64; 6]) -> Option<f64> {
+    let u2: [f64; 6] = std::array::from_fn(|i| u[i] * u[i]);
+    let nu2: f64 = u2.iter().sum();
+    let mut imax = 0;
+    for i in 1..6 {
+        if d[i] > d[imax] {
+            imax = i;
+        }
+    }
+    let dmax = d[imax];
+    if !(nu2 > 0.0) {
+        return Some(dmax);
+    }
+    // Two Rayleigh quotients (of e_imax and of u) are lower bounds of the root.
+    let rq_u = (0..6).map(|i| d[i] * u2[i]).sum::<f64>() / nu2 + nu2;
+    let mut lam = (dmax + u2[imax]).max(rq_u);
+    let upper = dmax + nu2;
+    for _ in 0..100 {
+        let mut f = 1.0;
+        let mut df = 0.0;
+        for i in 0..6 {
+            let g = lam - d[i];
+            if u2[i] == 0.0 {
+                continue;
+            }
+            if !(g > 0.0) {
+                return None;
+            }
+            let r = u2[i] / g;
+            f -= r;
+            df += r / g;
+        }
+        if !(f < 0.0) {
+            // At (or, by rounding, right of) the root: f is increasing.
+            return Some(lam);
+        }
+        let step = -f / df;
+        lam += step;
+        if !(lam <= upper * (1.0 + 1e-12)) {
+            return None;
+        }
+        if step <= 4.0 * f64::EPSILON * lam {
+            return Some(lam);
+        }
+    }
+    None
+}
+
+/// Evaluates the failure sets `sets` (bit masks of jammed joints) of one leg with
+/// Jacobian `jac` (6 or 7 joints) for the twist `v` (at P, base frame). Returns false,
+/// having reported nothing, when `J` itself may be near rank loss (the whole leg then
+/// needs the SVD); otherwise every set is reported, as [`Outcome::NeedsSvd`] where it is
+/// ill conditioned.
+pub fn eval_sets(
+    jac: &SpatialJacobian,
+    v: &[f64; 6],
+    sets: &[u16],
+    tol: &Tolerances,
+    svd_switch: f64,
+    f: &mut impl FnMut(Outcome),
+) -> bool {
+    let l = jac.l;
+    if !(MIN_JOINTS..=MAX_JOINTS).contains(&l) {
+        return false;
+    }
+    let c = &jac.cols;
+    let sw = svd_switch.max(tol.rank_rtol);
+    let sw2 = sw * sw;
+    let atol2 = tol.rank_atol * tol.rank_atol;
+    // Rows of J as l-vectors (padded with zeros to 7).
+    let mut q = [[0.0f64; MAX_JOINTS]; 6];
+    let mut jf2 = 0.0;
+    for k in 0..l {
+        for r in 0..6 {
+            q[r][k] = c[k][r];
+            jf2 += c[k][r] * c[k][r];
+        }
+    }
+    // J^T = Q R, classical Gram-Schmidt twice.
+    let mut rr = [[0.0f64; 6]; 6];
+    for i in 0..6 {
+        for _ in 0..2 {
+            for m in 0..i {
+                let s = dot(&q[m], &q[i]);
+                rr[m][i] += s;
+                for k in 0..MAX_JOINTS {
+                    q[i][k] -= s * q[m][k];
+                }
+            }
+        }
+        let nn = dot(&q[i], &q[i]).sqrt();
+        if !(nn > 0.0) || !nn.is_finite() {
+            return false;
+        }
+        rr[i][i] = nn;
+        for k in 0..MAX_JOINTS {
+            q[i][k] /= nn;
+        }
+    }
+    // X = R^-1 (upper triangular).
+    let mut x = [[0.0f64; 6]; 6];
+    for i in (0..6).rev() {
+        x[i][i] = 1.0 / rr[i][i];
+        for j in i + 1..6 {
+            let mut s = 0.0;
+            for m in i + 1..=j {
+                s += rr[i][m] * x[m][j];
+            }
+            x[i][j] = -s / rr[i][i];
+        }
+    }
+    // P = J^+ = Q R^-T: P[k][r] = sum_m Q[k][m] X[r][m] (rows p_k, k < l).
+    let mut p = [[0.0f64; 6]; MAX_JOINTS];
+    let mut pk2 = [0.0f64; MAX_JOINTS];
+    let mut pf2 = 0.0;
+    for k in 0..l {
+        for r in 0..6 {
+            let mut s = 0.0;
+            for m in r..6 {
+                s += q[m][k] * x[r][m];
+            }
+            p[k][r] = s;
+        }
+        pk2[k] = dot(&p[k], &p[k]);
+        pf2 += pk2[k];
+    }
+    // sigma_1(J) <= |J|_F and sigma_6(J) >= 1 / |P|_F.
+    if !(jf2 * pf2 * sw2 < 1.0 && pf2 * atol2 < 1.0) {
+        return false;
+    }
+    // The null vector of J (l = 7): the coordinate direction least covered by Q,
+    // orthogonalised twice against it.
+    let mut z = [0.0f64; MAX_JOINTS];
+    let mut inv2 = [pf2; MAX_JOINTS];
+    if l == 7 {
+        let mut best = 0;
+        let mut best_cover = f64::INFINITY;
+        for k in 0..7 {
+            let cover: f64 = (0..6).map(|m| q[m][k] * q[m][k]).sum();
+            if cover < best_cover {
+                best_cover = cover;
+                best = k;
+            }
+        }
+        z[best] = 1.0;
+        for _ in 0..2 {
+            for m in 0..6 {
+                let s = dot(&q[m], &z);
+                for k in 0..7 {
+                    z[k] -= s * q[m][k];
+                }
+            }
+        }
+        let nz = dot(&z, &z).sqrt();
+        if !(nz > 0.1) {
+            return false;
+        }
+        for zk in z.iter_mut() {
+            *zk /= nz;
+        }
+        for k in 0..7 {
+            inv2[k] = pf2 + pk2[k] / (z[k] * z[k]);
+        }
+    }
+    let lim = tol.zero_atol + tol.zero_rtol * v.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+    let full_if = |dv: &[f64; 6]| {
+        if dv.iter().all(|x| x.abs() <= lim) {
+            Verdict::Full
+        } else {
+            Verdict::Partial
+        }
+    };
+    // H = P^T P = X X^T and its eigendecomposition, for single jams of 7-joint legs.
+    let mut eig: Option<Option<([f64; 6], [[f64; 6]; 6])>> = None;
+    for &mask in sets {
+        let h = mask.count_ones() as usize;
+        let n = l.saturating_sub(h);
+        if mask >> l != 0 || h == 0 {
+            f(Outcome::NeedsSvd(mask));
+            continue;
+        }
+        if n == 0 {
+            f(Outcome::Done(SetResult {
+                leg: 0,
+                joints: mask,
+                rank: 0,
+                sigma_min: 0.0,
+                relative_manipulability: 0.0,
+                verdict: full_if(v),
+            }));
+            continue;
+        }
+        if l == 7 && h == 1 {
+            let k = mask.trailing_zeros() as usize;
+            let e = eig.get_or_insert_with(|| {
+                let mut hm = [[0.0f64; 6]; 6];
+                for a in 0..6 {
+                    for b in a..6 {
+                        let mut s = 0.0;
+                        for m in b..6 {
+                            s += x[a][m] * x[b][m];
+                        }
+                        hm[a][b] = s;
+                        hm[b][a] = s;
+                    }
+                }
+                sym_eigen(hm)
+            });
+            let sigma = e.as_ref().and_then(|(d, u)| {
+                let zk = z[k];
+                if !(zk.abs() > 0.0) {
+                    return None;
+                }
+                let w: [f64; 6] = std::array::from_fn(|r| p[k][r] / zk);
+                let uw: [f64; 6] = std::array::from_fn(|i| (0..6).map(|r| u[r][i] * w[r]).sum());
+                secular_max(d, &uw).map(|lam| 1.0 / lam.sqrt())
+            });
+            match sigma {
+                // sigma_1(B_k) <= |J|_F.
+                Some(s) if s * s > sw2 * jf2 && s > tol.rank_atol => f(Outcome::Done(SetResult {
+                    leg: 0,
+                    joints: mask,
+                    rank: 6,
+                    sigma_min: s,
+                    relative_manipulability: z[k].abs(),
+                    verdict: Verdict::Full,
+                })),
+                _ => f(Outcome::NeedsSvd(mask)),
+            }
+            continue;
+        }
+        // Complement of range(A): rows F of J^-1 (l = 6), or rows F \ {k} of B_k^-1.
+        let mut basis = [[0.0f64; 6]; 6];
+        let mut nb = 0;
+        if l == 6 {
+            for j in 0..6 {
+                if mask & (1 << j) != 0 {
+                    basis[nb] = p[j];
+                    nb += 1;
+                }
+            }
+        } else {
+            let mut k = 7;
+            for j in 0..7 {
+                if mask & (1 << j) != 0 && (k == 7 || inv2[j] < inv2[k]) {
+                    k = j;
+                }
+            }
+            if !(k < 7 && jf2 * inv2[k] * sw2 < 1.0 && inv2[k] * atol2 < 1.0) {
+                f(Outcome::NeedsSvd(mask));
+                continue;
+            }
+            let zk = z[k];
+            for j in 0..7 {
+                if j != k && mask & (1 << j) != 0 {
+                    let r = z[j] / zk;
+                    basis[nb] = std::array::from_fn(|i| p[j][i] - r * p[k][i]);
+                    nb += 1;
+                }
+            }
+        }
+        if !orthonormalise(&mut basis, nb) {
+            f(Outcome::NeedsSvd(mask));
+            continue;
+        }
+        let mut dv = [0.0f64; 6];
+        for b in &basis[..nb] {
+            let s = dot(b, v);
+            for i in 0..6 {
+                dv[i] += s * b[i];
+            }
+        }
+        f(Outcome::Done(SetResult {
+            leg: 0,
+            joints: mask,
+            rank: n as u8,
+            sigma_min: 0.0,
+            relative_manipulability: 0.0,
+            verdict: full_if(&dv),
+        }));
+    }
+    true
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn secular_root_is_the_largest_eigenvalue() {
+        // diag(d) + u u^T with a known largest eigenvalue, checked against Jacobi.
+        let d = [0.5, 2.0, 1.0, 0.1, 3.0, 0.7];
+        let u = [0.3, -0.2, 0.9, 0.05, 0.4, -1.1];
+        let mut a = [[0.0; 6]; 6];
+        for i in 0..6 {
+            for j in 0..6 {
+                a[i][j] = u[i] * u[j] + if i == j { d[i] } else { 0.0 };
+            }
+        }
+        let (e, _) = sym_eigen(a).unwrap();
+        let want = e.iter().cloned().fold(f64::MIN, f64::max);
+        let got = secular_max(&d, &u).unwrap();
+        assert!((got - want).abs() <= 1e-13 * want, "{got} vs {want}");
+    }
+
+    #[test]
+    fn eigenvectors_diagonalise() {
+        let mut a = [[0.0; 6]; 6];
+        for i in 0..6 {
+            for j in 0..6 {
+                a[i][j] = 1.0 / (1.0 + i as f64 + j as f64) + if i == j { 0.3 } else { 0.0 };
+            }
+        }
+        let (d, u) = sym_eigen(a).unwrap();
+        for i in 0..6 {
+            for r in 0..6 {
+                let au: f64 = (0..6).map(|k| a[r][k] * u[k][i]).sum();
+                assert!((au - d[i] * u[r][i]).abs() < 1e-13, "vector {i}, row {r}");
+            }
+        }
+    }
+}

@@ -1,0 +1,413 @@
+//! Spatial workspace maps (issue 12): the fast path of `map::spatial_kernel` equals the
+//! library path (IK, eq. 7, 14-15, Jacobi SVD of every set) on random poses of both
+//! spatial built-ins for K = 1, 2, 3, with twists that some sets recover and others not,
+//! and at and near poses where a set (or a whole leg) becomes singular, found by bisection.
+
+use parafault::leg::LegJacobian;
+use parafault::linalg::Tolerances;
+use parafault::manipulator::Manipulator;
+use parafault::map::kernel::Outcome;
+use parafault::map::spatial_kernel::{eval_sets, SpatialJacobian};
+use parafault::map::{failure_sets, Axis, Grid, MapOptions, SetResult, Sweep};
+use parafault::model::{self, AnyManipulator};
+use parafault::nalgebra::{DMatrix, SVector};
+use parafault::recovery::Verdict;
+use parafault::singularity::{failure_measure, failure_measures, FailureMeasure};
+
+type V6 = SVector<f64, 6>;
+
+fn robot(name: &str) -> Manipulator<6> {
+    match model::load(name).unwrap().manipulator {
+        AnyManipulator::Spatial(m) => m,
+        AnyManipulator::Planar(_) => panic!("spatial model expected"),
+    }
+}
+
+/// A small deterministic generator (xorshift), uniform in [-1, 1).
+struct Rng(u64);
+impl Rng {
+    fn next(&mut self) -> f64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        (self.0 >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+    }
+}
+
+fn close(a: f64, b: f64, tol: f64) -> bool {
+    (a - b).abs() <= tol * (1.0 + b.abs())
+}
+
+fn same_sets(a: &[SetResult], b: &[SetResult], what: &str) {
+    assert_eq!(a.len(), b.len(), "{what}");
+    for (x, y) in a.iter().zip(b) {
+        assert_eq!(
+            (x.leg, x.joints, x.rank, x.verdict),
+            (y.leg, y.joints, y.rank, y.verdict),
+            "{what}: {x:?} vs {y:?}"
+        );
+        assert!(
+            close(x.sigma_min, y.sigma_min, 1e-9),
+            "{what}: {x:?} vs {y:?}"
+        );
+        assert!(
+            close(x.relative_manipulability, y.relative_manipulability, 1e-9),
+            "{what}: {x:?} vs {y:?}"
+        );
+    }
+}
+
+/// Sweeps over the single pose `c` (fast and general), K jammed joints at most.
+fn sweeps<'a>(
+    r: &'a Manipulator<6>,
+    c: &V6,
+    v: Option<V6>,
+    k: usize,
+) -> (Sweep<'a, 6>, Sweep<'a, 6>) {
+    let grid = Grid {
+        x: Axis::new(c[0], c[0], 1).unwrap(),
+        y: Axis::new(c[1], c[1], 1).unwrap(),
+    };
+    let mk = |fast: bool| {
+        let mut o = MapOptions::new(V6::zeros(), *c);
+        o.twist = v;
+        o.max_failures = k;
+        o.fast = fast;
+        Sweep::new(r, grid, o).unwrap()
+    };
+    (mk(true), mk(false))
+}
+
+/// Compares both paths at pose `c`; returns the fast path's sets (None if unreachable).
+fn compare(
+    r: &Manipulator<6>,
+    c: &V6,
+    v: Option<V6>,
+    k: usize,
+    what: &str,
+) -> Option<Vec<SetResult>> {
+    let (fast, slow) = sweeps(r, c, v, k);
+    assert!((0..r.legs().len()).all(|i| fast.is_fast(i) && !slow.is_fast(i)));
+    let a = fast.evaluate_sets(0).unwrap();
+    let b = slow.evaluate_sets(0).unwrap();
+    assert_eq!(a.is_some(), b.is_some(), "{what}: reachability");
+    if let (Some(a), Some(b)) = (&a, &b) {
+        same_sets(a, b, what);
+        let (pa, pb) = (fast.evaluate(0).unwrap(), slow.evaluate(0).unwrap());
+        assert_eq!(
+            (pa.n_full, pa.all_single_full),
+            (pb.n_full, pb.all_single_full),
+            "{what}"
+        );
+        assert!(
+            close(pa.worst_sigma_min, pb.worst_sigma_min, 1e-9),
+            "{what}"
+        );
+    }
+    a
+}
+
+/// The Jacobian of leg `leg` at pose coordinates `c` (library IK).
+fn leg_jacobian(r: &Manipulator<6>, c: &V6, leg: usize) -> Option<DMatrix<f64>> {
+    let config = r.inverse_kinematics(&r.pose(c), &[], None).ok()?;
+    let j = &r.leg_jacobians(&config)[leg];
+    Some(DMatrix::from_fn(6, j.ncols(), |a, b| j[(a, b)]))
+}
+
+/// A twist that the healthy joints of leg 0 make with joints 0 and 1 jammed (so the
+/// sets {0}, {1}, {0, 1} of that leg are fully recoverable).
+fn recoverable_twist(r: &Manipulator<6>, c: &V6, rng: &mut Rng) -> Option<V6> {
+    let j = leg_jacobian(r, c, 0)?;
+    let mut qd: Vec<f64> = (0..j.ncols()).map(|_| rng.next()).collect();
+    qd[0] = 0.0;
+    qd[1] = 0.0;
+    let v = &j * parafault::nalgebra::DVector::from_vec(qd);
+    Some(V6::from_fn(|a, _| v[a]))
+}
+
+fn random_pose(rng: &mut Rng, xy: f64, dz: f64, ang_deg: f64) -> V6 {
+    let a = ang_deg.to_radians();
+    V6::new(
+        xy * rng.next(),
+        xy * rng.next(),
+        1.0 + dz * rng.next(),
+        a * rng.next(),
+        a * rng.next(),
+        a * rng.next(),
+    )
+}
+
+#[test]
+fn spatial_fast_path_equals_the_library_on_random_poses() {
+    let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
+    for (name, xy, dz, ang) in [
+        ("stewart-6ups", 0.25, 0.25, 20.0),
+        ("redundant-6pups", 0.12, 0.12, 12.0),
+    ] {
+        let r = robot(name);
+        for k in [1, 2, 3] {
+            let mut reachable = 0;
+            let mut full = 0;
+            let mut partial = 0;
+            for n in 0..40 {
+                let c = random_pose(&mut rng, xy, dz, ang);
+                let v = match n % 3 {
+                    0 => Some(V6::from_fn(|_, _| rng.next())),
+                    1 => recoverable_twist(&r, &c, &mut rng),
+                    _ => None,
+                };
+                if let Some(sets) = compare(&r, &c, v, k, &format!("{name} K = {k}, pose {c:?}")) {
+                    reachable += 1;
+                    full += sets.iter().filter(|s| s.verdict == Verdict::Full).count();
+                    partial += sets
+                        .iter()
+                        .filter(|s| s.verdict == Verdict::Partial)
+                        .count();
+                }
+            }
+            assert!(reachable >= 30, "{name}: {reachable} reachable poses");
+            // Every single jam of redundant-6pups keeps rank 6 (the model's design): all full.
+            assert!(full > 0, "{name} K = {k}: no full verdict");
+            assert!(
+                partial > 0 || (name == "redundant-6pups" && k == 1),
+                "{name} K = {k}: no partial verdict"
+            );
+        }
+    }
+}
+
+#[test]
+fn redundant_legs_have_nonzero_single_failure_measures_on_the_fast_path() {
+    // The 7-joint legs are where sigma_min and the relative manipulability are not 0.
+    let r = robot("redundant-6pups");
+    let c = V6::new(0.03, -0.05, 1.02, 0.05, -0.03, 0.08);
+    let sets = compare(
+        &r,
+        &c,
+        Some(V6::new(0.1, 0.0, 0.05, 0.0, 0.0, 0.2)),
+        2,
+        "6pups",
+    )
+    .unwrap();
+    let singles: Vec<_> = sets.iter().filter(|s| s.size() == 1).collect();
+    assert_eq!(singles.len(), 6 * 7);
+    assert!(singles.iter().all(|s| s.rank == 6 && s.sigma_min > 0.01));
+    assert!(singles
+        .iter()
+        .all(|s| s.relative_manipulability > 0.0 && s.relative_manipulability < 1.0));
+}
+
+/// Bisection on `t` in `[a, b]` (g(a), g(b) of opposite signs) of `g(t)`; stops early
+/// (at the last point where `g` is defined) if the IK fails on the way.
+fn bisect(mut a: f64, mut b: f64, g: &dyn Fn(f64) -> Option<f64>) -> Option<f64> {
+    let ga = g(a)?;
+    for _ in 0..200 {
+        let m = 0.5 * (a + b);
+        if m == a || m == b {
+            break;
+        }
+        let Some(gm) = g(m) else {
+            break;
+        };
+        if (gm > 0.0) == (ga > 0.0) {
+            a = m;
+        } else {
+            b = m;
+        }
+    }
+    Some(a)
+}
+
+/// Poses along `c0 + t dir` where `det` (of some square part of a leg Jacobian) changes
+/// sign, refined by bisection; each is checked to be singular by the library SVD
+/// (`sigma_min < 1e-9 sigma_1` of the set), then both paths are compared at it and at
+/// distances 1e-3 ... 1e-13 from it.
+fn near_singular(
+    r: &Manipulator<6>,
+    name: &str,
+    lines: &[(V6, V6)],
+    leg: usize,
+    jammed: &[usize],
+    k: usize,
+) -> usize {
+    let det = |c: &V6| -> Option<f64> {
+        let j = leg_jacobian(r, c, leg)?;
+        let keep: Vec<usize> = (0..j.ncols()).filter(|q| !jammed.contains(q)).collect();
+        Some(DMatrix::from_fn(6, 6, |a, b| j[(a, keep[b])]).determinant())
+    };
+    let mut found = 0;
+    for (c0, dir) in lines {
+        let at = |t: f64| c0 + dir * t;
+        let ts: Vec<f64> = (0..=40).map(|i| i as f64 / 40.0).collect();
+        for w in ts.windows(2) {
+            let (Some(d0), Some(d1)) = (det(&at(w[0])), det(&at(w[1]))) else {
+                continue;
+            };
+            if (d0 > 0.0) == (d1 > 0.0) {
+                continue;
+            }
+            let Some(ts) = bisect(w[0], w[1], &|t| det(&at(t))) else {
+                continue;
+            };
+            let c = at(ts);
+            let Some(j) = leg_jacobian(r, &c, leg) else {
+                continue;
+            };
+            let jj = parafault::nalgebra::OMatrix::<
+                f64,
+                parafault::nalgebra::Const<6>,
+                parafault::nalgebra::Dyn,
+            >::from_fn(j.ncols(), |a, b| j[(a, b)]);
+            let m = failure_measure(&jj, jammed, None, &r.tolerances).unwrap();
+            let s1 = j.norm();
+            // A jump of the assembly branch also changes the sign: only true singularities
+            // (below the fast path's switch, 1e-6).
+            if m.sigma_min >= 1e-7 * s1 && m.rank == 6 {
+                continue;
+            }
+            found += 1;
+            let v = Some(V6::new(0.1, 0.0, 0.05, 0.0, 0.0, 0.2));
+            compare(r, &c, v, k, &format!("{name}: singular pose {c:?}"));
+            for e in 3..=13 {
+                for s in [-1.0, 1.0] {
+                    let cc = at(ts + s * 10f64.powi(-e));
+                    compare(r, &cc, v, k, &format!("{name}: {s}e-{e} from {c:?}"));
+                }
+            }
+        }
+    }
+    found
+}
+
+#[test]
+fn spatial_fast_path_equals_the_library_at_and_near_singular_sets() {
+    // redundant-6pups: the single jam of joint h of a leg is singular where the null
+    // vector's entry h vanishes, i.e. det(J without column h) = 0; outside the documented
+    // workspace along lines in x, z and roll.
+    let r = robot("redundant-6pups");
+    let home = V6::new(0.0, 0.0, 1.0, 0.0, 0.0, 0.0);
+    let lines = [
+        (home, V6::new(0.6, 0.0, 0.0, 0.0, 0.0, 0.0)),
+        (home, V6::new(-0.6, 0.0, 0.0, 0.0, 0.0, 0.0)),
+        (home, V6::new(0.0, 0.5, 0.0, 0.0, 0.0, 0.0)),
+        (home, V6::new(0.0, -0.5, 0.0, 0.0, 0.0, 0.0)),
+        (home, V6::new(0.0, 0.0, 0.0, 0.9, 0.0, 0.0)),
+        (home, V6::new(0.0, 0.0, 0.0, 0.0, 0.9, 0.0)),
+        (home, V6::new(0.0, 0.0, 0.0, 0.0, 0.0, 1.2)),
+        (home, V6::new(0.3, 0.2, 0.4, 0.3, -0.4, 0.5)),
+    ];
+    let mut found = 0;
+    for h in 0..7 {
+        for k in [1, 2] {
+            found += near_singular(&r, "redundant-6pups", &lines, 0, &[h], k);
+        }
+    }
+    assert!(found >= 4, "only {found} singular poses found");
+}
+
+/// The kernel with the library path where it hands a set (or the leg) on, as `Sweep`
+/// runs it, in `failure_sets` order.
+fn kernel_sets(j: &LegJacobian<6>, v: &V6, k: usize, tol: &Tolerances) -> Vec<SetResult> {
+    let jac = SpatialJacobian::from_fn(j.ncols(), |a, b| j[(a, b)]).unwrap();
+    let sets = failure_sets(j.ncols(), k);
+    let vv: [f64; 6] = std::array::from_fn(|a| v[a]);
+    let mut out = Vec::new();
+    let mut pending = Vec::new();
+    let from = |m: &FailureMeasure| SetResult {
+        leg: 0,
+        joints: m.joints.iter().fold(0u16, |a, &q| a | (1 << q)),
+        rank: m.rank as u8,
+        sigma_min: m.sigma_min,
+        relative_manipulability: m.relative_manipulability,
+        verdict: m.verdict.unwrap(),
+    };
+    let done = eval_sets(&jac, &vv, &sets, tol, 1e-6, &mut |o| match o {
+        Outcome::Done(r) => out.push(r),
+        Outcome::NeedsSvd(mask) => pending.push(mask),
+    });
+    if !done {
+        return failure_measures(j, k, Some(v), tol)
+            .unwrap()
+            .iter()
+            .map(from)
+            .collect();
+    }
+    for mask in pending {
+        let joints: Vec<usize> = (0..j.ncols()).filter(|q| mask & (1 << q) != 0).collect();
+        out.push(from(&failure_measure(j, &joints, Some(v), tol).unwrap()));
+    }
+    out.sort_by_key(|r| sets.iter().position(|&m| m == r.joints));
+    out
+}
+
+#[test]
+fn spatial_kernel_equals_the_svd_at_and_near_singular_matrices() {
+    // Leg Jacobians of both built-ins at a regular pose, made singular for one set of
+    // healthy columns (one healthy column replaced by a combination of the others, plus
+    // eps times itself), for eps from 1e-1 down to 1e-15 and 0: the kernel must give the
+    // library's numbers on both sides of its switch and at the singularity itself.
+    let c = V6::new(0.04, -0.03, 1.02, 0.05, -0.04, 0.07);
+    let v = V6::new(0.1, 0.0, 0.05, 0.0, 0.0, 0.2);
+    let mut handed_on = 0;
+    let mut closed = 0;
+    for name in ["stewart-6ups", "redundant-6pups"] {
+        let r = robot(name);
+        let tol = r.tolerances;
+        let j0 = leg_jacobian(&r, &c, 1).unwrap();
+        let l = j0.ncols();
+        // The set whose healthy columns become singular: none (the leg itself) for the
+        // 6-joint leg, each single jam of the 7-joint leg.
+        let jammed_sets: Vec<Vec<usize>> = if l == 6 {
+            vec![vec![]]
+        } else {
+            (0..l).map(|h| vec![h]).collect()
+        };
+        for jammed in jammed_sets {
+            let healthy: Vec<usize> = (0..l).filter(|q| !jammed.contains(q)).collect();
+            let target = healthy[healthy.len() / 2];
+            for e in (1..=15).map(|e| 10f64.powi(-e)).chain([0.0]) {
+                let mut j = j0.clone();
+                for row in 0..6 {
+                    let comb: f64 = healthy
+                        .iter()
+                        .filter(|&&q| q != target)
+                        .enumerate()
+                        .map(|(n, &q)| (0.3 + 0.1 * n as f64) * j0[(row, q)])
+                        .sum();
+                    j[(row, target)] = comb + e * j0[(row, target)];
+                }
+                let jj = LegJacobian::<6>::from_fn(l, |a, b| j[(a, b)]);
+                for k in [1, 2, 3] {
+                    for tw in [v, V6::from_fn(|a, _| j[(a, target)])] {
+                        let a = kernel_sets(&jj, &tw, k, &tol);
+                        let b: Vec<SetResult> = failure_measures(&jj, k, Some(&tw), &tol)
+                            .unwrap()
+                            .iter()
+                            .map(|m| SetResult {
+                                leg: 0,
+                                joints: m.joints.iter().fold(0u16, |a, &q| a | (1 << q)),
+                                rank: m.rank as u8,
+                                sigma_min: m.sigma_min,
+                                relative_manipulability: m.relative_manipulability,
+                                verdict: m.verdict.unwrap(),
+                            })
+                            .collect();
+                        same_sets(&a, &b, &format!("{name} {jammed:?} eps {e:e} K = {k}"));
+                    }
+                }
+                let jac = SpatialJacobian::from_fn(l, |a, b| jj[(a, b)]).unwrap();
+                let sets = failure_sets(l, 1);
+                let vv: [f64; 6] = std::array::from_fn(|a| v[a]);
+                eval_sets(&jac, &vv, &sets, &tol, 1e-6, &mut |o| match o {
+                    Outcome::Done(_) => closed += 1,
+                    Outcome::NeedsSvd(_) => handed_on += 1,
+                });
+            }
+        }
+    }
+    // Both sides of the switch were exercised.
+    assert!(
+        closed > 100 && handed_on > 10,
+        "{closed} closed form, {handed_on} to the SVD"
+    );
+}
