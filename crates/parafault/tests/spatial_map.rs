@@ -411,3 +411,49 @@ fn spatial_kernel_equals_the_svd_at_and_near_singular_matrices() {
         "{closed} closed form, {handed_on} to the SVD"
     );
 }
+
+/// The map of `name` over the grid of the golden file `bench/w2_numpy_*_n10.csv` (K = 3,
+/// z = 1, twist of W2) equals the numpy baseline's to 1e-9, pose by pose.
+fn equals_numpy_golden(name: &str, file: &str, half: f64) {
+    let text =
+        std::fs::read_to_string(format!("{}/../../bench/{file}", env!("CARGO_MANIFEST_DIR")))
+            .unwrap();
+    let r = robot(name);
+    let grid = Grid {
+        x: Axis::new(-half, half, 10).unwrap(),
+        y: Axis::new(-half, half, 10).unwrap(),
+    };
+    let mut o = MapOptions::new(
+        V6::new(0.1, 0.0, 0.05, 0.0, 0.0, 0.2),
+        V6::new(0.0, 0.0, 1.0, 0.0, 0.0, 0.0),
+    );
+    o.max_failures = 3;
+    let sweep = Sweep::new(&r, grid, o).unwrap();
+    assert!((0..r.legs().len()).all(|i| sweep.is_fast(i)));
+    let mut rows = 0;
+    let mut reachable = 0;
+    for (p, line) in text.lines().skip(1).enumerate() {
+        let f: Vec<&str> = line.split(',').collect();
+        let (x, y) = grid.point(p);
+        assert!(close(f[0].parse().unwrap(), x, 1e-12) && close(f[1].parse().unwrap(), y, 1e-12));
+        let pr = sweep.evaluate(p).unwrap();
+        assert_eq!(f[2] == "true", pr.reachable, "{name} pose {p}: {line}");
+        if pr.reachable {
+            reachable += 1;
+            for (got, col) in [(pr.worst_sigma_min, 3), (pr.min_relative_manipulability, 4)] {
+                let want: f64 = f[col].parse().unwrap();
+                assert!(close(got, want, 1e-9), "{name} pose {p}: {line} vs {pr:?}");
+            }
+            assert_eq!(f[5].parse::<u32>().unwrap(), pr.n_full, "{name} pose {p}");
+        }
+        rows += 1;
+    }
+    assert_eq!(rows, 100);
+    assert!(reachable >= 30, "{name}: {reachable} reachable poses");
+}
+
+#[test]
+fn w2_maps_equal_the_numpy_golden_files() {
+    equals_numpy_golden("stewart-6ups", "w2_numpy_stewart_n10.csv", 1.2);
+    equals_numpy_golden("redundant-6pups", "w2_numpy_6pups_n10.csv", 0.6);
+}
