@@ -39,13 +39,25 @@ fn close(a: f64, b: f64, tol: f64) -> bool {
 }
 
 fn same_sets(a: &[SetResult], b: &[SetResult], what: &str) {
+    same_sets_near(a, b, what, false);
+}
+
+/// `near`: at a near-singular pose, a set of rank 6 with `sigma_min < 1e-6` goes to the
+/// SVD on both paths, but their Jacobians differ by rounding (the map's closed-form IK
+/// against the library's frames): `V_perp` there is rounding noise of the size of the
+/// tolerance (`eps |V| / sigma_min`), so its verdict is not compared (the numbers are).
+fn same_sets_near(a: &[SetResult], b: &[SetResult], what: &str, near: bool) -> usize {
     assert_eq!(a.len(), b.len(), "{what}");
+    let mut noise = 0;
     for (x, y) in a.iter().zip(b) {
+        let noisy = near && y.rank == 6 && y.sigma_min < 1e-6;
+        noise += noisy as usize;
         assert_eq!(
-            (x.leg, x.joints, x.rank, x.verdict),
-            (y.leg, y.joints, y.rank, y.verdict),
+            (x.leg, x.joints, x.rank),
+            (y.leg, y.joints, y.rank),
             "{what}: {x:?} vs {y:?}"
         );
+        assert!(noisy || x.verdict == y.verdict, "{what}: {x:?} vs {y:?}");
         assert!(
             close(x.sigma_min, y.sigma_min, 1e-9),
             "{what}: {x:?} vs {y:?}"
@@ -55,6 +67,7 @@ fn same_sets(a: &[SetResult], b: &[SetResult], what: &str) {
             "{what}: {x:?} vs {y:?}"
         );
     }
+    noise
 }
 
 /// Sweeps over the single pose `c` (fast and general), K jammed joints at most.
@@ -86,19 +99,32 @@ fn compare(
     k: usize,
     what: &str,
 ) -> Option<Vec<SetResult>> {
+    compare_near(r, c, v, k, what, false)
+}
+
+fn compare_near(
+    r: &Manipulator<6>,
+    c: &V6,
+    v: Option<V6>,
+    k: usize,
+    what: &str,
+    near: bool,
+) -> Option<Vec<SetResult>> {
     let (fast, slow) = sweeps(r, c, v, k);
     assert!((0..r.legs().len()).all(|i| fast.is_fast(i) && !slow.is_fast(i)));
     let a = fast.evaluate_sets(0).unwrap();
     let b = slow.evaluate_sets(0).unwrap();
     assert_eq!(a.is_some(), b.is_some(), "{what}: reachability");
     if let (Some(a), Some(b)) = (&a, &b) {
-        same_sets(a, b, what);
+        let noise = same_sets_near(a, b, what, near);
         let (pa, pb) = (fast.evaluate(0).unwrap(), slow.evaluate(0).unwrap());
-        assert_eq!(
-            (pa.n_full, pa.all_single_full),
-            (pb.n_full, pb.all_single_full),
-            "{what}"
-        );
+        if noise == 0 {
+            assert_eq!(
+                (pa.n_full, pa.all_single_full),
+                (pb.n_full, pb.all_single_full),
+                "{what}"
+            );
+        }
         assert!(
             close(pa.worst_sigma_min, pb.worst_sigma_min, 1e-9),
             "{what}"
@@ -267,11 +293,12 @@ fn near_singular(
             }
             found += 1;
             let v = Some(V6::new(0.1, 0.0, 0.05, 0.0, 0.0, 0.2));
-            compare(r, &c, v, k, &format!("{name}: singular pose {c:?}"));
+            compare_near(r, &c, v, k, &format!("{name}: singular pose {c:?}"), true);
             for e in 3..=13 {
                 for s in [-1.0, 1.0] {
                     let cc = at(ts + s * 10f64.powi(-e));
-                    compare(r, &cc, v, k, &format!("{name}: {s}e-{e} from {c:?}"));
+                    let what = format!("{name}: {s}e-{e} from {c:?}");
+                    compare_near(r, &cc, v, k, &what, true);
                 }
             }
         }

@@ -27,6 +27,7 @@
 pub mod accum;
 pub mod grid;
 pub mod kernel;
+pub mod spatial_ik;
 pub mod spatial_kernel;
 
 use nalgebra::SVector;
@@ -192,8 +193,9 @@ pub struct PoseResult {
 #[allow(clippy::large_enum_variant)] // a few per sweep
 enum LegPath {
     Fast(kernel::PrprLeg),
-    /// A spatial leg of 6 or 7 joints: library IK, then [`spatial_kernel`] for the sets.
-    Spatial,
+    /// A spatial leg of 6 or 7 joints: [`spatial_ik`] where the leg has its layout (the
+    /// library IK otherwise, or where it hands a pose on), then [`spatial_kernel`].
+    Spatial(Option<spatial_ik::UpsLeg>),
     General,
 }
 
@@ -254,7 +256,9 @@ impl<'a, const M: usize> Sweep<'a, M> {
                 && (spatial_kernel::MIN_JOINTS..=spatial_kernel::MAX_JOINTS).contains(&leg.len());
             paths.push(match fast {
                 Some(k) => LegPath::Fast(k),
-                None if spatial => LegPath::Spatial,
+                None if spatial => {
+                    LegPath::Spatial(spatial_ik::UpsLeg::detect(leg, i, &robot.tolerances))
+                }
                 None => LegPath::General,
             });
         }
@@ -281,7 +285,7 @@ impl<'a, const M: usize> Sweep<'a, M> {
     pub fn is_fast(&self, leg: usize) -> bool {
         matches!(
             self.paths.get(leg),
-            Some(LegPath::Fast(_) | LegPath::Spatial)
+            Some(LegPath::Fast(_) | LegPath::Spatial(_))
         )
     }
 
@@ -329,6 +333,7 @@ impl<'a, const M: usize> Sweep<'a, M> {
         // Reachability first: no set is reported for a pose some leg cannot reach.
         let mut fast_cols: [Option<kernel::LegState>; 8] = [None; 8];
         let mut general_j: Vec<(usize, LegJacobian<M>)> = Vec::new();
+        let mut spatial_j: [Option<spatial_kernel::SpatialJacobian>; 8] = [None; 8];
         for (i, (leg, path)) in self.robot.legs().iter().zip(&self.paths).enumerate() {
             match path {
                 LegPath::Fast(k) => match k.solve(c[0], c[1]) {
@@ -336,7 +341,16 @@ impl<'a, const M: usize> Sweep<'a, M> {
                     Some(_) => general_j.push((i, k.jacobian::<M>(c[0], c[1]))),
                     None => return Ok(false),
                 },
-                LegPath::General | LegPath::Spatial => match self.general_jacobian(leg, i, &c) {
+                LegPath::Spatial(Some(k)) if i < spatial_j.len() => {
+                    match k.jacobian(&pose_from_coords(&c), &self.robot.tolerances) {
+                        Some(j) => spatial_j[i] = Some(j),
+                        None => match self.general_jacobian(leg, i, &c) {
+                            Some(j) => general_j.push((i, j)),
+                            None => return Ok(false),
+                        },
+                    }
+                }
+                LegPath::General | LegPath::Spatial(_) => match self.general_jacobian(leg, i, &c) {
                     Some(j) => general_j.push((i, j)),
                     None => return Ok(false),
                 },
@@ -377,9 +391,14 @@ impl<'a, const M: usize> Sweep<'a, M> {
                     let j = k.jacobian::<M>(c[0], c[1]);
                     self.general_sets(p, i, &j, None, f)?;
                 }
+            } else if let Some(Some(jac)) = spatial_j.get(i) {
+                self.spatial_sets(p, i, jac, None, f)?;
             } else if let Some((_, j)) = general_j.iter().find(|(l, _)| *l == i) {
-                if matches!(path, LegPath::Spatial) {
-                    self.spatial_sets(p, i, j, f)?;
+                if matches!(path, LegPath::Spatial(_)) {
+                    match spatial_kernel::SpatialJacobian::from_fn(j.ncols(), |r, c| j[(r, c)]) {
+                        Some(jac) if M == 6 => self.spatial_sets(p, i, &jac, Some(j), f)?,
+                        _ => self.general_sets(p, i, j, None, f)?,
+                    }
                 } else {
                     self.general_sets(p, i, j, None, f)?;
                 }
@@ -390,17 +409,16 @@ impl<'a, const M: usize> Sweep<'a, M> {
 
     /// The sets of leg `i` with Jacobian `j` on [`spatial_kernel`] (`M = 6`, 6 or 7
     /// joints), the ill-conditioned ones (or the whole leg) on the library path.
+    /// `j`: the same Jacobian as the library's type when the caller has it (built here
+    /// only when a set needs the SVD).
     fn spatial_sets(
         &self,
         p: usize,
         i: usize,
-        j: &LegJacobian<M>,
+        jac: &spatial_kernel::SpatialJacobian,
+        j: Option<&LegJacobian<M>>,
         f: &mut impl FnMut(SetResult),
     ) -> Result<(), MapError> {
-        let jac = match spatial_kernel::SpatialJacobian::from_fn(j.ncols(), |r, c| j[(r, c)]) {
-            Some(jac) if M == 6 => jac,
-            _ => return self.general_sets(p, i, j, None, f),
-        };
         let tw = self.twist();
         let v: [f64; 6] = std::array::from_fn(|r| tw[r]);
         let mut pending = [0u16; 128];
@@ -423,11 +441,23 @@ impl<'a, const M: usize> Sweep<'a, M> {
                 },
             },
         );
-        if !done {
-            return self.general_sets(p, i, j, None, f);
-        }
-        for &mask in &pending[..n_pending] {
-            self.general_sets(p, i, j, Some(mask), f)?;
+        if !done || n_pending > 0 {
+            let built;
+            let j = match j {
+                Some(j) => j,
+                None => {
+                    built = LegJacobian::<M>::from_fn(jac.l, |r, c| {
+                        jac.cols[c].get(r).copied().unwrap_or(0.0)
+                    });
+                    &built
+                }
+            };
+            if !done {
+                return self.general_sets(p, i, j, None, f);
+            }
+            for &mask in &pending[..n_pending] {
+                self.general_sets(p, i, j, Some(mask), f)?;
+            }
         }
         // At most 127 sets for 7 joints: the pending list cannot overflow.
         debug_assert!(!overflow);
@@ -507,7 +537,7 @@ impl<'a, const M: usize> Sweep<'a, M> {
                     Some(_) => k.jacobian::<M>(c[0], c[1]),
                     None => return Ok(None),
                 },
-                LegPath::General | LegPath::Spatial => match self.general_jacobian(leg, i, &c) {
+                LegPath::General | LegPath::Spatial(_) => match self.general_jacobian(leg, i, &c) {
                     Some(j) => j,
                     None => return Ok(None),
                 },
