@@ -147,6 +147,11 @@ impl UpsLeg {
         let mut cand = [([0.0f64; 6], f64::INFINITY); 8];
         let mut n = 0;
         for sign in [1.0, -1.0] {
+            // A candidate outside the prismatic joint's range is never the one returned
+            // (the library skips it after its forward kinematics): not generated.
+            if !self.free[2].in_range(sign * len, 1e-12) {
+                continue;
+            }
             let t = d * (sign / len);
             for (q1, q2) in subproblem2(&self.a1, &self.a2, &self.u, &t, 1e-10) {
                 let r_u = rot(&self.a1, q1) * rot(&self.a2, q2);

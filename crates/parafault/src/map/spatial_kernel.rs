@@ -425,6 +425,30 @@ pub fn eval_sets(
                 }
             }
         }
+        if nb == 1 {
+            // One vector b: V_perp = b (b . V) / |b|^2, tested without dividing.
+            let b = &basis[0];
+            let bb = dot(b, b);
+            let bv = dot(b, v).abs();
+            if !(bb > 0.0) {
+                f(Outcome::NeedsSvd(mask));
+                continue;
+            }
+            let full = b.iter().all(|x| x.abs() * bv <= lim * bb);
+            f(Outcome::Done(SetResult {
+                leg: 0,
+                joints: mask,
+                rank: n as u8,
+                sigma_min: 0.0,
+                relative_manipulability: 0.0,
+                verdict: if full {
+                    Verdict::Full
+                } else {
+                    Verdict::Partial
+                },
+            }));
+            continue;
+        }
         if !orthonormalise(&mut basis, nb) {
             f(Outcome::NeedsSvd(mask));
             continue;
