@@ -11,6 +11,9 @@
 //!   the leg's data and checked against [`Leg::forward`] and [`Leg::jacobian`] before it
 //!   is used; it switches to the SVD of [`crate::linalg`] where a matrix is ill
 //!   conditioned (see [`MapOptions::svd_switch`]);
+//! - [`spatial_kernel`] (with [`spatial_ik`] for U-P-S / P-U-P-S legs): the same for
+//!   spatial legs of 6 or 7 joints (`M = 6`), one factorization of the leg Jacobian per
+//!   leg and pose shared by its failure sets, the SVD where a set may be ill conditioned;
 //! - the general path: [`Leg::inverse`] (Newton) and
 //!   [`crate::singularity::failure_measures`] (the per-pose reference of
 //!   `parafault inspect`, Jacobi SVD), for every other leg.
@@ -281,7 +284,7 @@ impl<'a, const M: usize> Sweep<'a, M> {
         &self.opts
     }
 
-    /// Whether leg `leg` (from 0) runs on the fast kernel.
+    /// Whether leg `leg` (from 0) runs on a fast path ([`kernel`] or [`spatial_kernel`]).
     pub fn is_fast(&self, leg: usize) -> bool {
         matches!(
             self.paths.get(leg),
