@@ -1,0 +1,741 @@
+//! `parafault.load`, `parafault.models`, the `Robot` class and its per-pose results
+//! (`Configuration`, `Recovery`, `LegRecovery`, `Inspection`).
+//!
+//! Each method validates its Python arguments into engine values, calls the library
+//! (`Manipulator::inverse_kinematics`, `leg_jacobian` eq. 3, `recover` sec. 3.1 eq. 4-16,
+//! `singularity::inspect` sec. 3.2-3.3) and hands back the results in the CLI's JSON
+//! vocabulary.
+
+use numpy::{PyArray1, PyArray2};
+use parafault::failure::JointFailure;
+use parafault::joint::{Actuation, JointKind};
+use parafault::manipulator::{Configuration as Config, JointValue, Manipulator};
+use parafault::model::{self, AnyManipulator, Model};
+use parafault::nalgebra::{DVector, SVector};
+use parafault::recovery::{LegRecovery as LegRec, RecoveryOptions};
+use parafault::screw::coords_from_pose;
+use parafault::spherical::{joint_parameter_singularities, leg_sigma_min};
+use pyo3::exceptions::PyAttributeError;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList, PyString};
+
+use crate::convert::{self, array1, array2};
+use crate::errors;
+
+/// Runs `$body` with `$m` bound to the planar or spatial manipulator of `$model`.
+macro_rules! with_m {
+    ($model:expr, $m:ident => $body:expr) => {
+        match &$model.manipulator {
+            AnyManipulator::Planar($m) => $body,
+            AnyManipulator::Spatial($m) => $body,
+        }
+    };
+}
+
+/// Loads a built-in model by name, or else a model file (TOML) by path.
+#[pyfunction]
+pub fn load(name_or_path: &str) -> PyResult<Robot> {
+    let model = model::load(name_or_path).map_err(errors::model)?;
+    Ok(Robot { model })
+}
+
+/// The built-in models: a list of dicts `{"name", "dimension", "kind", "description"}`.
+#[pyfunction]
+pub fn models(py: Python<'_>) -> PyResult<Bound<'_, PyList>> {
+    let out = PyList::empty(py);
+    for (name, text) in model::BUILTINS {
+        let m = model::parse(text, &format!("builtin:{name}")).map_err(errors::model)?;
+        let d = PyDict::new(py);
+        d.set_item("name", *name)?;
+        d.set_item("dimension", m.dimension())?;
+        d.set_item(
+            "kind",
+            if m.dimension() == 3 {
+                "planar"
+            } else {
+                "spatial"
+            },
+        )?;
+        d.set_item("description", m.description())?;
+        out.append(d)?;
+    }
+    Ok(out)
+}
+
+/// A validated manipulator model (planar m = 3 or spatial m = 6).
+#[pyclass(frozen, module = "parafault")]
+pub struct Robot {
+    pub(crate) model: Model,
+}
+
+/// Joint values of every leg at one platform pose.
+#[pyclass(frozen, module = "parafault")]
+pub struct Configuration {
+    pub(crate) config: Config,
+    dimension: usize,
+}
+
+/// Every quantity of sec. 3.1 for one failed leg (the keys of `recover --json`).
+#[pyclass(frozen, module = "parafault")]
+pub struct LegRecovery {
+    leg: usize,
+    m: usize,
+    q: Vec<f64>,
+    jacobian: Vec<f64>,
+    q_dot: Vec<f64>,
+    q_dot_f: Vec<f64>,
+    v_f: Vec<f64>,
+    dv_f: Vec<f64>,
+    v_perp: Vec<f64>,
+    verdict: &'static str,
+    recoverable: Vec<bool>,
+    dq_corr: Vec<f64>,
+    q_dot_r: Vec<f64>,
+    v_r: Vec<f64>,
+    dv_r: Vec<f64>,
+    dv_f_held: Vec<f64>,
+    rank_f: usize,
+    joint_groups: Option<(Vec<(Vec<String>, f64, bool)>, f64)>,
+}
+
+/// The result of `Robot.recover`: one `LegRecovery` per failed leg and the platform
+/// verdict (the worst). With one failed leg its attributes are also the leg's.
+#[pyclass(frozen, module = "parafault")]
+pub struct Recovery {
+    legs: Vec<Py<LegRecovery>>,
+    verdict: &'static str,
+}
+
+fn joint_kind(k: JointKind) -> &'static str {
+    match k {
+        JointKind::Revolute => "R",
+        JointKind::Prismatic => "P",
+    }
+}
+
+fn actuation(a: Actuation) -> &'static str {
+    if a.is_active() {
+        "active"
+    } else {
+        "passive"
+    }
+}
+
+impl Robot {
+    fn legs_ref(&self) -> &[parafault::leg::Leg] {
+        self.model.legs()
+    }
+
+    /// `joints={"1.d": 0.2}`: values of redundant joints (as the CLI's `--joint`).
+    fn fixed(&self, joints: Option<&Bound<'_, PyDict>>) -> PyResult<Vec<JointValue>> {
+        let mut out = Vec::new();
+        let Some(d) = joints else { return Ok(out) };
+        let legs = self.legs_ref();
+        for (k, v) in d.iter() {
+            let key: String = k
+                .extract()
+                .map_err(|_| errors::input("joints: keys are \"LEG.JOINT\" strings"))?;
+            let (leg, joint) = convert::joint_key("joints", legs, &key, None)?;
+            let j = &legs[leg].joints[joint];
+            if !j.redundant {
+                return Err(errors::input(format!(
+                    "joints: joint '{}' of leg {} is not redundant: inverse kinematics solves it (mark it `redundant = true` in the model to hold it)",
+                    j.name,
+                    leg + 1
+                )));
+            }
+            let value: f64 = v.extract().map_err(|_| {
+                errors::input(format!("joints: '{key}': a number in {}", j.kind.unit()))
+            })?;
+            if !value.is_finite() {
+                return Err(errors::input(format!(
+                    "joints: '{key}': {value} is not finite ({})",
+                    j.kind.unit()
+                )));
+            }
+            out.push(JointValue { leg, joint, value });
+        }
+        Ok(out)
+    }
+
+    fn configuration(
+        &self,
+        pose: &Bound<'_, PyAny>,
+        joints: Option<&Bound<'_, PyDict>>,
+        degrees: bool,
+    ) -> PyResult<Config> {
+        let m = self.model.dimension();
+        let coords = convert::pose_coords(pose, m, degrees)?;
+        let fixed = self.fixed(joints)?;
+        with_m!(self.model, r => ik(r, &coords, &fixed))
+    }
+
+    /// `fail={"1.d": 5.0, "1.beta": "jam"}` grouped by leg, legs in order of first mention.
+    fn failures(
+        &self,
+        fail: &Bound<'_, PyDict>,
+        leg: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Vec<(usize, Vec<JointFailure>)>> {
+        let legs = self.legs_ref();
+        let default_leg = leg.map(|l| convert::leg_arg("leg", legs, l)).transpose()?;
+        let mut out: Vec<(usize, Vec<JointFailure>)> = Vec::new();
+        if fail.is_empty() {
+            return Err(errors::input(
+                "fail: give at least one failed joint, e.g. fail={\"1.d\": 5.0}",
+            ));
+        }
+        for (k, v) in fail.iter() {
+            let key: String = k.extract().map_err(|_| {
+                errors::input("fail: keys are \"LEG.JOINT\" strings (or \"JOINT\" with leg=)")
+            })?;
+            let (l, joint) = convert::joint_key("fail", legs, &key, default_leg)?;
+            let unit = legs[l].joints[joint].kind.unit();
+            let unit = if unit == "rad" { "rad/s" } else { "m/s" };
+            let velocity = if v.is_instance_of::<PyString>()
+                && v.extract::<String>()?.eq_ignore_ascii_case("jam")
+            {
+                0.0
+            } else {
+                let x: f64 = v.extract().map_err(|_| {
+                    errors::input(format!(
+                        "fail: '{key}': the actual velocity in {unit}, or \"jam\""
+                    ))
+                })?;
+                if !x.is_finite() {
+                    return Err(errors::input(format!(
+                        "fail: '{key}': {x} is not finite (actual velocity in {unit}, or \"jam\")"
+                    )));
+                }
+                x
+            };
+            let i = match out.iter().position(|(x, _)| *x == l) {
+                Some(i) => i,
+                None => {
+                    out.push((l, Vec::new()));
+                    out.len() - 1
+                }
+            };
+            out[i].1.push(JointFailure { joint, velocity });
+        }
+        Ok(out)
+    }
+}
+
+fn ik<const M: usize>(
+    r: &Manipulator<M>,
+    coords: &[f64],
+    fixed: &[JointValue],
+) -> PyResult<Config> {
+    let pose = r.pose(&SVector::<f64, M>::from_column_slice(coords));
+    r.inverse_kinematics(&pose, fixed, None)
+        .map_err(|e| errors::kinematics_at("pose", e))
+}
+
+fn per_joint(
+    arg: &str,
+    obj: Option<&Bound<'_, PyAny>>,
+    fails: &[(usize, Vec<JointFailure>)],
+    legs: &[parafault::leg::Leg],
+) -> PyResult<Option<Vec<f64>>> {
+    let Some(o) = obj else { return Ok(None) };
+    let v = convert::vector(arg, o, 0, "one number per joint of the failed leg")?;
+    for (l, _) in fails {
+        let n = legs[*l].len();
+        if v.len() != n {
+            return Err(errors::input(format!(
+                "{arg}: leg {} has {n} joints, got {} values",
+                l + 1,
+                v.len()
+            )));
+        }
+    }
+    Ok(Some(v))
+}
+
+fn recover_m<const M: usize>(
+    r: &Manipulator<M>,
+    config: &Config,
+    twist: &[f64],
+    fails: &[(usize, Vec<JointFailure>)],
+    weights: Option<Vec<f64>>,
+    lambda: Option<Vec<f64>>,
+) -> PyResult<(Vec<LegRecovery>, &'static str)> {
+    let v = SVector::<f64, M>::from_column_slice(twist);
+    let opts = RecoveryOptions {
+        weights,
+        lambda,
+        tolerances: r.tolerances,
+    };
+    let res = r.recover(config, &v, fails, &opts).map_err(errors::other)?;
+    let mut legs = Vec::with_capacity(res.legs.len());
+    for (l, rec) in &res.legs {
+        legs.push(leg_recovery(r, *l, config, rec)?);
+    }
+    Ok((legs, res.verdict.as_str()))
+}
+
+fn row_major<const M: usize>(j: &parafault::leg::LegJacobian<M>) -> Vec<f64> {
+    let mut out = Vec::with_capacity(M * j.ncols());
+    for row in 0..M {
+        for c in 0..j.ncols() {
+            out.push(j[(row, c)]);
+        }
+    }
+    out
+}
+
+fn leg_recovery<const M: usize>(
+    r: &Manipulator<M>,
+    leg: usize,
+    config: &Config,
+    x: &LegRec<M>,
+) -> PyResult<LegRecovery> {
+    let l = &r.legs()[leg];
+    let q = config.q[leg].as_slice();
+    let groups = joint_parameter_singularities(l, q, &r.tolerances).map_err(errors::other)?;
+    let joint_groups = if groups.is_empty() {
+        None
+    } else {
+        Some((
+            groups
+                .iter()
+                .map(|g| (g.joints.clone(), g.measure, g.singular))
+                .collect(),
+            leg_sigma_min::<M>(l, q).map_err(errors::other)?,
+        ))
+    };
+    let s = |v: &DVector<f64>| v.as_slice().to_vec();
+    let t = |v: &SVector<f64, M>| v.as_slice().to_vec();
+    Ok(LegRecovery {
+        leg: leg + 1,
+        m: M,
+        q: q.to_vec(),
+        jacobian: row_major(&x.jacobian),
+        q_dot: s(&x.q_dot),
+        q_dot_f: s(&x.q_dot_f),
+        v_f: t(&x.v_f),
+        dv_f: t(&x.dv_f),
+        v_perp: t(&x.v_perp),
+        verdict: x.verdict.as_str(),
+        recoverable: x.recoverable.clone(),
+        dq_corr: s(&x.dq_corr),
+        q_dot_r: s(&x.q_dot_r),
+        v_r: t(&x.v_r),
+        dv_r: t(&x.dv_r),
+        dv_f_held: t(&x.dv_f_held),
+        rank_f: x.rank_f,
+        joint_groups,
+    })
+}
+
+#[pymethods]
+impl Robot {
+    /// Model name.
+    #[getter]
+    fn name(&self) -> &str {
+        self.model.name()
+    }
+
+    /// One-line description.
+    #[getter]
+    fn description(&self) -> &str {
+        self.model.description()
+    }
+
+    /// Task dimension m: 3 (planar) or 6 (spatial).
+    #[getter]
+    fn dimension(&self) -> usize {
+        self.model.dimension()
+    }
+
+    /// The legs in model order: list of dicts `{"name", "layout", "joints": [...]}`, each
+    /// joint `{"name", "kind" ("R"/"P"), "actuation" ("active"/"passive"), "redundant",
+    /// "home", "range" ([min, max] in rad or m, None for an open end), "velocity_limit"
+    /// ([min, max] in rad/s or m/s, or None)}`.
+    #[getter]
+    fn legs<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        let out = PyList::empty(py);
+        for l in self.legs_ref() {
+            let d = PyDict::new(py);
+            d.set_item("name", &l.name)?;
+            d.set_item("layout", l.layout())?;
+            let js = PyList::empty(py);
+            for j in &l.joints {
+                let jd = PyDict::new(py);
+                jd.set_item("name", &j.name)?;
+                jd.set_item("kind", joint_kind(j.kind))?;
+                jd.set_item("actuation", actuation(j.actuation))?;
+                jd.set_item("redundant", j.redundant)?;
+                jd.set_item("home", j.home)?;
+                jd.set_item("range", (j.min, j.max))?;
+                jd.set_item("velocity_limit", j.velocity_limit.map(|v| (v.min, v.max)))?;
+                js.append(jd)?;
+            }
+            d.set_item("joints", js)?;
+            out.append(d)?;
+        }
+        Ok(out)
+    }
+
+    /// The model's home pose as task coordinates (planar `[px, py, phi]`, spatial `[x, y,
+    /// z, roll, pitch, yaw]`; m and rad), or None when the model gives none.
+    #[getter]
+    fn home_pose<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
+        let p = self.model.home_pose.as_ref()?;
+        let c: Vec<f64> = match self.model.dimension() {
+            3 => coords_from_pose::<3>(p).as_slice().to_vec(),
+            _ => coords_from_pose::<6>(p).as_slice().to_vec(),
+        };
+        Some(array1(py, &c))
+    }
+
+    /// Inverse kinematics of every leg at `pose` (task coordinates, radians unless
+    /// `degrees=True`); `joints={"1.d": 0.2}` holds redundant joints.
+    #[pyo3(signature = (pose, joints=None, *, degrees=false))]
+    fn inverse_kinematics(
+        &self,
+        pose: &Bound<'_, PyAny>,
+        joints: Option<&Bound<'_, PyDict>>,
+        degrees: bool,
+    ) -> PyResult<Configuration> {
+        Ok(Configuration {
+            config: self.configuration(pose, joints, degrees)?,
+            dimension: self.model.dimension(),
+        })
+    }
+
+    /// The `m x l` Jacobian of leg `leg` (from 1, or its name) at `pose` (eq. 3): column k
+    /// is joint k's unit twist at P in the base frame.
+    #[pyo3(signature = (pose, leg, joints=None, *, degrees=false))]
+    fn leg_jacobian<'py>(
+        &self,
+        py: Python<'py>,
+        pose: &Bound<'py, PyAny>,
+        leg: &Bound<'py, PyAny>,
+        joints: Option<&Bound<'py, PyDict>>,
+        degrees: bool,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let l = convert::leg_arg("leg", self.legs_ref(), leg)?;
+        let config = self.configuration(pose, joints, degrees)?;
+        let (m, n, data) = with_m!(self.model, r => {
+            let j = r.leg_jacobian(&config, l).ok_or_else(|| errors::input("leg: no such leg"))?;
+            (j.nrows(), j.ncols(), row_major(&j))
+        });
+        array2(py, m, n, &data)
+    }
+
+    /// Sec. 3.1 (eq. 4-16) at `pose` for the required twist `twist` (at P, base frame)
+    /// with the failures `fail` (`{"LEG.JOINT": velocity or "jam"}`).
+    #[allow(clippy::too_many_arguments)]
+    #[pyo3(signature = (pose, twist, fail, *, leg=None, weights=None, lambda_=None, joints=None, degrees=false))]
+    fn recover(
+        &self,
+        py: Python<'_>,
+        pose: &Bound<'_, PyAny>,
+        twist: &Bound<'_, PyAny>,
+        fail: &Bound<'_, PyDict>,
+        leg: Option<&Bound<'_, PyAny>>,
+        weights: Option<&Bound<'_, PyAny>>,
+        lambda_: Option<&Bound<'_, PyAny>>,
+        joints: Option<&Bound<'_, PyDict>>,
+        degrees: bool,
+    ) -> PyResult<Recovery> {
+        let m = self.model.dimension();
+        let config = self.configuration(pose, joints, degrees)?;
+        let v = convert::vector("twist", twist, m, convert::twist_what(m))?;
+        let fails = self.failures(fail, leg)?;
+        let legs = self.legs_ref();
+        let weights = per_joint("weights", weights, &fails, legs)?;
+        if let Some(x) = weights.as_ref().and_then(|w| w.iter().find(|x| **x <= 0.0)) {
+            return Err(errors::input(format!(
+                "weights: {x} is not positive; weights must be > 0"
+            )));
+        }
+        let lambda = per_joint("lambda_", lambda_, &fails, legs)?;
+        let (recs, verdict) =
+            with_m!(self.model, r => recover_m(r, &config, &v, &fails, weights, lambda))?;
+        let legs = recs
+            .into_iter()
+            .map(|x| Py::new(py, x))
+            .collect::<PyResult<Vec<_>>>()?;
+        Ok(Recovery { legs, verdict })
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Robot('{}', dimension={}, legs={})",
+            self.model.name(),
+            self.model.dimension(),
+            self.model.legs().len()
+        )
+    }
+}
+
+#[pymethods]
+impl Configuration {
+    /// The platform pose as task coordinates (m and rad).
+    #[getter]
+    fn pose<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array1(py, &self.coords())
+    }
+
+    /// Joint values of each leg (rad and m; revolute angles in (-pi, pi]), one array per leg.
+    #[getter]
+    fn q<'py>(&self, py: Python<'py>) -> Vec<Bound<'py, PyArray1<f64>>> {
+        self.config
+            .q
+            .iter()
+            .map(|q| array1(py, q.as_slice()))
+            .collect()
+    }
+
+    fn __len__(&self) -> usize {
+        self.config.q.len()
+    }
+
+    /// Joint values of leg `leg` (from 1).
+    fn __getitem__<'py>(&self, py: Python<'py>, leg: usize) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        if leg == 0 || leg > self.config.q.len() {
+            return Err(pyo3::exceptions::PyIndexError::new_err(format!(
+                "leg {leg} does not exist (legs are numbered 1 to {})",
+                self.config.q.len()
+            )));
+        }
+        Ok(array1(py, self.config.q[leg - 1].as_slice()))
+    }
+
+    /// `{"pose": [...], "q": [[...] per leg]}`.
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        d.set_item("pose", self.coords())?;
+        let q: Vec<Vec<f64>> = self
+            .config
+            .q
+            .iter()
+            .map(|q| q.as_slice().to_vec())
+            .collect();
+        d.set_item("q", q)?;
+        Ok(d)
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Configuration(q={:?})",
+            self.config
+                .q
+                .iter()
+                .map(|q| q.as_slice().to_vec())
+                .collect::<Vec<_>>()
+        )
+    }
+}
+
+impl Configuration {
+    fn coords(&self) -> Vec<f64> {
+        match self.dimension {
+            3 => coords_from_pose::<3>(&self.config.pose).as_slice().to_vec(),
+            _ => coords_from_pose::<6>(&self.config.pose).as_slice().to_vec(),
+        }
+    }
+}
+
+impl LegRecovery {
+    fn cols(&self) -> usize {
+        self.q.len()
+    }
+}
+
+#[pymethods]
+impl LegRecovery {
+    /// Leg number, from 1.
+    #[getter]
+    fn leg(&self) -> usize {
+        self.leg
+    }
+    /// Joint values of the leg (rad and m).
+    #[getter]
+    fn q<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array1(py, &self.q)
+    }
+    /// The leg Jacobian J (eq. 3), m x l.
+    #[getter]
+    fn jacobian<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        array2(py, self.m, self.cols(), &self.jacobian)
+    }
+    /// Required joint velocities (eq. 24).
+    #[getter]
+    fn q_dot<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array1(py, &self.q_dot)
+    }
+    /// Joint velocities after the failure (eq. 4).
+    #[getter]
+    fn q_dot_f<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array1(py, &self.q_dot_f)
+    }
+    /// Twist after the failure V_f = J q_dot_f (eq. 4).
+    #[getter]
+    fn v_f<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array1(py, &self.v_f)
+    }
+    /// Lost twist dV_f = V - V_f (eq. 5).
+    #[getter]
+    fn dv_f<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array1(py, &self.dv_f)
+    }
+    /// V_perp = (I - J_f J_f^#) V (eq. 14).
+    #[getter]
+    fn v_perp<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array1(py, &self.v_perp)
+    }
+    /// "full" or "partial" (from dV_r, eq. 8, 11).
+    #[getter]
+    fn verdict(&self) -> &'static str {
+        self.verdict
+    }
+    /// Per twist component: fully recovered.
+    #[getter]
+    fn recoverable(&self) -> Vec<bool> {
+        self.recoverable.clone()
+    }
+    /// Correctional joint velocities (eq. 9, 13).
+    #[getter]
+    fn dq_corr<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array1(py, &self.dq_corr)
+    }
+    /// Recovered joint velocities q_dot_f + dq_corr (eq. 30).
+    #[getter]
+    fn q_dot_r<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array1(py, &self.q_dot_r)
+    }
+    /// Recovered twist V_r = J q_dot_r (eq. 6).
+    #[getter]
+    fn v_r<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array1(py, &self.v_r)
+    }
+    /// Remaining error dV_r = V - V_r (eq. 8, 11).
+    #[getter]
+    fn dv_r<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array1(py, &self.dv_r)
+    }
+    /// Eq. 16 as printed: the recoverable part of the lost twist.
+    #[getter]
+    fn dv_f_held<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array1(py, &self.dv_f_held)
+    }
+    /// Rank of J_f (eq. 7).
+    #[getter]
+    fn rank_f(&self) -> usize {
+        self.rank_f
+    }
+    /// Spatial legs with U/S joints: `{"groups": [{"joints", "measure", "singular"}],
+    /// "leg_sigma_min"}`; None otherwise.
+    #[getter]
+    fn joint_parameter_singularity<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> PyResult<Option<Bound<'py, PyDict>>> {
+        let Some((groups, sigma)) = &self.joint_groups else {
+            return Ok(None);
+        };
+        let d = PyDict::new(py);
+        let gs = PyList::empty(py);
+        for (joints, measure, singular) in groups {
+            let g = PyDict::new(py);
+            g.set_item("joints", joints.clone())?;
+            g.set_item("measure", *measure)?;
+            g.set_item("singular", *singular)?;
+            gs.append(g)?;
+        }
+        d.set_item("groups", gs)?;
+        d.set_item("leg_sigma_min", *sigma)?;
+        Ok(Some(d))
+    }
+
+    /// The object of `parafault recover --json` for this leg (lists, not arrays).
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        d.set_item("leg", self.leg)?;
+        d.set_item("q", self.q.clone())?;
+        let rows: Vec<Vec<f64>> = self
+            .jacobian
+            .chunks(self.cols().max(1))
+            .map(|c| c.to_vec())
+            .collect();
+        d.set_item("jacobian", rows)?;
+        d.set_item("q_dot", self.q_dot.clone())?;
+        d.set_item("q_dot_f", self.q_dot_f.clone())?;
+        d.set_item("v_f", self.v_f.clone())?;
+        d.set_item("dv_f", self.dv_f.clone())?;
+        d.set_item("v_perp", self.v_perp.clone())?;
+        d.set_item("verdict", self.verdict)?;
+        d.set_item("recoverable", self.recoverable.clone())?;
+        d.set_item("dq_corr", self.dq_corr.clone())?;
+        d.set_item("q_dot_r", self.q_dot_r.clone())?;
+        d.set_item("v_r", self.v_r.clone())?;
+        d.set_item("dv_r", self.dv_r.clone())?;
+        d.set_item("dv_f_held", self.dv_f_held.clone())?;
+        d.set_item("rank_f", self.rank_f)?;
+        if let Some(g) = self.joint_parameter_singularity(py)? {
+            d.set_item("joint_parameter_singularity", g)?;
+        }
+        Ok(d)
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "LegRecovery(leg={}, verdict='{}', v_f={:?}, dq_corr={:?})",
+            self.leg, self.verdict, self.v_f, self.dq_corr
+        )
+    }
+}
+
+#[pymethods]
+impl Recovery {
+    /// "full" when every failed leg recovers the twist, else "partial".
+    #[getter]
+    fn verdict(&self) -> &'static str {
+        self.verdict
+    }
+
+    /// One `LegRecovery` per failed leg, in order of first mention in `fail`.
+    #[getter]
+    fn legs(&self, py: Python<'_>) -> Vec<Py<LegRecovery>> {
+        self.legs.iter().map(|l| l.clone_ref(py)).collect()
+    }
+
+    /// With one failed leg: that leg's attribute (`q_dot`, `v_f`, `dq_corr`, ...).
+    fn __getattr__<'py>(&self, py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyAny>> {
+        match self.legs.as_slice() {
+            [one] => one.bind(py).getattr(name),
+            _ => Err(PyAttributeError::new_err(format!(
+                "Recovery has no attribute '{name}' (failures on {} legs: use .legs[i].{name})",
+                self.legs.len()
+            ))),
+        }
+    }
+
+    /// The object of `parafault recover --json`: the leg's object with one failed leg,
+    /// `{"verdict", "legs": [...]}` with several.
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        if let [one] = self.legs.as_slice() {
+            return one.get().to_dict(py);
+        }
+        let d = PyDict::new(py);
+        d.set_item("verdict", self.verdict)?;
+        let legs = PyList::empty(py);
+        for l in &self.legs {
+            legs.append(l.get().to_dict(py)?)?;
+        }
+        d.set_item("legs", legs)?;
+        Ok(d)
+    }
+
+    fn __repr__(&self) -> String {
+        let legs: Vec<String> = self.legs.iter().map(|l| l.get().__repr__()).collect();
+        format!(
+            "Recovery(verdict='{}', legs=[{}])",
+            self.verdict,
+            legs.join(", ")
+        )
+    }
+}
