@@ -19,6 +19,7 @@ use pyo3::prelude::*;
 
 mod convert;
 mod errors;
+mod inspect;
 mod measures;
 mod robot;
 
@@ -33,6 +34,7 @@ fn _parafault(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<robot::Configuration>()?;
     m.add_class::<robot::Recovery>()?;
     m.add_class::<robot::LegRecovery>()?;
+    m.add_class::<inspect::Inspection>()?;
     m.add_function(wrap_pyfunction!(robot::load, m)?)?;
     m.add_function(wrap_pyfunction!(robot::models, m)?)?;
     m.add_function(wrap_pyfunction!(measures::failure_measures, m)?)?;

@@ -56,9 +56,13 @@ pub fn failure_measures<'py>(
     k: usize,
     twist: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyList>> {
-    let a: PyReadonlyArray2<'py, f64> = jacobian.extract().map_err(|_| {
-        errors::input("jacobian: expected a 2-D numpy array of float64 (m x n, m <= 6)")
-    })?;
+    let bad = || errors::input("jacobian: expected a 2-D array of numbers (m x n, m <= 6)");
+    // any array-like (nested lists, int arrays): numpy.asarray(jacobian, dtype=float64)
+    let arr = py
+        .import("numpy")?
+        .call_method1("asarray", (jacobian, "float64"))
+        .map_err(|_| bad())?;
+    let a: PyReadonlyArray2<'py, f64> = arr.extract().map_err(|_| bad())?;
     let (m, n) = (a.shape()[0], a.shape()[1]);
     if m == 0 || m > MAX_ROWS || n == 0 {
         return Err(errors::input(format!(

@@ -461,6 +461,27 @@ impl Robot {
         Ok(Recovery { legs, verdict })
     }
 
+    /// Sec. 3.2-3.3 at `pose`: every leg's singular values, rank, condition and (with
+    /// `twist`) V_perp, the measures of every failure set of up to `failures` joints, the
+    /// stacked constraints of note 4 and the eq. 1 Jacobian (`inspect --json`).
+    #[pyo3(signature = (pose, twist=None, failures=2, *, joints=None, degrees=false))]
+    fn inspect(
+        &self,
+        py: Python<'_>,
+        pose: &Bound<'_, PyAny>,
+        twist: Option<&Bound<'_, PyAny>>,
+        failures: usize,
+        joints: Option<&Bound<'_, PyDict>>,
+        degrees: bool,
+    ) -> PyResult<crate::inspect::Inspection> {
+        let m = self.model.dimension();
+        let config = self.configuration(pose, joints, degrees)?;
+        let v = twist
+            .map(|t| convert::vector("twist", t, m, convert::twist_what(m)))
+            .transpose()?;
+        with_m!(self.model, r => crate::inspect::inspect_m(py, r, &config, v.as_deref(), failures))
+    }
+
     fn __repr__(&self) -> String {
         format!(
             "Robot('{}', dimension={}, legs={})",

@@ -17,6 +17,7 @@ every name with units, frames and shapes.
 from ._parafault import (
     Configuration,
     InputError,
+    Inspection,
     KinematicsError,
     LegRecovery,
     ModelError,
@@ -31,6 +32,7 @@ from ._parafault import (
 __all__ = [
     "Configuration",
     "InputError",
+    "Inspection",
     "KinematicsError",
     "LegRecovery",
     "ModelError",
