@@ -20,6 +20,7 @@ use pyo3::prelude::*;
 mod convert;
 mod errors;
 mod inspect;
+mod map;
 mod measures;
 mod robot;
 
@@ -35,6 +36,7 @@ fn _parafault(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<robot::Recovery>()?;
     m.add_class::<robot::LegRecovery>()?;
     m.add_class::<inspect::Inspection>()?;
+    m.add_class::<map::MapResult>()?;
     m.add_function(wrap_pyfunction!(robot::load, m)?)?;
     m.add_function(wrap_pyfunction!(robot::models, m)?)?;
     m.add_function(wrap_pyfunction!(measures::failure_measures, m)?)?;

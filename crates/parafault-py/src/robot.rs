@@ -482,6 +482,78 @@ impl Robot {
         with_m!(self.model, r => crate::inspect::inspect_m(py, r, &config, v.as_deref(), failures))
     }
 
+    /// The fault-tolerance map of the x-y slice `x` x `y` (each `(min, max, n)`, m) at
+    /// orientation `phi` (rad; spatial: yaw, with `fix={"z", "roll", "pitch"}`), for the
+    /// required `twist` (None: a set counts as recoverable when J_f keeps rank m, i.e.
+    /// for every twist), failure sets of up to `failures` jammed joints per leg. Runs on
+    /// `threads` threads (default: all cores) with the GIL released; `shard=(i, n)`
+    /// computes part i of n (from 1), as `parafault map --shard I/N`.
+    #[allow(clippy::too_many_arguments)]
+    #[pyo3(signature = (x, y, phi=0.0, twist=None, failures=2, threads=None, shard=None, *, limits=false, fix=None, degrees=false))]
+    fn map(
+        &self,
+        py: Python<'_>,
+        x: (f64, f64, usize),
+        y: (f64, f64, usize),
+        phi: f64,
+        twist: Option<&Bound<'_, PyAny>>,
+        failures: usize,
+        threads: Option<usize>,
+        shard: Option<(usize, usize)>,
+        limits: bool,
+        fix: Option<&Bound<'_, PyDict>>,
+        degrees: bool,
+    ) -> PyResult<crate::map::MapResult> {
+        let m = self.model.dimension();
+        let x = crate::map::axis("x", x)?;
+        let y = crate::map::axis("y", y)?;
+        let mut fixed = crate::map::fixed_coords(m, phi, fix)?;
+        if degrees {
+            for (i, c) in fixed.iter_mut().enumerate() {
+                if i >= 3 || i == m - 1 {
+                    *c = c.to_radians();
+                }
+            }
+        }
+        let twist = twist
+            .map(|t| convert::vector("twist", t, m, convert::twist_what(m)))
+            .transpose()?;
+        if limits && twist.is_none() {
+            return Err(errors::input(
+                "limits: needs twist=: the recovery within limits scales a required twist",
+            ));
+        }
+        if failures == 0 {
+            return Err(errors::input("failures: must be at least 1"));
+        }
+        let threads = match threads {
+            Some(0) => return Err(errors::input("threads: must be at least 1")),
+            Some(t) => t,
+            None => std::thread::available_parallelism()
+                .map(|n| n.get())
+                .unwrap_or(1),
+        };
+        let shard = match shard {
+            Some((i, n)) => parafault::map::Shard::new(i, n).map_err(|_| {
+                errors::input(format!(
+                    "shard: expected (i, n) with 1 <= i <= n, got ({i}, {n})"
+                ))
+            })?,
+            None => parafault::map::Shard::whole(),
+        };
+        let req = crate::map::MapRequest {
+            x,
+            y,
+            fixed,
+            twist,
+            failures,
+            threads,
+            shard,
+            limits,
+        };
+        with_m!(self.model, r => crate::map::run(py, r, req))
+    }
+
     fn __repr__(&self) -> String {
         format!(
             "Robot('{}', dimension={}, legs={})",

@@ -1,0 +1,291 @@
+"""parafault: fault tolerance of parallel manipulators after joint failure.
+
+Conventions (those of the Rust library and of the CLI's JSON):
+
+- Poses are task coordinates: planar ``[px, py, phi]``, spatial
+  ``[x, y, z, roll, pitch, yaw]``; m and rad (``degrees=True``: the angles in degrees,
+  converted exactly as the CLI's ``--pose`` does).
+- Twists ``V`` are taken at the platform point P and written in the base frame, linear
+  part first: planar ``[vx, vy, wz]``, spatial ``[vx, vy, vz, wx, wy, wz]``; m/s, rad/s.
+- Joint values in rad (revolute, in (-pi, pi]) and m (prismatic); joint velocities in
+  rad/s and m/s; vectors in each leg's joint order.
+- Legs and joints are numbered from 1 where a person names them: ``"1.d"`` is joint
+  ``d`` of leg 1, ``"2.3"`` joint 3 of leg 2.
+- Arrays are numpy ``float64``; sequences or arrays are accepted as input.
+- Equation numbers are those of *Motion Recovery after Joint Failure in Parallel
+  Manipulators*.
+
+Errors: :class:`ModelError`, :class:`InputError` and :class:`KinematicsError`, all
+subclasses of ``ValueError``, carrying the CLI's messages.
+"""
+
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+
+ArrayLike = Union[Sequence[float], npt.NDArray[np.float64]]
+FloatArray = npt.NDArray[np.float64]
+LegRef = Union[int, str]
+FailureValue = Union[float, str]
+
+class ModelError(ValueError):
+    """A model name that is no built-in and no readable file, or a model file that does
+    not validate (the message names the file, line or key)."""
+
+class InputError(ValueError):
+    """A bad argument: wrong length, NaN or infinite value, a leg or joint that does not
+    exist, a bad option. The message names the argument, as the CLI's names the flag."""
+
+class KinematicsError(ValueError):
+    """A pose out of reach of a leg, or reachable only with a joint outside its range."""
+
+def load(name_or_path: str) -> Robot:
+    """Loads a built-in model by name (see :func:`models`), or else a model file (TOML)
+    by path. Raises :class:`ModelError`."""
+
+def models() -> List[Dict[str, Any]]:
+    """The built-in models: ``[{"name", "dimension" (3 or 6), "kind" ("planar" or
+    "spatial"), "description"}]``."""
+
+def failure_measures(
+    jacobian: Union[npt.ArrayLike, FloatArray],
+    k: int,
+    twist: Optional[ArrayLike] = None,
+) -> List[Dict[str, Any]]:
+    """The per-failure-set measures of ``inspect`` on any user Jacobian.
+
+    ``jacobian``: ``m x n`` (1 <= m <= 6 twist components as rows, n joints as columns),
+    e.g. a leg Jacobian of eq. 3 that no model file describes. ``k``: every set of 1 up
+    to ``k`` locked (jammed) joints is evaluated, single joints first, then pairs in
+    lexicographic order, ... ``twist``: the required ``V`` (length m).
+
+    Returns one dict per set: ``joints`` (numbered from 1), ``rank`` of ``J_f`` (eq. 7),
+    ``sigma_min`` (the m-th singular value of the healthy columns, 0 with fewer than m),
+    ``relative_manipulability`` ``r = sqrt(det(J_f J_f^T) / det(J J^T))`` (0 when ``J``
+    itself is singular), and with a twist ``verdict`` ("full"/"partial", from
+    ``V_perp = (I - J_f J_f^#) V`` of eq. 14) and ``v_perp_norm``; None without one.
+    For ``J`` of full row rank, the sum of ``r**2`` over the sets of size i is
+    ``C(n - m, i)`` (Cauchy-Binet). The GIL is released during the evaluation.
+    """
+
+class Configuration:
+    """Joint values of every leg at one platform pose (from
+    :meth:`Robot.inverse_kinematics`). ``config[i]`` is leg i's joint vector (i from 1)."""
+
+    @property
+    def pose(self) -> FloatArray:
+        """The platform pose as task coordinates (m, rad), shape (m,)."""
+    @property
+    def q(self) -> List[FloatArray]:
+        """Joint values of each leg (rad, m), one array of shape (l_i,) per leg."""
+    def __len__(self) -> int: ...
+    def __getitem__(self, leg: int) -> FloatArray:
+        """Joint values of leg ``leg`` (from 1)."""
+    def to_dict(self) -> Dict[str, Any]:
+        """``{"pose": [...], "q": [[...] per leg]}``."""
+
+class LegRecovery:
+    """Every quantity of sec. 3.1 for one failed leg (the keys of ``recover --json``).
+    Twists have shape (m,), joint vectors (l,) for a leg of l joints."""
+
+    @property
+    def leg(self) -> int:
+        """The leg, numbered from 1."""
+    @property
+    def q(self) -> FloatArray:
+        """Joint values of the leg (rad, m)."""
+    @property
+    def jacobian(self) -> FloatArray:
+        """The leg Jacobian ``J`` (eq. 3), shape (m, l): column k is joint k's unit twist
+        at P in the base frame."""
+    @property
+    def q_dot(self) -> FloatArray:
+        """Required joint velocities ``q_dot = J^# V + (I - J^# J) lambda`` (eq. 24)."""
+    @property
+    def q_dot_f(self) -> FloatArray:
+        """Joint velocities after the failure, failed entries at their actual velocity
+        (eq. 4, 27)."""
+    @property
+    def v_f(self) -> FloatArray:
+        """Platform twist after the failure ``V_f = J q_dot_f`` (eq. 4, 28)."""
+    @property
+    def dv_f(self) -> FloatArray:
+        """Lost twist ``dV_f = V - V_f`` (eq. 5)."""
+    @property
+    def v_perp(self) -> FloatArray:
+        """``V_perp = (I - J_f J_f^#) V`` (eq. 14): zero when a jam is fully recoverable."""
+    @property
+    def verdict(self) -> str:
+        """``"full"`` or ``"partial"``, from ``dV_r`` (eq. 8, 11)."""
+    @property
+    def recoverable(self) -> List[bool]:
+        """Per twist component: whether it is fully recovered (``dV_r[k]`` zero)."""
+    @property
+    def dq_corr(self) -> FloatArray:
+        """Correctional velocities of the healthy joints ``J_f^# J (q_dot - q_dot_f)``
+        (eq. 9, 13, 29); zero at the failed joints."""
+    @property
+    def q_dot_r(self) -> FloatArray:
+        """Recovered joint velocities ``q_dot_f + dq_corr`` (eq. 30)."""
+    @property
+    def v_r(self) -> FloatArray:
+        """Recovered twist ``V_r = J q_dot_r`` (eq. 6, 31)."""
+    @property
+    def dv_r(self) -> FloatArray:
+        """Remaining error ``dV_r = V - V_r`` (eq. 8, 11)."""
+    @property
+    def dv_f_held(self) -> FloatArray:
+        """Eq. 16 (and 32) as printed, ``J_f J_f^# J (q_dot - q_dot_f)``: the part of the
+        lost twist the healthy joints give back."""
+    @property
+    def rank_f(self) -> int:
+        """Rank of the reduced Jacobian ``J_f`` (eq. 7)."""
+    @property
+    def joint_parameter_singularity(self) -> Optional[Dict[str, Any]]:
+        """Spatial legs with U/S joints: ``{"groups": [{"joints", "measure",
+        "singular"}], "leg_sigma_min"}``; None for other legs."""
+    def to_dict(self) -> Dict[str, Any]:
+        """The leg's object of ``parafault recover --json`` (lists, not arrays)."""
+
+class Recovery:
+    """The result of :meth:`Robot.recover`: one :class:`LegRecovery` per failed leg and
+    the platform verdict. With one failed leg, its attributes (``q_dot``, ``v_f``,
+    ``dv_f``, ``v_perp``, ``dq_corr``, ``q_dot_r``, ``v_r``, ``dv_r``, ...) are also
+    attributes of the Recovery."""
+
+    @property
+    def verdict(self) -> str:
+        """``"full"`` when every failed leg recovers the twist, else ``"partial"``."""
+    @property
+    def legs(self) -> List[LegRecovery]:
+        """The failed legs, in order of first mention in ``fail``."""
+    # forwarded to the single failed leg
+    leg: int
+    q: FloatArray
+    jacobian: FloatArray
+    q_dot: FloatArray
+    q_dot_f: FloatArray
+    v_f: FloatArray
+    dv_f: FloatArray
+    v_perp: FloatArray
+    recoverable: List[bool]
+    dq_corr: FloatArray
+    q_dot_r: FloatArray
+    v_r: FloatArray
+    dv_r: FloatArray
+    dv_f_held: FloatArray
+    rank_f: int
+    joint_parameter_singularity: Optional[Dict[str, Any]]
+    def to_dict(self) -> Dict[str, Any]:
+        """The object of ``parafault recover --json``: the leg's object with one failed
+        leg, ``{"verdict", "legs": [...]}`` with several."""
+
+class Inspection:
+    """The result of :meth:`Robot.inspect`: the object of ``parafault inspect --json``,
+    its keys also attributes."""
+
+    legs: List[Dict[str, Any]]
+    """Per leg: ``leg``, ``q``, ``jacobian`` (rows), ``singular_values``, ``rank``,
+    ``condition`` (None when singular), ``singular``, ``v_perp`` (None without twist),
+    ``failures`` (as :func:`failure_measures`), and for U/S legs
+    ``joint_parameter_singularity``."""
+    manipulator: Dict[str, Any]
+    """Note 4: ``constraints`` (stacked N_i^T, rows), ``singular_values``, ``rank``,
+    ``controlled``, ``jacobian`` of eq. 1 or None, ``allows_twist`` or None."""
+    worst_single_failure_sigma_min: Optional[float]
+    """Worst ``sigma_min`` over every single failure (Maciejewski and Roberts)."""
+    min_single_failure_relative_manipulability: Optional[float]
+    """Smallest relative manipulability over every single failure."""
+    def to_dict(self) -> Dict[str, Any]:
+        """A deep copy of the object of ``parafault inspect --json``."""
+
+class Robot:
+    """A validated manipulator model, planar (dimension 3) or spatial (6). Get one with
+    :func:`load`."""
+
+    @property
+    def name(self) -> str:
+        """Model name."""
+    @property
+    def description(self) -> str:
+        """One-line description."""
+    @property
+    def dimension(self) -> int:
+        """Task dimension m: 3 (planar) or 6 (spatial); the length of poses and twists."""
+    @property
+    def legs(self) -> List[Dict[str, Any]]:
+        """The legs in model order: ``[{"name", "layout", "joints": [{"name", "kind"
+        ("R"/"P"), "actuation" ("active"/"passive"), "redundant", "home", "range" ((min,
+        max) in rad or m, None for an open end), "velocity_limit" ((min, max) in rad/s
+        or m/s, or None)}]}]``."""
+    @property
+    def home_pose(self) -> Optional[FloatArray]:
+        """The model's home pose as task coordinates (m, rad), or None."""
+    def inverse_kinematics(
+        self,
+        pose: ArrayLike,
+        joints: Optional[Mapping[str, float]] = None,
+        *,
+        degrees: bool = False,
+    ) -> Configuration:
+        """Joint values of every leg at ``pose``. ``joints={"1.d": 0.2}`` holds
+        redundant joints (the 3-PRPR's rails) at values other than their home values
+        (rad or m), as the CLI's ``--joint``. Raises :class:`KinematicsError` for a pose
+        out of reach."""
+    def leg_jacobian(
+        self,
+        pose: ArrayLike,
+        leg: LegRef,
+        joints: Optional[Mapping[str, float]] = None,
+        *,
+        degrees: bool = False,
+    ) -> FloatArray:
+        """The leg Jacobian ``J`` of eq. 3 of leg ``leg`` (from 1, or its name) at
+        ``pose``, shape (m, l): column k is joint k's unit twist at P, base frame."""
+    def recover(
+        self,
+        pose: ArrayLike,
+        twist: ArrayLike,
+        fail: Mapping[str, FailureValue],
+        *,
+        leg: Optional[LegRef] = None,
+        weights: Optional[ArrayLike] = None,
+        lambda_: Optional[ArrayLike] = None,
+        joints: Optional[Mapping[str, float]] = None,
+        degrees: bool = False,
+    ) -> Recovery:
+        """Sec. 3.1 (eq. 4-16): what the failures take from the required twist ``twist``
+        at ``pose``, and how the healthy joints recover it.
+
+        ``fail``: ``{"LEG.JOINT": actual velocity (m/s or rad/s) or "jam"}``, joints by
+        name or number from 1, e.g. ``{"1.d": 5.0, "1.beta": "jam"}``; with ``leg=1``
+        the keys may be joints alone (``{"d": 5.0}``). Failures on several legs are each
+        analysed; the platform verdict is the worst. ``weights``: diagonal of W in
+        eq. 12 (one per joint of the failed leg, > 0). ``lambda_``: the arbitrary vector
+        of eq. 24 (default zero). ``joints``: held redundant joints, as in
+        :meth:`inverse_kinematics`.
+
+        Example (Table 1, case 1)::
+
+            r = parafault.load("paper-3prpr").recover(
+                [1, 0.5, -30], [1, 2, 0.873], {"1.d": 5.0}, degrees=True)
+            r.v_f      # [5.086, 2.0, 0.873]
+            r.dq_corr  # [0, 0.707, -3.305, -0.707]
+            r.verdict  # "full"
+        """
+    def inspect(
+        self,
+        pose: ArrayLike,
+        twist: Optional[ArrayLike] = None,
+        failures: int = 2,
+        *,
+        joints: Optional[Mapping[str, float]] = None,
+        degrees: bool = False,
+    ) -> Inspection:
+        """Sec. 3.2-3.3 at ``pose``: every leg's singular values, rank, condition number
+        and (with ``twist``) ``V_perp``; the measures of every failure set of 1 up to
+        ``failures`` joints of each leg; the stacked constraints of note 4 and the
+        eq. 1 Jacobian (the object of ``parafault inspect --json``)."""

@@ -1,0 +1,36 @@
+#!/usr/bin/env bash
+# The single test command: the Rust tests (cargo test --workspace), then the Python
+# package's tests (pytest, crates/parafault-py/tests) against an extension built from
+# this tree into the virtual environment .venv (created on first use; maturin, numpy,
+# pyarrow, pytest and matplotlib come from the package index).
+#
+# The extension is built in cargo's `test` profile by default, so that it reuses the
+# dependencies `cargo test` has just built; PARAFAULT_PY_PROFILE=release builds it
+# optimised (what `pip install ./crates/parafault-py` does; use it to measure speed).
+set -euo pipefail
+cd "$(dirname "$0")"
+
+cargo test --workspace
+
+PY=${PYTHON:-python3}
+VENV=${PARAFAULT_VENV:-.venv}
+if [ ! -x "$VENV/bin/python" ]; then
+    "$PY" -m venv "$VENV"
+fi
+"$VENV/bin/python" -m pip install --quiet --disable-pip-version-check \
+    "maturin>=1.9.4,<2" numpy pyarrow pytest matplotlib
+profile=${PARAFAULT_PY_PROFILE:-test}
+VIRTUAL_ENV="$PWD/$VENV" "$VENV/bin/maturin" develop --quiet \
+    -m crates/parafault-py/Cargo.toml --profile "$profile"
+
+# the CLI binary that the tests compare against: the one cargo test just built
+export PARAFAULT_BIN="${CARGO_TARGET_DIR:-$PWD/target}/debug/parafault"
+set +e
+"$VENV/bin/python" -m pytest -q crates/parafault-py/tests
+rc=$?
+set -e
+if [ "$rc" -eq 5 ]; then
+    echo "pytest collected no test in crates/parafault-py/tests: that is a failure here" >&2
+    exit 1
+fi
+exit "$rc"
