@@ -23,6 +23,7 @@ mod inspect;
 mod map;
 mod measures;
 mod robot;
+mod sim;
 
 /// The extension module; the package `parafault` re-exports it.
 #[pymodule]
@@ -37,6 +38,7 @@ fn _parafault(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<robot::LegRecovery>()?;
     m.add_class::<inspect::Inspection>()?;
     m.add_class::<map::MapResult>()?;
+    m.add_class::<sim::Simulation>()?;
     m.add_function(wrap_pyfunction!(robot::load, m)?)?;
     m.add_function(wrap_pyfunction!(robot::models, m)?)?;
     m.add_function(wrap_pyfunction!(measures::failure_measures, m)?)?;

@@ -554,6 +554,58 @@ impl Robot {
         with_m!(self.model, r => crate::map::run(py, r, req))
     }
 
+    /// Follows `path` over time with joint failures `fail` (`{"LEG.JOINT": "MODE@T"}`,
+    /// MODE one of jam, vel:V, scale:K, free; or MODE alone with `fail_at=T`), once per
+    /// controller ("none", "paper", "optimal"), with a 4th-order Runge-Kutta step `dt`
+    /// (s) over `duration` (s) and closed-loop gain `gain` (1/s). The GIL is released.
+    #[allow(clippy::too_many_arguments)]
+    #[pyo3(signature = (path, duration=None, dt=0.01, fail=None, controllers=None, *, fail_at=None, gain=0.0, joints=None, degrees=false))]
+    fn simulate(
+        &self,
+        py: Python<'_>,
+        path: &Bound<'_, PyAny>,
+        duration: Option<f64>,
+        dt: f64,
+        fail: Option<&Bound<'_, PyDict>>,
+        controllers: Option<&Bound<'_, PyAny>>,
+        fail_at: Option<f64>,
+        gain: f64,
+        joints: Option<&Bound<'_, PyDict>>,
+        degrees: bool,
+    ) -> PyResult<crate::sim::Simulation> {
+        let m = self.model.dimension();
+        let (spec, text) = crate::sim::path_spec(m, path, degrees)?;
+        let names: Vec<String> = match controllers {
+            None => vec!["none".into(), "paper".into()],
+            Some(c) if c.is_instance_of::<PyString>() => vec![c.extract()?],
+            Some(c) => c.extract().map_err(|_| {
+                errors::input("controllers: a sequence of \"none\", \"paper\", \"optimal\"")
+            })?,
+        };
+        if names.is_empty() {
+            return Err(errors::input("controllers: give at least one controller"));
+        }
+        let mut cs = Vec::with_capacity(names.len());
+        for n in &names {
+            let c = crate::sim::controller(n)?;
+            if cs.contains(&c) {
+                return Err(errors::input(format!("controllers: '{n}' is given twice")));
+            }
+            cs.push(c);
+        }
+        let req = crate::sim::SimRequest {
+            path: spec,
+            path_text: text,
+            duration,
+            dt,
+            gain,
+            controllers: cs,
+            fixed: self.fixed(joints)?,
+            fail: crate::sim::events(self.legs_ref(), fail, fail_at)?,
+        };
+        with_m!(self.model, r => crate::sim::run(py, r, req))
+    }
+
     fn __repr__(&self) -> String {
         format!(
             "Robot('{}', dimension={}, legs={})",
