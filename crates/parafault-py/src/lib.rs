@@ -29,6 +29,11 @@ mod sim;
 #[pymodule]
 fn _parafault(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
+    // Resolve numpy's C API now: the numpy crate looks it up on first use and panics if
+    // that import fails, e.g. when Ctrl-C lands in the middle of it inside a call
+    // (regression test: test_example.py::test_ctrl_c_interrupts_map).
+    py.import("numpy")?;
+    let _ = numpy::PyArray1::<f64>::zeros(py, 0, false);
     m.add("ModelError", py.get_type::<errors::ModelError>())?;
     m.add("InputError", py.get_type::<errors::InputError>())?;
     m.add("KinematicsError", py.get_type::<errors::KinematicsError>())?;
