@@ -827,9 +827,19 @@ impl LegRecovery {
     }
 
     fn __repr__(&self) -> String {
+        // three decimals, as the paper's Table 1 (the attributes hold full precision)
+        let f = |v: &[f64]| {
+            v.iter()
+                .map(|x| format!("{:.3}", if x.abs() < 5e-4 { 0.0 } else { *x }))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
         format!(
-            "LegRecovery(leg={}, verdict='{}', v_f={:?}, dq_corr={:?})",
-            self.leg, self.verdict, self.v_f, self.dq_corr
+            "LegRecovery(leg={}, verdict='{}', v_f=[{}], dq_corr=[{}])",
+            self.leg,
+            self.verdict,
+            f(&self.v_f),
+            f(&self.dq_corr)
         )
     }
 }

@@ -105,3 +105,11 @@ def test_multi_leg(prpr):
         r.v_f
     d = r.to_dict()
     assert set(d) == {"verdict", "legs"} and len(d["legs"]) == 2
+
+
+def test_repr_prints_table_1_case_1(prpr):
+    r = prpr.recover([1, 0.5, -30], [1, 2, 0.873], {"1.d": 5.0}, degrees=True)
+    assert repr(r) == (
+        "Recovery(verdict='full', legs=[LegRecovery(leg=1, verdict='full', "
+        "v_f=[5.086, 2.000, 0.873], dq_corr=[0.000, 0.707, -3.305, -0.707])])"
+    )

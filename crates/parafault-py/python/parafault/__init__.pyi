@@ -202,6 +202,57 @@ class Inspection:
     def to_dict(self) -> Dict[str, Any]:
         """A deep copy of the object of ``parafault inspect --json``."""
 
+class MapResult:
+    """The result of :meth:`Robot.map`: one row per pose of the grid (x fastest: row =
+    iy * nx + ix), the columns of ``parafault map``'s map.parquet."""
+
+    def __len__(self) -> int:
+        """Number of rows (poses of the shard)."""
+    @property
+    def table(self) -> Any:
+        """The rows as a ``pyarrow.Table`` with the columns and types of map.parquet:
+        ``x``, ``y`` (m), ``phi`` (rad), ``reachable``, ``worst_sigma_min`` (smallest
+        sigma_min over the single failures of every leg), ``min_relative_manipulability``,
+        ``n_full`` (int32: failure sets fully recovered), ``single_fault_tolerant``; with
+        ``limits=True`` also ``n_full_limited``, ``min_scale``,
+        ``single_fault_tolerant_limited``. Measures are null at unreachable poses.
+        Needs pyarrow."""
+    @property
+    def summary(self) -> Dict[str, Any]:
+        """The object of summary.json: model, grid, fixed coordinates, twist, verdict
+        rule, tolerances, shard, counts (``poses``, ``reachable``,
+        ``single_fault_tolerant``, fractions) and ``distributions`` (histograms)."""
+    def columns(self) -> Dict[str, Tuple[npt.NDArray[Any], npt.NDArray[np.bool_]]]:
+        """The columns as numpy arrays, ``{name: (values, valid)}``; ``valid`` False
+        where the table has a null."""
+
+class Simulation:
+    """The result of :meth:`Robot.simulate`: one run per controller."""
+
+    @property
+    def controllers(self) -> List[str]:
+        """The controllers run, in the order given."""
+    @property
+    def summary(self) -> Dict[str, Any]:
+        """The object of simulate's summary.json: model, path, duration, dt, gain,
+        failures, units, and per controller (key = its name; with one controller its
+        keys at the top level, as the CLI without ``--compare``) ``max_position_error``
+        (m), ``rms_position_error``, ``max_orientation_error`` (rad),
+        ``final_position_error``, ``saturated_time`` (s), ``verdicts`` (spans), ..."""
+    def series(self, controller: str) -> Dict[str, Any]:
+        """The time series of one controller: the columns of timeseries.csv as numpy
+        arrays, shape (steps + 1,): ``t`` (s), ``desired_<c>`` and ``<c>`` for the task
+        coordinates (``px, py, phi`` or ``px, py, pz, roll, pitch, yaw``; m, rad),
+        ``position_error`` (m), ``orientation_error`` (rad), ``actual_<v>`` (the twist
+        at P, base frame), ``q_<leg>.<joint>``, ``qdot_<leg>.<joint>``,
+        ``binding_residual``, ``uncontrolled`` (int64), ``sigma_min``, ``task_scale``
+        (NaN where none), ``closure_error``; ``verdict`` and ``saturated`` as lists of
+        str."""
+    def to_arrow(self) -> Any:
+        """Every controller's rows as one ``pyarrow.Table`` with the columns of
+        timeseries.csv (``controller`` first; ``task_scale`` null where the CSV is
+        empty). Needs pyarrow."""
+
 class Robot:
     """A validated manipulator model, planar (dimension 3) or spatial (6). Get one with
     :func:`load`."""
@@ -289,3 +340,52 @@ class Robot:
         and (with ``twist``) ``V_perp``; the measures of every failure set of 1 up to
         ``failures`` joints of each leg; the stacked constraints of note 4 and the
         eq. 1 Jacobian (the object of ``parafault inspect --json``)."""
+    def map(
+        self,
+        x: Tuple[float, float, int],
+        y: Tuple[float, float, int],
+        phi: float = 0.0,
+        twist: Optional[ArrayLike] = None,
+        failures: int = 2,
+        threads: Optional[int] = None,
+        shard: Optional[Tuple[int, int]] = None,
+        *,
+        limits: bool = False,
+        fix: Optional[Mapping[str, float]] = None,
+        degrees: bool = False,
+    ) -> MapResult:
+        """The fault-tolerance map of a workspace slice (``parafault map``): at every
+        pose of the grid ``x`` x ``y`` (each ``(min, max, n)``, m, spaced as
+        ``numpy.linspace``) at orientation ``phi`` (rad; spatial: the yaw, with
+        ``fix={"z": m, "roll": rad, "pitch": rad}``), for every leg and every set of 1
+        to ``failures`` jammed joints: rank of J_f (eq. 7), sigma_min, relative
+        manipulability and the verdict for ``twist`` (full when ``V_perp`` of eq. 14 is
+        zero; without a twist, when J_f keeps rank m). ``limits=True``: also within the
+        joint velocity limits (needs a twist). ``threads``: Rust threads (default: all
+        cores); ``shard=(i, n)``: part i of n (from 1). The GIL is released while it
+        runs and Ctrl-C interrupts it (``KeyboardInterrupt``)."""
+    def simulate(
+        self,
+        path: Union[str, Tuple[Any, ...]],
+        duration: Optional[float] = None,
+        dt: float = 0.01,
+        fail: Optional[Mapping[str, str]] = None,
+        controllers: Union[str, Sequence[str], None] = None,
+        *,
+        fail_at: Optional[float] = None,
+        gain: float = 0.0,
+        joints: Optional[Mapping[str, float]] = None,
+        degrees: bool = False,
+    ) -> Simulation:
+        """Follows a task path over time with joint failures (``parafault simulate``),
+        once per controller (default ``("none", "paper")``; also ``"optimal"``).
+
+        ``path``: the CLI's spec string (``"line:X0,Y0,PHI0,X1,Y1,PHI1"``,
+        ``"circle:CX,CY,R,PHI"``, spatial with six-number poses; angles in degrees, as
+        on the command line) or a tuple ``("line", start, end)``, ``("circle", center,
+        radius)``, ``("waypoints", times, poses)`` with poses as task coordinates (rad,
+        or degrees with ``degrees=True``). ``duration`` (s) is needed for a line or a
+        circle. ``fail``: ``{"LEG.JOINT": "MODE@T"}`` with MODE ``jam``, ``vel:V``,
+        ``scale:K`` or ``free`` and T in s (or MODE alone and ``fail_at=T``). ``dt``:
+        the Runge-Kutta step (s); ``gain``: closed-loop gain (1/s); ``joints``: start
+        values of redundant joints. The GIL is released while it runs."""

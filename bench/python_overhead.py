@@ -1,0 +1,53 @@
+"""Overhead of the Python binding (README, "Python"): one `recover` call and the W1 map,
+to compare with the Rust examples `recover_timing` and `map_timing`.
+
+    pip install ./crates/parafault-py          # release build
+    cargo run --release -p parafault --example recover_timing
+    cargo run --release -p parafault --example map_timing 1   # and 2
+    python bench/python_overhead.py
+
+Prints medians (and minima) of several rounds.
+"""
+
+import math
+import statistics
+import time
+
+import parafault
+
+
+def per_call(f, calls=20_000, rounds=20):
+    out = []
+    for _ in range(rounds):
+        t = time.perf_counter()
+        for _ in range(calls):
+            f()
+        out.append((time.perf_counter() - t) / calls * 1e6)
+    return statistics.median(out), min(out)
+
+
+def main():
+    r = parafault.load("paper-3prpr")
+    pose = [1.0, 0.5, math.radians(-30.0)]
+    twist = [1.0, 2.0, 0.873]
+    fail = {"1.d": 5.0}
+    med, lo = per_call(lambda: r.recover(pose, twist, fail))
+    print(f"Python recover, Table 1 case 1: median {med:.2f} us, min {lo:.2f} us per call")
+    med, lo = per_call(lambda: r.recover(pose, twist, fail).dq_corr)
+    print(f"  ... and reading .dq_corr (one numpy array): median {med:.2f} us, min {lo:.2f} us")
+    for threads in (1, 2):
+        times = []
+        for _ in range(5):
+            t = time.perf_counter()
+            m = r.map((-1.5, 1.5, 1000), (-1.2, 1.2, 1000), -30, [1, 2, 0.873], threads=threads, degrees=True)
+            times.append(time.perf_counter() - t)
+            assert len(m) == 1_000_000
+        times.sort()
+        print(f"Python Robot.map W1, {threads} thread(s): median {times[2]:.3f} s, min {times[0]:.3f} s")
+        t = time.perf_counter()
+        m.table
+        print(f"  ... building the pyarrow table: {time.perf_counter() - t:.3f} s")
+
+
+if __name__ == "__main__":
+    main()
