@@ -41,13 +41,38 @@ pub fn other(e: impl std::fmt::Display) -> PyErr {
     InputError::new_err(e.to_string())
 }
 
-/// `KinematicsError` from an inverse-kinematics error, the message prefixed with the
-/// argument that held the pose; a wrong-length or non-finite input is an `InputError`.
-pub fn kinematics_at(arg: &str, e: parafault::leg::KinematicsError) -> PyErr {
+/// The exception of a façade error: `ModelError` for the model, `KinematicsError` for an
+/// unreachable pose, `RuntimeError` for a solver that did not converge (not the user's
+/// input), `InputError` for everything else.
+pub fn robot(e: parafault::robot::RobotError) -> PyErr {
+    robot_msg(e, None)
+}
+
+/// Like [`robot`], the message prefixed with the argument that held the pose.
+pub fn robot_at(arg: &str, e: parafault::robot::RobotError) -> PyErr {
+    robot_msg(e, Some(arg))
+}
+
+fn robot_msg(e: parafault::robot::RobotError, arg: Option<&str>) -> PyErr {
     use parafault::leg::KinematicsError as K;
-    let msg = format!("{arg}: {e}");
-    match e {
-        K::WrongLength { .. } | K::NonFinite { .. } => InputError::new_err(msg),
-        _ => KinematicsError::new_err(msg),
+    use parafault::limits::LimitsError;
+    use parafault::robot::RobotError as R;
+    let msg = match arg {
+        Some(a) => format!("{a}: {e}"),
+        None => e.to_string(),
+    };
+    match &e {
+        R::Model(_) => ModelError::new_err(msg),
+        R::Kinematics(K::WrongLength { .. } | K::NonFinite { .. }) => InputError::new_err(msg),
+        R::Kinematics(_) => KinematicsError::new_err(msg),
+        R::Limits {
+            leg,
+            source: LimitsError::NotConverged { .. },
+        } => pyo3::exceptions::PyRuntimeError::new_err(format!(
+            "recovery within limits on leg {}: {e}",
+            leg + 1
+        )),
+        R::Limits { .. } => InputError::new_err(format!("limits: {msg}")),
+        _ => InputError::new_err(msg),
     }
 }

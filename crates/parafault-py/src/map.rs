@@ -134,6 +134,19 @@ fn summary(meta: &Value, first: usize, end: usize, s: &MapStats, limits: bool) -
     v
 }
 
+/// `Robot.map` through the façade's one dispatch point (`Robot::visit`).
+pub struct MapVisit<'py> {
+    pub py: Python<'py>,
+    pub req: MapRequest,
+}
+
+impl parafault::robot::ManipulatorVisitor for MapVisit<'_> {
+    type Output = PyResult<MapResult>;
+    fn visit<const M: usize>(self, robot: &Manipulator<M>) -> Self::Output {
+        run(self.py, robot, self.req)
+    }
+}
+
 /// Runs the sweep of `req` on `robot`.
 pub fn run<const M: usize>(
     py: Python<'_>,

@@ -1,20 +1,19 @@
 //! `parafault.load`, `parafault.models`, the `Robot` class and its per-pose results
 //! (`Configuration`, `Recovery`, `LegRecovery`, `Inspection`).
 //!
-//! Each method validates its Python arguments into engine values, calls the library
-//! (`Manipulator::inverse_kinematics`, `leg_jacobian` eq. 3, `recover` sec. 3.1 eq. 4-16,
-//! `singularity::inspect` sec. 3.2-3.3) and hands back the results in the CLI's JSON
-//! vocabulary.
+//! Each method validates its Python arguments into engine values, calls the library's
+//! dimension-erased façade `parafault::robot::Robot` (`inverse_kinematics`, `leg_jacobian`
+//! eq. 3, `recover` sec. 3.1 eq. 4-16, `inspect` sec. 3.2-3.3) and hands back its report
+//! structs: attributes as numpy arrays, `to_dict()` as the reports' serde serialisation,
+//! which is the CLI's JSON.
 
 use numpy::{PyArray1, PyArray2};
 use parafault::failure::JointFailure;
-use parafault::joint::{Actuation, JointKind};
-use parafault::manipulator::{Configuration as Config, JointValue, Manipulator};
-use parafault::model::{self, AnyManipulator, Model};
-use parafault::nalgebra::{DVector, SVector};
-use parafault::recovery::{LegRecovery as LegRec, RecoveryOptions};
+use parafault::joint::{Actuation, JointKind, VelocityLimit};
+use parafault::manipulator::{Configuration as Config, JointValue};
+use parafault::model;
+use parafault::robot::{LegRecoveryReport, RecoverOptions, RecoveryReport, Robot as Facade};
 use parafault::screw::coords_from_pose;
-use parafault::spherical::{joint_parameter_singularities, leg_sigma_min};
 use pyo3::exceptions::PyAttributeError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyString};
@@ -22,21 +21,11 @@ use pyo3::types::{PyDict, PyList, PyString};
 use crate::convert::{self, array1, array2};
 use crate::errors;
 
-/// Runs `$body` with `$m` bound to the planar or spatial manipulator of `$model`.
-macro_rules! with_m {
-    ($model:expr, $m:ident => $body:expr) => {
-        match &$model.manipulator {
-            AnyManipulator::Planar($m) => $body,
-            AnyManipulator::Spatial($m) => $body,
-        }
-    };
-}
-
 /// Loads a built-in model by name, or else a model file (TOML) by path.
 #[pyfunction]
 pub fn load(name_or_path: &str) -> PyResult<Robot> {
-    let model = model::load(name_or_path).map_err(errors::model)?;
-    Ok(Robot { model })
+    let robot = Facade::load(name_or_path).map_err(errors::robot)?;
+    Ok(Robot { robot })
 }
 
 /// The built-in models: a list of dicts `{"name", "dimension", "kind", "description"}`.
@@ -65,7 +54,7 @@ pub fn models(py: Python<'_>) -> PyResult<Bound<'_, PyList>> {
 /// A validated manipulator model (planar m = 3 or spatial m = 6).
 #[pyclass(frozen, module = "parafault")]
 pub struct Robot {
-    pub(crate) model: Model,
+    pub(crate) robot: Facade,
 }
 
 /// Joint values of every leg at one platform pose.
@@ -78,24 +67,7 @@ pub struct Configuration {
 /// Every quantity of sec. 3.1 for one failed leg (the keys of `recover --json`).
 #[pyclass(frozen, module = "parafault")]
 pub struct LegRecovery {
-    leg: usize,
-    m: usize,
-    q: Vec<f64>,
-    jacobian: Vec<f64>,
-    q_dot: Vec<f64>,
-    q_dot_f: Vec<f64>,
-    v_f: Vec<f64>,
-    dv_f: Vec<f64>,
-    v_perp: Vec<f64>,
-    verdict: &'static str,
-    recoverable: Vec<bool>,
-    dq_corr: Vec<f64>,
-    q_dot_r: Vec<f64>,
-    v_r: Vec<f64>,
-    dv_r: Vec<f64>,
-    dv_f_held: Vec<f64>,
-    rank_f: usize,
-    joint_groups: Option<(Vec<(Vec<String>, f64, bool)>, f64)>,
+    r: LegRecoveryReport,
 }
 
 /// The result of `Robot.recover`: one `LegRecovery` per failed leg and the platform
@@ -103,7 +75,7 @@ pub struct LegRecovery {
 #[pyclass(frozen, module = "parafault")]
 pub struct Recovery {
     legs: Vec<Py<LegRecovery>>,
-    verdict: &'static str,
+    report: RecoveryReport,
 }
 
 fn joint_kind(k: JointKind) -> &'static str {
@@ -123,7 +95,7 @@ fn actuation(a: Actuation) -> &'static str {
 
 impl Robot {
     fn legs_ref(&self) -> &[parafault::leg::Leg] {
-        self.model.legs()
+        self.robot.legs()
     }
 
     /// `joints={"1.d": 0.2}`: values of redundant joints (as the CLI's `--joint`).
@@ -164,10 +136,12 @@ impl Robot {
         joints: Option<&Bound<'_, PyDict>>,
         degrees: bool,
     ) -> PyResult<Config> {
-        let m = self.model.dimension();
+        let m = self.robot.dimension();
         let coords = convert::pose_coords(pose, m, degrees)?;
         let fixed = self.fixed(joints)?;
-        with_m!(self.model, r => ik(r, &coords, &fixed))
+        self.robot
+            .inverse_kinematics(&coords, &fixed)
+            .map_err(|e| errors::robot_at("pose", e))
     }
 
     /// `fail={"1.d": 5.0, "1.beta": "jam"}` grouped by leg, legs in order of first mention.
@@ -221,16 +195,6 @@ impl Robot {
     }
 }
 
-fn ik<const M: usize>(
-    r: &Manipulator<M>,
-    coords: &[f64],
-    fixed: &[JointValue],
-) -> PyResult<Config> {
-    let pose = r.pose(&SVector::<f64, M>::from_column_slice(coords));
-    r.inverse_kinematics(&pose, fixed, None)
-        .map_err(|e| errors::kinematics_at("pose", e))
-}
-
 fn per_joint(
     arg: &str,
     obj: Option<&Bound<'_, PyAny>>,
@@ -252,80 +216,68 @@ fn per_joint(
     Ok(Some(v))
 }
 
-fn recover_m<const M: usize>(
-    r: &Manipulator<M>,
-    config: &Config,
-    twist: &[f64],
-    fails: &[(usize, Vec<JointFailure>)],
-    weights: Option<Vec<f64>>,
-    lambda: Option<Vec<f64>>,
-) -> PyResult<(Vec<LegRecovery>, &'static str)> {
-    let v = SVector::<f64, M>::from_column_slice(twist);
-    let opts = RecoveryOptions {
-        weights,
-        lambda,
-        tolerances: r.tolerances,
-    };
-    let res = r.recover(config, &v, fails, &opts).map_err(errors::other)?;
-    let mut legs = Vec::with_capacity(res.legs.len());
-    for (l, rec) in &res.legs {
-        legs.push(leg_recovery(r, *l, config, rec)?);
+/// `limits=True` (the model's velocity limits) or `{"LEG.JOINT": MAX or (MIN, MAX)}`
+/// overriding them (m/s or rad/s), as the CLI's `--limits` / `--limit`.
+fn limits(
+    legs: &[parafault::leg::Leg],
+    obj: &Bound<'_, PyAny>,
+    default_leg: Option<usize>,
+) -> PyResult<Option<Vec<Vec<Option<VelocityLimit>>>>> {
+    let mut out: Vec<Vec<Option<VelocityLimit>>> = legs
+        .iter()
+        .map(|l| l.joints.iter().map(|j| j.velocity_limit).collect())
+        .collect();
+    if let Ok(b) = obj.extract::<bool>() {
+        return Ok(b.then_some(out));
     }
-    Ok((legs, res.verdict.as_str()))
+    let d = obj.cast::<PyDict>().map_err(|_| {
+        errors::input(
+            "limits: True (the model's velocity limits) or {\"LEG.JOINT\": MAX or (MIN, MAX)}",
+        )
+    })?;
+    for (k, v) in d.iter() {
+        let key: String = k
+            .extract()
+            .map_err(|_| errors::input("limits: keys are \"LEG.JOINT\" strings"))?;
+        let (l, joint) = convert::joint_key("limits", legs, &key, default_leg)?;
+        let unit = if legs[l].joints[joint].kind.unit() == "rad" {
+            "rad/s"
+        } else {
+            "m/s"
+        };
+        let lim = if let Ok(m) = v.extract::<f64>() {
+            if !(m.is_finite() && m >= 0.0) {
+                return Err(errors::input(format!(
+                    "limits: '{key}': MAX must be finite and >= 0 (|q_dot| <= MAX, {unit})"
+                )));
+            }
+            VelocityLimit::symmetric(m)
+        } else {
+            let (min, max): (f64, f64) = v.extract().map_err(|_| {
+                errors::input(format!("limits: '{key}': MAX or (MIN, MAX) in {unit}"))
+            })?;
+            if !(min.is_finite() && max.is_finite()) || min > 0.0 || max < 0.0 {
+                return Err(errors::input(format!(
+                    "limits: '{key}': the range must contain 0 (MIN <= 0 <= MAX), as in model files"
+                )));
+            }
+            VelocityLimit { min, max }
+        };
+        out[l][joint] = Some(lim);
+    }
+    Ok(Some(out))
 }
 
-fn row_major<const M: usize>(j: &parafault::leg::LegJacobian<M>) -> Vec<f64> {
-    let mut out = Vec::with_capacity(M * j.ncols());
-    for row in 0..M {
-        for c in 0..j.ncols() {
-            out.push(j[(row, c)]);
-        }
-    }
-    out
+fn row_major(rows: &[Vec<f64>]) -> (usize, usize, Vec<f64>) {
+    let n = rows.first().map_or(0, |r| r.len());
+    (rows.len(), n, rows.iter().flatten().copied().collect())
 }
 
-fn leg_recovery<const M: usize>(
-    r: &Manipulator<M>,
-    leg: usize,
-    config: &Config,
-    x: &LegRec<M>,
-) -> PyResult<LegRecovery> {
-    let l = &r.legs()[leg];
-    let q = config.q[leg].as_slice();
-    let groups = joint_parameter_singularities(l, q, &r.tolerances).map_err(errors::other)?;
-    let joint_groups = if groups.is_empty() {
-        None
-    } else {
-        Some((
-            groups
-                .iter()
-                .map(|g| (g.joints.clone(), g.measure, g.singular))
-                .collect(),
-            leg_sigma_min::<M>(l, q).map_err(errors::other)?,
-        ))
-    };
-    let s = |v: &DVector<f64>| v.as_slice().to_vec();
-    let t = |v: &SVector<f64, M>| v.as_slice().to_vec();
-    Ok(LegRecovery {
-        leg: leg + 1,
-        m: M,
-        q: q.to_vec(),
-        jacobian: row_major(&x.jacobian),
-        q_dot: s(&x.q_dot),
-        q_dot_f: s(&x.q_dot_f),
-        v_f: t(&x.v_f),
-        dv_f: t(&x.dv_f),
-        v_perp: t(&x.v_perp),
-        verdict: x.verdict.as_str(),
-        recoverable: x.recoverable.clone(),
-        dq_corr: s(&x.dq_corr),
-        q_dot_r: s(&x.q_dot_r),
-        v_r: t(&x.v_r),
-        dv_r: t(&x.dv_r),
-        dv_f_held: t(&x.dv_f_held),
-        rank_f: x.rank_f,
-        joint_groups,
-    })
+/// A report as Python objects: its serde serialisation (the CLI's JSON) read by `json`.
+pub fn to_py<'py, T: serde::Serialize>(py: Python<'py>, x: &T) -> PyResult<Bound<'py, PyAny>> {
+    let text = serde_json::to_string(x)
+        .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))?;
+    py.import("json")?.call_method1("loads", (text,))
 }
 
 #[pymethods]
@@ -333,19 +285,19 @@ impl Robot {
     /// Model name.
     #[getter]
     fn name(&self) -> &str {
-        self.model.name()
+        self.robot.name()
     }
 
     /// One-line description.
     #[getter]
     fn description(&self) -> &str {
-        self.model.description()
+        self.robot.description()
     }
 
     /// Task dimension m: 3 (planar) or 6 (spatial).
     #[getter]
     fn dimension(&self) -> usize {
-        self.model.dimension()
+        self.robot.dimension()
     }
 
     /// The legs in model order: list of dicts `{"name", "layout", "joints": [...]}`, each
@@ -381,12 +333,7 @@ impl Robot {
     /// z, roll, pitch, yaw]`; m and rad), or None when the model gives none.
     #[getter]
     fn home_pose<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
-        let p = self.model.home_pose.as_ref()?;
-        let c: Vec<f64> = match self.model.dimension() {
-            3 => coords_from_pose::<3>(p).as_slice().to_vec(),
-            _ => coords_from_pose::<6>(p).as_slice().to_vec(),
-        };
-        Some(array1(py, &c))
+        Some(array1(py, &self.robot.home_pose()?))
     }
 
     /// Inverse kinematics of every leg at `pose` (task coordinates, radians unless
@@ -400,7 +347,7 @@ impl Robot {
     ) -> PyResult<Configuration> {
         Ok(Configuration {
             config: self.configuration(pose, joints, degrees)?,
-            dimension: self.model.dimension(),
+            dimension: self.robot.dimension(),
         })
     }
 
@@ -417,17 +364,16 @@ impl Robot {
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let l = convert::leg_arg("leg", self.legs_ref(), leg)?;
         let config = self.configuration(pose, joints, degrees)?;
-        let (m, n, data) = with_m!(self.model, r => {
-            let j = r.leg_jacobian(&config, l).ok_or_else(|| errors::input("leg: no such leg"))?;
-            (j.nrows(), j.ncols(), row_major(&j))
-        });
-        array2(py, m, n, &data)
+        let j = self.robot.leg_jacobian(&config, l).map_err(errors::robot)?;
+        // DMatrix is column-major: transpose into rows
+        let data: Vec<f64> = j.transpose().as_slice().to_vec();
+        array2(py, j.nrows(), j.ncols(), &data)
     }
 
     /// Sec. 3.1 (eq. 4-16) at `pose` for the required twist `twist` (at P, base frame)
     /// with the failures `fail` (`{"LEG.JOINT": velocity or "jam"}`).
     #[allow(clippy::too_many_arguments)]
-    #[pyo3(signature = (pose, twist, fail, *, leg=None, weights=None, lambda_=None, joints=None, degrees=false))]
+    #[pyo3(signature = (pose, twist, fail, *, leg=None, weights=None, lambda_=None, limits=None, joints=None, degrees=false))]
     fn recover(
         &self,
         py: Python<'_>,
@@ -437,10 +383,11 @@ impl Robot {
         leg: Option<&Bound<'_, PyAny>>,
         weights: Option<&Bound<'_, PyAny>>,
         lambda_: Option<&Bound<'_, PyAny>>,
+        limits: Option<&Bound<'_, PyAny>>,
         joints: Option<&Bound<'_, PyDict>>,
         degrees: bool,
     ) -> PyResult<Recovery> {
-        let m = self.model.dimension();
+        let m = self.robot.dimension();
         let config = self.configuration(pose, joints, degrees)?;
         let v = convert::vector("twist", twist, m, convert::twist_what(m))?;
         let fails = self.failures(fail, leg)?;
@@ -452,13 +399,38 @@ impl Robot {
             )));
         }
         let lambda = per_joint("lambda_", lambda_, &fails, legs)?;
-        let (recs, verdict) =
-            with_m!(self.model, r => recover_m(r, &config, &v, &fails, weights, lambda))?;
-        let legs = recs
-            .into_iter()
-            .map(|x| Py::new(py, x))
+        let default_leg = leg.map(|l| convert::leg_arg("leg", legs, l)).transpose()?;
+        let limits = match limits {
+            Some(l) => crate::robot::limits(legs, l, default_leg)?,
+            None => None,
+        };
+        if let Some(lims) = &limits {
+            for (l, _) in &fails {
+                if lims[*l].iter().all(|x| x.is_none()) {
+                    return Err(errors::input(format!(
+                        "limits: leg {} of model '{}' has no velocity limits; give them as limits={{\"{}.JOINT\": MAX}} (the paper's models have none)",
+                        l + 1,
+                        self.robot.name(),
+                        l + 1
+                    )));
+                }
+            }
+        }
+        let opts = RecoverOptions {
+            weights,
+            lambda,
+            limits,
+        };
+        let report = self
+            .robot
+            .recover(&config, &v, &fails, &opts)
+            .map_err(errors::robot)?;
+        let legs = report
+            .legs
+            .iter()
+            .map(|r| Py::new(py, LegRecovery { r: r.clone() }))
             .collect::<PyResult<Vec<_>>>()?;
-        Ok(Recovery { legs, verdict })
+        Ok(Recovery { legs, report })
     }
 
     /// Sec. 3.2-3.3 at `pose`: every leg's singular values, rank, condition and (with
@@ -474,12 +446,22 @@ impl Robot {
         joints: Option<&Bound<'_, PyDict>>,
         degrees: bool,
     ) -> PyResult<crate::inspect::Inspection> {
-        let m = self.model.dimension();
+        let m = self.robot.dimension();
         let config = self.configuration(pose, joints, degrees)?;
         let v = twist
             .map(|t| convert::vector("twist", t, m, convert::twist_what(m)))
             .transpose()?;
-        with_m!(self.model, r => crate::inspect::inspect_m(py, r, &config, v.as_deref(), failures))
+        let max_l = self.legs_ref().iter().map(|l| l.len()).max().unwrap_or(0);
+        if failures > max_l {
+            return Err(errors::input(format!(
+                "failures: {failures} is more joints than a leg has (at most {max_l})"
+            )));
+        }
+        let report = self
+            .robot
+            .inspect(&config, v.as_deref(), failures)
+            .map_err(errors::robot)?;
+        crate::inspect::Inspection::new(py, &report)
     }
 
     /// The fault-tolerance map of the x-y slice `x` x `y` (each `(min, max, n)`, m) at
@@ -504,7 +486,7 @@ impl Robot {
         fix: Option<&Bound<'_, PyDict>>,
         degrees: bool,
     ) -> PyResult<crate::map::MapResult> {
-        let m = self.model.dimension();
+        let m = self.robot.dimension();
         let x = crate::map::axis("x", x)?;
         let y = crate::map::axis("y", y)?;
         let mut fixed = crate::map::fixed_coords(m, phi, fix)?;
@@ -551,7 +533,7 @@ impl Robot {
             shard,
             limits,
         };
-        with_m!(self.model, r => crate::map::run(py, r, req))
+        self.robot.visit(crate::map::MapVisit { py, req })
     }
 
     /// Follows `path` over time with joint failures `fail` (`{"LEG.JOINT": "MODE@T"}`,
@@ -573,7 +555,7 @@ impl Robot {
         joints: Option<&Bound<'_, PyDict>>,
         degrees: bool,
     ) -> PyResult<crate::sim::Simulation> {
-        let m = self.model.dimension();
+        let m = self.robot.dimension();
         let (spec, text) = crate::sim::path_spec(m, path, degrees)?;
         let names: Vec<String> = match controllers {
             None => vec!["none".into(), "paper".into()],
@@ -603,15 +585,15 @@ impl Robot {
             fixed: self.fixed(joints)?,
             fail: crate::sim::events(self.legs_ref(), fail, fail_at)?,
         };
-        with_m!(self.model, r => crate::sim::run(py, r, req))
+        self.robot.visit(crate::sim::SimVisit { py, req })
     }
 
     fn __repr__(&self) -> String {
         format!(
             "Robot('{}', dimension={}, legs={})",
-            self.model.name(),
-            self.model.dimension(),
-            self.model.legs().len()
+            self.robot.name(),
+            self.robot.dimension(),
+            self.robot.legs().len()
         )
     }
 }
@@ -684,93 +666,88 @@ impl Configuration {
     }
 }
 
-impl LegRecovery {
-    fn cols(&self) -> usize {
-        self.q.len()
-    }
-}
-
 #[pymethods]
 impl LegRecovery {
     /// Leg number, from 1.
     #[getter]
     fn leg(&self) -> usize {
-        self.leg
+        self.r.leg
     }
     /// Joint values of the leg (rad and m).
     #[getter]
     fn q<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        array1(py, &self.q)
+        array1(py, &self.r.q)
     }
     /// The leg Jacobian J (eq. 3), m x l.
     #[getter]
     fn jacobian<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        array2(py, self.m, self.cols(), &self.jacobian)
+        let (m, n, data) = row_major(&self.r.jacobian);
+        array2(py, m, n, &data)
     }
     /// Required joint velocities (eq. 24).
     #[getter]
     fn q_dot<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        array1(py, &self.q_dot)
+        array1(py, &self.r.q_dot)
     }
     /// Joint velocities after the failure (eq. 4).
     #[getter]
     fn q_dot_f<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        array1(py, &self.q_dot_f)
+        array1(py, &self.r.q_dot_f)
     }
     /// Twist after the failure V_f = J q_dot_f (eq. 4).
     #[getter]
     fn v_f<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        array1(py, &self.v_f)
+        array1(py, &self.r.v_f)
     }
     /// Lost twist dV_f = V - V_f (eq. 5).
     #[getter]
     fn dv_f<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        array1(py, &self.dv_f)
+        array1(py, &self.r.dv_f)
     }
     /// V_perp = (I - J_f J_f^#) V (eq. 14).
     #[getter]
     fn v_perp<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        array1(py, &self.v_perp)
+        array1(py, &self.r.v_perp)
     }
     /// "full" or "partial" (from dV_r, eq. 8, 11).
     #[getter]
     fn verdict(&self) -> &'static str {
-        self.verdict
+        self.r.verdict.as_str()
     }
     /// Per twist component: fully recovered.
     #[getter]
     fn recoverable(&self) -> Vec<bool> {
-        self.recoverable.clone()
+        self.r.recoverable.clone()
     }
     /// Correctional joint velocities (eq. 9, 13).
     #[getter]
     fn dq_corr<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        array1(py, &self.dq_corr)
+        array1(py, &self.r.dq_corr)
     }
     /// Recovered joint velocities q_dot_f + dq_corr (eq. 30).
     #[getter]
     fn q_dot_r<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        array1(py, &self.q_dot_r)
+        array1(py, &self.r.q_dot_r)
     }
     /// Recovered twist V_r = J q_dot_r (eq. 6).
     #[getter]
     fn v_r<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        array1(py, &self.v_r)
+        array1(py, &self.r.v_r)
     }
     /// Remaining error dV_r = V - V_r (eq. 8, 11).
     #[getter]
     fn dv_r<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        array1(py, &self.dv_r)
+        array1(py, &self.r.dv_r)
     }
     /// Eq. 16 as printed: the recoverable part of the lost twist.
     #[getter]
     fn dv_f_held<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        array1(py, &self.dv_f_held)
+        array1(py, &self.r.dv_f_held)
     }
     /// Rank of J_f (eq. 7).
     #[getter]
     fn rank_f(&self) -> usize {
-        self.rank_f
+        self.r.rank_f
     }
     /// Spatial legs with U/S joints: `{"groups": [{"joints", "measure", "singular"}],
     /// "leg_sigma_min"}`; None otherwise.
@@ -778,52 +755,24 @@ impl LegRecovery {
     fn joint_parameter_singularity<'py>(
         &self,
         py: Python<'py>,
-    ) -> PyResult<Option<Bound<'py, PyDict>>> {
-        let Some((groups, sigma)) = &self.joint_groups else {
-            return Ok(None);
-        };
-        let d = PyDict::new(py);
-        let gs = PyList::empty(py);
-        for (joints, measure, singular) in groups {
-            let g = PyDict::new(py);
-            g.set_item("joints", joints.clone())?;
-            g.set_item("measure", *measure)?;
-            g.set_item("singular", *singular)?;
-            gs.append(g)?;
-        }
-        d.set_item("groups", gs)?;
-        d.set_item("leg_sigma_min", *sigma)?;
-        Ok(Some(d))
+    ) -> PyResult<Option<Bound<'py, PyAny>>> {
+        self.r
+            .joint_parameter_singularity
+            .as_ref()
+            .map(|g| to_py(py, g))
+            .transpose()
+    }
+    /// With `limits`: `{"paper": {...}, "optimal": {...}, "differ"}`, the recoveries
+    /// within the joint velocity limits (sec. 3.1.3: `q_dot`, `dq_corr`, `v`, `dv`,
+    /// `saturated` (joints from 1), `scale`, `method`, `verdict`); None otherwise.
+    #[getter]
+    fn limited<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
+        self.r.limited.as_ref().map(|g| to_py(py, g)).transpose()
     }
 
     /// The object of `parafault recover --json` for this leg (lists, not arrays).
-    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let d = PyDict::new(py);
-        d.set_item("leg", self.leg)?;
-        d.set_item("q", self.q.clone())?;
-        let rows: Vec<Vec<f64>> = self
-            .jacobian
-            .chunks(self.cols().max(1))
-            .map(|c| c.to_vec())
-            .collect();
-        d.set_item("jacobian", rows)?;
-        d.set_item("q_dot", self.q_dot.clone())?;
-        d.set_item("q_dot_f", self.q_dot_f.clone())?;
-        d.set_item("v_f", self.v_f.clone())?;
-        d.set_item("dv_f", self.dv_f.clone())?;
-        d.set_item("v_perp", self.v_perp.clone())?;
-        d.set_item("verdict", self.verdict)?;
-        d.set_item("recoverable", self.recoverable.clone())?;
-        d.set_item("dq_corr", self.dq_corr.clone())?;
-        d.set_item("q_dot_r", self.q_dot_r.clone())?;
-        d.set_item("v_r", self.v_r.clone())?;
-        d.set_item("dv_r", self.dv_r.clone())?;
-        d.set_item("dv_f_held", self.dv_f_held.clone())?;
-        d.set_item("rank_f", self.rank_f)?;
-        if let Some(g) = self.joint_parameter_singularity(py)? {
-            d.set_item("joint_parameter_singularity", g)?;
-        }
-        Ok(d)
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        to_py(py, &self.r)
     }
 
     fn __repr__(&self) -> String {
@@ -836,10 +785,10 @@ impl LegRecovery {
         };
         format!(
             "LegRecovery(leg={}, verdict='{}', v_f=[{}], dq_corr=[{}])",
-            self.leg,
-            self.verdict,
-            f(&self.v_f),
-            f(&self.dq_corr)
+            self.r.leg,
+            self.r.verdict.as_str(),
+            f(&self.r.v_f),
+            f(&self.r.dq_corr)
         )
     }
 }
@@ -849,7 +798,7 @@ impl Recovery {
     /// "full" when every failed leg recovers the twist, else "partial".
     #[getter]
     fn verdict(&self) -> &'static str {
-        self.verdict
+        self.report.verdict.as_str()
     }
 
     /// One `LegRecovery` per failed leg, in order of first mention in `fail`.
@@ -871,25 +820,18 @@ impl Recovery {
 
     /// The object of `parafault recover --json`: the leg's object with one failed leg,
     /// `{"verdict", "legs": [...]}` with several.
-    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        if let [one] = self.legs.as_slice() {
-            return one.get().to_dict(py);
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        match self.report.legs.as_slice() {
+            [one] => to_py(py, one),
+            _ => to_py(py, &self.report),
         }
-        let d = PyDict::new(py);
-        d.set_item("verdict", self.verdict)?;
-        let legs = PyList::empty(py);
-        for l in &self.legs {
-            legs.append(l.get().to_dict(py)?)?;
-        }
-        d.set_item("legs", legs)?;
-        Ok(d)
     }
 
     fn __repr__(&self) -> String {
         let legs: Vec<String> = self.legs.iter().map(|l| l.get().__repr__()).collect();
         format!(
             "Recovery(verdict='{}', legs=[{}])",
-            self.verdict,
+            self.report.verdict.as_str(),
             legs.join(", ")
         )
     }

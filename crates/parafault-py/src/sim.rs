@@ -405,6 +405,19 @@ fn summary_object(s: &Summary) -> Value {
     v
 }
 
+/// `Robot.simulate` through the façade's one dispatch point (`Robot::visit`).
+pub struct SimVisit<'py> {
+    pub py: Python<'py>,
+    pub req: SimRequest,
+}
+
+impl parafault::robot::ManipulatorVisitor for SimVisit<'_> {
+    type Output = PyResult<Simulation>;
+    fn visit<const M: usize>(self, robot: &Manipulator<M>) -> Self::Output {
+        run(self.py, robot, self.req)
+    }
+}
+
 /// Runs every controller of `req` on `robot` (GIL released).
 pub fn run<const M: usize>(
     py: Python<'_>,

@@ -31,6 +31,24 @@ def test_recover_equals_cli(cli, model, pose, twist, flags, fail, kw):
     assert got == want
 
 
+def test_recover_limits_equals_cli(cli):
+    want = cli(
+        "recover", "paper-3prpr", "--pose", "0,-1.5,-30", "--twist", "1,1,0",
+        "--leg", "1", "--fail", "d=jam", "--limit", "l=0.8", "--limit", "alpha=-0.3:0.5",
+    )
+    got = parafault.load("paper-3prpr").recover(
+        [0, -1.5, -30], [1, 1, 0], {"d": "jam"}, leg=1,
+        limits={"l": 0.8, "alpha": (-0.3, 0.5)}, degrees=True,
+    )
+    assert got.to_dict() == want
+    assert got.limited["optimal"]["saturated"] == want["limited"]["optimal"]["saturated"]
+
+
+def test_recover_limits_need_limits():
+    with pytest.raises(parafault.InputError, match="has no velocity limits"):
+        parafault.load("paper-3prpr").recover([0, -1.5, -0.5], [1, 1, 0], {"1.d": "jam"}, limits=True)
+
+
 def test_recover_held_joint_equals_cli(cli):
     want = cli(
         "recover", "paper-3prpr", "--pose", "1,0.5,-30", "--twist", "1,2,0.873",

@@ -147,6 +147,12 @@ class LegRecovery:
     def joint_parameter_singularity(self) -> Optional[Dict[str, Any]]:
         """Spatial legs with U/S joints: ``{"groups": [{"joints", "measure",
         "singular"}], "leg_sigma_min"}``; None for other legs."""
+    @property
+    def limited(self) -> Optional[Dict[str, Any]]:
+        """With ``limits``: ``{"paper": {...}, "optimal": {...}, "differ"}``, the
+        recoveries within the joint velocity limits (sec. 3.1.3), each with ``q_dot``,
+        ``dq_corr``, ``v``, ``dv`` (m/s, rad/s), ``saturated`` (joints from 1),
+        ``scale``, ``method``, ``verdict``; None without limits."""
     def to_dict(self) -> Dict[str, Any]:
         """The leg's object of ``parafault recover --json`` (lists, not arrays)."""
 
@@ -179,6 +185,7 @@ class Recovery:
     dv_f_held: FloatArray
     rank_f: int
     joint_parameter_singularity: Optional[Dict[str, Any]]
+    limited: Optional[Dict[str, Any]]
     def to_dict(self) -> Dict[str, Any]:
         """The object of ``parafault recover --json``: the leg's object with one failed
         leg, ``{"verdict", "legs": [...]}`` with several."""
@@ -305,6 +312,7 @@ class Robot:
         leg: Optional[LegRef] = None,
         weights: Optional[ArrayLike] = None,
         lambda_: Optional[ArrayLike] = None,
+        limits: Union[bool, Mapping[str, Union[float, Tuple[float, float]]], None] = None,
         joints: Optional[Mapping[str, float]] = None,
         degrees: bool = False,
     ) -> Recovery:
@@ -316,8 +324,11 @@ class Robot:
         the keys may be joints alone (``{"d": 5.0}``). Failures on several legs are each
         analysed; the platform verdict is the worst. ``weights``: diagonal of W in
         eq. 12 (one per joint of the failed leg, > 0). ``lambda_``: the arbitrary vector
-        of eq. 24 (default zero). ``joints``: held redundant joints, as in
-        :meth:`inverse_kinematics`.
+        of eq. 24 (default zero). ``limits``: ``True`` for the model's joint velocity
+        limits, or ``{"LEG.JOINT": MAX or (MIN, MAX)}`` (m/s, rad/s) overriding them, as
+        the CLI's ``--limits`` / ``--limit``: each leg then also gets ``limited``, the
+        recoveries within the limits (sec. 3.1.3). ``joints``: held redundant joints, as
+        in :meth:`inverse_kinematics`.
 
         Example (Table 1, case 1)::
 
