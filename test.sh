@@ -4,9 +4,10 @@
 # this tree into the virtual environment .venv (created on first use; maturin, numpy,
 # pyarrow, pytest and matplotlib come from the package index).
 #
-# The extension is built in cargo's `test` profile by default, so that it reuses the
-# dependencies `cargo test` has just built; PARAFAULT_PY_PROFILE=release builds it
-# optimised (what `pip install ./crates/parafault-py` does; use it to measure speed).
+# The extension is built in the release profile (what `pip install ./crates/parafault-py`
+# does): maturin builds through `cargo rustc`, where `--profile test` means a test-harness
+# build, not the `test` profile's settings, so the test profile's dependencies cannot be
+# reused; PARAFAULT_PY_PROFILE=dev builds faster and runs the tests slower.
 set -euo pipefail
 cd "$(dirname "$0")"
 
@@ -19,7 +20,7 @@ if [ ! -x "$VENV/bin/python" ]; then
 fi
 "$VENV/bin/python" -m pip install --quiet --disable-pip-version-check \
     "maturin>=1.9.4,<2" numpy pyarrow pytest matplotlib
-profile=${PARAFAULT_PY_PROFILE:-test}
+profile=${PARAFAULT_PY_PROFILE:-release}
 VIRTUAL_ENV="$PWD/$VENV" "$VENV/bin/maturin" develop --quiet \
     -m crates/parafault-py/Cargo.toml --profile "$profile"
 
