@@ -16,7 +16,7 @@ import time
 import parafault
 
 
-def per_call(f, calls=20_000, rounds=20):
+def per_call(f, calls=2_000, rounds=10):
     out = []
     for _ in range(rounds):
         t = time.perf_counter()
@@ -35,15 +35,15 @@ def main():
     print(f"Python recover, Table 1 case 1: median {med:.2f} us, min {lo:.2f} us per call")
     med, lo = per_call(lambda: r.recover(pose, twist, fail).dq_corr)
     print(f"  ... and reading .dq_corr (one numpy array): median {med:.2f} us, min {lo:.2f} us")
-    for threads in (1, 2):
+    for threads in (1,):
         times = []
-        for _ in range(5):
+        for _ in range(3):
             t = time.perf_counter()
             m = r.map((-1.5, 1.5, 1000), (-1.2, 1.2, 1000), -30, [1, 2, 0.873], threads=threads, degrees=True)
             times.append(time.perf_counter() - t)
             assert len(m) == 1_000_000
         times.sort()
-        print(f"Python Robot.map W1, {threads} thread(s): median {times[2]:.3f} s, min {times[0]:.3f} s")
+        print(f"Python Robot.map W1, {threads} thread(s): median {times[1]:.3f} s, min {times[0]:.3f} s")
         t = time.perf_counter()
         m.table
         print(f"  ... building the pyarrow table: {time.perf_counter() - t:.3f} s")

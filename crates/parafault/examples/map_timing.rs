@@ -6,7 +6,7 @@
 //!
 //!     cargo run --release -p parafault --example map_timing [THREADS]
 //!
-//! Prints the median and minimum wall time over 5 runs.
+//! Prints the median and minimum wall time over 3 runs.
 
 use std::time::Instant;
 
@@ -38,7 +38,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .build()?;
     let batch = 8_192 * threads;
     let mut times = Vec::new();
-    for _ in 0..5 {
+    for _ in 0..3 {
         let t = Instant::now();
         let mut stats = MapStats::new(&grid, sweep.sets_per_pose(), 800);
         let mut res = vec![PoseResult::default(); batch];
@@ -59,7 +59,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     times.sort_by(f64::total_cmp);
     println!(
         "Rust W1 sweep + statistics, {threads} thread(s): median {:.3} s, min {:.3} s",
-        times[2], times[0]
+        times[1], times[0]
     );
     Ok(())
 }

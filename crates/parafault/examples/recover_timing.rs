@@ -4,7 +4,7 @@
 //!
 //!     cargo run --release -p parafault --example recover_timing
 //!
-//! Prints the median and the minimum over 20 rounds of 20,000 calls, in microseconds.
+//! Prints the median and the minimum over 10 rounds of 2,000 calls, in microseconds.
 
 use std::hint::black_box;
 use std::time::Instant;
@@ -36,9 +36,9 @@ fn main() {
         tolerances: robot.tolerances,
         ..RecoveryOptions::default()
     };
-    let calls = 20_000;
+    let calls = 2_000;
     let mut rounds = Vec::new();
-    for _ in 0..20 {
+    for _ in 0..10 {
         let t = Instant::now();
         for _ in 0..calls {
             let pose = robot.pose(black_box(&coords));
