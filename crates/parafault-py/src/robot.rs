@@ -1,0 +1,838 @@
+//! `parafault.load`, `parafault.models`, the `Robot` class and its per-pose results
+//! (`Configuration`, `Recovery`, `LegRecovery`, `Inspection`).
+//!
+//! Each method validates its Python arguments into engine values, calls the library's
+//! dimension-erased façade `parafault::robot::Robot` (`inverse_kinematics`, `leg_jacobian`
+//! eq. 3, `recover` sec. 3.1 eq. 4-16, `inspect` sec. 3.2-3.3) and hands back its report
+//! structs: attributes as numpy arrays, `to_dict()` as the reports' serde serialisation,
+//! which is the CLI's JSON.
+
+use numpy::{PyArray1, PyArray2};
+use parafault::failure::JointFailure;
+use parafault::joint::{Actuation, JointKind, VelocityLimit};
+use parafault::manipulator::{Configuration as Config, JointValue};
+use parafault::model;
+use parafault::robot::{LegRecoveryReport, RecoverOptions, RecoveryReport, Robot as Facade};
+use parafault::screw::coords_from_pose;
+use pyo3::exceptions::PyAttributeError;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList, PyString};
+
+use crate::convert::{self, array1, array2};
+use crate::errors;
+
+/// Loads a built-in model by name, or else a model file (TOML) by path.
+#[pyfunction]
+pub fn load(name_or_path: &str) -> PyResult<Robot> {
+    let robot = Facade::load(name_or_path).map_err(errors::robot)?;
+    Ok(Robot { robot })
+}
+
+/// The built-in models: a list of dicts `{"name", "dimension", "kind", "description"}`.
+#[pyfunction]
+pub fn models(py: Python<'_>) -> PyResult<Bound<'_, PyList>> {
+    let out = PyList::empty(py);
+    for (name, text) in model::BUILTINS {
+        let m = model::parse(text, &format!("builtin:{name}")).map_err(errors::model)?;
+        let d = PyDict::new(py);
+        d.set_item("name", *name)?;
+        d.set_item("dimension", m.dimension())?;
+        d.set_item(
+            "kind",
+            if m.dimension() == 3 {
+                "planar"
+            } else {
+                "spatial"
+            },
+        )?;
+        d.set_item("description", m.description())?;
+        out.append(d)?;
+    }
+    Ok(out)
+}
+
+/// A validated manipulator model (planar m = 3 or spatial m = 6).
+#[pyclass(frozen, module = "parafault")]
+pub struct Robot {
+    pub(crate) robot: Facade,
+}
+
+/// Joint values of every leg at one platform pose.
+#[pyclass(frozen, module = "parafault")]
+pub struct Configuration {
+    pub(crate) config: Config,
+    dimension: usize,
+}
+
+/// Every quantity of sec. 3.1 for one failed leg (the keys of `recover --json`).
+#[pyclass(frozen, module = "parafault")]
+pub struct LegRecovery {
+    r: LegRecoveryReport,
+}
+
+/// The result of `Robot.recover`: one `LegRecovery` per failed leg and the platform
+/// verdict (the worst). With one failed leg its attributes are also the leg's.
+#[pyclass(frozen, module = "parafault")]
+pub struct Recovery {
+    legs: Vec<Py<LegRecovery>>,
+    report: RecoveryReport,
+}
+
+fn joint_kind(k: JointKind) -> &'static str {
+    match k {
+        JointKind::Revolute => "R",
+        JointKind::Prismatic => "P",
+    }
+}
+
+fn actuation(a: Actuation) -> &'static str {
+    if a.is_active() {
+        "active"
+    } else {
+        "passive"
+    }
+}
+
+impl Robot {
+    fn legs_ref(&self) -> &[parafault::leg::Leg] {
+        self.robot.legs()
+    }
+
+    /// `joints={"1.d": 0.2}`: values of redundant joints (as the CLI's `--joint`).
+    fn fixed(&self, joints: Option<&Bound<'_, PyDict>>) -> PyResult<Vec<JointValue>> {
+        let mut out = Vec::new();
+        let Some(d) = joints else { return Ok(out) };
+        let legs = self.legs_ref();
+        for (k, v) in d.iter() {
+            let key: String = k
+                .extract()
+                .map_err(|_| errors::input("joints: keys are \"LEG.JOINT\" strings"))?;
+            let (leg, joint) = convert::joint_key("joints", legs, &key, None)?;
+            let j = &legs[leg].joints[joint];
+            if !j.redundant {
+                return Err(errors::input(format!(
+                    "joints: joint '{}' of leg {} is not redundant: inverse kinematics solves it (mark it `redundant = true` in the model to hold it)",
+                    j.name,
+                    leg + 1
+                )));
+            }
+            let value: f64 = v.extract().map_err(|_| {
+                errors::input(format!("joints: '{key}': a number in {}", j.kind.unit()))
+            })?;
+            if !value.is_finite() {
+                return Err(errors::input(format!(
+                    "joints: '{key}': {value} is not finite ({})",
+                    j.kind.unit()
+                )));
+            }
+            out.push(JointValue { leg, joint, value });
+        }
+        Ok(out)
+    }
+
+    fn configuration(
+        &self,
+        pose: &Bound<'_, PyAny>,
+        joints: Option<&Bound<'_, PyDict>>,
+        degrees: bool,
+    ) -> PyResult<Config> {
+        let m = self.robot.dimension();
+        let coords = convert::pose_coords(pose, m, degrees)?;
+        let fixed = self.fixed(joints)?;
+        self.robot
+            .inverse_kinematics(&coords, &fixed)
+            .map_err(|e| errors::robot_at("pose", e))
+    }
+
+    /// `fail={"1.d": 5.0, "1.beta": "jam"}` grouped by leg, legs in order of first mention.
+    fn failures(
+        &self,
+        fail: &Bound<'_, PyDict>,
+        leg: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Vec<(usize, Vec<JointFailure>)>> {
+        let legs = self.legs_ref();
+        let default_leg = leg.map(|l| convert::leg_arg("leg", legs, l)).transpose()?;
+        let mut out: Vec<(usize, Vec<JointFailure>)> = Vec::new();
+        if fail.is_empty() {
+            return Err(errors::input(
+                "fail: give at least one failed joint, e.g. fail={\"1.d\": 5.0}",
+            ));
+        }
+        for (k, v) in fail.iter() {
+            let key: String = k.extract().map_err(|_| {
+                errors::input("fail: keys are \"LEG.JOINT\" strings (or \"JOINT\" with leg=)")
+            })?;
+            let (l, joint) = convert::joint_key("fail", legs, &key, default_leg)?;
+            let unit = legs[l].joints[joint].kind.unit();
+            let unit = if unit == "rad" { "rad/s" } else { "m/s" };
+            let velocity = if v.is_instance_of::<PyString>()
+                && v.extract::<String>()?.eq_ignore_ascii_case("jam")
+            {
+                0.0
+            } else {
+                let x: f64 = v.extract().map_err(|_| {
+                    errors::input(format!(
+                        "fail: '{key}': the actual velocity in {unit}, or \"jam\""
+                    ))
+                })?;
+                if !x.is_finite() {
+                    return Err(errors::input(format!(
+                        "fail: '{key}': {x} is not finite (actual velocity in {unit}, or \"jam\")"
+                    )));
+                }
+                x
+            };
+            let i = match out.iter().position(|(x, _)| *x == l) {
+                Some(i) => i,
+                None => {
+                    out.push((l, Vec::new()));
+                    out.len() - 1
+                }
+            };
+            out[i].1.push(JointFailure { joint, velocity });
+        }
+        Ok(out)
+    }
+}
+
+fn per_joint(
+    arg: &str,
+    obj: Option<&Bound<'_, PyAny>>,
+    fails: &[(usize, Vec<JointFailure>)],
+    legs: &[parafault::leg::Leg],
+) -> PyResult<Option<Vec<f64>>> {
+    let Some(o) = obj else { return Ok(None) };
+    let v = convert::vector(arg, o, 0, "one number per joint of the failed leg")?;
+    for (l, _) in fails {
+        let n = legs[*l].len();
+        if v.len() != n {
+            return Err(errors::input(format!(
+                "{arg}: leg {} has {n} joints, got {} values",
+                l + 1,
+                v.len()
+            )));
+        }
+    }
+    Ok(Some(v))
+}
+
+/// `limits=True` (the model's velocity limits) or `{"LEG.JOINT": MAX or (MIN, MAX)}`
+/// overriding them (m/s or rad/s), as the CLI's `--limits` / `--limit`.
+fn limits(
+    legs: &[parafault::leg::Leg],
+    obj: &Bound<'_, PyAny>,
+    default_leg: Option<usize>,
+) -> PyResult<Option<Vec<Vec<Option<VelocityLimit>>>>> {
+    let mut out: Vec<Vec<Option<VelocityLimit>>> = legs
+        .iter()
+        .map(|l| l.joints.iter().map(|j| j.velocity_limit).collect())
+        .collect();
+    if let Ok(b) = obj.extract::<bool>() {
+        return Ok(b.then_some(out));
+    }
+    let d = obj.cast::<PyDict>().map_err(|_| {
+        errors::input(
+            "limits: True (the model's velocity limits) or {\"LEG.JOINT\": MAX or (MIN, MAX)}",
+        )
+    })?;
+    for (k, v) in d.iter() {
+        let key: String = k
+            .extract()
+            .map_err(|_| errors::input("limits: keys are \"LEG.JOINT\" strings"))?;
+        let (l, joint) = convert::joint_key("limits", legs, &key, default_leg)?;
+        let unit = if legs[l].joints[joint].kind.unit() == "rad" {
+            "rad/s"
+        } else {
+            "m/s"
+        };
+        let lim = if let Ok(m) = v.extract::<f64>() {
+            if !(m.is_finite() && m >= 0.0) {
+                return Err(errors::input(format!(
+                    "limits: '{key}': MAX must be finite and >= 0 (|q_dot| <= MAX, {unit})"
+                )));
+            }
+            VelocityLimit::symmetric(m)
+        } else {
+            let (min, max): (f64, f64) = v.extract().map_err(|_| {
+                errors::input(format!("limits: '{key}': MAX or (MIN, MAX) in {unit}"))
+            })?;
+            if !(min.is_finite() && max.is_finite()) || min > 0.0 || max < 0.0 {
+                return Err(errors::input(format!(
+                    "limits: '{key}': the range must contain 0 (MIN <= 0 <= MAX), as in model files"
+                )));
+            }
+            VelocityLimit { min, max }
+        };
+        out[l][joint] = Some(lim);
+    }
+    Ok(Some(out))
+}
+
+fn row_major(rows: &[Vec<f64>]) -> (usize, usize, Vec<f64>) {
+    let n = rows.first().map_or(0, |r| r.len());
+    (rows.len(), n, rows.iter().flatten().copied().collect())
+}
+
+/// A report as Python objects: its serde serialisation (the CLI's JSON) read by `json`.
+pub fn to_py<'py, T: serde::Serialize>(py: Python<'py>, x: &T) -> PyResult<Bound<'py, PyAny>> {
+    let text = serde_json::to_string(x)
+        .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))?;
+    py.import("json")?.call_method1("loads", (text,))
+}
+
+#[pymethods]
+impl Robot {
+    /// Model name.
+    #[getter]
+    fn name(&self) -> &str {
+        self.robot.name()
+    }
+
+    /// One-line description.
+    #[getter]
+    fn description(&self) -> &str {
+        self.robot.description()
+    }
+
+    /// Task dimension m: 3 (planar) or 6 (spatial).
+    #[getter]
+    fn dimension(&self) -> usize {
+        self.robot.dimension()
+    }
+
+    /// The legs in model order: list of dicts `{"name", "layout", "joints": [...]}`, each
+    /// joint `{"name", "kind" ("R"/"P"), "actuation" ("active"/"passive"), "redundant",
+    /// "home", "range" ([min, max] in rad or m, None for an open end), "velocity_limit"
+    /// ([min, max] in rad/s or m/s, or None)}`.
+    #[getter]
+    fn legs<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        let out = PyList::empty(py);
+        for l in self.legs_ref() {
+            let d = PyDict::new(py);
+            d.set_item("name", &l.name)?;
+            d.set_item("layout", l.layout())?;
+            let js = PyList::empty(py);
+            for j in &l.joints {
+                let jd = PyDict::new(py);
+                jd.set_item("name", &j.name)?;
+                jd.set_item("kind", joint_kind(j.kind))?;
+                jd.set_item("actuation", actuation(j.actuation))?;
+                jd.set_item("redundant", j.redundant)?;
+                jd.set_item("home", j.home)?;
+                jd.set_item("range", (j.min, j.max))?;
+                jd.set_item("velocity_limit", j.velocity_limit.map(|v| (v.min, v.max)))?;
+                js.append(jd)?;
+            }
+            d.set_item("joints", js)?;
+            out.append(d)?;
+        }
+        Ok(out)
+    }
+
+    /// The model's home pose as task coordinates (planar `[px, py, phi]`, spatial `[x, y,
+    /// z, roll, pitch, yaw]`; m and rad), or None when the model gives none.
+    #[getter]
+    fn home_pose<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
+        Some(array1(py, &self.robot.home_pose()?))
+    }
+
+    /// Inverse kinematics of every leg at `pose` (task coordinates, radians unless
+    /// `degrees=True`); `joints={"1.d": 0.2}` holds redundant joints.
+    #[pyo3(signature = (pose, joints=None, *, degrees=false))]
+    fn inverse_kinematics(
+        &self,
+        pose: &Bound<'_, PyAny>,
+        joints: Option<&Bound<'_, PyDict>>,
+        degrees: bool,
+    ) -> PyResult<Configuration> {
+        Ok(Configuration {
+            config: self.configuration(pose, joints, degrees)?,
+            dimension: self.robot.dimension(),
+        })
+    }
+
+    /// The `m x l` Jacobian of leg `leg` (from 1, or its name) at `pose` (eq. 3): column k
+    /// is joint k's unit twist at P in the base frame.
+    #[pyo3(signature = (pose, leg, joints=None, *, degrees=false))]
+    fn leg_jacobian<'py>(
+        &self,
+        py: Python<'py>,
+        pose: &Bound<'py, PyAny>,
+        leg: &Bound<'py, PyAny>,
+        joints: Option<&Bound<'py, PyDict>>,
+        degrees: bool,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let l = convert::leg_arg("leg", self.legs_ref(), leg)?;
+        let config = self.configuration(pose, joints, degrees)?;
+        let j = self.robot.leg_jacobian(&config, l).map_err(errors::robot)?;
+        // DMatrix is column-major: transpose into rows
+        let data: Vec<f64> = j.transpose().as_slice().to_vec();
+        array2(py, j.nrows(), j.ncols(), &data)
+    }
+
+    /// Sec. 3.1 (eq. 4-16) at `pose` for the required twist `twist` (at P, base frame)
+    /// with the failures `fail` (`{"LEG.JOINT": velocity or "jam"}`).
+    #[allow(clippy::too_many_arguments)]
+    #[pyo3(signature = (pose, twist, fail, *, leg=None, weights=None, lambda_=None, limits=None, joints=None, degrees=false))]
+    fn recover(
+        &self,
+        py: Python<'_>,
+        pose: &Bound<'_, PyAny>,
+        twist: &Bound<'_, PyAny>,
+        fail: &Bound<'_, PyDict>,
+        leg: Option<&Bound<'_, PyAny>>,
+        weights: Option<&Bound<'_, PyAny>>,
+        lambda_: Option<&Bound<'_, PyAny>>,
+        limits: Option<&Bound<'_, PyAny>>,
+        joints: Option<&Bound<'_, PyDict>>,
+        degrees: bool,
+    ) -> PyResult<Recovery> {
+        let m = self.robot.dimension();
+        let config = self.configuration(pose, joints, degrees)?;
+        let v = convert::vector("twist", twist, m, convert::twist_what(m))?;
+        let fails = self.failures(fail, leg)?;
+        let legs = self.legs_ref();
+        let weights = per_joint("weights", weights, &fails, legs)?;
+        if let Some(x) = weights.as_ref().and_then(|w| w.iter().find(|x| **x <= 0.0)) {
+            return Err(errors::input(format!(
+                "weights: {x} is not positive; weights must be > 0"
+            )));
+        }
+        let lambda = per_joint("lambda_", lambda_, &fails, legs)?;
+        let default_leg = leg.map(|l| convert::leg_arg("leg", legs, l)).transpose()?;
+        let limits = match limits {
+            Some(l) => crate::robot::limits(legs, l, default_leg)?,
+            None => None,
+        };
+        if let Some(lims) = &limits {
+            for (l, _) in &fails {
+                if lims[*l].iter().all(|x| x.is_none()) {
+                    return Err(errors::input(format!(
+                        "limits: leg {} of model '{}' has no velocity limits; give them as limits={{\"{}.JOINT\": MAX}} (the paper's models have none)",
+                        l + 1,
+                        self.robot.name(),
+                        l + 1
+                    )));
+                }
+            }
+        }
+        let opts = RecoverOptions {
+            weights,
+            lambda,
+            limits,
+        };
+        let report = self
+            .robot
+            .recover(&config, &v, &fails, &opts)
+            .map_err(errors::robot)?;
+        let legs = report
+            .legs
+            .iter()
+            .map(|r| Py::new(py, LegRecovery { r: r.clone() }))
+            .collect::<PyResult<Vec<_>>>()?;
+        Ok(Recovery { legs, report })
+    }
+
+    /// Sec. 3.2-3.3 at `pose`: every leg's singular values, rank, condition and (with
+    /// `twist`) V_perp, the measures of every failure set of up to `failures` joints, the
+    /// stacked constraints of note 4 and the eq. 1 Jacobian (`inspect --json`).
+    #[pyo3(signature = (pose, twist=None, failures=2, *, joints=None, degrees=false))]
+    fn inspect(
+        &self,
+        py: Python<'_>,
+        pose: &Bound<'_, PyAny>,
+        twist: Option<&Bound<'_, PyAny>>,
+        failures: usize,
+        joints: Option<&Bound<'_, PyDict>>,
+        degrees: bool,
+    ) -> PyResult<crate::inspect::Inspection> {
+        let m = self.robot.dimension();
+        let config = self.configuration(pose, joints, degrees)?;
+        let v = twist
+            .map(|t| convert::vector("twist", t, m, convert::twist_what(m)))
+            .transpose()?;
+        let max_l = self.legs_ref().iter().map(|l| l.len()).max().unwrap_or(0);
+        if failures > max_l {
+            return Err(errors::input(format!(
+                "failures: {failures} is more joints than a leg has (at most {max_l})"
+            )));
+        }
+        let report = self
+            .robot
+            .inspect(&config, v.as_deref(), failures)
+            .map_err(errors::robot)?;
+        crate::inspect::Inspection::new(py, &report)
+    }
+
+    /// The fault-tolerance map of the x-y slice `x` x `y` (each `(min, max, n)`, m) at
+    /// orientation `phi` (rad; spatial: yaw, with `fix={"z", "roll", "pitch"}`), for the
+    /// required `twist` (None: a set counts as recoverable when J_f keeps rank m, i.e.
+    /// for every twist), failure sets of up to `failures` jammed joints per leg. Runs on
+    /// `threads` threads (default: all cores) with the GIL released; `shard=(i, n)`
+    /// computes part i of n (from 1), as `parafault map --shard I/N`.
+    #[allow(clippy::too_many_arguments)]
+    #[pyo3(signature = (x, y, phi=0.0, twist=None, failures=2, threads=None, shard=None, *, limits=false, fix=None, degrees=false))]
+    fn map(
+        &self,
+        py: Python<'_>,
+        x: (f64, f64, usize),
+        y: (f64, f64, usize),
+        phi: f64,
+        twist: Option<&Bound<'_, PyAny>>,
+        failures: usize,
+        threads: Option<usize>,
+        shard: Option<(usize, usize)>,
+        limits: bool,
+        fix: Option<&Bound<'_, PyDict>>,
+        degrees: bool,
+    ) -> PyResult<crate::map::MapResult> {
+        let m = self.robot.dimension();
+        let x = crate::map::axis("x", x)?;
+        let y = crate::map::axis("y", y)?;
+        let mut fixed = crate::map::fixed_coords(m, phi, fix)?;
+        if degrees {
+            for (i, c) in fixed.iter_mut().enumerate() {
+                if i >= 3 || i == m - 1 {
+                    *c = c.to_radians();
+                }
+            }
+        }
+        let twist = twist
+            .map(|t| convert::vector("twist", t, m, convert::twist_what(m)))
+            .transpose()?;
+        if limits && twist.is_none() {
+            return Err(errors::input(
+                "limits: needs twist=: the recovery within limits scales a required twist",
+            ));
+        }
+        if failures == 0 {
+            return Err(errors::input("failures: must be at least 1"));
+        }
+        let threads = match threads {
+            Some(0) => return Err(errors::input("threads: must be at least 1")),
+            Some(t) => t,
+            None => std::thread::available_parallelism()
+                .map(|n| n.get())
+                .unwrap_or(1),
+        };
+        let shard = match shard {
+            Some((i, n)) => parafault::map::Shard::new(i, n).map_err(|_| {
+                errors::input(format!(
+                    "shard: expected (i, n) with 1 <= i <= n, got ({i}, {n})"
+                ))
+            })?,
+            None => parafault::map::Shard::whole(),
+        };
+        let req = crate::map::MapRequest {
+            x,
+            y,
+            fixed,
+            twist,
+            failures,
+            threads,
+            shard,
+            limits,
+        };
+        self.robot.visit(crate::map::MapVisit { py, req })
+    }
+
+    /// Follows `path` over time with joint failures `fail` (`{"LEG.JOINT": "MODE@T"}`,
+    /// MODE one of jam, vel:V, scale:K, free; or MODE alone with `fail_at=T`), once per
+    /// controller ("none", "paper", "optimal"), with a 4th-order Runge-Kutta step `dt`
+    /// (s) over `duration` (s) and closed-loop gain `gain` (1/s). The GIL is released.
+    #[allow(clippy::too_many_arguments)]
+    #[pyo3(signature = (path, duration=None, dt=0.01, fail=None, controllers=None, *, fail_at=None, gain=0.0, joints=None, degrees=false))]
+    fn simulate(
+        &self,
+        py: Python<'_>,
+        path: &Bound<'_, PyAny>,
+        duration: Option<f64>,
+        dt: f64,
+        fail: Option<&Bound<'_, PyDict>>,
+        controllers: Option<&Bound<'_, PyAny>>,
+        fail_at: Option<f64>,
+        gain: f64,
+        joints: Option<&Bound<'_, PyDict>>,
+        degrees: bool,
+    ) -> PyResult<crate::sim::Simulation> {
+        let m = self.robot.dimension();
+        let (spec, text) = crate::sim::path_spec(m, path, degrees)?;
+        let names: Vec<String> = match controllers {
+            None => vec!["none".into(), "paper".into()],
+            Some(c) if c.is_instance_of::<PyString>() => vec![c.extract()?],
+            Some(c) => c.extract().map_err(|_| {
+                errors::input("controllers: a sequence of \"none\", \"paper\", \"optimal\"")
+            })?,
+        };
+        if names.is_empty() {
+            return Err(errors::input("controllers: give at least one controller"));
+        }
+        let mut cs = Vec::with_capacity(names.len());
+        for n in &names {
+            let c = crate::sim::controller(n)?;
+            if cs.contains(&c) {
+                return Err(errors::input(format!("controllers: '{n}' is given twice")));
+            }
+            cs.push(c);
+        }
+        let req = crate::sim::SimRequest {
+            path: spec,
+            path_text: text,
+            duration,
+            dt,
+            gain,
+            controllers: cs,
+            fixed: self.fixed(joints)?,
+            fail: crate::sim::events(self.legs_ref(), fail, fail_at)?,
+        };
+        self.robot.visit(crate::sim::SimVisit { py, req })
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Robot('{}', dimension={}, legs={})",
+            self.robot.name(),
+            self.robot.dimension(),
+            self.robot.legs().len()
+        )
+    }
+}
+
+#[pymethods]
+impl Configuration {
+    /// The platform pose as task coordinates (m and rad).
+    #[getter]
+    fn pose<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array1(py, &self.coords())
+    }
+
+    /// Joint values of each leg (rad and m; revolute angles in (-pi, pi]), one array per leg.
+    #[getter]
+    fn q<'py>(&self, py: Python<'py>) -> Vec<Bound<'py, PyArray1<f64>>> {
+        self.config
+            .q
+            .iter()
+            .map(|q| array1(py, q.as_slice()))
+            .collect()
+    }
+
+    fn __len__(&self) -> usize {
+        self.config.q.len()
+    }
+
+    /// Joint values of leg `leg` (from 1).
+    fn __getitem__<'py>(&self, py: Python<'py>, leg: usize) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        if leg == 0 || leg > self.config.q.len() {
+            return Err(pyo3::exceptions::PyIndexError::new_err(format!(
+                "leg {leg} does not exist (legs are numbered 1 to {})",
+                self.config.q.len()
+            )));
+        }
+        Ok(array1(py, self.config.q[leg - 1].as_slice()))
+    }
+
+    /// `{"pose": [...], "q": [[...] per leg]}`.
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        d.set_item("pose", self.coords())?;
+        let q: Vec<Vec<f64>> = self
+            .config
+            .q
+            .iter()
+            .map(|q| q.as_slice().to_vec())
+            .collect();
+        d.set_item("q", q)?;
+        Ok(d)
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Configuration(q={:?})",
+            self.config
+                .q
+                .iter()
+                .map(|q| q.as_slice().to_vec())
+                .collect::<Vec<_>>()
+        )
+    }
+}
+
+impl Configuration {
+    fn coords(&self) -> Vec<f64> {
+        match self.dimension {
+            3 => coords_from_pose::<3>(&self.config.pose).as_slice().to_vec(),
+            _ => coords_from_pose::<6>(&self.config.pose).as_slice().to_vec(),
+        }
+    }
+}
+
+#[pymethods]
+impl LegRecovery {
+    /// Leg number, from 1.
+    #[getter]
+    fn leg(&self) -> usize {
+        self.r.leg
+    }
+    /// Joint values of the leg (rad and m).
+    #[getter]
+    fn q<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array1(py, &self.r.q)
+    }
+    /// The leg Jacobian J (eq. 3), m x l.
+    #[getter]
+    fn jacobian<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let (m, n, data) = row_major(&self.r.jacobian);
+        array2(py, m, n, &data)
+    }
+    /// Required joint velocities (eq. 24).
+    #[getter]
+    fn q_dot<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array1(py, &self.r.q_dot)
+    }
+    /// Joint velocities after the failure (eq. 4).
+    #[getter]
+    fn q_dot_f<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array1(py, &self.r.q_dot_f)
+    }
+    /// Twist after the failure V_f = J q_dot_f (eq. 4).
+    #[getter]
+    fn v_f<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array1(py, &self.r.v_f)
+    }
+    /// Lost twist dV_f = V - V_f (eq. 5).
+    #[getter]
+    fn dv_f<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array1(py, &self.r.dv_f)
+    }
+    /// V_perp = (I - J_f J_f^#) V (eq. 14).
+    #[getter]
+    fn v_perp<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array1(py, &self.r.v_perp)
+    }
+    /// "full" or "partial" (from dV_r, eq. 8, 11).
+    #[getter]
+    fn verdict(&self) -> &'static str {
+        self.r.verdict.as_str()
+    }
+    /// Per twist component: fully recovered.
+    #[getter]
+    fn recoverable(&self) -> Vec<bool> {
+        self.r.recoverable.clone()
+    }
+    /// Correctional joint velocities (eq. 9, 13).
+    #[getter]
+    fn dq_corr<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array1(py, &self.r.dq_corr)
+    }
+    /// Recovered joint velocities q_dot_f + dq_corr (eq. 30).
+    #[getter]
+    fn q_dot_r<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array1(py, &self.r.q_dot_r)
+    }
+    /// Recovered twist V_r = J q_dot_r (eq. 6).
+    #[getter]
+    fn v_r<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array1(py, &self.r.v_r)
+    }
+    /// Remaining error dV_r = V - V_r (eq. 8, 11).
+    #[getter]
+    fn dv_r<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array1(py, &self.r.dv_r)
+    }
+    /// Eq. 16 as printed: the recoverable part of the lost twist.
+    #[getter]
+    fn dv_f_held<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array1(py, &self.r.dv_f_held)
+    }
+    /// Rank of J_f (eq. 7).
+    #[getter]
+    fn rank_f(&self) -> usize {
+        self.r.rank_f
+    }
+    /// Spatial legs with U/S joints: `{"groups": [{"joints", "measure", "singular"}],
+    /// "leg_sigma_min"}`; None otherwise.
+    #[getter]
+    fn joint_parameter_singularity<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> PyResult<Option<Bound<'py, PyAny>>> {
+        self.r
+            .joint_parameter_singularity
+            .as_ref()
+            .map(|g| to_py(py, g))
+            .transpose()
+    }
+    /// With `limits`: `{"paper": {...}, "optimal": {...}, "differ"}`, the recoveries
+    /// within the joint velocity limits (sec. 3.1.3: `q_dot`, `dq_corr`, `v`, `dv`,
+    /// `saturated` (joints from 1), `scale`, `method`, `verdict`); None otherwise.
+    #[getter]
+    fn limited<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
+        self.r.limited.as_ref().map(|g| to_py(py, g)).transpose()
+    }
+
+    /// The object of `parafault recover --json` for this leg (lists, not arrays).
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        to_py(py, &self.r)
+    }
+
+    fn __repr__(&self) -> String {
+        // three decimals, as the paper's Table 1 (the attributes hold full precision)
+        let f = |v: &[f64]| {
+            v.iter()
+                .map(|x| format!("{:.3}", if x.abs() < 5e-4 { 0.0 } else { *x }))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        format!(
+            "LegRecovery(leg={}, verdict='{}', v_f=[{}], dq_corr=[{}])",
+            self.r.leg,
+            self.r.verdict.as_str(),
+            f(&self.r.v_f),
+            f(&self.r.dq_corr)
+        )
+    }
+}
+
+#[pymethods]
+impl Recovery {
+    /// "full" when every failed leg recovers the twist, else "partial".
+    #[getter]
+    fn verdict(&self) -> &'static str {
+        self.report.verdict.as_str()
+    }
+
+    /// One `LegRecovery` per failed leg, in order of first mention in `fail`.
+    #[getter]
+    fn legs(&self, py: Python<'_>) -> Vec<Py<LegRecovery>> {
+        self.legs.iter().map(|l| l.clone_ref(py)).collect()
+    }
+
+    /// With one failed leg: that leg's attribute (`q_dot`, `v_f`, `dq_corr`, ...).
+    fn __getattr__<'py>(&self, py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyAny>> {
+        match self.legs.as_slice() {
+            [one] => one.bind(py).getattr(name),
+            _ => Err(PyAttributeError::new_err(format!(
+                "Recovery has no attribute '{name}' (failures on {} legs: use .legs[i].{name})",
+                self.legs.len()
+            ))),
+        }
+    }
+
+    /// The object of `parafault recover --json`: the leg's object with one failed leg,
+    /// `{"verdict", "legs": [...]}` with several.
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        match self.report.legs.as_slice() {
+            [one] => to_py(py, one),
+            _ => to_py(py, &self.report),
+        }
+    }
+
+    fn __repr__(&self) -> String {
+        let legs: Vec<String> = self.legs.iter().map(|l| l.get().__repr__()).collect();
+        format!(
+            "Recovery(verdict='{}', legs=[{}])",
+            self.report.verdict.as_str(),
+            legs.join(", ")
+        )
+    }
+}
