@@ -437,7 +437,7 @@ impl<'a, const M: usize> Sweep<'a, M> {
         let mut n_pending = 0;
         let mut overflow = false;
         let done = spatial_kernel::eval_sets(
-            &jac,
+            jac,
             &v,
             &self.sets[i],
             &self.robot.tolerances,

@@ -117,7 +117,8 @@ impl UpsLeg {
             let jk = k.jacobian(&pose, tol)?;
             for c in 0..leg.len() {
                 for r in 0..6 {
-                    if !((jl[(r, c)] - jk.cols[c][r]).abs() <= 1e-9) {
+                    let d = (jl[(r, c)] - jk.cols[c][r]).abs();
+                    if d.is_nan() || d > 1e-9 {
                         return None;
                     }
                 }
@@ -139,7 +140,7 @@ impl UpsLeg {
         let bpt = p + rt * self.b;
         let d = self.r0.inverse() * (bpt - self.c);
         let len = d.norm();
-        if !(len > 1e-12) {
+        if len.is_nan() || len <= 1e-12 {
             return None;
         }
         let [s1, s2, s3] = &self.s;
@@ -202,7 +203,7 @@ impl UpsLeg {
             let r_fk = rs3 * self.r_pl_inv.inverse();
             let p_fk = b_fk - r_fk * self.b;
             let res = (p_fk - p).amax().max((r_fk.matrix() - rt.matrix()).amax());
-            if !(res <= tol.ik_residual) {
+            if res.is_nan() || res > tol.ik_residual {
                 return None; // the library would polish this candidate
             }
             if !self

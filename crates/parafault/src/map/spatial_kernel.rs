@@ -82,6 +82,9 @@ impl SpatialJacobian {
     }
 }
 
+/// Eigenvalues and eigenvectors (columns) of a symmetric 6 x 6 matrix.
+type Eigen6 = ([f64; 6], [[f64; 6]; 6]);
+
 #[inline(always)]
 fn dot<const N: usize>(a: &[f64; N], b: &[f64; N]) -> f64 {
     let mut s = 0.0;
@@ -337,7 +340,7 @@ pub fn eval_sets(
         }
     };
     // H = P^T P = X X^T and its eigendecomposition, for single jams of 7-joint legs.
-    let mut eig: Option<Option<([f64; 6], [[f64; 6]; 6])>> = None;
+    let mut eig: Option<Option<Eigen6>> = None;
     for &mask in sets {
         let h = mask.count_ones() as usize;
         let n = l.saturating_sub(h);
