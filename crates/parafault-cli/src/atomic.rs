@@ -5,7 +5,8 @@
 //! - `--out` must name a directory to create or replace: `.`, `/`, `..`, an existing
 //!   regular file, a symbolic link (dangling, looping or not) are refused as bad input
 //!   before anything is touched.
-//! - Runs on the same `--out` take turns: an exclusive `flock` on `.NAME.lock` beside it.
+//! - Runs on the same `--out` take turns: an exclusive `flock` on a lock file in the
+//!   system's temporary directory, named by a hash of the output's canonical path.
 //! - The new directory replaces the old one in one atomic exchange (`renameat2` with
 //!   `RENAME_EXCHANGE`, Linux 3.15+); where the file system refuses it the fallback is two
 //!   renames (old -> `.NAME.old-PID`, new -> NAME) with a short window in which NAME does
@@ -121,9 +122,26 @@ fn target(out: &Path) -> Result<(PathBuf, String)> {
     Ok((parent, name))
 }
 
-/// An exclusive lock on `.NAME.lock` in `parent`, held until the value is dropped.
+/// An exclusive lock for the output `parent/name`, held until the value is dropped. The
+/// lock file lives in the system's temporary directory (`parafault-locks/`, named by a
+/// hash of the canonical output path), so that nothing is left beside the user's output.
 fn lock(parent: &Path, name: &str) -> Result<File> {
-    let path = parent.join(format!(".{name}.lock"));
+    let canonical = parent
+        .canonicalize()
+        .with_context(|| format!("--out: cannot resolve {}", parent.display()))?
+        .join(name);
+    use std::os::unix::ffi::OsStrExt as _;
+    let hash = canonical
+        .as_os_str()
+        .as_bytes()
+        .iter()
+        .fold(0xcbf2_9ce4_8422_2325u64, |h, &b| {
+            (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
+        });
+    let dir = std::env::temp_dir().join("parafault-locks");
+    std::fs::create_dir_all(&dir)
+        .with_context(|| format!("--out: cannot create the lock directory {}", dir.display()))?;
+    let path = dir.join(format!("{hash:016x}.lock"));
     let file = File::options()
         .create(true)
         .truncate(false)

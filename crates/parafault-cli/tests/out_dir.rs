@@ -31,12 +31,13 @@ fn map_into(dir: &Path, out: &str) -> assert_cmd::assert::Assert {
         .assert()
 }
 
-/// Names in `dir` that start with a dot (temporary, old and lock files).
+/// Names in `dir` that start with a dot (temporary and old directories; nothing else is
+/// ever left beside an output).
 fn hidden(dir: &Path) -> Vec<String> {
     let mut v: Vec<String> = fs::read_dir(dir)
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .filter(|n| n.starts_with('.') && !n.ends_with(".lock"))
+        .filter(|n| n.starts_with('.'))
         .collect();
     v.sort();
     v

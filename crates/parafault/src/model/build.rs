@@ -474,14 +474,20 @@ impl Builder<'_> {
     }
 }
 
-/// The unit vector along a joint axis given in any length; `None` for a zero vector.
-/// The axis is scaled by its largest component first, so that `[1e200, 0]` (whose norm
-/// overflows to inf) and `[1e-200, 0]` (whose norm underflows) both give the x axis
-/// instead of a zero column in the Jacobian.
+/// The unit vector along a joint axis given in any nonzero length; `None` for a zero
+/// vector.
+/// Where the norm overflows (`[1e200, 0]`: inf) or underflows (`[1e-200, 0]`), the axis is
+/// scaled by its largest component first, so that both give the x axis instead of a
+/// zero column in the Jacobian; axes of ordinary length are normalised directly (the
+/// same bits as before this guard).
 fn unit_axis(a: &Vector3<f64>) -> Option<Unit<Vector3<f64>>> {
+    let norm = a.norm();
+    if norm.is_finite() && norm > 1e-100 {
+        return Unit::try_new(*a, 0.0);
+    }
     let scale = a.amax();
     if !scale.is_finite() || scale <= 0.0 {
         return None;
     }
-    Unit::try_new(a / scale, 1e-12)
+    Unit::try_new(a / scale, 0.0)
 }
