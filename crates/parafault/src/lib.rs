@@ -7,7 +7,8 @@
 //! Joint Failure in Parallel Manipulators" (sec. 3, eq. 1-24).
 //!
 //! Data flows one way: model ([`model`]) -> pose ([`screw`]) -> leg Jacobians ([`leg`],
-//! [`manipulator`]) -> failure ([`failure`]) -> recovery ([`recovery`]).
+//! [`manipulator`]) -> failure ([`failure`]) -> recovery per leg ([`recovery`]) and at
+//! platform level after any failure set ([`platform`]: control, reach, commands, sec. 2).
 //!
 //! Conventions: twists at the platform point P in the base frame, linear part first
 //! (planar `[vx, vy, wz]`, spatial `[vx, vy, vz, wx, wy, wz]`); SI units and radians.
@@ -37,6 +38,7 @@ pub mod linalg;
 pub mod manipulator;
 pub mod map;
 pub mod model;
+pub mod platform;
 pub mod recovery;
 pub mod screw;
 pub mod sim;
@@ -47,11 +49,12 @@ pub use nalgebra;
 
 /// The names most programs need.
 pub mod prelude {
-    pub use crate::failure::{FailureMode, JointFailure};
+    pub use crate::failure::{parse_mode, Failure, FailureMode, JointFailure};
     pub use crate::leg::{KinematicsError, Leg, LegJacobian};
     pub use crate::linalg::Tolerances;
     pub use crate::manipulator::{Configuration, JointValue, Manipulator};
     pub use crate::model::{AnyManipulator, Model};
+    pub use crate::platform::{analyse, PlatformAnalysis, PlatformOptions, PlatformVerdict};
     pub use crate::recovery::{recover, LegRecovery, RecoveryOptions, Verdict};
     pub use crate::screw::{Pose, Twist};
     pub use crate::singularity::{failure_measures, inspect, FailureMeasure};
