@@ -57,6 +57,39 @@ pub fn singularity_lines(
     Ok(())
 }
 
+/// Warnings about the home pose: a leg singularity (sec. 3.2: rank J_i < m) or an
+/// actuation singularity (the active joints do not control the platform: rank of the
+/// stacked N_i^T below m, note 4 of `paper-values.md`).
+fn home_warnings<const M: usize>(
+    m: &parafault::manipulator::Manipulator<M>,
+    pose: &parafault::screw::Pose,
+    q: &[parafault::nalgebra::DVector<f64>],
+) -> Result<Vec<String>> {
+    let config = parafault::manipulator::Configuration {
+        pose: *pose,
+        q: q.to_vec(),
+    };
+    let mut out = Vec::new();
+    for (i, j) in m.leg_jacobians(&config).iter().enumerate() {
+        let s = parafault::singularity::leg_singularity(j, None, &m.tolerances)?;
+        if s.singular {
+            out.push(format!(
+                "the home pose is a leg singularity of leg {} (rank {} of {M}, sec. 3.2)",
+                i + 1,
+                s.rank
+            ));
+        }
+    }
+    let c = m.control(&config)?;
+    if !c.controlled {
+        out.push(format!(
+            "the home pose is an actuation singularity: the active joints do not control the platform (rank {} of {M} of the stacked constraints, note 4); choose another `home_pose`",
+            c.rank
+        ));
+    }
+    Ok(out)
+}
+
 /// Runs the check.
 pub fn run(a: &CheckArgs) -> Result<()> {
     let model = load_model(&a.model)?;
@@ -124,6 +157,7 @@ pub fn run(a: &CheckArgs) -> Result<()> {
     crate::outln!(
         "\n(* redundant: held at its home value or --joint LEG.JOINT=VALUE by inverse kinematics)"
     );
+    let mut n_warnings = 0;
     if let Some(pose) = &model.home_pose {
         let solved = match &model.manipulator {
             AnyManipulator::Planar(m) => m.inverse_kinematics(pose, &[], None).map(|c| c.q),
@@ -141,6 +175,14 @@ pub fn run(a: &CheckArgs) -> Result<()> {
                     AnyManipulator::Spatial(m) => m.tolerances,
                 };
                 singularity_lines(model.legs(), &q, dim, &tol)?;
+                let warnings = match &model.manipulator {
+                    AnyManipulator::Planar(m) => home_warnings(m, pose, &q)?,
+                    AnyManipulator::Spatial(m) => home_warnings(m, pose, &q)?,
+                };
+                n_warnings = warnings.len();
+                for w in warnings {
+                    crate::outln!("warning: {w}");
+                }
             }
             Err(e) => {
                 return Err(bad(format!(
@@ -150,6 +192,10 @@ pub fn run(a: &CheckArgs) -> Result<()> {
             }
         }
     }
-    crate::outln!("model OK");
+    if n_warnings == 0 {
+        crate::outln!("model OK");
+    } else {
+        crate::outln!("model OK, with {n_warnings} warning(s) about its home pose");
+    }
     Ok(())
 }

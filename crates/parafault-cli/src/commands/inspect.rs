@@ -5,10 +5,12 @@
 use anyhow::{Context, Result};
 use parafault::manipulator::Manipulator;
 use parafault::model::AnyManipulator;
+use parafault::platform::{survey, ModeFamily, ModeSurvey, PlatformVerdict};
 use parafault::singularity::{inspect, FailureMeasure, PoseInspection};
 use serde_json::{json, Value};
 
 use crate::cli::InspectArgs;
+use crate::commands::platform;
 use crate::input::{self, bad};
 use crate::output::{num, num_row, row, rows_json, twist_labels, twist_units, vec_json};
 
@@ -98,9 +100,13 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &InspectArgs) -> Result<()> 
             a.failures
         )));
     }
+    let modes = platform::modes(&a.modes)?;
     let p = inspect(robot, &config, twist.as_ref(), a.failures).context("inspecting the pose")?;
+    let surveys = survey(robot, &config, twist.as_ref(), &modes, a.failures)
+        .context("platform-level survey")?;
     if a.json {
         let mut out = inspection_json(&config, &p);
+        add_survey_json(&mut out, &surveys);
         // Spatial legs with U/S groups: their joint-parameter singularity (issue 4), apart
         // from the leg singularity above.
         if let Some(legs) = out.get_mut("legs").and_then(Value::as_array_mut) {
@@ -242,5 +248,99 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &InspectArgs) -> Result<()> 
             num(p.min_single_failure_relative_manipulability)
         );
     }
+    print_survey(robot, twist.is_some(), &surveys);
     Ok(())
+}
+
+/// Adds the platform verdicts of the survey to the `inspect` JSON: `mode` and
+/// `platform_verdict` on each jam entry of `legs[i].failures`, free sets appended there
+/// (`joints`, `mode`, `platform_verdict`, `constraint_rank`), broken legs under
+/// `leg_failures`, and `tolerant` = `{mode: bool}` at the top level.
+fn add_survey_json(out: &mut Value, surveys: &[ModeSurvey]) {
+    let mut tolerant = serde_json::Map::new();
+    let mut leg_failures = Vec::new();
+    let Value::Object(top) = out else { return };
+    for s in surveys {
+        tolerant.insert(s.family.as_str().into(), json!(s.tolerant));
+        if let Some(legs) = top.get_mut("legs").and_then(Value::as_array_mut) {
+            for (i, leg) in legs.iter_mut().enumerate() {
+                let Some(list) = leg.get_mut("failures").and_then(Value::as_array_mut) else {
+                    continue;
+                };
+                let mine = s.entries.iter().filter(|e| e.failures[0].leg == i);
+                match s.family {
+                    ModeFamily::Jam => {
+                        for (obj, e) in list.iter_mut().zip(mine) {
+                            if let Value::Object(m) = obj {
+                                m.insert("mode".into(), json!("jam"));
+                                m.insert("platform_verdict".into(), json!(e.verdict.as_str()));
+                            }
+                        }
+                    }
+                    ModeFamily::Free => {
+                        for e in mine {
+                            list.push(json!({
+                                "joints": e.failures.iter().map(|f| f.joint + 1).collect::<Vec<_>>(),
+                                "mode": "free",
+                                "platform_verdict": e.verdict.as_str(),
+                                "constraint_rank": e.constraint_rank,
+                            }));
+                        }
+                    }
+                    ModeFamily::Broken => {}
+                }
+            }
+        }
+        if s.family == ModeFamily::Broken {
+            for e in &s.entries {
+                leg_failures.push(json!({
+                    "legs": e.failures.iter().map(|f| f.leg + 1).collect::<Vec<_>>(),
+                    "mode": "broken",
+                    "platform_verdict": e.verdict.as_str(),
+                    "constraint_rank": e.constraint_rank,
+                }));
+            }
+        }
+    }
+    if surveys.iter().any(|s| s.family == ModeFamily::Broken) {
+        top.insert("leg_failures".into(), Value::Array(leg_failures));
+    }
+    top.insert("tolerant".into(), Value::Object(tolerant));
+}
+
+fn print_survey<const M: usize>(robot: &Manipulator<M>, with_twist: bool, surveys: &[ModeSurvey]) {
+    crate::outln!(
+        "\nplatform level (every leg together), single failures per mode, {}:",
+        if with_twist {
+            "verdict for V"
+        } else {
+            "full = every twist still achievable"
+        }
+    );
+    for s in surveys {
+        let singles: Vec<_> = s.entries.iter().filter(|e| e.failures.len() == 1).collect();
+        let not_full: Vec<String> = singles
+            .iter()
+            .filter(|e| e.verdict != PlatformVerdict::Full)
+            .map(|e| {
+                format!(
+                    "{} {}",
+                    platform::set_name(robot.legs(), &e.failures),
+                    e.verdict.as_str()
+                )
+            })
+            .collect();
+        crate::outln!(
+            "  {:<7} {} of {} full, tolerant: {}{}",
+            s.family.as_str(),
+            s.n_full_single,
+            singles.len(),
+            if s.tolerant { "yes" } else { "no" },
+            if not_full.is_empty() {
+                String::new()
+            } else {
+                format!(" ({})", not_full.join(", "))
+            }
+        );
+    }
 }

@@ -2,17 +2,19 @@
 //! several legs, as a table laid out like the paper's Table 1 or as JSON.
 
 use anyhow::Result;
-use parafault::failure::JointFailure;
+use parafault::failure::{validate_set, Failure, FailureMode, JointFailure};
 use parafault::joint::{JointKind, VelocityLimit};
 use parafault::limits::{recover_limited, LimitedComparison, LimitedRecovery};
 use parafault::manipulator::{Configuration, Manipulator};
 use parafault::model::AnyManipulator;
+use parafault::platform::{analyse, PlatformOptions};
 use parafault::recovery::{LegRecovery, RecoveryOptions};
 use parafault::screw::Twist;
 use parafault::spherical::{joint_parameter_singularities, leg_sigma_min};
 use serde_json::{json, Value};
 
 use crate::cli::RecoverArgs;
+use crate::commands::platform;
 use crate::input::{self, bad};
 use crate::output::{num, num_row, row, rows_json, twist_labels, twist_units, vec_json};
 
@@ -25,27 +27,39 @@ pub fn run(a: &RecoverArgs) -> Result<()> {
     }
 }
 
-/// The failures of the `--fail` flags grouped by leg, legs in order of first mention.
+/// The failures of the `--fail` flags: every failure with its mode (for the platform
+/// section), and the jam and vel failures grouped by leg, legs in order of first mention
+/// (the per-leg tables of sec. 3).
 pub fn failures(
     legs: &[parafault::leg::Leg],
     flags: &[String],
     leg: Option<usize>,
-) -> Result<Vec<(usize, Vec<JointFailure>)>> {
+) -> Result<(Vec<Failure>, Vec<(usize, Vec<JointFailure>)>)> {
     let default_leg = leg
         .map(|n| input::leg_index("--leg", legs, &n.to_string()))
         .transpose()?;
     let mut out: Vec<(usize, Vec<JointFailure>)> = Vec::new();
+    let mut all: Vec<Failure> = Vec::new();
     for f in flags {
         let (l, joint, v) = input::joint_ref("--fail", legs, f, default_leg)?;
-        let unit = if legs[l].joints[joint].kind == JointKind::Revolute {
-            "rad/s"
-        } else {
-            "m/s"
-        };
-        let velocity = if v.eq_ignore_ascii_case("jam") {
-            0.0
-        } else {
-            input::number("--fail", v, &format!("actual velocity in {unit}, or jam"))?
+        if all.iter().any(|g| g.leg == l && g.joint == joint) {
+            return Err(bad(format!(
+                "--fail: joint {} of leg {} is given twice",
+                joint + 1,
+                l + 1
+            )));
+        }
+        let fl = platform::failure("--fail", legs, f, v, l, joint)?;
+        all.push(fl);
+        let velocity = match fl.mode {
+            FailureMode::Jammed => 0.0,
+            FailureMode::Velocity(x) => x,
+            FailureMode::Scaled(_) => {
+                return Err(bad(format!(
+                    "--fail: '{f}': scale:K needs a commanded velocity: only `simulate` takes it (here: jam, vel:V or V, free, broken)"
+                )))
+            }
+            FailureMode::Free | FailureMode::Broken => continue,
         };
         let i = match out.iter().position(|(x, _)| *x == l) {
             Some(i) => i,
@@ -54,17 +68,10 @@ pub fn failures(
                 out.len() - 1
             }
         };
-        let slot = &mut out[i].1;
-        if slot.iter().any(|g| g.joint == joint) {
-            return Err(bad(format!(
-                "--fail: joint {} of leg {} is given twice",
-                joint + 1,
-                l + 1
-            )));
-        }
-        slot.push(JointFailure { joint, velocity });
+        out[i].1.push(JointFailure { joint, velocity });
     }
-    Ok(out)
+    validate_set(legs, &all).map_err(|e| bad(format!("--fail: {e}")))?;
+    Ok((all, out))
 }
 
 fn per_joint_list(
@@ -140,7 +147,21 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &RecoverArgs) -> Result<()> 
     let fixed = input::fixed_joints(robot.legs(), &a.pose.joints)?;
     let pose = robot.pose(&coords);
     let config = input::configuration(robot, &pose, &fixed)?;
-    let fails = failures(robot.legs(), &a.fails, a.leg)?;
+    let (all_fails, fails) = failures(robot.legs(), &a.fails, a.leg)?;
+    let popts = PlatformOptions {
+        task_weights: platform::task_weights::<M>(&a.weights_task)?,
+        tolerances: robot.tolerances,
+    };
+    let healthy = analyse(robot, &config, &v, &[], &popts)
+        .map_err(|e| platform::platform_error("--fail", e))?;
+    if !healthy.control.controlled {
+        eprintln!(
+            "warning: the platform is uncontrolled at this pose before any failure (constraint rank {} of {M}: an actuation singularity)",
+            healthy.control.rank
+        );
+    }
+    let plat = analyse(robot, &config, &v, &all_fails, &popts)
+        .map_err(|e| platform::platform_error("--fail", e))?;
     let legs: Vec<usize> = fails.iter().map(|(l, _)| *l).collect();
     let sizes: Vec<usize> = legs.iter().map(|&l| robot.legs()[l].len()).collect();
     let weights = per_joint_list("--weights", &a.weights, &legs, &sizes)?;
@@ -205,11 +226,23 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &RecoverArgs) -> Result<()> 
                 Ok(o)
             })
             .collect::<Result<_>>()?;
-        let out = if objs.len() == 1 {
+        let mut out = if objs.len() == 1 {
             objs.into_iter().next().unwrap_or(Value::Null)
+        } else if objs.is_empty() {
+            json!({ "legs": objs })
         } else {
             json!({ "verdict": result.verdict.as_str(), "legs": objs })
         };
+        if let Value::Object(map) = &mut out {
+            let mut p = platform::platform_json(&plat);
+            if let Value::Object(pm) = &mut p {
+                pm.insert(
+                    "controlled_before_failure".into(),
+                    json!(healthy.control.controlled),
+                );
+            }
+            map.insert("platform".into(), p);
+        }
         crate::outln!("{out}");
     } else {
         crate::outln!(
@@ -235,6 +268,7 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &RecoverArgs) -> Result<()> 
                 result.verdict.as_str()
             );
         }
+        platform::print_platform(robot, &all_fails, &plat);
     }
     Ok(())
 }
