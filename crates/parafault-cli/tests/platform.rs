@@ -170,15 +170,24 @@ fn failure_vocabulary_errors_name_the_flag() {
         "--twist",
         "1,2,0.873",
     ];
-    let with = |f: &str| {
+    fn with<'a>(base: &[&'a str], f: &'a str) -> Vec<&'a str> {
         let mut a = base.to_vec();
         a.push("--fail");
         a.push(f);
         a
-    };
-    bad(&with("1.l=loose"), "--fail: 'loose' is not a number or a failure mode");
-    bad(&with("1.beta=free"), "--fail: joint 'beta' of leg 1 is passive already");
-    bad(&with("1.l=scale:2"), "--fail: '1.l=scale:2': scale:K needs a commanded velocity");
+    }
+    bad(
+        &with(&base, "1.l=loose"),
+        "--fail: 'loose' is not a number or a failure mode",
+    );
+    bad(
+        &with(&base, "1.beta=free"),
+        "--fail: joint 'beta' of leg 1 is passive already",
+    );
+    bad(
+        &with(&base, "1.l=scale:2"),
+        "--fail: '1.l=scale:2': scale:K needs a commanded velocity",
+    );
     let mut all = base.to_vec();
     for f in ["1.l=broken", "2.l=broken", "3.alpha=broken"] {
         all.push("--fail");
@@ -238,11 +247,22 @@ fn inspect_modes_gives_platform_verdicts_and_tolerance_per_mode() {
     }
     let d = json(&["inspect", "paper-3rpr", "--pose", "0,0,-30", "--json"]);
     assert_eq!(
-        d["tolerant"].as_object().unwrap().keys().collect::<Vec<_>>(),
+        d["tolerant"]
+            .as_object()
+            .unwrap()
+            .keys()
+            .collect::<Vec<_>>(),
         vec!["jam"]
     );
     bad(
-        &["inspect", "paper-3rpr", "--pose", "0,0,-30", "--modes", "jam,vel"],
+        &[
+            "inspect",
+            "paper-3rpr",
+            "--pose",
+            "0,0,-30",
+            "--modes",
+            "jam,vel",
+        ],
         "--modes: 'vel' is not a failure mode of the survey",
     );
 }
@@ -271,7 +291,14 @@ fn map_modes_columns_agree_with_inspect() {
     let csv = std::fs::read_to_string(out.join("map.csv")).unwrap();
     let mut lines = csv.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    for c in ["n_full_jam", "tolerant_jam", "n_full_free", "tolerant_free", "n_full_broken", "tolerant_broken"] {
+    for c in [
+        "n_full_jam",
+        "tolerant_jam",
+        "n_full_free",
+        "tolerant_free",
+        "n_full_broken",
+        "tolerant_broken",
+    ] {
         assert!(header.contains(&c), "missing column {c}");
     }
     let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
@@ -358,16 +385,29 @@ fn simulate_free_and_broken_events() {
     let s: Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     let w = s["warnings"].as_array().unwrap();
-    assert!(w.iter().any(|x| x.as_str().unwrap().contains("uncontrolled")));
+    assert!(w
+        .iter()
+        .any(|x| x.as_str().unwrap().contains("uncontrolled")));
 }
 
 #[test]
 fn check_warns_about_a_singular_home_pose() {
-    let out = cmd(&["check", "paper-3prpr"]).success().get_output().stdout.clone();
+    let out = cmd(&["check", "paper-3prpr"])
+        .success()
+        .get_output()
+        .stdout
+        .clone();
     let text = String::from_utf8(out).unwrap();
-    assert!(text.contains("warning: the home pose is an actuation singularity"), "{text}");
+    assert!(
+        text.contains("warning: the home pose is an actuation singularity"),
+        "{text}"
+    );
     assert!(!text.contains("\nmodel OK\n"));
-    let out = cmd(&["check", "paper-fig2b"]).success().get_output().stdout.clone();
+    let out = cmd(&["check", "paper-fig2b"])
+        .success()
+        .get_output()
+        .stdout
+        .clone();
     let text = String::from_utf8(out).unwrap();
     assert!(!text.contains("warning"), "{text}");
     assert!(text.trim_end().ends_with("model OK"));
