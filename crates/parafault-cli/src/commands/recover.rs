@@ -27,6 +27,9 @@ pub fn run(a: &RecoverArgs) -> Result<()> {
     }
 }
 
+/// Jam and vel failures grouped by leg (leg from 0, its failed joints).
+pub type LegFailures = Vec<(usize, Vec<JointFailure>)>;
+
 /// The failures of the `--fail` flags: every failure with its mode (for the platform
 /// section), and the jam and vel failures grouped by leg, legs in order of first mention
 /// (the per-leg tables of sec. 3).
@@ -34,7 +37,7 @@ pub fn failures(
     legs: &[parafault::leg::Leg],
     flags: &[String],
     leg: Option<usize>,
-) -> Result<(Vec<Failure>, Vec<(usize, Vec<JointFailure>)>)> {
+) -> Result<(Vec<Failure>, LegFailures)> {
     let default_leg = leg
         .map(|n| input::leg_index("--leg", legs, &n.to_string()))
         .transpose()?;
