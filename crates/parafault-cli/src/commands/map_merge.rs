@@ -6,11 +6,12 @@
 use std::io::{BufRead, Write};
 
 use anyhow::{Context, Result};
-use parafault::map::{Axis, Grid, PoseResult, Shard};
+use parafault::map::{Axis, Grid, Shard};
+use parafault_io::map::{parse_row, Writers, SETS_HEADER};
 use serde_json::Value;
 
 use crate::cli::MapMergeArgs;
-use crate::commands::map::{finish_dir, Row, Writers, SETS_HEADER};
+use crate::commands::map::finish_dir;
 use crate::input::bad;
 use crate::outln;
 
@@ -52,52 +53,6 @@ fn axis(v: &Value) -> Result<Axis> {
             .ok_or_else(|| bad(format!("summary.json: grid axis lacks {k}")))
     };
     Axis::new(f("min")?, f("max")?, f("n")? as usize).map_err(|e| bad(format!("summary.json: {e}")))
-}
-
-fn parse_row(line: &str, file: &str, no: usize) -> Result<Row> {
-    let f: Vec<&str> = line.split(',').collect();
-    let msg = || bad(format!("{file}:{no}: not a map row: '{line}'"));
-    if f.len() != 8 && f.len() != 11 {
-        return Err(msg());
-    }
-    let num = |s: &str| s.parse::<f64>().map_err(|_| msg());
-    let reachable = match f[3] {
-        "true" => true,
-        "false" => false,
-        _ => return Err(msg()),
-    };
-    let r = if reachable {
-        PoseResult {
-            reachable,
-            worst_sigma_min: num(f[4])?,
-            min_relative_manipulability: num(f[5])?,
-            n_full: f[6].parse().map_err(|_| msg())?,
-            all_single_full: f[7] == "true",
-            n_full_limited: if f.len() > 8 && !f[8].is_empty() {
-                Some(f[8].parse().map_err(|_| msg())?)
-            } else {
-                None
-            },
-            min_scale: if f.len() > 9 && !f[9].is_empty() {
-                Some(num(f[9])?)
-            } else {
-                None
-            },
-            all_single_full_limited: if f.len() > 10 && !f[10].is_empty() {
-                Some(f[10] == "true")
-            } else {
-                None
-            },
-        }
-    } else {
-        PoseResult::default()
-    };
-    Ok(Row {
-        x: num(f[0])?,
-        y: num(f[1])?,
-        phi: num(f[2])?,
-        r,
-    })
 }
 
 /// Runs the command.
@@ -158,7 +113,9 @@ pub fn run(a: &MapMergeArgs) -> Result<()> {
             lines.next().transpose().with_context(|| name.clone())?;
             for (no, line) in lines.enumerate() {
                 let line = line.with_context(|| name.clone())?;
-                w.push(p, &parse_row(&line, &name, no + 2)?)?;
+                let row = parse_row(&line)
+                    .ok_or_else(|| bad(format!("{name}:{}: not a map row: '{line}'", no + 2)))?;
+                w.push(p, &row)?;
                 p += 1;
             }
             if p != range.end {

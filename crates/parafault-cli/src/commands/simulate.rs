@@ -2,20 +2,16 @@
 //! over time). Writes `--out DIR` whole or not at all: `timeseries.csv`, `summary.json`,
 //! `path.svg`, `errors.png`, `joints.png`.
 
-use std::io::Write as _;
-use std::path::Path as FsPath;
-
 use anyhow::{Context, Result};
-use parafault::failure::FailureMode;
 use parafault::manipulator::Manipulator;
 use parafault::nalgebra::SVector;
 use parafault::recovery::RecoveryOptions;
 use parafault::sim::path::Spline;
 use parafault::sim::{
-    failure_mode, simulate, Controller, FailureEvent, Path, SimError, SimOptions, Summary,
-    Trajectory,
+    failure_mode, simulate, Controller, FailureEvent, Path, SimError, SimOptions, Trajectory,
 };
-use serde_json::{json, Value};
+
+use parafault_io::simulate::{summary_json, write_timeseries};
 
 use crate::cli::SimulateArgs;
 use crate::input::{self, bad};
@@ -33,15 +29,6 @@ impl parafault::robot::ManipulatorVisitor for Run<'_> {
     type Output = Result<()>;
     fn visit<const M: usize>(self, robot: &Manipulator<M>) -> Result<()> {
         run_m(robot, self.0)
-    }
-}
-
-/// Task coordinate names (CSV headers and plots).
-pub fn coord_names(m: usize) -> &'static [&'static str] {
-    if m == 3 {
-        &["px", "py", "phi"]
-    } else {
-        &["px", "py", "pz", "roll", "pitch", "yaw"]
     }
 }
 
@@ -164,15 +151,6 @@ fn parse_events<const M: usize>(
     Ok(out)
 }
 
-fn mode_text(m: &FailureMode) -> String {
-    match m {
-        FailureMode::Jammed => "jam".into(),
-        FailureMode::Velocity(v) => format!("vel:{v}"),
-        FailureMode::Scaled(k) => format!("scale:{k}"),
-        FailureMode::Free => "free".into(),
-    }
-}
-
 fn sim_error(e: SimError) -> anyhow::Error {
     match e {
         SimError::Path(p) => bad(format!("--path: {p}")),
@@ -239,7 +217,9 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &SimulateArgs) -> Result<()>
         }
     }
     progress.finish();
-    let summary = summary_json(robot, a, duration, &events, &outcomes);
+    let summary = summary_json(
+        robot, &a.path, a.dt, a.gain, a.compare, duration, &events, &outcomes,
+    );
     crate::atomic::write_dir(&a.out, |dir| {
         write_timeseries(&dir.join("timeseries.csv"), robot, &outcomes)?;
         let text = serde_json::to_string_pretty(&summary)?;
@@ -324,134 +304,6 @@ fn print_table<const M: usize>(robot: &Manipulator<M>, outcomes: &[(Controller, 
             }
         }
     }
-}
-
-fn summary_object(s: &Summary) -> Value {
-    let mut v = serde_json::to_value(s).unwrap_or(Value::Null);
-    if let Value::Object(o) = &mut v {
-        o.remove("controller");
-    }
-    v
-}
-
-fn summary_json<const M: usize>(
-    robot: &Manipulator<M>,
-    a: &SimulateArgs,
-    duration: f64,
-    events: &[FailureEvent],
-    outcomes: &[(Controller, Trajectory<M>)],
-) -> Value {
-    let ev: Vec<Value> = events
-        .iter()
-        .map(|e| {
-            json!({
-                "time": e.time,
-                "leg": e.leg + 1,
-                "joint": robot.legs()[e.leg].joints[e.joint].name,
-                "mode": mode_text(&e.mode),
-            })
-        })
-        .collect();
-    let mut top = json!({
-        "model": robot.name(),
-        "path": a.path,
-        "duration": duration,
-        "dt": a.dt,
-        "gain": a.gain,
-        "failures": ev,
-        "units": "m, rad, s; errors in m and rad",
-    });
-    let Value::Object(obj) = &mut top else {
-        return top;
-    };
-    if a.compare {
-        for (c, t) in outcomes {
-            obj.insert(c.as_str().to_string(), summary_object(&t.summary()));
-        }
-    } else if let Some((c, t)) = outcomes.first() {
-        obj.insert("controller".into(), json!(c.as_str()));
-        if let Value::Object(s) = summary_object(&t.summary()) {
-            obj.extend(s);
-        }
-    }
-    top
-}
-
-fn write_timeseries<const M: usize>(
-    file: &FsPath,
-    robot: &Manipulator<M>,
-    outcomes: &[(Controller, Trajectory<M>)],
-) -> Result<()> {
-    let f = std::fs::File::create(file).context("cannot create timeseries.csv")?;
-    let mut w = std::io::BufWriter::new(f);
-    let names = coord_names(M);
-    let mut header: Vec<String> = vec!["controller".into(), "t".into()];
-    header.extend(names.iter().map(|n| format!("desired_{n}")));
-    header.extend(names.iter().map(|n| n.to_string()));
-    header.extend(["position_error".into(), "orientation_error".into()]);
-    header.extend(
-        crate::output::twist_labels(M)
-            .iter()
-            .map(|n| format!("actual_{n}")),
-    );
-    let joints: Vec<String> = robot
-        .legs()
-        .iter()
-        .enumerate()
-        .flat_map(|(i, l)| {
-            l.joints
-                .iter()
-                .map(move |j| format!("{}.{}", i + 1, j.name))
-        })
-        .collect();
-    header.extend(joints.iter().map(|j| format!("q_{j}")));
-    header.extend(joints.iter().map(|j| format!("qdot_{j}")));
-    header.extend(
-        [
-            "verdict",
-            "saturated",
-            "binding_residual",
-            "uncontrolled",
-            "sigma_min",
-            "task_scale",
-            "closure_error",
-        ]
-        .iter()
-        .map(|s| s.to_string()),
-    );
-    writeln!(w, "{}", header.join(","))?;
-    for (c, t) in outcomes {
-        for s in &t.samples {
-            let mut cells: Vec<String> = vec![c.as_str().into(), format!("{}", s.t)];
-            cells.extend(s.desired.iter().map(|x| format!("{x}")));
-            cells.extend(s.actual.iter().map(|x| format!("{x}")));
-            cells.push(format!("{}", s.position_error));
-            cells.push(format!("{}", s.orientation_error));
-            cells.extend(s.twist.iter().map(|x| format!("{x}")));
-            cells.extend(s.q.iter().flat_map(|q| q.iter().map(|x| format!("{x}"))));
-            cells.extend(
-                s.q_dot
-                    .iter()
-                    .flat_map(|q| q.iter().map(|x| format!("{x}"))),
-            );
-            cells.push(s.verdict.map_or("none", |v| v.as_str()).into());
-            cells.push(
-                s.saturated
-                    .iter()
-                    .map(|&(l, j)| format!("{}.{}", l + 1, robot.legs()[l].joints[j].name))
-                    .collect::<Vec<_>>()
-                    .join(";"),
-            );
-            cells.push(format!("{}", s.residual));
-            cells.push(format!("{}", s.uncontrolled));
-            cells.push(format!("{}", s.sigma_min));
-            cells.push(s.task_scale.map_or(String::new(), |x| format!("{x}")));
-            cells.push(format!("{}", s.closure_error));
-            writeln!(w, "{}", cells.join(","))?;
-        }
-    }
-    w.flush().context("cannot write timeseries.csv")?;
-    Ok(())
 }
 
 #[cfg(test)]
