@@ -29,7 +29,6 @@ pub mod grid;
 pub mod kernel;
 
 use nalgebra::SVector;
-use rayon::prelude::*;
 use thiserror::Error;
 
 use crate::leg::{Leg, LegJacobian};
@@ -558,25 +557,5 @@ impl<'a, const M: usize> Sweep<'a, M> {
             *o = self.evaluate(start + k)?;
         }
         Ok(())
-    }
-
-    /// Summaries of poses `start .. start + out.len()` on the current rayon pool, in
-    /// chunks of `chunk` poses.
-    ///
-    /// # Errors
-    ///
-    /// As [`Sweep::evaluate`], for a pose that fails.
-    pub fn par_evaluate_into(
-        &self,
-        start: usize,
-        out: &mut [PoseResult],
-        chunk: usize,
-    ) -> Result<(), MapError>
-    where
-        Self: Sync,
-    {
-        out.par_chunks_mut(chunk.max(1))
-            .enumerate()
-            .try_for_each(|(c, part)| self.evaluate_into(start + c * chunk.max(1), part))
     }
 }
