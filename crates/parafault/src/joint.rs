@@ -88,6 +88,24 @@ impl VelocityLimit {
     }
 }
 
+/// Effort limit `min <= tau <= max` of an actuator (N for a prismatic joint, N m for a
+/// revolute one; for a cable, the tension `t`, see [`Joint::cable`]); `min <= max`, either
+/// may be infinite. Used by the statics ([`crate::statics`]).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct EffortLimit {
+    /// Lower bound (N or N m).
+    pub min: f64,
+    /// Upper bound (N or N m).
+    pub max: f64,
+}
+
+impl EffortLimit {
+    /// Symmetric limit `|tau| <= max`.
+    pub fn symmetric(max: f64) -> Self {
+        EffortLimit { min: -max, max }
+    }
+}
+
 /// A joint of a leg, placed in the frame of the link before it.
 ///
 /// The leg frame chain starts at the base point A_i with the orientation of the base
@@ -120,6 +138,15 @@ pub struct Joint {
     pub max: Option<f64>,
     /// Velocity limit, if any.
     pub velocity_limit: Option<VelocityLimit>,
+    /// Effort limit of an active joint (`effort_limit` in a model file; a cable's
+    /// `tension`), if any: the statics ([`crate::statics`]) keep the effort within it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub effort_limit: Option<EffortLimit>,
+    /// Whether the joint is the actuated length of a cable (it can only pull: its effort
+    /// is reported as the tension `t = -tau >= 0`, `tau` the effort along the joint axis
+    /// pointing from the anchor A_i to the attachment B_i).
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub cable: bool,
 }
 
 impl Joint {

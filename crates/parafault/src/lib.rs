@@ -26,6 +26,8 @@
 //! 7. [`solvers`]: generic bounded least squares and minimum-norm QP (own error type).
 //! 8. [`limits`], [`singularity`]: velocity limits (paper iteration, optimum, sweep over
 //!    failure sets) and sec. 3.2-3.3 monitoring and measures.
+//!    [`statics`]: the force dual (leg wrenches, actuator efforts, wrench recovery,
+//!    bounded problems through clarabel).
 //! 9. [`model`]: file schema, builder (U/S expansion) and loading of models, built-ins.
 //! 10. [`sim`], [`map`]: trajectories with failures; workspace sweeps.
 //! 11. [`robot`]: the dimension-erased façade every front end calls.
@@ -68,6 +70,7 @@ pub mod sim;
 pub mod singularity;
 pub mod solvers;
 pub mod spherical;
+pub mod statics;
 
 pub use nalgebra;
 

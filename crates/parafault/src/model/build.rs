@@ -5,9 +5,11 @@
 
 use nalgebra::{Unit, UnitQuaternion, Vector3};
 
-use super::schema::{ActuationFile, JointFile, KindFile, LegFile, LimitFile, ModelFile};
+use super::schema::{
+    ActuationFile, EffortLimitFile, JointFile, KindFile, LegFile, LimitFile, ModelFile,
+};
 use super::{AnyManipulator, Model, ModelError};
-use crate::joint::{Actuation, Joint, JointKind, VelocityLimit};
+use crate::joint::{Actuation, EffortLimit, Joint, JointKind, VelocityLimit};
 use crate::leg::Leg;
 use crate::linalg::Tolerances;
 use crate::manipulator::{Manipulator, ManipulatorError};
@@ -342,6 +344,8 @@ impl Builder<'_> {
                 min,
                 max,
                 velocity_limit,
+                effort_limit: None,
+                cable: false,
             })
             .collect())
     }
@@ -409,8 +413,52 @@ impl Builder<'_> {
             min,
             max,
             velocity_limit,
+            effort_limit: self.effort_limit(jkey, &jf.effort_limit, jf.actuation)?,
+            cable: false,
         })
     }
+
+    /// `effort_limit`: one number `|tau| <= e` or `[min, max]` with `min <= max` (N or
+    /// N m), only on active joints.
+    fn effort_limit(
+        &self,
+        jkey: &dyn Fn(&str) -> String,
+        limit: &Option<EffortLimitFile>,
+        actuation: ActuationFile,
+    ) -> Result<Option<EffortLimit>, ModelError> {
+        let key = jkey("effort_limit");
+        let Some(limit) = limit else {
+            return Ok(None);
+        };
+        if !matches!(actuation, ActuationFile::Active) {
+            return Err(self.err(
+                key,
+                "only active joints take an effort limit (add `actuation = \"active\"` or remove it)",
+            ));
+        }
+        let lim = match limit {
+            EffortLimitFile::Symmetric(v) => {
+                let v = self.finite(&key, *v)?;
+                if v < 0.0 {
+                    return Err(self.err(key, "a symmetric effort limit must be >= 0"));
+                }
+                EffortLimit::symmetric(v)
+            }
+            EffortLimitFile::Range(r) => {
+                if r.len() != 2 {
+                    return Err(self.err(key, "give one number (symmetric) or [min, max]"));
+                }
+                let lo = self.finite(&key, r[0])?;
+                let hi = self.finite(&key, r[1])?;
+                if lo > hi {
+                    return Err(self.err(key, format!("min {lo} is above max {hi}")));
+                }
+                EffortLimit { min: lo, max: hi }
+            }
+        };
+        Ok(Some(lim))
+    }
+
     /// The keys every joint entry shares, checked: `origin` (default 0), the position
     /// range `min <= max` and `velocity_limit`.
     fn placement(

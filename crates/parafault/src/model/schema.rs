@@ -77,6 +77,16 @@ pub(super) enum LimitFile {
 }
 
 #[derive(Debug, Deserialize)]
+#[serde(
+    untagged,
+    expecting = "`effort_limit` must be one number (|tau| <= e) or [min, max] with min <= max (N or N m)"
+)]
+pub(super) enum EffortLimitFile {
+    Symmetric(f64),
+    Range(Vec<f64>),
+}
+
+#[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(super) struct JointFile {
     #[serde(default)]
@@ -101,4 +111,6 @@ pub(super) struct JointFile {
     pub(super) max: Option<f64>,
     #[serde(default)]
     pub(super) velocity_limit: Option<LimitFile>,
+    #[serde(default)]
+    pub(super) effort_limit: Option<EffortLimitFile>,
 }
