@@ -1,0 +1,388 @@
+//! Statics identities (issue 14): virtual work, `-J^-T W` without redundancy, the
+//! dimension of the internal-force space, Fig. 2(c) against Fig. 1 with a freed
+//! actuator, the duals of eq. 5 and 9, effort limits through the conic solver.
+
+use parafault::manipulator::{Configuration, Manipulator};
+use parafault::nalgebra::{DMatrix, DVector, SVector};
+use parafault::prelude::*;
+use parafault::statics::{
+    statics, StaticFailure, StaticMode, Statics, StaticsOptions, WrenchVerdict,
+};
+
+const FIG2C: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/paper-fig2c.toml");
+
+/// A small deterministic generator (xorshift), values in [-1, 1].
+struct Rng(u64);
+impl Rng {
+    fn next(&mut self) -> f64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    }
+    fn vec<const M: usize>(&mut self, scale: f64) -> SVector<f64, M> {
+        SVector::<f64, M>::from_fn(|_, _| scale * self.next())
+    }
+}
+
+fn home<const M: usize>(robot: &Robot) -> Configuration {
+    robot.home_configuration().unwrap().unwrap()
+}
+
+fn run<const M: usize>(
+    m: &Manipulator<M>,
+    c: &Configuration,
+    w: &SVector<f64, M>,
+    f: &[StaticFailure],
+) -> Statics {
+    statics(m, c, w, f, &StaticsOptions::default()).unwrap()
+}
+
+fn fail(leg: usize, joint: usize, mode: StaticMode) -> StaticFailure {
+    StaticFailure { leg, joint, mode }
+}
+
+/// W* . V == sum_i tau_i . q_dot_i for random admissible motions (every leg closes:
+/// J_i q_dot_i = V, with a random self-motion where the leg has one).
+fn check_virtual_work<const M: usize>(
+    m: &Manipulator<M>,
+    c: &Configuration,
+    s: &Statics,
+    rng: &mut Rng,
+) {
+    let tol = Tolerances::default();
+    for _ in 0..5 {
+        let v = DVector::from_column_slice(rng.vec::<M>(1.0).as_slice());
+        let mut power = 0.0;
+        for (i, tau) in s.joint_efforts.iter().enumerate() {
+            let j = parafault::recovery::to_dmatrix(&m.leg_jacobian(c, i).unwrap());
+            let g = parafault::linalg::pinv(&j, &tol).unwrap().inverse;
+            let z = DMatrix::<f64>::identity(j.ncols(), j.ncols()) - &g * &j;
+            let r = DVector::from_fn(j.ncols(), |_, _| rng.next());
+            let q_dot = &g * &v + z * r;
+            assert!((&j * &q_dot - &v).amax() < 1e-9, "not admissible");
+            power += tau.dot(&q_dot);
+        }
+        let wv = s.wrench.dot(&v);
+        assert!(
+            (wv - power).abs() < 1e-9 * (1.0 + wv.abs()),
+            "virtual work: W.V = {wv}, tau.q_dot = {power}"
+        );
+    }
+}
+
+#[test]
+fn virtual_work_holds_for_every_admissible_motion() {
+    let mut rng = Rng(0x9e3779b97f4a7c15);
+    for name in ["paper-3rpr", "paper-3prpr", FIG2C, "3rrr"] {
+        let robot = Robot::load(name).unwrap();
+        let m = robot.as_planar().unwrap();
+        let c = home::<3>(&robot);
+        let fails: Vec<Vec<StaticFailure>> = vec![
+            vec![],
+            vec![fail(0, 1, StaticMode::Free)],
+            vec![fail(1, 1, StaticMode::Effort(3.0))],
+            vec![fail(2, 0, StaticMode::Broken)],
+        ];
+        for f in &fails {
+            if f.iter().any(|x| {
+                !m.legs()[x.leg].joints[x.joint].actuation.is_active()
+                    && !matches!(x.mode, StaticMode::Broken)
+            }) {
+                continue;
+            }
+            for _ in 0..4 {
+                let w = rng.vec::<3>(10.0);
+                let s = run(m, &c, &w, f);
+                check_virtual_work(m, &c, &s, &mut rng);
+            }
+        }
+    }
+    for name in ["stewart-6ups", "redundant-6pups"] {
+        let robot = Robot::load(name).unwrap();
+        let m = robot.as_spatial().unwrap();
+        let c = home::<6>(&robot);
+        for _ in 0..4 {
+            let w = rng.vec::<6>(10.0);
+            let s = run(m, &c, &w, &[]);
+            check_virtual_work(m, &c, &s, &mut rng);
+            let l = m.legs()[0].joint_index("l").unwrap();
+            let s = run(m, &c, &w, &[fail(0, l, StaticMode::Free)]);
+            check_virtual_work(m, &c, &s, &mut rng);
+        }
+    }
+}
+
+#[test]
+fn passive_and_free_joints_carry_no_effort() {
+    let robot = Robot::load(FIG2C).unwrap();
+    let m = robot.as_planar().unwrap();
+    let c = home::<3>(&robot);
+    let s = run(
+        m,
+        &c,
+        &SVector::<f64, 3>::new(3.0, -2.0, 0.5),
+        &[fail(1, 0, StaticMode::Free)],
+    );
+    for (i, tau) in s.joint_efforts.iter().enumerate() {
+        for (k, j) in m.legs()[i].joints.iter().enumerate() {
+            if !j.actuation.is_active() || (i, k) == (1, 0) {
+                assert!(tau[k].abs() < 1e-9, "leg {i} joint {k}: {}", tau[k]);
+            }
+        }
+    }
+    // Actuator efforts are the joint efforts of the active joints.
+    for (a, e) in s.actuators.iter().zip(s.efforts.iter()) {
+        assert!((s.joint_efforts[a.leg][a.joint] - e).abs() < 1e-12);
+    }
+}
+
+#[test]
+fn non_redundant_efforts_are_minus_j_inverse_transpose_w() {
+    let mut rng = Rng(12345);
+    let check = |s: &Statics, jac: &DMatrix<f64>, w: &DVector<f64>| {
+        let jt_inv = jac.transpose().try_inverse().unwrap();
+        let expected = -(jt_inv * w);
+        assert!(
+            (&s.efforts - &expected).amax() < 1e-9 * (1.0 + expected.amax()),
+            "{} vs {}",
+            s.efforts,
+            expected
+        );
+        assert_eq!(s.verdict, WrenchVerdict::Full);
+        assert_eq!(s.internal_forces.ncols(), 0);
+        // The wrench map is -J^T and maps the efforts back onto W.
+        let h = s.wrench_map.as_ref().unwrap();
+        assert!((h * &s.efforts - w).amax() < 1e-9 * (1.0 + w.amax()));
+    };
+    for name in ["paper-3rpr", "3rrr"] {
+        let robot = Robot::load(name).unwrap();
+        let m = robot.as_planar().unwrap();
+        for pose in [[0.0, 0.0, -0.5236], [0.2, -0.1, -0.3], [-0.15, 0.25, 0.2]] {
+            let Ok(c) = robot.inverse_kinematics(&pose, &[]) else {
+                continue;
+            };
+            let jac = m.control(&c).unwrap().jacobian.unwrap();
+            let w = rng.vec::<3>(10.0);
+            let s = run(m, &c, &w, &[]);
+            check(&s, &jac, &DVector::from_column_slice(w.as_slice()));
+        }
+    }
+    let robot = Robot::load("stewart-6ups").unwrap();
+    let m = robot.as_spatial().unwrap();
+    let c = home::<6>(&robot);
+    let jac = m.control(&c).unwrap().jacobian.unwrap();
+    let w = rng.vec::<6>(10.0);
+    let s = run(m, &c, &w, &[]);
+    check(&s, &jac, &DVector::from_column_slice(w.as_slice()));
+}
+
+#[test]
+fn internal_force_space_has_dimension_rows_minus_m() {
+    for (name, rows) in [
+        ("paper-3rpr", 3),
+        ("paper-3prpr", 3),
+        (FIG2C, 6),
+        ("3rrr", 3),
+        ("stewart-6ups", 6),
+    ] {
+        let robot = Robot::load(name).unwrap();
+        // A regular pose (phi = 0 is an actuation singularity of the 3-PRPR at home).
+        let (s, m) = match (robot.as_planar(), robot.as_spatial()) {
+            (Some(p), _) => {
+                let c = robot
+                    .inverse_kinematics(&[0.1, 0.05, (-30.0f64).to_radians()], &[])
+                    .unwrap();
+                (run(p, &c, &SVector::zeros(), &[]), 3)
+            }
+            (_, Some(sp)) => (run(sp, &home::<6>(&robot), &SVector::zeros(), &[]), 6),
+            _ => unreachable!(),
+        };
+        assert_eq!(s.constraint_rows, rows, "{name}");
+        assert_eq!(s.internal_forces.ncols(), rows - m, "{name}");
+        // Internal forces leave the platform wrench zero: the wrench map sends them to 0.
+        if let Some(h) = &s.wrench_map {
+            assert!((h * &s.internal_forces).amax() < 1e-9, "{name}");
+        }
+    }
+}
+
+#[test]
+fn a_freed_actuator_of_fig2c_keeps_every_wrench_but_not_of_fig1() {
+    let mut rng = Rng(777);
+    let fig2c = Robot::load(FIG2C).unwrap();
+    let m2 = fig2c.as_planar().unwrap();
+    let fig1 = Robot::load("paper-3rpr").unwrap();
+    let m1 = fig1.as_planar().unwrap();
+    for pose in [[0.0, 0.0, -0.5236], [0.3, -0.2, -0.4], [-0.2, 0.3, 0.1]] {
+        let c2 = fig2c.inverse_kinematics(&pose, &[]).unwrap();
+        let c1 = fig1.inverse_kinematics(&pose, &[]).unwrap();
+        let n_act = m2.legs().len() * 2;
+        for k in 0..n_act {
+            let (leg, joint) = (k / 2, k % 2);
+            let f = [fail(leg, joint, StaticMode::Free)];
+            for _ in 0..5 {
+                let w = rng.vec::<3>(10.0);
+                let s = run(m2, &c2, &w, &f);
+                assert_eq!(s.verdict, WrenchVerdict::Full, "fig2c {pose:?} free {k}");
+                assert!(s.dwrench.amax() < 1e-9);
+                assert!(s.efforts[k].abs() < 1e-9);
+                assert_eq!(s.constraint_rows, 5);
+                assert_eq!(s.internal_forces.ncols(), 2);
+            }
+        }
+        // Fig. 1: a freed l_i leaves 2 rows; a generic W is lost in part.
+        for leg in 0..3 {
+            let w = rng.vec::<3>(10.0);
+            let s = run(m1, &c1, &w, &[fail(leg, 1, StaticMode::Free)]);
+            assert_eq!(
+                s.verdict,
+                WrenchVerdict::Partial,
+                "fig1 {pose:?} free leg {leg}"
+            );
+            assert!(s.recoverable.iter().any(|r| !r));
+            assert_eq!(s.constraint_rows, 2);
+        }
+    }
+}
+
+#[test]
+fn duals_of_eq5_and_eq9_recover_the_same_wrench() {
+    let mut rng = Rng(4242);
+    for name in ["paper-3rpr", FIG2C] {
+        let robot = Robot::load(name).unwrap();
+        let m = robot.as_planar().unwrap();
+        let c = home::<3>(&robot);
+        for f in [
+            vec![fail(0, 1, StaticMode::Free)],
+            vec![fail(2, 1, StaticMode::Effort(-4.0))],
+            vec![fail(1, 0, StaticMode::Broken)],
+        ] {
+            let w = rng.vec::<3>(10.0);
+            let s = run(m, &c, &w, &f);
+            let h = s.wrench_map.clone().unwrap();
+            let lost = s.lost_wrench.clone().unwrap();
+            let corr = s.dtau_corr.clone().unwrap();
+            let wv = DVector::from_column_slice(w.as_slice());
+            // W_f = H tau_h - dW_f; W_r = W_f + H dtau_corr == the wrench held.
+            let w_r = &h * &s.healthy_efforts - &lost + &h * &corr;
+            assert!(
+                (&w_r - &s.wrench).amax() < 1e-9 * (1.0 + wv.amax()),
+                "{name} {f:?}: {w_r} vs {}",
+                s.wrench
+            );
+            // Failed actuators get no correction.
+            for (k, a) in s.actuators.iter().enumerate() {
+                if a.state != parafault::statics::ActuatorState::Healthy {
+                    assert_eq!(corr[k], 0.0);
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn stuck_effort_nothing_balances_is_infeasible_and_a_freed_rail_costs_the_prpr_leg() {
+    let robot = Robot::load("paper-3prpr").unwrap();
+    let m = robot.as_planar().unwrap();
+    let c = home::<3>(&robot);
+    let w = SVector::<f64, 3>::new(1.0, 2.0, 0.3);
+    // Rail d_1 free: leg 1 carries nothing.
+    let s = run(m, &c, &w, &[fail(0, 0, StaticMode::Free)]);
+    assert_eq!(s.constraint_rows, 2);
+    assert!(s.leg_wrenches[0].amax() < 1e-12);
+    assert_eq!(s.verdict, WrenchVerdict::Partial);
+    // ... and its l_1 stuck at 5 N pushes a self-motion nothing holds.
+    let s = run(
+        m,
+        &c,
+        &w,
+        &[
+            fail(0, 0, StaticMode::Free),
+            fail(0, 2, StaticMode::Effort(5.0)),
+        ],
+    );
+    assert_eq!(s.verdict, WrenchVerdict::Infeasible);
+    assert!(!s.feasible);
+    assert!(s.efforts.iter().all(|x| x.is_finite()));
+}
+
+#[test]
+fn effort_limits_bound_the_efforts_and_give_the_largest_scale() {
+    let robot = Robot::load(FIG2C).unwrap();
+    let m = robot.as_planar().unwrap();
+    let c = home::<3>(&robot);
+    let w = SVector::<f64, 3>::new(40.0, -25.0, 6.0);
+    let free = run(m, &c, &w, &[]);
+    let peak = free.efforts.amax();
+    // Limits at half the unbounded peak: W may still be held (redundancy), never beyond.
+    let lim = 0.5 * peak;
+    let mut opts = StaticsOptions::default();
+    for i in 0..3 {
+        for j in 0..2 {
+            opts.limits
+                .push((i, j, parafault::joint::EffortLimit::symmetric(lim)));
+        }
+    }
+    let s = statics(m, &c, &w, &[], &opts).unwrap();
+    let tol = 1e-6 * lim;
+    assert!(
+        s.efforts.iter().all(|e| e.abs() <= lim + tol),
+        "{}",
+        s.efforts
+    );
+    let scale = s.scale.unwrap();
+    assert_eq!(s.feasible, scale >= 1.0 - 1e-6);
+    assert!(!s.at_limits.is_empty());
+    // Held at the scale, within the limits: the wrench held is s W when not feasible.
+    if !s.feasible {
+        let sw = w * scale;
+        assert!((&s.wrench - DVector::from_column_slice(sw.as_slice())).amax() < 1e-6 * peak);
+    }
+    // Tiny limits: scale well below 1, not feasible; generous ones: feasible, scale > 1.
+    let mut tight = opts.clone();
+    for l in &mut tight.limits {
+        l.2 = parafault::joint::EffortLimit::symmetric(0.01 * peak);
+    }
+    let s = statics(m, &c, &w, &[], &tight).unwrap();
+    assert!(!s.feasible);
+    assert!(s.scale.unwrap() < 0.1);
+    let mut loose = opts.clone();
+    for l in &mut loose.limits {
+        l.2 = parafault::joint::EffortLimit::symmetric(10.0 * peak);
+    }
+    let s = statics(m, &c, &w, &[], &loose).unwrap();
+    assert!(s.feasible);
+    assert!(s.scale.unwrap() > 1.0);
+    assert!(
+        (&s.efforts - &free.efforts).amax() < 1e-5 * peak,
+        "QP optimum = unbounded minimum norm"
+    );
+}
+
+#[test]
+fn bad_inputs_are_errors() {
+    let robot = Robot::load("paper-3rpr").unwrap();
+    let m = robot.as_planar().unwrap();
+    let c = home::<3>(&robot);
+    let w = SVector::<f64, 3>::new(1.0, 0.0, 0.0);
+    let o = StaticsOptions::default();
+    assert!(statics(m, &c, &w, &[fail(0, 0, StaticMode::Free)], &o).is_err());
+    assert!(statics(m, &c, &w, &[fail(5, 0, StaticMode::Jam)], &o).is_err());
+    assert!(statics(m, &c, &w, &[fail(0, 9, StaticMode::Jam)], &o).is_err());
+    assert!(statics(
+        m,
+        &c,
+        &w,
+        &[fail(0, 1, StaticMode::Jam), fail(0, 1, StaticMode::Free)],
+        &o
+    )
+    .is_err());
+    let bad_w = StaticsOptions {
+        weights: Some(vec![1.0, -1.0, 1.0]),
+        ..o.clone()
+    };
+    assert!(statics(m, &c, &w, &[], &bad_w).is_err());
+    let nan = SVector::<f64, 3>::new(f64::NAN, 0.0, 0.0);
+    assert!(statics(m, &c, &nan, &[], &o).is_err());
+}
