@@ -21,6 +21,9 @@ pub enum Command {
     Check(CheckArgs),
     /// Sec. 3 of the paper at one pose: lost twist, verdict, correctional joint velocities.
     Recover(RecoverArgs),
+    /// Statics at one pose (the force dual, ref. [13]): actuator efforts for a platform
+    /// wrench, static failures, the wrench held, effort limits.
+    Statics(StaticsArgs),
     /// Sec. 3.2-3.3 at one pose: leg singularities, control of the platform, and the
     /// fault-tolerance measures of every failure set of up to K joints.
     Inspect(InspectArgs),
@@ -103,6 +106,43 @@ pub struct RecoverArgs {
         value_name = "[LEG.]JOINT=MAX"
     )]
     pub limit: Vec<String>,
+}
+
+/// `parafault statics`.
+#[derive(Debug, Args)]
+pub struct StaticsArgs {
+    /// Model and pose.
+    #[command(flatten)]
+    pub pose: PoseArgs,
+    /// Required platform wrench W that the legs exert on the platform, at P in the base
+    /// frame: planar FX,FY,MZ (N, N, N m); spatial FX,FY,FZ,NX,NY,NZ. A payload L is held
+    /// by W = -L.
+    #[arg(long, allow_hyphen_values = true, value_name = "FX,FY,MZ")]
+    pub wrench: String,
+    /// A failed joint: LEG.JOINT=MODE (LEG and JOINT numbers from 1 or names), MODE one
+    /// of `free` (effort 0), `effort:T` (stuck at T N or N m; a cable's tension), `jam`
+    /// (locked, carries any load), `broken` (the leg is lost). Repeatable.
+    #[arg(
+        long = "fail",
+        allow_hyphen_values = true,
+        value_name = "LEG.JOINT=MODE"
+    )]
+    pub fails: Vec<String>,
+    /// An effort limit, LEG.JOINT=MAX (|tau| <= MAX) or LEG.JOINT=MIN:MAX (N or N m; a
+    /// cable's tension bounds); overrides the model's `effort_limit`. Repeatable.
+    #[arg(
+        long = "effort-limit",
+        allow_hyphen_values = true,
+        value_name = "LEG.JOINT=MIN:MAX"
+    )]
+    pub effort_limit: Vec<String>,
+    /// Actuator weights W1,W2,... one per actuator in model order (> 0): the efforts
+    /// minimise sum tau_k^2 / W_k (a larger weight lets an actuator carry more).
+    #[arg(long, allow_hyphen_values = true, value_name = "W1,W2,...")]
+    pub weights: Option<String>,
+    /// One JSON object on stdout instead of the table.
+    #[arg(long)]
+    pub json: bool,
 }
 
 /// `parafault inspect`.

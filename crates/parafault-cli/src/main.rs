@@ -54,6 +54,7 @@ fn main() -> ExitCode {
         Command::Models => commands::models::run(),
         Command::Check(a) => commands::check::run(&a),
         Command::Recover(a) => commands::recover::run(&a),
+        Command::Statics(a) => commands::statics::run(&a),
         Command::Inspect(a) => commands::inspect::run(&a),
         Command::Simulate(a) => commands::simulate::run(&a),
         Command::Map(a) => commands::map::run(&a),

@@ -17,6 +17,7 @@ use serde::Serialize;
 use thiserror::Error;
 
 use crate::failure::JointFailure;
+use crate::joint::EffortLimit;
 use crate::joint::VelocityLimit;
 use crate::leg::{KinematicsError, Leg};
 use crate::limits::{
@@ -29,6 +30,7 @@ use crate::recovery::{LegRecovery, RecoveryError, RecoveryOptions, Verdict};
 use crate::screw::coords_from_pose;
 use crate::singularity::{FailureMeasure, PoseInspection, SingularityError};
 use crate::spherical::{joint_parameter_singularities, leg_sigma_min};
+use crate::statics::{ActuatorState, StaticFailure, StaticsError, StaticsOptions, WrenchVerdict};
 
 /// Errors of the façade. Each wraps the core error it comes from, so that a front end
 /// can tell the user which input to fix.
@@ -76,6 +78,9 @@ pub enum RobotError {
     /// Linear algebra failed on non-finite values.
     #[error(transparent)]
     Linalg(#[from] LinalgError),
+    /// The statics failed (bad failure set, limits, weights; a solver without answer).
+    #[error(transparent)]
+    Statics(#[from] StaticsError),
 }
 
 /// Code generic over the task dimension, run on a [`Robot`]'s manipulator by
@@ -416,8 +421,107 @@ fn fixed<const M: usize>(what: &'static str, x: &[f64]) -> Result<SVector<f64, M
     Ok(SVector::<f64, M>::from_column_slice(x))
 }
 
+/// One actuator of a [`StaticsReport`].
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ActuatorReport {
+    /// Leg, numbered from 1.
+    pub leg: usize,
+    /// Joint name.
+    pub joint: String,
+    /// Whether it is a cable (effort = tension).
+    pub cable: bool,
+    /// After the failures.
+    pub state: ActuatorState,
+    /// Effort (tension) bounds in force, if any (N, N m).
+    pub limit: Option<EffortLimit>,
+}
+
+/// The statics at one pose ([`crate::statics::Statics`]), dimension-erased: wrenches
+/// `[f; n]` at P in the base frame (N, N m), efforts in actuator order (legs in order,
+/// joints in order; N, N m; cables: tensions).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct StaticsReport {
+    /// `full` / `partial` / `infeasible`, without bounds.
+    pub verdict: WrenchVerdict,
+    /// `W` held within every effort or tension bound.
+    pub feasible: bool,
+    /// One per actuator (see [`crate::statics::Statics::efforts`]).
+    pub efforts: Vec<f64>,
+    /// The wrench held.
+    pub wrench: Vec<f64>,
+    /// `W` minus the wrench held.
+    pub dwrench: Vec<f64>,
+    /// Per wrench component: held.
+    pub recoverable: Vec<bool>,
+    /// Largest scale of `W` held within the bounds, or null.
+    pub scale: Option<f64>,
+    /// `m x n_a` rows: column k = wrench per unit effort of actuator k (`-J^T` of eq. 1),
+    /// null where eq. 1's `J` does not exist.
+    pub wrench_map: Option<Vec<Vec<f64>>>,
+    /// The actuators, same order as `efforts`.
+    pub actuators: Vec<ActuatorReport>,
+    /// Actuators at a bound in `efforts`, numbered from 1.
+    pub at_limits: Vec<usize>,
+    /// Intact minimum-norm efforts (no failure, no bounds).
+    pub healthy_efforts: Vec<f64>,
+    /// Dual of eq. 5: the wrench the failed actuators no longer supply (or null).
+    pub lost_wrench: Option<Vec<f64>>,
+    /// Dual of eq. 9: correctional efforts (or null).
+    pub dtau_corr: Option<Vec<f64>>,
+    /// Constraint rows `sum c_i` after the failures.
+    pub constraint_rows: usize,
+    /// Internal-force basis after the failures: one list of efforts per basis vector.
+    pub internal_forces: Vec<Vec<f64>>,
+    /// Wrench of each leg on the platform.
+    pub leg_wrenches: Vec<Vec<f64>>,
+}
+
 /// The generic bodies of the façade's methods, instantiated for `M` = 3 and 6.
 impl Robot {
+    fn statics_m<const M: usize>(
+        m: &Manipulator<M>,
+        config: &Configuration,
+        wrench: &[f64],
+        failures: &[StaticFailure],
+        options: &StaticsOptions,
+    ) -> Result<StaticsReport, RobotError> {
+        let w = fixed::<M>("wrench", wrench)?;
+        let s = crate::statics::statics(m, config, &w, failures, options)?;
+        let v = |x: &DVector<f64>| x.as_slice().to_vec();
+        Ok(StaticsReport {
+            verdict: s.verdict,
+            feasible: s.feasible,
+            efforts: v(&s.efforts),
+            wrench: v(&s.wrench),
+            dwrench: v(&s.dwrench),
+            recoverable: s.recoverable.clone(),
+            scale: s.scale,
+            wrench_map: s.wrench_map.as_ref().map(rows),
+            actuators: s
+                .actuators
+                .iter()
+                .map(|a| ActuatorReport {
+                    leg: a.leg + 1,
+                    joint: m.legs()[a.leg].joints[a.joint].name.clone(),
+                    cable: a.cable,
+                    state: a.state,
+                    limit: a.limit,
+                })
+                .collect(),
+            at_limits: s.at_limits.iter().map(|k| k + 1).collect(),
+            healthy_efforts: v(&s.healthy_efforts),
+            lost_wrench: s.lost_wrench.as_ref().map(v),
+            dtau_corr: s.dtau_corr.as_ref().map(v),
+            constraint_rows: s.constraint_rows,
+            internal_forces: s
+                .internal_forces
+                .column_iter()
+                .map(|c| c.iter().copied().collect())
+                .collect(),
+            leg_wrenches: s.leg_wrenches.iter().map(v).collect(),
+        })
+    }
+
     fn recover_m<const M: usize>(
         m: &Manipulator<M>,
         config: &Configuration,
@@ -661,6 +765,19 @@ impl Robot {
         options: &RecoverOptions,
     ) -> Result<RecoveryReport, RobotError> {
         dispatch!(self, m => Self::recover_m(m, config, twist, failures, options))
+    }
+
+    /// Statics at the configuration ([`crate::statics`]): `wrench` is the required
+    /// platform wrench `W` at P in the base frame (N, N m; a payload `L` is held by
+    /// `W = -L`), `failures` the static failures (leg, joint from 0).
+    pub fn statics(
+        &self,
+        config: &Configuration,
+        wrench: &[f64],
+        failures: &[StaticFailure],
+        options: &StaticsOptions,
+    ) -> Result<StaticsReport, RobotError> {
+        dispatch!(self, m => Self::statics_m(m, config, wrench, failures, options))
     }
 
     /// Sec. 3.2-3.3 at the configuration: every leg's singularity analysis, the measures

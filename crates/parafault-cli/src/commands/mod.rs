@@ -9,3 +9,4 @@ pub mod models;
 pub mod recover;
 pub mod simulate;
 pub mod simulate_plots;
+pub mod statics;

@@ -72,8 +72,10 @@
 //! With effort limits (`effort_limit` in a model, a cable's `tension`, or
 //! [`StaticsOptions::limits`]) feasibility is a QP (minimum norm within bounds) and the
 //! largest holdable scale `s` of `W` an LP (`max s: E x = s W, stuck efforts met, bounds`),
-//! both solved by clarabel ([`SOLVER_TOLERANCE`]). The actuators within
-//! [`LIMIT_SLACK`] of a bound at the largest scale are the ones at their limits.
+//! both solved by clarabel ([`SOLVER_TOLERANCE`]); when `W` is held only in part, the
+//! scale is that of the closest wrench `W*`. The actuators within [`LIMIT_SLACK`] of a
+//! bound in the reported efforts (the bounded optimum when feasible, the largest scale
+//! when not) are the ones at their limits.
 
 mod conic;
 mod failure;
@@ -243,7 +245,8 @@ pub struct Statics {
     /// largest scale when not), free 0, stuck T, jammed the load they carry, broken 0.
     pub efforts: DVector<f64>,
     /// The wrench held (N, N m; at P, base frame): `W*` without bounds; with bounds `W`
-    /// when feasible, else `s W` at the largest scale `s` (or `W*` when no scale is held).
+    /// when feasible, else `s W` (`s W*`) at the largest scale `s` (or `W*` when no
+    /// scale is held).
     pub wrench: DVector<f64>,
     /// `W` minus the wrench held.
     pub dwrench: DVector<f64>,
@@ -255,10 +258,11 @@ pub struct Statics {
     pub verdict: WrenchVerdict,
     /// `W` held within every effort or tension bound (without bounds: `verdict == Full`).
     pub feasible: bool,
-    /// Largest `s >= 0` with `s W` held within the bounds; `None` without bounds, when no
-    /// bound limits it or when no `s >= 0` is held.
+    /// Largest `s >= 0` with `s W` (`s W*` for a partial verdict) held within the
+    /// bounds; `None` without bounds, when no bound limits it or when no `s >= 0` is held.
     pub scale: Option<f64>,
-    /// Actuators (indices into `actuators`) at a bound at the largest scale.
+    /// Actuators (indices into `actuators`) at a bound in `efforts` (the bounded optimum
+    /// when feasible, the largest scale when not).
     pub at_limits: Vec<usize>,
     /// The intact design's wrench map `-J^T` (m x n_a, column k = wrench per unit effort of
     /// actuator k; per unit tension for a cable), where eq. 1's `J` exists.
@@ -683,11 +687,17 @@ pub fn statics<const M: usize>(
                 Outcome::Failed(s) => return Err(StaticsError::Solver(s)),
             }
         }
-        // LP: max s, E x - s W = 0, stuck rows, bounds, s >= 0.
+        // LP: max s, E x - s W = 0, stuck rows, bounds, s >= 0 (W: the wrench held
+        // without bounds, W* when only part of W is).
+        let target = if verdict == WrenchVerdict::Full {
+            w.clone()
+        } else {
+            h.held.clone()
+        };
         let mut a_eq_s = DMatrix::zeros(ne, c + 1);
         a_eq_s.view_mut((0, 0), (ne, c)).copy_from(&a_eq);
         for r in 0..M {
-            a_eq_s[(r, c)] = -w[r];
+            a_eq_s[(r, c)] = -target[r];
         }
         let mut b_eq_s = DVector::zeros(ne);
         b_eq_s.rows_mut(M, g_fix.nrows()).copy_from(&t_fix);
@@ -710,19 +720,10 @@ pub fn statics<const M: usize>(
             Outcome::Solved(sol) => {
                 let s = sol[c].max(0.0);
                 let xs = sol.rows(0, c).into_owned();
-                let tau = &g_h * &xs;
-                for &(r, lo, hi) in &bounds {
-                    let t = tau[r];
-                    let near =
-                        |b: f64| b.is_finite() && (t - b).abs() <= LIMIT_SLACK * b.abs().max(1.0);
-                    if near(lo) || near(hi) {
-                        at_limits.push(healthy[r]);
-                    }
-                }
                 scale = Some(s);
                 if !feasible {
                     x = xs;
-                    held = &w * s;
+                    held = &target * s;
                 }
             }
             Outcome::Infeasible | Outcome::Unbounded => {}
@@ -732,6 +733,14 @@ pub fn statics<const M: usize>(
             dwrench = DVector::zeros(M);
         } else if scale.is_some() {
             dwrench = &w - &held;
+        }
+        let tau = &g_h * &x;
+        for &(r, lo, hi) in &bounds {
+            let t = tau[r];
+            let near = |b: f64| b.is_finite() && (t - b).abs() <= LIMIT_SLACK * b.abs().max(1.0);
+            if near(lo) || near(hi) {
+                at_limits.push(healthy[r]);
+            }
         }
     }
     let efforts = efforts_of(&x);
