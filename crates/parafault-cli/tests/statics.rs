@@ -1,0 +1,251 @@
+//! `parafault statics` (issue 14): the JSON contract, identities on its numbers
+//! (the wrench map maps the efforts onto the wrench held, bounds respected), the table,
+//! and bad input with exit code 2.
+
+use assert_cmd::Command;
+use serde_json::Value;
+
+const FIG2C: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../parafault/tests/data/paper-fig2c.toml"
+);
+
+fn run(args: &[&str]) -> Value {
+    let out = Command::cargo_bin("parafault")
+        .unwrap()
+        .args(args)
+        .assert()
+        .success()
+        .get_output()
+        .stdout
+        .clone();
+    serde_json::from_slice(&out).unwrap()
+}
+
+fn nums(v: &Value) -> Vec<f64> {
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect()
+}
+
+fn bad(args: &[&str], needle: &str) {
+    let out = Command::cargo_bin("parafault")
+        .unwrap()
+        .args(args)
+        .assert()
+        .code(2)
+        .get_output()
+        .stderr
+        .clone();
+    let text = String::from_utf8(out).unwrap();
+    assert!(text.contains(needle), "{args:?}: {text}");
+    assert_eq!(text.trim_end().lines().count(), 1, "one line: {text}");
+}
+
+#[test]
+fn json_has_the_keys_of_the_issue_and_consistent_numbers() {
+    let d = run(&[
+        "statics", FIG2C, "--pose", "0,0,-30", "--wrench", "10,-5,1", "--fail", "1.l=free",
+        "--json",
+    ]);
+    for k in [
+        "verdict",
+        "feasible",
+        "efforts",
+        "wrench",
+        "dwrench",
+        "recoverable",
+        "scale",
+        "wrench_map",
+    ] {
+        assert!(d.get(k).is_some(), "missing {k}");
+    }
+    assert_eq!(d["verdict"], "full");
+    assert_eq!(d["feasible"], true);
+    assert!(d["scale"].is_null());
+    let e = nums(&d["efforts"]);
+    assert_eq!(e.len(), 6);
+    assert!(e[1].abs() < 1e-9, "the freed actuator carries nothing");
+    let h: Vec<Vec<f64>> = d["wrench_map"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(nums)
+        .collect();
+    assert_eq!(h.len(), 3);
+    let w = nums(&d["wrench"]);
+    for (r, hr) in h.iter().enumerate() {
+        let he: f64 = hr.iter().zip(&e).map(|(a, b)| a * b).sum();
+        assert!((he - w[r]).abs() < 1e-9, "H e = W held, row {r}");
+    }
+    for (x, y) in w.iter().zip([10.0, -5.0, 1.0]) {
+        assert!((x - y).abs() < 1e-9, "held {x}, required {y}");
+    }
+    assert!(nums(&d["dwrench"]).iter().all(|x| x.abs() < 1e-9));
+}
+
+#[test]
+fn effort_limits_give_a_scale_and_bounded_efforts() {
+    let d = run(&[
+        "statics",
+        "paper-3rpr",
+        "--pose",
+        "0,0,-30",
+        "--wrench",
+        "10,-5,1",
+        "--effort-limit",
+        "1.l=2",
+        "--effort-limit",
+        "2.l=-3:3",
+        "--effort-limit",
+        "3.l=3",
+        "--json",
+    ]);
+    assert_eq!(d["verdict"], "full");
+    assert_eq!(d["feasible"], false);
+    let s = d["scale"].as_f64().unwrap();
+    assert!(s > 0.0 && s < 1.0, "{s}");
+    let e = nums(&d["efforts"]);
+    let lims = [2.0, 3.0, 3.0];
+    for (x, l) in e.iter().zip(lims) {
+        assert!(x.abs() <= l * (1.0 + 1e-6), "{x} beyond {l}");
+    }
+    assert!(!d["at_limits"].as_array().unwrap().is_empty());
+    let w = nums(&d["wrench"]);
+    for (x, y) in w.iter().zip([10.0, -5.0, 1.0]) {
+        assert!((x - s * y).abs() < 1e-6 * 10.0);
+    }
+}
+
+#[test]
+fn failures_of_every_mode() {
+    // Fig. 1: a freed actuator loses part of W; a jam keeps all of it.
+    let d = run(&[
+        "statics",
+        "paper-3rpr",
+        "--pose",
+        "0,0,-30",
+        "--wrench",
+        "10,-5,1",
+        "--fail",
+        "2.l=free",
+        "--json",
+    ]);
+    assert_eq!(d["verdict"], "partial");
+    assert!(d["recoverable"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .any(|b| b == false));
+    let d = run(&[
+        "statics",
+        "paper-3rpr",
+        "--pose",
+        "0,0,-30",
+        "--wrench",
+        "10,-5,1",
+        "--fail",
+        "2.l=jam",
+        "--json",
+    ]);
+    assert_eq!(d["verdict"], "full");
+    let d = run(&[
+        "statics",
+        FIG2C,
+        "--pose",
+        "0,0,-30",
+        "--wrench",
+        "10,-5,1",
+        "--fail",
+        "3.alpha=broken",
+        "--json",
+    ]);
+    assert_eq!(d["verdict"], "full");
+    assert_eq!(d["constraint_rows"], 4);
+    let d = run(&[
+        "statics",
+        "paper-3rpr",
+        "--pose",
+        "0,0,-30",
+        "--wrench",
+        "10,-5,1",
+        "--fail",
+        "1.l=effort:2.5",
+        "--json",
+    ]);
+    assert!((nums(&d["efforts"])[0] - 2.5).abs() < 1e-9);
+}
+
+#[test]
+fn table_is_laid_out_like_recover() {
+    let out = Command::cargo_bin("parafault")
+        .unwrap()
+        .args([
+            "statics", FIG2C, "--pose", "0,0,-30", "--wrench", "10,-5,1", "--fail", "1.l=free",
+        ])
+        .assert()
+        .success()
+        .get_output()
+        .stdout
+        .clone();
+    let t = String::from_utf8(out).unwrap();
+    for needle in [
+        "actuator efforts",
+        "dtau_corr (eq. 9 dual)",
+        "wrench map H = -J^T",
+        "dW_f (eq. 5 dual)",
+        "W held",
+        "internal-force space: dimension 2",
+        "verdict: full",
+    ] {
+        assert!(t.contains(needle), "missing {needle}:\n{t}");
+    }
+}
+
+#[test]
+fn bad_input_exits_2_naming_the_flag() {
+    let base = ["statics", "paper-3rpr", "--pose", "0,0,-30"];
+    let with = |extra: &[&'static str]| {
+        let mut v: Vec<&str> = base.to_vec();
+        v.extend_from_slice(extra);
+        v
+    };
+    bad(&with(&["--wrench", "1,2"]), "--wrench");
+    bad(&with(&["--wrench", "1,2,x"]), "--wrench");
+    bad(
+        &with(&["--wrench", "1,2,3", "--fail", "1.l=vel:2"]),
+        "--fail",
+    );
+    bad(
+        &with(&["--wrench", "1,2,3", "--fail", "1.alpha=free"]),
+        "passive",
+    );
+    bad(
+        &with(&["--wrench", "1,2,3", "--fail", "9.l=free"]),
+        "--fail",
+    );
+    bad(
+        &with(&[
+            "--wrench", "1,2,3", "--fail", "1.l=jam", "--fail", "1.l=free",
+        ]),
+        "twice",
+    );
+    bad(
+        &with(&["--wrench", "1,2,3", "--effort-limit", "1.l=3:1"]),
+        "--effort-limit",
+    );
+    bad(
+        &with(&["--wrench", "1,2,3", "--effort-limit", "1.beta=3"]),
+        "passive",
+    );
+    bad(
+        &with(&["--wrench", "1,2,3", "--weights", "1,2"]),
+        "--weights",
+    );
+    bad(
+        &with(&["--wrench", "1,2,3", "--weights", "1,0,2"]),
+        "--weights",
+    );
+}
