@@ -11,7 +11,7 @@ use parafault::statics::{StaticFailure, StaticMode, StaticsOptions, WrenchVerdic
 
 use crate::cli::StaticsArgs;
 use crate::input::{self, bad};
-use crate::output::{num, num_row, row};
+use crate::output::{num_row, row};
 
 /// Wrench component labels.
 fn wrench_labels(m: usize) -> &'static [&'static str] {
@@ -207,8 +207,8 @@ fn print_table(
             "limit",
             r.actuators.iter().map(|a| match a.limit {
                 None => "-".to_string(),
-                Some(l) if l.min == -l.max => format!("+-{}", num(l.max)),
-                Some(l) => format!("{}:{}", num(l.min), num(l.max)),
+                Some(l) if l.min == -l.max => format!("+-{}", l.max),
+                Some(l) => format!("{}:{}", l.min, l.max),
             })
         )
     );

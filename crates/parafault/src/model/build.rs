@@ -79,12 +79,6 @@ impl Builder<'_> {
         if raw.legs.is_empty() {
             return Err(self.err("legs", "a model needs at least one [[legs]] table"));
         }
-        let legs = raw
-            .legs
-            .iter()
-            .enumerate()
-            .map(|(i, l)| self.leg(i, l, dim))
-            .collect::<Result<Vec<_>, _>>()?;
         let tol = Tolerances::default();
         let home_pose = match &raw.home_pose {
             None => None,
@@ -105,6 +99,12 @@ impl Builder<'_> {
                 })
             }
         };
+        let legs = raw
+            .legs
+            .iter()
+            .enumerate()
+            .map(|(i, l)| self.leg(i, l, dim, home_pose.as_ref()))
+            .collect::<Result<Vec<_>, _>>()?;
         let to_err = |e: ManipulatorError| self.err("legs", e.to_string());
         let manipulator = if dim == 3 {
             AnyManipulator::Planar(
@@ -122,7 +122,13 @@ impl Builder<'_> {
         })
     }
 
-    fn leg(&self, i: usize, l: &LegFile, dim: usize) -> Result<Leg, ModelError> {
+    fn leg(
+        &self,
+        i: usize,
+        l: &LegFile,
+        dim: usize,
+        home: Option<&crate::screw::Pose>,
+    ) -> Result<Leg, ModelError> {
         let key = |k: &str| format!("legs[{}].{k}", i + 1);
         let base = self.vector(&key("base"), &l.base, dim)?;
         let platform_point = match (&l.platform, &l.platform_polar) {
@@ -195,6 +201,34 @@ impl Builder<'_> {
                 "a leg needs at least one joint: add [[legs.joints]] tables after its [[legs]]",
             ));
         }
+        if let Some(k) = l.joints.iter().position(|j| j.kind == KindFile::Cable) {
+            let jkey = |f: &str| format!("legs[{}].joints[{}].{f}", i + 1, k + 1);
+            if l.joints.len() != 1 {
+                return Err(self.err(
+                    jkey("type"),
+                    "a cable is a whole leg: give its leg no other joint entries",
+                ));
+            }
+            if l.end.is_some()
+                || l.platform_angle_deg.is_some()
+                || l.platform_rotation_deg.is_some()
+            {
+                return Err(self.err(
+                    key("end"),
+                    "a cable leg takes no `end`, `platform_angle_deg` or `platform_rotation_deg`: it runs from `base` straight to the platform point",
+                ));
+            }
+            let (joints, platform_rotation) =
+                self.cable(&jkey, &l.joints[k], dim, &base, &platform_point, home)?;
+            return Ok(Leg {
+                name: l.name.clone().unwrap_or_else(|| format!("{}", i + 1)),
+                base,
+                platform_point,
+                end: Vector3::zeros(),
+                platform_rotation,
+                joints,
+            });
+        }
         let mut joints: Vec<Joint> = Vec::with_capacity(l.joints.len());
         for (k, jf) in l.joints.iter().enumerate() {
             let jkey = |f: &str| format!("legs[{}].joints[{}].{f}", i + 1, k + 1);
@@ -229,6 +263,144 @@ impl Builder<'_> {
         })
     }
 
+    /// A cable entry -> its joints and the platform rotation in the last link frame:
+    /// planar R-P-R (`alpha` at A_i, the length `NAME` (default `l`) along the cable from
+    /// A_i to B_i, `beta` at B_i), spatial U-P-S (`u1, u2` at A_i about two axes normal to
+    /// the cable's home direction, `NAME`, `s1, s2, s3` at B_i). The length is active,
+    /// `cable = true`, with `min` (default 0) / `max`, `velocity_limit` and its tension
+    /// bounds `tension = [t_min, t_max]` (N, default `[0, inf]`, `0 <= t_min <= t_max`)
+    /// as its effort limit. Home values put the chain at the model's home pose (or at the
+    /// platform frame = base frame without one).
+    #[allow(clippy::too_many_arguments)]
+    fn cable(
+        &self,
+        jkey: &dyn Fn(&str) -> String,
+        jf: &JointFile,
+        dim: usize,
+        a: &Vector3<f64>,
+        b: &Vector3<f64>,
+        home: Option<&crate::screw::Pose>,
+    ) -> Result<(Vec<Joint>, UnitQuaternion<f64>), ModelError> {
+        for (field, given) in [
+            ("axis", jf.axis.is_some()),
+            ("axes", jf.axes.is_some()),
+            ("origin", jf.origin.is_some()),
+            ("home", jf.home.is_some()),
+            ("redundant", jf.redundant),
+            ("effort_limit", jf.effort_limit.is_some()),
+        ] {
+            if given {
+                return Err(self.err(
+                    jkey(field),
+                    format!("a cable takes no `{field}`: it runs from `base` to the platform point; give its bounds as `tension = [t_min, t_max]`"),
+                ));
+            }
+        }
+        let tension = match &jf.tension {
+            None => EffortLimit {
+                min: 0.0,
+                max: f64::INFINITY,
+            },
+            Some(t) => {
+                if t.len() != 2 || t.iter().any(|x| x.is_nan()) {
+                    return Err(self.err(jkey("tension"), "give [t_min, t_max] in N"));
+                }
+                if !t[0].is_finite() || t[0] < 0.0 || t[0] > t[1] {
+                    return Err(self.err(
+                        jkey("tension"),
+                        format!(
+                            "need 0 <= t_min <= t_max (a cable only pulls), got [{}, {}]",
+                            t[0], t[1]
+                        ),
+                    ));
+                }
+                EffortLimit {
+                    min: t[0],
+                    max: t[1],
+                }
+            }
+        };
+        let velocity_limit = self.velocity_limit(jkey, &jf.velocity_limit)?;
+        let min = Some(self.finite(&jkey("min"), jf.min.unwrap_or(0.0))?);
+        let max = jf.max.map(|x| self.finite(&jkey("max"), x)).transpose()?;
+        let pose = home.copied().unwrap_or_else(crate::screw::Pose::identity);
+        let b_home = pose * nalgebra::Point3::from(*b);
+        let d = b_home.coords - a;
+        let len = d.norm();
+        if !(len > 1e-9) || !len.is_finite() {
+            return Err(self.err(
+                jkey("type"),
+                "the cable has zero length at the home pose (base = platform point)",
+            ));
+        }
+        let u = d / len;
+        let name = jf.name.clone().unwrap_or_else(|| "l".to_string());
+        let rev = |name: &str, axis: Vector3<f64>, home: f64| Joint {
+            name: name.to_string(),
+            kind: JointKind::Revolute,
+            actuation: Actuation::Passive,
+            origin: Vector3::zeros(),
+            axis: Unit::new_normalize(axis),
+            home,
+            redundant: false,
+            min: None,
+            max: None,
+            velocity_limit: None,
+            effort_limit: None,
+            cable: false,
+        };
+        let length = |axis: Vector3<f64>| Joint {
+            name: name.clone(),
+            kind: JointKind::Prismatic,
+            actuation: Actuation::Active,
+            origin: Vector3::zeros(),
+            axis: Unit::new_normalize(axis),
+            home: len,
+            redundant: false,
+            min,
+            max,
+            velocity_limit,
+            effort_limit: Some(tension),
+            cable: true,
+        };
+        if dim == 3 {
+            // B = A + Rot(alpha) (-l, 0): alpha is the direction from B_i to A_i.
+            let alpha = (-u.y).atan2(-u.x);
+            let (_, _, phi) = pose.rotation.euler_angles();
+            let beta = crate::screw::wrap_angle(phi - alpha);
+            Ok((
+                vec![
+                    rev("alpha", Vector3::z(), alpha),
+                    length(-Vector3::x()),
+                    rev("beta", Vector3::z(), beta),
+                ],
+                UnitQuaternion::identity(),
+            ))
+        } else {
+            // U axes normal to the home direction u, the length along u, the S at B_i
+            // with the home platform orientation (all revolutes at 0 at home, far from
+            // the U's and the S's gimbal lock).
+            let helper = if u.x.abs() < 0.9 {
+                Vector3::x()
+            } else {
+                Vector3::y()
+            };
+            let n1 = u.cross(&helper).normalize();
+            let n2 = u.cross(&n1);
+            Ok((
+                vec![
+                    rev("u1", n1, 0.0),
+                    rev("u2", n2, 0.0),
+                    length(u),
+                    rev("s1", Vector3::x(), 0.0),
+                    rev("s2", Vector3::y(), 0.0),
+                    rev("s3", Vector3::z(), 0.0),
+                ],
+                pose.rotation,
+            ))
+        }
+    }
+
     /// One file entry -> its joints: an R or P entry is one joint; a U (S) entry is two
     /// (three) passive revolute joints named `NAME1, NAME2[, NAME3]` (`NAME` = its `name`,
     /// default `u` or `s`), about `axes` (default x, y[, z] of the link frame), meeting at
@@ -239,9 +411,21 @@ impl Builder<'_> {
         jf: &JointFile,
         dim: usize,
     ) -> Result<Vec<Joint>, ModelError> {
+        if jf.tension.is_some() {
+            return Err(self.err(
+                jkey("tension"),
+                "only `type = \"cable\"` entries take `tension`; give an actuator `effort_limit` instead",
+            ));
+        }
         let (count, letter, default_prefix) = match jf.kind {
             KindFile::Revolute | KindFile::Prismatic => {
                 return Ok(vec![self.joint(jkey, jf, dim)?])
+            }
+            KindFile::Cable => {
+                return Err(self.err(
+                    jkey("type"),
+                    "a cable is a whole leg: give its leg no other joint entries",
+                ))
             }
             KindFile::Universal => (2usize, "U", "u"),
             KindFile::Spherical => (3usize, "S", "s"),

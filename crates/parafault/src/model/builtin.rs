@@ -20,6 +20,7 @@ pub const BUILTINS: &[(&str, &str)] = &[
         "paper-3prpr-in-space",
         include_str!("../../models/paper-3prpr-in-space.toml"),
     ),
+    ("cable-4", include_str!("../../models/cable-4.toml")),
 ];
 
 /// TOML text of the built-in model `name`.

@@ -55,6 +55,9 @@ pub(super) enum KindFile {
     /// Shorthand for three revolute joints whose axes meet at one point (spatial only).
     #[serde(rename = "spherical", alias = "S")]
     Spherical,
+    /// A cable from A_i to B_i with actuated length: R-P-R (planar) or U-P-S (spatial).
+    #[serde(rename = "cable")]
+    Cable,
 }
 
 #[derive(Debug, Deserialize, Clone, Copy, Default)]
@@ -113,4 +116,6 @@ pub(super) struct JointFile {
     pub(super) velocity_limit: Option<LimitFile>,
     #[serde(default)]
     pub(super) effort_limit: Option<EffortLimitFile>,
+    #[serde(default)]
+    pub(super) tension: Option<Vec<f64>>,
 }
