@@ -474,6 +474,11 @@ pub struct StaticsReport {
     pub internal_forces: Vec<Vec<f64>>,
     /// Wrench of each leg on the platform.
     pub leg_wrenches: Vec<Vec<f64>>,
+    /// Signed distance of `W` to the boundary of the available wrench set (positive
+    /// inside), or null ([`crate::statics::Statics::capacity_margin`]).
+    pub capacity_margin: Option<f64>,
+    /// Cables in wrench closure, or null unless every carrying actuator is a cable.
+    pub wrench_closure: Option<bool>,
 }
 
 /// The generic bodies of the façade's methods, instantiated for `M` = 3 and 6.
@@ -519,6 +524,8 @@ impl Robot {
                 .map(|c| c.iter().copied().collect())
                 .collect(),
             leg_wrenches: s.leg_wrenches.iter().map(v).collect(),
+            capacity_margin: s.capacity_margin,
+            wrench_closure: s.wrench_closure,
         })
     }
 

@@ -386,3 +386,114 @@ fn bad_inputs_are_errors() {
     let nan = SVector::<f64, 3>::new(f64::NAN, 0.0, 0.0);
     assert!(statics(m, &c, &nan, &[], &o).is_err());
 }
+
+/// The cable-4 model: wrench feasibility within the tension box [0.001, 60] N (an LP and
+/// a QP through clarabel) against brute force: the wrenches the box gives are the convex
+/// hull of the images of its 16 vertices, tested along every facet normal `h_i x h_j`
+/// of that zonotope. The wrench map is built here from the geometry (cable i pulls B_i
+/// towards A_i), not taken from the library.
+#[test]
+fn cable_wrench_feasibility_matches_vertex_enumeration() {
+    let robot = Robot::load("cable-4").unwrap();
+    let m = robot.as_planar().unwrap();
+    let (lo, hi) = (0.001, 60.0);
+    let mut rng = Rng(0x2545F4914F6CDD1D);
+    let (mut n_in, mut n_out) = (0, 0);
+    for case in 0..300 {
+        let pose = [0.5 * rng.next(), 0.5 * rng.next(), 0.25 * rng.next()];
+        let c = robot.inverse_kinematics(&pose, &[]).unwrap();
+        let w = SVector::<f64, 3>::new(60.0 * rng.next(), 60.0 * rng.next(), 8.0 * rng.next());
+        // Wrench map from the geometry.
+        let (cph, sph) = (pose[2].cos(), pose[2].sin());
+        let h = DMatrix::from_fn(3, 4, |r, k| {
+            let leg = &m.legs()[k];
+            let b = leg.platform_point;
+            let rb = [cph * b.x - sph * b.y, sph * b.x + cph * b.y];
+            let bw = [pose[0] + rb[0], pose[1] + rb[1]];
+            let d = [leg.base.x - bw[0], leg.base.y - bw[1]];
+            let n = (d[0] * d[0] + d[1] * d[1]).sqrt();
+            let u = [d[0] / n, d[1] / n];
+            [u[0], u[1], rb[0] * u[1] - rb[1] * u[0]][r]
+        });
+        let verts: Vec<DVector<f64>> = (0..16u32)
+            .map(|bits| {
+                let t = DVector::from_fn(4, |k, _| if bits >> k & 1 == 1 { hi } else { lo });
+                &h * t
+            })
+            .collect();
+        let wv = DVector::from_column_slice(w.as_slice());
+        let mut margin = f64::INFINITY;
+        for i in 0..4 {
+            for j in i + 1..4 {
+                let n = h.column(i).cross(&h.column(j));
+                let len = n.norm();
+                if len < 1e-9 {
+                    continue;
+                }
+                for sgn in [1.0, -1.0] {
+                    let nn = &n * (sgn / len);
+                    let support = verts.iter().map(|p| p.dot(&nn)).fold(f64::MIN, f64::max);
+                    margin = margin.min(support - wv.dot(&nn));
+                }
+            }
+        }
+        let s = run(m, &c, &w, &[]);
+        assert!(s.efforts.iter().all(|x| x.is_finite()), "case {case}: NaN");
+        assert!(s.wrench.iter().all(|x| x.is_finite()), "case {case}: NaN");
+        let cm = s.capacity_margin.unwrap();
+        assert!(
+            (cm - margin).abs() < 1e-9 * (1.0 + margin.abs()),
+            "case {case}: capacity margin {cm} vs {margin}"
+        );
+        assert_eq!(s.wrench_closure, Some(true), "case {case}");
+        if margin > 1e-6 {
+            n_in += 1;
+            assert!(
+                s.feasible,
+                "case {case}: feasible by enumeration (margin {margin})"
+            );
+            for t in s.efforts.iter() {
+                assert!(
+                    *t >= lo - 1e-6 && *t <= hi + 1e-6,
+                    "case {case}: tension {t}"
+                );
+            }
+            assert!(
+                (&h * &s.efforts - &wv).amax() < 1e-6,
+                "case {case}: H t != W"
+            );
+            assert!(s.scale.unwrap() >= 1.0 - 1e-6);
+        } else if margin < -1e-6 {
+            n_out += 1;
+            assert!(
+                !s.feasible,
+                "case {case}: infeasible by enumeration (margin {margin})"
+            );
+            if let Some(sc) = s.scale {
+                assert!(sc < 1.0 + 1e-6, "case {case}: scale {sc}");
+            }
+        }
+    }
+    assert!(
+        n_in > 30 && n_out > 30,
+        "both kinds sampled: {n_in} in, {n_out} out"
+    );
+}
+
+#[test]
+fn a_snapped_cable_loses_wrench_closure() {
+    let robot = Robot::load("cable-4").unwrap();
+    let m = robot.as_planar().unwrap();
+    let c = home::<3>(&robot);
+    let w = SVector::<f64, 3>::new(0.0, 9.81, 0.0);
+    for leg in 0..4 {
+        let s = run(m, &c, &w, &[fail(leg, 1, StaticMode::Broken)]);
+        assert_eq!(s.wrench_closure, Some(false), "cable {leg} snapped");
+        assert_eq!(s.internal_forces.ncols(), 0);
+        assert!(s.efforts[leg] == 0.0);
+    }
+    let s = run(m, &c, &w, &[]);
+    assert_eq!(s.wrench_closure, Some(true));
+    assert!(s.feasible);
+    assert!(s.capacity_margin.unwrap() > 0.0);
+}

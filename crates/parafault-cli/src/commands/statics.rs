@@ -278,6 +278,18 @@ fn print_table(
             }
         );
     }
+    if let Some(c) = r.capacity_margin {
+        crate::outln!(
+            "capacity margin (distance of W to the boundary of the available wrench set, > 0 inside): {}",
+            crate::output::num(c)
+        );
+    }
+    if let Some(c) = r.wrench_closure {
+        crate::outln!(
+            "wrench closure of the cables: {}",
+            if c { "yes" } else { "no" }
+        );
+    }
     let why = match r.verdict {
         WrenchVerdict::Full => "W held, dW = 0",
         WrenchVerdict::Partial => "only the closest wrench held, dW != 0",

@@ -281,6 +281,18 @@ pub struct Statics {
     pub constraint_rows: usize,
     /// Wrench of each leg on the platform (zero for a broken leg).
     pub leg_wrenches: Vec<DVector<f64>>,
+    /// Capacity margin (N, N m mixed, Euclidean): signed distance from `W` to the boundary
+    /// of the available wrench set `{H e : e within bounds}` of the actuators still
+    /// carrying load (positive inside: `W` feasible with that much to spare), by the
+    /// hyperplane-shifting method (Gouttefarde and Krut, 2010) over the facets of that
+    /// zonotope. `None` without the wrench map, when a carrying actuator is unbounded or
+    /// jammed, or when the set is flat (rank below m).
+    pub capacity_margin: Option<f64>,
+    /// Whether the cables still carrying load are in wrench closure (their wrench-map
+    /// columns span the wrench space positively: rank m and a strictly positive tension
+    /// vector in the null space), by an LP. `None` unless every carrying actuator is a
+    /// cable and the wrench map exists.
+    pub wrench_closure: Option<bool>,
     /// Efforts `tau_i = J_i^T w_i` of every joint of every leg (axis convention, not
     /// tensions; zero on passive and free joints).
     pub joint_efforts: Vec<DVector<f64>>,
@@ -841,7 +853,14 @@ pub fn statics<const M: usize>(
         _ => (None, None),
     };
 
+    let (capacity_margin, wrench_closure) = match (&wrench_map, passive_jam) {
+        (Some(hm), false) => wrench_set_measures::<M>(hm, &actuators, &stuck, &w, &tol)?,
+        _ => (None, None),
+    };
+
     Ok(Statics {
+        capacity_margin,
+        wrench_closure,
         actuators,
         efforts,
         wrench: held,
@@ -860,4 +879,119 @@ pub fn statics<const M: usize>(
         leg_wrenches,
         joint_efforts,
     })
+}
+
+/// Capacity margin and wrench closure of the actuators still carrying load (see
+/// [`Statics::capacity_margin`], [`Statics::wrench_closure`]); `hm` the wrench map in
+/// the user convention (`W = H e`), `stuck` (actuator, internal effort).
+fn wrench_set_measures<const M: usize>(
+    hm: &DMatrix<f64>,
+    actuators: &[Actuator],
+    stuck: &[(usize, f64)],
+    w: &DVector<f64>,
+    tol: &Tolerances,
+) -> Result<(Option<f64>, Option<bool>), StaticsError> {
+    let sign = |a: &Actuator| if a.cable { -1.0 } else { 1.0 };
+    let carry: Vec<usize> = (0..actuators.len())
+        .filter(|&k| {
+            matches!(
+                actuators[k].state,
+                ActuatorState::Healthy | ActuatorState::Jammed
+            )
+        })
+        .collect();
+    let hh = DMatrix::from_fn(M, carry.len(), |r, c| hm[(r, carry[c])]);
+    let rank = pinv(&hh, tol)?.rank;
+    // Wrench closure of cables: max s, H t = 0, s <= t_k <= 1.
+    let closure = if !carry.is_empty() && carry.iter().all(|&k| actuators[k].cable) {
+        if rank < M {
+            Some(false)
+        } else {
+            let n = carry.len();
+            let mut a_eq = DMatrix::zeros(M, n + 1);
+            a_eq.view_mut((0, 0), (M, n)).copy_from(&hh);
+            let mut a_in = DMatrix::zeros(2 * n + 1, n + 1);
+            let mut b_in = DVector::zeros(2 * n + 1);
+            for k in 0..n {
+                a_in[(k, k)] = 1.0; // t_k <= 1
+                b_in[k] = 1.0;
+                a_in[(n + k, k)] = -1.0; // s - t_k <= 0
+                a_in[(n + k, n)] = 1.0;
+            }
+            a_in[(2 * n, n)] = 1.0; // s <= 1
+            b_in[2 * n] = 1.0;
+            let mut q = DVector::zeros(n + 1);
+            q[n] = -1.0;
+            match conic::solve(
+                &DMatrix::zeros(n + 1, n + 1),
+                &q,
+                &a_eq,
+                &DVector::zeros(M),
+                &a_in,
+                &b_in,
+            ) {
+                Outcome::Solved(x) => Some(x[n] > 1e-6),
+                Outcome::Infeasible | Outcome::Unbounded => Some(false),
+                Outcome::Failed(s) => return Err(StaticsError::Solver(s)),
+            }
+        }
+    } else {
+        None
+    };
+    // Capacity margin: zonotope c + sum [-1, 1] g_k.
+    let bounded = carry.iter().all(|&k| {
+        actuators[k].state == ActuatorState::Healthy
+            && actuators[k]
+                .limit
+                .is_some_and(|l| l.min.is_finite() && l.max.is_finite())
+    });
+    if !bounded || rank < M || carry.is_empty() {
+        return Ok((None, closure));
+    }
+    let mut center = DVector::zeros(M);
+    for &(k, t) in stuck {
+        center += hm.column(k) * (sign(&actuators[k]) * t);
+    }
+    let mut gens = Vec::with_capacity(carry.len());
+    for &k in &carry {
+        let Some(l) = actuators[k].limit else {
+            return Ok((None, closure));
+        };
+        center += hm.column(k) * (0.5 * (l.min + l.max));
+        gens.push(hm.column(k) * (0.5 * (l.max - l.min)));
+    }
+    let d = w - center;
+    let mut margin = f64::INFINITY;
+    let n = gens.len();
+    // Facet normals: the normal of every (M-1)-subset of generators of rank M-1.
+    let mut idx: Vec<usize> = (0..M - 1).collect();
+    if n >= M - 1 {
+        loop {
+            let sub = DMatrix::from_fn(M, M - 1, |r, c| gens[idx[c]][r]);
+            let nl = left_null_space(&sub, tol)?;
+            if nl.ncols() == 1 {
+                let nv = nl.column(0);
+                let support: f64 = gens.iter().map(|g| g.dot(&nv).abs()).sum();
+                margin = margin.min(support - d.dot(&nv).abs());
+            }
+            // next combination
+            let mut i = M - 1;
+            let mut advanced = false;
+            while i > 0 {
+                i -= 1;
+                if idx[i] < n - (M - 1) + i {
+                    idx[i] += 1;
+                    for j in i + 1..M - 1 {
+                        idx[j] = idx[j - 1] + 1;
+                    }
+                    advanced = true;
+                    break;
+                }
+            }
+            if !advanced {
+                break;
+            }
+        }
+    }
+    Ok((margin.is_finite().then_some(margin), closure))
 }
