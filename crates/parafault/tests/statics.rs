@@ -158,7 +158,11 @@ fn non_redundant_efforts_are_minus_j_inverse_transpose_w() {
     for name in ["paper-3rpr", "3rrr"] {
         let robot = Robot::load(name).unwrap();
         let m = robot.as_planar().unwrap();
-        for pose in [[0.0, 0.0, -0.5236], [0.2, -0.1, -0.3], [-0.15, 0.25, 0.2]] {
+        for pose in [
+            [0.0, 0.0, -std::f64::consts::FRAC_PI_6],
+            [0.2, -0.1, -0.3],
+            [-0.15, 0.25, 0.2],
+        ] {
             let Ok(c) = robot.inverse_kinematics(&pose, &[]) else {
                 continue;
             };
@@ -214,7 +218,11 @@ fn a_freed_actuator_of_fig2c_keeps_every_wrench_but_not_of_fig1() {
     let m2 = fig2c.as_planar().unwrap();
     let fig1 = Robot::load("paper-3rpr").unwrap();
     let m1 = fig1.as_planar().unwrap();
-    for pose in [[0.0, 0.0, -0.5236], [0.3, -0.2, -0.4], [-0.2, 0.3, 0.1]] {
+    for pose in [
+        [0.0, 0.0, -std::f64::consts::FRAC_PI_6],
+        [0.3, -0.2, -0.4],
+        [-0.2, 0.3, 0.1],
+    ] {
         let c2 = fig2c.inverse_kinematics(&pose, &[]).unwrap();
         let c1 = fig1.inverse_kinematics(&pose, &[]).unwrap();
         let n_act = m2.legs().len() * 2;

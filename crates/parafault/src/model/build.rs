@@ -327,7 +327,7 @@ impl Builder<'_> {
         let b_home = pose * nalgebra::Point3::from(*b);
         let d = b_home.coords - a;
         let len = d.norm();
-        if !(len > 1e-9) || !len.is_finite() {
+        if len.is_nan() || len <= 1e-9 || !len.is_finite() {
             return Err(self.err(
                 jkey("type"),
                 "the cable has zero length at the home pose (base = platform point)",
