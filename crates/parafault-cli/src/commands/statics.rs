@@ -278,6 +278,11 @@ fn print_table(
             }
         );
     }
+    if r.actuators.iter().any(|a| a.limit.is_some()) && !r.feasible && r.scale.is_none() {
+        crate::outln!(
+            "no wrench of the form s W (s >= 0) is held within the bounds: efforts and W held above ignore them"
+        );
+    }
     if let Some(c) = r.capacity_margin {
         crate::outln!(
             "capacity margin (distance of W to the boundary of the available wrench set, > 0 inside): {}",
