@@ -349,7 +349,8 @@ fn models_and_check() {
             "3rrr",
             "stewart-6ups",
             "redundant-6pups",
-            "paper-3prpr-in-space"
+            "paper-3prpr-in-space",
+            "cable-4",
         ]
     );
     // The planar built-ins first, then the spatial ones.

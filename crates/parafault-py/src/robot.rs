@@ -433,6 +433,102 @@ impl Robot {
         Ok(Recovery { legs, report })
     }
 
+    /// Statics at `pose` (issue 14, `parafault statics --json` as a dict): actuator
+    /// efforts for the platform wrench `wrench` (at P, base frame, N and N m; a payload
+    /// L is held by W = -L) with the static failures `fail` (`{"LEG.JOINT": "free" |
+    /// "effort:T" | "jam" | "broken"}`), effort limits `effort_limits`
+    /// (`{"LEG.JOINT": MAX or (MIN, MAX)}`, overriding the model's) and actuator
+    /// `weights` (one per actuator, > 0).
+    #[allow(clippy::too_many_arguments)]
+    #[pyo3(signature = (pose, wrench, fail=None, *, effort_limits=None, weights=None, joints=None, degrees=false))]
+    fn statics<'py>(
+        &self,
+        py: Python<'py>,
+        pose: &Bound<'py, PyAny>,
+        wrench: &Bound<'py, PyAny>,
+        fail: Option<&Bound<'py, PyDict>>,
+        effort_limits: Option<&Bound<'py, PyDict>>,
+        weights: Option<&Bound<'py, PyAny>>,
+        joints: Option<&Bound<'py, PyDict>>,
+        degrees: bool,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        use parafault::statics::{StaticFailure, StaticMode, StaticsOptions};
+        let m = self.robot.dimension();
+        let config = self.configuration(pose, joints, degrees)?;
+        let what = if m == 3 {
+            "[fx, fy, mz] in N, N, N m"
+        } else {
+            "[fx, fy, fz, nx, ny, nz] in N and N m"
+        };
+        let w = convert::vector("wrench", wrench, m, what)?;
+        let legs = self.legs_ref();
+        let mut fails = Vec::new();
+        if let Some(f) = fail {
+            for (k, v) in f.iter() {
+                let key: String = k
+                    .extract()
+                    .map_err(|_| errors::input("fail: keys are \"LEG.JOINT\" strings"))?;
+                let (leg, joint) = convert::joint_key("fail", legs, &key, None)?;
+                let text: String = v.extract().map_err(|_| {
+                    errors::input(format!(
+                        "fail: '{key}': give \"free\", \"effort:T\", \"jam\" or \"broken\""
+                    ))
+                })?;
+                let mode = StaticMode::parse(&text)
+                    .map_err(|e| errors::input(format!("fail: '{key}': {e}")))?;
+                fails.push(StaticFailure { leg, joint, mode });
+            }
+        }
+        let mut limits = Vec::new();
+        if let Some(l) = effort_limits {
+            for (k, v) in l.iter() {
+                let key: String = k
+                    .extract()
+                    .map_err(|_| errors::input("effort_limits: keys are \"LEG.JOINT\" strings"))?;
+                let (leg, joint) = convert::joint_key("effort_limits", legs, &key, None)?;
+                let lim = if let Ok(x) = v.extract::<f64>() {
+                    if x.is_nan() || x < 0.0 {
+                        return Err(errors::input(format!(
+                            "effort_limits: '{key}': MAX must be >= 0"
+                        )));
+                    }
+                    parafault::joint::EffortLimit::symmetric(x)
+                } else {
+                    let (a, b): (f64, f64) = v.extract().map_err(|_| {
+                        errors::input(format!("effort_limits: '{key}': MAX or (MIN, MAX)"))
+                    })?;
+                    parafault::joint::EffortLimit { min: a, max: b }
+                };
+                limits.push((leg, joint, lim));
+            }
+        }
+        let weights = match weights {
+            None => None,
+            Some(wt) => {
+                let n: usize = legs
+                    .iter()
+                    .map(|l| l.joints.iter().filter(|j| j.actuation.is_active()).count())
+                    .sum();
+                Some(convert::vector(
+                    "weights",
+                    wt,
+                    n,
+                    "one weight per actuator",
+                )?)
+            }
+        };
+        let opts = StaticsOptions {
+            weights,
+            limits,
+            model_limits: true,
+        };
+        let r = self
+            .robot
+            .statics(&config, &w, &fails, &opts)
+            .map_err(errors::robot)?;
+        to_py(py, &r)
+    }
+
     /// Sec. 3.2-3.3 at `pose`: every leg's singular values, rank, condition and (with
     /// `twist`) V_perp, the measures of every failure set of up to `failures` joints, the
     /// stacked constraints of note 4 and the eq. 1 Jacobian (`inspect --json`).

@@ -303,6 +303,23 @@ class Robot:
     ) -> FloatArray:
         """The leg Jacobian ``J`` of eq. 3 of leg ``leg`` (from 1, or its name) at
         ``pose``, shape (m, l): column k is joint k's unit twist at P, base frame."""
+    def statics(
+        self,
+        pose: ArrayLike,
+        wrench: ArrayLike,
+        fail: Optional[Mapping[str, str]] = None,
+        *,
+        effort_limits: Optional[Mapping[str, Union[float, Tuple[float, float]]]] = None,
+        weights: Optional[ArrayLike] = None,
+        joints: Optional[Mapping[str, float]] = None,
+        degrees: bool = False,
+    ) -> Dict[str, Any]:
+        """Statics at ``pose`` (the dict of ``parafault statics --json``): actuator
+        efforts for the platform wrench ``wrench`` (at P, base frame, N and N m; a
+        payload L is held by W = -L), static failures ``fail``
+        (``{"LEG.JOINT": "free" | "effort:T" | "jam" | "broken"}``), effort limits
+        ``effort_limits`` (``{"LEG.JOINT": MAX or (MIN, MAX)}``, N or N m; a cable's
+        tension bounds) and actuator ``weights`` (one per actuator, > 0)."""
     def recover(
         self,
         pose: ArrayLike,
