@@ -347,15 +347,15 @@ fn models_and_check() {
             "paper-3prpr",
             "paper-3rpr",
             "3rrr",
+            "cable-4",
             "stewart-6ups",
             "redundant-6pups",
             "paper-3prpr-in-space",
-            "cable-4",
         ]
     );
     // The planar built-ins first, then the spatial ones.
-    assert!(text.lines().take(3).all(|l| l.contains("planar")));
-    assert!(text.lines().skip(3).all(|l| l.contains("spatial")));
+    assert!(text.lines().take(4).all(|l| l.contains("planar")));
+    assert!(text.lines().skip(4).all(|l| l.contains("spatial")));
     for m in ["paper-3prpr", "paper-3rpr", "3rrr"] {
         let text = run_ok(&["check", m]);
         assert!(text.trim_end().ends_with("model OK"), "{text}");

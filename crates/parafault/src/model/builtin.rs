@@ -8,6 +8,7 @@ pub const BUILTINS: &[(&str, &str)] = &[
     ("paper-3prpr", include_str!("../../models/paper-3prpr.toml")),
     ("paper-3rpr", include_str!("../../models/paper-3rpr.toml")),
     ("3rrr", include_str!("../../models/3rrr.toml")),
+    ("cable-4", include_str!("../../models/cable-4.toml")),
     (
         "stewart-6ups",
         include_str!("../../models/stewart-6ups.toml"),
@@ -20,7 +21,6 @@ pub const BUILTINS: &[(&str, &str)] = &[
         "paper-3prpr-in-space",
         include_str!("../../models/paper-3prpr-in-space.toml"),
     ),
-    ("cable-4", include_str!("../../models/cable-4.toml")),
 ];
 
 /// TOML text of the built-in model `name`.
