@@ -72,15 +72,28 @@ pub struct RecoverArgs {
     /// written LEG.JOINT=VEL.
     #[arg(long, allow_hyphen_values = true)]
     pub leg: Option<usize>,
-    /// A failed joint and its actual velocity: JOINT=VEL or LEG.JOINT=VEL (JOINT a number
-    /// from 1 or a name; VEL in m/s or rad/s, or `jam` for 0). Repeatable.
+    /// A failed joint and how it fails: JOINT=MODE or LEG.JOINT=MODE (JOINT a number from
+    /// 1 or a name). MODE: `jam` (velocity 0), `vel:V` or a bare number V (the joint runs
+    /// at V m/s or rad/s), `free` (an active joint reduced to a passive one), `broken`
+    /// (the leg and every constraint it put on the platform are lost). The per-leg tables
+    /// of sec. 3 cover the jam and vel failures; the platform section covers them all.
+    /// Repeatable.
     #[arg(
         long = "fail",
         allow_hyphen_values = true,
-        value_name = "JOINT=VEL",
+        value_name = "JOINT=MODE",
         required = true
     )]
     pub fails: Vec<String>,
+    /// Task weights W1,..,WM (one per twist component, > 0) of the platform section: the
+    /// achievable twist minimises sum W_k (V*_k - V_k)^2, so a heavier component is kept
+    /// closer (e.g. 1,1,100 puts orientation before position). Default all 1.
+    #[arg(
+        long = "weights-task",
+        allow_hyphen_values = true,
+        value_name = "W1,.."
+    )]
+    pub weights_task: Option<String>,
     /// Joint weights W1,W2,... (diagonal of W in eq. 12, one per joint of the leg, > 0).
     #[arg(long, allow_hyphen_values = true, value_name = "W1,W2,...")]
     pub weights: Option<String>,
@@ -118,6 +131,13 @@ pub struct InspectArgs {
     /// Largest failure set: every set of 1 up to K locked joints of each leg.
     #[arg(long, default_value_t = 2, value_name = "K")]
     pub failures: usize,
+    /// Failure modes of the platform-level survey, comma-separated: `jam` (any joint
+    /// seized), `free` (an active joint reduced to passive), `broken` (a leg lost). Every
+    /// set of up to K failures of each mode (within one leg for jam and free; up to K legs
+    /// for broken) gets the platform verdict, and per mode whether the manipulator
+    /// tolerates every single failure.
+    #[arg(long, default_value = "jam", value_name = "MODES")]
+    pub modes: String,
     /// One JSON object on stdout instead of the tables.
     #[arg(long)]
     pub json: bool,
@@ -209,6 +229,14 @@ pub struct MapArgs {
     /// Largest number of jammed joints per failure set (all sets of 1..=K joints per leg).
     #[arg(long, default_value_t = 2, value_name = "K")]
     pub failures: usize,
+    /// Platform-level columns per failure mode, comma-separated among `jam`, `free`,
+    /// `broken`: `n_full_<mode>` (single failures of the mode whose platform verdict is
+    /// full) and `tolerant_<mode>` (all of them are: the platform stays controlled with
+    /// the twist, or every twist without --twist, reachable), fractions in summary.json,
+    /// `recoverable_<mode>.png` with a discrete colour scale. General path (slower than
+    /// the jam kernel; see bench/README.md).
+    #[arg(long, value_name = "MODES")]
+    pub modes: Option<String>,
     /// Also count the sets still fully recoverable within the joint velocity limits.
     #[arg(long)]
     pub limits: bool,

@@ -106,7 +106,9 @@ fn has_contract_keys(v: &Value) {
     for k in KEYS {
         assert!(obj.contains_key(k), "key {k} missing: {v}");
     }
-    assert_eq!(obj.len(), KEYS.len(), "no other keys: {v}");
+    // Issue 10 adds the platform-level section under one key, `platform`.
+    let extra = obj.contains_key("platform") as usize;
+    assert_eq!(obj.len(), KEYS.len() + extra, "no other keys: {v}");
 }
 
 #[test]
@@ -245,7 +247,12 @@ fn failures_on_several_legs() {
         "2.beta=0",
     ]);
     let obj = v.as_object().unwrap();
-    assert_eq!(obj.len(), 2, "only verdict and legs: {v}");
+    assert_eq!(
+        obj.len(),
+        3,
+        "only verdict, legs and (issue 10) platform: {v}"
+    );
+    assert!(obj.contains_key("platform"));
     let legs = v["legs"].as_array().unwrap();
     assert_eq!(legs.len(), 2);
     for l in legs {
@@ -346,6 +353,8 @@ fn models_and_check() {
         [
             "paper-3prpr",
             "paper-3rpr",
+            "paper-fig2b",
+            "paper-fig2c",
             "3rrr",
             "stewart-6ups",
             "redundant-6pups",
@@ -353,11 +362,19 @@ fn models_and_check() {
         ]
     );
     // The planar built-ins first, then the spatial ones.
-    assert!(text.lines().take(3).all(|l| l.contains("planar")));
-    assert!(text.lines().skip(3).all(|l| l.contains("spatial")));
+    assert!(text.lines().take(5).all(|l| l.contains("planar")));
+    assert!(text.lines().skip(5).all(|l| l.contains("spatial")));
     for m in ["paper-3prpr", "paper-3rpr", "3rrr"] {
         let text = run_ok(&["check", m]);
-        assert!(text.trim_end().ends_with("model OK"), "{text}");
+        // paper-3prpr's home pose (0, 0, 0) is an actuation singularity: `check` says so
+        // since issue 10.
+        let last = text.trim_end().lines().last().unwrap_or("");
+        assert!(last.starts_with("model OK"), "{text}");
+        assert_eq!(
+            m == "paper-3prpr",
+            text.contains("actuation singularity"),
+            "{text}"
+        );
         assert!(text.contains("home pose reached by every leg"));
         assert_eq!(text.lines().filter(|l| l.starts_with("leg ")).count(), 3);
     }

@@ -7,8 +7,9 @@
 //! Joint Failure in Parallel Manipulators" (sec. 3, eq. 1-24).
 //!
 //! Data flows one way: model ([`model`]) -> pose ([`screw`]) -> leg Jacobians ([`leg`],
-//! [`manipulator`]) -> failure ([`failure`]) -> recovery ([`recovery`]); [`robot`] puts a
-//! dimension-erased façade over all of it.
+//! [`manipulator`]) -> failure ([`failure`]) -> recovery per leg ([`recovery`]) and at
+//! platform level after any failure set ([`platform`]: control, reach, commands, sec. 2);
+//! [`robot`] puts a dimension-erased façade over all of it.
 //!
 //! # Layers
 //!
@@ -22,7 +23,8 @@
 //!    ([`ik::closed`] uses [`ik::newton`]'s polishing; `leg` does not import `ik`).
 //! 5. [`manipulator`], [`spherical`]: legs and platform, kinematics only (no failures).
 //! 6. [`recovery`]: sec. 3.1 per leg (eq. 4-16, 24) and
-//!    [`Manipulator::recover`](manipulator::Manipulator::recover) for a whole manipulator.
+//!    [`Manipulator::recover`](manipulator::Manipulator::recover) for a whole manipulator;
+//!    [`platform`]: the platform-level analysis after any failure set (sec. 2, note 4).
 //! 7. [`solvers`]: generic bounded least squares and minimum-norm QP (own error type).
 //! 8. [`limits`], [`singularity`]: velocity limits (paper iteration, optimum, sweep over
 //!    failure sets) and sec. 3.2-3.3 monitoring and measures.
@@ -61,6 +63,7 @@ pub mod linalg;
 pub mod manipulator;
 pub mod map;
 pub mod model;
+pub mod platform;
 pub mod recovery;
 pub mod robot;
 pub mod screw;
@@ -73,11 +76,12 @@ pub use nalgebra;
 
 /// The names most programs need.
 pub mod prelude {
-    pub use crate::failure::{FailureMode, JointFailure};
+    pub use crate::failure::{parse_mode, Failure, FailureMode, JointFailure};
     pub use crate::leg::{KinematicsError, Leg, LegJacobian};
     pub use crate::linalg::Tolerances;
     pub use crate::manipulator::{Configuration, JointValue, Manipulator};
     pub use crate::model::{AnyManipulator, Model};
+    pub use crate::platform::{analyse, PlatformAnalysis, PlatformOptions, PlatformVerdict};
     pub use crate::recovery::{recover, LegRecovery, RecoveryOptions, Verdict};
     pub use crate::robot::{RecoverOptions, Robot, RobotError};
     pub use crate::screw::{Pose, Twist};

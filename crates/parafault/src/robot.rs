@@ -16,7 +16,7 @@ use nalgebra::{DMatrix, DVector, SVector};
 use serde::Serialize;
 use thiserror::Error;
 
-use crate::failure::JointFailure;
+use crate::failure::{Failure, JointFailure};
 use crate::joint::VelocityLimit;
 use crate::leg::{KinematicsError, Leg};
 use crate::limits::{
@@ -25,8 +25,12 @@ use crate::limits::{
 use crate::linalg::{LinalgError, Tolerances};
 use crate::manipulator::{Configuration, JointValue, Manipulator};
 use crate::model::{AnyManipulator, Model, ModelError};
+use crate::platform::{
+    analyse, survey, ModeFamily, PlatformAnalysis, PlatformError, PlatformOptions, PlatformVerdict,
+    Redundancy,
+};
 use crate::recovery::{LegRecovery, RecoveryError, RecoveryOptions, Verdict};
-use crate::screw::coords_from_pose;
+use crate::screw::{coords_from_pose, Twist};
 use crate::singularity::{FailureMeasure, PoseInspection, SingularityError};
 use crate::spherical::{joint_parameter_singularities, leg_sigma_min};
 
@@ -76,6 +80,10 @@ pub enum RobotError {
     /// Linear algebra failed on non-finite values.
     #[error(transparent)]
     Linalg(#[from] LinalgError),
+    /// The platform-level analysis failed (bad failure set or task weights, or linear
+    /// algebra on non-finite values).
+    #[error(transparent)]
+    Platform(#[from] PlatformError),
 }
 
 /// Code generic over the task dimension, run on a [`Robot`]'s manipulator by
@@ -229,6 +237,54 @@ pub struct FailureMeasureReport {
     pub verdict: Option<Verdict>,
     /// With a twist: `|V_perp|`.
     pub v_perp_norm: Option<f64>,
+    /// With the `jam` survey ([`Robot::inspect_modes`]): the mode, `jam`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mode: Option<ModeFamily>,
+    /// With the `jam` survey: the platform-level verdict of jamming these joints (sec. 2;
+    /// for the twist, or for every twist without one, see
+    /// [`crate::platform::SurveyEntry::verdict`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub platform_verdict: Option<PlatformVerdict>,
+}
+
+/// One failure set of a platform-level survey that has no per-leg measures (`free` sets
+/// of one leg, or `broken` legs), with its platform verdict (sec. 2, note 4).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct PlatformFailureReport {
+    /// `free`: the freed joints, numbered from 1 (absent for `broken`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub joints: Option<Vec<usize>>,
+    /// `broken`: the lost legs, numbered from 1 (absent for `free`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub legs: Option<Vec<usize>>,
+    /// The mode of the survey.
+    pub mode: ModeFamily,
+    /// The platform verdict after the failures.
+    pub platform_verdict: PlatformVerdict,
+    /// Rank of the stacked constraints `C` after the failures (note 4).
+    pub constraint_rank: usize,
+}
+
+/// One entry of [`LegInspectionReport::failures`]: a jammed set with its measures, or a
+/// set of a platform-level survey without per-leg measures. Serialised as the inner
+/// object (the JSON of `inspect` tells them apart by their keys, and by `mode`).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(untagged)]
+pub enum FailureEntryReport {
+    /// Jammed joints: the measures of sec. 3.2-3.3.
+    Measure(FailureMeasureReport),
+    /// Freed joints: the platform verdict only.
+    Platform(PlatformFailureReport),
+}
+
+impl FailureEntryReport {
+    /// The measures of a jammed set, `None` for a survey-only entry.
+    pub fn measure(&self) -> Option<&FailureMeasureReport> {
+        match self {
+            FailureEntryReport::Measure(m) => Some(m),
+            FailureEntryReport::Platform(_) => None,
+        }
+    }
 }
 
 /// One leg at one pose (sec. 3.2): Jacobian, singular values, failure measures.
@@ -253,8 +309,10 @@ pub struct LegInspectionReport {
     /// With a twist: whether the leg allows `V` (not in the JSON).
     #[serde(skip)]
     pub allows_twist: Option<bool>,
-    /// Every failure set of up to K joints.
-    pub failures: Vec<FailureMeasureReport>,
+    /// Every failure set of up to K joints (jammed: the per-leg measures; with the `jam`
+    /// survey also its platform verdict), then, with the `free` survey, every set of up to
+    /// K freed active joints of this leg with its platform verdict.
+    pub failures: Vec<FailureEntryReport>,
     /// Legs with U/S joint groups: their joint-parameter singularity.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub joint_parameter_singularity: Option<JointParameterReport>,
@@ -294,6 +352,137 @@ pub struct InspectionReport {
     pub worst_single_failure_sigma_min: f64,
     /// Smallest relative manipulability over single failures.
     pub min_single_failure_relative_manipulability: f64,
+    /// Per surveyed mode ([`Robot::inspect_modes`]; `jam` with [`Robot::inspect`]):
+    /// whether every single failure of that mode leaves the platform controlled with the
+    /// twist (or every twist) achievable.
+    pub tolerant: std::collections::BTreeMap<String, bool>,
+    /// With the `broken` survey: every set of lost legs (up to K, never all).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub leg_failures: Option<Vec<PlatformFailureReport>>,
+    /// Per surveyed mode, in the order asked: (mode, single failures with verdict `full`,
+    /// single failures, the single sets not `full` with their verdict). Not in the JSON
+    /// (the table's summary lines).
+    #[serde(skip)]
+    pub surveys: Vec<SurveySummary>,
+}
+
+/// The single failures of one surveyed mode at one pose (the table lines of `inspect`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct SurveySummary {
+    /// The mode.
+    pub mode: ModeFamily,
+    /// Single failures whose platform verdict is `full`.
+    pub n_full_single: usize,
+    /// Single failures surveyed.
+    pub n_single: usize,
+    /// Whether all single failures are `full`.
+    pub tolerant: bool,
+    /// The single failures not `full`: (failure, its verdict).
+    pub not_full: Vec<(Failure, PlatformVerdict)>,
+}
+
+/// Joint rates of one surviving leg for the achievable twist (platform level).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct LegCommandReport {
+    /// The leg, numbered from 1.
+    pub leg: usize,
+    /// Rate of every joint in model order (rad/s, m/s).
+    pub q_dot: Vec<f64>,
+}
+
+/// Redundancy after the failures ([`Redundancy`]), legs numbered from 1.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct RedundancyReport {
+    /// Constraint rows minus the task dimension.
+    pub actuation: isize,
+    /// Per leg: non-fixed joints minus the task dimension, `None` (JSON `null`) when lost.
+    pub kinematic: Vec<Option<isize>>,
+    /// Legs whose loss on top of the failures leaves the platform controlled, from 1.
+    pub losable_legs: Vec<usize>,
+}
+
+/// The platform-level analysis after a failure set (sec. 2, note 4 of `paper-values.md`;
+/// [`crate::platform`]), dimension-erased: the `platform` object of `recover --json`.
+/// Twists at P in the base frame (m/s, rad/s).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct PlatformReport {
+    /// `full`, `partial`, `uncontrolled` or `inconsistent`.
+    pub verdict: PlatformVerdict,
+    /// `rank C` equals the task dimension after the failures.
+    pub controlled: bool,
+    /// Whether the platform was controlled at this pose before any failure (`false`: the
+    /// pose is an actuation singularity of the healthy manipulator).
+    pub controlled_before_failure: bool,
+    /// `rank C` of the stacked constraints `N_i^T` of the surviving legs.
+    pub constraint_rank: usize,
+    /// Rows of `C`.
+    pub constraint_rows: usize,
+    /// Orthonormal basis of the twists no known rate fixes (empty when controlled).
+    pub uncontrolled_directions: Vec<Vec<f64>>,
+    /// Whether the legs admit a common twist (`false`: the mechanism binds).
+    pub consistent: bool,
+    /// `|A V* - b|_inf` (m/s, rad/s): zero when consistent.
+    pub binding_residual: f64,
+    /// The achievable twist `V*` closest to `V` (task-weighted with task weights).
+    pub v: Vec<f64>,
+    /// `dV = V - V*`.
+    pub dv: Vec<f64>,
+    /// Per twist component: `dV` zero.
+    pub recoverable: Vec<bool>,
+    /// Every surviving leg's joint rates for `V*`.
+    pub legs: Vec<LegCommandReport>,
+    /// Legs lost to a `broken` joint, numbered from 1.
+    pub lost_legs: Vec<usize>,
+    /// Redundancy after the failures.
+    pub redundancy: RedundancyReport,
+}
+
+impl PlatformReport {
+    fn from_analysis<const M: usize>(a: &PlatformAnalysis<M>, before: bool) -> PlatformReport {
+        let Redundancy {
+            actuation,
+            kinematic,
+            losable_legs,
+        } = &a.redundancy;
+        PlatformReport {
+            verdict: a.verdict,
+            controlled: a.control.controlled,
+            controlled_before_failure: before,
+            constraint_rank: a.control.rank,
+            constraint_rows: a.control.constraints.nrows(),
+            uncontrolled_directions: a
+                .control
+                .uncontrolled
+                .iter()
+                .map(|d| vec(d.iter()))
+                .collect(),
+            consistent: a.reach.consistent,
+            binding_residual: a.reach.binding_residual,
+            v: vec(a.reach.v.iter()),
+            dv: vec(a.reach.dv.iter()),
+            recoverable: a.reach.recoverable.clone(),
+            legs: a
+                .legs
+                .iter()
+                .map(|c| LegCommandReport {
+                    leg: c.leg + 1,
+                    q_dot: vec(c.q_dot.iter()),
+                })
+                .collect(),
+            lost_legs: a
+                .roles
+                .iter()
+                .enumerate()
+                .filter(|(_, r)| r.is_none())
+                .map(|(i, _)| i + 1)
+                .collect(),
+            redundancy: RedundancyReport {
+                actuation: *actuation,
+                kinematic: kinematic.clone(),
+                losable_legs: losable_legs.iter().map(|l| l + 1).collect(),
+            },
+        }
+    }
 }
 
 fn rows<R: nalgebra::Dim, C: nalgebra::Dim, S: nalgebra::RawStorage<f64, R, C>>(
@@ -364,6 +553,8 @@ fn failure_report(m: &FailureMeasure) -> FailureMeasureReport {
         relative_manipulability: m.relative_manipulability,
         verdict: m.verdict,
         v_perp_norm: m.v_perp_norm,
+        mode: None,
+        platform_verdict: None,
     }
 }
 
@@ -386,7 +577,11 @@ fn inspection_report<const M: usize>(
                 singular: l.singularity.singular,
                 v_perp: l.singularity.v_perp.as_ref().map(|v| vec(v.iter())),
                 allows_twist: l.singularity.allows_twist,
-                failures: l.failures.iter().map(failure_report).collect(),
+                failures: l
+                    .failures
+                    .iter()
+                    .map(|f| FailureEntryReport::Measure(failure_report(f)))
+                    .collect(),
                 joint_parameter_singularity: None,
             })
             .collect(),
@@ -402,6 +597,9 @@ fn inspection_report<const M: usize>(
         },
         worst_single_failure_sigma_min: p.worst_single_failure_sigma_min,
         min_single_failure_relative_manipulability: p.min_single_failure_relative_manipulability,
+        tolerant: Default::default(),
+        leg_failures: None,
+        surveys: Vec::new(),
     }
 }
 
@@ -463,6 +661,7 @@ impl Robot {
         config: &Configuration,
         twist: Option<&[f64]>,
         k: usize,
+        modes: &[ModeFamily],
     ) -> Result<InspectionReport, RobotError> {
         let v = twist.map(|t| fixed::<M>("twist", t)).transpose()?;
         let p = crate::singularity::inspect(m, config, v.as_ref(), k)?;
@@ -472,7 +671,86 @@ impl Robot {
                 l.joint_parameter_singularity = joint_parameter_m(m, l.leg - 1, q.as_slice())?;
             }
         }
+        let surveys = survey(m, config, v.as_ref(), modes, k)?;
+        for s in &surveys {
+            rep.tolerant.insert(s.family.as_str().into(), s.tolerant);
+            rep.surveys.push(SurveySummary {
+                mode: s.family,
+                n_full_single: s.n_full_single,
+                n_single: s.entries.iter().filter(|e| e.failures.len() == 1).count(),
+                tolerant: s.tolerant,
+                not_full: s
+                    .entries
+                    .iter()
+                    .filter(|e| e.failures.len() == 1 && e.verdict != PlatformVerdict::Full)
+                    .map(|e| (e.failures[0], e.verdict))
+                    .collect(),
+            });
+            match s.family {
+                ModeFamily::Jam => {
+                    // The jam survey visits the sets of `inspect` in the same order
+                    // (legs in order, then `failure_sets`).
+                    for (i, l) in rep.legs.iter_mut().enumerate() {
+                        let mine = s.entries.iter().filter(|e| e.failures[0].leg == i);
+                        for (entry, e) in l.failures.iter_mut().zip(mine) {
+                            if let FailureEntryReport::Measure(f) = entry {
+                                f.mode = Some(ModeFamily::Jam);
+                                f.platform_verdict = Some(e.verdict);
+                            }
+                        }
+                    }
+                }
+                ModeFamily::Free => {
+                    for (i, l) in rep.legs.iter_mut().enumerate() {
+                        for e in s.entries.iter().filter(|e| e.failures[0].leg == i) {
+                            l.failures
+                                .push(FailureEntryReport::Platform(PlatformFailureReport {
+                                    joints: Some(e.failures.iter().map(|f| f.joint + 1).collect()),
+                                    legs: None,
+                                    mode: ModeFamily::Free,
+                                    platform_verdict: e.verdict,
+                                    constraint_rank: e.constraint_rank,
+                                }));
+                        }
+                    }
+                }
+                ModeFamily::Broken => {
+                    rep.leg_failures = Some(
+                        s.entries
+                            .iter()
+                            .map(|e| PlatformFailureReport {
+                                joints: None,
+                                legs: Some(e.failures.iter().map(|f| f.leg + 1).collect()),
+                                mode: ModeFamily::Broken,
+                                platform_verdict: e.verdict,
+                                constraint_rank: e.constraint_rank,
+                            })
+                            .collect(),
+                    );
+                }
+            }
+        }
         Ok(rep)
+    }
+
+    fn platform_m<const M: usize>(
+        m: &Manipulator<M>,
+        config: &Configuration,
+        twist: &[f64],
+        failures: &[Failure],
+        task_weights: Option<&[f64]>,
+    ) -> Result<PlatformReport, RobotError> {
+        let v: Twist<M> = fixed::<M>("twist", twist)?;
+        let opts = PlatformOptions {
+            task_weights: task_weights.map(<[f64]>::to_vec),
+            tolerances: m.recovery_options().tolerances,
+        };
+        let healthy = analyse(m, config, &v, &[], &opts)?;
+        let a = analyse(m, config, &v, failures, &opts)?;
+        Ok(PlatformReport::from_analysis(
+            &a,
+            healthy.control.controlled,
+        ))
     }
 }
 
@@ -666,12 +944,50 @@ impl Robot {
     /// Sec. 3.2-3.3 at the configuration: every leg's singularity analysis, the measures
     /// of every failure set of up to `k` joints, the control analysis of note 4 and, with
     /// a twist (m/s, rad/s), whether the platform may have it.
+    ///
+    /// Also surveys every jam of up to `k` joints at platform level (`mode` and
+    /// `platform_verdict` on each failure entry, `tolerant["jam"]`): `inspect_modes` with
+    /// `[ModeFamily::Jam]`.
     pub fn inspect(
         &self,
         config: &Configuration,
         twist: Option<&[f64]>,
         k: usize,
     ) -> Result<InspectionReport, RobotError> {
-        dispatch!(self, m => Self::inspect_m(m, config, twist, k))
+        self.inspect_modes(config, twist, k, &[ModeFamily::Jam])
+    }
+
+    /// [`Robot::inspect`] with the platform-level survey of each failure mode in `modes`
+    /// (sec. 2; [`crate::platform::survey`]): every set of up to `k` jammed or freed
+    /// joints of one leg and of up to `k` broken legs (never all), with its platform
+    /// verdict for the twist, or for every twist without one; `tolerant[mode]` tells
+    /// whether every single failure of the mode leaves the platform controlled with the
+    /// twist achievable.
+    pub fn inspect_modes(
+        &self,
+        config: &Configuration,
+        twist: Option<&[f64]>,
+        k: usize,
+        modes: &[ModeFamily],
+    ) -> Result<InspectionReport, RobotError> {
+        dispatch!(self, m => Self::inspect_m(m, config, twist, k, modes))
+    }
+
+    /// The platform-level analysis after any failure set (sec. 2; note 4 of
+    /// `paper-values.md`; [`crate::platform::analyse`]): control (rank of the stacked
+    /// `N_i^T` of the uncommanded columns of every surviving leg), reach (the achievable
+    /// twist `V*` closest to the required `twist`, m/s and rad/s at P in the base frame;
+    /// with `task_weights`, one positive weight per twist component, in the metric
+    /// `(V* - V)^T W_t (V* - V)`), every surviving leg's joint rates for `V*` (eq. 24 with
+    /// the fixed joints held) and the redundancy. `failures` may hold every mode
+    /// (`jam`, `vel:V`, `free`, `broken`; `scale:K` runs at `K` times the eq. 24 rate).
+    pub fn platform(
+        &self,
+        config: &Configuration,
+        twist: &[f64],
+        failures: &[Failure],
+        task_weights: Option<&[f64]>,
+    ) -> Result<PlatformReport, RobotError> {
+        dispatch!(self, m => Self::platform_m(m, config, twist, failures, task_weights))
     }
 }

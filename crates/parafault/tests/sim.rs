@@ -202,7 +202,8 @@ fn partial_case_drifts_along_dv_r_at_the_failure() {
 fn partial_case_on_the_parallel_manipulator_loses_dv_r_along_the_failed_leg_constraint() {
     // Both active joints of leg 1 jammed: leg 1 can only swing (alpha, beta passive); the
     // lost twist seen through leg 1's constraint row N_1^T equals N_1^T dV_r, and the other
-    // legs still get exactly what they are asked for.
+    // legs get exactly what they are asked for: since issue 10 the achievable twist V* of
+    // the platform-level analysis, not V_c (every leg re-planned for V*).
     let r = prpr();
     let events: Vec<FailureEvent> = [0, 2]
         .iter()
@@ -237,9 +238,15 @@ fn partial_case_on_the_parallel_manipulator_loses_dv_r_along_the_failed_leg_cons
             assert!(want.amax() > 1e-3);
             assert!((&seen - &want).amax() < 1e-9, "{seen} vs {want}");
         } else {
+            let asked = s.target_twist - s.twist;
+            let seen = n.transpose() * DVector::from_column_slice(asked.as_slice());
             assert!(seen.amax() < 1e-9, "leg {} sees {seen}", i + 1);
         }
     }
+    // The platform moves with V*, and the legs do not bind.
+    assert!((s.target_twist - s.twist).amax() < 1e-9);
+    assert!(s.residual < 1e-9, "residual {}", s.residual);
+    assert!(s.closure_error < 1e-6, "closure {}", s.closure_error);
 }
 
 #[test]
@@ -561,10 +568,12 @@ fn spatial_redundant_platform_recovers_a_jammed_leg_and_the_stewart_platform_can
         go(&stewart, Controller::Paper),
     );
     assert!(paper.verdicts.iter().any(|v| v.verdict == "partial"));
-    // No joint left on leg 1 to correct with: the correction changes nothing.
-    assert!(
-        (none.max_position_error - paper.max_position_error).abs() < 1e-9,
-        "{none:?} {paper:?}"
-    );
+    // No joint left on leg 1 to correct with: the twist along leg 1's line is lost either
+    // way. Without recovery the other legs run for V_c and the platform takes the twist
+    // all six constraints allow; with the paper controller (issue 10) every leg is
+    // re-planned for the achievable twist V* closest to V_c, so the two runs differ but
+    // both lose motion and neither tears the platform apart.
+    assert!(none.max_position_error > 1e-4, "{none:?}");
     assert!(paper.max_position_error > 1e-4, "{paper:?}");
+    assert!(paper.max_closure_error < 1e-6, "{paper:?}");
 }

@@ -2,6 +2,7 @@
 
 use anyhow::Result;
 use parafault::joint::JointKind;
+use parafault::manipulator::Configuration;
 use parafault::nalgebra::DVector;
 use parafault::robot::Robot;
 
@@ -43,6 +44,28 @@ fn singularity_lines(robot: &Robot, q: &[DVector<f64>]) -> Result<()> {
         );
     }
     Ok(())
+}
+
+/// Warnings about the home pose: a leg singularity (sec. 3.2: rank J_i < m) or an
+/// actuation singularity (the active joints do not control the platform: rank of the
+/// stacked N_i^T below m, note 4 of `paper-values.md`).
+fn home_warnings(robot: &Robot, config: &Configuration) -> Result<Vec<String>> {
+    let dim = robot.dimension();
+    let p = robot.inspect_modes(config, None, 0, &[])?;
+    let mut out = Vec::new();
+    for l in p.legs.iter().filter(|l| l.singular) {
+        out.push(format!(
+            "the home pose is a leg singularity of leg {} (rank {} of {dim}, sec. 3.2)",
+            l.leg, l.rank
+        ));
+    }
+    if !p.manipulator.controlled {
+        out.push(format!(
+            "the home pose is an actuation singularity: the active joints do not control the platform (rank {} of {dim} of the stacked constraints, note 4); choose another `home_pose`",
+            p.manipulator.rank
+        ));
+    }
+    Ok(out)
 }
 
 /// Runs the check.
@@ -108,15 +131,22 @@ pub fn run(a: &CheckArgs) -> Result<()> {
     crate::outln!(
         "\n(* redundant: held at its home value or --joint LEG.JOINT=VALUE by inverse kinematics)"
     );
+    let mut n_warnings = 0;
     if let Some(solved) = model.home_configuration() {
-        match solved.map(|c| c.q) {
-            Ok(q) => {
+        match solved {
+            Ok(config) => {
+                let q = &config.q;
                 crate::outln!("home pose reached by every leg:");
                 for (i, qi) in q.iter().enumerate() {
                     let vals: Vec<String> = qi.iter().map(|x| format!("{x:.4}")).collect();
                     crate::outln!("  leg {}: q = [{}] (rad, m)", i + 1, vals.join(", "));
                 }
-                singularity_lines(&model, &q)?;
+                singularity_lines(&model, q)?;
+                let warnings = home_warnings(&model, &config)?;
+                n_warnings = warnings.len();
+                for w in warnings {
+                    crate::outln!("warning: {w}");
+                }
             }
             Err(e) => {
                 return Err(bad(format!(
@@ -126,6 +156,10 @@ pub fn run(a: &CheckArgs) -> Result<()> {
             }
         }
     }
-    crate::outln!("model OK");
+    if n_warnings == 0 {
+        crate::outln!("model OK");
+    } else {
+        crate::outln!("model OK, with {n_warnings} warning(s) about its home pose");
+    }
     Ok(())
 }

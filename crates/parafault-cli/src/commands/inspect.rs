@@ -3,8 +3,10 @@
 //! fault-tolerance measures of every failure set of up to K joints, as tables or JSON.
 
 use anyhow::{Context, Result};
+use parafault::robot::{InspectionReport, SurveySummary};
 
 use crate::cli::InspectArgs;
+use crate::commands::platform;
 use crate::input::{self, bad};
 use crate::output::{num, num_row, row, twist_labels, twist_units};
 
@@ -27,8 +29,9 @@ pub fn run(a: &InspectArgs) -> Result<()> {
             a.failures
         )));
     }
+    let modes = platform::modes(&a.modes)?;
     let p = robot
-        .inspect(&config, twist.as_deref(), a.failures)
+        .inspect_modes(&config, twist.as_deref(), a.failures, &modes)
         .context("inspecting the pose")?;
     if a.json {
         crate::outln!("{}", serde_json::to_value(&p)?);
@@ -74,14 +77,14 @@ pub fn run(a: &InspectArgs) -> Result<()> {
                 }
             );
         }
-        if !l.failures.is_empty() {
+        if l.failures.iter().any(|f| f.measure().is_some()) {
             let mut header = vec!["rank".to_string(), "sigma_min".into(), "r".into()];
             if twist.is_some() {
                 header.push("|V_perp|".into());
                 header.push("verdict".into());
             }
             crate::outln!("{}", row("  failed joints", header));
-            for m in &l.failures {
+            for m in l.failures.iter().filter_map(|f| f.measure()) {
                 let names: Vec<&str> = m
                     .joints
                     .iter()
@@ -148,5 +151,50 @@ pub fn run(a: &InspectArgs) -> Result<()> {
             num(p.min_single_failure_relative_manipulability)
         );
     }
+    print_survey(robot.legs(), twist.is_some(), &p);
     Ok(())
+}
+
+/// The platform-level lines: per surveyed mode, how many single failures leave the
+/// platform controlled with V (or every twist) achievable, and which do not.
+fn print_survey(legs: &[parafault::leg::Leg], with_twist: bool, p: &InspectionReport) {
+    crate::outln!(
+        "\nplatform level (every leg together), single failures per mode, {}:",
+        if with_twist {
+            "verdict for V"
+        } else {
+            "full = every twist still achievable"
+        }
+    );
+    for s in &p.surveys {
+        let SurveySummary {
+            mode,
+            n_full_single,
+            n_single,
+            tolerant,
+            not_full,
+        } = s;
+        let not_full: Vec<String> = not_full
+            .iter()
+            .map(|(f, v)| {
+                format!(
+                    "{} {}",
+                    platform::set_name(legs, std::slice::from_ref(f)),
+                    v.as_str()
+                )
+            })
+            .collect();
+        crate::outln!(
+            "  {:<7} {} of {} full, tolerant: {}{}",
+            mode.as_str(),
+            n_full_single,
+            n_single,
+            if *tolerant { "yes" } else { "no" },
+            if not_full.is_empty() {
+                String::new()
+            } else {
+                format!(" ({})", not_full.join(", "))
+            }
+        );
+    }
 }

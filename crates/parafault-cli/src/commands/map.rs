@@ -204,16 +204,20 @@ pub struct RowText {
     y_text: (f64, String),
     phi_text: (f64, String),
     limits: bool,
+    modes: usize,
 }
 
 impl RowText {
-    /// A formatter for rows with (`limits`) or without the `--limits` columns.
-    pub fn new(limits: bool) -> Self {
+    /// A formatter for rows with (`limits`) or without the `--limits` columns that also
+    /// writes `modes` pairs of `--modes` columns
+    /// (`n_full_<mode>,tolerant_<mode>`) at the end of each line.
+    pub fn with_modes(limits: bool, modes: usize) -> Self {
         RowText {
             num: zmij::Buffer::new(),
             y_text: (f64::NAN, String::new()),
             phi_text: (f64::NAN, String::new()),
             limits,
+            modes,
         }
     }
 
@@ -258,13 +262,26 @@ impl RowText {
                     l.extend_from_slice(if b { b"true" } else { b"false" });
                 }
             }
+            for m in r.modes.iter().take(self.modes) {
+                l.push(b',');
+                if let Some(m) = m {
+                    l.extend_from_slice(itoa::Buffer::new().format(m.n_full).as_bytes());
+                    l.extend_from_slice(if m.tolerant { b",true" } else { b",false" });
+                } else {
+                    l.push(b',');
+                }
+            }
             l.push(b'\n');
         } else {
             l.extend_from_slice(if self.limits {
-                b",false,,,,,,,\n"
+                b",false,,,,,,,"
             } else {
-                b",false,,,,\n"
+                b",false,,,,"
             });
+            for _ in 0..self.modes {
+                l.extend_from_slice(b",,");
+            }
+            l.push(b'\n');
         }
     }
 }
@@ -280,6 +297,23 @@ pub struct Writers {
     pub stats: MapStats,
     grid: Grid,
     limits: bool,
+    /// Per `--modes` mode: its name, the poses where it is tolerated, and the count
+    /// `n_full_<mode>` of every pose in grid order (`u32::MAX`: unreachable) for its
+    /// heatmap.
+    pub modes: Vec<ModeColumn>,
+}
+
+/// The platform-level columns of one `--modes` mode.
+#[derive(Clone, Debug, Default)]
+pub struct ModeColumn {
+    /// `jam`, `free` or `broken`.
+    pub name: String,
+    /// Reachable poses where every single failure of the mode is full.
+    pub tolerant: u64,
+    /// Largest `n_full_<mode>` possible (the number of single failures of the mode).
+    pub singles: u32,
+    /// `n_full_<mode>` per pose of the shard, in order (`u32::MAX`: unreachable).
+    pub counts: Vec<u32>,
 }
 
 #[derive(Default)]
@@ -298,6 +332,8 @@ struct Columns {
     def_lim: Vec<i16>,
     scale: Vec<f64>,
     def_scale: Vec<i16>,
+    mode_n: Vec<Vec<i32>>,
+    mode_t: Vec<Vec<bool>>,
 }
 
 const CSV_HEADER: &str =
@@ -326,20 +362,44 @@ const LIMIT_SCHEMA: &str = "
 impl Writers {
     /// Creates the files in `dir`.
     pub fn new(dir: &Path, grid: Grid, sets: usize, limits: bool) -> Result<Self> {
+        Self::with_modes(dir, grid, sets, limits, Vec::new())
+    }
+
+    /// [`Writers::new`] with the `--modes` columns of `modes` (name, single failures).
+    pub fn with_modes(
+        dir: &Path,
+        grid: Grid,
+        sets: usize,
+        limits: bool,
+        modes: Vec<(String, u32)>,
+    ) -> Result<Self> {
         let mut csv = BufWriter::with_capacity(
             1 << 20,
             File::create(dir.join("map.csv")).context("cannot create map.csv")?,
         );
+        let mode_header: String = modes
+            .iter()
+            .map(|(m, _)| format!(",n_full_{m},tolerant_{m}"))
+            .collect();
         writeln!(
             csv,
-            "{CSV_HEADER}{}",
+            "{CSV_HEADER}{}{mode_header}",
             if limits { LIMIT_COLUMNS } else { "" }
         )?;
-        let text = if limits {
+        let mut text = if limits {
             SCHEMA.trim_end_matches('}').to_string() + LIMIT_SCHEMA
         } else {
             SCHEMA.to_string()
         };
+        if !modes.is_empty() {
+            text = text.trim_end_matches('}').to_string();
+            for (m, _) in &modes {
+                text.push_str(&format!(
+                    "  OPTIONAL INT32 n_full_{m};\n  OPTIONAL BOOLEAN tolerant_{m};\n"
+                ));
+            }
+            text.push('}');
+        }
         let schema =
             Arc::new(parquet::schema::parser::parse_message_type(&text).context("parquet schema")?);
         // Plain encoding: the measures rarely repeat, a dictionary only costs time.
@@ -353,15 +413,28 @@ impl Writers {
             File::create(dir.join("map.parquet")).context("cannot create map.parquet")?,
         );
         let pq = SerializedFileWriter::new(file, schema, props).context("map.parquet")?;
+        let n_modes = modes.len();
         Ok(Writers {
             csv,
             line: Vec::with_capacity(256),
-            text: RowText::new(limits),
+            text: RowText::with_modes(limits, n_modes),
             pq,
-            cols: Columns::default(),
+            cols: Columns {
+                mode_n: vec![Vec::new(); n_modes],
+                mode_t: vec![Vec::new(); n_modes],
+                ..Columns::default()
+            },
             stats: MapStats::new(&grid, sets, RASTER_CELLS),
             grid,
             limits,
+            modes: modes
+                .into_iter()
+                .map(|(name, singles)| ModeColumn {
+                    name,
+                    singles,
+                    ..ModeColumn::default()
+                })
+                .collect(),
         })
     }
 
@@ -411,6 +484,17 @@ impl Writers {
                 c.scale.push(x);
             }
         }
+        for (k, mc) in self.modes.iter_mut().enumerate() {
+            match r.modes.get(k).copied().flatten().filter(|_| r.reachable) {
+                Some(m) => {
+                    c.mode_n[k].push(m.n_full as i32);
+                    c.mode_t[k].push(m.tolerant);
+                    mc.tolerant += m.tolerant as u64;
+                    mc.counts.push(m.n_full);
+                }
+                None => mc.counts.push(u32::MAX),
+            }
+        }
         if c.x.len() >= ROW_GROUP {
             self.flush_group()?;
         }
@@ -425,7 +509,21 @@ impl Writers {
         }
         let mut rg = self.pq.next_row_group()?;
         let mut k = 0;
+        let base = if self.limits { 11 } else { 8 };
         while let Some(mut col) = rg.next_column()? {
+            if k >= base {
+                let m = (k - base) / 2;
+                if (k - base) % 2 == 0 {
+                    col.typed::<Int32Type>()
+                        .write_batch(&c.mode_n[m], Some(&c.def), None)?;
+                } else {
+                    col.typed::<BoolType>()
+                        .write_batch(&c.mode_t[m], Some(&c.def), None)?;
+                }
+                col.close()?;
+                k += 1;
+                continue;
+            }
             match k {
                 0 => col.typed::<DoubleType>().write_batch(&c.x, None, None)?,
                 1 => col.typed::<DoubleType>().write_batch(&c.y, None, None)?,
@@ -472,6 +570,12 @@ impl Writers {
         c.def_lim.clear();
         c.scale.clear();
         c.def_scale.clear();
+        for v in &mut c.mode_n {
+            v.clear();
+        }
+        for v in &mut c.mode_t {
+            v.clear();
+        }
         self.cols = c;
         Ok(())
     }
@@ -529,6 +633,19 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &MapArgs) -> Result<()> {
     opts.twist = twist;
     opts.max_failures = a.failures;
     opts.limits = a.limits;
+    if let Some(m) = &a.modes {
+        opts.modes = crate::commands::platform::modes(m)?;
+    }
+    let mode_names: Vec<(String, u32)> = opts
+        .modes
+        .iter()
+        .map(|&m| {
+            (
+                m.as_str().to_string(),
+                parafault::platform::mode_failure_sets(robot.legs(), m, 1).len() as u32,
+            )
+        })
+        .collect();
     let shard = a
         .shard
         .as_deref()
@@ -547,7 +664,13 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &MapArgs) -> Result<()> {
     let range = shard.range(grid.len());
     let start = std::time::Instant::now();
     let stats = crate::atomic::write_dir(&a.out, |dir| {
-        let mut w = Writers::new(dir, grid, sweep.sets_per_pose(), a.limits)?;
+        let mut w = Writers::with_modes(
+            dir,
+            grid,
+            sweep.sets_per_pose(),
+            a.limits,
+            mode_names.clone(),
+        )?;
         let mut sw = if a.per_set {
             Some(SetsWriter::new(dir, robot.legs())?)
         } else {
@@ -557,7 +680,12 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &MapArgs) -> Result<()> {
         if let Some(sw) = sw {
             sw.finish()?;
         }
+        let modes = std::mem::take(&mut w.modes);
         let stats = w.finish()?;
+        let mut meta = meta.clone();
+        if !modes.is_empty() {
+            add_modes_summary(&mut meta, &modes, stats.reachable);
+        }
         finish_dir(
             dir,
             &meta,
@@ -567,6 +695,15 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &MapArgs) -> Result<()> {
             &grid,
             threads,
         )?;
+        for m in &modes {
+            crate::commands::map_plot::mode_heatmap(
+                &dir.join(format!("recoverable_{}.png", m.name)),
+                m,
+                &grid,
+                robot.legs(),
+                range.start,
+            )?;
+        }
         Ok(stats)
     })?;
     let secs = start.elapsed().as_secs_f64();
@@ -583,6 +720,20 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &MapArgs) -> Result<()> {
         a.out.display()
     );
     Ok(())
+}
+
+/// The `--modes` entries of summary.json: `modes` (the list), and per mode
+/// `tolerant_<mode>` (reachable poses where every single failure of the mode leaves the
+/// platform controlled with the twist reachable) and `fraction_tolerant_<mode>` (of the
+/// reachable poses), `singles_<mode>` (single failures per pose).
+fn add_modes_summary(meta: &mut Value, modes: &[ModeColumn], reachable: u64) {
+    meta["modes"] = json!(modes.iter().map(|m| m.name.clone()).collect::<Vec<_>>());
+    for m in modes {
+        meta[format!("tolerant_{}", m.name)] = json!(m.tolerant);
+        meta[format!("fraction_tolerant_{}", m.name)] =
+            json!((reachable > 0).then(|| m.tolerant as f64 / reachable as f64));
+        meta[format!("singles_{}", m.name)] = json!(m.singles);
+    }
 }
 
 /// The header of `sets.csv`.
@@ -718,7 +869,7 @@ fn fill_chunk<const M: usize>(
     let res = &mut res[..rows.len()];
     sweep.evaluate_into(start, res)?;
     let phi = sweep.options().fixed[M - 1];
-    let mut fmt = RowText::new(limits);
+    let mut fmt = RowText::with_modes(limits, sweep.options().modes.len());
     text.clear();
     for (k, (row, r)) in rows.iter_mut().zip(res.iter()).enumerate() {
         let (x, y) = sweep.grid().point(start + k);

@@ -88,6 +88,7 @@ fn parse_row(line: &str, file: &str, no: usize) -> Result<Row> {
             } else {
                 None
             },
+            modes: Default::default(),
         }
     } else {
         PoseResult::default()
@@ -109,6 +110,15 @@ pub fn run(a: &MapMergeArgs) -> Result<()> {
         let cnt = s["shard"]["count"].as_u64().unwrap_or(0) as usize;
         let shard = Shard::new(idx, cnt).map_err(|e| bad(format!("{}: {e}", d.display())))?;
         parts.push((shard, d.clone(), s));
+    }
+    if let Some((_, d, _)) = parts
+        .iter()
+        .find(|(_, _, s)| s["modes"].as_array().is_some_and(|m| !m.is_empty()))
+    {
+        return Err(bad(format!(
+            "{}: maps with --modes columns cannot be merged yet (run map without --modes on the shards)",
+            d.display()
+        )));
     }
     parts.sort_by_key(|p| p.0.index);
     let first = identity(&parts[0].2);

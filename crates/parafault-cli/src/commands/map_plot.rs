@@ -231,3 +231,135 @@ fn heatmap(
     root.present().map_err(|e| err(&e))?;
     Ok(())
 }
+
+/// `recoverable_<mode>.png` of `map --modes`: per pose the number of single failures of
+/// the mode whose platform verdict is full, on a discrete colour scale (one colour per
+/// integer count 0..=singles, the colour bar labelled with the counts); grey where no
+/// leg configuration reaches the pose or outside the shard (`start`: first pose index).
+pub fn mode_heatmap(
+    path: &Path,
+    m: &crate::commands::map::ModeColumn,
+    grid: &Grid,
+    legs: &[Leg],
+    start: usize,
+) -> Result<()> {
+    init_fonts();
+    let err = |e: &dyn std::fmt::Display| anyhow!("cannot draw {}: {e}", path.display());
+    let root = BitMapBackend::new(path, (960, 760)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(&e))?;
+    let (left, right) = root.split_horizontally(820);
+    let mut xs = vec![grid.x.min, grid.x.max];
+    let mut ys = vec![grid.y.min, grid.y.max];
+    for l in legs {
+        xs.push(l.base.x);
+        ys.push(l.base.y);
+    }
+    let lohi = |v: &[f64]| {
+        v.iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+                (a.min(x), b.max(x))
+            })
+    };
+    let ((x0, x1), (y0, y1)) = (lohi(&xs), lohi(&ys));
+    let margin = 0.05 * ((x1 - x0).max(y1 - y0)).max(1e-3);
+    let mut chart = ChartBuilder::on(&left)
+        .caption(
+            format!(
+                "single '{}' failures with the platform fully recovered",
+                m.name
+            ),
+            ("sans-serif", 22),
+        )
+        .margin(12)
+        .x_label_area_size(45)
+        .y_label_area_size(60)
+        .build_cartesian_2d((x0 - margin)..(x1 + margin), (y0 - margin)..(y1 + margin))
+        .map_err(|e| err(&e))?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_desc("x (m)")
+        .y_desc("y (m)")
+        .label_style(("sans-serif", 15))
+        .draw()
+        .map_err(|e| err(&e))?;
+    let n = m.singles.max(1) as f64;
+    let discrete = |k: u32| colour(k as f64 / n);
+    let area = chart.plotting_area();
+    let (xr, yr) = area.get_pixel_range();
+    let spec = chart.as_coord_spec().clone();
+    let span = |a: &parafault::map::Axis| {
+        if a.n > 1 {
+            (a.max - a.min) / (a.n - 1) as f64
+        } else {
+            1.0
+        }
+    };
+    let (dx, dy) = (span(&grid.x), span(&grid.y));
+    let grey = RGBColor(200, 200, 200);
+    for i in xr.start..xr.end {
+        for j in yr.start..yr.end {
+            let Some((x, y)) =
+                plotters::coord::ReverseCoordTranslate::reverse_translate(&spec, (i, j))
+            else {
+                continue;
+            };
+            let fx = (x - grid.x.min) / dx;
+            let fy = (y - grid.y.min) / dy;
+            if fx < -0.5 || fy < -0.5 || fx > grid.x.n as f64 - 0.5 || fy > grid.y.n as f64 - 0.5 {
+                continue;
+            }
+            let ix = (fx.round().max(0.0) as usize).min(grid.x.n - 1);
+            let iy = (fy.round().max(0.0) as usize).min(grid.y.n - 1);
+            let p = iy * grid.x.n + ix;
+            let c = match p.checked_sub(start).and_then(|k| m.counts.get(k)) {
+                Some(&k) if k != u32::MAX => discrete(k),
+                _ => grey,
+            };
+            root.draw_pixel((i, j), &c).map_err(|e| err(&e))?;
+        }
+    }
+    chart
+        .draw_series(legs.iter().enumerate().map(|(i, l)| {
+            EmptyElement::at((l.base.x, l.base.y))
+                + TriangleMarker::new((0, 0), 8, BLACK.filled())
+                + Text::new(format!("A{}", i + 1), (8, -18), ("sans-serif", 16))
+        }))
+        .map_err(|e| err(&e))?;
+    // Discrete colour bar: one block per count.
+    let top = m.singles as f64 + 0.5;
+    let mut cb = ChartBuilder::on(&right)
+        .margin_top(50)
+        .margin_bottom(57)
+        .margin_right(8)
+        .y_label_area_size(70)
+        .build_cartesian_2d(0.0..1.0, -0.5..top)
+        .map_err(|e| err(&e))?;
+    cb.configure_mesh()
+        .disable_mesh()
+        .disable_x_axis()
+        .y_labels(m.singles as usize + 2)
+        .y_label_formatter(&|v| {
+            if (v - v.round()).abs() < 1e-9 && *v >= 0.0 {
+                format!("{}", v.round() as i64)
+            } else {
+                String::new()
+            }
+        })
+        .y_desc(format!(
+            "single '{}' failures full (of {})",
+            m.name, m.singles
+        ))
+        .label_style(("sans-serif", 13))
+        .draw()
+        .map_err(|e| err(&e))?;
+    cb.draw_series((0..=m.singles).map(|k| {
+        Rectangle::new(
+            [(0.0, k as f64 - 0.5), (1.0, k as f64 + 0.5)],
+            discrete(k).filled(),
+        )
+    }))
+    .map_err(|e| err(&e))?;
+    root.present().map_err(|e| err(&e))?;
+    Ok(())
+}

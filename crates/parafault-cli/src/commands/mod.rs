@@ -6,6 +6,7 @@ pub mod map;
 pub mod map_merge;
 pub mod map_plot;
 pub mod models;
+pub mod platform;
 pub mod recover;
 pub mod simulate;
 pub mod simulate_plots;

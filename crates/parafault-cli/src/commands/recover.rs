@@ -2,7 +2,7 @@
 //! several legs, as a table laid out like the paper's Table 1 or as JSON.
 
 use anyhow::Result;
-use parafault::failure::JointFailure;
+use parafault::failure::{validate_set, Failure, FailureMode, JointFailure};
 use parafault::joint::{JointKind, VelocityLimit};
 use parafault::leg::Leg;
 use parafault::limits::LimitsError;
@@ -10,26 +10,46 @@ use parafault::recovery::Verdict;
 use parafault::robot::{LegRecoveryReport, LimitedComparisonReport, RecoverOptions, RobotError};
 
 use crate::cli::RecoverArgs;
+use crate::commands::platform;
 use crate::input::{self, bad};
 use crate::output::{num, num_row, row, twist_labels, twist_units};
 
-/// The failures of the `--fail` flags grouped by leg, legs in order of first mention.
+/// Jam and vel failures grouped by leg (leg from 0, its failed joints).
+pub type LegFailures = Vec<(usize, Vec<JointFailure>)>;
+
+/// The failures of the `--fail` flags: every failure with its mode (for the platform
+/// section), and the jam and vel failures grouped by leg, legs in order of first mention
+/// (the per-leg tables of sec. 3).
 pub fn failures(
     legs: &[parafault::leg::Leg],
     flags: &[String],
     leg: Option<usize>,
-) -> Result<Vec<(usize, Vec<JointFailure>)>> {
+) -> Result<(Vec<Failure>, LegFailures)> {
     let default_leg = leg
         .map(|n| input::leg_index("--leg", legs, &n.to_string()))
         .transpose()?;
-    let mut out: Vec<(usize, Vec<JointFailure>)> = Vec::new();
+    let mut out: LegFailures = Vec::new();
+    let mut all: Vec<Failure> = Vec::new();
     for f in flags {
         let (l, joint, v) = input::joint_ref("--fail", legs, f, default_leg, true)?;
-        let unit = legs[l].joints[joint].kind.velocity_unit();
-        let velocity = if v.eq_ignore_ascii_case("jam") {
-            0.0
-        } else {
-            input::number("--fail", v, &format!("actual velocity in {unit}, or jam"))?
+        if all.iter().any(|g| g.leg == l && g.joint == joint) {
+            return Err(bad(format!(
+                "--fail: joint {} of leg {} is given twice",
+                joint + 1,
+                l + 1
+            )));
+        }
+        let fl = platform::failure("--fail", legs, f, v, l, joint)?;
+        all.push(fl);
+        let velocity = match fl.mode {
+            FailureMode::Jammed => 0.0,
+            FailureMode::Velocity(x) => x,
+            FailureMode::Scaled(_) => {
+                return Err(bad(format!(
+                    "--fail: '{f}': scale:K needs a commanded velocity: only `simulate` takes it (here: jam, vel:V or V, free, broken)"
+                )))
+            }
+            FailureMode::Free | FailureMode::Broken => continue,
         };
         let i = match out.iter().position(|(x, _)| *x == l) {
             Some(i) => i,
@@ -38,17 +58,10 @@ pub fn failures(
                 out.len() - 1
             }
         };
-        let slot = &mut out[i].1;
-        if slot.iter().any(|g| g.joint == joint) {
-            return Err(bad(format!(
-                "--fail: joint {} of leg {} is given twice",
-                joint + 1,
-                l + 1
-            )));
-        }
-        slot.push(JointFailure { joint, velocity });
+        out[i].1.push(JointFailure { joint, velocity });
     }
-    Ok(out)
+    validate_set(legs, &all).map_err(|e| bad(format!("--fail: {e}")))?;
+    Ok((all, out))
 }
 
 fn per_joint_list(
@@ -122,7 +135,16 @@ pub fn run(a: &RecoverArgs) -> Result<()> {
     let v = input::twist("--twist", &a.twist, dim)?;
     let fixed = input::fixed_joints(robot.legs(), &a.pose.joints)?;
     let config = input::configuration(&robot, &coords, &fixed)?;
-    let fails = failures(robot.legs(), &a.fails, a.leg)?;
+    let (all_fails, fails) = failures(robot.legs(), &a.fails, a.leg)?;
+    let task_weights = platform::task_weights(&a.weights_task, dim)?;
+    let plat = robot
+        .platform(&config, &v, &all_fails, task_weights.as_deref())
+        .map_err(|e| platform::robot_error("--fail", e))?;
+    if !plat.controlled_before_failure {
+        eprintln!(
+            "warning: the platform is uncontrolled at this pose before any failure (an actuation singularity: constraint rank below {dim} with every actuator healthy)"
+        );
+    }
     let legs: Vec<usize> = fails.iter().map(|(l, _)| *l).collect();
     let sizes: Vec<usize> = legs.iter().map(|&l| robot.legs()[l].len()).collect();
     let weights = per_joint_list("--weights", &a.weights, &legs, &sizes)?;
@@ -165,11 +187,15 @@ pub fn run(a: &RecoverArgs) -> Result<()> {
             e => bad(e.to_string()),
         })?;
     if a.json {
-        let out = if let [one] = result.legs.as_slice() {
-            serde_json::to_value(one)?
-        } else {
-            serde_json::to_value(&result)?
+        let mut out = match result.legs.as_slice() {
+            [one] => serde_json::to_value(one)?,
+            // only free or broken failures: no leg of sec. 3.1
+            [] => serde_json::json!({ "legs": [] }),
+            _ => serde_json::to_value(&result)?,
         };
+        if let serde_json::Value::Object(map) = &mut out {
+            map.insert("platform".into(), serde_json::to_value(&plat)?);
+        }
         crate::outln!("{out}");
         return Ok(());
     }
@@ -196,6 +222,7 @@ pub fn run(a: &RecoverArgs) -> Result<()> {
             result.verdict.as_str()
         );
     }
+    platform::print_platform(robot.legs(), dim, &all_fails, &plat);
     Ok(())
 }
 

@@ -145,7 +145,7 @@ fn parse_events<const M: usize>(
         let unit = robot.legs()[leg].joints[joint].kind.velocity_unit();
         let mode = failure_mode(mode_text).ok_or_else(|| {
             bad(format!(
-                "--fail: '{mode_text}' is not a failure mode (jam, vel:V in {unit}, scale:K, free)"
+                "--fail: '{mode_text}' is not a failure mode (jam, vel:V or V in {unit}, scale:K, free, broken)"
             ))
         })?;
         out.push(FailureEvent {
@@ -165,12 +165,7 @@ fn parse_events<const M: usize>(
 }
 
 fn mode_text(m: &FailureMode) -> String {
-    match m {
-        FailureMode::Jammed => "jam".into(),
-        FailureMode::Velocity(v) => format!("vel:{v}"),
-        FailureMode::Scaled(k) => format!("scale:{k}"),
-        FailureMode::Free => "free".into(),
-    }
+    m.label()
 }
 
 fn sim_error(e: SimError) -> anyhow::Error {
@@ -239,6 +234,11 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &SimulateArgs) -> Result<()>
         }
     }
     progress.finish();
+    for (c, t) in &outcomes {
+        for w in t.warnings() {
+            eprintln!("warning: controller {}: {w}", c.as_str());
+        }
+    }
     let summary = summary_json(robot, a, duration, &events, &outcomes);
     crate::atomic::write_dir(&a.out, |dir| {
         write_timeseries(&dir.join("timeseries.csv"), robot, &outcomes)?;

@@ -40,6 +40,10 @@ use thiserror::Error;
 use crate::leg::{Leg, LegJacobian};
 use crate::limits::{limited_failures, LimitsError};
 use crate::manipulator::Manipulator;
+use crate::platform::{
+    joint_roles, mode_failure_sets, survey_verdict, ModeFamily, PlatformError, PlatformVerdict,
+    Roles,
+};
 use crate::recovery::Verdict;
 use crate::screw::{pose_from_coords, Twist};
 use crate::singularity::{failure_measure, failure_measures, FailureMeasure, SingularityError};
@@ -95,6 +99,17 @@ pub enum MapError {
         /// What failed.
         source: SingularityError,
     },
+    /// The platform-level analysis failed.
+    #[error("pose index {pose}: {source}")]
+    Platform {
+        /// Pose index in the grid.
+        pose: usize,
+        /// What failed.
+        source: PlatformError,
+    },
+    /// More than three modes, or one twice.
+    #[error("the failure modes of a map are jam, free and broken, each at most once")]
+    BadModes,
     /// The recovery within limits failed.
     #[error("pose index {pose}, leg {leg}: {source}")]
     Limits {
@@ -129,6 +144,10 @@ pub struct MapOptions<const M: usize> {
     /// Also evaluate the recovery within joint velocity limits (slow: the library's
     /// iterative optimum for every set). Default false.
     pub limits: bool,
+    /// Failure modes of the platform-level columns (at most 3, each once): per mode, the
+    /// single failures whose platform verdict is full ([`crate::platform::survey_verdict`]
+    /// on the general path) and whether all are. Default none.
+    pub modes: Vec<ModeFamily>,
 }
 
 impl<const M: usize> MapOptions<M> {
@@ -141,6 +160,7 @@ impl<const M: usize> MapOptions<M> {
             svd_switch: 1e-6,
             fast: true,
             limits: false,
+            modes: Vec::new(),
         }
     }
 }
@@ -191,6 +211,19 @@ pub struct PoseResult {
     pub min_scale: Option<f64>,
     /// With limits: whether every single failure is fully recovered within the limits.
     pub all_single_full_limited: Option<bool>,
+    /// Per mode of [`MapOptions::modes`] (same order; `None` past their number or when
+    /// unreachable): the platform-level result of its single failures.
+    pub modes: [Option<ModeResult>; 3],
+}
+
+/// The platform-level result of one failure mode at one pose (sec. 2).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub struct ModeResult {
+    /// Single failures of the mode whose platform verdict is `full` (for the twist, or for
+    /// every twist without one).
+    pub n_full: u32,
+    /// Whether every single failure of the mode is `full` (the manipulator tolerates it).
+    pub tolerant: bool,
 }
 
 #[allow(clippy::large_enum_variant)] // a few per sweep
@@ -209,6 +242,8 @@ pub struct Sweep<'a, const M: usize> {
     grid: Grid,
     paths: Vec<LegPath>,
     sets: Vec<Vec<u16>>,
+    /// Per mode of `opts.modes`: the joint roles of each single failure.
+    mode_roles: Vec<Vec<Roles>>,
 }
 
 /// [`crate::singularity::failure_sets`] as bit masks (bit k = joint k): all subsets of
@@ -270,12 +305,31 @@ impl<'a, const M: usize> Sweep<'a, M> {
                 None => LegPath::General,
             });
         }
+        if opts.modes.len() > 3
+            || opts
+                .modes
+                .iter()
+                .enumerate()
+                .any(|(i, m)| opts.modes[..i].contains(m))
+        {
+            return Err(MapError::BadModes);
+        }
+        let mut mode_roles = Vec::with_capacity(opts.modes.len());
+        for &m in &opts.modes {
+            let roles = mode_failure_sets(robot.legs(), m, 1)
+                .iter()
+                .map(|fs| joint_roles(robot.legs(), fs, None))
+                .collect::<Result<Vec<_>, _>>()
+                .map_err(|_| MapError::BadModes)?;
+            mode_roles.push(roles);
+        }
         Ok(Sweep {
             robot,
             opts,
             grid,
             paths,
             sets,
+            mode_roles,
         })
     }
 
@@ -587,12 +641,61 @@ impl<'a, const M: usize> Sweep<'a, M> {
         Ok(Some((n, min_scale, all_single)))
     }
 
+    /// Every leg Jacobian at pose `p` (eq. 3, `M x l_i` at P in the base frame; the planar
+    /// closed form where the kernel applies, the library IK otherwise), `None` when a leg
+    /// cannot reach it.
+    pub fn jacobians(&self, p: usize) -> Option<Vec<LegJacobian<M>>> {
+        let c = self.coords(p);
+        let mut out = Vec::with_capacity(self.paths.len());
+        for (i, (leg, path)) in self.robot.legs().iter().zip(&self.paths).enumerate() {
+            out.push(match path {
+                LegPath::Fast(k) => {
+                    k.solve(c[0], c[1])?;
+                    k.jacobian::<M>(c[0], c[1])
+                }
+                // The platform analysis takes a full leg Jacobian: the spatial fast path's
+                // stack layout is not one, so spatial legs take the library IK here.
+                LegPath::General | LegPath::Spatial(_) => self.general_jacobian(leg, i, &c)?,
+            });
+        }
+        Some(out)
+    }
+
+    /// With [`MapOptions::modes`]: per mode, the single failures whose platform verdict
+    /// ([`crate::platform::survey_verdict`]) is full, and whether all are; `None` when the
+    /// pose is unreachable. The general path (Jacobi SVDs), also for jams.
+    ///
+    /// # Errors
+    ///
+    /// [`MapError::Platform`] when the platform analysis fails at a reachable pose.
+    pub fn evaluate_modes(&self, p: usize) -> Result<Option<[Option<ModeResult>; 3]>, MapError> {
+        let Some(jacobians) = self.jacobians(p) else {
+            return Ok(None);
+        };
+        let twist = self.opts.twist;
+        let mut out = [None; 3];
+        for (slot, roles) in out.iter_mut().zip(&self.mode_roles) {
+            let mut n_full = 0u32;
+            for r in roles {
+                let (verdict, _) =
+                    survey_verdict(&jacobians, r, twist.as_ref(), &self.robot.tolerances)
+                        .map_err(|source| MapError::Platform { pose: p, source })?;
+                n_full += (verdict == PlatformVerdict::Full) as u32;
+            }
+            *slot = Some(ModeResult {
+                n_full,
+                tolerant: n_full as usize == roles.len(),
+            });
+        }
+        Ok(Some(out))
+    }
+
     /// The per-pose summary of pose index `p`.
     ///
     /// # Errors
     ///
-    /// [`MapError::Measure`] or [`MapError::Limits`] when a measure or a limited
-    /// recovery fails at a reachable pose.
+    /// [`MapError::Measure`], [`MapError::Limits`] or [`MapError::Platform`] when a
+    /// measure, a limited recovery or a platform analysis fails at a reachable pose.
     pub fn evaluate(&self, p: usize) -> Result<PoseResult, MapError> {
         let mut worst = f64::INFINITY;
         let mut min_rel = f64::INFINITY;
@@ -618,6 +721,9 @@ impl<'a, const M: usize> Sweep<'a, M> {
             all_single_full: all_single,
             ..PoseResult::default()
         };
+        if !self.opts.modes.is_empty() {
+            r.modes = self.evaluate_modes(p)?.unwrap_or_default();
+        }
         if self.opts.limits {
             if let Some((n, scale, single)) = self.evaluate_limited(p)? {
                 r.n_full_limited = Some(n);

@@ -7,6 +7,8 @@
 pub const BUILTINS: &[(&str, &str)] = &[
     ("paper-3prpr", include_str!("../../models/paper-3prpr.toml")),
     ("paper-3rpr", include_str!("../../models/paper-3rpr.toml")),
+    ("paper-fig2b", include_str!("../../models/paper-fig2b.toml")),
+    ("paper-fig2c", include_str!("../../models/paper-fig2c.toml")),
     ("3rrr", include_str!("../../models/3rrr.toml")),
     (
         "stewart-6ups",

@@ -1,7 +1,8 @@
 //! Failure events of a simulation (sec. 2, 3.1): joint `h` of leg `i` fails at time `T`
 //! and stays failed. The failed joint's velocity `q_dot_ch` comes from its
-//! [`FailureMode`]: jammed (0), a constant velocity, a multiple of its command, or free
-//! (an active joint that became passive, moving as the chain dictates).
+//! [`FailureMode`]: jammed (0), a constant velocity, a multiple of its command, free
+//! (an active joint that became passive, moving as the chain dictates) or broken (the leg
+//! and its constraints are lost from then on, sec. 2).
 
 use crate::failure::FailureMode;
 use crate::joint::Actuation;
@@ -74,6 +75,24 @@ pub fn validate(legs: &[Leg], events: &[FailureEvent]) -> Result<(), SimError> {
         {
             return Err(bad("the joint is failed twice".into()));
         }
+    }
+    let broken = |i: usize| {
+        events
+            .iter()
+            .any(|e| e.leg == i && e.mode == FailureMode::Broken)
+    };
+    if !legs.is_empty() && (0..legs.len()).all(broken) {
+        let e = events.last().copied().unwrap_or(FailureEvent {
+            time: 0.0,
+            leg: 0,
+            joint: 0,
+            mode: FailureMode::Broken,
+        });
+        return Err(SimError::BadEvent {
+            leg: e.leg + 1,
+            joint: e.joint + 1,
+            reason: format!("the failures break all {} legs: no leg is left", legs.len()),
+        });
     }
     Ok(())
 }

@@ -5,7 +5,14 @@
 //! `V_d` is the path's twist ([`path`]), `e` the pose error `[p_d - p; theta]`
 //! ([`pose_error`], task components) and `K` the closed-loop inverse-kinematics gain
 //! (1/s; `K = 0` is open loop). Every leg plans its joint rates for `V_c` by eq. 24
-//! (minimum norm, `q_dot = J^# V_c`). Then:
+//! (minimum norm, `q_dot = J^# V_c`). After a failure the platform-level analysis of
+//! [`crate::platform`] (sec. 2) gives the achievable twist `V*` closest to `V_c` (the legs
+//! together: jams and wrong velocities fixed, free joints uncommanded, broken legs
+//! removed); when `V_c` is not reachable the controllers `paper` and `optimal` re-plan
+//! every leg for `V*` instead, so that no healthy leg is driven for a twist its
+//! neighbours cannot follow (the closure then holds to the integrator's accuracy whenever
+//! the mechanism does not bind). A broken leg is left out of the platform motion and its
+//! joints stop. Then:
 //!
 //! * [`Controller::None`]: every active joint gets its planned rate, as if nothing failed.
 //! * [`Controller::Paper`]: on each leg with a failed joint of known velocity, the
@@ -48,12 +55,13 @@ use nalgebra::{DVector, SVector, UnitQuaternion, Vector3, Vector6};
 use serde::Serialize;
 use thiserror::Error;
 
-use crate::failure::{FailureMode, JointFailure};
+use crate::failure::{parse_mode, Failure, FailureMode, JointFailure};
 use crate::joint::VelocityLimit;
 use crate::leg::{KinematicsError, LegJacobian};
 use crate::limits::{optimal, paper_iteration, LimitsError};
 use crate::linalg::LinalgError;
 use crate::manipulator::{JointValue, Manipulator};
+use crate::platform::{analyse_roles, joint_roles, PlatformOptions, PlatformVerdict};
 use crate::recovery::{joint_rates, recover_from_rates, RecoveryError, RecoveryOptions, Verdict};
 use crate::screw::{coords_from_pose, embed, pose_error, select, Pose, Twist};
 
@@ -98,6 +106,14 @@ pub enum SimError {
     /// The recovery computation failed.
     #[error(transparent)]
     Recovery(#[from] RecoveryError),
+    /// The platform-level analysis failed (non-finite state).
+    #[error("at t = {t} s: platform analysis: {reason}")]
+    Platform {
+        /// Time (s).
+        t: f64,
+        /// What failed.
+        reason: String,
+    },
     /// The linear algebra failed (non-finite state: the run went through a singularity).
     #[error("at t = {t} s: {source}")]
     Linalg {
@@ -209,9 +225,18 @@ pub struct Sample<const M: usize> {
     /// Smallest task scale `s` of the optimal recovery on the failed legs (`< 1`: the
     /// limits allow only part of the correction); `None` when no scaling took place.
     pub task_scale: Option<f64>,
-    /// Largest pose mismatch between the platform and the forward kinematics of any leg
-    /// (max-norm over the task components, m and rad): integration error, or legs binding.
+    /// Largest pose mismatch between the platform and the forward kinematics of any
+    /// surviving leg (max-norm over the task components, m and rad): integration error,
+    /// or legs binding.
     pub closure_error: f64,
+    /// Platform-level verdict of the active failures for `V_c` ([`crate::platform`]);
+    /// `None` before any failure.
+    pub platform_verdict: Option<PlatformVerdict>,
+    /// The twist the controllers planned every leg for: the achievable twist `V*` closest
+    /// to `V_c` after a failure (the controllers `paper` and `optimal`), `V_c` otherwise.
+    pub target_twist: Twist<M>,
+    /// Legs lost to a `broken` joint (from 0).
+    pub lost_legs: Vec<usize>,
 }
 
 /// A verdict held over a time span.
@@ -268,7 +293,19 @@ pub struct Summary {
     pub min_task_scale: Option<f64>,
     /// Verdict over time.
     pub verdicts: Vec<VerdictSpan>,
+    /// Warnings (also printed by the command line): the closure error or the binding
+    /// residual passing [`CLOSURE_WARNING`] / [`BINDING_WARNING`], the platform
+    /// uncontrolled before any failure or becoming uncontrolled after one.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub warnings: Vec<String>,
 }
+
+/// Closure error (m and rad, max-norm) above which a run is reported as tearing the
+/// platform apart rather than integrating accurately.
+pub const CLOSURE_WARNING: f64 = 1e-6;
+/// Binding residual `|A V - b|` (m/s and rad/s) above which the legs are reported as
+/// fighting each other.
+pub const BINDING_WARNING: f64 = 1e-6;
 
 /// The result of a run.
 #[derive(Clone, Debug)]
@@ -284,6 +321,9 @@ pub struct Trajectory<const M: usize> {
 struct Rates<const M: usize> {
     twist: Twist<M>,
     q_dot: Vec<DVector<f64>>,
+    lost: Vec<bool>,
+    platform_verdict: Option<PlatformVerdict>,
+    target: Twist<M>,
     commanded: Twist<M>,
     desired_twist: Twist<M>,
     verdict: Option<Verdict>,
@@ -324,20 +364,78 @@ impl<const M: usize> Sim<'_, M> {
         let e = select::<M>(&pose_error(&xd, pose));
         let vc = vd + e * self.opts.gain;
         let legs = self.robot.legs();
+        let lost: Vec<bool> = (0..legs.len())
+            .map(|i| {
+                active
+                    .iter()
+                    .any(|f| f.leg == i && f.mode == FailureMode::Broken)
+            })
+            .collect();
+        let all_j: Vec<LegJacobian<M>> = legs
+            .iter()
+            .zip(q)
+            .map(|(leg, qi)| leg.jacobian::<M>(qi.as_slice()))
+            .collect();
+        let plans: Vec<DVector<f64>> = all_j
+            .iter()
+            .map(|j| joint_rates(j, &vc, &self.recovery))
+            .collect::<Result<_, _>>()?;
+        // Platform level (sec. 2): the twist every leg can still follow. After a failure
+        // the controllers re-plan every leg for it instead of V_c (platform-level.md,
+        // "Commands for V*"); V_c itself when it stays reachable or the legs bind.
+        let mut target = vc;
+        let mut platform_verdict = None;
+        if !active.is_empty() {
+            let failures: Vec<Failure> = active
+                .iter()
+                .map(|f| Failure {
+                    leg: f.leg,
+                    joint: f.joint,
+                    mode: f.mode,
+                })
+                .collect();
+            let roles =
+                joint_roles(legs, &failures, Some(&plans)).map_err(|e| SimError::BadEvent {
+                    leg: active[0].leg + 1,
+                    joint: active[0].joint + 1,
+                    reason: e.to_string(),
+                })?;
+            let popts = PlatformOptions {
+                task_weights: None,
+                tolerances: self.robot.tolerances,
+            };
+            let a = analyse_roles(&all_j, &roles, &vc, &popts).map_err(|e| SimError::Platform {
+                t,
+                reason: e.to_string(),
+            })?;
+            platform_verdict = Some(a.verdict);
+            let full = a.reach.recoverable.iter().all(|&b| b);
+            if self.opts.controller != Controller::None && a.reach.consistent && !full {
+                target = a.reach.v;
+            }
+        }
         let mut jacobians: Vec<LegJacobian<M>> = Vec::with_capacity(legs.len());
         let mut driven = Vec::with_capacity(legs.len());
         let mut verdict: Option<Verdict> = None;
         let mut saturated = Vec::new();
         let mut task_scale: Option<f64> = None;
-        for (i, (leg, qi)) in legs.iter().zip(q).enumerate() {
-            let j = leg.jacobian::<M>(qi.as_slice());
-            let plan = joint_rates(&j, &vc, &self.recovery)?;
+        for (i, (leg, j)) in legs.iter().zip(all_j).enumerate() {
+            if lost[i] {
+                continue;
+            }
+            // The failed joints run at their failure velocity of the plan for V_c.
+            let failed_plan = &plans[i];
+            let plan = if target == vc {
+                failed_plan.clone()
+            } else {
+                joint_rates(&j, &target, &self.recovery)?
+            };
             let fails: Vec<&FailureEvent> = active.iter().filter(|f| f.leg == i).collect();
             let known: Vec<JointFailure> = fails
                 .iter()
                 .filter_map(|f| {
                     f.mode
-                        .actual_velocity(plan[f.joint])
+                        .actual_velocity(failed_plan[f.joint])
                         .map(|velocity| JointFailure {
                             joint: f.joint,
                             velocity,
@@ -353,9 +451,9 @@ impl<const M: usize> Sim<'_, M> {
                     Controller::None => recover_from_rates(&j, &vc, &plan, &known, rec)?.verdict,
                     Controller::Paper | Controller::Optimal => {
                         let r = if self.opts.controller == Controller::Paper {
-                            paper_iteration(&j, &vc, &plan, &known, &limits, rec)?
+                            paper_iteration(&j, &target, &plan, &known, &limits, rec)?
                         } else {
-                            optimal(&j, &vc, &plan, &known, &limits, rec)?
+                            optimal(&j, &target, &plan, &known, &limits, rec)?
                         };
                         for &k in &r.saturated {
                             if !saturated.contains(&(i, k)) {
@@ -375,7 +473,7 @@ impl<const M: usize> Sim<'_, M> {
             for (k, joint) in leg.joints.iter().enumerate() {
                 let failed = fails.iter().find(|f| f.joint == k);
                 let rate = match failed {
-                    Some(f) => f.mode.actual_velocity(plan[k]),
+                    Some(f) => f.mode.actual_velocity(failed_plan[k]),
                     None if joint.actuation.is_active() => {
                         let (v, sat) = clamp(command[k], joint.velocity_limit);
                         if sat && !saturated.contains(&(i, k)) {
@@ -392,6 +490,22 @@ impl<const M: usize> Sim<'_, M> {
         }
         let m = platform_motion(&jacobians, &driven, &self.robot.tolerances)
             .map_err(|source| SimError::Linalg { t, source })?;
+        // Joint rates back in model order; a lost leg's joints stop (it no longer follows
+        // the platform).
+        let mut surviving = m.joint_rates.clone().into_iter();
+        let q_dot: Vec<DVector<f64>> = legs
+            .iter()
+            .zip(&lost)
+            .map(|(leg, &gone)| {
+                if gone {
+                    DVector::zeros(leg.len())
+                } else {
+                    surviving
+                        .next()
+                        .unwrap_or_else(|| DVector::zeros(leg.len()))
+                }
+            })
+            .collect();
         let uncontrolled = m.uncontrolled_count();
         let uncontrolled_directions = (0..uncontrolled)
             .map(|c| Twist::<M>::from_fn(|r, _| m.uncontrolled[(r, c)]))
@@ -399,9 +513,20 @@ impl<const M: usize> Sim<'_, M> {
         if uncontrolled > 0 && !active.is_empty() {
             verdict = Some(Verdict::Partial);
         }
+        // Re-planned for V* != V_c: part of the commanded twist is lost, whatever the
+        // failed legs' recoveries of V* say.
+        if target != vc || (!active.is_empty() && lost.iter().any(|&g| g) && verdict.is_none()) {
+            verdict = Some(match platform_verdict {
+                Some(PlatformVerdict::Full) if target == vc => Verdict::Full,
+                _ => Verdict::Partial,
+            });
+        }
         Ok(Rates {
             twist: m.twist,
-            q_dot: m.joint_rates,
+            q_dot,
+            lost,
+            platform_verdict,
+            target,
             commanded: vc,
             desired_twist: vd,
             verdict,
@@ -422,7 +547,11 @@ impl<const M: usize> Sim<'_, M> {
             .legs()
             .iter()
             .zip(q)
-            .map(|(leg, qi)| select::<M>(&pose_error(&leg.forward(qi.as_slice()), pose)).amax())
+            .zip(&r.lost)
+            .filter(|(_, gone)| !**gone)
+            .map(|((leg, qi), _)| {
+                select::<M>(&pose_error(&leg.forward(qi.as_slice()), pose)).amax()
+            })
             .fold(0.0, f64::max);
         let position_error = if M == 3 {
             e.fixed_rows::<2>(0).norm()
@@ -448,6 +577,15 @@ impl<const M: usize> Sim<'_, M> {
             sigma_min: r.sigma_min,
             task_scale: r.task_scale,
             closure_error,
+            platform_verdict: r.platform_verdict,
+            target_twist: r.target,
+            lost_legs: r
+                .lost
+                .iter()
+                .enumerate()
+                .filter(|(_, g)| **g)
+                .map(|(i, _)| i)
+                .collect(),
         }
     }
 }
@@ -664,25 +802,51 @@ impl<const M: usize> Trajectory<M> {
                 .iter()
                 .filter_map(|x| x.task_scale)
                 .min_by(|a, b| a.total_cmp(b)),
+            warnings: self.warnings(),
             verdicts,
         }
     }
+
+    /// The warnings of [`Summary::warnings`].
+    pub fn warnings(&self) -> Vec<String> {
+        let s = &self.samples;
+        let mut w = Vec::new();
+        if let Some(x) = s
+            .iter()
+            .find(|x| x.platform_verdict.is_none() && x.uncontrolled > 0)
+        {
+            w.push(format!(
+                "the platform is uncontrolled before any failure (t = {} s, {} direction(s)): an actuation singularity",
+                x.t, x.uncontrolled
+            ));
+        }
+        if let Some(x) = s
+            .iter()
+            .find(|x| x.platform_verdict.is_some() && x.uncontrolled > 0)
+        {
+            w.push(format!(
+                "the platform becomes uncontrolled after the failure (t = {} s, {} direction(s) no commanded joint fixes)",
+                x.t, x.uncontrolled
+            ));
+        }
+        let closure = s.iter().map(|x| x.closure_error).fold(0.0, f64::max);
+        if closure > CLOSURE_WARNING {
+            w.push(format!(
+                "closure error reaches {closure:.3e} (m and rad, above {CLOSURE_WARNING:e}): the legs no longer meet at the platform"
+            ));
+        }
+        let binding = s.iter().map(|x| x.residual).fold(0.0, f64::max);
+        if binding > BINDING_WARNING {
+            w.push(format!(
+                "binding residual reaches {binding:.3e} (above {BINDING_WARNING:e}): the legs' motions contradict each other"
+            ));
+        }
+        w
+    }
 }
 
-/// Convenience for the failure modes of the command line: a `FailureMode` from its name.
+/// Convenience for the failure modes of the command line: a `FailureMode` from its text
+/// ([`crate::failure::parse_mode`]: jam, vel:V or a number, scale:K, free, broken).
 pub fn failure_mode(text: &str) -> Option<FailureMode> {
-    let t = text.trim();
-    if t.eq_ignore_ascii_case("jam") {
-        return Some(FailureMode::Jammed);
-    }
-    if t.eq_ignore_ascii_case("free") {
-        return Some(FailureMode::Free);
-    }
-    let (kind, value) = t.split_once(':')?;
-    let x: f64 = value.trim().parse().ok().filter(|x: &f64| x.is_finite())?;
-    match kind.trim().to_ascii_lowercase().as_str() {
-        "vel" => Some(FailureMode::Velocity(x)),
-        "scale" => Some(FailureMode::Scaled(x)),
-        _ => None,
-    }
+    parse_mode(text).ok()
 }
