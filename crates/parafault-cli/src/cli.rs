@@ -176,6 +176,16 @@ pub struct SimulateArgs {
     /// What the healthy joints do: `none` (commands planned as if nothing failed),
     /// `paper` (sec. 3 correction on the failed leg), `optimal` (best correction within
     /// the joint velocity limits).
+    /// Task weights W1,..,WM (one per twist component, > 0) of the platform-level re-plan
+    /// after a failure: the controllers drive every leg for the achievable twist V* that
+    /// minimises sum W_k (V*_k - V_c,k)^2, so a heavier component drifts less (e.g.
+    /// 1,1,100 keeps a planar platform's orientation before its position). Default all 1.
+    #[arg(
+        long = "weights-task",
+        allow_hyphen_values = true,
+        value_name = "W1,.."
+    )]
+    pub weights_task: Option<String>,
     #[arg(long, default_value = "paper", value_name = "none|paper|optimal")]
     pub recover: String,
     /// Closed-loop inverse-kinematics gain K (1/s) on the pose error; 0 = open loop.

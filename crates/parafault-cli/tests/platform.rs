@@ -412,3 +412,34 @@ fn check_warns_about_a_singular_home_pose() {
     assert!(!text.contains("warning"), "{text}");
     assert!(text.trim_end().ends_with("model OK"));
 }
+
+#[test]
+fn simulate_weights_task_is_checked_and_runs() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("w");
+    let base = [
+        "simulate",
+        "paper-fig2c",
+        "--path",
+        "circle:0,0,0.25,-30",
+        "--duration",
+        "1",
+        "--dt",
+        "0.02",
+        "--fail",
+        "1.beta=jam@0.5",
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    let mut a = base.to_vec();
+    a.extend(["--weights-task", "1,1,100"]);
+    cmd(&a).success();
+    let s: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert!(s["max_closure_error"].as_f64().unwrap() < 1e-6, "{s}");
+    for w in ["1,1", "1,0,1"] {
+        let mut a = base.to_vec();
+        a.extend(["--weights-task", w]);
+        bad(&a, "--weights-task");
+    }
+}

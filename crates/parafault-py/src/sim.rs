@@ -466,6 +466,7 @@ pub fn run<const M: usize>(
                     ..RecoveryOptions::default()
                 },
                 max_steps: MAX_STEPS as usize,
+                task_weights: None,
             };
             let t = simulate(robot, &path, &req.fail, &opts, &mut |_, _| {})?;
             out.push((c, t));

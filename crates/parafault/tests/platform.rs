@@ -351,3 +351,62 @@ fn fig2c_beta_jam_simulation_follows_the_achievable_twist() {
     // (The re-planned run does not drift less in position: V* is closest to V_c in the
     // unweighted metric, which trades position for orientation; see the README.)
 }
+
+/// `SimOptions::task_weights` steers the drift of a partial recovery (issue 10): on
+/// Fig. 2(c) with leg 1's beta jammed, a heavy weight on wz keeps the orientation error
+/// far below the unweighted re-plan's (the position takes the loss), the closure still
+/// holds, and weights that are not three positive numbers are refused.
+#[test]
+fn sim_task_weights_put_orientation_first() {
+    use parafault::sim::{simulate, Controller, FailureEvent, Path, SimError, SimOptions};
+    let robot = robot("paper-fig2c");
+    let centre = Vector3::new(0.0, 0.0, (-30.0f64).to_radians());
+    let path = Path::circle(centre, 0.25, 2.0).unwrap();
+    let beta = robot.legs()[0].joint_index("beta").unwrap();
+    let events = [FailureEvent {
+        time: 1.0,
+        leg: 0,
+        joint: beta,
+        mode: FailureMode::Jammed,
+    }];
+    let run = |w: Option<Vec<f64>>| {
+        let opts = SimOptions {
+            dt: 0.01,
+            duration: 2.0,
+            controller: Controller::Paper,
+            task_weights: w,
+            ..SimOptions::default()
+        };
+        simulate(&robot, &path, &events, &opts, &mut |_, _| {})
+    };
+    let orientation_error = |t: &parafault::sim::Trajectory<3>| {
+        t.samples
+            .iter()
+            .map(|x| (x.actual[2] - x.desired[2]).abs())
+            .fold(0.0, f64::max)
+    };
+    let plain = run(None).unwrap();
+    let heavy = run(Some(vec![1.0, 1.0, 1e4])).unwrap();
+    let (e_plain, e_heavy) = (orientation_error(&plain), orientation_error(&heavy));
+    assert!(
+        e_plain > 1e-3,
+        "the unweighted re-plan drifts in phi: {e_plain}"
+    );
+    assert!(e_heavy < 0.01 * e_plain, "{e_heavy} vs {e_plain}");
+    let s = heavy.summary();
+    assert!(
+        s.max_closure_error < 1e-6,
+        "closure {}",
+        s.max_closure_error
+    );
+    for bad in [
+        vec![1.0, 1.0],
+        vec![1.0, 0.0, 1.0],
+        vec![1.0, f64::NAN, 1.0],
+    ] {
+        assert!(matches!(
+            run(Some(bad)),
+            Err(SimError::BadTaskWeights { expected: 3, .. })
+        ));
+    }
+}

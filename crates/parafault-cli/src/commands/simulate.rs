@@ -173,6 +173,7 @@ fn sim_error(e: SimError) -> anyhow::Error {
         SimError::Path(p) => bad(format!("--path: {p}")),
         SimError::BadEvent { .. } => bad(format!("--fail: {e}")),
         SimError::BadStep { .. } => bad(format!("--dt/--duration/--gain: {e}")),
+        SimError::BadTaskWeights { .. } => bad(format!("--weights-task: {e}")),
         SimError::Start(k) => bad(format!("--path: the start pose is not reachable: {k}")),
         other => anyhow::Error::new(other).context("simulation failed"),
     }
@@ -213,6 +214,7 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &SimulateArgs) -> Result<()>
             "--dt: {steps} steps is too many; use a larger time step"
         )));
     }
+    let task_weights = crate::commands::platform::task_weights(&a.weights_task, M)?;
     let mut progress = Progress::new(steps * controllers.len() as u64, "simulate");
     let mut outcomes: Vec<(Controller, Trajectory<M>)> = Vec::new();
     for &c in &controllers {
@@ -224,6 +226,7 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &SimulateArgs) -> Result<()>
             fixed: fixed.clone(),
             recovery: RecoveryOptions::default(),
             max_steps: 5_000_000,
+            task_weights: task_weights.clone(),
         };
         match simulate(robot, &path, &events, &opts, &mut |_, _| progress.inc(1)) {
             Ok(t) => outcomes.push((c, t)),

@@ -100,6 +100,14 @@ pub enum SimError {
         /// What is wrong.
         reason: &'static str,
     },
+    /// The task weights are not `M` positive finite numbers.
+    #[error("task weights must be {expected} positive finite numbers, got {got:?}")]
+    BadTaskWeights {
+        /// Task dimension `M`.
+        expected: usize,
+        /// What was given.
+        got: Vec<f64>,
+    },
     /// The start pose of the path is out of reach.
     #[error("start of the path: {0}")]
     Start(#[from] KinematicsError),
@@ -168,6 +176,12 @@ pub struct SimOptions {
     pub recovery: RecoveryOptions,
     /// Largest number of steps accepted (guards against a typo in `dt`).
     pub max_steps: usize,
+    /// Diagonal task weight `W_t` of the platform-level re-plan (`M` positive finite
+    /// entries, one per twist component at P in the base frame): after a failure the
+    /// achievable twist `V*` minimises `(V* - V_c)^T W_t (V* - V_c)` (sec. 2,
+    /// [`crate::platform`]), so a heavier component drifts less (e.g. `[1, 1, 100]` puts
+    /// the orientation of a planar platform before its position). `None`: `W_t = I`.
+    pub task_weights: Option<Vec<f64>>,
 }
 
 impl Default for SimOptions {
@@ -180,6 +194,7 @@ impl Default for SimOptions {
             fixed: Vec::new(),
             recovery: RecoveryOptions::default(),
             max_steps: 10_000_000,
+            task_weights: None,
         }
     }
 }
@@ -401,7 +416,7 @@ impl<const M: usize> Sim<'_, M> {
                     reason: e.to_string(),
                 })?;
             let popts = PlatformOptions {
-                task_weights: None,
+                task_weights: self.opts.task_weights.clone(),
                 tolerances: self.robot.tolerances,
             };
             let a = analyse_roles(&all_j, &roles, &vc, &popts).map_err(|e| SimError::Platform {
@@ -618,7 +633,8 @@ fn axpy(q: &[DVector<f64>], a: f64, dq: &[DVector<f64>]) -> Vec<DVector<f64>> {
 /// # Errors
 ///
 /// [`SimError::BadStep`] for a bad `dt`, gain or step count; [`SimError::BadEvent`] for
-/// bad events; [`SimError::Start`] when the start pose is unreachable;
+/// bad events; [`SimError::BadTaskWeights`] for task weights that are not `M` positive
+/// finite numbers; [`SimError::Start`] when the start pose is unreachable;
 /// [`SimError::Recovery`], [`SimError::Limits`] or [`SimError::Linalg`] when a step's
 /// computation fails.
 pub fn simulate<const M: usize>(
@@ -649,6 +665,14 @@ pub fn simulate<const M: usize>(
     }
     let steps = steps_f as usize;
     events::validate(robot.legs(), events)?;
+    if let Some(w) = &opts.task_weights {
+        if w.len() != M || w.iter().any(|x| !(x.is_finite() && *x > 0.0)) {
+            return Err(SimError::BadTaskWeights {
+                expected: M,
+                got: w.clone(),
+            });
+        }
+    }
     let sim = Sim {
         robot,
         path,
