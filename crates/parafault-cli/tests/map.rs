@@ -476,3 +476,67 @@ fn without_twist_the_map_counts_full_rank_sets_and_limits_need_a_twist() {
     assert!(err.contains("--limits needs --twist"), "{err}");
     assert_eq!(err.trim_end().lines().count(), 1);
 }
+
+/// `map --modes` shards merge into the files of a single run (issue 10): the columns
+/// n_full_<mode>/tolerant_<mode> of every row, the recomputed tolerant_<mode> and
+/// fraction_tolerant_<mode> of summary.json and the recoverable_<mode>.png heatmaps.
+#[test]
+fn shards_with_modes_merged_equal_a_single_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let modes = ["--modes", "jam,free,broken"];
+    let whole = dir.path().join("whole");
+    let mut a = modes.to_vec();
+    a.extend(["--threads", "1"]);
+    let o = map(&whole, &a);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let mut parts = Vec::new();
+    for i in [2, 1] {
+        let p = dir.path().join(format!("part{i}"));
+        let shard = format!("{i}/2");
+        let mut a = modes.to_vec();
+        a.extend(["--shard", &shard, "--threads", "2"]);
+        let o = map(&p, &a);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        parts.push(p);
+    }
+    // The parts' own fractions differ from the whole's (else the test proves nothing).
+    let summary = |d: &Path| -> serde_json::Value {
+        serde_json::from_slice(&read(&d.join("summary.json"))).unwrap()
+    };
+    let w = summary(&whole);
+    assert!(w["tolerant_jam"].as_u64().unwrap() > 0, "{w}");
+    assert_ne!(summary(&parts[0])["tolerant_jam"], w["tolerant_jam"]);
+    let merged = dir.path().join("merged");
+    let o = bin()
+        .arg("map-merge")
+        .args(&parts)
+        .arg("--out")
+        .arg(&merged)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let mut files = vec![
+        "map.csv".to_string(),
+        "map.parquet".into(),
+        "summary.json".into(),
+        "sigma_min.png".into(),
+        "recoverable.png".into(),
+    ];
+    for m in ["jam", "free", "broken"] {
+        files.push(format!("recoverable_{m}.png"));
+    }
+    for f in &files {
+        assert!(read(&whole.join(f)) == read(&merged.join(f)), "{f} differs");
+    }
+    // A part without --modes is not a part of the same map.
+    let plain = dir.path().join("plain");
+    assert!(map(&plain, &["--shard", "2/2"]).status.success());
+    let o = bin()
+        .arg("map-merge")
+        .args([&parts[1], &plain])
+        .arg("--out")
+        .arg(dir.path().join("bad"))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+}

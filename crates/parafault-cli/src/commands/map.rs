@@ -360,12 +360,8 @@ const LIMIT_SCHEMA: &str = "
 }";
 
 impl Writers {
-    /// Creates the files in `dir`.
-    pub fn new(dir: &Path, grid: Grid, sets: usize, limits: bool) -> Result<Self> {
-        Self::with_modes(dir, grid, sets, limits, Vec::new())
-    }
-
-    /// [`Writers::new`] with the `--modes` columns of `modes` (name, single failures).
+    /// Creates the files in `dir`, with the `--modes` columns of `modes` (name, single
+    /// failures; empty without `--modes`).
     pub fn with_modes(
         dir: &Path,
         grid: Grid,
@@ -726,7 +722,7 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &MapArgs) -> Result<()> {
 /// `tolerant_<mode>` (reachable poses where every single failure of the mode leaves the
 /// platform controlled with the twist reachable) and `fraction_tolerant_<mode>` (of the
 /// reachable poses), `singles_<mode>` (single failures per pose).
-fn add_modes_summary(meta: &mut Value, modes: &[ModeColumn], reachable: u64) {
+pub fn add_modes_summary(meta: &mut Value, modes: &[ModeColumn], reachable: u64) {
     meta["modes"] = json!(modes.iter().map(|m| m.name.clone()).collect::<Vec<_>>());
     for m in modes {
         meta[format!("tolerant_{}", m.name)] = json!(m.tolerant);

@@ -6,11 +6,11 @@
 use std::io::{BufRead, Write};
 
 use anyhow::{Context, Result};
-use parafault::map::{Axis, Grid, PoseResult, Shard};
+use parafault::map::{Axis, Grid, ModeResult, PoseResult, Shard};
 use serde_json::Value;
 
 use crate::cli::MapMergeArgs;
-use crate::commands::map::{finish_dir, Row, Writers, SETS_HEADER};
+use crate::commands::map::{add_modes_summary, finish_dir, Row, Writers, SETS_HEADER};
 use crate::input::bad;
 use crate::outln;
 
@@ -25,10 +25,28 @@ fn read_summary(dir: &std::path::Path) -> Result<Value> {
     serde_json::from_str(&text).map_err(|e| bad(format!("{}: {e}", path.display())))
 }
 
-/// What must agree between parts: the summary without the per-part fields.
+/// The `--modes` of a map's summary.json (empty without).
+fn mode_names(v: &Value) -> Vec<String> {
+    v["modes"]
+        .as_array()
+        .map(|a| {
+            a.iter()
+                .filter_map(|m| m.as_str().map(str::to_string))
+                .collect()
+        })
+        .unwrap_or_default()
+}
+
+/// What must agree between parts: the summary without the per-part fields (the
+/// `--modes` counts and fractions among them).
 fn identity(v: &Value) -> Value {
+    let modes = mode_names(v);
     let mut v = v.clone();
     if let Some(o) = v.as_object_mut() {
+        for m in &modes {
+            o.remove(&format!("tolerant_{m}"));
+            o.remove(&format!("fraction_tolerant_{m}"));
+        }
         for k in [
             "shard",
             "poses",
@@ -54,11 +72,32 @@ fn axis(v: &Value) -> Result<Axis> {
     Axis::new(f("min")?, f("max")?, f("n")? as usize).map_err(|e| bad(format!("summary.json: {e}")))
 }
 
-fn parse_row(line: &str, file: &str, no: usize) -> Result<Row> {
-    let f: Vec<&str> = line.split(',').collect();
+/// One row of map.csv with `modes` pairs of `--modes` columns at the end
+/// (`n_full_<mode>,tolerant_<mode>`).
+fn parse_row(line: &str, file: &str, no: usize, modes: usize) -> Result<Row> {
+    let all: Vec<&str> = line.split(',').collect();
     let msg = || bad(format!("{file}:{no}: not a map row: '{line}'"));
+    let Some(base) = all.len().checked_sub(2 * modes) else {
+        return Err(msg());
+    };
+    let (f, mode_cells) = all.split_at(base);
     if f.len() != 8 && f.len() != 11 {
         return Err(msg());
+    }
+    let mut mode_results: [Option<ModeResult>; 3] = Default::default();
+    for (slot, pair) in mode_results.iter_mut().zip(mode_cells.chunks(2)) {
+        *slot = match pair {
+            ["", ""] => None,
+            [n, t] => Some(ModeResult {
+                n_full: n.parse().map_err(|_| msg())?,
+                tolerant: match *t {
+                    "true" => true,
+                    "false" => false,
+                    _ => return Err(msg()),
+                },
+            }),
+            _ => return Err(msg()),
+        };
     }
     let num = |s: &str| s.parse::<f64>().map_err(|_| msg());
     let reachable = match f[3] {
@@ -88,7 +127,7 @@ fn parse_row(line: &str, file: &str, no: usize) -> Result<Row> {
             } else {
                 None
             },
-            modes: Default::default(),
+            modes: mode_results,
         }
     } else {
         PoseResult::default()
@@ -110,15 +149,6 @@ pub fn run(a: &MapMergeArgs) -> Result<()> {
         let cnt = s["shard"]["count"].as_u64().unwrap_or(0) as usize;
         let shard = Shard::new(idx, cnt).map_err(|e| bad(format!("{}: {e}", d.display())))?;
         parts.push((shard, d.clone(), s));
-    }
-    if let Some((_, d, _)) = parts
-        .iter()
-        .find(|(_, _, s)| s["modes"].as_array().is_some_and(|m| !m.is_empty()))
-    {
-        return Err(bad(format!(
-            "{}: maps with --modes columns cannot be merged yet (run map without --modes on the shards)",
-            d.display()
-        )));
     }
     parts.sort_by_key(|p| p.0.index);
     let first = identity(&parts[0].2);
@@ -157,7 +187,15 @@ pub fn run(a: &MapMergeArgs) -> Result<()> {
     meta["shard"] = serde_json::json!({"index": 1, "count": 1});
     let stats = crate::atomic::write_dir(&a.out, |dir| {
         let limits = first["limits"].as_bool().unwrap_or(false);
-        let mut w = Writers::new(dir, grid, sets, limits)?;
+        let modes: Vec<(String, u32)> = mode_names(&first)
+            .into_iter()
+            .map(|m| {
+                let singles = first[format!("singles_{m}")].as_u64().unwrap_or(0) as u32;
+                (m, singles)
+            })
+            .collect();
+        let n_modes = modes.len();
+        let mut w = Writers::with_modes(dir, grid, sets, limits, modes)?;
         let mut p = 0usize;
         for (sh, d, _) in &parts {
             let range = sh.range(grid.len());
@@ -168,7 +206,7 @@ pub fn run(a: &MapMergeArgs) -> Result<()> {
             lines.next().transpose().with_context(|| name.clone())?;
             for (no, line) in lines.enumerate() {
                 let line = line.with_context(|| name.clone())?;
-                w.push(p, &parse_row(&line, &name, no + 2)?)?;
+                w.push(p, &parse_row(&line, &name, no + 2, n_modes)?)?;
                 p += 1;
             }
             if p != range.end {
@@ -180,7 +218,12 @@ pub fn run(a: &MapMergeArgs) -> Result<()> {
                 )));
             }
         }
+        let mode_columns = std::mem::take(&mut w.modes);
         let stats = w.finish()?;
+        if !mode_columns.is_empty() {
+            // The fractions of summary.json recomputed over the whole grid.
+            add_modes_summary(&mut meta, &mode_columns, stats.reachable);
+        }
         if first["per_set"].as_bool().unwrap_or(false) {
             // Pose indices in sets.csv are global: the parts concatenate.
             let mut out = std::io::BufWriter::new(
@@ -198,6 +241,15 @@ pub fn run(a: &MapMergeArgs) -> Result<()> {
             out.flush().context("sets.csv")?;
         }
         finish_dir(dir, &meta, 0..grid.len(), &stats, &legs, &grid, 1)?;
+        for m in &mode_columns {
+            crate::commands::map_plot::mode_heatmap(
+                &dir.join(format!("recoverable_{}.png", m.name)),
+                m,
+                &grid,
+                &legs,
+                0,
+            )?;
+        }
         Ok(stats)
     })?;
     outln!(
