@@ -8,11 +8,13 @@
 //! which is the CLI's JSON.
 
 use numpy::{PyArray1, PyArray2};
-use parafault::failure::JointFailure;
+use parafault::failure::{parse_mode, validate_set, Failure, FailureMode, JointFailure};
 use parafault::joint::{Actuation, JointKind, VelocityLimit};
 use parafault::manipulator::{Configuration as Config, JointValue};
 use parafault::model;
-use parafault::robot::{LegRecoveryReport, RecoverOptions, RecoveryReport, Robot as Facade};
+use parafault::robot::{
+    LegRecoveryReport, PlatformReport, RecoverOptions, RecoveryReport, Robot as Facade,
+};
 use parafault::screw::coords_from_pose;
 use pyo3::exceptions::PyAttributeError;
 use pyo3::prelude::*;
@@ -76,6 +78,9 @@ pub struct LegRecovery {
 pub struct Recovery {
     legs: Vec<Py<LegRecovery>>,
     report: RecoveryReport,
+    /// The platform-level analysis after every failure (sec. 2; `recover --json`'s
+    /// `platform`).
+    platform: PlatformReport,
 }
 
 fn joint_kind(k: JointKind) -> &'static str {
@@ -144,15 +149,19 @@ impl Robot {
             .map_err(|e| errors::robot_at("pose", e))
     }
 
-    /// `fail={"1.d": 5.0, "1.beta": "jam"}` grouped by leg, legs in order of first mention.
+    /// `fail={"1.d": 5.0, "1.beta": "jam", "2.l": "free"}`: every failure with its mode
+    /// (`jam`, a number or `"vel:V"`, `free`, `broken`; the platform analysis), and the
+    /// jam and velocity failures grouped by leg, legs in order of first mention (sec. 3.1).
+    #[allow(clippy::type_complexity)]
     fn failures(
         &self,
         fail: &Bound<'_, PyDict>,
         leg: Option<&Bound<'_, PyAny>>,
-    ) -> PyResult<Vec<(usize, Vec<JointFailure>)>> {
+    ) -> PyResult<(Vec<Failure>, Vec<(usize, Vec<JointFailure>)>)> {
         let legs = self.legs_ref();
         let default_leg = leg.map(|l| convert::leg_arg("leg", legs, l)).transpose()?;
         let mut out: Vec<(usize, Vec<JointFailure>)> = Vec::new();
+        let mut all: Vec<Failure> = Vec::new();
         if fail.is_empty() {
             return Err(errors::input(
                 "fail: give at least one failed joint, e.g. fail={\"1.d\": 5.0}",
@@ -165,22 +174,38 @@ impl Robot {
             let (l, joint) = convert::joint_key("fail", legs, &key, default_leg)?;
             let unit = legs[l].joints[joint].kind.unit();
             let unit = if unit == "rad" { "rad/s" } else { "m/s" };
-            let velocity = if v.is_instance_of::<PyString>()
-                && v.extract::<String>()?.eq_ignore_ascii_case("jam")
-            {
-                0.0
+            let what = format!(
+                "the actual velocity in {unit}, or \"jam\", \"vel:V\", \"free\", \"broken\""
+            );
+            let mode = if v.is_instance_of::<PyString>() {
+                let text: String = v.extract()?;
+                parse_mode(&text)
+                    .map_err(|e| errors::input(format!("fail: '{key}': {e} ({what})")))?
             } else {
-                let x: f64 = v.extract().map_err(|_| {
-                    errors::input(format!(
-                        "fail: '{key}': the actual velocity in {unit}, or \"jam\""
-                    ))
-                })?;
+                let x: f64 = v
+                    .extract()
+                    .map_err(|_| errors::input(format!("fail: '{key}': {what}")))?;
                 if !x.is_finite() {
                     return Err(errors::input(format!(
-                        "fail: '{key}': {x} is not finite (actual velocity in {unit}, or \"jam\")"
+                        "fail: '{key}': {x} is not finite ({what})"
                     )));
                 }
-                x
+                FailureMode::Velocity(x)
+            };
+            all.push(Failure {
+                leg: l,
+                joint,
+                mode,
+            });
+            let velocity = match mode {
+                FailureMode::Jammed => 0.0,
+                FailureMode::Velocity(x) => x,
+                FailureMode::Scaled(_) => {
+                    return Err(errors::input(format!(
+                        "fail: '{key}': scale:K needs a commanded velocity: only simulate takes it"
+                    )))
+                }
+                FailureMode::Free | FailureMode::Broken => continue,
             };
             let i = match out.iter().position(|(x, _)| *x == l) {
                 Some(i) => i,
@@ -191,7 +216,8 @@ impl Robot {
             };
             out[i].1.push(JointFailure { joint, velocity });
         }
-        Ok(out)
+        validate_set(legs, &all).map_err(|e| errors::input(format!("fail: {e}")))?;
+        Ok((all, out))
     }
 }
 
@@ -373,7 +399,7 @@ impl Robot {
     /// Sec. 3.1 (eq. 4-16) at `pose` for the required twist `twist` (at P, base frame)
     /// with the failures `fail` (`{"LEG.JOINT": velocity or "jam"}`).
     #[allow(clippy::too_many_arguments)]
-    #[pyo3(signature = (pose, twist, fail, *, leg=None, weights=None, lambda_=None, limits=None, joints=None, degrees=false))]
+    #[pyo3(signature = (pose, twist, fail, *, leg=None, weights=None, lambda_=None, limits=None, joints=None, degrees=false, weights_task=None))]
     fn recover(
         &self,
         py: Python<'_>,
@@ -386,11 +412,34 @@ impl Robot {
         limits: Option<&Bound<'_, PyAny>>,
         joints: Option<&Bound<'_, PyDict>>,
         degrees: bool,
+        weights_task: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Recovery> {
         let m = self.robot.dimension();
         let config = self.configuration(pose, joints, degrees)?;
         let v = convert::vector("twist", twist, m, convert::twist_what(m))?;
-        let fails = self.failures(fail, leg)?;
+        let (all_fails, fails) = self.failures(fail, leg)?;
+        let task_weights = weights_task
+            .map(|w| {
+                convert::vector(
+                    "weights_task",
+                    w,
+                    m,
+                    "one positive weight per twist component",
+                )
+            })
+            .transpose()?;
+        if let Some(x) = task_weights
+            .as_ref()
+            .and_then(|w| w.iter().find(|x| x.is_nan() || **x <= 0.0))
+        {
+            return Err(errors::input(format!(
+                "weights_task: {x} is not positive; weights must be > 0"
+            )));
+        }
+        let platform = self
+            .robot
+            .platform(&config, &v, &all_fails, task_weights.as_deref())
+            .map_err(errors::robot)?;
         let legs = self.legs_ref();
         let weights = per_joint("weights", weights, &fails, legs)?;
         if let Some(x) = weights.as_ref().and_then(|w| w.iter().find(|x| **x <= 0.0)) {
@@ -430,7 +479,11 @@ impl Robot {
             .iter()
             .map(|r| Py::new(py, LegRecovery { r: r.clone() }))
             .collect::<PyResult<Vec<_>>>()?;
-        Ok(Recovery { legs, report })
+        Ok(Recovery {
+            legs,
+            report,
+            platform,
+        })
     }
 
     /// Sec. 3.2-3.3 at `pose`: every leg's singular values, rank, condition and (with
@@ -818,13 +871,30 @@ impl Recovery {
         }
     }
 
+    /// The platform-level analysis after every failure (sec. 2, note 4): the `platform`
+    /// object of `parafault recover --json` (`verdict`, `controlled`,
+    /// `controlled_before_failure`, `constraint_rank`, `uncontrolled_directions`, `v`,
+    /// `dv`, `recoverable`, `legs` [{`leg`, `q_dot`}], `lost_legs`, `redundancy`, ...).
+    #[getter]
+    fn platform<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        to_py(py, &self.platform)
+    }
+
     /// The object of `parafault recover --json`: the leg's object with one failed leg,
-    /// `{"verdict", "legs": [...]}` with several.
+    /// `{"verdict", "legs": [...]}` with several, `{"legs": []}` with only free or broken
+    /// joints; each with the key `platform`.
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        match self.report.legs.as_slice() {
-            [one] => to_py(py, one),
-            _ => to_py(py, &self.report),
-        }
+        let d = match self.report.legs.as_slice() {
+            [one] => to_py(py, one)?,
+            [] => {
+                let d = PyDict::new(py);
+                d.set_item("legs", PyList::empty(py))?;
+                d.into_any()
+            }
+            _ => to_py(py, &self.report)?,
+        };
+        d.set_item("platform", to_py(py, &self.platform)?)?;
+        Ok(d)
     }
 
     fn __repr__(&self) -> String {

@@ -170,6 +170,7 @@ fn mode_text(m: &FailureMode) -> String {
         FailureMode::Velocity(v) => format!("vel:{v}"),
         FailureMode::Scaled(k) => format!("scale:{k}"),
         FailureMode::Free => "free".into(),
+        FailureMode::Broken => "broken".into(),
     }
 }
 

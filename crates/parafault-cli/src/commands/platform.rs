@@ -71,7 +71,7 @@ pub fn task_weights(text: &Option<String>, dim: usize) -> Result<Option<Vec<f64>
         dim,
         "one positive weight per twist component",
     )?;
-    if let Some(x) = w.iter().find(|x| !(**x > 0.0)) {
+    if let Some(x) = w.iter().find(|x| x.is_nan() || **x <= 0.0) {
         return Err(bad(format!(
             "--weights-task: {x} is not positive; weights must be > 0"
         )));

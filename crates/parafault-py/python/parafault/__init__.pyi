@@ -168,6 +168,16 @@ class Recovery:
     @property
     def legs(self) -> List[LegRecovery]:
         """The failed legs, in order of first mention in ``fail``."""
+    @property
+    def platform(self) -> Dict[str, Any]:
+        """The platform-level analysis after every failure (sec. 2, note 4), the
+        ``platform`` object of ``parafault recover --json``: ``verdict`` (``"full"``,
+        ``"partial"``, ``"uncontrolled"``, ``"inconsistent"``), ``controlled``,
+        ``controlled_before_failure``, ``constraint_rank``, ``constraint_rows``,
+        ``uncontrolled_directions`` (orthonormal twists), ``consistent``,
+        ``binding_residual``, ``v`` (the achievable twist V* closest to V), ``dv``,
+        ``recoverable``, ``legs`` (``[{"leg", "q_dot"}]`` for V*), ``lost_legs``,
+        ``redundancy``."""
     # forwarded to the single failed leg
     leg: int
     q: FloatArray
@@ -315,11 +325,17 @@ class Robot:
         limits: Union[bool, Mapping[str, Union[float, Tuple[float, float]]], None] = None,
         joints: Optional[Mapping[str, float]] = None,
         degrees: bool = False,
+        weights_task: Optional[ArrayLike] = None,
     ) -> Recovery:
         """Sec. 3.1 (eq. 4-16): what the failures take from the required twist ``twist``
-        at ``pose``, and how the healthy joints recover it.
+        at ``pose``, and how the healthy joints recover it; ``.platform`` holds the
+        platform-level analysis of every failure together (sec. 2).
 
-        ``fail``: ``{"LEG.JOINT": actual velocity (m/s or rad/s) or "jam"}``, joints by
+        ``fail``: ``{"LEG.JOINT": actual velocity (m/s or rad/s) or "jam"}``, or a mode
+        ``"vel:V"``, ``"free"`` (an active joint reduced to passive) or ``"broken"`` (the
+        leg is lost; free and broken joints have no leg of sec. 3.1 and appear only in
+        ``.platform``). ``weights_task``: one positive weight per twist component for the
+        achievable twist of ``.platform``. Joints by
         name or number from 1, e.g. ``{"1.d": 5.0, "1.beta": "jam"}``; with ``leg=1``
         the keys may be joints alone (``{"d": 5.0}``). Failures on several legs are each
         analysed; the platform verdict is the worst. ``weights``: diagonal of W in
