@@ -99,4 +99,10 @@ def test_failure_measures_equal_inspect(cli):
         j = r.leg_jacobian(pose, leg["leg"], degrees=True)
         assert j.tolist() == leg["jacobian"]
         got = parafault.failure_measures(j, 2, twist=twist)
-        assert got == leg["failures"]
+        # inspect adds the platform-level verdict of each jam (issue 10): not a measure
+        # of the leg Jacobian alone
+        per_leg = [
+            {k: v for k, v in f.items() if k not in ("mode", "platform_verdict")}
+            for f in leg["failures"]
+        ]
+        assert got == per_leg

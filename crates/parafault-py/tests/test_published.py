@@ -104,7 +104,7 @@ def test_multi_leg(prpr):
     with pytest.raises(AttributeError, match="legs"):
         r.v_f
     d = r.to_dict()
-    assert set(d) == {"verdict", "legs"} and len(d["legs"]) == 2
+    assert set(d) == {"verdict", "legs", "platform"} and len(d["legs"]) == 2
 
 
 def test_repr_prints_table_1_case_1(prpr):

@@ -100,7 +100,7 @@ def test_simulate_bad_input():
     with pytest.raises(parafault.InputError, match="not a controller"):
         r.simulate("line:0,0,-30,0.2,0.1,-20", 1, controllers=["best"])
     with pytest.raises(parafault.InputError, match="not a failure mode"):
-        r.simulate("line:0,0,-30,0.2,0.1,-20", 1, fail={"1.l": "broken@0.5"})
+        r.simulate("line:0,0,-30,0.2,0.1,-20", 1, fail={"1.l": "loose@0.5"})
     with pytest.raises(parafault.InputError, match="has no time"):
         r.simulate("line:0,0,-30,0.2,0.1,-20", 1, fail={"1.l": "jam"})
     with pytest.raises(parafault.InputError, match="dt"):
