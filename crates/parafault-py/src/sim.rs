@@ -170,6 +170,7 @@ fn mode_text(m: &FailureMode) -> String {
         FailureMode::Velocity(v) => format!("vel:{v}"),
         FailureMode::Scaled(k) => format!("scale:{k}"),
         FailureMode::Free => "free".into(),
+        FailureMode::Broken => "broken".into(),
     }
 }
 
@@ -466,6 +467,7 @@ pub fn run<const M: usize>(
                     ..RecoveryOptions::default()
                 },
                 max_steps: MAX_STEPS as usize,
+                task_weights: None,
             };
             let t = simulate(robot, &path, &req.fail, &opts, &mut |_, _| {})?;
             out.push((c, t));

@@ -145,7 +145,7 @@ fn parse_events<const M: usize>(
         let unit = robot.legs()[leg].joints[joint].kind.velocity_unit();
         let mode = failure_mode(mode_text).ok_or_else(|| {
             bad(format!(
-                "--fail: '{mode_text}' is not a failure mode (jam, vel:V in {unit}, scale:K, free)"
+                "--fail: '{mode_text}' is not a failure mode (jam, vel:V or V in {unit}, scale:K, free, broken)"
             ))
         })?;
         out.push(FailureEvent {
@@ -165,12 +165,7 @@ fn parse_events<const M: usize>(
 }
 
 fn mode_text(m: &FailureMode) -> String {
-    match m {
-        FailureMode::Jammed => "jam".into(),
-        FailureMode::Velocity(v) => format!("vel:{v}"),
-        FailureMode::Scaled(k) => format!("scale:{k}"),
-        FailureMode::Free => "free".into(),
-    }
+    m.label()
 }
 
 fn sim_error(e: SimError) -> anyhow::Error {
@@ -178,6 +173,7 @@ fn sim_error(e: SimError) -> anyhow::Error {
         SimError::Path(p) => bad(format!("--path: {p}")),
         SimError::BadEvent { .. } => bad(format!("--fail: {e}")),
         SimError::BadStep { .. } => bad(format!("--dt/--duration/--gain: {e}")),
+        SimError::BadTaskWeights { .. } => bad(format!("--weights-task: {e}")),
         SimError::Start(k) => bad(format!("--path: the start pose is not reachable: {k}")),
         other => anyhow::Error::new(other).context("simulation failed"),
     }
@@ -218,6 +214,7 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &SimulateArgs) -> Result<()>
             "--dt: {steps} steps is too many; use a larger time step"
         )));
     }
+    let task_weights = crate::commands::platform::task_weights(&a.weights_task, M)?;
     let mut progress = Progress::new(steps * controllers.len() as u64, "simulate");
     let mut outcomes: Vec<(Controller, Trajectory<M>)> = Vec::new();
     for &c in &controllers {
@@ -229,6 +226,7 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &SimulateArgs) -> Result<()>
             fixed: fixed.clone(),
             recovery: RecoveryOptions::default(),
             max_steps: 5_000_000,
+            task_weights: task_weights.clone(),
         };
         match simulate(robot, &path, &events, &opts, &mut |_, _| progress.inc(1)) {
             Ok(t) => outcomes.push((c, t)),
@@ -239,6 +237,11 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &SimulateArgs) -> Result<()>
         }
     }
     progress.finish();
+    for (c, t) in &outcomes {
+        for w in t.warnings() {
+            eprintln!("warning: controller {}: {w}", c.as_str());
+        }
+    }
     let summary = summary_json(robot, a, duration, &events, &outcomes);
     crate::atomic::write_dir(&a.out, |dir| {
         write_timeseries(&dir.join("timeseries.csv"), robot, &outcomes)?;
