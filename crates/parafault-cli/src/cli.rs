@@ -5,12 +5,25 @@ use clap::{Args, Parser, Subcommand};
 /// Fault tolerance of parallel manipulators: what platform motion a failed joint takes
 /// away, whether the healthy joints recover it, and with which correctional velocities.
 #[derive(Debug, Parser)]
-#[command(name = "parafault", version, about, long_about = None)]
+#[command(name = "parafault", version, about, long_about = None, after_help = EXAMPLES)]
 pub struct Cli {
     /// What to do.
     #[command(subcommand)]
     pub command: Command,
 }
+
+/// Shown under `parafault --help`.
+const EXAMPLES: &str = "\
+Examples:
+  parafault models
+  parafault check paper-3prpr
+  parafault recover paper-3prpr --pose 1,0.5,-30 --twist 1,2,0.873 --leg 1 --fail d=5
+  parafault inspect paper-3prpr --pose 1,0.5,-30 --twist 1,2,0.873 --failures 2
+  parafault map paper-3rpr --out map-3rpr
+  parafault completions bash > ~/.local/share/bash-completion/completions/parafault
+
+Legs and joints are numbered from 1; pose angles on the command line are in degrees,
+everything else is SI (m, rad, m/s, rad/s). See the README for every flag.";
 
 /// The subcommands.
 #[derive(Debug, Subcommand)]
@@ -30,6 +43,29 @@ pub enum Command {
     Map(MapArgs),
     /// Join the parts of `map --shard I/N` into the files of a single run.
     MapMerge(MapMergeArgs),
+    /// Print a shell completion script to stdout, e.g.
+    /// `parafault completions bash > ~/.local/share/bash-completion/completions/parafault`.
+    Completions(CompletionsArgs),
+    /// Print the man page parafault(1), or write it and one page per subcommand into a
+    /// directory (`--out DIR`), e.g. `parafault man --out ~/.local/share/man/man1`.
+    Man(ManArgs),
+}
+
+/// `parafault completions`.
+#[derive(Debug, Args)]
+pub struct CompletionsArgs {
+    /// The shell: bash, zsh, fish, elvish or powershell.
+    #[arg(value_enum)]
+    pub shell: clap_complete::Shell,
+}
+
+/// `parafault man`.
+#[derive(Debug, Args)]
+pub struct ManArgs {
+    /// Directory to write parafault.1 and parafault-SUBCOMMAND.1 into (created if needed;
+    /// other files in it are left alone); without it, parafault(1) goes to stdout.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<std::path::PathBuf>,
 }
 
 /// `parafault check`.
@@ -220,7 +256,7 @@ pub struct MapArgs {
     /// recoverable.png), written whole or not at all.
     #[arg(long, value_name = "DIR")]
     pub out: std::path::PathBuf,
-    /// Worker threads (default: all cores).
+    /// Worker threads, 1 to 1024 (default: all cores).
     #[arg(long, value_name = "T")]
     pub threads: Option<usize>,
     /// Compute only part I of N contiguous parts of the grid (I from 1); join the parts

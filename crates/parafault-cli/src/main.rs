@@ -58,6 +58,8 @@ fn main() -> ExitCode {
         Command::Simulate(a) => commands::simulate::run(&a),
         Command::Map(a) => commands::map::run(&a),
         Command::MapMerge(a) => commands::map_merge::run(&a),
+        Command::Completions(a) => commands::completions::completions(&a),
+        Command::Man(a) => commands::completions::man(&a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

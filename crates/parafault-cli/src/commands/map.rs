@@ -30,6 +30,9 @@ pub const RASTER_CELLS: usize = 800;
 const ROW_GROUP: usize = 65_536;
 /// Poses per batch and thread.
 const BATCH_PER_THREAD: usize = 8_192;
+/// Upper bound of `--threads`: far above any core count this tool meets, low enough that a
+/// typo (`--threads 100000`) is an error rather than an attempt to start that many threads.
+const MAX_THREADS: usize = 1024;
 
 /// Runs the command.
 pub fn run(a: &MapArgs) -> Result<()> {
@@ -537,6 +540,11 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &MapArgs) -> Result<()> {
         .unwrap_or_else(Shard::whole);
     let threads = match a.threads {
         Some(0) => return Err(bad("--threads: must be at least 1")),
+        Some(t) if t > MAX_THREADS => {
+            return Err(bad(format!(
+                "--threads: {t} is more than the {MAX_THREADS} this tool starts"
+            )))
+        }
         Some(t) => t,
         None => std::thread::available_parallelism()
             .map(|n| n.get())
