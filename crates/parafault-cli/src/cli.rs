@@ -256,6 +256,11 @@ pub struct MapArgs {
     /// recoverable.png), written whole or not at all.
     #[arg(long, value_name = "DIR")]
     pub out: std::path::PathBuf,
+    /// Compute grids past the size guard: more than 100,000,000 poses or an estimated
+    /// output of more than 8 GB (about 200 bytes a pose, plus 64 a failure set with
+    /// --per-set).
+    #[arg(long)]
+    pub force: bool,
     /// Worker threads, 1 to 1024 (default: all cores).
     #[arg(long, value_name = "T")]
     pub threads: Option<usize>,

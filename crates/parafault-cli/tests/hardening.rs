@@ -89,3 +89,55 @@ fn simulate_without_a_leg_does_not_point_to_a_missing_leg_flag() {
     );
     assert!(!err.contains("--leg"), "{err}");
 }
+
+#[test]
+fn a_grid_whose_pose_count_overflows_exits_2_instead_of_reporting_0_poses() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("o").display().to_string();
+    let start = Instant::now();
+    let err = one_line_exit_2(&[
+        "map",
+        "paper-3prpr",
+        "--x",
+        "0:1:4294967296",
+        "--y",
+        "0:1:4294967296",
+        "--out",
+        &out,
+    ]);
+    assert!(err.contains("--x, --y"), "{err}");
+    assert!(start.elapsed() < Duration::from_secs(30));
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
+}
+
+#[test]
+fn a_grid_past_the_size_guard_needs_force_and_writes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("o").display().to_string();
+    // 4 x 10^8 poses: refused by the pose count (the library's hard limit is 2^40).
+    let err = one_line_exit_2(&[
+        "map",
+        "paper-3prpr",
+        "--x",
+        "0:1:20000",
+        "--y",
+        "0:1:20000",
+        "--out",
+        &out,
+    ]);
+    assert!(err.contains("--force"), "{err}");
+    // 2.5e7 poses are under the pose guard, but sets.csv would take ~53 GB.
+    let err = one_line_exit_2(&[
+        "map",
+        "paper-3prpr",
+        "--x",
+        "0:1:5000",
+        "--y",
+        "0:1:5000",
+        "--per-set",
+        "--out",
+        &out,
+    ]);
+    assert!(err.contains("GB") && err.contains("--per-set"), "{err}");
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
+}

@@ -117,3 +117,29 @@ fn tempfile_dir() -> std::path::PathBuf {
     std::fs::create_dir_all(&d).unwrap();
     d
 }
+
+#[test]
+fn grid_pose_count_is_checked_not_wrapped() {
+    use parafault::map::{Axis, Grid, MapError, MAX_POSES};
+    let big = Axis::new(0.0, 1.0, 1 << 32).unwrap();
+    let grid = Grid { x: big, y: big };
+    assert!(matches!(
+        grid.checked_len(),
+        Err(MapError::TooManyPoses { .. })
+    ));
+    assert_eq!(
+        grid.len(),
+        usize::MAX,
+        "len saturates instead of wrapping to 0"
+    );
+    let ok = Grid {
+        x: Axis::new(0.0, 1.0, 1 << 20).unwrap(),
+        y: Axis::new(0.0, 1.0, 1 << 20).unwrap(),
+    };
+    assert_eq!(ok.checked_len().unwrap() as u64, MAX_POSES);
+    let over = Grid {
+        x: Axis::new(0.0, 1.0, (1 << 20) + 1).unwrap(),
+        ..ok
+    };
+    assert!(over.checked_len().is_err());
+}

@@ -59,10 +59,32 @@ pub struct Grid {
     pub y: Axis,
 }
 
+/// Most poses a map handles: 2^40 (about 10^12), far past any grid a machine sweeps and
+/// low enough that every pose index and count fits a `u64` and an `f64` exactly.
+pub const MAX_POSES: u64 = 1 << 40;
+
 impl Grid {
-    /// Number of poses `nx * ny`.
+    /// Number of poses `nx * ny`, saturating (a grid past [`MAX_POSES`] is refused by
+    /// [`Grid::checked_len`] and by `Sweep::new`).
     pub fn len(&self) -> usize {
-        self.x.n * self.y.n
+        self.x.n.saturating_mul(self.y.n)
+    }
+
+    /// Number of poses `nx * ny`, checked against overflow and [`MAX_POSES`].
+    ///
+    /// # Errors
+    ///
+    /// [`MapError::TooManyPoses`] when the product overflows or passes the limit.
+    pub fn checked_len(&self) -> Result<usize, MapError> {
+        self.x
+            .n
+            .checked_mul(self.y.n)
+            .filter(|&n| n as u64 <= MAX_POSES)
+            .ok_or(MapError::TooManyPoses {
+                nx: self.x.n,
+                ny: self.y.n,
+                max: MAX_POSES,
+            })
     }
 
     /// Whether the grid is empty (never, for checked axes).

@@ -44,7 +44,7 @@ use crate::recovery::Verdict;
 use crate::screw::{pose_from_coords, Twist};
 use crate::singularity::{failure_measure, failure_measures, FailureMeasure, SingularityError};
 
-pub use grid::{Axis, Grid, Shard};
+pub use grid::{Axis, Grid, Shard, MAX_POSES};
 
 /// Errors of a map.
 #[derive(Debug, Error, Clone, PartialEq)]
@@ -78,6 +78,16 @@ pub enum MapError {
         leg: usize,
         /// Its joints.
         joints: usize,
+    },
+    /// A grid of more than [`MAX_POSES`] poses (or whose `nx * ny` overflows).
+    #[error("a grid of {nx} x {ny} poses is more than the {max} poses a map handles")]
+    TooManyPoses {
+        /// Points along x.
+        nx: usize,
+        /// Points along y.
+        ny: usize,
+        /// [`MAX_POSES`].
+        max: u64,
     },
     /// The recovery within limits scales a required twist: it needs one.
     #[error("the recovery within joint velocity limits needs a required twist")]
@@ -232,6 +242,7 @@ impl<'a, const M: usize> Sweep<'a, M> {
         grid: Grid,
         opts: MapOptions<M>,
     ) -> Result<Self, MapError> {
+        grid.checked_len()?;
         if opts.max_failures == 0 {
             return Err(MapError::BadFailureCount(0));
         }
