@@ -1,17 +1,25 @@
 #!/usr/bin/env bash
-# The single test command: the Rust tests (cargo test --workspace), then the Python
-# package's tests (pytest, crates/parafault-py/tests) against an extension built from
-# this tree into the virtual environment .venv (created on first use; maturin, numpy,
+# The single test command: the Rust tests (cargo test --release --workspace), then the
+# Python package's tests (pytest, crates/parafault-py/tests) against an extension built
+# from this tree into the virtual environment .venv (created on first use; maturin, numpy,
 # pyarrow, pytest and matplotlib come from the package index).
 #
-# The extension is built in the release profile (what `pip install ./crates/parafault-py`
-# does): maturin builds through `cargo rustc`, where `--profile test` means a test-harness
-# build, not the `test` profile's settings, so the test profile's dependencies cannot be
-# reused; PARAFAULT_PY_PROFILE=dev builds faster and runs the tests slower.
+# Everything is built in the release profile, the one the quick start (`cargo run
+# --release`) and `maturin develop --release` use, so the dependencies are compiled once
+# for all three instead of once more with the test profile's settings (maturin builds
+# through `cargo rustc`, where `--profile test` means a test-harness build, so it cannot
+# share the test profile's dependencies). The library's overflow-sensitive arithmetic is
+# written with checked_* calls and tested for it, so the tests lose nothing by running
+# without the debug profile's overflow checks. PARAFAULT_TEST_PROFILE=dev runs the Rust
+# tests in the test profile instead (debug assertions on).
 set -euo pipefail
 cd "$(dirname "$0")"
 
-cargo test --workspace
+case "${PARAFAULT_TEST_PROFILE:-release}" in
+    release) cargo test --release --workspace; bin_dir=release ;;
+    dev) cargo test --workspace; bin_dir=debug ;;
+    *) echo "PARAFAULT_TEST_PROFILE must be release or dev" >&2; exit 2 ;;
+esac
 
 PY=${PYTHON:-python3}
 VENV=${PARAFAULT_VENV:-.venv}
@@ -25,7 +33,7 @@ VIRTUAL_ENV="$PWD/$VENV" "$VENV/bin/maturin" develop --quiet \
     -m crates/parafault-py/Cargo.toml --profile "$profile"
 
 # the CLI binary that the tests compare against: the one cargo test just built
-export PARAFAULT_BIN="${CARGO_TARGET_DIR:-$PWD/target}/debug/parafault"
+export PARAFAULT_BIN="${CARGO_TARGET_DIR:-$PWD/target}/$bin_dir/parafault"
 set +e
 "$VENV/bin/python" -m pytest -q crates/parafault-py/tests
 rc=$?
