@@ -58,7 +58,7 @@ fn pipeline_seeds_reach_recovery() {
     assert_eq!(header, "1,0.5,-0.5236;1,2,0.873;1.1");
     let robot = Robot::from_model(parafault::model::parse(body, "seed").expect("model"));
     let config = robot
-        .inverse_kinematics(&[1.0, 0.5, -0.5236], &[])
+        .inverse_kinematics(&[1.0, 0.5, (-30.0f64).to_radians()], &[])
         .expect("ik");
     let report = robot
         .recover(
