@@ -5,10 +5,8 @@
 use assert_cmd::Command;
 use serde_json::Value;
 
-const FIG2C: &str = concat!(
-    env!("CARGO_MANIFEST_DIR"),
-    "/../parafault/tests/data/paper-fig2c.toml"
-);
+/// Fig. 2(c), built in since issue 10.
+const FIG2C: &str = "paper-fig2c";
 
 fn run(args: &[&str]) -> Value {
     let out = Command::cargo_bin("parafault")

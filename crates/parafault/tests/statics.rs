@@ -9,7 +9,8 @@ use parafault::statics::{
     statics, StaticFailure, StaticMode, Statics, StaticsOptions, WrenchVerdict,
 };
 
-const FIG2C: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/paper-fig2c.toml");
+/// Fig. 2(c), built in since issue 10.
+const FIG2C: &str = "paper-fig2c";
 
 /// A small deterministic generator (xorshift), values in [-1, 1].
 struct Rng(u64);

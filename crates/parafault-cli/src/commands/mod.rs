@@ -1,11 +1,13 @@
 //! One module per subcommand.
 
 pub mod check;
+pub mod completions;
 pub mod inspect;
 pub mod map;
 pub mod map_merge;
 pub mod map_plot;
 pub mod models;
+pub mod platform;
 pub mod recover;
 pub mod simulate;
 pub mod simulate_plots;
