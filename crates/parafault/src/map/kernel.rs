@@ -81,7 +81,21 @@ pub struct PrprLeg {
 /// The Jacobian columns of a leg at one pose (planar `[vx, vy, wz]`).
 #[derive(Clone, Copy, Debug)]
 pub struct LegState {
-    cols: [[f64; 3]; 4],
+    pub(super) cols: [[f64; 3]; 4],
+}
+
+impl LegState {
+    /// A leg state from its four Jacobian columns `cols[k] = [vx, vy, wz]` of joint `k`
+    /// (eq. 23; base frame at P, per unit joint rate), for tests and benchmarks of the
+    /// kernels with arbitrary, including rank-deficient, matrices.
+    pub fn from_columns(cols: [[f64; 3]; 4]) -> Self {
+        LegState { cols }
+    }
+
+    /// The four Jacobian columns (see [`LegState::from_columns`]).
+    pub fn columns(&self) -> [[f64; 3]; 4] {
+        self.cols
+    }
 }
 
 fn rot(a: f64, v: [f64; 2]) -> [f64; 2] {
@@ -304,9 +318,9 @@ fn amax(a: &[f64; 3]) -> f64 {
 }
 
 /// Index of the pair (j, k), j < k < 4, in the order (01, 02, 03, 12, 13, 23).
-const PAIR: [[usize; 4]; 4] = [[9, 0, 1, 2], [0, 9, 3, 4], [1, 3, 9, 5], [2, 4, 5, 9]];
+pub(super) const PAIR: [[usize; 4]; 4] = [[9, 0, 1, 2], [0, 9, 3, 4], [1, 3, 9, 5], [2, 4, 5, 9]];
 /// The pairs that do not contain joint h.
-const OTHER_PAIRS: [[usize; 3]; 4] = [[3, 4, 5], [1, 2, 5], [0, 2, 4], [0, 1, 3]];
+pub(super) const OTHER_PAIRS: [[usize; 3]; 4] = [[3, 4, 5], [1, 2, 5], [0, 2, 4], [0, 1, 3]];
 
 /// What the kernel found for one failure set.
 #[derive(Clone, Copy, Debug)]

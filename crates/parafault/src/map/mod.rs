@@ -30,6 +30,7 @@
 pub mod accum;
 pub mod grid;
 pub mod kernel;
+pub mod kernel_simd;
 pub mod spatial_ik;
 pub mod spatial_kernel;
 
@@ -646,11 +647,134 @@ impl<'a, const M: usize> Sweep<'a, M> {
     /// # Errors
     ///
     /// As [`Sweep::evaluate`], for the first pose that fails.
+    ///
+    /// Where every leg runs on [`kernel`], a twist is given and `limits` is off, poses go
+    /// in batches of [`kernel_simd::LANES`] through [`kernel_simd::eval_sets_batch`] on
+    /// the path of [`kernel_simd::KernelPath::detect`] (AVX2 when the CPU has it, unless
+    /// `PARAFAULT_SIMD=off`): the same results as [`Sweep::evaluate`], bit for bit.
     pub fn evaluate_into(&self, start: usize, out: &mut [PoseResult]) -> Result<(), MapError> {
-        for (k, o) in out.iter_mut().enumerate() {
-            *o = self.evaluate(start + k)?;
+        let batch = self.opts.twist.is_some()
+            && !self.opts.limits
+            && self.paths.len() <= 8
+            && self.paths.iter().all(|p| matches!(p, LegPath::Fast(_)))
+            && kernel_simd::KernelPath::detect() == kernel_simd::KernelPath::Avx2;
+        let mut k = 0;
+        if batch {
+            while let Some(part) = out.get_mut(k..k + kernel_simd::LANES) {
+                let Ok(part) = <&mut [PoseResult; kernel_simd::LANES]>::try_from(part) else {
+                    break;
+                };
+                if !self.evaluate_batch(start + k, part)? {
+                    for (j, o) in part.iter_mut().enumerate() {
+                        *o = self.evaluate(start + k + j)?;
+                    }
+                }
+                k += kernel_simd::LANES;
+            }
+        }
+        for (j, o) in out[k..].iter_mut().enumerate() {
+            *o = self.evaluate(start + k + j)?;
         }
         Ok(())
+    }
+
+    /// [`Sweep::evaluate`] of the poses `start .. start + LANES` through the batch kernel
+    /// (every leg on [`kernel`], a twist, no limits: checked by the caller); false,
+    /// having written nothing, when some leg does not reach one of the poses (the caller
+    /// then evaluates them one by one).
+    fn evaluate_batch(
+        &self,
+        start: usize,
+        out: &mut [PoseResult; kernel_simd::LANES],
+    ) -> Result<bool, MapError> {
+        const L: usize = kernel_simd::LANES;
+        let xy: [(f64, f64); L] = std::array::from_fn(|l| {
+            let c = self.coords(start + l);
+            (c[0], c[1])
+        });
+        let mut states: [[Option<kernel::LegState>; L]; 8] = [[None; L]; 8];
+        for (i, path) in self.paths.iter().enumerate() {
+            let LegPath::Fast(k) = path else {
+                return Ok(false);
+            };
+            for l in 0..L {
+                match (k.solve(xy[l].0, xy[l].1), states.get_mut(i)) {
+                    (Some(s), Some(slot)) => slot[l] = Some(s),
+                    _ => return Ok(false),
+                }
+            }
+        }
+        let tw = self.twist();
+        let v = Twist::<3>::from_fn(|r, _| tw[r]);
+        let tol = &self.robot.tolerances;
+        let mut worst = [f64::INFINITY; L];
+        let mut min_rel = [f64::INFINITY; L];
+        let mut n_full = [0u32; L];
+        let mut all_single = [true; L];
+        let mut add = |l: usize, r: &SetResult| {
+            let full = r.verdict == Verdict::Full;
+            n_full[l] += full as u32;
+            if r.joints.count_ones() == 1 {
+                worst[l] = worst[l].min(r.sigma_min);
+                min_rel[l] = min_rel[l].min(r.relative_manipulability);
+                all_single[l] &= full;
+            }
+        };
+        let path = kernel_simd::KernelPath::detect();
+        for (i, (p, st)) in self.paths.iter().zip(&states).enumerate() {
+            let (LegPath::Fast(k), [Some(s0), Some(s1), Some(s2), Some(s3)]) = (p, st) else {
+                return Ok(false);
+            };
+            let mut pending = [[0u16; 16]; L];
+            let mut n_pending = [0usize; L];
+            let done = kernel_simd::eval_sets_batch(
+                path,
+                &[*s0, *s1, *s2, *s3],
+                &v,
+                &self.sets[i],
+                tol,
+                self.opts.svd_switch,
+                &mut |l, o| match o {
+                    kernel::Outcome::Done(r) => add(l, &r),
+                    kernel::Outcome::NeedsSvd(mask) => {
+                        if let Some(slot) = pending[l].get_mut(n_pending[l]) {
+                            *slot = mask;
+                            n_pending[l] += 1;
+                        }
+                    }
+                },
+            );
+            // The library path, as in Sweep::visit, for the sets (or legs) the kernel
+            // hands on.
+            for l in 0..L {
+                if n_pending[l] == 0 && done[l] {
+                    continue;
+                }
+                let j = k.jacobian::<M>(xy[l].0, xy[l].1);
+                let mut g = |r: SetResult| add(l, &r);
+                for &mask in &pending[l][..n_pending[l]] {
+                    self.general_sets(start + l, i, &j, Some(mask), &mut g)?;
+                }
+                if !done[l] {
+                    self.general_sets(start + l, i, &j, None, &mut g)?;
+                }
+            }
+        }
+        for (l, o) in out.iter_mut().enumerate() {
+            *o = PoseResult {
+                reachable: true,
+                worst_sigma_min: if worst[l].is_finite() { worst[l] } else { 0.0 },
+                min_relative_manipulability: if min_rel[l].is_finite() {
+                    min_rel[l]
+                } else {
+                    0.0
+                },
+                n_full: n_full[l],
+                all_single_full: all_single[l],
+                ..PoseResult::default()
+            };
+        }
+        Ok(true)
     }
 
     /// Summaries of poses `start .. start + out.len()` on the current rayon pool, in

@@ -1,0 +1,352 @@
+//! SIMD across poses for the planar kernel of [`super::kernel`]: the failure sets of one
+//! leg at [`LANES`] poses at once, structure of arrays (one `f64` lane per pose), compiled
+//! for AVX2 (4 lanes of `f64` per register) inside a `#[target_feature]` function and
+//! chosen at run time ([`KernelPath::detect`]); the scalar [`super::kernel::eval_sets`],
+//! pose by pose, everywhere else (other CPUs, other architectures, `PARAFAULT_SIMD=off`).
+//!
+//! Same formulas as the scalar kernel (eq. 14-15, 22-23, 27; see [`super::kernel`]), in
+//! the same order of operations per lane: Rust never contracts `a * b + c` into a fused
+//! multiply-add, so enabling `fma` changes no result, and the lanes give the scalar
+//! kernel's numbers bit for bit. The one place where lanes interact, the Halley loop of
+//! the single failures, stops updating a pose as soon as the scalar kernel would have
+//! left its loop for that pose (a per-pose mask), so the iteration counts are the
+//! scalar ones too. Every lane decides the SVD switch (`svd_switch`, the healthy `J`)
+//! exactly as the scalar kernel does: a lane whose `J` may be near rank loss reports
+//! nothing and returns false, a set that may be ill conditioned comes back as
+//! [`Outcome::NeedsSvd`] for the caller's library path.
+//!
+//! Units and frames as in [`super::kernel`]: planar twists `[vx, vy, wz]` (m/s, rad/s)
+//! at P in the base frame, Jacobian columns per unit joint rate.
+
+// `!(x > t)` on purpose: a NaN from degenerate input takes the SVD path.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
+use std::sync::OnceLock;
+
+use crate::linalg::Tolerances;
+use crate::recovery::Verdict;
+
+use super::kernel::{eval_sets, LegState, Outcome, OTHER_PAIRS, PAIR};
+use super::SetResult;
+
+/// Poses per batch (4 lanes of `f64`: one AVX2 register).
+pub const LANES: usize = 4;
+
+/// Which implementation [`eval_sets_batch`] runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum KernelPath {
+    /// [`super::kernel::eval_sets`], one pose after the other.
+    Scalar,
+    /// The batch kernel compiled with AVX2 + FMA (x86-64 CPUs that have both).
+    Avx2,
+}
+
+impl KernelPath {
+    /// Whether this CPU can run [`KernelPath::Avx2`] (run-time detection; false on
+    /// other architectures).
+    pub fn avx2_available() -> bool {
+        #[cfg(target_arch = "x86_64")]
+        {
+            std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma")
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            false
+        }
+    }
+
+    /// The path maps use: [`KernelPath::Avx2`] when the CPU has it, unless the
+    /// environment variable `PARAFAULT_SIMD` is `off` (or `0`, `scalar`), which forces
+    /// [`KernelPath::Scalar`]. Read once per process.
+    pub fn detect() -> Self {
+        static PATH: OnceLock<KernelPath> = OnceLock::new();
+        *PATH.get_or_init(|| {
+            let off = std::env::var("PARAFAULT_SIMD")
+                .map(|v| matches!(v.trim(), "off" | "0" | "scalar"))
+                .unwrap_or(false);
+            if !off && Self::avx2_available() {
+                KernelPath::Avx2
+            } else {
+                KernelPath::Scalar
+            }
+        })
+    }
+}
+
+/// [`super::kernel::eval_sets`] for one leg at [`LANES`] poses: `states[l]` is the leg at
+/// pose `l`; `f(l, outcome)` receives the outcomes of pose `l` in the order the scalar
+/// kernel gives them for that pose. Returns, per pose, what the scalar kernel returns
+/// (false, having reported nothing for that pose, when its `J` may be near rank loss).
+/// `path` [`KernelPath::Avx2`] on a CPU without AVX2 + FMA runs the scalar path.
+#[inline]
+pub fn eval_sets_batch(
+    path: KernelPath,
+    states: &[LegState; LANES],
+    v: &nalgebra::Vector3<f64>,
+    sets: &[u16],
+    tol: &Tolerances,
+    svd_switch: f64,
+    f: &mut impl FnMut(usize, Outcome),
+) -> [bool; LANES] {
+    #[cfg(target_arch = "x86_64")]
+    if path == KernelPath::Avx2 && KernelPath::avx2_available() {
+        // SAFETY: `batch_avx2` only needs the CPU features of its `target_feature`
+        // attribute, detected at run time on the line above.
+        return unsafe { batch_avx2(states, v, sets, tol, svd_switch, f) };
+    }
+    let _ = path;
+    std::array::from_fn(|l| eval_sets(&states[l], v, sets, tol, svd_switch, &mut |o| f(l, o)))
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn batch_avx2(
+    states: &[LegState; LANES],
+    v: &nalgebra::Vector3<f64>,
+    sets: &[u16],
+    tol: &Tolerances,
+    svd_switch: f64,
+    f: &mut impl FnMut(usize, Outcome),
+) -> [bool; LANES] {
+    batch_body(states, v, sets, tol, svd_switch, f)
+}
+
+type Lanes = [f64; LANES];
+
+#[inline(always)]
+fn lanes(g: impl Fn(usize) -> f64) -> Lanes {
+    std::array::from_fn(g)
+}
+
+/// The batch kernel: portable code over arrays of lanes, vectorised by the compiler in
+/// the `#[target_feature]` function that inlines it.
+#[inline(always)]
+fn batch_body(
+    states: &[LegState; LANES],
+    v: &nalgebra::Vector3<f64>,
+    sets: &[u16],
+    tol: &Tolerances,
+    svd_switch: f64,
+    f: &mut impl FnMut(usize, Outcome),
+) -> [bool; LANES] {
+    let v = [v[0], v[1], v[2]];
+    // c[k][r][l]: row r of column k at pose l.
+    let c: [[Lanes; 3]; 4] =
+        std::array::from_fn(|k| std::array::from_fn(|r| lanes(|l| states[l].cols[k][r])));
+    let dot = |a: &[Lanes; 3], b: &[Lanes; 3]| -> Lanes {
+        lanes(|l| a[0][l] * b[0][l] + a[1][l] * b[1][l] + a[2][l] * b[2][l])
+    };
+    let cross = |a: &[Lanes; 3], b: &[Lanes; 3]| -> [Lanes; 3] {
+        [
+            lanes(|l| a[1][l] * b[2][l] - a[2][l] * b[1][l]),
+            lanes(|l| a[2][l] * b[0][l] - a[0][l] * b[2][l]),
+            lanes(|l| a[0][l] * b[1][l] - a[1][l] * b[0][l]),
+        ]
+    };
+    let n2 = [
+        dot(&c[0], &c[0]),
+        dot(&c[1], &c[1]),
+        dot(&c[2], &c[2]),
+        dot(&c[3], &c[3]),
+    ];
+    let x = [
+        cross(&c[0], &c[1]),
+        cross(&c[0], &c[2]),
+        cross(&c[0], &c[3]),
+        cross(&c[1], &c[2]),
+        cross(&c[1], &c[3]),
+        cross(&c[2], &c[3]),
+    ];
+    let x2: [Lanes; 6] = std::array::from_fn(|i| dot(&x[i], &x[i]));
+    let det = [
+        dot(&c[1], &x[5]),
+        dot(&c[0], &x[5]),
+        dot(&c[0], &x[4]),
+        dot(&c[0], &x[3]),
+    ];
+    let sum_d2 = lanes(|l| {
+        det[0][l] * det[0][l]
+            + det[1][l] * det[1][l]
+            + det[2][l] * det[2][l]
+            + det[3][l] * det[3][l]
+    });
+    let tr_g = lanes(|l| n2[0][l] + n2[1][l] + n2[2][l] + n2[3][l]);
+    let c2_g = lanes(|l| x2[0][l] + x2[1][l] + x2[2][l] + x2[3][l] + x2[4][l] + x2[5][l]);
+    let sw2 = svd_switch * svd_switch;
+    let atol2 = tol.rank_atol * tol.rank_atol;
+    // The scalar kernel's test of J (see there), per pose.
+    let ok_j: [bool; LANES] =
+        std::array::from_fn(|l| sum_d2[l] > sw2 * tr_g[l] * c2_g[l] && sum_d2[l] > atol2 * c2_g[l]);
+    if !ok_j.iter().any(|&o| o) {
+        return ok_j;
+    }
+    let amax_v = v[0].abs().max(v[1].abs()).max(v[2].abs());
+    let lim = tol.zero_atol + tol.zero_rtol * amax_v;
+    let inv_prod_j = lanes(|l| 1.0 / sum_d2[l].sqrt());
+    let full_if = |dv: &[f64; 3]| {
+        if dv[0].abs() <= lim && dv[1].abs() <= lim && dv[2].abs() <= lim {
+            Verdict::Full
+        } else {
+            Verdict::Partial
+        }
+    };
+    // Single failures: the scalar kernel's Halley iteration, h and poses together.
+    let t1: [Lanes; 4] = std::array::from_fn(|h| lanes(|l| tr_g[l] - n2[h][l]));
+    let c1: [Lanes; 4] = std::array::from_fn(|h| {
+        let o = OTHER_PAIRS[h];
+        lanes(|l| x2[o[0]][l] + x2[o[1]][l] + x2[o[2]][l])
+    });
+    let d1: [Lanes; 4] = std::array::from_fn(|h| lanes(|l| det[h][l] * det[h][l]));
+    let mut lam: [Lanes; 4] = std::array::from_fn(|h| lanes(|l| d1[h][l] / c1[h][l]));
+    let ok1_start: [[bool; LANES]; 4] =
+        std::array::from_fn(|h| std::array::from_fn(|l| lam[h][l] > sw2 * t1[h][l]));
+    let mut converged = [[false; LANES]; 4];
+    // A pose leaves the loop where the scalar kernel would: its lam then stays as is.
+    let mut active = ok_j;
+    for _ in 0..60 {
+        for h in 0..4 {
+            let (t, cc, dd) = (&t1[h], &c1[h], &d1[h]);
+            let lh = lam[h];
+            let step = lanes(|l| {
+                let lv = lh[l];
+                let p = ((lv - t[l]) * lv + cc[l]) * lv - dd[l];
+                let dp = (3.0 * lv - 2.0 * t[l]) * lv + cc[l];
+                let ddp = 6.0 * lv - 2.0 * t[l];
+                2.0 * p * dp / (2.0 * dp * dp - p * ddp)
+            });
+            for l in 0..LANES {
+                let nl = lh[l] - step[l];
+                if active[l] {
+                    lam[h][l] = nl;
+                    converged[h][l] = step[l].abs() <= 1e-6 * nl;
+                }
+            }
+        }
+        let mut any = false;
+        for l in 0..LANES {
+            let done = (0..4).all(|h| converged[h][l] || !ok1_start[h][l]);
+            active[l] &= !done;
+            any |= active[l];
+        }
+        if !any {
+            break;
+        }
+    }
+    let sigma1: [Lanes; 4] = std::array::from_fn(|h| {
+        lanes(|l| det[h][l].abs() / (c1[h][l] - lam[h][l] * (t1[h][l] - lam[h][l])).sqrt())
+    });
+    let ok1: [[bool; LANES]; 4] = std::array::from_fn(|h| {
+        std::array::from_fn(|l| ok1_start[h][l] && converged[h][l] && sigma1[h][l] > tol.rank_atol)
+    });
+    for &mask in sets {
+        let jammed = mask.count_ones();
+        match jammed {
+            1 => {
+                let h = mask.trailing_zeros() as usize;
+                let rel = lanes(|l| det[h][l].abs() * inv_prod_j[l]);
+                for l in 0..LANES {
+                    if !ok_j[l] {
+                        continue;
+                    }
+                    f(
+                        l,
+                        if ok1[h][l] {
+                            Outcome::Done(SetResult {
+                                leg: 0,
+                                joints: mask,
+                                rank: 3,
+                                sigma_min: sigma1[h][l],
+                                relative_manipulability: rel[l],
+                                verdict: Verdict::Full,
+                            })
+                        } else {
+                            Outcome::NeedsSvd(mask)
+                        },
+                    );
+                }
+            }
+            2 => {
+                let a = (!mask & 0xf).trailing_zeros() as usize;
+                let bb = 3 - ((!mask & 0xf) << 12).leading_zeros() as usize;
+                let pi = PAIR[a][bb];
+                let n = &x[pi];
+                let xx = x2[pi];
+                let t = lanes(|l| n2[a][l] + n2[bb][l]);
+                let nl = lanes(|l| (n[0][l] * v[0] + n[1][l] * v[1] + n[2][l] * v[2]).abs());
+                for l in 0..LANES {
+                    if !ok_j[l] {
+                        continue;
+                    }
+                    // The scalar kernel's conditioning test and verdict (see there).
+                    if !(xx[l] > sw2 * t[l] * t[l] && xx[l] > atol2 * t[l]) {
+                        f(l, Outcome::NeedsSvd(mask));
+                        continue;
+                    }
+                    let limx = lim * xx[l];
+                    let full = n[0][l].abs() * nl[l] <= limx
+                        && n[1][l].abs() * nl[l] <= limx
+                        && n[2][l].abs() * nl[l] <= limx;
+                    f(
+                        l,
+                        Outcome::Done(SetResult {
+                            leg: 0,
+                            joints: mask,
+                            rank: 2,
+                            sigma_min: 0.0,
+                            relative_manipulability: 0.0,
+                            verdict: if full {
+                                Verdict::Full
+                            } else {
+                                Verdict::Partial
+                            },
+                        }),
+                    );
+                }
+            }
+            3 => {
+                let a = (!mask & 0xf).trailing_zeros() as usize;
+                for l in 0..LANES {
+                    if !ok_j[l] {
+                        continue;
+                    }
+                    if !(n2[a][l].sqrt() > tol.rank_atol) {
+                        f(l, Outcome::NeedsSvd(mask));
+                        continue;
+                    }
+                    let ca = [c[a][0][l], c[a][1][l], c[a][2][l]];
+                    let k = (ca[0] * v[0] + ca[1] * v[1] + ca[2] * v[2]) / n2[a][l];
+                    let dv = [v[0] - ca[0] * k, v[1] - ca[1] * k, v[2] - ca[2] * k];
+                    f(
+                        l,
+                        Outcome::Done(SetResult {
+                            leg: 0,
+                            joints: mask,
+                            rank: 1,
+                            sigma_min: 0.0,
+                            relative_manipulability: 0.0,
+                            verdict: full_if(&dv),
+                        }),
+                    );
+                }
+            }
+            _ => {
+                for l in 0..LANES {
+                    if ok_j[l] {
+                        f(
+                            l,
+                            Outcome::Done(SetResult {
+                                leg: 0,
+                                joints: mask,
+                                rank: 0,
+                                sigma_min: 0.0,
+                                relative_manipulability: 0.0,
+                                verdict: full_if(&v),
+                            }),
+                        );
+                    }
+                }
+            }
+        }
+    }
+    ok_j
+}
