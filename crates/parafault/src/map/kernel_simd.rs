@@ -29,6 +29,9 @@ use crate::recovery::Verdict;
 use super::kernel::{eval_sets, LegState, Outcome, OTHER_PAIRS, PAIR};
 use super::SetResult;
 
+/// The two columns left by each pair of jams, in the order of [`PAIR`].
+const PAIR_COLS: [(usize, usize); 6] = [(0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3)];
+
 /// Poses per batch (4 lanes of `f64`: one AVX2 register).
 pub const LANES: usize = 4;
 
@@ -214,17 +217,24 @@ fn batch_body(
                 let ddp = 6.0 * lv - 2.0 * t[l];
                 2.0 * p * dp / (2.0 * dp * dp - p * ddp)
             });
-            for l in 0..LANES {
-                let nl = lh[l] - step[l];
+            // Branch-free per-pose freeze (blends, not jumps).
+            let nl = lanes(|l| lh[l] - step[l]);
+            let ch = converged[h];
+            lam[h] = lanes(|l| if active[l] { nl[l] } else { lh[l] });
+            converged[h] = std::array::from_fn(|l| {
                 if active[l] {
-                    lam[h][l] = nl;
-                    converged[h][l] = step[l].abs() <= 1e-6 * nl;
+                    step[l].abs() <= 1e-6 * nl[l]
+                } else {
+                    ch[l]
                 }
-            }
+            });
         }
         let mut any = false;
         for l in 0..LANES {
-            let done = (0..4).all(|h| converged[h][l] || !ok1_start[h][l]);
+            let done = (converged[0][l] | !ok1_start[0][l])
+                & (converged[1][l] | !ok1_start[1][l])
+                & (converged[2][l] | !ok1_start[2][l])
+                & (converged[3][l] | !ok1_start[3][l]);
             active[l] &= !done;
             any |= active[l];
         }
@@ -238,6 +248,43 @@ fn batch_body(
     let ok1: [[bool; LANES]; 4] = std::array::from_fn(|h| {
         std::array::from_fn(|l| ok1_start[h][l] && converged[h][l] && sigma1[h][l] > tol.rank_atol)
     });
+    // Every pair and every single column left, for all lanes at once with constant
+    // indices (vectorised), before the loop over the requested sets picks from them:
+    // the scalar kernel's conditioning tests and verdicts (see there).
+    let mut pair_well = [[false; LANES]; 6];
+    let mut pair_full = [[false; LANES]; 6];
+    for (pi, &(a, bb)) in PAIR_COLS.iter().enumerate() {
+        let n = &x[pi];
+        let xx = x2[pi];
+        let t = lanes(|l| n2[a][l] + n2[bb][l]);
+        let nl = lanes(|l| (n[0][l] * v[0] + n[1][l] * v[1] + n[2][l] * v[2]).abs());
+        pair_well[pi] =
+            std::array::from_fn(|l| (xx[l] > sw2 * t[l] * t[l]) & (xx[l] > atol2 * t[l]));
+        let limx = lanes(|l| lim * xx[l]);
+        pair_full[pi] = std::array::from_fn(|l| {
+            (n[0][l].abs() * nl[l] <= limx[l])
+                & (n[1][l].abs() * nl[l] <= limx[l])
+                & (n[2][l].abs() * nl[l] <= limx[l])
+        });
+    }
+    let mut one_well = [[false; LANES]; 4];
+    let mut one_full = [[false; LANES]; 4];
+    for a in 0..4 {
+        let ca = &c[a];
+        one_well[a] = std::array::from_fn(|l| n2[a][l].sqrt() > tol.rank_atol);
+        let k = lanes(|l| (ca[0][l] * v[0] + ca[1][l] * v[1] + ca[2][l] * v[2]) / n2[a][l]);
+        let dv: [Lanes; 3] = std::array::from_fn(|r| lanes(|l| v[r] - ca[r][l] * k[l]));
+        one_full[a] = std::array::from_fn(|l| {
+            (dv[0][l].abs() <= lim) & (dv[1][l].abs() <= lim) & (dv[2][l].abs() <= lim)
+        });
+    }
+    let verdict = |full: bool| {
+        if full {
+            Verdict::Full
+        } else {
+            Verdict::Partial
+        }
+    };
     for &mask in sets {
         let jammed = mask.count_ones();
         match jammed {
@@ -269,37 +316,24 @@ fn batch_body(
                 let a = (!mask & 0xf).trailing_zeros() as usize;
                 let bb = 3 - ((!mask & 0xf) << 12).leading_zeros() as usize;
                 let pi = PAIR[a][bb];
-                let n = &x[pi];
-                let xx = x2[pi];
-                let t = lanes(|l| n2[a][l] + n2[bb][l]);
-                let nl = lanes(|l| (n[0][l] * v[0] + n[1][l] * v[1] + n[2][l] * v[2]).abs());
                 for l in 0..LANES {
                     if !ok_j[l] {
                         continue;
                     }
-                    // The scalar kernel's conditioning test and verdict (see there).
-                    if !(xx[l] > sw2 * t[l] * t[l] && xx[l] > atol2 * t[l]) {
-                        f(l, Outcome::NeedsSvd(mask));
-                        continue;
-                    }
-                    let limx = lim * xx[l];
-                    let full = n[0][l].abs() * nl[l] <= limx
-                        && n[1][l].abs() * nl[l] <= limx
-                        && n[2][l].abs() * nl[l] <= limx;
                     f(
                         l,
-                        Outcome::Done(SetResult {
-                            leg: 0,
-                            joints: mask,
-                            rank: 2,
-                            sigma_min: 0.0,
-                            relative_manipulability: 0.0,
-                            verdict: if full {
-                                Verdict::Full
-                            } else {
-                                Verdict::Partial
-                            },
-                        }),
+                        if pair_well[pi][l] {
+                            Outcome::Done(SetResult {
+                                leg: 0,
+                                joints: mask,
+                                rank: 2,
+                                sigma_min: 0.0,
+                                relative_manipulability: 0.0,
+                                verdict: verdict(pair_full[pi][l]),
+                            })
+                        } else {
+                            Outcome::NeedsSvd(mask)
+                        },
                     );
                 }
             }
@@ -309,23 +343,20 @@ fn batch_body(
                     if !ok_j[l] {
                         continue;
                     }
-                    if !(n2[a][l].sqrt() > tol.rank_atol) {
-                        f(l, Outcome::NeedsSvd(mask));
-                        continue;
-                    }
-                    let ca = [c[a][0][l], c[a][1][l], c[a][2][l]];
-                    let k = (ca[0] * v[0] + ca[1] * v[1] + ca[2] * v[2]) / n2[a][l];
-                    let dv = [v[0] - ca[0] * k, v[1] - ca[1] * k, v[2] - ca[2] * k];
                     f(
                         l,
-                        Outcome::Done(SetResult {
-                            leg: 0,
-                            joints: mask,
-                            rank: 1,
-                            sigma_min: 0.0,
-                            relative_manipulability: 0.0,
-                            verdict: full_if(&dv),
-                        }),
+                        if one_well[a][l] {
+                            Outcome::Done(SetResult {
+                                leg: 0,
+                                joints: mask,
+                                rank: 1,
+                                sigma_min: 0.0,
+                                relative_manipulability: 0.0,
+                                verdict: verdict(one_full[a][l]),
+                            })
+                        } else {
+                            Outcome::NeedsSvd(mask)
+                        },
                     );
                 }
             }
