@@ -9,7 +9,8 @@
 //! Run: `cargo bench -p parafault --bench map`. Divide by 30 for ns per evaluation.
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
-use parafault::map::kernel::{eval_sets, Outcome, PrprLeg};
+use parafault::map::kernel::{eval_sets, LegState, Outcome, PrprLeg};
+use parafault::map::kernel_simd::{eval_sets_batch, KernelPath, LANES};
 use parafault::map::{failure_sets, Axis, Grid, MapOptions, PoseResult, Sweep};
 use parafault::model::{self, AnyManipulator};
 use parafault::nalgebra::Vector3;
@@ -51,6 +52,31 @@ fn bench(c: &mut Criterion) {
                         worst = worst.min(r.sigma_min);
                     }
                 });
+            }
+            std::hint::black_box((n_full, worst))
+        })
+    });
+    // The same through the batch kernel (4 poses per call, AVX2 when the CPU has it
+    // unless PARAFAULT_SIMD=off; bench/README.md, "SIMD across poses").
+    let path = KernelPath::detect();
+    let n_legs = legs.len();
+    let by_leg: Vec<Vec<LegState>> = (0..n_legs)
+        .map(|k| states.iter().skip(k).step_by(n_legs).copied().collect())
+        .collect();
+    g.bench_function(format!("kernel_10k_poses_batch_{path:?}"), |b| {
+        b.iter(|| {
+            let mut n_full = 0u32;
+            let mut worst = f64::INFINITY;
+            for leg in &by_leg {
+                for c in leg.chunks_exact(LANES) {
+                    let c: &[LegState; LANES] = c.try_into().unwrap();
+                    eval_sets_batch(path, c, &v, &sets, &tol, 1e-6, &mut |_, o| {
+                        if let Outcome::Done(r) = o {
+                            n_full += (r.verdict == parafault::recovery::Verdict::Full) as u32;
+                            worst = worst.min(r.sigma_min);
+                        }
+                    });
+                }
             }
             std::hint::black_box((n_full, worst))
         })

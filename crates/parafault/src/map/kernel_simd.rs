@@ -251,9 +251,13 @@ fn batch_body(
     // Every pair and every single column left, for all lanes at once with constant
     // indices (vectorised), before the loop over the requested sets picks from them:
     // the scalar kernel's conditioning tests and verdicts (see there).
+    // Only the sizes that `sets` holds (W1, K = 2: no single column is left).
+    let (has_pairs, has_triples) = sets.iter().fold((false, false), |(p, t), m| {
+        (p | (m.count_ones() == 2), t | (m.count_ones() == 3))
+    });
     let mut pair_well = [[false; LANES]; 6];
     let mut pair_full = [[false; LANES]; 6];
-    for (pi, &(a, bb)) in PAIR_COLS.iter().enumerate() {
+    for (pi, &(a, bb)) in PAIR_COLS.iter().enumerate().filter(|_| has_pairs) {
         let n = &x[pi];
         let xx = x2[pi];
         let t = lanes(|l| n2[a][l] + n2[bb][l]);
@@ -269,7 +273,7 @@ fn batch_body(
     }
     let mut one_well = [[false; LANES]; 4];
     let mut one_full = [[false; LANES]; 4];
-    for a in 0..4 {
+    for a in (0..4).filter(|_| has_triples) {
         let ca = &c[a];
         one_well[a] = std::array::from_fn(|l| n2[a][l].sqrt() > tol.rank_atol);
         let k = lanes(|l| (ca[0][l] * v[0] + ca[1][l] * v[1] + ca[2][l] * v[2]) / n2[a][l]);
