@@ -152,7 +152,7 @@ proptest! {
                 3 => c[3] = std::array::from_fn(|r| c[0][r] - 0.5 * c[1][r] + e * c[2][r]),
                 4 => {
                     for k in &mut c {
-                        k[2] = e * k[2];
+                        k[2] *= e;
                     }
                 }
                 _ => {}

@@ -365,20 +365,18 @@ fn batch_body(
                 }
             }
             _ => {
-                for l in 0..LANES {
-                    if ok_j[l] {
-                        f(
-                            l,
-                            Outcome::Done(SetResult {
-                                leg: 0,
-                                joints: mask,
-                                rank: 0,
-                                sigma_min: 0.0,
-                                relative_manipulability: 0.0,
-                                verdict: full_if(&v),
-                            }),
-                        );
-                    }
+                for (l, _) in ok_j.iter().enumerate().filter(|(_, &o)| o) {
+                    f(
+                        l,
+                        Outcome::Done(SetResult {
+                            leg: 0,
+                            joints: mask,
+                            rank: 0,
+                            sigma_min: 0.0,
+                            relative_manipulability: 0.0,
+                            verdict: full_if(&v),
+                        }),
+                    );
                 }
             }
         }
