@@ -1,21 +1,21 @@
 #!/usr/bin/env bash
-# The single test command: the Rust tests (cargo test --release --workspace), then the
-# Python package's tests (pytest, crates/parafault-py/tests) against an extension built
-# from this tree into the virtual environment .venv (created on first use; maturin, numpy,
+# The single test command: the Rust tests (cargo test --workspace), then the Python
+# package's tests (pytest, crates/parafault-py/tests) against an extension built from
+# this tree into the virtual environment .venv (created on first use; maturin, numpy,
 # pyarrow, pytest and matplotlib come from the package index).
 #
-# Everything is built in the release profile, the one the quick start (`cargo run
-# --release`) and `maturin develop --release` use, so the dependencies are compiled once
-# for all three instead of once more with the test profile's settings (maturin builds
-# through `cargo rustc`, where `--profile test` means a test-harness build, so it cannot
-# share the test profile's dependencies). The library's overflow-sensitive arithmetic is
-# written with checked_* calls and tested for it, so the tests lose nothing by running
-# without the debug profile's overflow checks. PARAFAULT_TEST_PROFILE=dev runs the Rust
-# tests in the test profile instead (debug assertions on).
+# The extension is built in the release profile (what `pip install ./crates/parafault-py`
+# does): maturin builds through `cargo rustc`, where `--profile test` means a test-harness
+# build, not the `test` profile's settings, so the test profile's dependencies cannot be
+# reused; PARAFAULT_PY_PROFILE=dev builds faster and runs the tests slower.
+# PARAFAULT_TEST_PROFILE=release runs the Rust tests in the release profile instead
+# (`cargo test --release`), sharing the dependencies with the quick start's
+# `cargo run --release` and with maturin; whether that is faster cold on the 2-core CI
+# machine has not been measured yet, so it is not the default.
 set -euo pipefail
 cd "$(dirname "$0")"
 
-case "${PARAFAULT_TEST_PROFILE:-release}" in
+case "${PARAFAULT_TEST_PROFILE:-dev}" in
     release) cargo test --release --workspace; bin_dir=release ;;
     dev) cargo test --workspace; bin_dir=debug ;;
     *) echo "PARAFAULT_TEST_PROFILE must be release or dev" >&2; exit 2 ;;
