@@ -8,10 +8,18 @@
 # does): maturin builds through `cargo rustc`, where `--profile test` means a test-harness
 # build, not the `test` profile's settings, so the test profile's dependencies cannot be
 # reused; PARAFAULT_PY_PROFILE=dev builds faster and runs the tests slower.
+# PARAFAULT_TEST_PROFILE=release runs the Rust tests in the release profile instead
+# (`cargo test --release`), sharing the dependencies with the quick start's
+# `cargo run --release` and with maturin; whether that is faster cold on the 2-core CI
+# machine has not been measured yet, so it is not the default.
 set -euo pipefail
 cd "$(dirname "$0")"
 
-cargo test --workspace
+case "${PARAFAULT_TEST_PROFILE:-dev}" in
+    release) cargo test --release --workspace; bin_dir=release ;;
+    dev) cargo test --workspace; bin_dir=debug ;;
+    *) echo "PARAFAULT_TEST_PROFILE must be release or dev" >&2; exit 2 ;;
+esac
 
 PY=${PYTHON:-python3}
 VENV=${PARAFAULT_VENV:-.venv}
@@ -25,7 +33,7 @@ VIRTUAL_ENV="$PWD/$VENV" "$VENV/bin/maturin" develop --quiet \
     -m crates/parafault-py/Cargo.toml --profile "$profile"
 
 # the CLI binary that the tests compare against: the one cargo test just built
-export PARAFAULT_BIN="${CARGO_TARGET_DIR:-$PWD/target}/debug/parafault"
+export PARAFAULT_BIN="${CARGO_TARGET_DIR:-$PWD/target}/$bin_dir/parafault"
 set +e
 "$VENV/bin/python" -m pytest -q crates/parafault-py/tests
 rc=$?

@@ -5,12 +5,25 @@ use clap::{Args, Parser, Subcommand};
 /// Fault tolerance of parallel manipulators: what platform motion a failed joint takes
 /// away, whether the healthy joints recover it, and with which correctional velocities.
 #[derive(Debug, Parser)]
-#[command(name = "parafault", version, about, long_about = None)]
+#[command(name = "parafault", version, about, long_about = None, after_help = EXAMPLES)]
 pub struct Cli {
     /// What to do.
     #[command(subcommand)]
     pub command: Command,
 }
+
+/// Shown under `parafault --help`.
+const EXAMPLES: &str = "\
+Examples:
+  parafault models
+  parafault check paper-3prpr
+  parafault recover paper-3prpr --pose 1,0.5,-30 --twist 1,2,0.873 --leg 1 --fail d=5
+  parafault inspect paper-3prpr --pose 1,0.5,-30 --twist 1,2,0.873 --failures 2
+  parafault map paper-3rpr --out map-3rpr
+  parafault completions bash > ~/.local/share/bash-completion/completions/parafault
+
+Legs and joints are numbered from 1; pose angles on the command line are in degrees,
+everything else is SI (m, rad, m/s, rad/s). See the README for every flag.";
 
 /// The subcommands.
 #[derive(Debug, Subcommand)]
@@ -30,6 +43,29 @@ pub enum Command {
     Map(MapArgs),
     /// Join the parts of `map --shard I/N` into the files of a single run.
     MapMerge(MapMergeArgs),
+    /// Print a shell completion script to stdout, e.g.
+    /// `parafault completions bash > ~/.local/share/bash-completion/completions/parafault`.
+    Completions(CompletionsArgs),
+    /// Print the man page parafault(1), or write it and one page per subcommand into a
+    /// directory (`--out DIR`), e.g. `parafault man --out ~/.local/share/man/man1`.
+    Man(ManArgs),
+}
+
+/// `parafault completions`.
+#[derive(Debug, Args)]
+pub struct CompletionsArgs {
+    /// The shell: bash, zsh, fish, elvish or powershell.
+    #[arg(value_enum)]
+    pub shell: clap_complete::Shell,
+}
+
+/// `parafault man`.
+#[derive(Debug, Args)]
+pub struct ManArgs {
+    /// Directory to write parafault.1 and parafault-SUBCOMMAND.1 into (created if needed;
+    /// other files in it are left alone); without it, parafault(1) goes to stdout.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<std::path::PathBuf>,
 }
 
 /// `parafault check`.
@@ -72,15 +108,28 @@ pub struct RecoverArgs {
     /// written LEG.JOINT=VEL.
     #[arg(long, allow_hyphen_values = true)]
     pub leg: Option<usize>,
-    /// A failed joint and its actual velocity: JOINT=VEL or LEG.JOINT=VEL (JOINT a number
-    /// from 1 or a name; VEL in m/s or rad/s, or `jam` for 0). Repeatable.
+    /// A failed joint and how it fails: JOINT=MODE or LEG.JOINT=MODE (JOINT a number from
+    /// 1 or a name). MODE: `jam` (velocity 0), `vel:V` or a bare number V (the joint runs
+    /// at V m/s or rad/s), `free` (an active joint reduced to a passive one), `broken`
+    /// (the leg and every constraint it put on the platform are lost). The per-leg tables
+    /// of sec. 3 cover the jam and vel failures; the platform section covers them all.
+    /// Repeatable.
     #[arg(
         long = "fail",
         allow_hyphen_values = true,
-        value_name = "JOINT=VEL",
+        value_name = "JOINT=MODE",
         required = true
     )]
     pub fails: Vec<String>,
+    /// Task weights W1,..,WM (one per twist component, > 0) of the platform section: the
+    /// achievable twist minimises sum W_k (V*_k - V_k)^2, so a heavier component is kept
+    /// closer (e.g. 1,1,100 puts orientation before position). Default all 1.
+    #[arg(
+        long = "weights-task",
+        allow_hyphen_values = true,
+        value_name = "W1,.."
+    )]
+    pub weights_task: Option<String>,
     /// Joint weights W1,W2,... (diagonal of W in eq. 12, one per joint of the leg, > 0).
     #[arg(long, allow_hyphen_values = true, value_name = "W1,W2,...")]
     pub weights: Option<String>,
@@ -118,6 +167,13 @@ pub struct InspectArgs {
     /// Largest failure set: every set of 1 up to K locked joints of each leg.
     #[arg(long, default_value_t = 2, value_name = "K")]
     pub failures: usize,
+    /// Failure modes of the platform-level survey, comma-separated: `jam` (any joint
+    /// seized), `free` (an active joint reduced to passive), `broken` (a leg lost). Every
+    /// set of up to K failures of each mode (within one leg for jam and free; up to K legs
+    /// for broken) gets the platform verdict, and per mode whether the manipulator
+    /// tolerates every single failure.
+    #[arg(long, default_value = "jam", value_name = "MODES")]
+    pub modes: String,
     /// One JSON object on stdout instead of the tables.
     #[arg(long)]
     pub json: bool,
@@ -156,6 +212,16 @@ pub struct SimulateArgs {
     /// What the healthy joints do: `none` (commands planned as if nothing failed),
     /// `paper` (sec. 3 correction on the failed leg), `optimal` (best correction within
     /// the joint velocity limits).
+    /// Task weights W1,..,WM (one per twist component, > 0) of the platform-level re-plan
+    /// after a failure: the controllers drive every leg for the achievable twist V* that
+    /// minimises sum W_k (V*_k - V_c,k)^2, so a heavier component drifts less (e.g.
+    /// 1,1,100 keeps a planar platform's orientation before its position). Default all 1.
+    #[arg(
+        long = "weights-task",
+        allow_hyphen_values = true,
+        value_name = "W1,.."
+    )]
+    pub weights_task: Option<String>,
     #[arg(long, default_value = "paper", value_name = "none|paper|optimal")]
     pub recover: String,
     /// Closed-loop inverse-kinematics gain K (1/s) on the pose error; 0 = open loop.
@@ -209,6 +275,14 @@ pub struct MapArgs {
     /// Largest number of jammed joints per failure set (all sets of 1..=K joints per leg).
     #[arg(long, default_value_t = 2, value_name = "K")]
     pub failures: usize,
+    /// Platform-level columns per failure mode, comma-separated among `jam`, `free`,
+    /// `broken`: `n_full_<mode>` (single failures of the mode whose platform verdict is
+    /// full) and `tolerant_<mode>` (all of them are: the platform stays controlled with
+    /// the twist, or every twist without --twist, reachable), fractions in summary.json,
+    /// `recoverable_<mode>.png` with a discrete colour scale. General path (slower than
+    /// the jam kernel; see bench/README.md).
+    #[arg(long, value_name = "MODES")]
+    pub modes: Option<String>,
     /// Also count the sets still fully recoverable within the joint velocity limits.
     #[arg(long)]
     pub limits: bool,
@@ -220,7 +294,12 @@ pub struct MapArgs {
     /// recoverable.png), written whole or not at all.
     #[arg(long, value_name = "DIR")]
     pub out: std::path::PathBuf,
-    /// Worker threads (default: all cores).
+    /// Compute grids past the size guard: more than 100,000,000 poses or an estimated
+    /// output of more than 8 GB (about 200 bytes a pose, plus 64 a failure set with
+    /// --per-set).
+    #[arg(long)]
+    pub force: bool,
+    /// Worker threads, 1 to 1024 (default: all cores).
     #[arg(long, value_name = "T")]
     pub threads: Option<usize>,
     /// Compute only part I of N contiguous parts of the grid (I from 1); join the parts
