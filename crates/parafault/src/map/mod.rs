@@ -765,13 +765,15 @@ impl<'a, const M: usize> Sweep<'a, M> {
     ///
     /// As [`Sweep::evaluate`], for the first pose that fails.
     ///
-    /// Where every leg runs on [`kernel`], a twist is given and `limits` is off, poses go
+    /// Where every leg runs on [`kernel`], a twist is given, `limits` is off and no
+    /// platform-level `modes` are asked for (the batch kernel computes the jam sets only), poses go
     /// in batches of [`kernel_simd::LANES`] through [`kernel_simd::eval_sets_batch`] on
     /// the path of [`kernel_simd::KernelPath::detect`] (AVX2 when the CPU has it, unless
     /// `PARAFAULT_SIMD=off`): the same results as [`Sweep::evaluate`], bit for bit.
     pub fn evaluate_into(&self, start: usize, out: &mut [PoseResult]) -> Result<(), MapError> {
         let batch = self.opts.twist.is_some()
             && !self.opts.limits
+            && self.opts.modes.is_empty()
             && self.paths.len() <= 8
             && self.paths.iter().all(|p| matches!(p, LegPath::Fast(_)))
             && kernel_simd::KernelPath::detect() == kernel_simd::KernelPath::Avx2;
