@@ -29,6 +29,11 @@ impl Progress {
         }
     }
 
+    /// Sets the number of steps.
+    pub fn set_len(&self, len: u64) {
+        self.bar.set_length(len);
+    }
+
     /// Advances by `n` steps.
     pub fn inc(&mut self, n: u64) {
         if !self.shown

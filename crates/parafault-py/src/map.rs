@@ -3,28 +3,21 @@
 //! eq. 7, sigma_min, relative manipulability, verdict eq. 11/14), computed on a rayon
 //! pool in batches with the GIL released; Ctrl-C (a pending signal) stops it between
 //! batches. The rows come back as the columns of `map.parquet` and the statistics as the
-//! object of `summary.json`.
-//!
-//! Until the shared map pipeline of `parafault-io` exists, the summary object is laid
-//! out here with the keys of the CLI's `summary.json` (checked against it in the tests).
+//! object of `summary.json`. The pipeline (`parafault_io::map::run`), the summary
+//! (`parafault_io::map::summary`) and the files of `MapResult.write` are the CLI's.
+
+use std::path::{Path, PathBuf};
 
 use numpy::PyArray1;
 use parafault::manipulator::Manipulator;
-use parafault::map::accum::{Histogram, MapStats};
-use parafault::map::{Axis, Grid, MapOptions, PoseResult, Shard, Sweep};
+use parafault::map::accum::MapStats;
+use parafault::map::{Axis, Grid, MapOptions, Shard, Sweep};
 use parafault::nalgebra::SVector;
+use parafault_io::map::{metadata, summary, summary_text, MapMeta, MapSink, Row, Writers};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use serde_json::{json, Value};
 
 use crate::errors;
-
-/// Cells per axis of the statistics' raster (the CLI's heatmap size).
-const RASTER_CELLS: usize = 800;
-/// Poses per batch and thread (the CLI's batch size); signals are checked between batches.
-const BATCH_PER_THREAD: usize = 8_192;
-/// Poses per rayon task.
-const CHUNK: usize = 512;
 
 /// What `Robot.map` was asked for, validated.
 pub struct MapRequest {
@@ -39,28 +32,15 @@ pub struct MapRequest {
     pub limits: bool,
 }
 
-/// The columns of `map.parquet` (`valid[k]` false: null; unreachable poses have null
-/// measures) and the summary.
+/// The rows of a map (the columns of `map.parquet` on demand; `valid[k]` false: null,
+/// unreachable poses have null measures), its metadata and its summary.
 #[pyclass(frozen, module = "parafault")]
 pub struct MapResult {
-    x: Vec<f64>,
-    y: Vec<f64>,
-    phi: Vec<f64>,
-    reachable: Vec<bool>,
-    worst_sigma_min: Vec<f64>,
-    min_relative_manipulability: Vec<f64>,
-    n_full: Vec<i32>,
-    single_fault_tolerant: Vec<bool>,
-    limited: Option<Limited>,
+    rows: Vec<Row>,
+    meta: MapMeta,
+    grid: Grid,
+    range: std::ops::Range<usize>,
     summary: String,
-}
-
-struct Limited {
-    n_full_limited: Vec<i32>,
-    n_full_limited_valid: Vec<bool>,
-    min_scale: Vec<f64>,
-    min_scale_valid: Vec<bool>,
-    single_fault_tolerant_limited: Vec<bool>,
 }
 
 fn map_err(e: parafault::map::MapError) -> PyErr {
@@ -72,66 +52,32 @@ pub fn axis(arg: &str, t: (f64, f64, usize)) -> PyResult<Axis> {
     Axis::new(t.0, t.1, t.2).map_err(|e| errors::input(format!("{arg}: {e}")))
 }
 
-fn metadata<const M: usize>(robot: &Manipulator<M>, sweep: &Sweep<M>, shard: Shard) -> Value {
-    let g = sweep.grid();
-    let o = sweep.options();
-    let t = &robot.tolerances;
-    json!({
-        "model": robot.name(),
-        "grid": {
-            "x": {"min": g.x.min, "max": g.x.max, "n": g.x.n},
-            "y": {"min": g.y.min, "max": g.y.max, "n": g.y.n},
-            "order": "x fastest: row = iy * nx + ix",
-        },
-        "fixed_coordinates": o.fixed.iter().copied().collect::<Vec<f64>>(),
-        "phi_rad": o.fixed[M - 1],
-        "twist": o.twist.map(|v| v.iter().copied().collect::<Vec<f64>>()),
-        "verdict_rule": if o.twist.is_none() { "rank J_f = m (every twist)" } else { "V_perp = 0 for the twist (eq. 14-15)" },
-        "max_failures": o.max_failures,
-        "failure_mode": "jam",
-        "sets_per_pose": sweep.sets_per_pose(),
-        "limits": o.limits,
-        "per_set": false,
-        "fast_kernel_legs": (0..robot.legs().len()).filter(|&i| sweep.is_fast(i)).map(|i| i + 1).collect::<Vec<_>>(),
-        "tolerances": {"rank_atol": t.rank_atol, "rank_rtol": t.rank_rtol, "zero_atol": t.zero_atol, "zero_rtol": t.zero_rtol},
-        "shard": {"index": shard.index, "count": shard.count},
-    })
+/// The sink of the pipeline: keeps the rows and the statistics (no CSV text).
+struct Collect {
+    rows: Vec<Row>,
+    stats: MapStats,
+    grid: Grid,
 }
 
-fn hist_json(h: &Histogram) -> Value {
-    json!({
-        "bins": {"lo": h.lo, "hi": h.hi, "count": h.counts.len(), "log10": h.log},
-        "counts": h.counts, "under": h.under, "over": h.over,
-        "n": h.n, "min": if h.n > 0 { json!(h.min) } else { Value::Null },
-        "max": if h.n > 0 { json!(h.max) } else { Value::Null },
-        "mean": h.mean(),
-    })
-}
-
-fn summary(meta: &Value, first: usize, end: usize, s: &MapStats, limits: bool) -> Value {
-    let mut v = meta.clone();
-    v["poses"] = json!(s.poses);
-    v["pose_range"] = json!([first, end]);
-    v["reachable"] = json!(s.reachable);
-    v["single_fault_tolerant"] = json!(s.single_fault_tolerant);
-    v["fraction_single_fault_tolerant"] = json!(s.fault_tolerant_fraction());
-    v["single_fault_tolerant_within_limits"] =
-        json!(limits.then_some(s.single_fault_tolerant_limited));
-    v["fraction_single_fault_tolerant_within_limits"] = json!(if limits {
-        (s.reachable > 0).then(|| s.single_fault_tolerant_limited as f64 / s.reachable as f64)
-    } else {
-        None
-    });
-    v["distributions"] = json!({
-        "worst_sigma_min": hist_json(&s.sigma_min),
-        "min_relative_manipulability": hist_json(&s.relative_manipulability),
-        "n_full": hist_json(&s.n_full),
-    });
-    if limits {
-        v["distributions"]["n_full_limited"] = hist_json(&s.n_full_limited);
-        v["distributions"]["min_scale"] = hist_json(&s.min_scale);
+impl<const M: usize> MapSink<M> for Collect {
+    fn append(
+        &mut self,
+        _: &Sweep<M>,
+        start: usize,
+        rows: &[Row],
+        _: &[u8],
+    ) -> parafault_io::Result<()> {
+        for (k, row) in rows.iter().enumerate() {
+            let (ix, iy) = self.grid.indices(start + k);
+            self.stats.add(ix, iy, &row.r);
+        }
+        self.rows.extend_from_slice(rows);
+        Ok(())
     }
-    v
+
+    fn wants_text(&self) -> bool {
+        false
+    }
 }
 
 /// `Robot.map` through the façade's one dispatch point (`Robot::visit`).
@@ -165,82 +111,132 @@ pub fn run<const M: usize>(
     opts.limits = req.limits;
     let sweep = Sweep::new(robot, grid, opts).map_err(map_err)?;
     let range = req.shard.range(grid.len());
-    let n = range.len();
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(req.threads)
-        .build()
-        .map_err(|e| errors::input(format!("threads: cannot start the threads ({e})")))?;
-    let limits = req.limits;
-    let mut out = MapResult {
-        x: Vec::with_capacity(n),
-        y: Vec::with_capacity(n),
-        phi: Vec::with_capacity(n),
-        reachable: Vec::with_capacity(n),
-        worst_sigma_min: Vec::with_capacity(n),
-        min_relative_manipulability: Vec::with_capacity(n),
-        n_full: Vec::with_capacity(n),
-        single_fault_tolerant: Vec::with_capacity(n),
-        limited: limits.then(|| Limited {
-            n_full_limited: Vec::with_capacity(n),
-            n_full_limited_valid: Vec::with_capacity(n),
-            min_scale: Vec::with_capacity(n),
-            min_scale_valid: Vec::with_capacity(n),
-            single_fault_tolerant_limited: Vec::with_capacity(n),
-        }),
-        summary: String::new(),
+    let mut sink = Collect {
+        rows: Vec::with_capacity(range.len()),
+        stats: MapStats::new(
+            &grid,
+            sweep.sets_per_pose(),
+            parafault_io::map::RASTER_CELLS,
+        ),
+        grid,
     };
-    let mut stats = MapStats::new(&grid, sweep.sets_per_pose(), RASTER_CELLS);
-    let batch = BATCH_PER_THREAD
-        .checked_mul(req.threads)
-        .ok_or_else(|| errors::input("threads: too many"))?;
-    let phi = req.fixed[M - 1];
-    let mut res: Vec<PoseResult> = Vec::new();
-    let mut s = range.start;
-    while s < range.end {
-        let k = batch.min(range.end - s);
-        res.clear();
-        res.resize(k, PoseResult::default());
-        py.detach(|| {
-            pool.install(|| sweep.par_evaluate_into(s, &mut res, CHUNK))?;
-            for (i, r) in res.iter().enumerate() {
-                let p = s + i;
-                let (ix, iy) = grid.indices(p);
-                stats.add(ix, iy, r);
-                let (x, y) = grid.point(p);
-                out.push(x, y, phi, r);
-            }
-            Ok::<(), parafault::map::MapError>(())
+    let mut interrupt: Option<PyErr> = None;
+    let ran = py.detach(|| {
+        parafault_io::map::run(&sweep, range.clone(), req.threads, &mut sink, &mut |_| {
+            // Ctrl-C: the pending KeyboardInterrupt stops the run between batches
+            Python::attach(|py| py.check_signals()).map_err(|e| {
+                interrupt = Some(e);
+                parafault_io::Error::Interrupted
+            })
         })
-        .map_err(map_err)?;
-        // Ctrl-C: the pending KeyboardInterrupt is raised here, between batches
-        py.check_signals()?;
-        s += k;
+    });
+    if let Some(e) = interrupt {
+        return Err(e);
     }
-    let meta = metadata(robot, &sweep, req.shard);
-    out.summary = summary(&meta, range.start, range.end, &stats, limits).to_string();
-    Ok(out)
+    ran.map_err(io_err)?;
+    let meta = metadata(robot, &sweep, req.shard, false);
+    let text =
+        summary_text(&summary(&meta, range.start, range.end, &sink.stats)).map_err(io_err)?;
+    Ok(MapResult {
+        rows: sink.rows,
+        meta,
+        grid,
+        range,
+        summary: text,
+    })
+}
+
+fn io_err(e: parafault_io::Error) -> PyErr {
+    match e {
+        parafault_io::Error::Map(m) => map_err(m),
+        parafault_io::Error::Threads(t) => {
+            errors::input(format!("threads: cannot start the threads ({t})"))
+        }
+        parafault_io::Error::TooManyThreads(_) => errors::input("threads: too many"),
+        other => errors::other(other),
+    }
 }
 
 impl MapResult {
-    fn push(&mut self, x: f64, y: f64, phi: f64, r: &PoseResult) {
-        self.x.push(x);
-        self.y.push(y);
-        self.phi.push(phi);
-        self.reachable.push(r.reachable);
-        // unreachable: null measures (the values are placeholders behind the mask)
-        self.worst_sigma_min.push(r.worst_sigma_min);
-        self.min_relative_manipulability
-            .push(r.min_relative_manipulability);
-        self.n_full.push(r.n_full as i32);
-        self.single_fault_tolerant.push(r.all_single_full);
-        if let Some(l) = &mut self.limited {
-            let ok = r.n_full_limited.is_some() && r.all_single_full_limited.is_some();
-            l.n_full_limited_valid.push(ok);
-            l.n_full_limited.push(r.n_full_limited.unwrap_or(0) as i32);
-            l.single_fault_tolerant_limited
-                .push(r.all_single_full_limited.unwrap_or(false));
-            l.min_scale_valid.push(r.min_scale.is_some());
-            l.min_scale.push(r.min_scale.unwrap_or(0.0));
+    fn column<T: numpy::Element>(&self, py: Python<'_>, f: impl Fn(&Row) -> T) -> Py<PyAny> {
+        PyArray1::from_iter(py, self.rows.iter().map(f))
+            .into_any()
+            .unbind()
+    }
+
+    /// Writes the map files of the CLI into the new directory `out`, staged beside it.
+    fn write_files(&self, out: &Path) -> parafault_io::Result<()> {
+        let mut w = Writers::new(out, self.grid, self.meta.sets_per_pose, self.meta.limits)?;
+        for (k, row) in self.rows.iter().enumerate() {
+            w.push(self.range.start + k, row)?;
+        }
+        let stats = w.finish()?;
+        let text = summary_text(&summary(
+            &self.meta,
+            self.range.start,
+            self.range.end,
+            &stats,
+        ))?;
+        std::fs::write(out.join("summary.json"), text)
+            .map_err(parafault_io::Error::file("cannot write summary.json"))
+    }
+}
+
+/// Writes a directory whole or not at all: the files go to a temporary directory beside
+/// `target`, which then takes its place (an existing directory is replaced).
+fn write_dir(target: &Path, fill: impl FnOnce(&Path) -> PyResult<()>) -> PyResult<()> {
+    let name = target
+        .file_name()
+        .ok_or_else(|| errors::input(format!("dir: '{}' names no directory", target.display())))?
+        .to_string_lossy()
+        .into_owned();
+    let parent = match target.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    if let Ok(m) = std::fs::symlink_metadata(target) {
+        if !m.is_dir() {
+            return Err(errors::input(format!(
+                "dir: '{}' exists and is not a directory",
+                target.display()
+            )));
+        }
+    }
+    let tmp = tempfile::Builder::new()
+        .prefix(&format!(".{name}.tmp-"))
+        .tempdir_in(&parent)
+        .map_err(|e| {
+            errors::input(format!(
+                "dir: cannot create a directory in '{}' ({e})",
+                parent.display()
+            ))
+        })?;
+    fill(tmp.path())?;
+    let staged = tmp.keep();
+    let old = parent.join(format!(".{name}.old-{}", std::process::id()));
+    let had_old = target.exists();
+    let moved = (|| {
+        if had_old {
+            std::fs::rename(target, &old)?;
+        }
+        std::fs::rename(&staged, target)
+    })();
+    match moved {
+        Ok(()) => {
+            if had_old {
+                let _ = std::fs::remove_dir_all(&old);
+            }
+            Ok(())
+        }
+        Err(e) => {
+            let _ = std::fs::remove_dir_all(&staged);
+            if had_old && !target.exists() {
+                let _ = std::fs::rename(&old, target);
+            }
+            Err(errors::other(format!(
+                "dir: cannot move the files into '{}' ({e})",
+                target.display()
+            )))
         }
     }
 }
@@ -249,63 +245,67 @@ impl MapResult {
 impl MapResult {
     /// Number of rows (poses of the shard).
     fn __len__(&self) -> usize {
-        self.x.len()
+        self.rows.len()
     }
 
     /// The columns as numpy arrays: `{name: (values, valid)}` with `valid` a bool array
     /// (False: null, as in map.parquet; the measures of unreachable poses are null).
     fn columns<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
-        let all = PyArray1::from_vec(py, vec![true; self.x.len()]);
-        let reach = PyArray1::from_slice(py, &self.reachable);
-        d.set_item("x", (PyArray1::from_slice(py, &self.x), all.clone()))?;
-        d.set_item("y", (PyArray1::from_slice(py, &self.y), all.clone()))?;
-        d.set_item("phi", (PyArray1::from_slice(py, &self.phi), all.clone()))?;
-        d.set_item("reachable", (reach.clone(), all))?;
+        let all = self.column(py, |_| true);
+        let reach = self.column(py, |r| r.r.reachable);
+        d.set_item("x", (self.column(py, |r| r.x), &all))?;
+        d.set_item("y", (self.column(py, |r| r.y), &all))?;
+        d.set_item("phi", (self.column(py, |r| r.phi), &all))?;
+        d.set_item("reachable", (&reach, &all))?;
+        // unreachable: null measures (the values are placeholders behind the mask)
         d.set_item(
             "worst_sigma_min",
-            (
-                PyArray1::from_slice(py, &self.worst_sigma_min),
-                reach.clone(),
-            ),
+            (self.column(py, |r| r.r.worst_sigma_min), &reach),
         )?;
         d.set_item(
             "min_relative_manipulability",
-            (
-                PyArray1::from_slice(py, &self.min_relative_manipulability),
-                reach.clone(),
-            ),
+            (self.column(py, |r| r.r.min_relative_manipulability), &reach),
         )?;
-        d.set_item(
-            "n_full",
-            (PyArray1::from_slice(py, &self.n_full), reach.clone()),
-        )?;
+        d.set_item("n_full", (self.column(py, |r| r.r.n_full as i32), &reach))?;
         d.set_item(
             "single_fault_tolerant",
-            (PyArray1::from_slice(py, &self.single_fault_tolerant), reach),
+            (self.column(py, |r| r.r.all_single_full), &reach),
         )?;
-        if let Some(l) = &self.limited {
-            let v = PyArray1::from_slice(py, &l.n_full_limited_valid);
+        if self.meta.limits {
+            let v = self.column(py, |r| {
+                r.r.n_full_limited.is_some() && r.r.all_single_full_limited.is_some()
+            });
             d.set_item(
                 "n_full_limited",
-                (PyArray1::from_slice(py, &l.n_full_limited), v.clone()),
+                (
+                    self.column(py, |r| r.r.n_full_limited.unwrap_or(0) as i32),
+                    &v,
+                ),
             )?;
             d.set_item(
                 "min_scale",
                 (
-                    PyArray1::from_slice(py, &l.min_scale),
-                    PyArray1::from_slice(py, &l.min_scale_valid),
+                    self.column(py, |r| r.r.min_scale.unwrap_or(0.0)),
+                    self.column(py, |r| r.r.min_scale.is_some()),
                 ),
             )?;
             d.set_item(
                 "single_fault_tolerant_limited",
                 (
-                    PyArray1::from_slice(py, &l.single_fault_tolerant_limited),
-                    v,
+                    self.column(py, |r| r.r.all_single_full_limited.unwrap_or(false)),
+                    &v,
                 ),
             )?;
         }
         Ok(d)
+    }
+
+    /// Writes `map.csv`, `map.parquet` and `summary.json` into directory `dir` as
+    /// `parafault map --out DIR` does (same bytes for the same grid), whole or not at
+    /// all: staged in a temporary directory beside `dir`, which then replaces `dir`.
+    fn write(&self, py: Python<'_>, dir: PathBuf) -> PyResult<()> {
+        py.detach(|| write_dir(&dir, |tmp| self.write_files(tmp).map_err(io_err)))
     }
 
     /// The rows as a pyarrow Table with the columns and types of map.parquet (x, y, phi,
@@ -360,7 +360,7 @@ impl MapResult {
     }
 
     fn __repr__(&self) -> String {
-        format!("MapResult({} poses)", self.x.len())
+        format!("MapResult({} poses)", self.rows.len())
     }
 }
 

@@ -5,18 +5,15 @@
 //! `summary.json`.
 
 use numpy::PyArray1;
-use parafault::failure::FailureMode;
 use parafault::manipulator::{JointValue, Manipulator};
 use parafault::nalgebra::SVector;
 use parafault::recovery::RecoveryOptions;
 use parafault::sim::path::Spline;
 use parafault::sim::{
-    failure_mode, simulate, Controller, FailureEvent, Path, SimError, SimOptions, Summary,
-    Trajectory,
+    failure_mode, simulate, Controller, FailureEvent, Path, SimError, SimOptions, Trajectory,
 };
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyString, PyTuple};
-use serde_json::{json, Value};
 
 use crate::convert;
 use crate::errors;
@@ -161,15 +158,6 @@ pub fn controller(text: &str) -> PyResult<Controller> {
         _ => Err(errors::input(format!(
             "controllers: '{text}' is not a controller (none, paper or optimal)"
         ))),
-    }
-}
-
-fn mode_text(m: &FailureMode) -> String {
-    match m {
-        FailureMode::Jammed => "jam".into(),
-        FailureMode::Velocity(v) => format!("vel:{v}"),
-        FailureMode::Scaled(k) => format!("scale:{k}"),
-        FailureMode::Free => "free".into(),
     }
 }
 
@@ -397,14 +385,6 @@ fn series<const M: usize>(robot: &Manipulator<M>, c: Controller, t: &Trajectory<
     }
 }
 
-fn summary_object(s: &Summary) -> Value {
-    let mut v = serde_json::to_value(s).unwrap_or(Value::Null);
-    if let Value::Object(o) = &mut v {
-        o.remove("controller");
-    }
-    v
-}
-
 /// `Robot.simulate` through the façade's one dispatch point (`Robot::visit`).
 pub struct SimVisit<'py> {
     pub py: Python<'py>,
@@ -473,40 +453,16 @@ pub fn run<const M: usize>(
         Ok::<_, SimError>(out)
     });
     let outcomes = outcomes.map_err(sim_error)?;
-    let ev: Vec<Value> = req
-        .fail
-        .iter()
-        .map(|e| {
-            json!({
-                "time": e.time,
-                "leg": e.leg + 1,
-                "joint": robot.legs()[e.leg].joints[e.joint].name,
-                "mode": mode_text(&e.mode),
-            })
-        })
-        .collect();
-    let mut top = json!({
-        "model": robot.name(),
-        "path": req.path_text,
-        "duration": duration,
-        "dt": req.dt,
-        "gain": req.gain,
-        "failures": ev,
-        "units": "m, rad, s; errors in m and rad",
-    });
-    if let Value::Object(obj) = &mut top {
-        if outcomes.len() == 1 {
-            let (c, t) = &outcomes[0];
-            obj.insert("controller".into(), json!(c.as_str()));
-            if let Value::Object(s) = summary_object(&t.summary()) {
-                obj.extend(s);
-            }
-        } else {
-            for (c, t) in &outcomes {
-                obj.insert(c.as_str().to_string(), summary_object(&t.summary()));
-            }
-        }
-    }
+    let top = parafault_io::simulate::summary_json(
+        robot,
+        &req.path_text,
+        req.dt,
+        req.gain,
+        outcomes.len() != 1,
+        duration,
+        &req.fail,
+        &outcomes,
+    );
     Ok(Simulation {
         series: outcomes.iter().map(|(c, t)| series(robot, *c, t)).collect(),
         summary: top.to_string(),

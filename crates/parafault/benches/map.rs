@@ -69,7 +69,12 @@ fn bench(c: &mut Criterion) {
         .unwrap_or(1);
     g.bench_function(format!("sweep_10k_poses_{threads}_threads"), |b| {
         b.iter(|| {
-            sweep.par_evaluate_into(0, &mut out, 512).unwrap();
+            // The chunking of parafault_io::map::run, without the files.
+            use rayon::prelude::*;
+            out.par_chunks_mut(512)
+                .enumerate()
+                .try_for_each(|(c, part)| sweep.evaluate_into(c * 512, part))
+                .unwrap();
             std::hint::black_box(out[17])
         })
     });

@@ -56,37 +56,37 @@ impl JointFailure {
 #[non_exhaustive]
 pub enum FailureError {
     /// The leg does not exist.
-    #[error("leg {leg} does not exist (the model has {legs} legs)")]
+    #[error("leg {} does not exist (the model has {legs} legs)", .leg + 1)]
     NoSuchLeg {
-        /// Leg number, from 1.
+        /// Leg index, from 0 (the message prints it from 1).
         leg: usize,
         /// Number of legs.
         legs: usize,
     },
     /// The joint does not exist on that leg.
-    #[error("joint {joint} does not exist on leg {leg} (it has {joints} joints)")]
+    #[error("joint {} does not exist on leg {} (it has {joints} joints)", .joint + 1, .leg + 1)]
     NoSuchJoint {
-        /// Leg number, from 1.
+        /// Leg index, from 0 (the message prints it from 1).
         leg: usize,
-        /// Joint number, from 1.
+        /// Joint index within the leg, from 0 (the message prints it from 1).
         joint: usize,
         /// Number of joints of the leg.
         joints: usize,
     },
     /// The same joint was named twice.
-    #[error("joint {joint} of leg {leg} is failed twice")]
+    #[error("joint {} of leg {} is failed twice", .joint + 1, .leg + 1)]
     Duplicate {
-        /// Leg number, from 1.
+        /// Leg index, from 0 (the message prints it from 1).
         leg: usize,
-        /// Joint number, from 1.
+        /// Joint index within the leg, from 0 (the message prints it from 1).
         joint: usize,
     },
     /// A failure velocity was NaN or infinite.
-    #[error("failure velocity of joint {joint} of leg {leg} is not finite")]
+    #[error("failure velocity of joint {} of leg {} is not finite", .joint + 1, .leg + 1)]
     NonFinite {
-        /// Leg number, from 1.
+        /// Leg index, from 0 (the message prints it from 1).
         leg: usize,
-        /// Joint number, from 1.
+        /// Joint index within the leg, from 0 (the message prints it from 1).
         joint: usize,
     },
 }
@@ -103,21 +103,21 @@ pub fn validate(leg: usize, joints: usize, failures: &[JointFailure]) -> Result<
     for (i, f) in failures.iter().enumerate() {
         if f.joint >= joints {
             return Err(FailureError::NoSuchJoint {
-                leg: leg + 1,
-                joint: f.joint + 1,
+                leg,
+                joint: f.joint,
                 joints,
             });
         }
         if !f.velocity.is_finite() {
             return Err(FailureError::NonFinite {
-                leg: leg + 1,
-                joint: f.joint + 1,
+                leg,
+                joint: f.joint,
             });
         }
         if failures[..i].iter().any(|g| g.joint == f.joint) {
             return Err(FailureError::Duplicate {
-                leg: leg + 1,
-                joint: f.joint + 1,
+                leg,
+                joint: f.joint,
             });
         }
     }

@@ -25,18 +25,18 @@ pub type LegJacobian<const M: usize> = OMatrix<f64, Const<M>, Dyn>;
 #[non_exhaustive]
 pub enum KinematicsError {
     /// No joint values reach the pose (the residual is the smallest pose error found, m and rad).
-    #[error("pose is out of reach of leg {leg} (closest pose error {residual:.3e})")]
+    #[error("pose is out of reach of leg {} (closest pose error {residual:.3e})", .leg + 1)]
     Unreachable {
-        /// Leg number, from 1.
+        /// Leg index, from 0 (the message prints it from 1).
         leg: usize,
         /// Smallest max-norm pose error reached by the Newton iterations.
         residual: f64,
     },
     /// The Newton iterations ran out of steps while still improving: no answer is
     /// returned rather than an unconverged one.
-    #[error("inverse kinematics of leg {leg} did not converge in {iterations} Newton steps (pose error {residual:.3e})")]
+    #[error("inverse kinematics of leg {} did not converge in {iterations} Newton steps (pose error {residual:.3e})", .leg + 1)]
     NotConverged {
-        /// Leg number, from 1.
+        /// Leg index, from 0 (the message prints it from 1).
         leg: usize,
         /// Newton steps taken from the best seed (`Tolerances::ik_max_iterations`).
         iterations: usize,
@@ -44,9 +44,9 @@ pub enum KinematicsError {
         residual: f64,
     },
     /// The pose is reached only with a joint outside its position range.
-    #[error("pose needs joint {joint} of leg {leg} at {value:.6} {unit}, outside its range [{min}, {max}]")]
+    #[error("pose needs joint {joint} of leg {} at {value:.6} {unit}, outside its range [{min}, {max}]", .leg + 1)]
     OutOfRange {
-        /// Leg number, from 1.
+        /// Leg index, from 0 (the message prints it from 1).
         leg: usize,
         /// Joint name.
         joint: String,
@@ -60,9 +60,9 @@ pub enum KinematicsError {
         max: f64,
     },
     /// A given joint vector has the wrong length.
-    #[error("leg {leg} has {expected} joints, got {got} values")]
+    #[error("leg {} has {expected} joints, got {got} values", .leg + 1)]
     WrongLength {
-        /// Leg number, from 1.
+        /// Leg index, from 0 (the message prints it from 1).
         leg: usize,
         /// Number of joints of the leg.
         expected: usize,
@@ -145,7 +145,7 @@ impl Leg {
     pub(crate) fn check_len(&self, leg: usize, q: &[f64]) -> Result<(), KinematicsError> {
         if q.len() != self.len() {
             return Err(KinematicsError::WrongLength {
-                leg: leg + 1,
+                leg,
                 expected: self.len(),
                 got: q.len(),
             });
@@ -211,7 +211,7 @@ impl Leg {
     pub fn range_violation(&self, leg: usize, q: &[f64]) -> Option<KinematicsError> {
         self.joints.iter().zip(q).find_map(|(j, &v)| {
             (!j.in_range(v, RANGE_SLACK)).then(|| KinematicsError::OutOfRange {
-                leg: leg + 1,
+                leg,
                 joint: j.name.clone(),
                 value: v,
                 unit: j.kind.unit(),

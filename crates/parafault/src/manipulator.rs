@@ -21,8 +21,8 @@ pub enum ManipulatorError {
     /// A manipulator needs at least one leg.
     #[error("a manipulator needs at least one leg")]
     NoLegs,
-    /// A leg with no joint.
-    #[error("leg {0} has no joints")]
+    /// A leg with no joint (its index, from 0; the message prints it from 1).
+    #[error("leg {} has no joints", .0 + 1)]
     EmptyLeg(usize),
 }
 
@@ -104,7 +104,7 @@ impl<const M: usize> Manipulator<M> {
             return Err(ManipulatorError::NoLegs);
         }
         if let Some(i) = legs.iter().position(|l| l.is_empty()) {
-            return Err(ManipulatorError::EmptyLeg(i + 1));
+            return Err(ManipulatorError::EmptyLeg(i));
         }
         Ok(Manipulator {
             name: name.into(),

@@ -681,15 +681,15 @@ impl<const M: usize> Manipulator<M> {
         for (i, (leg, fs)) in failures.iter().enumerate() {
             let Some(j) = self.leg_jacobian(config, *leg) else {
                 return Err(FailureError::NoSuchLeg {
-                    leg: leg + 1,
+                    leg: *leg,
                     legs: self.legs().len(),
                 }
                 .into());
             };
             if failures[..i].iter().any(|(l, _)| l == leg) {
                 return Err(FailureError::Duplicate {
-                    leg: leg + 1,
-                    joint: fs.first().map_or(0, |f| f.joint + 1),
+                    leg: *leg,
+                    joint: fs.first().map_or(0, |f| f.joint),
                 }
                 .into());
             }

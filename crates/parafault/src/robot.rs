@@ -49,9 +49,9 @@ pub enum RobotError {
         got: usize,
     },
     /// A leg index out of range.
-    #[error("leg {leg} does not exist (legs are numbered 1 to {legs})")]
+    #[error("leg {} does not exist (legs are numbered 1 to {legs})", .leg + 1)]
     NoSuchLeg {
-        /// The leg, from 1.
+        /// The leg index, from 0 (the message prints it from 1).
         leg: usize,
         /// Number of legs.
         legs: usize,
@@ -435,7 +435,7 @@ impl Robot {
         let mut legs = Vec::with_capacity(r.legs.len());
         for ((l, lr), (_, fs)) in r.legs.iter().zip(failures) {
             let q = config.q.get(*l).ok_or(RobotError::NoSuchLeg {
-                leg: l + 1,
+                leg: *l,
                 legs: config.q.len(),
             })?;
             let mut rep = leg_report(*l, q, lr);
@@ -482,7 +482,7 @@ fn joint_parameter_m<const M: usize>(
     q: &[f64],
 ) -> Result<Option<JointParameterReport>, RobotError> {
     let l = m.legs().get(leg).ok_or(RobotError::NoSuchLeg {
-        leg: leg + 1,
+        leg,
         legs: m.legs().len(),
     })?;
     let groups = joint_parameter_singularities(l, q, &m.tolerances)?;
@@ -618,7 +618,7 @@ impl Robot {
         leg: usize,
     ) -> Result<DMatrix<f64>, RobotError> {
         let no_leg = RobotError::NoSuchLeg {
-            leg: leg + 1,
+            leg,
             legs: self.legs().len(),
         };
         dispatch!(self, m => {
@@ -631,7 +631,7 @@ impl Robot {
     /// values `q` (sec. 3.2, `crate::spherical`).
     pub fn leg_sigma_min(&self, leg: usize, q: &[f64]) -> Result<f64, RobotError> {
         let l = self.legs().get(leg).ok_or(RobotError::NoSuchLeg {
-            leg: leg + 1,
+            leg,
             legs: self.legs().len(),
         })?;
         Ok(match self.dimension() {

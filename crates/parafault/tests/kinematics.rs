@@ -162,7 +162,7 @@ fn unreachable_pose_is_an_error_naming_the_leg() {
     let e = r.inverse_kinematics(&pose, &[], None).unwrap_err();
     match &e {
         KinematicsError::Unreachable { leg, residual } => {
-            assert_eq!(*leg, 2);
+            assert_eq!(*leg, 1, "leg index from 0");
             assert!(residual.is_finite() && *residual > 1e-3);
         }
         other => panic!("expected Unreachable, got {other:?}"),
@@ -171,7 +171,7 @@ fn unreachable_pose_is_an_error_naming_the_leg() {
     let far = r.pose(&Vector3::new(5.0, 0.0, 0.0));
     assert!(matches!(
         r.inverse_kinematics(&far, &[], None),
-        Err(KinematicsError::Unreachable { leg: 1, .. })
+        Err(KinematicsError::Unreachable { leg: 0, .. })
     ));
 }
 
@@ -197,7 +197,7 @@ fn out_of_range_pose_is_an_error_naming_leg_and_joint() {
             max,
             ..
         } => {
-            assert_eq!((*leg, joint.as_str()), (2, "l"));
+            assert_eq!((*leg, joint.as_str()), (1, "l"));
             assert!(*value > *max && value.is_finite());
         }
         other => panic!("expected OutOfRange, got {other:?}"),

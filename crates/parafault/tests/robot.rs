@@ -108,7 +108,7 @@ fn wrong_lengths_are_errors() {
     ));
     assert!(matches!(
         robot.leg_jacobian(&config, 7),
-        Err(RobotError::NoSuchLeg { leg: 8, legs: 3 })
+        Err(RobotError::NoSuchLeg { leg: 7, legs: 3 })
     ));
     assert!(Robot::load("no-such-model").is_err());
 }

@@ -696,7 +696,7 @@ fn newton_solves_a_general_spatial_leg_and_reports_no_garbage() {
     };
     match leg.inverse_newton(0, &target, 6, &fixed, None, &short) {
         Err(KinematicsError::NotConverged {
-            leg: 1,
+            leg: 0,
             iterations: 1,
             residual,
         }) => assert!(residual > short.ik_residual),

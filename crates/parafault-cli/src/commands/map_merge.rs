@@ -6,108 +6,30 @@
 use std::io::{BufRead, Write};
 
 use anyhow::{Context, Result};
-use parafault::map::{Axis, Grid, PoseResult, Shard};
-use serde_json::Value;
+use parafault::map::Shard;
+use parafault_io::map::{parse_row, read_meta, MapMeta, ShardMeta, Writers, SETS_HEADER};
 
 use crate::cli::MapMergeArgs;
-use crate::commands::map::{finish_dir, Row, Writers, SETS_HEADER};
+use crate::commands::map::finish_dir;
 use crate::input::bad;
 use crate::outln;
 
-fn read_summary(dir: &std::path::Path) -> Result<Value> {
-    let path = dir.join("summary.json");
-    let text = std::fs::read_to_string(&path).map_err(|e| {
-        bad(format!(
-            "{}: {e} (not the output of `parafault map`?)",
-            path.display()
-        ))
-    })?;
-    serde_json::from_str(&text).map_err(|e| bad(format!("{}: {e}", path.display())))
-}
-
-/// What must agree between parts: the summary without the per-part fields.
-fn identity(v: &Value) -> Value {
-    let mut v = v.clone();
-    if let Some(o) = v.as_object_mut() {
-        for k in [
-            "shard",
-            "poses",
-            "pose_range",
-            "reachable",
-            "single_fault_tolerant",
-            "fraction_single_fault_tolerant",
-            "single_fault_tolerant_within_limits",
-            "fraction_single_fault_tolerant_within_limits",
-            "distributions",
-        ] {
-            o.remove(k);
-        }
+/// What must agree between parts: the metadata without the shard (set to the whole map,
+/// `1/1`, as the merged summary has it).
+fn identity(m: &MapMeta) -> MapMeta {
+    MapMeta {
+        shard: ShardMeta { count: 1, index: 1 },
+        ..m.clone()
     }
-    v
-}
-
-fn axis(v: &Value) -> Result<Axis> {
-    let f = |k: &str| {
-        v[k].as_f64()
-            .ok_or_else(|| bad(format!("summary.json: grid axis lacks {k}")))
-    };
-    Axis::new(f("min")?, f("max")?, f("n")? as usize).map_err(|e| bad(format!("summary.json: {e}")))
-}
-
-fn parse_row(line: &str, file: &str, no: usize) -> Result<Row> {
-    let f: Vec<&str> = line.split(',').collect();
-    let msg = || bad(format!("{file}:{no}: not a map row: '{line}'"));
-    if f.len() != 8 && f.len() != 11 {
-        return Err(msg());
-    }
-    let num = |s: &str| s.parse::<f64>().map_err(|_| msg());
-    let reachable = match f[3] {
-        "true" => true,
-        "false" => false,
-        _ => return Err(msg()),
-    };
-    let r = if reachable {
-        PoseResult {
-            reachable,
-            worst_sigma_min: num(f[4])?,
-            min_relative_manipulability: num(f[5])?,
-            n_full: f[6].parse().map_err(|_| msg())?,
-            all_single_full: f[7] == "true",
-            n_full_limited: if f.len() > 8 && !f[8].is_empty() {
-                Some(f[8].parse().map_err(|_| msg())?)
-            } else {
-                None
-            },
-            min_scale: if f.len() > 9 && !f[9].is_empty() {
-                Some(num(f[9])?)
-            } else {
-                None
-            },
-            all_single_full_limited: if f.len() > 10 && !f[10].is_empty() {
-                Some(f[10] == "true")
-            } else {
-                None
-            },
-        }
-    } else {
-        PoseResult::default()
-    };
-    Ok(Row {
-        x: num(f[0])?,
-        y: num(f[1])?,
-        phi: num(f[2])?,
-        r,
-    })
 }
 
 /// Runs the command.
 pub fn run(a: &MapMergeArgs) -> Result<()> {
     let mut parts = Vec::new();
     for d in &a.parts {
-        let s = read_summary(d)?;
-        let idx = s["shard"]["index"].as_u64().unwrap_or(0) as usize;
-        let cnt = s["shard"]["count"].as_u64().unwrap_or(0) as usize;
-        let shard = Shard::new(idx, cnt).map_err(|e| bad(format!("{}: {e}", d.display())))?;
+        let s = read_meta(d).map_err(|e| bad(e.to_string()))?;
+        let shard = Shard::new(s.shard.index, s.shard.count)
+            .map_err(|e| bad(format!("{}: {e}", d.display())))?;
         parts.push((shard, d.clone(), s));
     }
     parts.sort_by_key(|p| p.0.index);
@@ -134,19 +56,16 @@ pub fn run(a: &MapMergeArgs) -> Result<()> {
             parts.len()
         )));
     }
-    let grid = Grid {
-        x: axis(&first["grid"]["x"])?,
-        y: axis(&first["grid"]["y"])?,
-    };
-    let sets = first["sets_per_pose"].as_u64().unwrap_or(0) as usize;
-    let model_name = first["model"].as_str().unwrap_or_default().to_string();
-    let legs = parafault::model::load(&model_name)
+    let grid = first
+        .grid()
+        .map_err(|e| bad(format!("summary.json: {e}")))?;
+    let sets = first.sets_per_pose;
+    let legs = parafault::model::load(&first.model)
         .map(|m| m.legs().to_vec())
         .unwrap_or_default();
-    let mut meta = first.clone();
-    meta["shard"] = serde_json::json!({"index": 1, "count": 1});
+    let meta = first.clone();
     let stats = crate::atomic::write_dir(&a.out, |dir| {
-        let limits = first["limits"].as_bool().unwrap_or(false);
+        let limits = first.limits;
         let mut w = Writers::new(dir, grid, sets, limits)?;
         let mut p = 0usize;
         for (sh, d, _) in &parts {
@@ -158,7 +77,9 @@ pub fn run(a: &MapMergeArgs) -> Result<()> {
             lines.next().transpose().with_context(|| name.clone())?;
             for (no, line) in lines.enumerate() {
                 let line = line.with_context(|| name.clone())?;
-                w.push(p, &parse_row(&line, &name, no + 2)?)?;
+                let row = parse_row(&line)
+                    .ok_or_else(|| bad(format!("{name}:{}: not a map row: '{line}'", no + 2)))?;
+                w.push(p, &row)?;
                 p += 1;
             }
             if p != range.end {
@@ -171,7 +92,7 @@ pub fn run(a: &MapMergeArgs) -> Result<()> {
             }
         }
         let stats = w.finish()?;
-        if first["per_set"].as_bool().unwrap_or(false) {
+        if first.per_set {
             // Pose indices in sets.csv are global: the parts concatenate.
             let mut out = std::io::BufWriter::new(
                 std::fs::File::create(dir.join("sets.csv")).context("cannot create sets.csv")?,

@@ -2,24 +2,24 @@
 //! over time). Writes `--out DIR` whole or not at all: `timeseries.csv`, `summary.json`,
 //! `path.svg`, `errors.png`, `joints.png`.
 
-use std::io::Write as _;
-use std::path::Path as FsPath;
-
 use anyhow::{Context, Result};
-use parafault::failure::FailureMode;
 use parafault::manipulator::Manipulator;
 use parafault::nalgebra::SVector;
 use parafault::recovery::RecoveryOptions;
 use parafault::sim::path::Spline;
 use parafault::sim::{
-    failure_mode, simulate, Controller, FailureEvent, Path, SimError, SimOptions, Summary,
+    failure_mode, simulate, Controller, FailureEvent, Path, SimError, SimOptions, StepProblem,
     Trajectory,
 };
-use serde_json::{json, Value};
+
+use parafault_io::simulate::{summary_json, write_timeseries};
 
 use crate::cli::SimulateArgs;
 use crate::input::{self, bad};
 use crate::progress::Progress;
+
+/// Largest number of steps of one run (guards against a typo in `--dt`).
+const MAX_STEPS: usize = 5_000_000;
 
 /// Runs the command.
 pub fn run(a: &SimulateArgs) -> Result<()> {
@@ -33,15 +33,6 @@ impl parafault::robot::ManipulatorVisitor for Run<'_> {
     type Output = Result<()>;
     fn visit<const M: usize>(self, robot: &Manipulator<M>) -> Result<()> {
         run_m(robot, self.0)
-    }
-}
-
-/// Task coordinate names (CSV headers and plots).
-pub fn coord_names(m: usize) -> &'static [&'static str] {
-    if m == 3 {
-        &["px", "py", "phi"]
-    } else {
-        &["px", "py", "pz", "roll", "pitch", "yaw"]
     }
 }
 
@@ -164,20 +155,24 @@ fn parse_events<const M: usize>(
     Ok(out)
 }
 
-fn mode_text(m: &FailureMode) -> String {
-    match m {
-        FailureMode::Jammed => "jam".into(),
-        FailureMode::Velocity(v) => format!("vel:{v}"),
-        FailureMode::Scaled(k) => format!("scale:{k}"),
-        FailureMode::Free => "free".into(),
-    }
-}
-
 fn sim_error(e: SimError) -> anyhow::Error {
     match e {
         SimError::Path(p) => bad(format!("--path: {p}")),
         SimError::BadEvent { .. } => bad(format!("--fail: {e}")),
-        SimError::BadStep { .. } => bad(format!("--dt/--duration/--gain: {e}")),
+        SimError::BadStep {
+            dt,
+            duration,
+            gain,
+            problem,
+        } => match problem {
+            StepProblem::Dt => bad(format!("--dt: {dt} s is not positive")),
+            StepProblem::Duration => bad(format!("--duration: {duration} s is not positive")),
+            StepProblem::Gain => bad(format!("--gain: {gain} must be finite and >= 0")),
+            StepProblem::TooManySteps { steps } => bad(format!(
+                "--dt: {steps} steps is too many; use a larger time step"
+            )),
+            _ => bad(format!("--dt/--duration/--gain: {e}")),
+        },
         SimError::Start(k) => bad(format!("--path: the start pose is not reachable: {k}")),
         other => anyhow::Error::new(other).context("simulation failed"),
     }
@@ -189,20 +184,14 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &SimulateArgs) -> Result<()>
         Some(d) => d,
         None => path.duration(),
     };
-    if !(duration.is_finite() && duration > 0.0) {
-        return Err(bad(format!("--duration: {duration} s is not positive")));
-    }
-    if !(a.dt.is_finite() && a.dt > 0.0) {
-        return Err(bad(format!("--dt: {} s is not positive", a.dt)));
-    }
+    // dt, duration, gain and the step count are checked by `sim::simulate`
+    // (`SimError::BadStep`, mapped to the flags in `sim_error`); a step longer than the
+    // run is this command's own rule.
     if a.dt > duration {
         return Err(bad(format!(
             "--dt: {} s is longer than the run ({duration} s)",
             a.dt
         )));
-    }
-    if !(a.gain.is_finite() && a.gain >= 0.0) {
-        return Err(bad(format!("--gain: {} must be finite and >= 0", a.gain)));
     }
     let chosen = controller(&a.recover)?;
     let events = parse_events(robot, a)?;
@@ -212,13 +201,9 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &SimulateArgs) -> Result<()>
     } else {
         vec![chosen]
     };
-    let steps = (duration / a.dt - 1e-9).ceil().max(1.0) as u64;
-    if steps > 5_000_000 {
-        return Err(bad(format!(
-            "--dt: {steps} steps is too many; use a larger time step"
-        )));
-    }
-    let mut progress = Progress::new(steps * controllers.len() as u64, "simulate");
+    // the length of the bar is known at the first step (steps per controller)
+    let mut progress = Progress::new(0, "simulate");
+    let runs = controllers.len() as u64;
     let mut outcomes: Vec<(Controller, Trajectory<M>)> = Vec::new();
     for &c in &controllers {
         let opts = SimOptions {
@@ -228,9 +213,15 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &SimulateArgs) -> Result<()>
             controller: c,
             fixed: fixed.clone(),
             recovery: RecoveryOptions::default(),
-            max_steps: 5_000_000,
+            max_steps: MAX_STEPS,
         };
-        match simulate(robot, &path, &events, &opts, &mut |_, _| progress.inc(1)) {
+        let mut on_step = |done: usize, all: usize| {
+            if done == 1 {
+                progress.set_len((all as u64).saturating_mul(runs));
+            }
+            progress.inc(1)
+        };
+        match simulate(robot, &path, &events, &opts, &mut on_step) {
             Ok(t) => outcomes.push((c, t)),
             Err(e) => {
                 progress.finish();
@@ -239,7 +230,9 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &SimulateArgs) -> Result<()>
         }
     }
     progress.finish();
-    let summary = summary_json(robot, a, duration, &events, &outcomes);
+    let summary = summary_json(
+        robot, &a.path, a.dt, a.gain, a.compare, duration, &events, &outcomes,
+    );
     crate::atomic::write_dir(&a.out, |dir| {
         write_timeseries(&dir.join("timeseries.csv"), robot, &outcomes)?;
         let text = serde_json::to_string_pretty(&summary)?;
@@ -324,134 +317,6 @@ fn print_table<const M: usize>(robot: &Manipulator<M>, outcomes: &[(Controller, 
             }
         }
     }
-}
-
-fn summary_object(s: &Summary) -> Value {
-    let mut v = serde_json::to_value(s).unwrap_or(Value::Null);
-    if let Value::Object(o) = &mut v {
-        o.remove("controller");
-    }
-    v
-}
-
-fn summary_json<const M: usize>(
-    robot: &Manipulator<M>,
-    a: &SimulateArgs,
-    duration: f64,
-    events: &[FailureEvent],
-    outcomes: &[(Controller, Trajectory<M>)],
-) -> Value {
-    let ev: Vec<Value> = events
-        .iter()
-        .map(|e| {
-            json!({
-                "time": e.time,
-                "leg": e.leg + 1,
-                "joint": robot.legs()[e.leg].joints[e.joint].name,
-                "mode": mode_text(&e.mode),
-            })
-        })
-        .collect();
-    let mut top = json!({
-        "model": robot.name(),
-        "path": a.path,
-        "duration": duration,
-        "dt": a.dt,
-        "gain": a.gain,
-        "failures": ev,
-        "units": "m, rad, s; errors in m and rad",
-    });
-    let Value::Object(obj) = &mut top else {
-        return top;
-    };
-    if a.compare {
-        for (c, t) in outcomes {
-            obj.insert(c.as_str().to_string(), summary_object(&t.summary()));
-        }
-    } else if let Some((c, t)) = outcomes.first() {
-        obj.insert("controller".into(), json!(c.as_str()));
-        if let Value::Object(s) = summary_object(&t.summary()) {
-            obj.extend(s);
-        }
-    }
-    top
-}
-
-fn write_timeseries<const M: usize>(
-    file: &FsPath,
-    robot: &Manipulator<M>,
-    outcomes: &[(Controller, Trajectory<M>)],
-) -> Result<()> {
-    let f = std::fs::File::create(file).context("cannot create timeseries.csv")?;
-    let mut w = std::io::BufWriter::new(f);
-    let names = coord_names(M);
-    let mut header: Vec<String> = vec!["controller".into(), "t".into()];
-    header.extend(names.iter().map(|n| format!("desired_{n}")));
-    header.extend(names.iter().map(|n| n.to_string()));
-    header.extend(["position_error".into(), "orientation_error".into()]);
-    header.extend(
-        crate::output::twist_labels(M)
-            .iter()
-            .map(|n| format!("actual_{n}")),
-    );
-    let joints: Vec<String> = robot
-        .legs()
-        .iter()
-        .enumerate()
-        .flat_map(|(i, l)| {
-            l.joints
-                .iter()
-                .map(move |j| format!("{}.{}", i + 1, j.name))
-        })
-        .collect();
-    header.extend(joints.iter().map(|j| format!("q_{j}")));
-    header.extend(joints.iter().map(|j| format!("qdot_{j}")));
-    header.extend(
-        [
-            "verdict",
-            "saturated",
-            "binding_residual",
-            "uncontrolled",
-            "sigma_min",
-            "task_scale",
-            "closure_error",
-        ]
-        .iter()
-        .map(|s| s.to_string()),
-    );
-    writeln!(w, "{}", header.join(","))?;
-    for (c, t) in outcomes {
-        for s in &t.samples {
-            let mut cells: Vec<String> = vec![c.as_str().into(), format!("{}", s.t)];
-            cells.extend(s.desired.iter().map(|x| format!("{x}")));
-            cells.extend(s.actual.iter().map(|x| format!("{x}")));
-            cells.push(format!("{}", s.position_error));
-            cells.push(format!("{}", s.orientation_error));
-            cells.extend(s.twist.iter().map(|x| format!("{x}")));
-            cells.extend(s.q.iter().flat_map(|q| q.iter().map(|x| format!("{x}"))));
-            cells.extend(
-                s.q_dot
-                    .iter()
-                    .flat_map(|q| q.iter().map(|x| format!("{x}"))),
-            );
-            cells.push(s.verdict.map_or("none", |v| v.as_str()).into());
-            cells.push(
-                s.saturated
-                    .iter()
-                    .map(|&(l, j)| format!("{}.{}", l + 1, robot.legs()[l].joints[j].name))
-                    .collect::<Vec<_>>()
-                    .join(";"),
-            );
-            cells.push(format!("{}", s.residual));
-            cells.push(format!("{}", s.uncontrolled));
-            cells.push(format!("{}", s.sigma_min));
-            cells.push(s.task_scale.map_or(String::new(), |x| format!("{x}")));
-            cells.push(format!("{}", s.closure_error));
-            writeln!(w, "{}", cells.join(","))?;
-        }
-    }
-    w.flush().context("cannot write timeseries.csv")?;
-    Ok(())
 }
 
 #[cfg(test)]

@@ -95,13 +95,13 @@ impl Leg {
         }
         Err(out_of_range.unwrap_or(if best_exhausted {
             KinematicsError::NotConverged {
-                leg: leg + 1,
+                leg,
                 iterations: tol.ik_max_iterations,
                 residual: best_residual,
             }
         } else {
             KinematicsError::Unreachable {
-                leg: leg + 1,
+                leg,
                 residual: best_residual,
             }
         }))

@@ -121,9 +121,9 @@ pub enum LimitsError {
         got: usize,
     },
     /// A limit with `min > max` or a NaN.
-    #[error("velocity limit of joint {joint} (from 1) is not a range: [{min}, {max}]")]
+    #[error("velocity limit of joint {} (from 1) is not a range: [{min}, {max}]", .joint + 1)]
     BadLimit {
-        /// Joint number, from 1.
+        /// Joint index within the leg, from 0 (the message prints it from 1).
         joint: usize,
         /// Lower bound given.
         min: f64,
@@ -216,7 +216,7 @@ pub(crate) fn check_limits(l: usize, limits: &[Option<VelocityLimit>]) -> Result
         if let Some(v) = lim {
             if v.min.is_nan() || v.max.is_nan() || v.min > v.max {
                 return Err(LimitsError::BadLimit {
-                    joint: k + 1,
+                    joint: k,
                     min: v.min,
                     max: v.max,
                 });

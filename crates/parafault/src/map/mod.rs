@@ -34,7 +34,6 @@ pub mod spatial_ik;
 pub mod spatial_kernel;
 
 use nalgebra::SVector;
-use rayon::prelude::*;
 use thiserror::Error;
 
 use crate::leg::{Leg, LegJacobian};
@@ -72,9 +71,9 @@ pub enum MapError {
     #[error("the number of jammed joints per failure set must be at least 1 (got {0})")]
     BadFailureCount(usize),
     /// A leg with more joints than the map handles (failure sets are bit masks).
-    #[error("leg {leg} has {joints} joints; maps handle at most 16")]
+    #[error("leg {} has {joints} joints; maps handle at most 16", .leg + 1)]
     TooManyJoints {
-        /// Leg number, from 1.
+        /// Leg index, from 0 (the message prints it from 1).
         leg: usize,
         /// Its joints.
         joints: usize,
@@ -86,21 +85,21 @@ pub enum MapError {
     #[error("non-finite value in {0}")]
     NonFinite(&'static str),
     /// The measures failed on the library path.
-    #[error("pose index {pose}, leg {leg}: {source}")]
+    #[error("pose index {pose}, leg {}: {source}", .leg + 1)]
     Measure {
         /// Pose index in the grid.
         pose: usize,
-        /// Leg number, from 1.
+        /// Leg index, from 0 (the message prints it from 1).
         leg: usize,
         /// What failed.
         source: SingularityError,
     },
     /// The recovery within limits failed.
-    #[error("pose index {pose}, leg {leg}: {source}")]
+    #[error("pose index {pose}, leg {}: {source}", .leg + 1)]
     Limits {
         /// Pose index in the grid.
         pose: usize,
-        /// Leg number, from 1.
+        /// Leg index, from 0 (the message prints it from 1).
         leg: usize,
         /// What failed.
         source: LimitsError,
@@ -249,7 +248,7 @@ impl<'a, const M: usize> Sweep<'a, M> {
         for (i, leg) in robot.legs().iter().enumerate() {
             if leg.len() > 16 {
                 return Err(MapError::TooManyJoints {
-                    leg: i + 1,
+                    leg: i,
                     joints: leg.len(),
                 });
             }
@@ -498,7 +497,7 @@ impl<'a, const M: usize> Sweep<'a, M> {
     ) -> Result<(), MapError> {
         let err = |source| MapError::Measure {
             pose: p,
-            leg: i + 1,
+            leg: i,
             source,
         };
         let v = &self.twist();
@@ -558,7 +557,7 @@ impl<'a, const M: usize> Sweep<'a, M> {
             let sets = limited_failures(&j, self.opts.max_failures, &self.twist(), &limits, &ropts)
                 .map_err(|source| MapError::Limits {
                     pose: p,
-                    leg: i + 1,
+                    leg: i,
                     source,
                 })?;
             let unlimited = failure_measures(
@@ -569,7 +568,7 @@ impl<'a, const M: usize> Sweep<'a, M> {
             )
             .map_err(|source| MapError::Measure {
                 pose: p,
-                leg: i + 1,
+                leg: i,
                 source,
             })?;
             for (s, u) in sets.iter().zip(&unlimited) {
@@ -651,25 +650,5 @@ impl<'a, const M: usize> Sweep<'a, M> {
             *o = self.evaluate(start + k)?;
         }
         Ok(())
-    }
-
-    /// Summaries of poses `start .. start + out.len()` on the current rayon pool, in
-    /// chunks of `chunk` poses.
-    ///
-    /// # Errors
-    ///
-    /// As [`Sweep::evaluate`], for a pose that fails.
-    pub fn par_evaluate_into(
-        &self,
-        start: usize,
-        out: &mut [PoseResult],
-        chunk: usize,
-    ) -> Result<(), MapError>
-    where
-        Self: Sync,
-    {
-        out.par_chunks_mut(chunk.max(1))
-            .enumerate()
-            .try_for_each(|(c, part)| self.evaluate_into(start + c * chunk.max(1), part))
     }
 }

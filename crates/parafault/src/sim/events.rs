@@ -41,8 +41,8 @@ impl FailureEvent {
 pub fn validate(legs: &[Leg], events: &[FailureEvent]) -> Result<(), SimError> {
     for (n, e) in events.iter().enumerate() {
         let bad = |reason: String| SimError::BadEvent {
-            leg: e.leg + 1,
-            joint: e.joint + 1,
+            leg: e.leg,
+            joint: e.joint,
             reason,
         };
         let Some(leg) = legs.get(e.leg) else {

@@ -73,24 +73,26 @@ pub enum SimError {
     #[error(transparent)]
     Path(#[from] PathError),
     /// A failure event does not fit the model.
-    #[error("failure of joint {joint} of leg {leg}: {reason}")]
+    #[error("failure of joint {} of leg {}: {reason}", .joint + 1, .leg + 1)]
     BadEvent {
-        /// Leg number, from 1.
+        /// Leg index, from 0 (the message prints it from 1).
         leg: usize,
-        /// Joint number, from 1.
+        /// Joint index within the leg, from 0 (the message prints it from 1).
         joint: usize,
         /// What is wrong.
         reason: String,
     },
-    /// Time step or duration not positive and finite, or too many steps.
-    #[error("time step {dt} s over {duration} s: {reason}")]
+    /// Time step, duration or gain not valid, or too many steps.
+    #[error("time step {dt} s over {duration} s: {problem}")]
     BadStep {
         /// Time step (s).
         dt: f64,
         /// Duration (s).
         duration: f64,
+        /// Closed-loop gain (1/s).
+        gain: f64,
         /// What is wrong.
-        reason: &'static str,
+        problem: StepProblem,
     },
     /// The start pose of the path is out of reach.
     #[error("start of the path: {0}")]
@@ -109,6 +111,27 @@ pub enum SimError {
     /// The recovery under joint velocity limits failed.
     #[error(transparent)]
     Limits(#[from] LimitsError),
+}
+
+/// What is wrong with the time grid or gain of [`SimOptions`] ([`SimError::BadStep`]).
+#[derive(Debug, Error, Clone, Copy, PartialEq)]
+#[non_exhaustive]
+pub enum StepProblem {
+    /// The time step is not positive and finite.
+    #[error("the time step must be positive")]
+    Dt,
+    /// The duration is not positive and finite.
+    #[error("the duration must be positive")]
+    Duration,
+    /// The gain is negative or not finite.
+    #[error("the gain must be finite and >= 0")]
+    Gain,
+    /// More steps than [`SimOptions::max_steps`].
+    #[error("too many steps ({steps})")]
+    TooManySteps {
+        /// Steps the run would take: `ceil(duration / dt)`.
+        steps: f64,
+    },
 }
 
 /// What the healthy joints do after a failure.
@@ -491,23 +514,24 @@ pub fn simulate<const M: usize>(
     on_step: &mut dyn FnMut(usize, usize),
 ) -> Result<Trajectory<M>, SimError> {
     let (dt, duration) = (opts.dt, opts.duration);
-    let bad = |reason| SimError::BadStep {
+    let bad = |problem| SimError::BadStep {
         dt,
         duration,
-        reason,
+        gain: opts.gain,
+        problem,
     };
-    if !(dt.is_finite() && dt > 0.0) {
-        return Err(bad("the time step must be positive"));
-    }
     if !(duration.is_finite() && duration > 0.0) {
-        return Err(bad("the duration must be positive"));
+        return Err(bad(StepProblem::Duration));
+    }
+    if !(dt.is_finite() && dt > 0.0) {
+        return Err(bad(StepProblem::Dt));
     }
     if !(opts.gain.is_finite() && opts.gain >= 0.0) {
-        return Err(bad("the gain must be finite and >= 0"));
+        return Err(bad(StepProblem::Gain));
     }
     let steps_f = (duration / dt - 1e-9).ceil().max(1.0);
     if steps_f > opts.max_steps as f64 {
-        return Err(bad("too many steps"));
+        return Err(bad(StepProblem::TooManySteps { steps: steps_f }));
     }
     let steps = steps_f as usize;
     events::validate(robot.legs(), events)?;

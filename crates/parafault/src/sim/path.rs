@@ -30,9 +30,9 @@ pub enum PathError {
     #[error("a waypoint path needs at least 2 waypoints, got {0}")]
     TooFewWaypoints(usize),
     /// Waypoint times must increase strictly.
-    #[error("waypoint {index} (from 1) at t = {time} does not come after the one before it")]
+    #[error("waypoint {} (from 1) at t = {time} does not come after the one before it", .index + 1)]
     TimeOrder {
-        /// Waypoint number, from 1.
+        /// Waypoint index, from 0 (the message prints it from 1).
         index: usize,
         /// Its time (s).
         time: f64,
@@ -112,7 +112,7 @@ impl<const M: usize> Spline<M> {
         for k in 1..n {
             if times[k] <= times[k - 1] {
                 return Err(PathError::TimeOrder {
-                    index: k + 1,
+                    index: k,
                     time: times[k],
                 });
             }

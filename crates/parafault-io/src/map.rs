@@ -1,0 +1,1018 @@
+//! The outputs of `parafault map` (README, `parafault map`): `map.csv`, `map.parquet`
+//! (row groups of fixed size), `sets.csv` and `summary.json`, and the pipeline that
+//! computes poses in batches on a rayon pool and streams them to those writers in grid
+//! order ([`run`]), so memory stays flat as the grid grows.
+
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::Path;
+use std::sync::Arc;
+
+use parafault::manipulator::Manipulator;
+use parafault::map::accum::{Histogram, MapStats};
+use parafault::map::{Grid, PoseResult, Shard, Sweep};
+use parquet::data_type::{BoolType, DoubleType, Int32Type};
+use parquet::file::properties::WriterProperties;
+use parquet::file::writer::SerializedFileWriter;
+use serde::{Deserialize, Serialize};
+
+use crate::{Error, Result};
+
+/// Cells per axis of the heatmap raster (memory: 2 x 800 x 800 x 4 bytes at most).
+pub const RASTER_CELLS: usize = 800;
+/// Rows per parquet row group (and per CSV flush).
+const ROW_GROUP: usize = 65_536;
+/// Poses per batch and thread.
+const BATCH_PER_THREAD: usize = 8_192;
+
+/// One grid axis in `summary.json` (m): `min`, `max` and the number of points `n`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct AxisMeta {
+    /// Last point (m).
+    pub max: f64,
+    /// First point (m).
+    pub min: f64,
+    /// Number of points.
+    pub n: usize,
+}
+
+/// The grid in `summary.json`: both axes and the row order.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct GridMeta {
+    /// Row order of the files: `x fastest: row = iy * nx + ix`.
+    pub order: String,
+    /// The x axis (base frame, m).
+    pub x: AxisMeta,
+    /// The y axis (base frame, m).
+    pub y: AxisMeta,
+}
+
+/// The shard `I/N` of a map in `summary.json` (both from 1).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ShardMeta {
+    /// Number of shards `N`.
+    pub count: usize,
+    /// This shard `I`, from 1.
+    pub index: usize,
+}
+
+/// The rank and zero tolerances of the verdicts (eq. 7 rank, eq. 14-15 `V_perp = 0`).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TolerancesMeta {
+    /// Absolute rank tolerance on singular values.
+    pub rank_atol: f64,
+    /// Relative rank tolerance on singular values.
+    pub rank_rtol: f64,
+    /// Absolute tolerance of a zero vector.
+    pub zero_atol: f64,
+    /// Relative tolerance of a zero vector.
+    pub zero_rtol: f64,
+}
+
+/// Everything that identifies a map (shards of one map agree on it but for `shard`): the
+/// metadata part of `summary.json`. Fields are in the alphabetical order of the file's
+/// keys.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct MapMeta {
+    /// The failure mode of the sets: `jam`.
+    pub failure_mode: String,
+    /// Legs (from 1) evaluated by the closed-form fast kernel.
+    pub fast_kernel_legs: Vec<usize>,
+    /// The fixed task coordinates (m and rad; x, y entries unused).
+    pub fixed_coordinates: Vec<f64>,
+    /// The grid.
+    pub grid: GridMeta,
+    /// Whether the `--limits` measures were computed.
+    pub limits: bool,
+    /// Largest number of jammed joints per set.
+    pub max_failures: usize,
+    /// Model name.
+    pub model: String,
+    /// Whether `sets.csv` was written.
+    pub per_set: bool,
+    /// The fixed orientation (rad): the last task coordinate.
+    pub phi_rad: f64,
+    /// Failure sets evaluated per pose.
+    pub sets_per_pose: usize,
+    /// Which part of the grid this map holds.
+    pub shard: ShardMeta,
+    /// Tolerances of the verdicts.
+    pub tolerances: TolerancesMeta,
+    /// The required twist (m/s, rad/s), if one was given.
+    pub twist: Option<Vec<f64>>,
+    /// How the verdict is decided.
+    pub verdict_rule: String,
+}
+
+/// The metadata of the map of `sweep` over `robot`, part `shard`, with `sets.csv` when
+/// `per_set`.
+pub fn metadata<const M: usize>(
+    robot: &Manipulator<M>,
+    sweep: &Sweep<M>,
+    shard: Shard,
+    per_set: bool,
+) -> MapMeta {
+    let g = sweep.grid();
+    let o = sweep.options();
+    let t = &robot.tolerances;
+    let axis = |a: &parafault::map::Axis| AxisMeta {
+        max: a.max,
+        min: a.min,
+        n: a.n,
+    };
+    MapMeta {
+        failure_mode: "jam".into(),
+        fast_kernel_legs: (0..robot.legs().len())
+            .filter(|&i| sweep.is_fast(i))
+            .map(|i| i + 1)
+            .collect(),
+        fixed_coordinates: o.fixed.iter().copied().collect(),
+        grid: GridMeta {
+            order: "x fastest: row = iy * nx + ix".into(),
+            x: axis(&g.x),
+            y: axis(&g.y),
+        },
+        limits: o.limits,
+        max_failures: o.max_failures,
+        model: robot.name().to_string(),
+        per_set,
+        phi_rad: o.fixed[M - 1],
+        sets_per_pose: sweep.sets_per_pose(),
+        shard: ShardMeta {
+            count: shard.count,
+            index: shard.index,
+        },
+        tolerances: TolerancesMeta {
+            rank_atol: t.rank_atol,
+            rank_rtol: t.rank_rtol,
+            zero_atol: t.zero_atol,
+            zero_rtol: t.zero_rtol,
+        },
+        twist: o.twist.map(|v| v.iter().copied().collect()),
+        verdict_rule: if o.twist.is_none() {
+            "rank J_f = m (every twist)"
+        } else {
+            "V_perp = 0 for the twist (eq. 14-15)"
+        }
+        .into(),
+    }
+}
+
+impl MapMeta {
+    /// The grid of the map.
+    ///
+    /// # Errors
+    ///
+    /// [`parafault::map::MapError`] when an axis of the metadata is not a valid axis.
+    pub fn grid(&self) -> Result<Grid, parafault::map::MapError> {
+        let a = |m: &AxisMeta| parafault::map::Axis::new(m.min, m.max, m.n);
+        Ok(Grid {
+            x: a(&self.grid.x)?,
+            y: a(&self.grid.y)?,
+        })
+    }
+}
+
+/// The bins of a histogram in `summary.json`.
+#[derive(Serialize)]
+pub struct BinsJson {
+    /// Number of bins.
+    pub count: usize,
+    /// Upper edge of the last bin (log10 of the value when `log10`).
+    pub hi: f64,
+    /// Lower edge of the first bin.
+    pub lo: f64,
+    /// Whether the bins are in log10 of the value.
+    pub log10: bool,
+}
+
+/// A histogram of [`MapStats`] as `summary.json` holds it (`min`, `max`, `mean` null when
+/// empty).
+#[derive(Serialize)]
+pub struct HistogramJson<'a> {
+    /// The bins.
+    pub bins: BinsJson,
+    /// Counts per bin.
+    pub counts: &'a [u64],
+    /// Largest value.
+    pub max: Option<f64>,
+    /// Mean value.
+    pub mean: Option<f64>,
+    /// Smallest value.
+    pub min: Option<f64>,
+    /// Number of values.
+    pub n: u64,
+    /// Values at or above the last edge.
+    pub over: u64,
+    /// Values below the first edge.
+    pub under: u64,
+}
+
+impl<'a> From<&'a Histogram> for HistogramJson<'a> {
+    fn from(h: &'a Histogram) -> Self {
+        HistogramJson {
+            bins: BinsJson {
+                count: h.counts.len(),
+                hi: h.hi,
+                lo: h.lo,
+                log10: h.log,
+            },
+            counts: &h.counts,
+            max: (h.n > 0).then_some(h.max),
+            mean: h.mean(),
+            min: (h.n > 0).then_some(h.min),
+            n: h.n,
+            over: h.over,
+            under: h.under,
+        }
+    }
+}
+
+/// The distributions of the measures in `summary.json` (the `--limits` two only with it).
+#[derive(Serialize)]
+pub struct Distributions<'a> {
+    /// Smallest relative manipulability over the failure sets, per reachable pose.
+    pub min_relative_manipulability: HistogramJson<'a>,
+    /// Smallest twist scale within the limits (`--limits`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub min_scale: Option<HistogramJson<'a>>,
+    /// Failure sets with full recovery per pose.
+    pub n_full: HistogramJson<'a>,
+    /// Failure sets with full recovery within the limits (`--limits`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub n_full_limited: Option<HistogramJson<'a>>,
+    /// Worst smallest singular value of `J_f` (eq. 7) over the failure sets.
+    pub worst_sigma_min: HistogramJson<'a>,
+}
+
+/// `summary.json` of a map: the metadata, the pose range `[first, end)`, the counts and
+/// fractions, and the distributions. Fields are in the alphabetical order of the keys.
+#[derive(Serialize)]
+pub struct MapSummary<'a> {
+    /// The distributions.
+    pub distributions: Distributions<'a>,
+    /// See [`MapMeta::failure_mode`].
+    pub failure_mode: &'a str,
+    /// See [`MapMeta::fast_kernel_legs`].
+    pub fast_kernel_legs: &'a [usize],
+    /// See [`MapMeta::fixed_coordinates`].
+    pub fixed_coordinates: &'a [f64],
+    /// Fault tolerant poses over reachable poses (null when none is reachable).
+    pub fraction_single_fault_tolerant: Option<f64>,
+    /// The same within the joint velocity limits (`--limits`).
+    pub fraction_single_fault_tolerant_within_limits: Option<f64>,
+    /// See [`MapMeta::grid`].
+    pub grid: &'a GridMeta,
+    /// See [`MapMeta::limits`].
+    pub limits: bool,
+    /// See [`MapMeta::max_failures`].
+    pub max_failures: usize,
+    /// See [`MapMeta::model`].
+    pub model: &'a str,
+    /// See [`MapMeta::per_set`].
+    pub per_set: bool,
+    /// See [`MapMeta::phi_rad`].
+    pub phi_rad: f64,
+    /// Pose indices `[first, end)` of the rows.
+    pub pose_range: [usize; 2],
+    /// Number of poses.
+    pub poses: u64,
+    /// Reachable poses.
+    pub reachable: u64,
+    /// See [`MapMeta::sets_per_pose`].
+    pub sets_per_pose: usize,
+    /// See [`MapMeta::shard`].
+    pub shard: &'a ShardMeta,
+    /// Poses at which every single failure is fully recovered.
+    pub single_fault_tolerant: u64,
+    /// The same within the joint velocity limits (`--limits`; null without).
+    pub single_fault_tolerant_within_limits: Option<u64>,
+    /// See [`MapMeta::tolerances`].
+    pub tolerances: &'a TolerancesMeta,
+    /// See [`MapMeta::twist`].
+    pub twist: Option<&'a [f64]>,
+    /// See [`MapMeta::verdict_rule`].
+    pub verdict_rule: &'a str,
+}
+
+/// The summary.json of a map with metadata `meta` and statistics `s` of poses
+/// `first .. end`.
+pub fn summary<'a>(meta: &'a MapMeta, first: usize, end: usize, s: &'a MapStats) -> MapSummary<'a> {
+    let limits = meta.limits;
+    MapSummary {
+        distributions: Distributions {
+            min_relative_manipulability: (&s.relative_manipulability).into(),
+            min_scale: limits.then(|| (&s.min_scale).into()),
+            n_full: (&s.n_full).into(),
+            n_full_limited: limits.then(|| (&s.n_full_limited).into()),
+            worst_sigma_min: (&s.sigma_min).into(),
+        },
+        failure_mode: &meta.failure_mode,
+        fast_kernel_legs: &meta.fast_kernel_legs,
+        fixed_coordinates: &meta.fixed_coordinates,
+        fraction_single_fault_tolerant: s.fault_tolerant_fraction(),
+        fraction_single_fault_tolerant_within_limits: if limits {
+            (s.reachable > 0).then(|| s.single_fault_tolerant_limited as f64 / s.reachable as f64)
+        } else {
+            None
+        },
+        grid: &meta.grid,
+        limits,
+        max_failures: meta.max_failures,
+        model: &meta.model,
+        per_set: meta.per_set,
+        phi_rad: meta.phi_rad,
+        pose_range: [first, end],
+        poses: s.poses,
+        reachable: s.reachable,
+        sets_per_pose: meta.sets_per_pose,
+        shard: &meta.shard,
+        single_fault_tolerant: s.single_fault_tolerant,
+        single_fault_tolerant_within_limits: limits.then_some(s.single_fault_tolerant_limited),
+        tolerances: &meta.tolerances,
+        twist: meta.twist.as_deref(),
+        verdict_rule: &meta.verdict_rule,
+    }
+}
+
+/// The text of `summary.json` (pretty JSON and a newline).
+///
+/// # Errors
+///
+/// [`Error::Json`] if serialisation fails.
+pub fn summary_text(s: &MapSummary<'_>) -> Result<String> {
+    Ok(serde_json::to_string_pretty(s)? + "\n")
+}
+
+/// Reads the metadata of the map in `dir` (its `summary.json`), as `map-merge` does.
+///
+/// # Errors
+///
+/// [`Error::NotAMap`] when the file cannot be read, [`Error::Summary`] when it is not the
+/// summary of a map.
+pub fn read_meta(dir: &Path) -> Result<MapMeta> {
+    let path = dir.join("summary.json");
+    let text = std::fs::read_to_string(&path).map_err(|e| Error::NotAMap {
+        path: path.display().to_string(),
+        source: e,
+    })?;
+    serde_json::from_str(&text).map_err(|e| Error::Summary {
+        path: path.display().to_string(),
+        source: e,
+    })
+}
+
+/// One output row, as written and as read back by `map-merge`.
+#[derive(Clone, Copy, Debug)]
+pub struct Row {
+    /// Grid point (m, m) and orientation (rad).
+    pub x: f64,
+    /// See `x`.
+    pub y: f64,
+    /// See `x`.
+    pub phi: f64,
+    /// The measures.
+    pub r: PoseResult,
+}
+
+/// The CSV text of rows: per row and independent of the others, so the workers of the
+/// pool run it on their own chunks and the writer only appends the bytes in grid order.
+pub struct RowText {
+    num: zmij::Buffer,
+    /// y and phi change once per grid row or never: their text is kept.
+    y_text: (f64, String),
+    phi_text: (f64, String),
+    limits: bool,
+}
+
+impl RowText {
+    /// A formatter for rows with (`limits`) or without the `--limits` columns.
+    pub fn new(limits: bool) -> Self {
+        RowText {
+            num: zmij::Buffer::new(),
+            y_text: (f64::NAN, String::new()),
+            phi_text: (f64::NAN, String::new()),
+            limits,
+        }
+    }
+
+    /// Appends the CSV line of `row` (with its newline) to `l`.
+    pub fn format(&mut self, row: &Row, l: &mut Vec<u8>) {
+        let r = &row.r;
+        // Shortest round-trip decimal text of each float (zmij; parses back exactly).
+        if self.y_text.0.to_bits() != row.y.to_bits() {
+            self.y_text = (row.y, self.num.format(row.y).to_string());
+        }
+        if self.phi_text.0.to_bits() != row.phi.to_bits() {
+            self.phi_text = (row.phi, self.num.format(row.phi).to_string());
+        }
+        l.extend_from_slice(self.num.format(row.x).as_bytes());
+        l.push(b',');
+        l.extend_from_slice(self.y_text.1.as_bytes());
+        l.push(b',');
+        l.extend_from_slice(self.phi_text.1.as_bytes());
+        if r.reachable {
+            l.extend_from_slice(b",true,");
+            l.extend_from_slice(self.num.format(r.worst_sigma_min).as_bytes());
+            l.push(b',');
+            l.extend_from_slice(self.num.format(r.min_relative_manipulability).as_bytes());
+            l.push(b',');
+            l.extend_from_slice(itoa::Buffer::new().format(r.n_full).as_bytes());
+            l.extend_from_slice(if r.all_single_full {
+                b",true"
+            } else {
+                b",false"
+            });
+            if self.limits {
+                l.push(b',');
+                if let Some(n) = r.n_full_limited {
+                    l.extend_from_slice(itoa::Buffer::new().format(n).as_bytes());
+                }
+                l.push(b',');
+                if let Some(x) = r.min_scale {
+                    l.extend_from_slice(self.num.format(x).as_bytes());
+                }
+                l.push(b',');
+                if let Some(b) = r.all_single_full_limited {
+                    l.extend_from_slice(if b { b"true" } else { b"false" });
+                }
+            }
+            l.push(b'\n');
+        } else {
+            l.extend_from_slice(if self.limits {
+                b",false,,,,,,,\n"
+            } else {
+                b",false,,,,\n"
+            });
+        }
+    }
+}
+
+/// The streaming writers of map.csv, map.parquet and the statistics.
+pub struct Writers {
+    csv: BufWriter<File>,
+    line: Vec<u8>,
+    text: RowText,
+    pq: SerializedFileWriter<BufWriter<File>>,
+    cols: Columns,
+    /// The column names, in file order.
+    names: Vec<&'static str>,
+    /// Statistics and rasters.
+    pub stats: MapStats,
+    grid: Grid,
+    limits: bool,
+}
+
+#[derive(Default)]
+struct Columns {
+    x: Vec<f64>,
+    y: Vec<f64>,
+    phi: Vec<f64>,
+    reachable: Vec<bool>,
+    sigma: Vec<f64>,
+    rel: Vec<f64>,
+    n_full: Vec<i32>,
+    sft: Vec<bool>,
+    def: Vec<i16>,
+    n_lim: Vec<i32>,
+    sft_lim: Vec<bool>,
+    def_lim: Vec<i16>,
+    scale: Vec<f64>,
+    def_scale: Vec<i16>,
+}
+
+/// One column of `map.csv` and `map.parquet`: its name (CSV header, parquet field) and
+/// parquet type with repetition (`OPTIONAL`: null where the CSV cell is empty).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Column {
+    /// Column name.
+    pub name: &'static str,
+    /// Parquet repetition and physical type, e.g. `OPTIONAL DOUBLE`.
+    pub parquet: &'static str,
+}
+
+const fn col(name: &'static str, parquet: &'static str) -> Column {
+    Column { name, parquet }
+}
+
+/// The columns of every map, in file order.
+pub const COLUMNS: &[Column] = &[
+    col("x", "REQUIRED DOUBLE"),
+    col("y", "REQUIRED DOUBLE"),
+    col("phi", "REQUIRED DOUBLE"),
+    col("reachable", "REQUIRED BOOLEAN"),
+    col("worst_sigma_min", "OPTIONAL DOUBLE"),
+    col("min_relative_manipulability", "OPTIONAL DOUBLE"),
+    col("n_full", "OPTIONAL INT32"),
+    col("single_fault_tolerant", "OPTIONAL BOOLEAN"),
+];
+
+/// The columns `--limits` adds after [`COLUMNS`].
+pub const LIMIT_COLUMNS: &[Column] = &[
+    col("n_full_limited", "OPTIONAL INT32"),
+    col("min_scale", "OPTIONAL DOUBLE"),
+    col("single_fault_tolerant_limited", "OPTIONAL BOOLEAN"),
+];
+
+/// The columns of a map with (`limits`) or without the `--limits` columns, in file order.
+pub fn columns(limits: bool) -> Vec<Column> {
+    let mut c = COLUMNS.to_vec();
+    if limits {
+        c.extend_from_slice(LIMIT_COLUMNS);
+    }
+    c
+}
+
+/// The CSV header line (without newline) of `columns`.
+pub fn csv_header(columns: &[Column]) -> String {
+    columns.iter().map(|c| c.name).collect::<Vec<_>>().join(",")
+}
+
+/// The parquet message type of `columns`.
+pub fn parquet_schema(columns: &[Column]) -> String {
+    let mut s = String::from("message map {\n");
+    for c in columns {
+        s.push_str(&format!("  {} {};\n", c.parquet, c.name));
+    }
+    s.push('}');
+    s
+}
+
+impl Writers {
+    /// Creates the files in `dir`.
+    pub fn new(dir: &Path, grid: Grid, sets: usize, limits: bool) -> Result<Self> {
+        let mut csv = BufWriter::with_capacity(
+            1 << 20,
+            File::create(dir.join("map.csv")).map_err(Error::file("cannot create map.csv"))?,
+        );
+        let cols = columns(limits);
+        writeln!(csv, "{}", csv_header(&cols)).map_err(Error::file("map.csv"))?;
+        let text = parquet_schema(&cols);
+        let schema = Arc::new(parquet::schema::parser::parse_message_type(&text)?);
+        // Plain encoding: the measures rarely repeat, a dictionary only costs time.
+        let props = Arc::new(
+            WriterProperties::builder()
+                .set_dictionary_enabled(false)
+                .build(),
+        );
+        let file = BufWriter::with_capacity(
+            1 << 20,
+            File::create(dir.join("map.parquet"))
+                .map_err(Error::file("cannot create map.parquet"))?,
+        );
+        let pq = SerializedFileWriter::new(file, schema, props)?;
+        Ok(Writers {
+            csv,
+            line: Vec::with_capacity(256),
+            text: RowText::new(limits),
+            pq,
+            cols: Columns::default(),
+            names: cols.iter().map(|c| c.name).collect(),
+            stats: MapStats::new(&grid, sets, RASTER_CELLS),
+            grid,
+            limits,
+        })
+    }
+
+    /// Appends the row of pose index `p`.
+    pub fn push(&mut self, p: usize, row: &Row) -> Result<()> {
+        self.line.clear();
+        self.text.format(row, &mut self.line);
+        self.csv
+            .write_all(&self.line)
+            .map_err(Error::file("map.csv"))?;
+        self.record(p, row)
+    }
+
+    /// Appends `text`, the CSV lines (by [`RowText`]) of `rows`, the rows of pose
+    /// indices `start ..`.
+    pub fn push_formatted(&mut self, start: usize, rows: &[Row], text: &[u8]) -> Result<()> {
+        self.csv.write_all(text).map_err(Error::file("map.csv"))?;
+        for (k, row) in rows.iter().enumerate() {
+            self.record(start + k, row)?;
+        }
+        Ok(())
+    }
+
+    /// The statistics and the parquet columns of one row.
+    fn record(&mut self, p: usize, row: &Row) -> Result<()> {
+        let (ix, iy) = self.grid.indices(p);
+        self.stats.add(ix, iy, &row.r);
+        let r = &row.r;
+        let c = &mut self.cols;
+        c.x.push(row.x);
+        c.y.push(row.y);
+        c.phi.push(row.phi);
+        c.reachable.push(r.reachable);
+        c.def.push(r.reachable as i16);
+        if r.reachable {
+            c.sigma.push(r.worst_sigma_min);
+            c.rel.push(r.min_relative_manipulability);
+            c.n_full.push(r.n_full as i32);
+            c.sft.push(r.all_single_full);
+        }
+        if self.limits {
+            c.def_lim.push(r.n_full_limited.is_some() as i16);
+            if let (Some(n), Some(b)) = (r.n_full_limited, r.all_single_full_limited) {
+                c.n_lim.push(n as i32);
+                c.sft_lim.push(b);
+            }
+            c.def_scale.push(r.min_scale.is_some() as i16);
+            if let Some(x) = r.min_scale {
+                c.scale.push(x);
+            }
+        }
+        if c.x.len() >= ROW_GROUP {
+            self.flush_group()?;
+        }
+        Ok(())
+    }
+
+    fn flush_group(&mut self) -> Result<()> {
+        let c = std::mem::take(&mut self.cols);
+        if c.x.is_empty() {
+            self.cols = c;
+            return Ok(());
+        }
+        let mut rg = self.pq.next_row_group()?;
+        for name in &self.names {
+            let Some(mut col) = rg.next_column()? else {
+                break;
+            };
+            match *name {
+                "x" => col.typed::<DoubleType>().write_batch(&c.x, None, None)?,
+                "y" => col.typed::<DoubleType>().write_batch(&c.y, None, None)?,
+                "phi" => col.typed::<DoubleType>().write_batch(&c.phi, None, None)?,
+                "reachable" => col
+                    .typed::<BoolType>()
+                    .write_batch(&c.reachable, None, None)?,
+                "worst_sigma_min" => {
+                    col.typed::<DoubleType>()
+                        .write_batch(&c.sigma, Some(&c.def), None)?
+                }
+                "min_relative_manipulability" => {
+                    col.typed::<DoubleType>()
+                        .write_batch(&c.rel, Some(&c.def), None)?
+                }
+                "n_full" => col
+                    .typed::<Int32Type>()
+                    .write_batch(&c.n_full, Some(&c.def), None)?,
+                "single_fault_tolerant" => {
+                    col.typed::<BoolType>()
+                        .write_batch(&c.sft, Some(&c.def), None)?
+                }
+                "n_full_limited" => {
+                    col.typed::<Int32Type>()
+                        .write_batch(&c.n_lim, Some(&c.def_lim), None)?
+                }
+                "min_scale" => {
+                    col.typed::<DoubleType>()
+                        .write_batch(&c.scale, Some(&c.def_scale), None)?
+                }
+                "single_fault_tolerant_limited" => {
+                    col.typed::<BoolType>()
+                        .write_batch(&c.sft_lim, Some(&c.def_lim), None)?
+                }
+                other => return Err(Error::UnknownColumn(other)),
+            };
+            col.close()?;
+        }
+        rg.close()?;
+        let mut c = c;
+        for v in [&mut c.x, &mut c.y, &mut c.phi, &mut c.sigma, &mut c.rel] {
+            v.clear();
+        }
+        c.reachable.clear();
+        c.n_full.clear();
+        c.sft.clear();
+        c.def.clear();
+        c.n_lim.clear();
+        c.sft_lim.clear();
+        c.def_lim.clear();
+        c.scale.clear();
+        c.def_scale.clear();
+        self.cols = c;
+        Ok(())
+    }
+
+    /// Flushes and closes the files; returns the statistics.
+    pub fn finish(mut self) -> Result<MapStats> {
+        self.flush_group()?;
+        self.csv.flush().map_err(Error::file("map.csv"))?;
+        self.pq.close()?;
+        Ok(self.stats)
+    }
+}
+
+/// The header of `sets.csv`.
+pub const SETS_HEADER: &str = "pose,leg,jammed,rank,sigma_min,relative_manipulability,verdict";
+
+/// `sets.csv` (`--per-set`): one row per pose, leg and failure set, in grid order.
+pub struct SetsWriter {
+    out: BufWriter<File>,
+    names: Vec<Vec<String>>,
+    num: zmij::Buffer,
+    line: String,
+}
+
+impl SetsWriter {
+    /// Creates `sets.csv` in `dir`; `legs` give the joint names.
+    pub fn new(dir: &Path, legs: &[parafault::leg::Leg]) -> Result<Self> {
+        let mut out = BufWriter::with_capacity(
+            1 << 20,
+            File::create(dir.join("sets.csv")).map_err(Error::file("cannot create sets.csv"))?,
+        );
+        writeln!(out, "{SETS_HEADER}").map_err(Error::file("sets.csv"))?;
+        Ok(SetsWriter {
+            out,
+            names: legs
+                .iter()
+                .map(|l| l.joints.iter().map(|j| j.name.clone()).collect())
+                .collect(),
+            num: zmij::Buffer::new(),
+            line: String::with_capacity(128),
+        })
+    }
+
+    /// Writes the sets of pose `p` (nothing for an unreachable pose).
+    pub fn write<const M: usize>(&mut self, sweep: &Sweep<M>, p: usize) -> Result<()> {
+        let Some(sets) = sweep.evaluate_sets(p)? else {
+            return Ok(());
+        };
+        for r in sets {
+            let l = &mut self.line;
+            l.clear();
+            l.push_str(itoa::Buffer::new().format(p));
+            l.push(',');
+            l.push_str(itoa::Buffer::new().format(r.leg + 1));
+            l.push(',');
+            let names = &self.names[r.leg];
+            let mut first = true;
+            for (k, n) in names.iter().enumerate() {
+                if r.joints & (1 << k) != 0 {
+                    if !first {
+                        l.push('+');
+                    }
+                    l.push_str(n);
+                    first = false;
+                }
+            }
+            l.push(',');
+            l.push_str(itoa::Buffer::new().format(r.rank));
+            l.push(',');
+            l.push_str(self.num.format(r.sigma_min));
+            l.push(',');
+            l.push_str(self.num.format(r.relative_manipulability));
+            l.push(',');
+            l.push_str(r.verdict.as_str());
+            l.push('\n');
+            self.out
+                .write_all(l.as_bytes())
+                .map_err(Error::file("sets.csv"))?;
+        }
+        Ok(())
+    }
+
+    /// Flushes the file.
+    pub fn finish(mut self) -> Result<()> {
+        self.out.flush().map_err(Error::file("sets.csv"))
+    }
+}
+
+/// Poses per chunk: a worker computes a chunk and formats its CSV text.
+const CHUNK: usize = 512;
+
+/// Where [`run`] streams the rows of a map, in grid order, from one thread.
+pub trait MapSink<const M: usize>: Send {
+    /// Appends the rows of poses `start .. start + rows.len()` (at most 512) and `text`,
+    /// their CSV lines as [`RowText`] formats them.
+    ///
+    /// # Errors
+    ///
+    /// A file that cannot be written, a pose of `sweep` that cannot be evaluated again.
+    fn append(&mut self, sweep: &Sweep<M>, start: usize, rows: &[Row], text: &[u8]) -> Result<()>;
+
+    /// Whether [`MapSink::append`] reads the CSV text; when `false` the workers do not
+    /// format it and `text` is empty.
+    fn wants_text(&self) -> bool {
+        true
+    }
+}
+
+impl<const M: usize> MapSink<M> for Writers {
+    fn append(&mut self, _: &Sweep<M>, start: usize, rows: &[Row], text: &[u8]) -> Result<()> {
+        self.push_formatted(start, rows, text)
+    }
+}
+
+/// The files of one `parafault map` run: the rows and, with `--per-set`, `sets.csv`.
+pub struct MapFiles {
+    /// `map.csv`, `map.parquet` and the statistics.
+    pub rows: Writers,
+    /// `sets.csv`, when written.
+    pub sets: Option<SetsWriter>,
+}
+
+impl<const M: usize> MapSink<M> for MapFiles {
+    fn append(&mut self, sweep: &Sweep<M>, start: usize, rows: &[Row], text: &[u8]) -> Result<()> {
+        self.rows.push_formatted(start, rows, text)?;
+        if let Some(sw) = self.sets.as_mut() {
+            for p in start..start + rows.len() {
+                sw.write(sweep, p)?;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// A batch of rows and, per chunk of [`CHUNK`] rows, their CSV text.
+#[derive(Default)]
+struct Batch {
+    start: usize,
+    rows: Vec<Row>,
+    text: Vec<Vec<u8>>,
+}
+
+impl Batch {
+    /// Sizes the batch for poses `start .. start + n`, keeping the buffers.
+    fn reset(&mut self, start: usize, n: usize) {
+        self.start = start;
+        self.rows.resize(
+            n,
+            Row {
+                x: 0.0,
+                y: 0.0,
+                phi: 0.0,
+                r: PoseResult::default(),
+            },
+        );
+        self.text.resize_with(n.div_ceil(CHUNK), Vec::new);
+    }
+
+    /// Hands the rows and text to the sink, in grid order.
+    fn write<const M: usize>(&self, sweep: &Sweep<M>, sink: &mut impl MapSink<M>) -> Result<()> {
+        for (c, (rows, text)) in self.rows.chunks(CHUNK).zip(&self.text).enumerate() {
+            sink.append(sweep, self.start + c * CHUNK, rows, text)?;
+        }
+        Ok(())
+    }
+}
+
+/// Computes the chunk of poses `start .. start + rows.len()` (at most [`CHUNK`]) into
+/// `rows` and their CSV lines into `text`.
+fn fill_chunk<const M: usize>(
+    sweep: &Sweep<M>,
+    start: usize,
+    rows: &mut [Row],
+    text: &mut Vec<u8>,
+    limits: bool,
+    format: bool,
+) -> Result<(), parafault::map::MapError> {
+    let mut res = [PoseResult::default(); CHUNK];
+    let res = &mut res[..rows.len()];
+    sweep.evaluate_into(start, res)?;
+    let phi = sweep.options().fixed[M - 1];
+    let mut fmt = RowText::new(limits);
+    text.clear();
+    for (k, (row, r)) in rows.iter_mut().zip(res.iter()).enumerate() {
+        let (x, y) = sweep.grid().point(start + k);
+        *row = Row { x, y, phi, r: *r };
+        if format {
+            fmt.format(row, text);
+        }
+    }
+    Ok(())
+}
+
+/// The one map pipeline: computes poses `range` of `sweep` on `threads` threads (batches
+/// of 8,192 poses per thread, the CSV text formatted in the workers) and streams them to
+/// `sink` in grid order; `progress` is told the poses done after each batch and stops the
+/// run by returning an error (e.g. [`Error::Interrupted`]), which `run` returns.
+///
+/// # Errors
+///
+/// A pose that cannot be evaluated, a sink that fails, a pool that cannot be started, the
+/// error of `progress`.
+pub fn run<const M: usize>(
+    sweep: &Sweep<M>,
+    range: std::ops::Range<usize>,
+    threads: usize,
+    sink: &mut impl MapSink<M>,
+    progress: &mut dyn FnMut(u64) -> Result<()>,
+) -> Result<()> {
+    let batch = BATCH_PER_THREAD
+        .checked_mul(threads.max(1))
+        .ok_or(Error::TooManyThreads(threads))?;
+    let limits = sweep.options().limits;
+    let format = sink.wants_text();
+    if threads <= 1 {
+        let mut b = Batch::default();
+        let mut s = range.start;
+        while s < range.end {
+            let n = batch.min(range.end - s);
+            b.reset(s, n);
+            for (c, (rows, text)) in b.rows.chunks_mut(CHUNK).zip(&mut b.text).enumerate() {
+                fill_chunk(sweep, s + c * CHUNK, rows, text, limits, format)?;
+            }
+            b.write(sweep, sink)?;
+            progress(n as u64)?;
+            s += n;
+        }
+        return Ok(());
+    }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()?;
+    // The pool computes and formats batch k + 1 while one thread appends batch k to the
+    // files and statistics (in grid order); a rendezvous channel: two batches in memory.
+    std::thread::scope(|scope| -> Result<()> {
+        let (tx, rx) = std::sync::mpsc::sync_channel::<Batch>(0);
+        let (back_tx, back_rx) = std::sync::mpsc::channel::<Batch>();
+        let writer = scope.spawn(move || -> Result<()> {
+            for b in rx {
+                b.write(sweep, sink)?;
+                let _ = back_tx.send(b);
+            }
+            Ok(())
+        });
+        let mut s = range.start;
+        let mut result = Ok(());
+        while s < range.end {
+            let n = batch.min(range.end - s);
+            let mut b = back_rx.try_recv().unwrap_or_default();
+            b.reset(s, n);
+            let filled = pool.install(|| {
+                use rayon::prelude::*;
+                b.rows
+                    .par_chunks_mut(CHUNK)
+                    .zip(b.text.par_iter_mut())
+                    .enumerate()
+                    .try_for_each(|(c, (rows, text))| {
+                        fill_chunk(sweep, s + c * CHUNK, rows, text, limits, format)
+                    })
+            });
+            if let Err(e) = filled {
+                result = Err(Error::from(e));
+                break;
+            }
+            if tx.send(b).is_err() {
+                break; // the writer stopped on an error, reported below
+            }
+            if let Err(e) = progress(n as u64) {
+                result = Err(e);
+                break;
+            }
+            s += n;
+        }
+        drop(tx);
+        let written = writer.join().map_err(|_| Error::WriterPanicked)?;
+        result.and(written)
+    })
+}
+
+/// The row of one `map.csv` line (8 columns, or 11 with `--limits`), as `map-merge`
+/// reads the parts back; `None` when `line` is not a map row.
+pub fn parse_row(line: &str) -> Option<Row> {
+    let f: Vec<&str> = line.split(',').collect();
+    if f.len() != COLUMNS.len() && f.len() != COLUMNS.len() + LIMIT_COLUMNS.len() {
+        return None;
+    }
+    let num = |s: &str| s.parse::<f64>().ok();
+    let reachable = match f[3] {
+        "true" => true,
+        "false" => false,
+        _ => return None,
+    };
+    let r = if reachable {
+        PoseResult {
+            reachable,
+            worst_sigma_min: num(f[4])?,
+            min_relative_manipulability: num(f[5])?,
+            n_full: f[6].parse().ok()?,
+            all_single_full: f[7] == "true",
+            n_full_limited: if f.len() > 8 && !f[8].is_empty() {
+                Some(f[8].parse().ok()?)
+            } else {
+                None
+            },
+            min_scale: if f.len() > 9 && !f[9].is_empty() {
+                Some(num(f[9])?)
+            } else {
+                None
+            },
+            all_single_full_limited: if f.len() > 10 && !f[10].is_empty() {
+                Some(f[10] == "true")
+            } else {
+                None
+            },
+        }
+    } else {
+        PoseResult::default()
+    };
+    Some(Row {
+        x: num(f[0])?,
+        y: num(f[1])?,
+        phi: num(f[2])?,
+        r,
+    })
+}
