@@ -140,3 +140,53 @@ def test_gil_released_during_map():
     # the counter thread ran many times while the map was in Rust
     assert len(during) >= 20, (len(during), result["t1"] - result["t0"])
     assert len(result["m"]) == n * n
+
+
+WRITE_CASES = [CASES[0], CASES[2], CASES[3]]
+
+
+@pytest.mark.parametrize("model,flags,kw", WRITE_CASES)
+def test_write_equals_cli_files(cli_raw, tmp_path, model, flags, kw):
+    """MapResult.write(dir) writes map.csv, map.parquet and summary.json byte for byte as
+    `parafault map --out DIR` for the same grid (planar with twist, a shard, spatial)."""
+    out = tmp_path / "cli"
+    run = cli_raw("map", model, *flags, "--out", str(out))
+    assert run.returncode == 0, run.stderr
+    got = tmp_path / "py"
+    parafault.load(model).map(**kw).write(str(got))
+    for f in ["map.csv", "map.parquet", "summary.json"]:
+        assert (got / f).read_bytes() == (out / f).read_bytes(), f"{f} differs"
+    # no staging directory is left beside the output
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["cli", "py"]
+
+
+def test_write_limits_equals_cli_files(cli_raw, tmp_path):
+    from conftest import REPO
+
+    model = str(REPO / "docs" / "paper-3prpr-limited.toml")
+    out = tmp_path / "cli"
+    run = cli_raw(
+        "map", model, "--x", "-1:1:5", "--y", "-1:1:4", "--phi", "-30",
+        "--twist", "1,2,0.873", "--limits", "--out", str(out),
+    )
+    assert run.returncode == 0, run.stderr
+    got = tmp_path / "py"
+    parafault.load(model).map(
+        (-1, 1, 5), (-1, 1, 4), -30, [1, 2, 0.873], limits=True, degrees=True
+    ).write(got)
+    for f in ["map.csv", "map.parquet", "summary.json"]:
+        assert (got / f).read_bytes() == (out / f).read_bytes(), f"{f} differs"
+
+
+def test_write_replaces_a_directory_and_refuses_a_file(tmp_path):
+    m = parafault.load("paper-3prpr").map((-1, 1, 4), (-1, 1, 3), 0.0, [1, 0, 0])
+    d = tmp_path / "out"
+    d.mkdir()
+    (d / "old.txt").write_text("old")
+    m.write(str(d))
+    assert sorted(p.name for p in d.iterdir()) == ["map.csv", "map.parquet", "summary.json"]
+    f = tmp_path / "file"
+    f.write_text("x")
+    with pytest.raises(parafault.InputError, match="not a directory"):
+        m.write(str(f))
+    assert f.read_text() == "x"

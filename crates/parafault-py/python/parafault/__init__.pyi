@@ -21,6 +21,7 @@ subclasses of ``ValueError``, carrying the CLI's messages.
 
 from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
+import os
 import numpy as np
 import numpy.typing as npt
 
@@ -232,6 +233,9 @@ class MapResult:
     def columns(self) -> Dict[str, Tuple[npt.NDArray[Any], npt.NDArray[np.bool_]]]:
         """The columns as numpy arrays, ``{name: (values, valid)}``; ``valid`` False
         where the table has a null."""
+    def write(self, dir: Union[str, "os.PathLike[str]"]) -> None:
+        """Write map.csv, map.parquet and summary.json into ``dir`` as
+        ``parafault map --out DIR`` does (same bytes), whole or not at all."""
 
 class Simulation:
     """The result of :meth:`Robot.simulate`: one run per controller."""
