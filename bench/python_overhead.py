@@ -3,7 +3,7 @@ to compare with the Rust examples `recover_timing` and `map_timing`.
 
     pip install ./crates/parafault-py          # release build
     cargo run --release -p parafault --example recover_timing
-    cargo run --release -p parafault --example map_timing 1   # and 2
+    cargo run --release -p parafault-io --example map_timing 1   # and 2
     python bench/python_overhead.py
 
 Prints medians (and minima) of several rounds.

@@ -384,3 +384,41 @@ fn interrupted_run_leaves_the_previous_output_untouched() {
         assert!(!now.contains(&"previous.txt".to_string()));
     }
 }
+
+/// The time grid and the gain are checked by the library (`sim::simulate`); the command
+/// maps its typed error to one line naming the flag, exit code 2, and writes nothing.
+#[test]
+fn bad_time_grid_and_gain_name_the_flag() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("run");
+    let cases: [(&[&str], &str); 4] = [
+        (&["--dt", "0"], "error: --dt: 0 s is not positive"),
+        (&["--dt", "NaN"], "error: --dt: NaN s is not positive"),
+        (
+            &["--dt", "0.1", "--gain=-1"],
+            "error: --gain: -1 must be finite and >= 0",
+        ),
+        (
+            &["--dt", "1e-7"],
+            "error: --dt: 10000000 steps is too many; use a larger time step",
+        ),
+    ];
+    for (flags, msg) in cases {
+        bin()
+            .args([
+                "simulate",
+                "paper-3prpr",
+                "--path",
+                "line:0,0,-60,0.1,0,-60",
+                "--duration",
+                "1",
+            ])
+            .args(flags)
+            .arg("--out")
+            .arg(&out)
+            .assert()
+            .code(2)
+            .stderr(format!("{msg}\n"));
+        assert!(!out.exists(), "{flags:?} left an output directory");
+    }
+}

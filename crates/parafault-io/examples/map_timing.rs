@@ -1,19 +1,46 @@
 //! Time of workload W1 (`paper-3prpr`, 1000 x 1000 poses, phi = -30 deg,
 //! V = [1, 2, 0.873], 30 failure sets per pose) computed as `parafault map` computes it,
-//! without writing files: batches of 8,192 poses per thread evaluated on a rayon pool
-//! (`Sweep::par_evaluate_into`), then accumulated into the summary statistics in grid
-//! order. The reference for the Python binding's `Robot.map` (README, "Python").
+//! without writing files: the one map pipeline (`parafault_io::map::run`, batches of 8,192
+//! poses per thread on a rayon pool) feeding a sink that only accumulates the summary
+//! statistics in grid order, as the Python binding's `Robot.map` does (README, "Python").
 //!
-//!     cargo run --release -p parafault --example map_timing [THREADS]
+//!     cargo run --release -p parafault-io --example map_timing [THREADS]
 //!
 //! Prints the median and minimum wall time over 3 runs.
 
 use std::time::Instant;
 
 use parafault::map::accum::MapStats;
-use parafault::map::{Axis, Grid, MapOptions, PoseResult, Sweep};
+use parafault::map::{Axis, Grid, MapOptions, Sweep};
 use parafault::model::{self, AnyManipulator};
 use parafault::nalgebra::Vector3;
+use parafault_io::map::{MapSink, Row};
+
+/// Accumulates the statistics only (no CSV text, no files).
+struct Stats {
+    stats: MapStats,
+    grid: Grid,
+}
+
+impl MapSink<3> for Stats {
+    fn append(
+        &mut self,
+        _: &Sweep<3>,
+        start: usize,
+        rows: &[Row],
+        _: &[u8],
+    ) -> parafault_io::Result<()> {
+        for (k, row) in rows.iter().enumerate() {
+            let (ix, iy) = self.grid.indices(start + k);
+            self.stats.add(ix, iy, &row.r);
+        }
+        Ok(())
+    }
+
+    fn wants_text(&self) -> bool {
+        false
+    }
+}
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let threads: usize = std::env::args()
@@ -33,28 +60,16 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         Vector3::new(0.0, 0.0, (-30.0f64).to_radians()),
     );
     let sweep = Sweep::new(&robot, grid, opts)?;
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()?;
-    let batch = 8_192 * threads;
     let mut times = Vec::new();
     for _ in 0..3 {
         let t = Instant::now();
-        let mut stats = MapStats::new(&grid, sweep.sets_per_pose(), 800);
-        let mut res = vec![PoseResult::default(); batch];
-        let mut s = 0;
-        while s < grid.len() {
-            let k = batch.min(grid.len() - s);
-            let part = &mut res[..k];
-            pool.install(|| sweep.par_evaluate_into(s, part, 512))?;
-            for (i, r) in part.iter().enumerate() {
-                let (ix, iy) = grid.indices(s + i);
-                stats.add(ix, iy, r);
-            }
-            s += k;
-        }
+        let mut sink = Stats {
+            stats: MapStats::new(&grid, sweep.sets_per_pose(), 800),
+            grid,
+        };
+        parafault_io::map::run(&sweep, 0..grid.len(), threads, &mut sink, &mut |_| Ok(()))?;
         times.push(t.elapsed().as_secs_f64());
-        assert_eq!(stats.poses, 1_000_000);
+        assert_eq!(sink.stats.poses, 1_000_000);
     }
     times.sort_by(f64::total_cmp);
     println!(
