@@ -215,12 +215,12 @@ fn write_dir(target: &Path, fill: impl FnOnce(&Path) -> PyResult<()>) -> PyResul
     let staged = tmp.keep();
     let old = parent.join(format!(".{name}.old-{}", std::process::id()));
     let had_old = target.exists();
-    let moved = (|| {
-        if had_old {
-            std::fs::rename(target, &old)?;
-        }
-        std::fs::rename(&staged, target)
-    })();
+    let moved = if had_old {
+        std::fs::rename(target, &old)
+    } else {
+        Ok(())
+    }
+    .and_then(|()| std::fs::rename(&staged, target));
     match moved {
         Ok(()) => {
             if had_old {
