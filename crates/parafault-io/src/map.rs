@@ -1016,3 +1016,111 @@ pub fn parse_row(line: &str) -> Option<Row> {
         r,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use parafault::map::{Axis, MapOptions};
+    use parafault::nalgebra::Vector3;
+
+    fn rows() -> Vec<Row> {
+        let reach = PoseResult {
+            reachable: true,
+            worst_sigma_min: 0.1 + 0.2,
+            min_relative_manipulability: 1.0 / 3.0,
+            n_full: 7,
+            all_single_full: true,
+            n_full_limited: Some(3),
+            min_scale: Some(0.625),
+            all_single_full_limited: Some(false),
+        };
+        vec![
+            Row {
+                x: -1.5,
+                y: 0.1,
+                phi: -0.5235987755982988,
+                r: reach,
+            },
+            Row {
+                x: 2e-300,
+                y: 0.1,
+                phi: -0.5235987755982988,
+                r: PoseResult::default(),
+            },
+        ]
+    }
+
+    #[test]
+    fn csv_rows_parse_back_exactly_with_and_without_limits() {
+        for limits in [false, true] {
+            let mut text = RowText::new(limits);
+            for row in rows() {
+                let mut line = Vec::new();
+                text.format(&row, &mut line);
+                let line = String::from_utf8(line).unwrap();
+                let cells = line.trim_end().split(',').count();
+                assert_eq!(cells, columns(limits).len(), "{line}");
+                let back = parse_row(line.trim_end()).unwrap();
+                let mut want = row.r;
+                if !limits {
+                    want.n_full_limited = None;
+                    want.min_scale = None;
+                    want.all_single_full_limited = None;
+                }
+                assert_eq!(back.r, if row.r.reachable { want } else { row.r });
+                assert_eq!(
+                    (back.x.to_bits(), back.y.to_bits(), back.phi.to_bits()),
+                    (row.x.to_bits(), row.y.to_bits(), row.phi.to_bits())
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn parquet_schema_has_the_csv_columns_in_order() {
+        for limits in [false, true] {
+            let cols = columns(limits);
+            let schema =
+                parquet::schema::parser::parse_message_type(&parquet_schema(&cols)).unwrap();
+            let names: Vec<String> = schema
+                .get_fields()
+                .iter()
+                .map(|f| f.name().to_string())
+                .collect();
+            assert_eq!(names.join(","), csv_header(&cols));
+        }
+    }
+
+    /// `summary.json` had its keys sorted (a `serde_json::Value`); the structs keep that
+    /// order, so the text equals the re-serialised `Value` (which sorts every object).
+    #[test]
+    fn summary_keys_are_sorted_as_the_value_was() {
+        let robot = parafault::robot::Robot::load("paper-3prpr").unwrap();
+        let robot = robot.as_planar().unwrap();
+        let grid = Grid {
+            x: Axis::new(-1.0, 1.0, 4).unwrap(),
+            y: Axis::new(-1.0, 1.0, 3).unwrap(),
+        };
+        for twist in [None, Some(Vector3::new(1.0, 2.0, 0.873))] {
+            let mut opts = MapOptions::new(twist.unwrap_or_else(Vector3::zeros), Vector3::zeros());
+            opts.twist = twist;
+            let sweep = Sweep::new(robot, grid, opts).unwrap();
+            let mut stats = MapStats::new(&grid, sweep.sets_per_pose(), RASTER_CELLS);
+            for p in 0..grid.len() {
+                let mut r = [PoseResult::default()];
+                sweep.evaluate_into(p, &mut r).unwrap();
+                let (ix, iy) = grid.indices(p);
+                stats.add(ix, iy, &r[0]);
+            }
+            let meta = metadata(robot, &sweep, Shard::whole(), false);
+            let s = summary(&meta, 0, grid.len(), &stats);
+            let text = summary_text(&s).unwrap();
+            let value = serde_json::to_value(&s).unwrap();
+            assert_eq!(text, serde_json::to_string_pretty(&value).unwrap() + "\n");
+            assert_eq!(value["poses"], grid.len() as u64);
+            // the metadata reads back from the summary
+            let back: MapMeta = serde_json::from_str(&text).unwrap();
+            assert_eq!(back, meta);
+        }
+    }
+}
