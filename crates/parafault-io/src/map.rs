@@ -1038,13 +1038,13 @@ mod tests {
             Row {
                 x: -1.5,
                 y: 0.1,
-                phi: -0.5235987755982988,
+                phi: (-30.0f64).to_radians(),
                 r: reach,
             },
             Row {
                 x: 2e-300,
                 y: 0.1,
-                phi: -0.5235987755982988,
+                phi: (-30.0f64).to_radians(),
                 r: PoseResult::default(),
             },
         ]
