@@ -53,7 +53,7 @@ pub enum Error {
     },
     /// A column of the column list that the parquet writer has no data for (a bug).
     #[error("map.parquet: no data for column {0}")]
-    UnknownColumn(&'static str),
+    UnknownColumn(String),
     /// The batch size of this many threads overflows.
     #[error("--threads: {0} threads are too many")]
     TooManyThreads(usize),

@@ -3,6 +3,7 @@
 //! computes poses in batches on a rayon pool and streams them to those writers in grid
 //! order ([`run`]), so memory stays flat as the grid grows.
 
+use std::borrow::Cow;
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::Path;
@@ -10,11 +11,12 @@ use std::sync::Arc;
 
 use parafault::manipulator::Manipulator;
 use parafault::map::accum::{Histogram, MapStats};
-use parafault::map::{Grid, PoseResult, Shard, Sweep};
+use parafault::map::{Grid, ModeResult, PoseResult, Shard, Sweep};
 use parquet::data_type::{BoolType, DoubleType, Int32Type};
 use parquet::file::properties::WriterProperties;
 use parquet::file::writer::SerializedFileWriter;
-use serde::{Deserialize, Serialize};
+use serde::ser::SerializeMap;
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
 use crate::{Error, Result};
 
@@ -88,6 +90,10 @@ pub struct MapMeta {
     pub max_failures: usize,
     /// Model name.
     pub model: String,
+    /// The `--modes` of the platform-level columns (keys `modes` and `singles_<mode>`;
+    /// none without `--modes`).
+    #[serde(flatten)]
+    pub modes: ModesMeta,
     /// Whether `sets.csv` was written.
     pub per_set: bool,
     /// The fixed orientation (rad): the last task coordinate.
@@ -102,6 +108,117 @@ pub struct MapMeta {
     pub twist: Option<Vec<f64>>,
     /// How the verdict is decided.
     pub verdict_rule: String,
+}
+
+/// One `--modes` mode of a map: its name and its single failures per pose.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ModeMeta {
+    /// `jam`, `free` or `broken` ([`parafault::platform::ModeFamily::as_str`]).
+    pub name: String,
+    /// Single failures of the mode per pose, the largest `n_full_<mode>`
+    /// ([`parafault::platform::mode_failure_sets`] with one failure).
+    pub singles: u32,
+}
+
+/// The `--modes` of a map, in column order. In `summary.json` (flattened into the
+/// summary object) they are the key `modes` (the names) and per mode `singles_<mode>`;
+/// without `--modes` neither key is written.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct ModesMeta(pub Vec<ModeMeta>);
+
+impl ModesMeta {
+    /// Whether the map has no `--modes` columns.
+    pub fn is_empty(&self) -> bool {
+        self.0.is_empty()
+    }
+}
+
+impl Serialize for ModesMeta {
+    fn serialize<S: Serializer>(&self, ser: S) -> std::result::Result<S::Ok, S::Error> {
+        let mut m = ser.serialize_map(None)?;
+        if !self.0.is_empty() {
+            let names: Vec<&str> = self.0.iter().map(|m| m.name.as_str()).collect();
+            m.serialize_entry("modes", &names)?;
+            for mode in &self.0 {
+                m.serialize_entry(&format!("singles_{}", mode.name), &mode.singles)?;
+            }
+        }
+        m.end()
+    }
+}
+
+impl<'de> Deserialize<'de> for ModesMeta {
+    fn deserialize<D: Deserializer<'de>>(de: D) -> std::result::Result<Self, D::Error> {
+        struct Visit;
+        impl<'de> serde::de::Visitor<'de> for Visit {
+            type Value = ModesMeta;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("the keys modes and singles_<mode> of a map summary")
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(
+                self,
+                mut map: A,
+            ) -> std::result::Result<ModesMeta, A::Error> {
+                use serde::de::Error as _;
+                let mut names: Vec<String> = Vec::new();
+                let mut singles: Vec<(String, u32)> = Vec::new();
+                while let Some(key) = map.next_key::<String>()? {
+                    if key == "modes" {
+                        names = map.next_value()?;
+                    } else if let Some(mode) = key.strip_prefix("singles_") {
+                        singles.push((mode.to_string(), map.next_value()?));
+                    } else {
+                        map.next_value::<serde::de::IgnoredAny>()?;
+                    }
+                }
+                let mut out = Vec::with_capacity(names.len());
+                for (i, name) in names.iter().enumerate() {
+                    let family = parafault::platform::ModeFamily::parse(name).map_err(|_| {
+                        A::Error::custom(format!(
+                            "modes: '{name}' is not a failure mode of the survey (jam, free, broken)"
+                        ))
+                    })?;
+                    if family.as_str() != name || names[..i].contains(name) {
+                        return Err(A::Error::custom(format!(
+                            "modes: '{name}' is not written as map --modes writes it, or twice"
+                        )));
+                    }
+                    let n = singles
+                        .iter()
+                        .find(|(m, _)| m == name)
+                        .map(|&(_, n)| n)
+                        .ok_or_else(|| {
+                            A::Error::custom(format!("missing field `singles_{name}`"))
+                        })?;
+                    out.push(ModeMeta {
+                        name: name.clone(),
+                        singles: n,
+                    });
+                }
+                Ok(ModesMeta(out))
+            }
+        }
+        de.deserialize_map(Visit)
+    }
+}
+
+/// The `--modes` of `sweep` over `robot`: per mode of [`parafault::map::MapOptions::modes`],
+/// its name and number of single failures.
+pub fn modes_meta<const M: usize>(robot: &Manipulator<M>, sweep: &Sweep<M>) -> ModesMeta {
+    ModesMeta(
+        sweep
+            .options()
+            .modes
+            .iter()
+            .map(|&m| ModeMeta {
+                name: m.as_str().to_string(),
+                singles: u32::try_from(
+                    parafault::platform::mode_failure_sets(robot.legs(), m, 1).len(),
+                )
+                .unwrap_or(u32::MAX),
+            })
+            .collect(),
+    )
 }
 
 /// The metadata of the map of `sweep` over `robot`, part `shard`, with `sets.csv` when
@@ -135,6 +252,7 @@ pub fn metadata<const M: usize>(
         limits: o.limits,
         max_failures: o.max_failures,
         model: robot.name().to_string(),
+        modes: modes_meta(robot, sweep),
         per_set,
         phi_rad: o.fixed[M - 1],
         sets_per_pose: sweep.sets_per_pose(),
@@ -269,6 +387,10 @@ pub struct MapSummary<'a> {
     pub max_failures: usize,
     /// See [`MapMeta::model`].
     pub model: &'a str,
+    /// The `--modes` keys: `modes`, per mode `singles_<mode>`, `tolerant_<mode>` and
+    /// `fraction_tolerant_<mode>` (none without `--modes`).
+    #[serde(flatten)]
+    pub modes: ModesSummary<'a>,
     /// See [`MapMeta::per_set`].
     pub per_set: bool,
     /// See [`MapMeta::phi_rad`].
@@ -295,9 +417,46 @@ pub struct MapSummary<'a> {
     pub verdict_rule: &'a str,
 }
 
+/// The `--modes` keys of `summary.json`, from the [`ModeColumn`]s of the rows.
+#[derive(Clone, Copy, Debug)]
+pub struct ModesSummary<'a> {
+    /// The columns of the modes, in column order.
+    pub columns: &'a [ModeColumn],
+    /// Reachable poses of the map (the denominator of `fraction_tolerant_<mode>`).
+    pub reachable: u64,
+}
+
+impl Serialize for ModesSummary<'_> {
+    fn serialize<S: Serializer>(&self, ser: S) -> std::result::Result<S::Ok, S::Error> {
+        let mut m = ser.serialize_map(None)?;
+        if !self.columns.is_empty() {
+            let names: Vec<&str> = self.columns.iter().map(|c| c.name.as_str()).collect();
+            m.serialize_entry("modes", &names)?;
+            for c in self.columns {
+                // reachable poses where every single failure of the mode leaves the platform
+                // controlled with the twist reachable (sec. 2), and their fraction
+                m.serialize_entry(&format!("tolerant_{}", c.name), &c.tolerant)?;
+                m.serialize_entry(
+                    &format!("fraction_tolerant_{}", c.name),
+                    &(self.reachable > 0).then(|| c.tolerant as f64 / self.reachable as f64),
+                )?;
+                m.serialize_entry(&format!("singles_{}", c.name), &c.singles)?;
+            }
+        }
+        m.end()
+    }
+}
+
 /// The summary.json of a map with metadata `meta` and statistics `s` of poses
-/// `first .. end`.
-pub fn summary<'a>(meta: &'a MapMeta, first: usize, end: usize, s: &'a MapStats) -> MapSummary<'a> {
+/// `first .. end`, with the `--modes` columns `modes` of its rows ([`Writers::modes`];
+/// empty without `--modes`).
+pub fn summary<'a>(
+    meta: &'a MapMeta,
+    first: usize,
+    end: usize,
+    s: &'a MapStats,
+    modes: &'a [ModeColumn],
+) -> MapSummary<'a> {
     let limits = meta.limits;
     MapSummary {
         distributions: Distributions {
@@ -320,6 +479,10 @@ pub fn summary<'a>(meta: &'a MapMeta, first: usize, end: usize, s: &'a MapStats)
         limits,
         max_failures: meta.max_failures,
         model: &meta.model,
+        modes: ModesSummary {
+            columns: modes,
+            reachable: s.reachable,
+        },
         per_set: meta.per_set,
         phi_rad: meta.phi_rad,
         pose_range: [first, end],
@@ -335,13 +498,15 @@ pub fn summary<'a>(meta: &'a MapMeta, first: usize, end: usize, s: &'a MapStats)
     }
 }
 
-/// The text of `summary.json` (pretty JSON and a newline).
+/// The text of `summary.json` (pretty JSON and a newline), every object's keys in
+/// alphabetical order (through a `serde_json::Value`, whose objects are sorted: the
+/// flattened `--modes` keys fall among the others).
 ///
 /// # Errors
 ///
 /// [`Error::Json`] if serialisation fails.
 pub fn summary_text(s: &MapSummary<'_>) -> Result<String> {
-    Ok(serde_json::to_string_pretty(s)? + "\n")
+    Ok(serde_json::to_string_pretty(&serde_json::to_value(s)?)? + "\n")
 }
 
 /// Reads the metadata of the map in `dir` (its `summary.json`), as `map-merge` does.
@@ -383,16 +548,19 @@ pub struct RowText {
     y_text: (f64, String),
     phi_text: (f64, String),
     limits: bool,
+    modes: usize,
 }
 
 impl RowText {
-    /// A formatter for rows with (`limits`) or without the `--limits` columns.
-    pub fn new(limits: bool) -> Self {
+    /// A formatter for rows with (`limits`) or without the `--limits` columns, and the
+    /// `modes` pairs of `--modes` columns (`n_full_<mode>,tolerant_<mode>`) at the end.
+    pub fn new(limits: bool, modes: usize) -> Self {
         RowText {
             num: zmij::Buffer::new(),
             y_text: (f64::NAN, String::new()),
             phi_text: (f64::NAN, String::new()),
             limits,
+            modes,
         }
     }
 
@@ -437,13 +605,26 @@ impl RowText {
                     l.extend_from_slice(if b { b"true" } else { b"false" });
                 }
             }
+            for m in r.modes.iter().take(self.modes) {
+                l.push(b',');
+                if let Some(m) = m {
+                    l.extend_from_slice(itoa::Buffer::new().format(m.n_full).as_bytes());
+                    l.extend_from_slice(if m.tolerant { b",true" } else { b",false" });
+                } else {
+                    l.push(b',');
+                }
+            }
             l.push(b'\n');
         } else {
             l.extend_from_slice(if self.limits {
-                b",false,,,,,,,\n"
+                b",false,,,,,,,"
             } else {
-                b",false,,,,\n"
+                b",false,,,,"
             });
+            for _ in 0..self.modes {
+                l.extend_from_slice(b",,");
+            }
+            l.push(b'\n');
         }
     }
 }
@@ -455,12 +636,51 @@ pub struct Writers {
     text: RowText,
     pq: SerializedFileWriter<BufWriter<File>>,
     cols: Columns,
-    /// The column names, in file order.
-    names: Vec<&'static str>,
+    /// The columns, in file order.
+    columns: Vec<Column>,
     /// Statistics and rasters.
     pub stats: MapStats,
     grid: Grid,
     limits: bool,
+    /// Per `--modes` mode (column order): its tallies and per-pose counts.
+    pub modes: Vec<ModeColumn>,
+}
+
+/// The platform-level columns of one `--modes` mode, as the rows pass: the tally of
+/// `summary.json` and the counts of its heatmap `recoverable_<mode>.png`.
+#[derive(Clone, Debug, Default)]
+pub struct ModeColumn {
+    /// `jam`, `free` or `broken`.
+    pub name: String,
+    /// Reachable poses where every single failure of the mode is full (sec. 2: the
+    /// platform stays controlled with the twist reachable).
+    pub tolerant: u64,
+    /// Largest `n_full_<mode>` possible (the number of single failures of the mode).
+    pub singles: u32,
+    /// `n_full_<mode>` per pose of the rows, in order (`u32::MAX`: unreachable).
+    pub counts: Vec<u32>,
+}
+
+impl ModeColumn {
+    /// An empty column of mode `m`.
+    pub fn new(m: &ModeMeta) -> Self {
+        ModeColumn {
+            name: m.name.clone(),
+            singles: m.singles,
+            ..ModeColumn::default()
+        }
+    }
+
+    /// Tallies the result `m` of a pose (`None`: unreachable or not evaluated).
+    pub fn add(&mut self, m: Option<ModeResult>) {
+        match m {
+            Some(m) => {
+                self.tolerant += m.tolerant as u64;
+                self.counts.push(m.n_full);
+            }
+            None => self.counts.push(u32::MAX),
+        }
+    }
 }
 
 #[derive(Default)]
@@ -479,53 +699,138 @@ struct Columns {
     def_lim: Vec<i16>,
     scale: Vec<f64>,
     def_scale: Vec<i16>,
+    /// Per `--modes` mode: `n_full_<mode>`, `tolerant_<mode>` and their definition levels.
+    mode_n: Vec<Vec<i32>>,
+    mode_t: Vec<Vec<bool>>,
+    def_mode: Vec<Vec<i16>>,
 }
 
-/// One column of `map.csv` and `map.parquet`: its name (CSV header, parquet field) and
-/// parquet type with repetition (`OPTIONAL`: null where the CSV cell is empty).
+/// Where the values of a column come from: a field of [`Row`] (the `--modes` ones with
+/// the index of their mode).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ColumnData {
+    /// [`Row::x`] (m).
+    X,
+    /// [`Row::y`] (m).
+    Y,
+    /// [`Row::phi`] (rad).
+    Phi,
+    /// [`PoseResult::reachable`].
+    Reachable,
+    /// [`PoseResult::worst_sigma_min`].
+    WorstSigmaMin,
+    /// [`PoseResult::min_relative_manipulability`].
+    MinRelativeManipulability,
+    /// [`PoseResult::n_full`].
+    NFull,
+    /// [`PoseResult::all_single_full`].
+    SingleFaultTolerant,
+    /// [`PoseResult::n_full_limited`].
+    NFullLimited,
+    /// [`PoseResult::min_scale`].
+    MinScale,
+    /// [`PoseResult::all_single_full_limited`].
+    SingleFaultTolerantLimited,
+    /// [`ModeResult::n_full`] of `--modes` mode k ([`PoseResult::modes`]).
+    ModeNFull(usize),
+    /// [`ModeResult::tolerant`] of `--modes` mode k.
+    ModeTolerant(usize),
+}
+
+/// One column of `map.csv` and `map.parquet`: its name (CSV header, parquet field),
+/// parquet type with repetition (`OPTIONAL`: null where the CSV cell is empty) and the
+/// field it holds.
+#[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Column {
-    /// Column name.
-    pub name: &'static str,
+    /// Column name (`n_full_<mode>`, `tolerant_<mode>` built per `--modes` mode).
+    pub name: Cow<'static, str>,
     /// Parquet repetition and physical type, e.g. `OPTIONAL DOUBLE`.
     pub parquet: &'static str,
+    /// The values.
+    pub data: ColumnData,
 }
 
-const fn col(name: &'static str, parquet: &'static str) -> Column {
-    Column { name, parquet }
+const fn col(name: &'static str, parquet: &'static str, data: ColumnData) -> Column {
+    Column {
+        name: Cow::Borrowed(name),
+        parquet,
+        data,
+    }
 }
 
 /// The columns of every map, in file order.
 pub const COLUMNS: &[Column] = &[
-    col("x", "REQUIRED DOUBLE"),
-    col("y", "REQUIRED DOUBLE"),
-    col("phi", "REQUIRED DOUBLE"),
-    col("reachable", "REQUIRED BOOLEAN"),
-    col("worst_sigma_min", "OPTIONAL DOUBLE"),
-    col("min_relative_manipulability", "OPTIONAL DOUBLE"),
-    col("n_full", "OPTIONAL INT32"),
-    col("single_fault_tolerant", "OPTIONAL BOOLEAN"),
+    col("x", "REQUIRED DOUBLE", ColumnData::X),
+    col("y", "REQUIRED DOUBLE", ColumnData::Y),
+    col("phi", "REQUIRED DOUBLE", ColumnData::Phi),
+    col("reachable", "REQUIRED BOOLEAN", ColumnData::Reachable),
+    col(
+        "worst_sigma_min",
+        "OPTIONAL DOUBLE",
+        ColumnData::WorstSigmaMin,
+    ),
+    col(
+        "min_relative_manipulability",
+        "OPTIONAL DOUBLE",
+        ColumnData::MinRelativeManipulability,
+    ),
+    col("n_full", "OPTIONAL INT32", ColumnData::NFull),
+    col(
+        "single_fault_tolerant",
+        "OPTIONAL BOOLEAN",
+        ColumnData::SingleFaultTolerant,
+    ),
 ];
 
 /// The columns `--limits` adds after [`COLUMNS`].
 pub const LIMIT_COLUMNS: &[Column] = &[
-    col("n_full_limited", "OPTIONAL INT32"),
-    col("min_scale", "OPTIONAL DOUBLE"),
-    col("single_fault_tolerant_limited", "OPTIONAL BOOLEAN"),
+    col("n_full_limited", "OPTIONAL INT32", ColumnData::NFullLimited),
+    col("min_scale", "OPTIONAL DOUBLE", ColumnData::MinScale),
+    col(
+        "single_fault_tolerant_limited",
+        "OPTIONAL BOOLEAN",
+        ColumnData::SingleFaultTolerantLimited,
+    ),
 ];
 
-/// The columns of a map with (`limits`) or without the `--limits` columns, in file order.
-pub fn columns(limits: bool) -> Vec<Column> {
+/// The two columns of `--modes` mode number `k` named `mode`: `n_full_<mode>` (single
+/// failures of the mode with the platform fully recovered) and `tolerant_<mode>` (all of
+/// them), null where the pose is unreachable.
+pub fn mode_columns(k: usize, mode: &str) -> [Column; 2] {
+    [
+        Column {
+            name: Cow::Owned(format!("n_full_{mode}")),
+            parquet: "OPTIONAL INT32",
+            data: ColumnData::ModeNFull(k),
+        },
+        Column {
+            name: Cow::Owned(format!("tolerant_{mode}")),
+            parquet: "OPTIONAL BOOLEAN",
+            data: ColumnData::ModeTolerant(k),
+        },
+    ]
+}
+
+/// The columns of a map with (`limits`) or without the `--limits` columns and with the
+/// columns of the `--modes` `modes` (empty without), in file order.
+pub fn columns(limits: bool, modes: &ModesMeta) -> Vec<Column> {
     let mut c = COLUMNS.to_vec();
     if limits {
         c.extend_from_slice(LIMIT_COLUMNS);
+    }
+    for (k, m) in modes.0.iter().enumerate() {
+        c.extend(mode_columns(k, &m.name));
     }
     c
 }
 
 /// The CSV header line (without newline) of `columns`.
 pub fn csv_header(columns: &[Column]) -> String {
-    columns.iter().map(|c| c.name).collect::<Vec<_>>().join(",")
+    columns
+        .iter()
+        .map(|c| c.name.as_ref())
+        .collect::<Vec<_>>()
+        .join(",")
 }
 
 /// The parquet message type of `columns`.
@@ -539,13 +844,21 @@ pub fn parquet_schema(columns: &[Column]) -> String {
 }
 
 impl Writers {
-    /// Creates the files in `dir`.
-    pub fn new(dir: &Path, grid: Grid, sets: usize, limits: bool) -> Result<Self> {
+    /// Creates the files in `dir` for the rows of `grid` with `sets` failure sets per pose,
+    /// with (`limits`) or without the `--limits` columns and with the columns of the
+    /// `--modes` `modes`.
+    pub fn new(
+        dir: &Path,
+        grid: Grid,
+        sets: usize,
+        limits: bool,
+        modes: &ModesMeta,
+    ) -> Result<Self> {
         let mut csv = BufWriter::with_capacity(
             1 << 20,
             File::create(dir.join("map.csv")).map_err(Error::file("cannot create map.csv"))?,
         );
-        let cols = columns(limits);
+        let cols = columns(limits, modes);
         writeln!(csv, "{}", csv_header(&cols)).map_err(Error::file("map.csv"))?;
         let text = parquet_schema(&cols);
         let schema = Arc::new(parquet::schema::parser::parse_message_type(&text)?);
@@ -561,16 +874,23 @@ impl Writers {
                 .map_err(Error::file("cannot create map.parquet"))?,
         );
         let pq = SerializedFileWriter::new(file, schema, props)?;
+        let n_modes = modes.0.len();
         Ok(Writers {
             csv,
             line: Vec::with_capacity(256),
-            text: RowText::new(limits),
+            text: RowText::new(limits, n_modes),
             pq,
-            cols: Columns::default(),
-            names: cols.iter().map(|c| c.name).collect(),
+            cols: Columns {
+                mode_n: vec![Vec::new(); n_modes],
+                mode_t: vec![Vec::new(); n_modes],
+                def_mode: vec![Vec::new(); n_modes],
+                ..Columns::default()
+            },
+            columns: cols,
             stats: MapStats::new(&grid, sets, RASTER_CELLS),
             grid,
             limits,
+            modes: modes.0.iter().map(ModeColumn::new).collect(),
         })
     }
 
@@ -622,6 +942,17 @@ impl Writers {
                 c.scale.push(x);
             }
         }
+        for (k, mc) in self.modes.iter_mut().enumerate() {
+            let m = r.modes.get(k).copied().flatten().filter(|_| r.reachable);
+            if let (Some(m), Some(n), Some(t)) = (m, c.mode_n.get_mut(k), c.mode_t.get_mut(k)) {
+                n.push(i32::try_from(m.n_full).unwrap_or(i32::MAX));
+                t.push(m.tolerant);
+            }
+            if let Some(d) = c.def_mode.get_mut(k) {
+                d.push(m.is_some() as i16);
+            }
+            mc.add(m);
+        }
         if c.x.len() >= ROW_GROUP {
             self.flush_group()?;
         }
@@ -635,45 +966,60 @@ impl Writers {
             return Ok(());
         }
         let mut rg = self.pq.next_row_group()?;
-        for name in &self.names {
+        for column in &self.columns {
             let Some(mut col) = rg.next_column()? else {
                 break;
             };
-            match *name {
-                "x" => col.typed::<DoubleType>().write_batch(&c.x, None, None)?,
-                "y" => col.typed::<DoubleType>().write_batch(&c.y, None, None)?,
-                "phi" => col.typed::<DoubleType>().write_batch(&c.phi, None, None)?,
-                "reachable" => col
-                    .typed::<BoolType>()
-                    .write_batch(&c.reachable, None, None)?,
-                "worst_sigma_min" => {
+            let mode = |k: usize| -> Result<(&[i32], &[bool], &[i16])> {
+                match (c.mode_n.get(k), c.mode_t.get(k), c.def_mode.get(k)) {
+                    (Some(n), Some(t), Some(d)) => Ok((n, t, d)),
+                    _ => Err(Error::UnknownColumn(column.name.to_string())),
+                }
+            };
+            match column.data {
+                ColumnData::X => col.typed::<DoubleType>().write_batch(&c.x, None, None)?,
+                ColumnData::Y => col.typed::<DoubleType>().write_batch(&c.y, None, None)?,
+                ColumnData::Phi => col.typed::<DoubleType>().write_batch(&c.phi, None, None)?,
+                ColumnData::Reachable => {
+                    col.typed::<BoolType>()
+                        .write_batch(&c.reachable, None, None)?
+                }
+                ColumnData::WorstSigmaMin => {
                     col.typed::<DoubleType>()
                         .write_batch(&c.sigma, Some(&c.def), None)?
                 }
-                "min_relative_manipulability" => {
+                ColumnData::MinRelativeManipulability => {
                     col.typed::<DoubleType>()
                         .write_batch(&c.rel, Some(&c.def), None)?
                 }
-                "n_full" => col
-                    .typed::<Int32Type>()
-                    .write_batch(&c.n_full, Some(&c.def), None)?,
-                "single_fault_tolerant" => {
+                ColumnData::NFull => {
+                    col.typed::<Int32Type>()
+                        .write_batch(&c.n_full, Some(&c.def), None)?
+                }
+                ColumnData::SingleFaultTolerant => {
                     col.typed::<BoolType>()
                         .write_batch(&c.sft, Some(&c.def), None)?
                 }
-                "n_full_limited" => {
+                ColumnData::NFullLimited => {
                     col.typed::<Int32Type>()
                         .write_batch(&c.n_lim, Some(&c.def_lim), None)?
                 }
-                "min_scale" => {
+                ColumnData::MinScale => {
                     col.typed::<DoubleType>()
                         .write_batch(&c.scale, Some(&c.def_scale), None)?
                 }
-                "single_fault_tolerant_limited" => {
+                ColumnData::SingleFaultTolerantLimited => {
                     col.typed::<BoolType>()
                         .write_batch(&c.sft_lim, Some(&c.def_lim), None)?
                 }
-                other => return Err(Error::UnknownColumn(other)),
+                ColumnData::ModeNFull(k) => {
+                    let (n, _, d) = mode(k)?;
+                    col.typed::<Int32Type>().write_batch(n, Some(d), None)?
+                }
+                ColumnData::ModeTolerant(k) => {
+                    let (_, t, d) = mode(k)?;
+                    col.typed::<BoolType>().write_batch(t, Some(d), None)?
+                }
             };
             col.close()?;
         }
@@ -691,6 +1037,15 @@ impl Writers {
         c.def_lim.clear();
         c.scale.clear();
         c.def_scale.clear();
+        for v in &mut c.mode_n {
+            v.clear();
+        }
+        for v in &mut c.mode_t {
+            v.clear();
+        }
+        for v in &mut c.def_mode {
+            v.clear();
+        }
         self.cols = c;
         Ok(())
     }
@@ -872,7 +1227,7 @@ fn fill_chunk<const M: usize>(
     let res = &mut res[..rows.len()];
     sweep.evaluate_into(start, res)?;
     let phi = sweep.options().fixed[M - 1];
-    let mut fmt = RowText::new(limits);
+    let mut fmt = RowText::new(limits, sweep.options().modes.len());
     text.clear();
     for (k, (row, r)) in rows.iter_mut().zip(res.iter()).enumerate() {
         let (x, y) = sweep.grid().point(start + k);
@@ -970,12 +1325,33 @@ pub fn run<const M: usize>(
     })
 }
 
-/// The row of one `map.csv` line (8 columns, or 11 with `--limits`), as `map-merge`
-/// reads the parts back; `None` when `line` is not a map row.
-pub fn parse_row(line: &str) -> Option<Row> {
-    let f: Vec<&str> = line.split(',').collect();
+/// The row of one `map.csv` line with `modes` pairs of `--modes` columns at the end (8
+/// columns, or 11 with `--limits`, then `n_full_<mode>,tolerant_<mode>` per mode), as
+/// `map-merge` reads the parts back; `None` when `line` is not such a map row.
+pub fn parse_row(line: &str, modes: usize) -> Option<Row> {
+    let all: Vec<&str> = line.split(',').collect();
+    let base = all.len().checked_sub(modes.checked_mul(2)?)?;
+    let (f, mode_cells) = all.split_at(base);
     if f.len() != COLUMNS.len() && f.len() != COLUMNS.len() + LIMIT_COLUMNS.len() {
         return None;
+    }
+    if modes > 3 {
+        return None;
+    }
+    let mut mode_results: [Option<ModeResult>; 3] = Default::default();
+    for (slot, pair) in mode_results.iter_mut().zip(mode_cells.chunks(2)) {
+        *slot = match pair {
+            ["", ""] => None,
+            [n, t] => Some(ModeResult {
+                n_full: n.parse().ok()?,
+                tolerant: match *t {
+                    "true" => true,
+                    "false" => false,
+                    _ => return None,
+                },
+            }),
+            _ => return None,
+        };
     }
     let num = |s: &str| s.parse::<f64>().ok();
     let reachable = match f[3] {
@@ -1005,6 +1381,7 @@ pub fn parse_row(line: &str) -> Option<Row> {
             } else {
                 None
             },
+            modes: mode_results,
         }
     } else {
         PoseResult::default()
@@ -1033,6 +1410,7 @@ mod tests {
             n_full_limited: Some(3),
             min_scale: Some(0.625),
             all_single_full_limited: Some(false),
+            modes: [None; 3],
         };
         vec![
             Row {
@@ -1053,14 +1431,18 @@ mod tests {
     #[test]
     fn csv_rows_parse_back_exactly_with_and_without_limits() {
         for limits in [false, true] {
-            let mut text = RowText::new(limits);
+            let mut text = RowText::new(limits, 0);
             for row in rows() {
                 let mut line = Vec::new();
                 text.format(&row, &mut line);
                 let line = String::from_utf8(line).unwrap();
                 let cells = line.trim_end().split(',').count();
-                assert_eq!(cells, columns(limits).len(), "{line}");
-                let back = parse_row(line.trim_end()).unwrap();
+                assert_eq!(
+                    cells,
+                    columns(limits, &ModesMeta::default()).len(),
+                    "{line}"
+                );
+                let back = parse_row(line.trim_end(), 0).unwrap();
                 let mut want = row.r;
                 if !limits {
                     want.n_full_limited = None;
@@ -1079,7 +1461,7 @@ mod tests {
     #[test]
     fn parquet_schema_has_the_csv_columns_in_order() {
         for limits in [false, true] {
-            let cols = columns(limits);
+            let cols = columns(limits, &ModesMeta::default());
             let schema =
                 parquet::schema::parser::parse_message_type(&parquet_schema(&cols)).unwrap();
             let names: Vec<String> = schema
@@ -1113,7 +1495,7 @@ mod tests {
                 stats.add(ix, iy, &r[0]);
             }
             let meta = metadata(robot, &sweep, Shard::whole(), false);
-            let s = summary(&meta, 0, grid.len(), &stats);
+            let s = summary(&meta, 0, grid.len(), &stats, &[]);
             let text = summary_text(&s).unwrap();
             let value = serde_json::to_value(&s).unwrap();
             assert_eq!(text, serde_json::to_string_pretty(&value).unwrap() + "\n");

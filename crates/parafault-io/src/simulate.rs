@@ -29,14 +29,10 @@ pub fn twist_labels(m: usize) -> &'static [&'static str] {
     }
 }
 
-/// The text of a failure mode in `--fail` syntax: `jam`, `vel:V`, `scale:K`, `free`.
+/// The text of a failure mode in `--fail` syntax: `jam`, `vel:V`, `scale:K`, `free`,
+/// `broken` ([`FailureMode::label`]).
 pub fn mode_text(m: &FailureMode) -> String {
-    match m {
-        FailureMode::Jammed => "jam".into(),
-        FailureMode::Velocity(v) => format!("vel:{v}"),
-        FailureMode::Scaled(k) => format!("scale:{k}"),
-        FailureMode::Free => "free".into(),
-    }
+    m.label()
 }
 
 /// The JSON object of one controller's summary, without its `controller` key.

@@ -136,7 +136,7 @@ pub fn run<const M: usize>(
     ran.map_err(io_err)?;
     let meta = metadata(robot, &sweep, req.shard, false);
     let text =
-        summary_text(&summary(&meta, range.start, range.end, &sink.stats)).map_err(io_err)?;
+        summary_text(&summary(&meta, range.start, range.end, &sink.stats, &[])).map_err(io_err)?;
     Ok(MapResult {
         rows: sink.rows,
         meta,
@@ -166,16 +166,24 @@ impl MapResult {
 
     /// Writes the map files of the CLI into the new directory `out`, staged beside it.
     fn write_files(&self, out: &Path) -> parafault_io::Result<()> {
-        let mut w = Writers::new(out, self.grid, self.meta.sets_per_pose, self.meta.limits)?;
+        let mut w = Writers::new(
+            out,
+            self.grid,
+            self.meta.sets_per_pose,
+            self.meta.limits,
+            &self.meta.modes,
+        )?;
         for (k, row) in self.rows.iter().enumerate() {
             w.push(self.range.start + k, row)?;
         }
+        let w_modes = std::mem::take(&mut w.modes);
         let stats = w.finish()?;
         let text = summary_text(&summary(
             &self.meta,
             self.range.start,
             self.range.end,
             &stats,
+            &w_modes,
         ))?;
         std::fs::write(out.join("summary.json"), text)
             .map_err(parafault_io::Error::file("cannot write summary.json"))

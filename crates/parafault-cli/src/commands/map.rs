@@ -11,12 +11,27 @@ use parafault::manipulator::Manipulator;
 use parafault::map::accum::MapStats;
 use parafault::map::{Axis, Grid, MapOptions, Shard, Sweep};
 use parafault::nalgebra::SVector;
-use parafault_io::map::{metadata, summary, summary_text, MapFiles, MapMeta, SetsWriter, Writers};
+use parafault_io::map::{
+    metadata, summary, summary_text, MapFiles, MapMeta, ModeColumn, SetsWriter, Writers,
+};
 
 use crate::cli::MapArgs;
 use crate::input::{self, bad};
 use crate::outln;
 use crate::progress::Progress;
+
+/// Upper bound of `--threads`: far above any core count this tool meets, low enough that a
+/// typo (`--threads 100000`) is an error rather than an attempt to start that many threads.
+const MAX_THREADS: usize = 1024;
+/// Without `--force`, maps of more poses than this are refused (a 10,000 x 10,000 grid).
+pub const MAX_POSES_UNFORCED: usize = 100_000_000;
+/// Without `--force`, maps whose estimated output passes this many bytes are refused.
+pub const MAX_BYTES_UNFORCED: u64 = 8_000_000_000;
+/// Estimated bytes per pose of map.csv + map.parquet + the heatmaps' share (measured: 108 +
+/// 57 bytes on paper-3prpr with `--limits`, rounded up).
+const BYTES_PER_POSE: u64 = 200;
+/// Estimated bytes per row of sets.csv (measured: 42 planar, ~50 spatial, rounded up).
+const BYTES_PER_SET_ROW: u64 = 64;
 
 /// Runs the command.
 pub fn run(a: &MapArgs) -> Result<()> {
@@ -99,20 +114,68 @@ fn fixed_coords<const M: usize>(a: &MapArgs) -> Result<SVector<f64, M>> {
 }
 
 /// Writes summary.json and the heatmaps next to the finished rows (the heatmaps on two
-/// threads when `threads` is at least 2).
+/// threads when `threads` is at least 2), with the `--modes` keys and one
+/// `recoverable_<mode>.png` per column of `modes`.
+#[allow(clippy::too_many_arguments)]
 pub fn finish_dir(
     dir: &Path,
     meta: &MapMeta,
     range: std::ops::Range<usize>,
     stats: &MapStats,
+    modes: &[ModeColumn],
     legs: &[parafault::leg::Leg],
     grid: &Grid,
     threads: usize,
 ) -> Result<()> {
-    let text = summary_text(&summary(meta, range.start, range.end, stats))?;
+    let text = summary_text(&summary(meta, range.start, range.end, stats, modes))?;
     std::fs::write(dir.join("summary.json"), text)
         .map_err(|e| anyhow::Error::new(e).context("cannot write summary.json"))?;
-    crate::commands::map_plot::heatmaps(dir, stats, grid, legs, meta.sets_per_pose, threads)
+    crate::commands::map_plot::heatmaps(dir, stats, grid, legs, meta.sets_per_pose, threads)?;
+    for m in modes {
+        crate::commands::map_plot::mode_heatmap(
+            &dir.join(format!("recoverable_{}.png", m.name)),
+            m,
+            grid,
+            legs,
+            range.start,
+        )?;
+    }
+    Ok(())
+}
+
+/// Refuses, unless `force`, a map of more than [`MAX_POSES_UNFORCED`] poses or an estimated
+/// output of more than [`MAX_BYTES_UNFORCED`] bytes (checked arithmetic throughout: a
+/// product that overflows counts as too large).
+fn check_size(poses: usize, sets_per_pose: usize, per_set: bool, force: bool) -> Result<()> {
+    let per_pose = if per_set {
+        (sets_per_pose as u64)
+            .checked_mul(BYTES_PER_SET_ROW)
+            .and_then(|b| b.checked_add(BYTES_PER_POSE))
+    } else {
+        Some(BYTES_PER_POSE)
+    };
+    let bytes = per_pose.and_then(|b| b.checked_mul(poses as u64));
+    if force {
+        return Ok(());
+    }
+    if poses > MAX_POSES_UNFORCED {
+        return Err(bad(format!(
+            "--x, --y: {poses} poses is more than {MAX_POSES_UNFORCED} without --force"
+        )));
+    }
+    match bytes {
+        Some(b) if b <= MAX_BYTES_UNFORCED => Ok(()),
+        _ => Err(bad(format!(
+            "--x, --y: the output would take about {} GB{}, more than {} GB without --force",
+            bytes.map_or("> 10^10".to_string(), |b| format!("{:.1}", b as f64 / 1e9)),
+            if per_set {
+                " (most of it sets.csv of --per-set)"
+            } else {
+                ""
+            },
+            MAX_BYTES_UNFORCED / 1_000_000_000
+        ))),
+    }
 }
 
 fn run_m<const M: usize>(robot: &Manipulator<M>, a: &MapArgs) -> Result<()> {
@@ -141,6 +204,9 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &MapArgs) -> Result<()> {
     opts.twist = twist;
     opts.max_failures = a.failures;
     opts.limits = a.limits;
+    if let Some(m) = &a.modes {
+        opts.modes = crate::commands::platform::modes(m)?;
+    }
     let shard = a
         .shard
         .as_deref()
@@ -149,17 +215,25 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &MapArgs) -> Result<()> {
         .unwrap_or_else(Shard::whole);
     let threads = match a.threads {
         Some(0) => return Err(bad("--threads: must be at least 1")),
+        Some(t) if t > MAX_THREADS => {
+            return Err(bad(format!(
+                "--threads: {t} is more than the {MAX_THREADS} this tool starts"
+            )))
+        }
         Some(t) => t,
         None => std::thread::available_parallelism()
             .map(|n| n.get())
             .unwrap_or(1),
     };
+    grid.checked_len()
+        .map_err(|e| bad(format!("--x, --y: {e}")))?;
     let sweep = Sweep::new(robot, grid, opts).map_err(|e| bad(e.to_string()))?;
     let meta = metadata(robot, &sweep, shard, a.per_set);
     let range = shard.range(grid.len());
+    check_size(range.len(), sweep.sets_per_pose(), a.per_set, a.force)?;
     let start = std::time::Instant::now();
     let stats = crate::atomic::write_dir(&a.out, |dir| {
-        let w = Writers::new(dir, grid, sweep.sets_per_pose(), a.limits)?;
+        let w = Writers::new(dir, grid, sweep.sets_per_pose(), a.limits, &meta.modes)?;
         let sets = if a.per_set {
             Some(SetsWriter::new(dir, robot.legs())?)
         } else {
@@ -172,16 +246,18 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &MapArgs) -> Result<()> {
             Ok(())
         })?;
         progress.finish();
-        let MapFiles { rows: w, sets } = files;
+        let MapFiles { rows: mut w, sets } = files;
         if let Some(sw) = sets {
             sw.finish()?;
         }
+        let modes = std::mem::take(&mut w.modes);
         let stats = w.finish()?;
         finish_dir(
             dir,
             &meta,
             range.clone(),
             &stats,
+            &modes,
             robot.legs(),
             &grid,
             threads,

@@ -15,7 +15,8 @@ use crate::input::bad;
 use crate::outln;
 
 /// What must agree between parts: the metadata without the shard (set to the whole map,
-/// `1/1`, as the merged summary has it).
+/// `1/1`, as the merged summary has it); the `--modes` and their single failures among it
+/// (their per-part counts and fractions are not metadata).
 fn identity(m: &MapMeta) -> MapMeta {
     MapMeta {
         shard: ShardMeta { count: 1, index: 1 },
@@ -66,7 +67,8 @@ pub fn run(a: &MapMergeArgs) -> Result<()> {
     let meta = first.clone();
     let stats = crate::atomic::write_dir(&a.out, |dir| {
         let limits = first.limits;
-        let mut w = Writers::new(dir, grid, sets, limits)?;
+        let mut w = Writers::new(dir, grid, sets, limits, &first.modes)?;
+        let n_modes = first.modes.0.len();
         let mut p = 0usize;
         for (sh, d, _) in &parts {
             let range = sh.range(grid.len());
@@ -77,7 +79,7 @@ pub fn run(a: &MapMergeArgs) -> Result<()> {
             lines.next().transpose().with_context(|| name.clone())?;
             for (no, line) in lines.enumerate() {
                 let line = line.with_context(|| name.clone())?;
-                let row = parse_row(&line)
+                let row = parse_row(&line, n_modes)
                     .ok_or_else(|| bad(format!("{name}:{}: not a map row: '{line}'", no + 2)))?;
                 w.push(p, &row)?;
                 p += 1;
@@ -91,6 +93,8 @@ pub fn run(a: &MapMergeArgs) -> Result<()> {
                 )));
             }
         }
+        // The `--modes` tallies (and so their fractions) recounted over the whole grid.
+        let modes = std::mem::take(&mut w.modes);
         let stats = w.finish()?;
         if first.per_set {
             // Pose indices in sets.csv are global: the parts concatenate.
@@ -108,7 +112,7 @@ pub fn run(a: &MapMergeArgs) -> Result<()> {
             }
             out.flush().context("sets.csv")?;
         }
-        finish_dir(dir, &meta, 0..grid.len(), &stats, &legs, &grid, 1)?;
+        finish_dir(dir, &meta, 0..grid.len(), &stats, &modes, &legs, &grid, 1)?;
         Ok(stats)
     })?;
     outln!(

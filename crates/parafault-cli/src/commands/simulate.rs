@@ -136,7 +136,7 @@ fn parse_events<const M: usize>(
         let unit = robot.legs()[leg].joints[joint].kind.velocity_unit();
         let mode = failure_mode(mode_text).ok_or_else(|| {
             bad(format!(
-                "--fail: '{mode_text}' is not a failure mode (jam, vel:V in {unit}, scale:K, free)"
+                "--fail: '{mode_text}' is not a failure mode (jam, vel:V or V in {unit}, scale:K, free, broken)"
             ))
         })?;
         out.push(FailureEvent {
@@ -173,6 +173,7 @@ fn sim_error(e: SimError) -> anyhow::Error {
             )),
             _ => bad(format!("--dt/--duration/--gain: {e}")),
         },
+        SimError::BadTaskWeights { .. } => bad(format!("--weights-task: {e}")),
         SimError::Start(k) => bad(format!("--path: the start pose is not reachable: {k}")),
         other => anyhow::Error::new(other).context("simulation failed"),
     }
@@ -201,6 +202,7 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &SimulateArgs) -> Result<()>
     } else {
         vec![chosen]
     };
+    let task_weights = crate::commands::platform::task_weights(&a.weights_task, M)?;
     // the length of the bar is known at the first step (steps per controller)
     let mut progress = Progress::new(0, "simulate");
     let runs = controllers.len() as u64;
@@ -214,6 +216,7 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &SimulateArgs) -> Result<()>
             fixed: fixed.clone(),
             recovery: RecoveryOptions::default(),
             max_steps: MAX_STEPS,
+            task_weights: task_weights.clone(),
         };
         let mut on_step = |done: usize, all: usize| {
             if done == 1 {
@@ -230,6 +233,11 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &SimulateArgs) -> Result<()>
         }
     }
     progress.finish();
+    for (c, t) in &outcomes {
+        for w in t.warnings() {
+            eprintln!("warning: controller {}: {w}", c.as_str());
+        }
+    }
     let summary = summary_json(
         robot, &a.path, a.dt, a.gain, a.compare, duration, &events, &outcomes,
     );
