@@ -1399,6 +1399,19 @@ mod tests {
     use super::*;
     use parafault::map::{Axis, MapOptions};
     use parafault::nalgebra::Vector3;
+    use parafault::platform::ModeFamily;
+
+    /// Two `--modes` (jam, broken) or none.
+    fn mode_sets() -> [ModesMeta; 2] {
+        let m = |name: &str, singles| ModeMeta {
+            name: name.into(),
+            singles,
+        };
+        [
+            ModesMeta::default(),
+            ModesMeta(vec![m("jam", 9), m("broken", 3)]),
+        ]
+    }
 
     fn rows() -> Vec<Row> {
         let reach = PoseResult {
@@ -1410,7 +1423,17 @@ mod tests {
             n_full_limited: Some(3),
             min_scale: Some(0.625),
             all_single_full_limited: Some(false),
-            modes: [None; 3],
+            modes: [
+                Some(ModeResult {
+                    n_full: 8,
+                    tolerant: false,
+                }),
+                Some(ModeResult {
+                    n_full: 3,
+                    tolerant: true,
+                }),
+                None,
+            ],
         };
         vec![
             Row {
@@ -1429,80 +1452,148 @@ mod tests {
     }
 
     #[test]
-    fn csv_rows_parse_back_exactly_with_and_without_limits() {
-        for limits in [false, true] {
-            let mut text = RowText::new(limits, 0);
-            for row in rows() {
-                let mut line = Vec::new();
-                text.format(&row, &mut line);
-                let line = String::from_utf8(line).unwrap();
-                let cells = line.trim_end().split(',').count();
-                assert_eq!(
-                    cells,
-                    columns(limits, &ModesMeta::default()).len(),
-                    "{line}"
-                );
-                let back = parse_row(line.trim_end(), 0).unwrap();
-                let mut want = row.r;
-                if !limits {
-                    want.n_full_limited = None;
-                    want.min_scale = None;
-                    want.all_single_full_limited = None;
+    fn csv_rows_parse_back_exactly_with_and_without_limits_and_modes() {
+        for modes in mode_sets() {
+            let n = modes.0.len();
+            for limits in [false, true] {
+                let mut text = RowText::new(limits, n);
+                for row in rows() {
+                    let mut line = Vec::new();
+                    text.format(&row, &mut line);
+                    let line = String::from_utf8(line).unwrap();
+                    let cells = line.trim_end().split(',').count();
+                    assert_eq!(cells, columns(limits, &modes).len(), "{line}");
+                    let back = parse_row(line.trim_end(), n).unwrap();
+                    let mut want = row.r;
+                    if !limits {
+                        want.n_full_limited = None;
+                        want.min_scale = None;
+                        want.all_single_full_limited = None;
+                    }
+                    for m in &mut want.modes[n..] {
+                        *m = None;
+                    }
+                    assert_eq!(back.r, if row.r.reachable { want } else { row.r });
+                    assert_eq!(
+                        (back.x.to_bits(), back.y.to_bits(), back.phi.to_bits()),
+                        (row.x.to_bits(), row.y.to_bits(), row.phi.to_bits())
+                    );
+                    // a line read with the wrong number of modes is not a row
+                    assert!(parse_row(line.trim_end(), n + 1).is_none(), "{line}");
                 }
-                assert_eq!(back.r, if row.r.reachable { want } else { row.r });
-                assert_eq!(
-                    (back.x.to_bits(), back.y.to_bits(), back.phi.to_bits()),
-                    (row.x.to_bits(), row.y.to_bits(), row.phi.to_bits())
-                );
             }
         }
     }
 
     #[test]
     fn parquet_schema_has_the_csv_columns_in_order() {
-        for limits in [false, true] {
-            let cols = columns(limits, &ModesMeta::default());
-            let schema =
-                parquet::schema::parser::parse_message_type(&parquet_schema(&cols)).unwrap();
-            let names: Vec<String> = schema
-                .get_fields()
-                .iter()
-                .map(|f| f.name().to_string())
-                .collect();
-            assert_eq!(names.join(","), csv_header(&cols));
+        for modes in mode_sets() {
+            for limits in [false, true] {
+                let cols = columns(limits, &modes);
+                let schema =
+                    parquet::schema::parser::parse_message_type(&parquet_schema(&cols)).unwrap();
+                let names: Vec<String> = schema
+                    .get_fields()
+                    .iter()
+                    .map(|f| f.name().to_string())
+                    .collect();
+                assert_eq!(names.join(","), csv_header(&cols));
+            }
         }
+        let header = csv_header(&columns(false, &mode_sets()[1]));
+        assert!(
+            header.ends_with(
+                ",single_fault_tolerant,n_full_jam,tolerant_jam,n_full_broken,tolerant_broken"
+            ),
+            "{header}"
+        );
     }
 
-    /// `summary.json` had its keys sorted (a `serde_json::Value`); the structs keep that
-    /// order, so the text equals the re-serialised `Value` (which sorts every object).
+    /// The top-level keys of a pretty-printed JSON object, in text order.
+    fn top_keys(text: &str) -> Vec<String> {
+        text.lines()
+            .filter_map(|l| l.strip_prefix("  \""))
+            .filter_map(|l| l.split_once('"').map(|(k, _)| k.to_string()))
+            .collect()
+    }
+
+    /// `summary.json` has its keys sorted (as the `serde_json::Value` it was built as),
+    /// the flattened `--modes` keys among the others, and its metadata reads back.
     #[test]
-    fn summary_keys_are_sorted_as_the_value_was() {
+    fn summary_keys_are_sorted_and_the_metadata_reads_back() {
         let robot = parafault::robot::Robot::load("paper-3prpr").unwrap();
         let robot = robot.as_planar().unwrap();
         let grid = Grid {
             x: Axis::new(-1.0, 1.0, 4).unwrap(),
             y: Axis::new(-1.0, 1.0, 3).unwrap(),
         };
-        for twist in [None, Some(Vector3::new(1.0, 2.0, 0.873))] {
-            let mut opts = MapOptions::new(twist.unwrap_or_else(Vector3::zeros), Vector3::zeros());
-            opts.twist = twist;
-            let sweep = Sweep::new(robot, grid, opts).unwrap();
-            let mut stats = MapStats::new(&grid, sweep.sets_per_pose(), RASTER_CELLS);
-            for p in 0..grid.len() {
-                let mut r = [PoseResult::default()];
-                sweep.evaluate_into(p, &mut r).unwrap();
-                let (ix, iy) = grid.indices(p);
-                stats.add(ix, iy, &r[0]);
+        for modes in [vec![], vec![ModeFamily::Jam, ModeFamily::Broken]] {
+            for twist in [None, Some(Vector3::new(1.0, 2.0, 0.873))] {
+                let mut opts =
+                    MapOptions::new(twist.unwrap_or_else(Vector3::zeros), Vector3::zeros());
+                opts.twist = twist;
+                opts.modes = modes.clone();
+                let sweep = Sweep::new(robot, grid, opts).unwrap();
+                let meta = metadata(robot, &sweep, Shard::whole(), false);
+                let mut stats = MapStats::new(&grid, sweep.sets_per_pose(), RASTER_CELLS);
+                let mut cols: Vec<ModeColumn> = meta.modes.0.iter().map(ModeColumn::new).collect();
+                for p in 0..grid.len() {
+                    let mut r = [PoseResult::default()];
+                    sweep.evaluate_into(p, &mut r).unwrap();
+                    let (ix, iy) = grid.indices(p);
+                    stats.add(ix, iy, &r[0]);
+                    for (k, c) in cols.iter_mut().enumerate() {
+                        c.add(r[0].modes[k].filter(|_| r[0].reachable));
+                    }
+                }
+                let s = summary(&meta, 0, grid.len(), &stats, &cols);
+                let text = summary_text(&s).unwrap();
+                let keys = top_keys(&text);
+                let mut sorted = keys.clone();
+                sorted.sort();
+                assert_eq!(keys, sorted);
+                let value: serde_json::Value = serde_json::from_str(&text).unwrap();
+                assert_eq!(value["poses"], grid.len() as u64);
+                for (m, c) in modes.iter().zip(&cols) {
+                    let name = m.as_str();
+                    assert_eq!(value[format!("tolerant_{name}")], c.tolerant);
+                    assert_eq!(value[format!("singles_{name}")], c.singles);
+                    assert_eq!(
+                        c.singles as usize,
+                        parafault::platform::mode_failure_sets(robot.legs(), *m, 1).len()
+                    );
+                    assert_eq!(c.counts.len(), grid.len());
+                    let f = value[format!("fraction_tolerant_{name}")].as_f64();
+                    assert_eq!(
+                        f,
+                        (stats.reachable > 0).then(|| c.tolerant as f64 / stats.reachable as f64)
+                    );
+                }
+                assert_eq!(keys.contains(&"modes".to_string()), !modes.is_empty());
+                // the metadata reads back from the summary, modes and singles included
+                let back: MapMeta = serde_json::from_str(&text).unwrap();
+                assert_eq!(back, meta);
+                assert_eq!(back.modes.0.len(), modes.len());
             }
-            let meta = metadata(robot, &sweep, Shard::whole(), false);
-            let s = summary(&meta, 0, grid.len(), &stats, &[]);
-            let text = summary_text(&s).unwrap();
-            let value = serde_json::to_value(&s).unwrap();
-            assert_eq!(text, serde_json::to_string_pretty(&value).unwrap() + "\n");
-            assert_eq!(value["poses"], grid.len() as u64);
-            // the metadata reads back from the summary
-            let back: MapMeta = serde_json::from_str(&text).unwrap();
-            assert_eq!(back, meta);
         }
+    }
+
+    #[test]
+    fn modes_of_a_summary_are_checked_when_read() {
+        let meta =
+            |extra: &str| format!(r#"{{"modes": ["jam", "free"], "singles_jam": 9{extra}}}"#);
+        let read = |t: &str| serde_json::from_str::<ModesMeta>(t);
+        assert!(read(&meta("")).is_err(), "singles_free missing");
+        let ok = read(&meta(r#", "singles_free": 3, "tolerant_jam": 4"#)).unwrap();
+        assert_eq!(
+            ok.0[1],
+            ModeMeta {
+                name: "free".into(),
+                singles: 3
+            }
+        );
+        assert!(read(r#"{"modes": ["stuck"], "singles_stuck": 1}"#).is_err());
+        assert!(read(r#"{"modes": ["jam", "jam"], "singles_jam": 1}"#).is_err());
+        assert!(read("{}").unwrap().is_empty());
     }
 }
