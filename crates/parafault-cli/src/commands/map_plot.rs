@@ -238,7 +238,7 @@ fn heatmap(
 /// leg configuration reaches the pose or outside the shard (`start`: first pose index).
 pub fn mode_heatmap(
     path: &Path,
-    m: &crate::commands::map::ModeColumn,
+    m: &parafault_io::map::ModeColumn,
     grid: &Grid,
     legs: &[Leg],
     start: usize,

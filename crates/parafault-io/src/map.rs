@@ -1,0 +1,1599 @@
+//! The outputs of `parafault map` (README, `parafault map`): `map.csv`, `map.parquet`
+//! (row groups of fixed size), `sets.csv` and `summary.json`, and the pipeline that
+//! computes poses in batches on a rayon pool and streams them to those writers in grid
+//! order ([`run`]), so memory stays flat as the grid grows.
+
+use std::borrow::Cow;
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::Path;
+use std::sync::Arc;
+
+use parafault::manipulator::Manipulator;
+use parafault::map::accum::{Histogram, MapStats};
+use parafault::map::{Grid, ModeResult, PoseResult, Shard, Sweep};
+use parquet::data_type::{BoolType, DoubleType, Int32Type};
+use parquet::file::properties::WriterProperties;
+use parquet::file::writer::SerializedFileWriter;
+use serde::ser::SerializeMap;
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+use crate::{Error, Result};
+
+/// Cells per axis of the heatmap raster (memory: 2 x 800 x 800 x 4 bytes at most).
+pub const RASTER_CELLS: usize = 800;
+/// Rows per parquet row group (and per CSV flush).
+const ROW_GROUP: usize = 65_536;
+/// Poses per batch and thread.
+const BATCH_PER_THREAD: usize = 8_192;
+
+/// One grid axis in `summary.json` (m): `min`, `max` and the number of points `n`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct AxisMeta {
+    /// Last point (m).
+    pub max: f64,
+    /// First point (m).
+    pub min: f64,
+    /// Number of points.
+    pub n: usize,
+}
+
+/// The grid in `summary.json`: both axes and the row order.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct GridMeta {
+    /// Row order of the files: `x fastest: row = iy * nx + ix`.
+    pub order: String,
+    /// The x axis (base frame, m).
+    pub x: AxisMeta,
+    /// The y axis (base frame, m).
+    pub y: AxisMeta,
+}
+
+/// The shard `I/N` of a map in `summary.json` (both from 1).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ShardMeta {
+    /// Number of shards `N`.
+    pub count: usize,
+    /// This shard `I`, from 1.
+    pub index: usize,
+}
+
+/// The rank and zero tolerances of the verdicts (eq. 7 rank, eq. 14-15 `V_perp = 0`).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TolerancesMeta {
+    /// Absolute rank tolerance on singular values.
+    pub rank_atol: f64,
+    /// Relative rank tolerance on singular values.
+    pub rank_rtol: f64,
+    /// Absolute tolerance of a zero vector.
+    pub zero_atol: f64,
+    /// Relative tolerance of a zero vector.
+    pub zero_rtol: f64,
+}
+
+/// Everything that identifies a map (shards of one map agree on it but for `shard`): the
+/// metadata part of `summary.json`. Fields are in the alphabetical order of the file's
+/// keys.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct MapMeta {
+    /// The failure mode of the sets: `jam`.
+    pub failure_mode: String,
+    /// Legs (from 1) evaluated by the closed-form fast kernel.
+    pub fast_kernel_legs: Vec<usize>,
+    /// The fixed task coordinates (m and rad; x, y entries unused).
+    pub fixed_coordinates: Vec<f64>,
+    /// The grid.
+    pub grid: GridMeta,
+    /// Whether the `--limits` measures were computed.
+    pub limits: bool,
+    /// Largest number of jammed joints per set.
+    pub max_failures: usize,
+    /// Model name.
+    pub model: String,
+    /// The `--modes` of the platform-level columns (keys `modes` and `singles_<mode>`;
+    /// none without `--modes`).
+    #[serde(flatten)]
+    pub modes: ModesMeta,
+    /// Whether `sets.csv` was written.
+    pub per_set: bool,
+    /// The fixed orientation (rad): the last task coordinate.
+    pub phi_rad: f64,
+    /// Failure sets evaluated per pose.
+    pub sets_per_pose: usize,
+    /// Which part of the grid this map holds.
+    pub shard: ShardMeta,
+    /// Tolerances of the verdicts.
+    pub tolerances: TolerancesMeta,
+    /// The required twist (m/s, rad/s), if one was given.
+    pub twist: Option<Vec<f64>>,
+    /// How the verdict is decided.
+    pub verdict_rule: String,
+}
+
+/// One `--modes` mode of a map: its name and its single failures per pose.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ModeMeta {
+    /// `jam`, `free` or `broken` ([`parafault::platform::ModeFamily::as_str`]).
+    pub name: String,
+    /// Single failures of the mode per pose, the largest `n_full_<mode>`
+    /// ([`parafault::platform::mode_failure_sets`] with one failure).
+    pub singles: u32,
+}
+
+/// The `--modes` of a map, in column order. In `summary.json` (flattened into the
+/// summary object) they are the key `modes` (the names) and per mode `singles_<mode>`;
+/// without `--modes` neither key is written.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct ModesMeta(pub Vec<ModeMeta>);
+
+impl ModesMeta {
+    /// Whether the map has no `--modes` columns.
+    pub fn is_empty(&self) -> bool {
+        self.0.is_empty()
+    }
+}
+
+impl Serialize for ModesMeta {
+    fn serialize<S: Serializer>(&self, ser: S) -> std::result::Result<S::Ok, S::Error> {
+        let mut m = ser.serialize_map(None)?;
+        if !self.0.is_empty() {
+            let names: Vec<&str> = self.0.iter().map(|m| m.name.as_str()).collect();
+            m.serialize_entry("modes", &names)?;
+            for mode in &self.0 {
+                m.serialize_entry(&format!("singles_{}", mode.name), &mode.singles)?;
+            }
+        }
+        m.end()
+    }
+}
+
+impl<'de> Deserialize<'de> for ModesMeta {
+    fn deserialize<D: Deserializer<'de>>(de: D) -> std::result::Result<Self, D::Error> {
+        struct Visit;
+        impl<'de> serde::de::Visitor<'de> for Visit {
+            type Value = ModesMeta;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("the keys modes and singles_<mode> of a map summary")
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(
+                self,
+                mut map: A,
+            ) -> std::result::Result<ModesMeta, A::Error> {
+                use serde::de::Error as _;
+                let mut names: Vec<String> = Vec::new();
+                let mut singles: Vec<(String, u32)> = Vec::new();
+                while let Some(key) = map.next_key::<String>()? {
+                    if key == "modes" {
+                        names = map.next_value()?;
+                    } else if let Some(mode) = key.strip_prefix("singles_") {
+                        singles.push((mode.to_string(), map.next_value()?));
+                    } else {
+                        map.next_value::<serde::de::IgnoredAny>()?;
+                    }
+                }
+                let mut out = Vec::with_capacity(names.len());
+                for (i, name) in names.iter().enumerate() {
+                    let family = parafault::platform::ModeFamily::parse(name).map_err(|_| {
+                        A::Error::custom(format!(
+                            "modes: '{name}' is not a failure mode of the survey (jam, free, broken)"
+                        ))
+                    })?;
+                    if family.as_str() != name || names[..i].contains(name) {
+                        return Err(A::Error::custom(format!(
+                            "modes: '{name}' is not written as map --modes writes it, or twice"
+                        )));
+                    }
+                    let n = singles
+                        .iter()
+                        .find(|(m, _)| m == name)
+                        .map(|&(_, n)| n)
+                        .ok_or_else(|| {
+                            A::Error::custom(format!("missing field `singles_{name}`"))
+                        })?;
+                    out.push(ModeMeta {
+                        name: name.clone(),
+                        singles: n,
+                    });
+                }
+                Ok(ModesMeta(out))
+            }
+        }
+        de.deserialize_map(Visit)
+    }
+}
+
+/// The `--modes` of `sweep` over `robot`: per mode of [`parafault::map::MapOptions::modes`],
+/// its name and number of single failures.
+pub fn modes_meta<const M: usize>(robot: &Manipulator<M>, sweep: &Sweep<M>) -> ModesMeta {
+    ModesMeta(
+        sweep
+            .options()
+            .modes
+            .iter()
+            .map(|&m| ModeMeta {
+                name: m.as_str().to_string(),
+                singles: u32::try_from(
+                    parafault::platform::mode_failure_sets(robot.legs(), m, 1).len(),
+                )
+                .unwrap_or(u32::MAX),
+            })
+            .collect(),
+    )
+}
+
+/// The metadata of the map of `sweep` over `robot`, part `shard`, with `sets.csv` when
+/// `per_set`.
+pub fn metadata<const M: usize>(
+    robot: &Manipulator<M>,
+    sweep: &Sweep<M>,
+    shard: Shard,
+    per_set: bool,
+) -> MapMeta {
+    let g = sweep.grid();
+    let o = sweep.options();
+    let t = &robot.tolerances;
+    let axis = |a: &parafault::map::Axis| AxisMeta {
+        max: a.max,
+        min: a.min,
+        n: a.n,
+    };
+    MapMeta {
+        failure_mode: "jam".into(),
+        fast_kernel_legs: (0..robot.legs().len())
+            .filter(|&i| sweep.is_fast(i))
+            .map(|i| i + 1)
+            .collect(),
+        fixed_coordinates: o.fixed.iter().copied().collect(),
+        grid: GridMeta {
+            order: "x fastest: row = iy * nx + ix".into(),
+            x: axis(&g.x),
+            y: axis(&g.y),
+        },
+        limits: o.limits,
+        max_failures: o.max_failures,
+        model: robot.name().to_string(),
+        modes: modes_meta(robot, sweep),
+        per_set,
+        phi_rad: o.fixed[M - 1],
+        sets_per_pose: sweep.sets_per_pose(),
+        shard: ShardMeta {
+            count: shard.count,
+            index: shard.index,
+        },
+        tolerances: TolerancesMeta {
+            rank_atol: t.rank_atol,
+            rank_rtol: t.rank_rtol,
+            zero_atol: t.zero_atol,
+            zero_rtol: t.zero_rtol,
+        },
+        twist: o.twist.map(|v| v.iter().copied().collect()),
+        verdict_rule: if o.twist.is_none() {
+            "rank J_f = m (every twist)"
+        } else {
+            "V_perp = 0 for the twist (eq. 14-15)"
+        }
+        .into(),
+    }
+}
+
+impl MapMeta {
+    /// The grid of the map.
+    ///
+    /// # Errors
+    ///
+    /// [`parafault::map::MapError`] when an axis of the metadata is not a valid axis.
+    pub fn grid(&self) -> Result<Grid, parafault::map::MapError> {
+        let a = |m: &AxisMeta| parafault::map::Axis::new(m.min, m.max, m.n);
+        Ok(Grid {
+            x: a(&self.grid.x)?,
+            y: a(&self.grid.y)?,
+        })
+    }
+}
+
+/// The bins of a histogram in `summary.json`.
+#[derive(Serialize)]
+pub struct BinsJson {
+    /// Number of bins.
+    pub count: usize,
+    /// Upper edge of the last bin (log10 of the value when `log10`).
+    pub hi: f64,
+    /// Lower edge of the first bin.
+    pub lo: f64,
+    /// Whether the bins are in log10 of the value.
+    pub log10: bool,
+}
+
+/// A histogram of [`MapStats`] as `summary.json` holds it (`min`, `max`, `mean` null when
+/// empty).
+#[derive(Serialize)]
+pub struct HistogramJson<'a> {
+    /// The bins.
+    pub bins: BinsJson,
+    /// Counts per bin.
+    pub counts: &'a [u64],
+    /// Largest value.
+    pub max: Option<f64>,
+    /// Mean value.
+    pub mean: Option<f64>,
+    /// Smallest value.
+    pub min: Option<f64>,
+    /// Number of values.
+    pub n: u64,
+    /// Values at or above the last edge.
+    pub over: u64,
+    /// Values below the first edge.
+    pub under: u64,
+}
+
+impl<'a> From<&'a Histogram> for HistogramJson<'a> {
+    fn from(h: &'a Histogram) -> Self {
+        HistogramJson {
+            bins: BinsJson {
+                count: h.counts.len(),
+                hi: h.hi,
+                lo: h.lo,
+                log10: h.log,
+            },
+            counts: &h.counts,
+            max: (h.n > 0).then_some(h.max),
+            mean: h.mean(),
+            min: (h.n > 0).then_some(h.min),
+            n: h.n,
+            over: h.over,
+            under: h.under,
+        }
+    }
+}
+
+/// The distributions of the measures in `summary.json` (the `--limits` two only with it).
+#[derive(Serialize)]
+pub struct Distributions<'a> {
+    /// Smallest relative manipulability over the failure sets, per reachable pose.
+    pub min_relative_manipulability: HistogramJson<'a>,
+    /// Smallest twist scale within the limits (`--limits`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub min_scale: Option<HistogramJson<'a>>,
+    /// Failure sets with full recovery per pose.
+    pub n_full: HistogramJson<'a>,
+    /// Failure sets with full recovery within the limits (`--limits`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub n_full_limited: Option<HistogramJson<'a>>,
+    /// Worst smallest singular value of `J_f` (eq. 7) over the failure sets.
+    pub worst_sigma_min: HistogramJson<'a>,
+}
+
+/// `summary.json` of a map: the metadata, the pose range `[first, end)`, the counts and
+/// fractions, and the distributions. Fields are in the alphabetical order of the keys.
+#[derive(Serialize)]
+pub struct MapSummary<'a> {
+    /// The distributions.
+    pub distributions: Distributions<'a>,
+    /// See [`MapMeta::failure_mode`].
+    pub failure_mode: &'a str,
+    /// See [`MapMeta::fast_kernel_legs`].
+    pub fast_kernel_legs: &'a [usize],
+    /// See [`MapMeta::fixed_coordinates`].
+    pub fixed_coordinates: &'a [f64],
+    /// Fault tolerant poses over reachable poses (null when none is reachable).
+    pub fraction_single_fault_tolerant: Option<f64>,
+    /// The same within the joint velocity limits (`--limits`).
+    pub fraction_single_fault_tolerant_within_limits: Option<f64>,
+    /// See [`MapMeta::grid`].
+    pub grid: &'a GridMeta,
+    /// See [`MapMeta::limits`].
+    pub limits: bool,
+    /// See [`MapMeta::max_failures`].
+    pub max_failures: usize,
+    /// See [`MapMeta::model`].
+    pub model: &'a str,
+    /// The `--modes` keys: `modes`, per mode `singles_<mode>`, `tolerant_<mode>` and
+    /// `fraction_tolerant_<mode>` (none without `--modes`).
+    #[serde(flatten)]
+    pub modes: ModesSummary<'a>,
+    /// See [`MapMeta::per_set`].
+    pub per_set: bool,
+    /// See [`MapMeta::phi_rad`].
+    pub phi_rad: f64,
+    /// Pose indices `[first, end)` of the rows.
+    pub pose_range: [usize; 2],
+    /// Number of poses.
+    pub poses: u64,
+    /// Reachable poses.
+    pub reachable: u64,
+    /// See [`MapMeta::sets_per_pose`].
+    pub sets_per_pose: usize,
+    /// See [`MapMeta::shard`].
+    pub shard: &'a ShardMeta,
+    /// Poses at which every single failure is fully recovered.
+    pub single_fault_tolerant: u64,
+    /// The same within the joint velocity limits (`--limits`; null without).
+    pub single_fault_tolerant_within_limits: Option<u64>,
+    /// See [`MapMeta::tolerances`].
+    pub tolerances: &'a TolerancesMeta,
+    /// See [`MapMeta::twist`].
+    pub twist: Option<&'a [f64]>,
+    /// See [`MapMeta::verdict_rule`].
+    pub verdict_rule: &'a str,
+}
+
+/// The `--modes` keys of `summary.json`, from the [`ModeColumn`]s of the rows.
+#[derive(Clone, Copy, Debug)]
+pub struct ModesSummary<'a> {
+    /// The columns of the modes, in column order.
+    pub columns: &'a [ModeColumn],
+    /// Reachable poses of the map (the denominator of `fraction_tolerant_<mode>`).
+    pub reachable: u64,
+}
+
+impl Serialize for ModesSummary<'_> {
+    fn serialize<S: Serializer>(&self, ser: S) -> std::result::Result<S::Ok, S::Error> {
+        let mut m = ser.serialize_map(None)?;
+        if !self.columns.is_empty() {
+            let names: Vec<&str> = self.columns.iter().map(|c| c.name.as_str()).collect();
+            m.serialize_entry("modes", &names)?;
+            for c in self.columns {
+                // reachable poses where every single failure of the mode leaves the platform
+                // controlled with the twist reachable (sec. 2), and their fraction
+                m.serialize_entry(&format!("tolerant_{}", c.name), &c.tolerant)?;
+                m.serialize_entry(
+                    &format!("fraction_tolerant_{}", c.name),
+                    &(self.reachable > 0).then(|| c.tolerant as f64 / self.reachable as f64),
+                )?;
+                m.serialize_entry(&format!("singles_{}", c.name), &c.singles)?;
+            }
+        }
+        m.end()
+    }
+}
+
+/// The summary.json of a map with metadata `meta` and statistics `s` of poses
+/// `first .. end`, with the `--modes` columns `modes` of its rows ([`Writers::modes`];
+/// empty without `--modes`).
+pub fn summary<'a>(
+    meta: &'a MapMeta,
+    first: usize,
+    end: usize,
+    s: &'a MapStats,
+    modes: &'a [ModeColumn],
+) -> MapSummary<'a> {
+    let limits = meta.limits;
+    MapSummary {
+        distributions: Distributions {
+            min_relative_manipulability: (&s.relative_manipulability).into(),
+            min_scale: limits.then(|| (&s.min_scale).into()),
+            n_full: (&s.n_full).into(),
+            n_full_limited: limits.then(|| (&s.n_full_limited).into()),
+            worst_sigma_min: (&s.sigma_min).into(),
+        },
+        failure_mode: &meta.failure_mode,
+        fast_kernel_legs: &meta.fast_kernel_legs,
+        fixed_coordinates: &meta.fixed_coordinates,
+        fraction_single_fault_tolerant: s.fault_tolerant_fraction(),
+        fraction_single_fault_tolerant_within_limits: if limits {
+            (s.reachable > 0).then(|| s.single_fault_tolerant_limited as f64 / s.reachable as f64)
+        } else {
+            None
+        },
+        grid: &meta.grid,
+        limits,
+        max_failures: meta.max_failures,
+        model: &meta.model,
+        modes: ModesSummary {
+            columns: modes,
+            reachable: s.reachable,
+        },
+        per_set: meta.per_set,
+        phi_rad: meta.phi_rad,
+        pose_range: [first, end],
+        poses: s.poses,
+        reachable: s.reachable,
+        sets_per_pose: meta.sets_per_pose,
+        shard: &meta.shard,
+        single_fault_tolerant: s.single_fault_tolerant,
+        single_fault_tolerant_within_limits: limits.then_some(s.single_fault_tolerant_limited),
+        tolerances: &meta.tolerances,
+        twist: meta.twist.as_deref(),
+        verdict_rule: &meta.verdict_rule,
+    }
+}
+
+/// The text of `summary.json` (pretty JSON and a newline), every object's keys in
+/// alphabetical order (through a `serde_json::Value`, whose objects are sorted: the
+/// flattened `--modes` keys fall among the others).
+///
+/// # Errors
+///
+/// [`Error::Json`] if serialisation fails.
+pub fn summary_text(s: &MapSummary<'_>) -> Result<String> {
+    Ok(serde_json::to_string_pretty(&serde_json::to_value(s)?)? + "\n")
+}
+
+/// Reads the metadata of the map in `dir` (its `summary.json`), as `map-merge` does.
+///
+/// # Errors
+///
+/// [`Error::NotAMap`] when the file cannot be read, [`Error::Summary`] when it is not the
+/// summary of a map.
+pub fn read_meta(dir: &Path) -> Result<MapMeta> {
+    let path = dir.join("summary.json");
+    let text = std::fs::read_to_string(&path).map_err(|e| Error::NotAMap {
+        path: path.display().to_string(),
+        source: e,
+    })?;
+    serde_json::from_str(&text).map_err(|e| Error::Summary {
+        path: path.display().to_string(),
+        source: e,
+    })
+}
+
+/// One output row, as written and as read back by `map-merge`.
+#[derive(Clone, Copy, Debug)]
+pub struct Row {
+    /// Grid point (m, m) and orientation (rad).
+    pub x: f64,
+    /// See `x`.
+    pub y: f64,
+    /// See `x`.
+    pub phi: f64,
+    /// The measures.
+    pub r: PoseResult,
+}
+
+/// The CSV text of rows: per row and independent of the others, so the workers of the
+/// pool run it on their own chunks and the writer only appends the bytes in grid order.
+pub struct RowText {
+    num: zmij::Buffer,
+    /// y and phi change once per grid row or never: their text is kept.
+    y_text: (f64, String),
+    phi_text: (f64, String),
+    limits: bool,
+    modes: usize,
+}
+
+impl RowText {
+    /// A formatter for rows with (`limits`) or without the `--limits` columns, and the
+    /// `modes` pairs of `--modes` columns (`n_full_<mode>,tolerant_<mode>`) at the end.
+    pub fn new(limits: bool, modes: usize) -> Self {
+        RowText {
+            num: zmij::Buffer::new(),
+            y_text: (f64::NAN, String::new()),
+            phi_text: (f64::NAN, String::new()),
+            limits,
+            modes,
+        }
+    }
+
+    /// Appends the CSV line of `row` (with its newline) to `l`.
+    pub fn format(&mut self, row: &Row, l: &mut Vec<u8>) {
+        let r = &row.r;
+        // Shortest round-trip decimal text of each float (zmij; parses back exactly).
+        if self.y_text.0.to_bits() != row.y.to_bits() {
+            self.y_text = (row.y, self.num.format(row.y).to_string());
+        }
+        if self.phi_text.0.to_bits() != row.phi.to_bits() {
+            self.phi_text = (row.phi, self.num.format(row.phi).to_string());
+        }
+        l.extend_from_slice(self.num.format(row.x).as_bytes());
+        l.push(b',');
+        l.extend_from_slice(self.y_text.1.as_bytes());
+        l.push(b',');
+        l.extend_from_slice(self.phi_text.1.as_bytes());
+        if r.reachable {
+            l.extend_from_slice(b",true,");
+            l.extend_from_slice(self.num.format(r.worst_sigma_min).as_bytes());
+            l.push(b',');
+            l.extend_from_slice(self.num.format(r.min_relative_manipulability).as_bytes());
+            l.push(b',');
+            l.extend_from_slice(itoa::Buffer::new().format(r.n_full).as_bytes());
+            l.extend_from_slice(if r.all_single_full {
+                b",true"
+            } else {
+                b",false"
+            });
+            if self.limits {
+                l.push(b',');
+                if let Some(n) = r.n_full_limited {
+                    l.extend_from_slice(itoa::Buffer::new().format(n).as_bytes());
+                }
+                l.push(b',');
+                if let Some(x) = r.min_scale {
+                    l.extend_from_slice(self.num.format(x).as_bytes());
+                }
+                l.push(b',');
+                if let Some(b) = r.all_single_full_limited {
+                    l.extend_from_slice(if b { b"true" } else { b"false" });
+                }
+            }
+            for m in r.modes.iter().take(self.modes) {
+                l.push(b',');
+                if let Some(m) = m {
+                    l.extend_from_slice(itoa::Buffer::new().format(m.n_full).as_bytes());
+                    l.extend_from_slice(if m.tolerant { b",true" } else { b",false" });
+                } else {
+                    l.push(b',');
+                }
+            }
+            l.push(b'\n');
+        } else {
+            l.extend_from_slice(if self.limits {
+                b",false,,,,,,,"
+            } else {
+                b",false,,,,"
+            });
+            for _ in 0..self.modes {
+                l.extend_from_slice(b",,");
+            }
+            l.push(b'\n');
+        }
+    }
+}
+
+/// The streaming writers of map.csv, map.parquet and the statistics.
+pub struct Writers {
+    csv: BufWriter<File>,
+    line: Vec<u8>,
+    text: RowText,
+    pq: SerializedFileWriter<BufWriter<File>>,
+    cols: Columns,
+    /// The columns, in file order.
+    columns: Vec<Column>,
+    /// Statistics and rasters.
+    pub stats: MapStats,
+    grid: Grid,
+    limits: bool,
+    /// Per `--modes` mode (column order): its tallies and per-pose counts.
+    pub modes: Vec<ModeColumn>,
+}
+
+/// The platform-level columns of one `--modes` mode, as the rows pass: the tally of
+/// `summary.json` and the counts of its heatmap `recoverable_<mode>.png`.
+#[derive(Clone, Debug, Default)]
+pub struct ModeColumn {
+    /// `jam`, `free` or `broken`.
+    pub name: String,
+    /// Reachable poses where every single failure of the mode is full (sec. 2: the
+    /// platform stays controlled with the twist reachable).
+    pub tolerant: u64,
+    /// Largest `n_full_<mode>` possible (the number of single failures of the mode).
+    pub singles: u32,
+    /// `n_full_<mode>` per pose of the rows, in order (`u32::MAX`: unreachable).
+    pub counts: Vec<u32>,
+}
+
+impl ModeColumn {
+    /// An empty column of mode `m`.
+    pub fn new(m: &ModeMeta) -> Self {
+        ModeColumn {
+            name: m.name.clone(),
+            singles: m.singles,
+            ..ModeColumn::default()
+        }
+    }
+
+    /// Tallies the result `m` of a pose (`None`: unreachable or not evaluated).
+    pub fn add(&mut self, m: Option<ModeResult>) {
+        match m {
+            Some(m) => {
+                self.tolerant += m.tolerant as u64;
+                self.counts.push(m.n_full);
+            }
+            None => self.counts.push(u32::MAX),
+        }
+    }
+}
+
+#[derive(Default)]
+struct Columns {
+    x: Vec<f64>,
+    y: Vec<f64>,
+    phi: Vec<f64>,
+    reachable: Vec<bool>,
+    sigma: Vec<f64>,
+    rel: Vec<f64>,
+    n_full: Vec<i32>,
+    sft: Vec<bool>,
+    def: Vec<i16>,
+    n_lim: Vec<i32>,
+    sft_lim: Vec<bool>,
+    def_lim: Vec<i16>,
+    scale: Vec<f64>,
+    def_scale: Vec<i16>,
+    /// Per `--modes` mode: `n_full_<mode>`, `tolerant_<mode>` and their definition levels.
+    mode_n: Vec<Vec<i32>>,
+    mode_t: Vec<Vec<bool>>,
+    def_mode: Vec<Vec<i16>>,
+}
+
+/// Where the values of a column come from: a field of [`Row`] (the `--modes` ones with
+/// the index of their mode).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ColumnData {
+    /// [`Row::x`] (m).
+    X,
+    /// [`Row::y`] (m).
+    Y,
+    /// [`Row::phi`] (rad).
+    Phi,
+    /// [`PoseResult::reachable`].
+    Reachable,
+    /// [`PoseResult::worst_sigma_min`].
+    WorstSigmaMin,
+    /// [`PoseResult::min_relative_manipulability`].
+    MinRelativeManipulability,
+    /// [`PoseResult::n_full`].
+    NFull,
+    /// [`PoseResult::all_single_full`].
+    SingleFaultTolerant,
+    /// [`PoseResult::n_full_limited`].
+    NFullLimited,
+    /// [`PoseResult::min_scale`].
+    MinScale,
+    /// [`PoseResult::all_single_full_limited`].
+    SingleFaultTolerantLimited,
+    /// [`ModeResult::n_full`] of `--modes` mode k ([`PoseResult::modes`]).
+    ModeNFull(usize),
+    /// [`ModeResult::tolerant`] of `--modes` mode k.
+    ModeTolerant(usize),
+}
+
+/// One column of `map.csv` and `map.parquet`: its name (CSV header, parquet field),
+/// parquet type with repetition (`OPTIONAL`: null where the CSV cell is empty) and the
+/// field it holds.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Column {
+    /// Column name (`n_full_<mode>`, `tolerant_<mode>` built per `--modes` mode).
+    pub name: Cow<'static, str>,
+    /// Parquet repetition and physical type, e.g. `OPTIONAL DOUBLE`.
+    pub parquet: &'static str,
+    /// The values.
+    pub data: ColumnData,
+}
+
+const fn col(name: &'static str, parquet: &'static str, data: ColumnData) -> Column {
+    Column {
+        name: Cow::Borrowed(name),
+        parquet,
+        data,
+    }
+}
+
+/// The columns of every map, in file order.
+pub const COLUMNS: &[Column] = &[
+    col("x", "REQUIRED DOUBLE", ColumnData::X),
+    col("y", "REQUIRED DOUBLE", ColumnData::Y),
+    col("phi", "REQUIRED DOUBLE", ColumnData::Phi),
+    col("reachable", "REQUIRED BOOLEAN", ColumnData::Reachable),
+    col(
+        "worst_sigma_min",
+        "OPTIONAL DOUBLE",
+        ColumnData::WorstSigmaMin,
+    ),
+    col(
+        "min_relative_manipulability",
+        "OPTIONAL DOUBLE",
+        ColumnData::MinRelativeManipulability,
+    ),
+    col("n_full", "OPTIONAL INT32", ColumnData::NFull),
+    col(
+        "single_fault_tolerant",
+        "OPTIONAL BOOLEAN",
+        ColumnData::SingleFaultTolerant,
+    ),
+];
+
+/// The columns `--limits` adds after [`COLUMNS`].
+pub const LIMIT_COLUMNS: &[Column] = &[
+    col("n_full_limited", "OPTIONAL INT32", ColumnData::NFullLimited),
+    col("min_scale", "OPTIONAL DOUBLE", ColumnData::MinScale),
+    col(
+        "single_fault_tolerant_limited",
+        "OPTIONAL BOOLEAN",
+        ColumnData::SingleFaultTolerantLimited,
+    ),
+];
+
+/// The two columns of `--modes` mode number `k` named `mode`: `n_full_<mode>` (single
+/// failures of the mode with the platform fully recovered) and `tolerant_<mode>` (all of
+/// them), null where the pose is unreachable.
+pub fn mode_columns(k: usize, mode: &str) -> [Column; 2] {
+    [
+        Column {
+            name: Cow::Owned(format!("n_full_{mode}")),
+            parquet: "OPTIONAL INT32",
+            data: ColumnData::ModeNFull(k),
+        },
+        Column {
+            name: Cow::Owned(format!("tolerant_{mode}")),
+            parquet: "OPTIONAL BOOLEAN",
+            data: ColumnData::ModeTolerant(k),
+        },
+    ]
+}
+
+/// The columns of a map with (`limits`) or without the `--limits` columns and with the
+/// columns of the `--modes` `modes` (empty without), in file order.
+pub fn columns(limits: bool, modes: &ModesMeta) -> Vec<Column> {
+    let mut c = COLUMNS.to_vec();
+    if limits {
+        c.extend_from_slice(LIMIT_COLUMNS);
+    }
+    for (k, m) in modes.0.iter().enumerate() {
+        c.extend(mode_columns(k, &m.name));
+    }
+    c
+}
+
+/// The CSV header line (without newline) of `columns`.
+pub fn csv_header(columns: &[Column]) -> String {
+    columns
+        .iter()
+        .map(|c| c.name.as_ref())
+        .collect::<Vec<_>>()
+        .join(",")
+}
+
+/// The parquet message type of `columns`.
+pub fn parquet_schema(columns: &[Column]) -> String {
+    let mut s = String::from("message map {\n");
+    for c in columns {
+        s.push_str(&format!("  {} {};\n", c.parquet, c.name));
+    }
+    s.push('}');
+    s
+}
+
+impl Writers {
+    /// Creates the files in `dir` for the rows of `grid` with `sets` failure sets per pose,
+    /// with (`limits`) or without the `--limits` columns and with the columns of the
+    /// `--modes` `modes`.
+    pub fn new(
+        dir: &Path,
+        grid: Grid,
+        sets: usize,
+        limits: bool,
+        modes: &ModesMeta,
+    ) -> Result<Self> {
+        let mut csv = BufWriter::with_capacity(
+            1 << 20,
+            File::create(dir.join("map.csv")).map_err(Error::file("cannot create map.csv"))?,
+        );
+        let cols = columns(limits, modes);
+        writeln!(csv, "{}", csv_header(&cols)).map_err(Error::file("map.csv"))?;
+        let text = parquet_schema(&cols);
+        let schema = Arc::new(parquet::schema::parser::parse_message_type(&text)?);
+        // Plain encoding: the measures rarely repeat, a dictionary only costs time.
+        let props = Arc::new(
+            WriterProperties::builder()
+                .set_dictionary_enabled(false)
+                .build(),
+        );
+        let file = BufWriter::with_capacity(
+            1 << 20,
+            File::create(dir.join("map.parquet"))
+                .map_err(Error::file("cannot create map.parquet"))?,
+        );
+        let pq = SerializedFileWriter::new(file, schema, props)?;
+        let n_modes = modes.0.len();
+        Ok(Writers {
+            csv,
+            line: Vec::with_capacity(256),
+            text: RowText::new(limits, n_modes),
+            pq,
+            cols: Columns {
+                mode_n: vec![Vec::new(); n_modes],
+                mode_t: vec![Vec::new(); n_modes],
+                def_mode: vec![Vec::new(); n_modes],
+                ..Columns::default()
+            },
+            columns: cols,
+            stats: MapStats::new(&grid, sets, RASTER_CELLS),
+            grid,
+            limits,
+            modes: modes.0.iter().map(ModeColumn::new).collect(),
+        })
+    }
+
+    /// Appends the row of pose index `p`.
+    pub fn push(&mut self, p: usize, row: &Row) -> Result<()> {
+        self.line.clear();
+        self.text.format(row, &mut self.line);
+        self.csv
+            .write_all(&self.line)
+            .map_err(Error::file("map.csv"))?;
+        self.record(p, row)
+    }
+
+    /// Appends `text`, the CSV lines (by [`RowText`]) of `rows`, the rows of pose
+    /// indices `start ..`.
+    pub fn push_formatted(&mut self, start: usize, rows: &[Row], text: &[u8]) -> Result<()> {
+        self.csv.write_all(text).map_err(Error::file("map.csv"))?;
+        for (k, row) in rows.iter().enumerate() {
+            self.record(start + k, row)?;
+        }
+        Ok(())
+    }
+
+    /// The statistics and the parquet columns of one row.
+    fn record(&mut self, p: usize, row: &Row) -> Result<()> {
+        let (ix, iy) = self.grid.indices(p);
+        self.stats.add(ix, iy, &row.r);
+        let r = &row.r;
+        let c = &mut self.cols;
+        c.x.push(row.x);
+        c.y.push(row.y);
+        c.phi.push(row.phi);
+        c.reachable.push(r.reachable);
+        c.def.push(r.reachable as i16);
+        if r.reachable {
+            c.sigma.push(r.worst_sigma_min);
+            c.rel.push(r.min_relative_manipulability);
+            c.n_full.push(r.n_full as i32);
+            c.sft.push(r.all_single_full);
+        }
+        if self.limits {
+            c.def_lim.push(r.n_full_limited.is_some() as i16);
+            if let (Some(n), Some(b)) = (r.n_full_limited, r.all_single_full_limited) {
+                c.n_lim.push(n as i32);
+                c.sft_lim.push(b);
+            }
+            c.def_scale.push(r.min_scale.is_some() as i16);
+            if let Some(x) = r.min_scale {
+                c.scale.push(x);
+            }
+        }
+        for (k, mc) in self.modes.iter_mut().enumerate() {
+            let m = r.modes.get(k).copied().flatten().filter(|_| r.reachable);
+            if let (Some(m), Some(n), Some(t)) = (m, c.mode_n.get_mut(k), c.mode_t.get_mut(k)) {
+                n.push(i32::try_from(m.n_full).unwrap_or(i32::MAX));
+                t.push(m.tolerant);
+            }
+            if let Some(d) = c.def_mode.get_mut(k) {
+                d.push(m.is_some() as i16);
+            }
+            mc.add(m);
+        }
+        if c.x.len() >= ROW_GROUP {
+            self.flush_group()?;
+        }
+        Ok(())
+    }
+
+    fn flush_group(&mut self) -> Result<()> {
+        let c = std::mem::take(&mut self.cols);
+        if c.x.is_empty() {
+            self.cols = c;
+            return Ok(());
+        }
+        let mut rg = self.pq.next_row_group()?;
+        for column in &self.columns {
+            let Some(mut col) = rg.next_column()? else {
+                break;
+            };
+            let mode = |k: usize| -> Result<(&[i32], &[bool], &[i16])> {
+                match (c.mode_n.get(k), c.mode_t.get(k), c.def_mode.get(k)) {
+                    (Some(n), Some(t), Some(d)) => Ok((n, t, d)),
+                    _ => Err(Error::UnknownColumn(column.name.to_string())),
+                }
+            };
+            match column.data {
+                ColumnData::X => col.typed::<DoubleType>().write_batch(&c.x, None, None)?,
+                ColumnData::Y => col.typed::<DoubleType>().write_batch(&c.y, None, None)?,
+                ColumnData::Phi => col.typed::<DoubleType>().write_batch(&c.phi, None, None)?,
+                ColumnData::Reachable => {
+                    col.typed::<BoolType>()
+                        .write_batch(&c.reachable, None, None)?
+                }
+                ColumnData::WorstSigmaMin => {
+                    col.typed::<DoubleType>()
+                        .write_batch(&c.sigma, Some(&c.def), None)?
+                }
+                ColumnData::MinRelativeManipulability => {
+                    col.typed::<DoubleType>()
+                        .write_batch(&c.rel, Some(&c.def), None)?
+                }
+                ColumnData::NFull => {
+                    col.typed::<Int32Type>()
+                        .write_batch(&c.n_full, Some(&c.def), None)?
+                }
+                ColumnData::SingleFaultTolerant => {
+                    col.typed::<BoolType>()
+                        .write_batch(&c.sft, Some(&c.def), None)?
+                }
+                ColumnData::NFullLimited => {
+                    col.typed::<Int32Type>()
+                        .write_batch(&c.n_lim, Some(&c.def_lim), None)?
+                }
+                ColumnData::MinScale => {
+                    col.typed::<DoubleType>()
+                        .write_batch(&c.scale, Some(&c.def_scale), None)?
+                }
+                ColumnData::SingleFaultTolerantLimited => {
+                    col.typed::<BoolType>()
+                        .write_batch(&c.sft_lim, Some(&c.def_lim), None)?
+                }
+                ColumnData::ModeNFull(k) => {
+                    let (n, _, d) = mode(k)?;
+                    col.typed::<Int32Type>().write_batch(n, Some(d), None)?
+                }
+                ColumnData::ModeTolerant(k) => {
+                    let (_, t, d) = mode(k)?;
+                    col.typed::<BoolType>().write_batch(t, Some(d), None)?
+                }
+            };
+            col.close()?;
+        }
+        rg.close()?;
+        let mut c = c;
+        for v in [&mut c.x, &mut c.y, &mut c.phi, &mut c.sigma, &mut c.rel] {
+            v.clear();
+        }
+        c.reachable.clear();
+        c.n_full.clear();
+        c.sft.clear();
+        c.def.clear();
+        c.n_lim.clear();
+        c.sft_lim.clear();
+        c.def_lim.clear();
+        c.scale.clear();
+        c.def_scale.clear();
+        for v in &mut c.mode_n {
+            v.clear();
+        }
+        for v in &mut c.mode_t {
+            v.clear();
+        }
+        for v in &mut c.def_mode {
+            v.clear();
+        }
+        self.cols = c;
+        Ok(())
+    }
+
+    /// Flushes and closes the files; returns the statistics.
+    pub fn finish(mut self) -> Result<MapStats> {
+        self.flush_group()?;
+        self.csv.flush().map_err(Error::file("map.csv"))?;
+        self.pq.close()?;
+        Ok(self.stats)
+    }
+}
+
+/// The header of `sets.csv`.
+pub const SETS_HEADER: &str = "pose,leg,jammed,rank,sigma_min,relative_manipulability,verdict";
+
+/// `sets.csv` (`--per-set`): one row per pose, leg and failure set, in grid order.
+pub struct SetsWriter {
+    out: BufWriter<File>,
+    names: Vec<Vec<String>>,
+    num: zmij::Buffer,
+    line: String,
+}
+
+impl SetsWriter {
+    /// Creates `sets.csv` in `dir`; `legs` give the joint names.
+    pub fn new(dir: &Path, legs: &[parafault::leg::Leg]) -> Result<Self> {
+        let mut out = BufWriter::with_capacity(
+            1 << 20,
+            File::create(dir.join("sets.csv")).map_err(Error::file("cannot create sets.csv"))?,
+        );
+        writeln!(out, "{SETS_HEADER}").map_err(Error::file("sets.csv"))?;
+        Ok(SetsWriter {
+            out,
+            names: legs
+                .iter()
+                .map(|l| l.joints.iter().map(|j| j.name.clone()).collect())
+                .collect(),
+            num: zmij::Buffer::new(),
+            line: String::with_capacity(128),
+        })
+    }
+
+    /// Writes the sets of pose `p` (nothing for an unreachable pose).
+    pub fn write<const M: usize>(&mut self, sweep: &Sweep<M>, p: usize) -> Result<()> {
+        let Some(sets) = sweep.evaluate_sets(p)? else {
+            return Ok(());
+        };
+        for r in sets {
+            let l = &mut self.line;
+            l.clear();
+            l.push_str(itoa::Buffer::new().format(p));
+            l.push(',');
+            l.push_str(itoa::Buffer::new().format(r.leg + 1));
+            l.push(',');
+            let names = &self.names[r.leg];
+            let mut first = true;
+            for (k, n) in names.iter().enumerate() {
+                if r.joints & (1 << k) != 0 {
+                    if !first {
+                        l.push('+');
+                    }
+                    l.push_str(n);
+                    first = false;
+                }
+            }
+            l.push(',');
+            l.push_str(itoa::Buffer::new().format(r.rank));
+            l.push(',');
+            l.push_str(self.num.format(r.sigma_min));
+            l.push(',');
+            l.push_str(self.num.format(r.relative_manipulability));
+            l.push(',');
+            l.push_str(r.verdict.as_str());
+            l.push('\n');
+            self.out
+                .write_all(l.as_bytes())
+                .map_err(Error::file("sets.csv"))?;
+        }
+        Ok(())
+    }
+
+    /// Flushes the file.
+    pub fn finish(mut self) -> Result<()> {
+        self.out.flush().map_err(Error::file("sets.csv"))
+    }
+}
+
+/// Poses per chunk: a worker computes a chunk and formats its CSV text.
+const CHUNK: usize = 512;
+
+/// Where [`run`] streams the rows of a map, in grid order, from one thread.
+pub trait MapSink<const M: usize>: Send {
+    /// Appends the rows of poses `start .. start + rows.len()` (at most 512) and `text`,
+    /// their CSV lines as [`RowText`] formats them.
+    ///
+    /// # Errors
+    ///
+    /// A file that cannot be written, a pose of `sweep` that cannot be evaluated again.
+    fn append(&mut self, sweep: &Sweep<M>, start: usize, rows: &[Row], text: &[u8]) -> Result<()>;
+
+    /// Whether [`MapSink::append`] reads the CSV text; when `false` the workers do not
+    /// format it and `text` is empty.
+    fn wants_text(&self) -> bool {
+        true
+    }
+}
+
+impl<const M: usize> MapSink<M> for Writers {
+    fn append(&mut self, _: &Sweep<M>, start: usize, rows: &[Row], text: &[u8]) -> Result<()> {
+        self.push_formatted(start, rows, text)
+    }
+}
+
+/// The files of one `parafault map` run: the rows and, with `--per-set`, `sets.csv`.
+pub struct MapFiles {
+    /// `map.csv`, `map.parquet` and the statistics.
+    pub rows: Writers,
+    /// `sets.csv`, when written.
+    pub sets: Option<SetsWriter>,
+}
+
+impl<const M: usize> MapSink<M> for MapFiles {
+    fn append(&mut self, sweep: &Sweep<M>, start: usize, rows: &[Row], text: &[u8]) -> Result<()> {
+        self.rows.push_formatted(start, rows, text)?;
+        if let Some(sw) = self.sets.as_mut() {
+            for p in start..start + rows.len() {
+                sw.write(sweep, p)?;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// A batch of rows and, per chunk of [`CHUNK`] rows, their CSV text.
+#[derive(Default)]
+struct Batch {
+    start: usize,
+    rows: Vec<Row>,
+    text: Vec<Vec<u8>>,
+}
+
+impl Batch {
+    /// Sizes the batch for poses `start .. start + n`, keeping the buffers.
+    fn reset(&mut self, start: usize, n: usize) {
+        self.start = start;
+        self.rows.resize(
+            n,
+            Row {
+                x: 0.0,
+                y: 0.0,
+                phi: 0.0,
+                r: PoseResult::default(),
+            },
+        );
+        self.text.resize_with(n.div_ceil(CHUNK), Vec::new);
+    }
+
+    /// Hands the rows and text to the sink, in grid order.
+    fn write<const M: usize>(&self, sweep: &Sweep<M>, sink: &mut impl MapSink<M>) -> Result<()> {
+        for (c, (rows, text)) in self.rows.chunks(CHUNK).zip(&self.text).enumerate() {
+            sink.append(sweep, self.start + c * CHUNK, rows, text)?;
+        }
+        Ok(())
+    }
+}
+
+/// Computes the chunk of poses `start .. start + rows.len()` (at most [`CHUNK`]) into
+/// `rows` and their CSV lines into `text`.
+fn fill_chunk<const M: usize>(
+    sweep: &Sweep<M>,
+    start: usize,
+    rows: &mut [Row],
+    text: &mut Vec<u8>,
+    limits: bool,
+    format: bool,
+) -> Result<(), parafault::map::MapError> {
+    let mut res = [PoseResult::default(); CHUNK];
+    let res = &mut res[..rows.len()];
+    sweep.evaluate_into(start, res)?;
+    let phi = sweep.options().fixed[M - 1];
+    let mut fmt = RowText::new(limits, sweep.options().modes.len());
+    text.clear();
+    for (k, (row, r)) in rows.iter_mut().zip(res.iter()).enumerate() {
+        let (x, y) = sweep.grid().point(start + k);
+        *row = Row { x, y, phi, r: *r };
+        if format {
+            fmt.format(row, text);
+        }
+    }
+    Ok(())
+}
+
+/// The one map pipeline: computes poses `range` of `sweep` on `threads` threads (batches
+/// of 8,192 poses per thread, the CSV text formatted in the workers) and streams them to
+/// `sink` in grid order; `progress` is told the poses done after each batch and stops the
+/// run by returning an error (e.g. [`Error::Interrupted`]), which `run` returns.
+///
+/// # Errors
+///
+/// A pose that cannot be evaluated, a sink that fails, a pool that cannot be started, the
+/// error of `progress`.
+pub fn run<const M: usize>(
+    sweep: &Sweep<M>,
+    range: std::ops::Range<usize>,
+    threads: usize,
+    sink: &mut impl MapSink<M>,
+    progress: &mut dyn FnMut(u64) -> Result<()>,
+) -> Result<()> {
+    let batch = BATCH_PER_THREAD
+        .checked_mul(threads.max(1))
+        .ok_or(Error::TooManyThreads(threads))?;
+    let limits = sweep.options().limits;
+    let format = sink.wants_text();
+    if threads <= 1 {
+        let mut b = Batch::default();
+        let mut s = range.start;
+        while s < range.end {
+            let n = batch.min(range.end - s);
+            b.reset(s, n);
+            for (c, (rows, text)) in b.rows.chunks_mut(CHUNK).zip(&mut b.text).enumerate() {
+                fill_chunk(sweep, s + c * CHUNK, rows, text, limits, format)?;
+            }
+            b.write(sweep, sink)?;
+            progress(n as u64)?;
+            s += n;
+        }
+        return Ok(());
+    }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()?;
+    // The pool computes and formats batch k + 1 while one thread appends batch k to the
+    // files and statistics (in grid order); a rendezvous channel: two batches in memory.
+    std::thread::scope(|scope| -> Result<()> {
+        let (tx, rx) = std::sync::mpsc::sync_channel::<Batch>(0);
+        let (back_tx, back_rx) = std::sync::mpsc::channel::<Batch>();
+        let writer = scope.spawn(move || -> Result<()> {
+            for b in rx {
+                b.write(sweep, sink)?;
+                let _ = back_tx.send(b);
+            }
+            Ok(())
+        });
+        let mut s = range.start;
+        let mut result = Ok(());
+        while s < range.end {
+            let n = batch.min(range.end - s);
+            let mut b = back_rx.try_recv().unwrap_or_default();
+            b.reset(s, n);
+            let filled = pool.install(|| {
+                use rayon::prelude::*;
+                b.rows
+                    .par_chunks_mut(CHUNK)
+                    .zip(b.text.par_iter_mut())
+                    .enumerate()
+                    .try_for_each(|(c, (rows, text))| {
+                        fill_chunk(sweep, s + c * CHUNK, rows, text, limits, format)
+                    })
+            });
+            if let Err(e) = filled {
+                result = Err(Error::from(e));
+                break;
+            }
+            if tx.send(b).is_err() {
+                break; // the writer stopped on an error, reported below
+            }
+            if let Err(e) = progress(n as u64) {
+                result = Err(e);
+                break;
+            }
+            s += n;
+        }
+        drop(tx);
+        let written = writer.join().map_err(|_| Error::WriterPanicked)?;
+        result.and(written)
+    })
+}
+
+/// The row of one `map.csv` line with `modes` pairs of `--modes` columns at the end (8
+/// columns, or 11 with `--limits`, then `n_full_<mode>,tolerant_<mode>` per mode), as
+/// `map-merge` reads the parts back; `None` when `line` is not such a map row.
+pub fn parse_row(line: &str, modes: usize) -> Option<Row> {
+    let all: Vec<&str> = line.split(',').collect();
+    let base = all.len().checked_sub(modes.checked_mul(2)?)?;
+    let (f, mode_cells) = all.split_at(base);
+    if f.len() != COLUMNS.len() && f.len() != COLUMNS.len() + LIMIT_COLUMNS.len() {
+        return None;
+    }
+    if modes > 3 {
+        return None;
+    }
+    let mut mode_results: [Option<ModeResult>; 3] = Default::default();
+    for (slot, pair) in mode_results.iter_mut().zip(mode_cells.chunks(2)) {
+        *slot = match pair {
+            ["", ""] => None,
+            [n, t] => Some(ModeResult {
+                n_full: n.parse().ok()?,
+                tolerant: match *t {
+                    "true" => true,
+                    "false" => false,
+                    _ => return None,
+                },
+            }),
+            _ => return None,
+        };
+    }
+    let num = |s: &str| s.parse::<f64>().ok();
+    let reachable = match f[3] {
+        "true" => true,
+        "false" => false,
+        _ => return None,
+    };
+    let r = if reachable {
+        PoseResult {
+            reachable,
+            worst_sigma_min: num(f[4])?,
+            min_relative_manipulability: num(f[5])?,
+            n_full: f[6].parse().ok()?,
+            all_single_full: f[7] == "true",
+            n_full_limited: if f.len() > 8 && !f[8].is_empty() {
+                Some(f[8].parse().ok()?)
+            } else {
+                None
+            },
+            min_scale: if f.len() > 9 && !f[9].is_empty() {
+                Some(num(f[9])?)
+            } else {
+                None
+            },
+            all_single_full_limited: if f.len() > 10 && !f[10].is_empty() {
+                Some(f[10] == "true")
+            } else {
+                None
+            },
+            modes: mode_results,
+        }
+    } else {
+        PoseResult::default()
+    };
+    Some(Row {
+        x: num(f[0])?,
+        y: num(f[1])?,
+        phi: num(f[2])?,
+        r,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use parafault::map::{Axis, MapOptions};
+    use parafault::nalgebra::Vector3;
+    use parafault::platform::ModeFamily;
+
+    /// Two `--modes` (jam, broken) or none.
+    fn mode_sets() -> [ModesMeta; 2] {
+        let m = |name: &str, singles| ModeMeta {
+            name: name.into(),
+            singles,
+        };
+        [
+            ModesMeta::default(),
+            ModesMeta(vec![m("jam", 9), m("broken", 3)]),
+        ]
+    }
+
+    fn rows() -> Vec<Row> {
+        let reach = PoseResult {
+            reachable: true,
+            worst_sigma_min: 0.1 + 0.2,
+            min_relative_manipulability: 1.0 / 3.0,
+            n_full: 7,
+            all_single_full: true,
+            n_full_limited: Some(3),
+            min_scale: Some(0.625),
+            all_single_full_limited: Some(false),
+            modes: [
+                Some(ModeResult {
+                    n_full: 8,
+                    tolerant: false,
+                }),
+                Some(ModeResult {
+                    n_full: 3,
+                    tolerant: true,
+                }),
+                None,
+            ],
+        };
+        vec![
+            Row {
+                x: -1.5,
+                y: 0.1,
+                phi: (-30.0f64).to_radians(),
+                r: reach,
+            },
+            Row {
+                x: 2e-300,
+                y: 0.1,
+                phi: (-30.0f64).to_radians(),
+                r: PoseResult::default(),
+            },
+        ]
+    }
+
+    #[test]
+    fn csv_rows_parse_back_exactly_with_and_without_limits_and_modes() {
+        for modes in mode_sets() {
+            let n = modes.0.len();
+            for limits in [false, true] {
+                let mut text = RowText::new(limits, n);
+                for row in rows() {
+                    let mut line = Vec::new();
+                    text.format(&row, &mut line);
+                    let line = String::from_utf8(line).unwrap();
+                    let cells = line.trim_end().split(',').count();
+                    assert_eq!(cells, columns(limits, &modes).len(), "{line}");
+                    let back = parse_row(line.trim_end(), n).unwrap();
+                    let mut want = row.r;
+                    if !limits {
+                        want.n_full_limited = None;
+                        want.min_scale = None;
+                        want.all_single_full_limited = None;
+                    }
+                    for m in &mut want.modes[n..] {
+                        *m = None;
+                    }
+                    assert_eq!(back.r, if row.r.reachable { want } else { row.r });
+                    assert_eq!(
+                        (back.x.to_bits(), back.y.to_bits(), back.phi.to_bits()),
+                        (row.x.to_bits(), row.y.to_bits(), row.phi.to_bits())
+                    );
+                    // a line read with the wrong number of modes is not a row
+                    assert!(parse_row(line.trim_end(), n + 1).is_none(), "{line}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn parquet_schema_has_the_csv_columns_in_order() {
+        for modes in mode_sets() {
+            for limits in [false, true] {
+                let cols = columns(limits, &modes);
+                let schema =
+                    parquet::schema::parser::parse_message_type(&parquet_schema(&cols)).unwrap();
+                let names: Vec<String> = schema
+                    .get_fields()
+                    .iter()
+                    .map(|f| f.name().to_string())
+                    .collect();
+                assert_eq!(names.join(","), csv_header(&cols));
+            }
+        }
+        let header = csv_header(&columns(false, &mode_sets()[1]));
+        assert!(
+            header.ends_with(
+                ",single_fault_tolerant,n_full_jam,tolerant_jam,n_full_broken,tolerant_broken"
+            ),
+            "{header}"
+        );
+    }
+
+    /// The top-level keys of a pretty-printed JSON object, in text order.
+    fn top_keys(text: &str) -> Vec<String> {
+        text.lines()
+            .filter_map(|l| l.strip_prefix("  \""))
+            .filter_map(|l| l.split_once('"').map(|(k, _)| k.to_string()))
+            .collect()
+    }
+
+    /// `summary.json` has its keys sorted (as the `serde_json::Value` it was built as),
+    /// the flattened `--modes` keys among the others, and its metadata reads back.
+    #[test]
+    fn summary_keys_are_sorted_and_the_metadata_reads_back() {
+        let robot = parafault::robot::Robot::load("paper-3prpr").unwrap();
+        let robot = robot.as_planar().unwrap();
+        let grid = Grid {
+            x: Axis::new(-1.0, 1.0, 4).unwrap(),
+            y: Axis::new(-1.0, 1.0, 3).unwrap(),
+        };
+        for modes in [vec![], vec![ModeFamily::Jam, ModeFamily::Broken]] {
+            for twist in [None, Some(Vector3::new(1.0, 2.0, 0.873))] {
+                let mut opts =
+                    MapOptions::new(twist.unwrap_or_else(Vector3::zeros), Vector3::zeros());
+                opts.twist = twist;
+                opts.modes = modes.clone();
+                let sweep = Sweep::new(robot, grid, opts).unwrap();
+                let meta = metadata(robot, &sweep, Shard::whole(), false);
+                let mut stats = MapStats::new(&grid, sweep.sets_per_pose(), RASTER_CELLS);
+                let mut cols: Vec<ModeColumn> = meta.modes.0.iter().map(ModeColumn::new).collect();
+                for p in 0..grid.len() {
+                    let mut r = [PoseResult::default()];
+                    sweep.evaluate_into(p, &mut r).unwrap();
+                    let (ix, iy) = grid.indices(p);
+                    stats.add(ix, iy, &r[0]);
+                    for (k, c) in cols.iter_mut().enumerate() {
+                        c.add(r[0].modes[k].filter(|_| r[0].reachable));
+                    }
+                }
+                let s = summary(&meta, 0, grid.len(), &stats, &cols);
+                let text = summary_text(&s).unwrap();
+                let keys = top_keys(&text);
+                let mut sorted = keys.clone();
+                sorted.sort();
+                assert_eq!(keys, sorted);
+                let value: serde_json::Value = serde_json::from_str(&text).unwrap();
+                assert_eq!(value["poses"], grid.len() as u64);
+                for (m, c) in modes.iter().zip(&cols) {
+                    let name = m.as_str();
+                    assert_eq!(value[format!("tolerant_{name}")], c.tolerant);
+                    assert_eq!(value[format!("singles_{name}")], c.singles);
+                    assert_eq!(
+                        c.singles as usize,
+                        parafault::platform::mode_failure_sets(robot.legs(), *m, 1).len()
+                    );
+                    assert_eq!(c.counts.len(), grid.len());
+                    let f = value[format!("fraction_tolerant_{name}")].as_f64();
+                    assert_eq!(
+                        f,
+                        (stats.reachable > 0).then(|| c.tolerant as f64 / stats.reachable as f64)
+                    );
+                }
+                assert_eq!(keys.contains(&"modes".to_string()), !modes.is_empty());
+                // the metadata reads back from the summary, modes and singles included
+                let back: MapMeta = serde_json::from_str(&text).unwrap();
+                assert_eq!(back, meta);
+                assert_eq!(back.modes.0.len(), modes.len());
+            }
+        }
+    }
+
+    #[test]
+    fn modes_of_a_summary_are_checked_when_read() {
+        let meta =
+            |extra: &str| format!(r#"{{"modes": ["jam", "free"], "singles_jam": 9{extra}}}"#);
+        let read = |t: &str| serde_json::from_str::<ModesMeta>(t);
+        assert!(read(&meta("")).is_err(), "singles_free missing");
+        let ok = read(&meta(r#", "singles_free": 3, "tolerant_jam": 4"#)).unwrap();
+        assert_eq!(
+            ok.0[1],
+            ModeMeta {
+                name: "free".into(),
+                singles: 3
+            }
+        );
+        assert!(read(r#"{"modes": ["stuck"], "singles_stuck": 1}"#).is_err());
+        assert!(read(r#"{"modes": ["jam", "jam"], "singles_jam": 1}"#).is_err());
+        assert!(read("{}").unwrap().is_empty());
+    }
+}
