@@ -4,10 +4,9 @@
 # this tree into the virtual environment .venv (created on first use; maturin, numpy,
 # pyarrow, pytest and matplotlib come from the package index).
 #
-# The extension is built in the release profile (what `pip install ./crates/parafault-py`
-# does): maturin builds through `cargo rustc`, where `--profile test` means a test-harness
-# build, not the `test` profile's settings, so the test profile's dependencies cannot be
-# reused; PARAFAULT_PY_PROFILE=dev builds faster and runs the tests slower.
+# The extension is built in the dev profile, whose settings the test profile inherits
+# (Cargo.toml), so it reuses the dependencies `cargo test` just compiled;
+# PARAFAULT_PY_PROFILE=release builds it as `pip install ./crates/parafault-py` does.
 # PARAFAULT_TEST_PROFILE=release runs the Rust tests in the release profile instead
 # (`cargo test --release`), sharing the dependencies with the quick start's
 # `cargo run --release` and with maturin; whether that is faster cold on the 2-core CI
@@ -28,7 +27,7 @@ if [ ! -x "$VENV/bin/python" ]; then
 fi
 "$VENV/bin/python" -m pip install --quiet --disable-pip-version-check \
     "maturin>=1.9.4,<2" numpy pyarrow pytest matplotlib
-profile=${PARAFAULT_PY_PROFILE:-release}
+profile=${PARAFAULT_PY_PROFILE:-dev}
 VIRTUAL_ENV="$PWD/$VENV" "$VENV/bin/maturin" develop --quiet \
     -m crates/parafault-py/Cargo.toml --profile "$profile"
 
