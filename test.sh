@@ -5,7 +5,8 @@
 # pyarrow, pytest and matplotlib come from the package index).
 #
 # The extension is built in the dev profile, whose settings the test profile inherits
-# (Cargo.toml), so it reuses the dependencies `cargo test` just compiled;
+# (Cargo.toml), so it reuses the dependencies `cargo test` just compiled (all but pyo3,
+# numpy and the extension itself, which maturin configures for the venv's interpreter);
 # PARAFAULT_PY_PROFILE=release builds it as `pip install ./crates/parafault-py` does.
 # PARAFAULT_TEST_PROFILE=release runs the Rust tests in the release profile instead
 # (`cargo test --release`), sharing the dependencies with the quick start's
