@@ -4,6 +4,7 @@
 use anyhow::Result;
 use parafault::leg::Leg;
 use parafault::manipulator::{Configuration, JointValue};
+use parafault::reference::{self, RefError};
 use parafault::robot::Robot;
 
 /// Marks an error as bad input: the process exits with code 2.
@@ -126,57 +127,16 @@ pub fn twist(flag: &str, text: &str, dim: usize) -> Result<Vec<f64>> {
     numbers(flag, text, dim, what)
 }
 
-/// Resolves a leg given by number (from 1) or name to its index.
+/// Resolves a leg given by number (from 1) or name to its index
+/// ([`parafault::reference::parse_leg`]).
 pub fn leg_index(flag: &str, legs: &[Leg], text: &str) -> Result<usize> {
-    if let Ok(n) = text.parse::<usize>() {
-        if n >= 1 && n <= legs.len() {
-            return Ok(n - 1);
-        }
-        return Err(bad(format!(
-            "{flag}: leg {n} does not exist (legs are numbered 1 to {})",
-            legs.len()
-        )));
-    }
-    legs.iter().position(|l| l.name == text).ok_or_else(|| {
-        bad(format!(
-            "{flag}: no leg '{text}' (legs are numbered 1 to {})",
-            legs.len()
-        ))
-    })
+    reference::parse_leg(legs, text).map_err(|e| bad(format!("{flag}: {e}")))
 }
 
-/// Resolves a joint given by number (from 1) or name on a leg.
-pub fn joint_index(flag: &str, leg_no: usize, leg: &Leg, text: &str) -> Result<usize> {
-    let names = || {
-        leg.joints
-            .iter()
-            .enumerate()
-            .map(|(k, j)| format!("{}={}", k + 1, j.name))
-            .collect::<Vec<_>>()
-            .join(", ")
-    };
-    if let Ok(n) = text.parse::<usize>() {
-        if n >= 1 && n <= leg.len() {
-            return Ok(n - 1);
-        }
-        return Err(bad(format!(
-            "{flag}: joint {n} does not exist on leg {} (joints: {})",
-            leg_no + 1,
-            names()
-        )));
-    }
-    leg.joint_index(text).ok_or_else(|| {
-        bad(format!(
-            "{flag}: no joint '{text}' on leg {} (joints: {})",
-            leg_no + 1,
-            names()
-        ))
-    })
-}
-
-/// A `[LEG.]JOINT=VALUE` reference: (leg index, joint index, value text). Without
-/// `LEG.`, the leg is `default_leg` (an error if there is none; `has_leg_flag`: the
-/// command has a `--leg` flag the message may point to).
+/// A `[LEG.]JOINT=VALUE` reference: (leg index, joint index, value text), the reference
+/// resolved by [`parafault::reference::parse_joint_ref`]. Without `LEG.`, the leg is
+/// `default_leg` (an error if there is none; `has_leg_flag`: the command has a `--leg`
+/// flag the message may point to).
 pub fn joint_ref<'a>(
     flag: &str,
     legs: &[Leg],
@@ -189,22 +149,18 @@ pub fn joint_ref<'a>(
             "{flag}: '{text}' should be JOINT=VALUE or LEG.JOINT=VALUE"
         )));
     };
-    let (leg, joint) = match lhs.split_once('.') {
-        Some((l, j)) => (leg_index(flag, legs, l.trim())?, j.trim()),
-        None => match default_leg {
-            Some(l) => (l, lhs.trim()),
-            None => {
-                let or_leg = if has_leg_flag { " or give --leg" } else { "" };
-                return Err(bad(format!(
-                    "{flag}: '{text}' names no leg: write it LEG.{}={}, e.g. 1.{text}{or_leg}",
-                    lhs.trim(),
-                    value.trim()
-                )));
-            }
-        },
-    };
-    let joint = joint_index(flag, leg, &legs[leg], joint)?;
-    Ok((leg, joint, value.trim()))
+    match reference::parse_joint_ref(legs, lhs, default_leg) {
+        Ok(r) => Ok((r.leg, r.joint, value.trim())),
+        Err(RefError::NoLeg { .. }) => {
+            let or_leg = if has_leg_flag { " or give --leg" } else { "" };
+            Err(bad(format!(
+                "{flag}: '{text}' names no leg: write it LEG.{}={}, e.g. 1.{text}{or_leg}",
+                lhs.trim(),
+                value.trim()
+            )))
+        }
+        Err(e) => Err(bad(format!("{flag}: {e}"))),
+    }
 }
 
 /// A finite number from a flag's value.

@@ -6,6 +6,7 @@
 
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1};
 use parafault::leg::Leg;
+use parafault::reference::{self, RefError};
 use pyo3::prelude::*;
 
 use crate::errors::input;
@@ -76,25 +77,10 @@ pub fn pose_coords(obj: &Bound<'_, PyAny>, m: usize, degrees: bool) -> PyResult<
     Ok(v)
 }
 
-/// A leg given by number (from 1, an `int` or a digit string) or by name: its index.
+/// A leg given by number (from 1) or name: its index
+/// ([`parafault::reference::parse_leg`]).
 pub fn leg_index(arg: &str, legs: &[Leg], text: &str) -> PyResult<usize> {
-    if let Ok(n) = text.trim().parse::<usize>() {
-        if n >= 1 && n <= legs.len() {
-            return Ok(n - 1);
-        }
-        return Err(input(format!(
-            "{arg}: leg {n} does not exist (legs are numbered 1 to {})",
-            legs.len()
-        )));
-    }
-    legs.iter()
-        .position(|l| l.name == text.trim())
-        .ok_or_else(|| {
-            input(format!(
-                "{arg}: no leg '{text}' (legs are numbered 1 to {})",
-                legs.len()
-            ))
-        })
+    reference::parse_leg(legs, text).map_err(|e| input(format!("{arg}: {e}")))
 }
 
 /// A leg argument that is an `int` (from 1) or a `str` (number or name).
@@ -108,55 +94,21 @@ pub fn leg_arg(arg: &str, legs: &[Leg], obj: &Bound<'_, PyAny>) -> PyResult<usiz
     leg_index(arg, legs, &s)
 }
 
-/// A joint of a leg given by number (from 1) or name: its index.
-pub fn joint_index(arg: &str, leg_no: usize, leg: &Leg, text: &str) -> PyResult<usize> {
-    let names = || {
-        leg.joints
-            .iter()
-            .enumerate()
-            .map(|(k, j)| format!("{}={}", k + 1, j.name))
-            .collect::<Vec<_>>()
-            .join(", ")
-    };
-    let t = text.trim();
-    if let Ok(n) = t.parse::<usize>() {
-        if n >= 1 && n <= leg.len() {
-            return Ok(n - 1);
-        }
-        return Err(input(format!(
-            "{arg}: joint {n} does not exist on leg {} (joints: {})",
-            leg_no + 1,
-            names()
-        )));
-    }
-    leg.joint_index(t).ok_or_else(|| {
-        input(format!(
-            "{arg}: no joint '{t}' on leg {} (joints: {})",
-            leg_no + 1,
-            names()
-        ))
-    })
-}
-
-/// A `"LEG.JOINT"` key (or `"JOINT"` with a default leg): (leg index, joint index).
+/// A `"LEG.JOINT"` key (or `"JOINT"` with a default leg): (leg index, joint index), by
+/// [`parafault::reference::parse_joint_ref`].
 pub fn joint_key(
     arg: &str,
     legs: &[Leg],
     key: &str,
     default_leg: Option<usize>,
 ) -> PyResult<(usize, usize)> {
-    let (leg, joint) = match key.split_once('.') {
-        Some((l, j)) => (leg_index(arg, legs, l)?, j),
-        None => match default_leg {
-            Some(l) => (l, key),
-            None => {
-                return Err(input(format!(
-                    "{arg}: '{key}' names no leg: write \"LEG.JOINT\" (e.g. \"1.d\") or give leg="
-                )))
-            }
-        },
-    };
-    Ok((leg, joint_index(arg, leg, &legs[leg], joint)?))
+    match reference::parse_joint_ref(legs, key, default_leg) {
+        Ok(r) => Ok((r.leg, r.joint)),
+        Err(RefError::NoLeg { key }) => Err(input(format!(
+            "{arg}: '{key}' names no leg: write \"LEG.JOINT\" (e.g. \"1.{key}\") or give leg="
+        ))),
+        Err(e) => Err(input(format!("{arg}: {e}"))),
+    }
 }
 
 /// A 1-D `float64` array.

@@ -18,7 +18,8 @@
 //!
 //! 1. [`linalg`], [`screw`]: generalized inverses, projectors, rank; twists and poses.
 //! 2. [`joint`], [`failure`]: joints; the failure vocabulary (sec. 2).
-//! 3. [`leg`]: a leg's forward kinematics and Jacobian (eq. 3, 23).
+//! 3. [`leg`]: a leg's forward kinematics and Jacobian (eq. 3, 23); [`reference`]: `LEG.JOINT`
+//!    references by number or name.
 //! 4. [`ik`]: inverse kinematics of a leg, closed forms and Newton
 //!    ([`ik::closed`] uses [`ik::newton`]'s polishing; `leg` does not import `ik`).
 //! 5. [`manipulator`], [`spherical`]: legs and platform, kinematics only (no failures).
@@ -67,6 +68,7 @@ pub mod map;
 pub mod model;
 pub mod platform;
 pub mod recovery;
+pub mod reference;
 pub mod robot;
 pub mod screw;
 pub mod sim;
