@@ -12,6 +12,7 @@ use parafault::failure::{parse_mode, validate_set, Failure, FailureMode, JointFa
 use parafault::joint::{Actuation, JointKind, VelocityLimit};
 use parafault::manipulator::{Configuration as Config, JointValue};
 use parafault::model;
+use parafault::platform::ModeFamily;
 use parafault::robot::{
     LegRecoveryReport, PlatformReport, RecoverOptions, RecoveryReport, Robot as Facade,
 };
@@ -584,17 +585,25 @@ impl Robot {
 
     /// Sec. 3.2-3.3 at `pose`: every leg's singular values, rank, condition and (with
     /// `twist`) V_perp, the measures of every failure set of up to `failures` joints, the
-    /// stacked constraints of note 4 and the eq. 1 Jacobian (`inspect --json`).
-    #[pyo3(signature = (pose, twist=None, failures=2, *, joints=None, degrees=false))]
+    /// stacked constraints of note 4 and the eq. 1 Jacobian (`inspect --json`); `modes`
+    /// (`"jam"`, `"free"`, `"broken"`, a sequence or a comma-separated string) are the
+    /// failure modes of the platform-level survey, as `inspect --modes` (sec. 2).
+    #[pyo3(signature = (pose, twist=None, failures=2, *, modes=None, joints=None, degrees=false))]
+    #[allow(clippy::too_many_arguments)]
     fn inspect(
         &self,
         py: Python<'_>,
         pose: &Bound<'_, PyAny>,
         twist: Option<&Bound<'_, PyAny>>,
         failures: usize,
+        modes: Option<&Bound<'_, PyAny>>,
         joints: Option<&Bound<'_, PyDict>>,
         degrees: bool,
     ) -> PyResult<crate::inspect::Inspection> {
+        let modes = match modes {
+            Some(obj) => survey_modes(obj)?,
+            None => vec![ModeFamily::Jam],
+        };
         let m = self.robot.dimension();
         let config = self.configuration(pose, joints, degrees)?;
         let v = twist
@@ -608,7 +617,7 @@ impl Robot {
         }
         let report = self
             .robot
-            .inspect(&config, v.as_deref(), failures)
+            .inspect_modes(&config, v.as_deref(), failures, &modes)
             .map_err(errors::robot)?;
         crate::inspect::Inspection::new(py, &report)
     }
@@ -1001,4 +1010,38 @@ impl Recovery {
             legs.join(", ")
         )
     }
+}
+
+/// The `modes=` of `Robot.inspect`: a sequence of `"jam"`, `"free"`, `"broken"` or one
+/// comma-separated string, none twice (the CLI's `--modes`).
+fn survey_modes(obj: &Bound<'_, PyAny>) -> PyResult<Vec<ModeFamily>> {
+    let texts: Vec<String> = if let Ok(s) = obj.extract::<String>() {
+        s.split(',').map(str::to_string).collect()
+    } else {
+        obj.extract().map_err(|_| {
+            errors::input("modes: expected a sequence of \"jam\", \"free\", \"broken\"")
+        })?
+    };
+    if texts.is_empty() {
+        return Err(errors::input(
+            "modes: give at least one of jam, free, broken",
+        ));
+    }
+    let mut out = Vec::new();
+    for t in &texts {
+        let m = ModeFamily::parse(t).map_err(|_| {
+            errors::input(format!(
+                "modes: '{}' is not a failure mode of the survey (jam, free, broken)",
+                t.trim()
+            ))
+        })?;
+        if out.contains(&m) {
+            return Err(errors::input(format!(
+                "modes: '{}' is given twice",
+                m.as_str()
+            )));
+        }
+        out.push(m);
+    }
+    Ok(out)
 }

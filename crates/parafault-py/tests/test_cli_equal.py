@@ -82,6 +82,46 @@ def test_inspect_equals_cli(cli, model, pose, twist, k):
     assert got == want
 
 
+INSPECT_MODES = [
+    # (model, pose (deg), twist, k, modes as the CLI's --modes)
+    ("paper-fig2c", [0, 0, 0], None, 1, "jam,free,broken"),
+    ("paper-fig2b", [0.1, -0.2, 10], [0.5, -0.2, 0.3], 1, "free,broken"),
+    ("paper-3prpr", [1, 0.5, -30], [1, 2, 0.873], 2, "broken,jam"),
+    ("stewart-6ups", [0, 0, 1, 0, 0, 0], None, 1, "free"),
+]
+
+
+@pytest.mark.parametrize("model,pose,twist,k,modes", INSPECT_MODES)
+def test_inspect_modes_equals_cli(cli, model, pose, twist, k, modes):
+    args = ["inspect", model, "--pose", fmt(pose), "--failures", str(k), "--modes", modes]
+    if twist is not None:
+        args += ["--twist", fmt(twist)]
+    want = cli(*args)
+    r = parafault.load(model)
+    got = r.inspect(pose, twist, k, modes=modes.split(","), degrees=True)
+    assert got.to_dict() == want
+    assert set(got.tolerant) == set(modes.split(","))
+    # the comma-separated string form is the same call
+    assert r.inspect(pose, twist, k, modes=modes, degrees=True).to_dict() == want
+
+
+def test_inspect_modes_default_is_jam(cli):
+    want = cli("inspect", "paper-fig2c", "--pose", "0,0,0", "--failures", "1", "--modes", "jam")
+    got = parafault.load("paper-fig2c").inspect([0, 0, 0], None, 1, degrees=True).to_dict()
+    assert got == want
+
+
+@pytest.mark.parametrize("modes,msg", [
+    (["jam", "loose"], "'loose' is not a failure mode"),
+    ("jam,jam", "'jam' is given twice"),
+    ([], "at least one"),
+    (3, "expected a sequence"),
+])
+def test_inspect_modes_bad_input(modes, msg):
+    with pytest.raises(parafault.InputError, match=msg):
+        parafault.load("paper-fig2c").inspect([0, 0, 0], None, 1, modes=modes)
+
+
 def test_inspect_attributes():
     i = parafault.load("paper-3prpr").inspect([0, -1.5, -30], [1, 1, 0], 1, degrees=True)
     assert len(i.legs) == 3

@@ -381,13 +381,18 @@ class Robot:
         twist: Optional[ArrayLike] = None,
         failures: int = 2,
         *,
+        modes: Union[str, Sequence[str], None] = None,
         joints: Optional[Mapping[str, float]] = None,
         degrees: bool = False,
     ) -> Inspection:
         """Sec. 3.2-3.3 at ``pose``: every leg's singular values, rank, condition number
         and (with ``twist``) ``V_perp``; the measures of every failure set of 1 up to
         ``failures`` joints of each leg; the stacked constraints of note 4 and the
-        eq. 1 Jacobian (the object of ``parafault inspect --json``)."""
+        eq. 1 Jacobian (the object of ``parafault inspect --json``). ``modes``: the
+        failure modes of the platform-level survey (``"jam"``, ``"free"``,
+        ``"broken"``; a sequence or ``"jam,free"``; default ``("jam",)``), as
+        ``inspect --modes``: each failure entry gets ``mode`` and ``platform_verdict``,
+        the result ``tolerant = {mode: bool}``."""
     def map(
         self,
         x: Tuple[float, float, int],
