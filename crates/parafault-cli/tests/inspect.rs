@@ -1,20 +1,10 @@
 //! `parafault inspect`: JSON keys, values checked against identities and hand-worked
 //! numbers (eq. 25 at the sec. 4.2 pose), singular legs, and bad input.
 
-use assert_cmd::Command;
-use serde_json::Value;
+mod common;
 
-fn run(args: &[&str]) -> Value {
-    let out = Command::cargo_bin("parafault")
-        .unwrap()
-        .args(args)
-        .assert()
-        .success()
-        .get_output()
-        .stdout
-        .clone();
-    serde_json::from_slice(&out).unwrap()
-}
+use common::json as run;
+use serde_json::Value;
 
 fn f(v: &Value) -> f64 {
     v.as_f64().unwrap()
@@ -161,8 +151,7 @@ fn rpr_has_the_jacobian_of_eq_1_and_without_twist_nulls() {
 
 #[test]
 fn table_output_names_the_measures() {
-    let out = Command::cargo_bin("parafault")
-        .unwrap()
+    let out = common::parafault()
         .args(["inspect", "3rrr", "--pose", "0,0,0", "--twist", "0.1,0,0"])
         .assert()
         .success()
@@ -205,11 +194,7 @@ fn bad_input_exits_2_naming_the_flag() {
         ),
         (vec!["inspect", "3rrr", "--pose", "40,0,0"], "--pose"),
     ] {
-        let a = Command::cargo_bin("parafault")
-            .unwrap()
-            .args(&args)
-            .assert()
-            .code(2);
+        let a = common::parafault().args(&args).assert().code(2);
         let err = String::from_utf8(a.get_output().stderr.clone()).unwrap();
         assert!(err.contains(flag), "{args:?}: {err}");
         assert_eq!(err.trim().lines().count(), 1, "{err}");

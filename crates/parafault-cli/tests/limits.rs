@@ -1,28 +1,10 @@
 //! `parafault recover --limits / --limit`: the sec. 4.2 case worked by hand (see the
 //! library's tests/limits.rs), the JSON keys, and bad input.
 
-use assert_cmd::Command;
+mod common;
+
+use common::{json, nums as vals};
 use serde_json::Value;
-
-fn json(args: &[&str]) -> Value {
-    let out = Command::cargo_bin("parafault")
-        .unwrap()
-        .args(args)
-        .assert()
-        .success()
-        .get_output()
-        .stdout
-        .clone();
-    serde_json::from_slice(&out).unwrap()
-}
-
-fn vals(v: &Value) -> Vec<f64> {
-    v.as_array()
-        .unwrap()
-        .iter()
-        .map(|x| x.as_f64().unwrap())
-        .collect()
-}
 
 const SEC_4_2: [&str; 10] = [
     "recover",
@@ -90,8 +72,7 @@ fn loose_limit_reproduces_v_and_min_max_form() {
 fn table_shows_both_methods() {
     let mut args = SEC_4_2.to_vec();
     args.extend(["--limit", "l=0.8"]);
-    let out = Command::cargo_bin("parafault")
-        .unwrap()
+    let out = common::parafault()
         .args(&args)
         .assert()
         .success()
@@ -119,11 +100,7 @@ fn bad_limits_exit_2_naming_the_flag() {
     ] {
         let mut args = SEC_4_2.to_vec();
         args.extend(extra.iter());
-        let a = Command::cargo_bin("parafault")
-            .unwrap()
-            .args(&args)
-            .assert()
-            .code(2);
+        let a = common::parafault().args(&args).assert().code(2);
         let err = String::from_utf8(a.get_output().stderr.clone()).unwrap();
         assert!(err.contains(flag), "{extra:?}: {err}");
     }
@@ -151,7 +128,7 @@ mod random_limits {
                 "recover", "paper-3prpr", "--pose", "1,0.5,-30", "--twist", "1,2,0.873",
                 "--leg", "1", "--fail", failspec.as_str(), "--limit", spec.as_str(), "--json",
             ];
-            let out = Command::cargo_bin("parafault").unwrap().args(args).output().unwrap();
+            let out = common::parafault().args(args).output().unwrap();
             let code = out.status.code();
             prop_assert!(code == Some(0) || code == Some(2), "{args:?}: {code:?}");
             if code == Some(0) {

@@ -4,24 +4,14 @@
 //! freed Fig. 2(c) actuator, V* satisfies every leg), the errors of the vocabulary, and
 //! the singularity warnings of `check`.
 
+mod common;
+
 use assert_cmd::Command;
+use common::{bad, json, nums};
 use serde_json::Value;
 
 fn cmd(args: &[&str]) -> assert_cmd::assert::Assert {
     Command::cargo_bin("parafault").unwrap().args(args).assert()
-}
-
-fn json(args: &[&str]) -> Value {
-    let out = cmd(args).success().get_output().stdout.clone();
-    serde_json::from_slice(&out).unwrap()
-}
-
-fn nums(v: &Value) -> Vec<f64> {
-    v.as_array()
-        .unwrap()
-        .iter()
-        .map(|x| x.as_f64().unwrap())
-        .collect()
 }
 
 fn recover(model: &str, fails: &[&str]) -> Value {
@@ -39,13 +29,6 @@ fn recover(model: &str, fails: &[&str]) -> Value {
         a.push(f);
     }
     json(&a)
-}
-
-fn bad(args: &[&str], needle: &str) {
-    let out = cmd(args).code(2).get_output().stderr.clone();
-    let text = String::from_utf8(out).unwrap();
-    assert!(text.contains(needle), "{text:?} lacks {needle:?}");
-    assert_eq!(text.trim_end().lines().count(), 1, "one line: {text:?}");
 }
 
 #[test]

@@ -2,35 +2,19 @@
 //! the planar JSON keys with six-component twists, bad input, and the paper's 3-PRPR
 //! written as a spatial model giving the planar answers.
 
-use assert_cmd::Command;
+mod common;
+
+use common::{bad, nums as floats, parafault};
 use parafault::model::AnyManipulator;
 use parafault::nalgebra::SVector;
 use serde_json::Value;
-
-fn parafault() -> Command {
-    Command::cargo_bin("parafault").unwrap()
-}
 
 fn models(file: &str) -> String {
     format!("{}/../../models/{file}", env!("CARGO_MANIFEST_DIR"))
 }
 
 fn json(args: &[&str]) -> Value {
-    let out = parafault().args(args).arg("--json").output().unwrap();
-    assert!(
-        out.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).unwrap()
-}
-
-fn floats(v: &Value) -> Vec<f64> {
-    v.as_array()
-        .unwrap()
-        .iter()
-        .map(|x| x.as_f64().unwrap())
-        .collect()
+    common::json(&[args, &["--json"]].concat())
 }
 
 fn close(a: &[f64], b: &[f64], tol: f64, what: &str) {
@@ -207,14 +191,6 @@ fn spatial_text_table() {
     ] {
         assert!(s.contains(want), "missing '{want}' in\n{s}");
     }
-}
-
-fn bad(args: &[&str], needle: &str) {
-    let out = parafault().args(args).output().unwrap();
-    assert_eq!(out.status.code(), Some(2), "{args:?}");
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains(needle), "{args:?}: {err}");
-    assert_eq!(err.trim().lines().count(), 1, "{err}");
 }
 
 #[test]

@@ -2,45 +2,12 @@
 //! (the wrench map maps the efforts onto the wrench held, bounds respected), the table,
 //! and bad input with exit code 2.
 
-use assert_cmd::Command;
-use serde_json::Value;
+mod common;
+
+use common::{bad, json as run, nums};
 
 /// Fig. 2(c), built in since issue 10.
 const FIG2C: &str = "paper-fig2c";
-
-fn run(args: &[&str]) -> Value {
-    let out = Command::cargo_bin("parafault")
-        .unwrap()
-        .args(args)
-        .assert()
-        .success()
-        .get_output()
-        .stdout
-        .clone();
-    serde_json::from_slice(&out).unwrap()
-}
-
-fn nums(v: &Value) -> Vec<f64> {
-    v.as_array()
-        .unwrap()
-        .iter()
-        .map(|x| x.as_f64().unwrap())
-        .collect()
-}
-
-fn bad(args: &[&str], needle: &str) {
-    let out = Command::cargo_bin("parafault")
-        .unwrap()
-        .args(args)
-        .assert()
-        .code(2)
-        .get_output()
-        .stderr
-        .clone();
-    let text = String::from_utf8(out).unwrap();
-    assert!(text.contains(needle), "{args:?}: {text}");
-    assert_eq!(text.trim_end().lines().count(), 1, "one line: {text}");
-}
 
 #[test]
 fn json_has_the_keys_of_the_issue_and_consistent_numbers() {
@@ -178,8 +145,7 @@ fn failures_of_every_mode() {
 
 #[test]
 fn table_is_laid_out_like_recover() {
-    let out = Command::cargo_bin("parafault")
-        .unwrap()
+    let out = common::parafault()
         .args([
             "statics", FIG2C, "--pose", "0,0,-30", "--wrench", "10,-5,1", "--fail", "1.l=free",
         ])

@@ -298,23 +298,165 @@ impl PrprLeg {
     }
 }
 
+/// The arithmetic the closed forms need, on one pose (`f64`) or on a batch of poses
+/// (`[f64; N]`, lane by lane): one generic code for the scalar and the SIMD kernel, so
+/// that both compute the same operations in the same order (bit-identical results).
+pub(super) trait Lane: Copy {
+    /// `self + o`.
+    fn add(self, o: Self) -> Self;
+    /// `self - o`.
+    fn sub(self, o: Self) -> Self;
+    /// `self * o`.
+    fn mul(self, o: Self) -> Self;
+}
+
+impl Lane for f64 {
+    #[inline(always)]
+    fn add(self, o: Self) -> Self {
+        self + o
+    }
+    #[inline(always)]
+    fn sub(self, o: Self) -> Self {
+        self - o
+    }
+    #[inline(always)]
+    fn mul(self, o: Self) -> Self {
+        self * o
+    }
+}
+
+impl<const N: usize> Lane for [f64; N] {
+    #[inline(always)]
+    fn add(self, o: Self) -> Self {
+        std::array::from_fn(|l| self[l] + o[l])
+    }
+    #[inline(always)]
+    fn sub(self, o: Self) -> Self {
+        std::array::from_fn(|l| self[l] - o[l])
+    }
+    #[inline(always)]
+    fn mul(self, o: Self) -> Self {
+        std::array::from_fn(|l| self[l] * o[l])
+    }
+}
+
 #[inline(always)]
-fn cross(a: &[f64; 3], b: &[f64; 3]) -> [f64; 3] {
+fn cross<T: Lane>(a: &[T; 3], b: &[T; 3]) -> [T; 3] {
     [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
+        a[1].mul(b[2]).sub(a[2].mul(b[1])),
+        a[2].mul(b[0]).sub(a[0].mul(b[2])),
+        a[0].mul(b[1]).sub(a[1].mul(b[0])),
     ]
 }
 
 #[inline(always)]
-fn dot(a: &[f64; 3], b: &[f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+fn dot<T: Lane>(a: &[T; 3], b: &[T; 3]) -> T {
+    a[0].mul(b[0]).add(a[1].mul(b[1])).add(a[2].mul(b[2]))
 }
 
 #[inline(always)]
 fn amax(a: &[f64; 3]) -> f64 {
     a[0].abs().max(a[1].abs()).max(a[2].abs())
+}
+
+/// The Gram quantities of the leg's 3 x 4 Jacobian `J = [c_0 .. c_3]` (`G = J J^T`) that
+/// every closed form below reads: `|c_k|^2`, the pair cross products `c_j x c_k` in the
+/// order of [`PAIR`] and their squared norms, the determinants of the 3 columns left
+/// when joint h is dropped, `sum det^2 = det G` (Cauchy-Binet), `tr G` and `c_2(G)` (the
+/// sum of the 2 x 2 principal minors).
+pub(super) struct Invariants<T> {
+    pub n2: [T; 4],
+    pub x: [[T; 3]; 6],
+    pub x2: [T; 6],
+    pub det: [T; 4],
+    pub sum_d2: T,
+    pub tr_g: T,
+    pub c2_g: T,
+}
+
+/// [`Invariants`] of the columns `c` (one pose or a batch of poses).
+#[inline(always)]
+pub(super) fn invariants<T: Lane>(c: &[[T; 3]; 4]) -> Invariants<T> {
+    let n2 = [
+        dot(&c[0], &c[0]),
+        dot(&c[1], &c[1]),
+        dot(&c[2], &c[2]),
+        dot(&c[3], &c[3]),
+    ];
+    let x = [
+        cross(&c[0], &c[1]),
+        cross(&c[0], &c[2]),
+        cross(&c[0], &c[3]),
+        cross(&c[1], &c[2]),
+        cross(&c[1], &c[3]),
+        cross(&c[2], &c[3]),
+    ];
+    let x2: [T; 6] = std::array::from_fn(|i| dot(&x[i], &x[i]));
+    // det of the 3 columns left when joint h is dropped.
+    let det = [
+        dot(&c[1], &x[5]),
+        dot(&c[0], &x[5]),
+        dot(&c[0], &x[4]),
+        dot(&c[0], &x[3]),
+    ];
+    let sum_d2 = det[0]
+        .mul(det[0])
+        .add(det[1].mul(det[1]))
+        .add(det[2].mul(det[2]))
+        .add(det[3].mul(det[3]));
+    let tr_g = n2[0].add(n2[1]).add(n2[2]).add(n2[3]);
+    let c2_g = x2[0].add(x2[1]).add(x2[2]).add(x2[3]).add(x2[4]).add(x2[5]);
+    Invariants {
+        n2,
+        x,
+        x2,
+        det,
+        sum_d2,
+        tr_g,
+        c2_g,
+    }
+}
+
+/// `J` is well conditioned for the closed forms: `sigma_3(J)^2 >= det(G) / c2(G)` and
+/// `sigma_1(J)^2 <= tr(G)`, so `det(G) > svd_switch^2 tr(G) c2(G)` bounds its condition
+/// (no division needed), and `det(G) > rank_atol^2 c2(G)` keeps `sigma_3 > rank_atol`.
+/// `sw2 = svd_switch^2`, `atol2 = rank_atol^2`. False for NaN.
+#[inline(always)]
+pub(super) fn j_well_conditioned(sum_d2: f64, tr_g: f64, c2_g: f64, sw2: f64, atol2: f64) -> bool {
+    sum_d2 > sw2 * tr_g * c2_g && sum_d2 > atol2 * c2_g
+}
+
+/// Two columns `a`, `b` left (`xx = |a x b|^2`, `t = |a|^2 + |b|^2`): `sigma_1^2 <= t` and
+/// `sigma_1 sigma_2 = |a x b|`, so `sigma_2 / sigma_1 >= |a x b| / t`: well conditioned
+/// when `xx > svd_switch^2 t^2` (and `xx > rank_atol^2 t`). False for NaN.
+#[inline(always)]
+pub(super) fn pair_well_conditioned(xx: f64, t: f64, sw2: f64, atol2: f64) -> bool {
+    (xx > sw2 * t * t) & (xx > atol2 * t)
+}
+
+/// Two columns left with normal `n = a x b` (`xx = |n|^2`, `nl = |n . V|`): `V_perp = n (n
+/// . V) / |n|^2` (eq. 14-15), each `|V_perp,i| <= lim` tested without dividing
+/// (`limx = lim xx`).
+#[inline(always)]
+pub(super) fn pair_full(n: [f64; 3], nl: f64, limx: f64) -> bool {
+    (n[0].abs() * nl <= limx) & (n[1].abs() * nl <= limx) & (n[2].abs() * nl <= limx)
+}
+
+/// The verdict of a residual `dv = V_perp` (eq. 14-15): `full` when every component is
+/// within `lim = zero_atol + zero_rtol |V|_inf`.
+#[inline(always)]
+pub(super) fn full_if(dv: &[f64; 3], lim: f64) -> Verdict {
+    verdict(dv[0].abs() <= lim && dv[1].abs() <= lim && dv[2].abs() <= lim)
+}
+
+/// `full` or `partial`.
+#[inline(always)]
+pub(super) fn verdict(full: bool) -> Verdict {
+    if full {
+        Verdict::Full
+    } else {
+        Verdict::Partial
+    }
 }
 
 /// Index of the pair (j, k), j < k < 4, in the order (01, 02, 03, 12, 13, 23).
@@ -345,54 +487,23 @@ pub fn eval_sets(
 ) -> bool {
     let c = &s.cols;
     let v = [v[0], v[1], v[2]];
-    let n2 = [
-        dot(&c[0], &c[0]),
-        dot(&c[1], &c[1]),
-        dot(&c[2], &c[2]),
-        dot(&c[3], &c[3]),
-    ];
-    let x = [
-        cross(&c[0], &c[1]),
-        cross(&c[0], &c[2]),
-        cross(&c[0], &c[3]),
-        cross(&c[1], &c[2]),
-        cross(&c[1], &c[3]),
-        cross(&c[2], &c[3]),
-    ];
-    let x2 = [
-        dot(&x[0], &x[0]),
-        dot(&x[1], &x[1]),
-        dot(&x[2], &x[2]),
-        dot(&x[3], &x[3]),
-        dot(&x[4], &x[4]),
-        dot(&x[5], &x[5]),
-    ];
-    // det of the 3 columns left when joint h is dropped.
-    let det = [
-        dot(&c[1], &x[5]),
-        dot(&c[0], &x[5]),
-        dot(&c[0], &x[4]),
-        dot(&c[0], &x[3]),
-    ];
-    let sum_d2 = det[0] * det[0] + det[1] * det[1] + det[2] * det[2] + det[3] * det[3];
-    let tr_g = n2[0] + n2[1] + n2[2] + n2[3];
-    let c2_g = x2[0] + x2[1] + x2[2] + x2[3] + x2[4] + x2[5];
+    let Invariants {
+        n2,
+        x,
+        x2,
+        det,
+        sum_d2,
+        tr_g,
+        c2_g,
+    } = invariants(c);
     let sw2 = svd_switch * svd_switch;
-    // sigma_3(J)^2 >= det(G) / c2(G) and sigma_1(J)^2 <= tr(G), G = J J^T: J is well
-    // conditioned when det(G) > svd_switch^2 tr(G) c2(G) (no division needed).
-    if !(sum_d2 > sw2 * tr_g * c2_g && sum_d2 > tol.rank_atol * tol.rank_atol * c2_g) {
+    let atol2 = tol.rank_atol * tol.rank_atol;
+    if !j_well_conditioned(sum_d2, tr_g, c2_g, sw2, atol2) {
         return false;
     }
     // The verdict tests V_perp = (I - J_f J_f^#) V (eq. 14-15) at the scale |V|_inf.
     let lim = tol.zero_atol + tol.zero_rtol * amax(&v);
     let inv_prod_j = 1.0 / sum_d2.sqrt();
-    let full_if = |dv: &[f64; 3]| {
-        if dv[0].abs() <= lim && dv[1].abs() <= lim && dv[2].abs() <= lim {
-            Verdict::Full
-        } else {
-            Verdict::Partial
-        }
-    };
     // Single failures, the four lanes together (independent chains hide the latency
     // of the divisions): sigma_min^2 = smallest root of the cubic, Newton from below.
     let mut t1 = [0.0; 4];
@@ -455,29 +566,19 @@ pub fn eval_sets(
                 let pi = PAIR[a][bb];
                 let t = n2[a] + n2[bb];
                 let xx = x2[pi];
-                // sigma_1^2 <= t and sigma_1 sigma_2 = |a x b|: sigma_2 / sigma_1 >=
-                // |a x b| / t, so xx > svd_switch^2 t^2 means well conditioned.
-                if !(xx > sw2 * t * t && xx > tol.rank_atol * tol.rank_atol * t) {
+                if !pair_well_conditioned(xx, t, sw2, atol2) {
                     f(Outcome::NeedsSvd(mask));
                     continue;
                 }
-                // V_perp = n (n . V) / |n|^2; |V_perp,i| <= lim tested without dividing.
                 let n = &x[pi];
                 let nl = dot(n, &v).abs();
-                let limx = lim * xx;
-                let full =
-                    n[0].abs() * nl <= limx && n[1].abs() * nl <= limx && n[2].abs() * nl <= limx;
                 SetResult {
                     leg: 0,
                     joints: mask,
                     rank: 2,
                     sigma_min: 0.0,
                     relative_manipulability: 0.0,
-                    verdict: if full {
-                        Verdict::Full
-                    } else {
-                        Verdict::Partial
-                    },
+                    verdict: verdict(pair_full(*n, nl, lim * xx)),
                 }
             }
             3 => {
@@ -494,7 +595,7 @@ pub fn eval_sets(
                     rank: 1,
                     sigma_min: 0.0,
                     relative_manipulability: 0.0,
-                    verdict: full_if(&dv),
+                    verdict: full_if(&dv, lim),
                 }
             }
             _ => SetResult {
@@ -503,7 +604,7 @@ pub fn eval_sets(
                 rank: 0,
                 sigma_min: 0.0,
                 relative_manipulability: 0.0,
-                verdict: full_if(&v),
+                verdict: full_if(&v, lim),
             },
         };
         f(Outcome::Done(out));

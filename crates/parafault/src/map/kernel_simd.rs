@@ -26,7 +26,10 @@ use std::sync::OnceLock;
 use crate::linalg::Tolerances;
 use crate::recovery::Verdict;
 
-use super::kernel::{eval_sets, LegState, Outcome, OTHER_PAIRS, PAIR};
+use super::kernel::{
+    eval_sets, full_if, invariants, j_well_conditioned, pair_full, pair_well_conditioned, verdict,
+    Invariants, LegState, Outcome, OTHER_PAIRS, PAIR,
+};
 use super::SetResult;
 
 /// The two columns left by each pair of jams, in the order of [`PAIR`].
@@ -136,63 +139,26 @@ fn batch_body(
     // c[k][r][l]: row r of column k at pose l.
     let c: [[Lanes; 3]; 4] =
         std::array::from_fn(|k| std::array::from_fn(|r| lanes(|l| states[l].cols[k][r])));
-    let dot = |a: &[Lanes; 3], b: &[Lanes; 3]| -> Lanes {
-        lanes(|l| a[0][l] * b[0][l] + a[1][l] * b[1][l] + a[2][l] * b[2][l])
-    };
-    let cross = |a: &[Lanes; 3], b: &[Lanes; 3]| -> [Lanes; 3] {
-        [
-            lanes(|l| a[1][l] * b[2][l] - a[2][l] * b[1][l]),
-            lanes(|l| a[2][l] * b[0][l] - a[0][l] * b[2][l]),
-            lanes(|l| a[0][l] * b[1][l] - a[1][l] * b[0][l]),
-        ]
-    };
-    let n2 = [
-        dot(&c[0], &c[0]),
-        dot(&c[1], &c[1]),
-        dot(&c[2], &c[2]),
-        dot(&c[3], &c[3]),
-    ];
-    let x = [
-        cross(&c[0], &c[1]),
-        cross(&c[0], &c[2]),
-        cross(&c[0], &c[3]),
-        cross(&c[1], &c[2]),
-        cross(&c[1], &c[3]),
-        cross(&c[2], &c[3]),
-    ];
-    let x2: [Lanes; 6] = std::array::from_fn(|i| dot(&x[i], &x[i]));
-    let det = [
-        dot(&c[1], &x[5]),
-        dot(&c[0], &x[5]),
-        dot(&c[0], &x[4]),
-        dot(&c[0], &x[3]),
-    ];
-    let sum_d2 = lanes(|l| {
-        det[0][l] * det[0][l]
-            + det[1][l] * det[1][l]
-            + det[2][l] * det[2][l]
-            + det[3][l] * det[3][l]
-    });
-    let tr_g = lanes(|l| n2[0][l] + n2[1][l] + n2[2][l] + n2[3][l]);
-    let c2_g = lanes(|l| x2[0][l] + x2[1][l] + x2[2][l] + x2[3][l] + x2[4][l] + x2[5][l]);
+    let Invariants {
+        n2,
+        x,
+        x2,
+        det,
+        sum_d2,
+        tr_g,
+        c2_g,
+    } = invariants(&c);
     let sw2 = svd_switch * svd_switch;
     let atol2 = tol.rank_atol * tol.rank_atol;
     // The scalar kernel's test of J (see there), per pose.
     let ok_j: [bool; LANES] =
-        std::array::from_fn(|l| sum_d2[l] > sw2 * tr_g[l] * c2_g[l] && sum_d2[l] > atol2 * c2_g[l]);
+        std::array::from_fn(|l| j_well_conditioned(sum_d2[l], tr_g[l], c2_g[l], sw2, atol2));
     if !ok_j.iter().any(|&o| o) {
         return ok_j;
     }
     let amax_v = v[0].abs().max(v[1].abs()).max(v[2].abs());
     let lim = tol.zero_atol + tol.zero_rtol * amax_v;
     let inv_prod_j = lanes(|l| 1.0 / sum_d2[l].sqrt());
-    let full_if = |dv: &[f64; 3]| {
-        if dv[0].abs() <= lim && dv[1].abs() <= lim && dv[2].abs() <= lim {
-            Verdict::Full
-        } else {
-            Verdict::Partial
-        }
-    };
     // Single failures: the scalar kernel's Halley iteration, h and poses together.
     let t1: [Lanes; 4] = std::array::from_fn(|h| lanes(|l| tr_g[l] - n2[h][l]));
     let c1: [Lanes; 4] = std::array::from_fn(|h| {
@@ -256,20 +222,16 @@ fn batch_body(
         (p | (m.count_ones() == 2), t | (m.count_ones() == 3))
     });
     let mut pair_well = [[false; LANES]; 6];
-    let mut pair_full = [[false; LANES]; 6];
+    let mut pair_is_full = [[false; LANES]; 6];
     for (pi, &(a, bb)) in PAIR_COLS.iter().enumerate().filter(|_| has_pairs) {
         let n = &x[pi];
         let xx = x2[pi];
         let t = lanes(|l| n2[a][l] + n2[bb][l]);
         let nl = lanes(|l| (n[0][l] * v[0] + n[1][l] * v[1] + n[2][l] * v[2]).abs());
-        pair_well[pi] =
-            std::array::from_fn(|l| (xx[l] > sw2 * t[l] * t[l]) & (xx[l] > atol2 * t[l]));
+        pair_well[pi] = std::array::from_fn(|l| pair_well_conditioned(xx[l], t[l], sw2, atol2));
         let limx = lanes(|l| lim * xx[l]);
-        pair_full[pi] = std::array::from_fn(|l| {
-            (n[0][l].abs() * nl[l] <= limx[l])
-                & (n[1][l].abs() * nl[l] <= limx[l])
-                & (n[2][l].abs() * nl[l] <= limx[l])
-        });
+        pair_is_full[pi] =
+            std::array::from_fn(|l| pair_full([n[0][l], n[1][l], n[2][l]], nl[l], limx[l]));
     }
     let mut one_well = [[false; LANES]; 4];
     let mut one_full = [[false; LANES]; 4];
@@ -278,17 +240,9 @@ fn batch_body(
         one_well[a] = std::array::from_fn(|l| n2[a][l].sqrt() > tol.rank_atol);
         let k = lanes(|l| (ca[0][l] * v[0] + ca[1][l] * v[1] + ca[2][l] * v[2]) / n2[a][l]);
         let dv: [Lanes; 3] = std::array::from_fn(|r| lanes(|l| v[r] - ca[r][l] * k[l]));
-        one_full[a] = std::array::from_fn(|l| {
-            (dv[0][l].abs() <= lim) & (dv[1][l].abs() <= lim) & (dv[2][l].abs() <= lim)
-        });
+        one_full[a] =
+            std::array::from_fn(|l| full_if(&[dv[0][l], dv[1][l], dv[2][l]], lim) == Verdict::Full);
     }
-    let verdict = |full: bool| {
-        if full {
-            Verdict::Full
-        } else {
-            Verdict::Partial
-        }
-    };
     for &mask in sets {
         let jammed = mask.count_ones();
         match jammed {
@@ -333,7 +287,7 @@ fn batch_body(
                                 rank: 2,
                                 sigma_min: 0.0,
                                 relative_manipulability: 0.0,
-                                verdict: verdict(pair_full[pi][l]),
+                                verdict: verdict(pair_is_full[pi][l]),
                             })
                         } else {
                             Outcome::NeedsSvd(mask)
@@ -374,7 +328,7 @@ fn batch_body(
                             rank: 0,
                             sigma_min: 0.0,
                             relative_manipulability: 0.0,
-                            verdict: full_if(&v),
+                            verdict: full_if(&v, lim),
                         }),
                     );
                 }
