@@ -1,13 +1,15 @@
 //! The outputs of `parafault simulate` (sec. 3.3 run over time): `timeseries.csv` and
 //! `summary.json`.
 
+use std::collections::BTreeMap;
 use std::io::Write as _;
 use std::path::Path as FsPath;
 
 use parafault::failure::FailureMode;
 use parafault::manipulator::Manipulator;
 use parafault::sim::{Controller, FailureEvent, Summary, Trajectory};
-use serde_json::{json, Value};
+use serde::Serialize;
+use serde_json::Value;
 
 use crate::{Error, Result};
 
@@ -35,63 +37,113 @@ pub fn mode_text(m: &FailureMode) -> String {
     m.label()
 }
 
-/// The JSON object of one controller's summary, without its `controller` key.
-pub fn summary_object(s: &Summary) -> Value {
-    let mut v = serde_json::to_value(s).unwrap_or(Value::Null);
-    if let Value::Object(o) = &mut v {
-        o.remove("controller");
-    }
-    v
+/// One failure event of `summary.json`: time (s), leg (from 1), joint name and mode in
+/// `--fail` syntax ([`mode_text`]).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct FailureRecord {
+    /// Time of the failure (s).
+    pub time: f64,
+    /// Leg number, from 1.
+    pub leg: usize,
+    /// Joint name (model file).
+    pub joint: String,
+    /// `jam`, `vel:V`, `scale:K`, `free` or `broken`.
+    pub mode: String,
 }
 
-/// The `summary.json` of a run: the model, the path spec `path`, `duration`, time step
-/// `dt` (s), controller gain `gain` (1/s), the failure `events` and, for one controller, its
-/// summary at top level, or, with `compare`, one object per controller.
-#[allow(clippy::too_many_arguments)]
-pub fn summary_json<const M: usize>(
-    robot: &Manipulator<M>,
-    path: &str,
-    dt: f64,
-    gain: f64,
-    compare: bool,
-    duration: f64,
-    events: &[FailureEvent],
-    outcomes: &[(Controller, Trajectory<M>)],
-) -> Value {
-    let ev: Vec<Value> = events
-        .iter()
-        .map(|e| {
-            json!({
-                "time": e.time,
-                "leg": e.leg + 1,
-                "joint": robot.legs()[e.leg].joints[e.joint].name,
-                "mode": mode_text(&e.mode),
+/// The `summary.json` of `parafault simulate` (and `Simulation.summary` in Python): the
+/// run's inputs and, for one controller, its [`Summary`] at top level with the key
+/// `controller`, or, with `compare`, one [`Summary`] object per controller under its
+/// name (`none`, `paper`, `optimal`). Units: m, rad, s.
+///
+/// Serialise it through [`SimulateSummary::to_value`]: the file has always listed its keys
+/// in alphabetical order (that of a `serde_json` object), which the struct's field order
+/// does not give.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SimulateSummary {
+    /// Model name.
+    pub model: String,
+    /// The path spec as given (`line:...`, `circle:...` or a waypoint file).
+    pub path: String,
+    /// Duration of the run (s).
+    pub duration: f64,
+    /// Time step (s).
+    pub dt: f64,
+    /// Controller gain (1/s).
+    pub gain: f64,
+    /// The failure events.
+    pub failures: Vec<FailureRecord>,
+    /// The units of the figures.
+    pub units: &'static str,
+    /// The one controller of a run without `compare`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub controller: Option<Controller>,
+    /// Its figures, at top level.
+    #[serde(flatten)]
+    pub single: Option<Summary>,
+    /// With `compare`: the figures of each controller under its name.
+    #[serde(flatten)]
+    pub compare: BTreeMap<&'static str, Summary>,
+}
+
+impl SimulateSummary {
+    /// The summary of a run: the model, the path spec `path`, `duration`, time step `dt`
+    /// (s), controller gain `gain` (1/s), the failure `events` and, for one controller,
+    /// its summary at top level, or, with `compare`, one object per controller.
+    #[allow(clippy::too_many_arguments)]
+    pub fn new<const M: usize>(
+        robot: &Manipulator<M>,
+        path: &str,
+        dt: f64,
+        gain: f64,
+        compare: bool,
+        duration: f64,
+        events: &[FailureEvent],
+        outcomes: &[(Controller, Trajectory<M>)],
+    ) -> Self {
+        let failures = events
+            .iter()
+            .map(|e| FailureRecord {
+                time: e.time,
+                leg: e.leg + 1,
+                joint: robot.legs()[e.leg].joints[e.joint].name.clone(),
+                mode: mode_text(&e.mode),
             })
-        })
-        .collect();
-    let mut top = json!({
-        "model": robot.name(),
-        "path": path,
-        "duration": duration,
-        "dt": dt,
-        "gain": gain,
-        "failures": ev,
-        "units": "m, rad, s; errors in m and rad",
-    });
-    let Value::Object(obj) = &mut top else {
-        return top;
-    };
-    if compare {
-        for (c, t) in outcomes {
-            obj.insert(c.as_str().to_string(), summary_object(&t.summary()));
-        }
-    } else if let Some((c, t)) = outcomes.first() {
-        obj.insert("controller".into(), json!(c.as_str()));
-        if let Value::Object(s) = summary_object(&t.summary()) {
-            obj.extend(s);
+            .collect();
+        let (controller, single, compare) = if compare {
+            let runs = outcomes
+                .iter()
+                .map(|(c, t)| (c.as_str(), t.summary()))
+                .collect();
+            (None, None, runs)
+        } else {
+            match outcomes.first() {
+                Some((c, t)) => (Some(*c), Some(t.summary()), BTreeMap::new()),
+                None => (None, None, BTreeMap::new()),
+            }
+        };
+        SimulateSummary {
+            model: robot.name().to_string(),
+            path: path.to_string(),
+            duration,
+            dt,
+            gain,
+            failures,
+            units: "m, rad, s; errors in m and rad",
+            controller,
+            single,
+            compare,
         }
     }
-    top
+
+    /// The JSON object, keys in alphabetical order at every level (as `summary.json`).
+    ///
+    /// # Errors
+    ///
+    /// [`Error::Json`] if a figure cannot be serialised.
+    pub fn to_value(&self) -> Result<Value> {
+        Ok(serde_json::to_value(self)?)
+    }
 }
 
 /// Writes `timeseries.csv` to `file`: one row per controller and sample, task

@@ -454,7 +454,7 @@ pub fn run<const M: usize>(
         Ok::<_, SimError>(out)
     });
     let outcomes = outcomes.map_err(sim_error)?;
-    let top = parafault_io::simulate::summary_json(
+    let top = parafault_io::simulate::SimulateSummary::new(
         robot,
         &req.path_text,
         req.dt,
@@ -463,7 +463,9 @@ pub fn run<const M: usize>(
         duration,
         &req.fail,
         &outcomes,
-    );
+    )
+    .to_value()
+    .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))?;
     Ok(Simulation {
         series: outcomes.iter().map(|(c, t)| series(robot, *c, t)).collect(),
         summary: top.to_string(),

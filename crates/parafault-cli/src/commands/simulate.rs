@@ -12,7 +12,7 @@ use parafault::sim::{
     Trajectory,
 };
 
-use parafault_io::simulate::{summary_json, write_timeseries};
+use parafault_io::simulate::{write_timeseries, SimulateSummary};
 
 use crate::cli::SimulateArgs;
 use crate::input::{self, bad};
@@ -238,9 +238,10 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &SimulateArgs) -> Result<()>
             eprintln!("warning: controller {}: {w}", c.as_str());
         }
     }
-    let summary = summary_json(
+    let summary = SimulateSummary::new(
         robot, &a.path, a.dt, a.gain, a.compare, duration, &events, &outcomes,
-    );
+    )
+    .to_value()?;
     crate::atomic::write_dir(&a.out, |dir| {
         write_timeseries(&dir.join("timeseries.csv"), robot, &outcomes)?;
         let text = serde_json::to_string_pretty(&summary)?;

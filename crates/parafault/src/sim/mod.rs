@@ -300,7 +300,9 @@ pub struct Uncontrolled {
 /// Figures of a run (units: m, rad, s).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Summary {
-    /// Controller.
+    /// Controller (not serialised: `summary.json` names it by its key, or at top level
+    /// for a single controller, see `parafault_io::simulate::SimulateSummary`).
+    #[serde(skip_serializing)]
     pub controller: Controller,
     /// Earliest failure time, `None` without failures.
     pub fail_time: Option<f64>,
