@@ -357,6 +357,7 @@ fn models_and_check() {
             "paper-fig2c",
             "3rrr",
             "cable-4",
+            "cable-8",
             "stewart-6ups",
             "redundant-6pups",
             "paper-3prpr-in-space",

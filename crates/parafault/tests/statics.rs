@@ -506,3 +506,143 @@ fn a_snapped_cable_loses_wrench_closure() {
     assert!(s.feasible);
     assert!(s.capacity_margin.unwrap() > 0.0);
 }
+
+/// The spatial cable-8 model (8 cables, 6 freedoms, tensions in [5, 500] N): wrench
+/// feasibility against brute force. The wrench map H (6 x 8: column i = [u_i; R b_i x
+/// u_i], u_i the unit vector from B_i to A_i) is built here from the model's geometry;
+/// the tensions with H t = W are t_p + N z (t_p = H^+ W, N a basis of null(H), z in R^2),
+/// and the tension box is a polygon in z: W is holdable iff some vertex of the 16
+/// half-planes' arrangement lies in all of them. A wrench counts as clearly feasible when
+/// it is so for the box shrunk by 1e-3 N, clearly infeasible when not even for the box
+/// grown by 1e-3 N; the library's LP must agree on both kinds.
+#[test]
+fn cable8_wrench_feasibility_matches_vertex_enumeration() {
+    use parafault::nalgebra::{Rotation3, SymmetricEigen, Vector3};
+    let robot = Robot::load("cable-8").unwrap();
+    let m = robot.as_spatial().unwrap();
+    assert_eq!(m.legs().len(), 8);
+    let (lo, hi) = (5.0, 500.0);
+    // Is there z with lo + d <= t_p + N z <= hi - d (d: shrink, < 0 grows the box)?
+    let holdable = |tp: &DVector<f64>, n: &DMatrix<f64>, d: f64| -> bool {
+        // rows a_k . z <= b_k
+        let mut rows = Vec::new();
+        for k in 0..8 {
+            let a = [n[(k, 0)], n[(k, 1)]];
+            rows.push((a, hi - d - tp[k]));
+            rows.push(([-a[0], -a[1]], tp[k] - lo - d));
+        }
+        for i in 0..rows.len() {
+            for j in i + 1..rows.len() {
+                let (a, b) = (rows[i].0, rows[j].0);
+                let det = a[0] * b[1] - a[1] * b[0];
+                if det.abs() < 1e-12 {
+                    continue;
+                }
+                let z = [
+                    (rows[i].1 * b[1] - a[1] * rows[j].1) / det,
+                    (a[0] * rows[j].1 - rows[i].1 * b[0]) / det,
+                ];
+                if rows
+                    .iter()
+                    .all(|(r, c)| r[0] * z[0] + r[1] * z[1] <= c + 1e-9)
+                {
+                    return true;
+                }
+            }
+        }
+        false
+    };
+    let mut rng = Rng(0x9E3779B97F4A7C15);
+    let (mut n_in, mut n_out) = (0, 0);
+    for case in 0..200 {
+        let pose = [
+            0.5 * rng.next(),
+            0.4 * rng.next(),
+            1.5 + 0.5 * rng.next(),
+            0.2 * rng.next(),
+            0.2 * rng.next(),
+            0.2 * rng.next(),
+        ];
+        let c = robot.inverse_kinematics(&pose, &[]).unwrap();
+        // force scale 400 N or 1500 N in turn (moments a tenth, N m): both kinds occur
+        let f = if case % 2 == 0 { 400.0 } else { 1500.0 };
+        let w = SVector::<f64, 6>::new(
+            f * rng.next(),
+            f * rng.next(),
+            f * rng.next(),
+            0.1 * f * rng.next(),
+            0.1 * f * rng.next(),
+            0.1 * f * rng.next(),
+        );
+        let rot = Rotation3::from_axis_angle(&Vector3::z_axis(), pose[5])
+            * Rotation3::from_axis_angle(&Vector3::y_axis(), pose[4])
+            * Rotation3::from_axis_angle(&Vector3::x_axis(), pose[3]);
+        let p = Vector3::new(pose[0], pose[1], pose[2]);
+        let h = DMatrix::from_fn(6, 8, |r, k| {
+            let leg = &m.legs()[k];
+            let rb = rot * leg.platform_point;
+            let u = (leg.base - (p + rb)).normalize();
+            let mom = rb.cross(&u);
+            [u.x, u.y, u.z, mom.x, mom.y, mom.z][r]
+        });
+        let wv = DVector::from_column_slice(w.as_slice());
+        let eig = SymmetricEigen::new(h.transpose() * &h);
+        let mut order: Vec<usize> = (0..8).collect();
+        order.sort_by(|&a, &b| eig.eigenvalues[a].total_cmp(&eig.eigenvalues[b]));
+        assert!(
+            eig.eigenvalues[order[2]] > 1e-6,
+            "case {case}: H has rank 6"
+        );
+        let n = DMatrix::from_fn(8, 2, |r, k| eig.eigenvectors[(r, order[k])]);
+        let tp = h.clone().pseudo_inverse(1e-12).unwrap() * &wv;
+        assert!((&h * &tp - &wv).amax() < 1e-6, "case {case}: H t_p = W");
+        let s = run(m, &c, &w, &[]);
+        assert!(s.efforts.iter().all(|x| x.is_finite()), "case {case}: NaN");
+        assert!(s.wrench.iter().all(|x| x.is_finite()), "case {case}: NaN");
+        let wm = s.wrench_map.as_ref().unwrap();
+        assert!((wm - &h).amax() < 1e-9, "case {case}: wrench map");
+        if holdable(&tp, &n, 1e-3) {
+            n_in += 1;
+            assert!(s.feasible, "case {case}: feasible by enumeration");
+            for t in s.efforts.iter() {
+                assert!(
+                    *t >= lo - 1e-6 && *t <= hi + 1e-6,
+                    "case {case}: tension {t}"
+                );
+            }
+            assert!(
+                (&h * &s.efforts - &wv).amax() < 1e-6,
+                "case {case}: H t != W"
+            );
+        } else if !holdable(&tp, &n, -1e-3) {
+            n_out += 1;
+            assert!(!s.feasible, "case {case}: infeasible by enumeration");
+        }
+    }
+    assert!(
+        n_in >= 20 && n_out >= 20,
+        "both kinds sampled: {n_in} in, {n_out} out"
+    );
+}
+
+#[test]
+fn cable8_home_has_wrench_closure_a_two_dimensional_pretension_space_and_holds_a_payload() {
+    let robot = Robot::load("cable-8").unwrap();
+    let m = robot.as_spatial().unwrap();
+    let c = home::<6>(&robot);
+    // a 10 kg payload: W = -L = (0, 0, 98.1) N
+    let w = SVector::<f64, 6>::new(0.0, 0.0, 98.1, 0.0, 0.0, 0.0);
+    let s = run(m, &c, &w, &[]);
+    assert_eq!(s.wrench_closure, Some(true));
+    assert_eq!(s.internal_forces.ncols(), 2);
+    assert!(s.feasible);
+    assert!(s.capacity_margin.unwrap() > 0.0);
+    // 8 - 6 = 2 redundant cables: a snapped cable leaves 7, one internal-force direction.
+    for leg in 0..8 {
+        let s = run(m, &c, &w, &[fail(leg, 2, StaticMode::Broken)]);
+        assert_eq!(s.efforts[leg], 0.0, "cable {leg} snapped carries nothing");
+        assert_eq!(s.internal_forces.ncols(), 1, "cable {leg} snapped");
+        assert!(s.wrench_closure.is_some());
+        assert!(s.efforts.iter().all(|x| x.is_finite()));
+    }
+}

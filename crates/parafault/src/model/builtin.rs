@@ -11,6 +11,7 @@ pub const BUILTINS: &[(&str, &str)] = &[
     ("paper-fig2c", include_str!("../../models/paper-fig2c.toml")),
     ("3rrr", include_str!("../../models/3rrr.toml")),
     ("cable-4", include_str!("../../models/cable-4.toml")),
+    ("cable-8", include_str!("../../models/cable-8.toml")),
     (
         "stewart-6ups",
         include_str!("../../models/stewart-6ups.toml"),
