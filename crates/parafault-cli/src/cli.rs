@@ -214,6 +214,12 @@ pub struct InspectArgs {
     /// tolerates every single failure.
     #[arg(long, default_value = "jam", value_name = "MODES")]
     pub modes: String,
+    /// Required platform wrench at P in the base frame (N, N m; a payload L is held by
+    /// W = -L): adds the single-actuator-failure survey in statics, every actuator free
+    /// and jammed and every leg broken, whether W is still held within the model's
+    /// effort or tension bounds and at what scale (JSON key `wrench_survey`).
+    #[arg(long, allow_hyphen_values = true, value_name = "FX,FY,MZ")]
+    pub wrench: Option<String>,
     /// One JSON object on stdout instead of the tables.
     #[arg(long)]
     pub json: bool,

@@ -213,3 +213,71 @@ fn bad_input_exits_2_naming_the_flag() {
         "--weights",
     );
 }
+
+#[test]
+fn inspect_wrench_adds_the_single_failure_survey() {
+    let base = [
+        "inspect",
+        FIG2C,
+        "--pose",
+        "0.3,-0.2,-30",
+        "--failures",
+        "1",
+        "--wrench",
+        "3,-2,0.5",
+    ];
+    let v = run(&[&base[..], &["--json"]].concat());
+    let s = &v["wrench_survey"];
+    assert_eq!(nums(&s["wrench"]), [3.0, -2.0, 0.5]);
+    let entries = s["failures"].as_array().unwrap();
+    let of = |m: &str| entries.iter().filter(|e| e["mode"] == m).count();
+    assert_eq!((of("free"), of("jam"), of("broken")), (6, 6, 3));
+    // each entry is the `statics` of that single failure
+    for e in entries {
+        let flag = format!(
+            "{}.{}={}",
+            e["leg"].as_u64().unwrap(),
+            e["joint"].as_str().unwrap(),
+            e["mode"].as_str().unwrap()
+        );
+        let r = run(&[
+            "statics",
+            FIG2C,
+            "--pose",
+            "0.3,-0.2,-30",
+            "--wrench",
+            "3,-2,0.5",
+            "--fail",
+            &flag,
+            "--json",
+        ]);
+        for k in ["verdict", "feasible", "scale", "capacity_margin"] {
+            assert_eq!(e[k], r[k], "{flag}: {k}");
+        }
+        if e["mode"] == "free" {
+            assert_eq!(e["verdict"], "full", "{flag}");
+        }
+    }
+    for m in ["free", "jam", "broken"] {
+        let all = entries
+            .iter()
+            .filter(|e| e["mode"] == m)
+            .all(|e| e["feasible"] == true);
+        assert_eq!(s["tolerant"][m], all, "{m}");
+    }
+    // without --wrench the key is absent; the table gains the section
+    let plain = run(&[
+        "inspect",
+        FIG2C,
+        "--pose",
+        "0.3,-0.2,-30",
+        "--failures",
+        "1",
+        "--json",
+    ]);
+    assert!(plain.get("wrench_survey").is_none());
+    let out = common::parafault().args(base).output().unwrap();
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(text.contains("W held after every single failure"), "{text}");
+    bad(&[&base[..6], &["--wrench", "1,2"]].concat(), "--wrench");
+}

@@ -3,7 +3,7 @@
 //! the eq. 1 Jacobian; the measures of every failure set of up to k joints), handed back
 //! as the object of `parafault inspect --json` (the report's serde serialisation).
 
-use parafault::robot::InspectionReport;
+use parafault::robot::{InspectionReport, WrenchSurvey};
 use pyo3::exceptions::PyAttributeError;
 use pyo3::prelude::*;
 
@@ -19,9 +19,17 @@ pub struct Inspection {
 
 impl Inspection {
     /// The Python object of a report.
-    pub fn new(py: Python<'_>, report: &InspectionReport) -> PyResult<Self> {
+    pub fn new(
+        py: Python<'_>,
+        report: &InspectionReport,
+        survey: Option<&WrenchSurvey>,
+    ) -> PyResult<Self> {
+        let data = to_py(py, report)?;
+        if let Some(s) = survey {
+            data.set_item("wrench_survey", to_py(py, s)?)?;
+        }
         Ok(Inspection {
-            data: to_py(py, report)?.unbind(),
+            data: data.unbind(),
         })
     }
 }

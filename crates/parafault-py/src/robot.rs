@@ -588,7 +588,9 @@ impl Robot {
     /// stacked constraints of note 4 and the eq. 1 Jacobian (`inspect --json`); `modes`
     /// (`"jam"`, `"free"`, `"broken"`, a sequence or a comma-separated string) are the
     /// failure modes of the platform-level survey, as `inspect --modes` (sec. 2).
-    #[pyo3(signature = (pose, twist=None, failures=2, *, modes=None, joints=None, degrees=false))]
+    /// `wrench` (N, N m at P, base frame) adds the single-actuator-failure survey in
+    /// statics under `wrench_survey`, as `inspect --wrench`.
+    #[pyo3(signature = (pose, twist=None, failures=2, *, modes=None, wrench=None, joints=None, degrees=false))]
     #[allow(clippy::too_many_arguments)]
     fn inspect(
         &self,
@@ -597,6 +599,7 @@ impl Robot {
         twist: Option<&Bound<'_, PyAny>>,
         failures: usize,
         modes: Option<&Bound<'_, PyAny>>,
+        wrench: Option<&Bound<'_, PyAny>>,
         joints: Option<&Bound<'_, PyDict>>,
         degrees: bool,
     ) -> PyResult<crate::inspect::Inspection> {
@@ -619,7 +622,23 @@ impl Robot {
             .robot
             .inspect_modes(&config, v.as_deref(), failures, &modes)
             .map_err(errors::robot)?;
-        crate::inspect::Inspection::new(py, &report)
+        let survey = match wrench {
+            Some(obj) => {
+                let what = if m == 3 {
+                    "fx, fy, mz in N, N, N m"
+                } else {
+                    "fx, fy, fz, nx, ny, nz in N and N m"
+                };
+                let w = convert::vector("wrench", obj, m, what)?;
+                Some(
+                    self.robot
+                        .wrench_survey(&config, &w, &parafault::statics::StaticsOptions::default())
+                        .map_err(errors::robot)?,
+                )
+            }
+            None => None,
+        };
+        crate::inspect::Inspection::new(py, &report, survey.as_ref())
     }
 
     /// The fault-tolerance map of the x-y slice `x` x `y` (each `(min, max, n)`, m) at

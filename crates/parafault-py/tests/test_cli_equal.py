@@ -122,6 +122,18 @@ def test_inspect_modes_bad_input(modes, msg):
         parafault.load("paper-fig2c").inspect([0, 0, 0], None, 1, modes=modes)
 
 
+@pytest.mark.parametrize("model,pose,wrench", [
+    ("paper-fig2c", [0.3, -0.2, -30], [3, -2, 0.5]),
+    ("cable-4", [0.2, 0.1, 0], [0, 9.81, 0]),
+    ("cable-8", [0, 0, 1.5, 0, 0, 0], [0, 0, 98.1, 0, 0, 0]),
+])
+def test_inspect_wrench_equals_cli(cli, model, pose, wrench):
+    want = cli("inspect", model, "--pose", fmt(pose), "--failures", "1", "--wrench", fmt(wrench))
+    got = parafault.load(model).inspect(pose, None, 1, wrench=wrench, degrees=True)
+    assert got.to_dict() == want
+    assert got.wrench_survey["tolerant"] == want["wrench_survey"]["tolerant"]
+
+
 def test_inspect_attributes():
     i = parafault.load("paper-3prpr").inspect([0, -1.5, -30], [1, 1, 0], 1, degrees=True)
     assert len(i.legs) == 3

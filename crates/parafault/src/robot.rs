@@ -679,6 +679,46 @@ pub struct StaticsReport {
     pub wrench_closure: Option<bool>,
 }
 
+/// One single actuator failure of the statics survey ([`Robot::wrench_survey`],
+/// `inspect --wrench`): what is left of holding `W`.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct WrenchFailureEntry {
+    /// Leg, numbered from 1.
+    pub leg: usize,
+    /// The actuator's joint name (`broken`: the leg's first actuator, the leg is lost).
+    pub joint: String,
+    /// `free`, `jam` or `broken` ([`StaticMode`](crate::statics::StaticMode) without a value).
+    pub mode: &'static str,
+    /// `full` / `partial` / `infeasible`, without bounds.
+    pub verdict: WrenchVerdict,
+    /// `W` held within every effort or tension bound.
+    pub feasible: bool,
+    /// Largest scale of `W` held within the bounds, or null.
+    pub scale: Option<f64>,
+    /// Signed distance of `W` to the boundary of the available wrench set, or null.
+    pub capacity_margin: Option<f64>,
+}
+
+/// The single-actuator-failure survey in statics at one pose for one required wrench
+/// `W` (N, N m, at P in the base frame): the intact statics' verdict, feasibility and
+/// scale, then every actuator `free` and `jam` and every leg `broken`, and per mode
+/// whether `W` is still held within the bounds after every single failure of that mode.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct WrenchSurvey {
+    /// The required wrench `W`.
+    pub wrench: Vec<f64>,
+    /// Intact verdict.
+    pub verdict: WrenchVerdict,
+    /// Intact: `W` held within the bounds.
+    pub feasible: bool,
+    /// Intact: the largest scale of `W` held within the bounds, or null.
+    pub scale: Option<f64>,
+    /// Every single failure, actuators in model order, modes `free`, `jam`, `broken`.
+    pub failures: Vec<WrenchFailureEntry>,
+    /// Per mode: every single failure of the mode leaves `W` held within the bounds.
+    pub tolerant: std::collections::BTreeMap<&'static str, bool>,
+}
+
 /// The generic bodies of the façade's methods, instantiated for `M` = 3 and 6.
 impl Robot {
     fn statics_m<const M: usize>(
@@ -1050,6 +1090,65 @@ impl Robot {
         options: &RecoverOptions,
     ) -> Result<RecoveryReport, RobotError> {
         dispatch!(self, m => Self::recover_m(m, config, twist, failures, options))
+    }
+
+    /// The single-actuator-failure survey in statics ([`WrenchSurvey`]): [`Robot::statics`]
+    /// intact, then after each actuator `free` and `jam` (in model order) and each leg
+    /// `broken` (legs with an actuator), with the same `options` (weights, effort limits).
+    pub fn wrench_survey(
+        &self,
+        config: &Configuration,
+        wrench: &[f64],
+        options: &StaticsOptions,
+    ) -> Result<WrenchSurvey, RobotError> {
+        use crate::statics::StaticMode;
+        let intact = self.statics(config, wrench, &[], options)?;
+        let mut failures = Vec::new();
+        let mut tolerant = std::collections::BTreeMap::new();
+        for (mode, name) in [
+            (StaticMode::Free, "free"),
+            (StaticMode::Jam, "jam"),
+            (StaticMode::Broken, "broken"),
+        ] {
+            let mut all = true;
+            for (l, leg) in self.legs().iter().enumerate() {
+                let active: Vec<usize> = (0..leg.len())
+                    .filter(|&k| leg.joints[k].actuation.is_active())
+                    .collect();
+                let joints = if mode == StaticMode::Broken {
+                    active.first().copied().into_iter().collect()
+                } else {
+                    active
+                };
+                for k in joints {
+                    let f = StaticFailure {
+                        leg: l,
+                        joint: k,
+                        mode,
+                    };
+                    let r = self.statics(config, wrench, &[f], options)?;
+                    all &= r.feasible;
+                    failures.push(WrenchFailureEntry {
+                        leg: l + 1,
+                        joint: leg.joints[k].name.clone(),
+                        mode: name,
+                        verdict: r.verdict,
+                        feasible: r.feasible,
+                        scale: r.scale,
+                        capacity_margin: r.capacity_margin,
+                    });
+                }
+            }
+            tolerant.insert(name, all);
+        }
+        Ok(WrenchSurvey {
+            wrench: wrench.to_vec(),
+            verdict: intact.verdict,
+            feasible: intact.feasible,
+            scale: intact.scale,
+            failures,
+            tolerant,
+        })
     }
 
     /// Statics at the configuration ([`crate::statics`]): `wrench` is the required

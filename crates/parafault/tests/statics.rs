@@ -646,3 +646,55 @@ fn cable8_home_has_wrench_closure_a_two_dimensional_pretension_space_and_holds_a
         assert!(s.efforts.iter().all(|x| x.is_finite()));
     }
 }
+
+/// `Robot::wrench_survey` (`inspect --wrench`): every actuator free and jammed, every leg
+/// broken; each entry is the statics of that single failure, a freed actuator of Fig. 2(c)
+/// still holds a general W (verdict full, issue 14) and of Fig. 1 it does not.
+#[test]
+fn wrench_survey_of_single_failures() {
+    let w = [3.0, -2.0, 0.5];
+    let pose = [0.3, -0.2, (-30.0f64).to_radians()];
+    let o = StaticsOptions::default();
+    let robot = Robot::load("paper-fig2c").unwrap();
+    let c = robot.inverse_kinematics(&pose, &[]).unwrap();
+    let s = robot.wrench_survey(&c, &w, &o).unwrap();
+    let count = |m: &str| s.failures.iter().filter(|e| e.mode == m).count();
+    assert_eq!((count("free"), count("jam"), count("broken")), (6, 6, 3));
+    let intact = robot.statics(&c, &w, &[], &o).unwrap();
+    assert_eq!(
+        (s.verdict, s.feasible, s.scale),
+        (intact.verdict, intact.feasible, intact.scale)
+    );
+    for e in &s.failures {
+        let leg = e.leg - 1;
+        let joint = robot.legs()[leg].joint_index(&e.joint).unwrap();
+        let mode = StaticMode::parse(e.mode).unwrap();
+        let r = robot
+            .statics(&c, &w, &[fail(leg, joint, mode)], &o)
+            .unwrap();
+        assert_eq!(
+            (r.verdict, r.feasible, r.scale),
+            (e.verdict, e.feasible, e.scale)
+        );
+        if e.mode == "free" {
+            assert_eq!(e.verdict, WrenchVerdict::Full, "{e:?}");
+        }
+    }
+    for (mode, tol) in &s.tolerant {
+        let all = s
+            .failures
+            .iter()
+            .filter(|e| e.mode == *mode)
+            .all(|e| e.feasible);
+        assert_eq!(*tol, all, "{mode}");
+    }
+    let fig1 = Robot::load("paper-3rpr").unwrap();
+    let c1 = fig1.inverse_kinematics(&pose, &[]).unwrap();
+    let s1 = fig1.wrench_survey(&c1, &w, &o).unwrap();
+    assert_eq!(s1.failures.iter().filter(|e| e.mode == "free").count(), 3);
+    assert!(s1
+        .failures
+        .iter()
+        .filter(|e| e.mode == "free")
+        .all(|e| e.verdict != WrenchVerdict::Full));
+}

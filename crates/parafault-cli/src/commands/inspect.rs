@@ -3,7 +3,8 @@
 //! fault-tolerance measures of every failure set of up to K joints, as tables or JSON.
 
 use anyhow::{Context, Result};
-use parafault::robot::{InspectionReport, SurveySummary};
+use parafault::robot::{InspectionReport, SurveySummary, WrenchSurvey};
+use parafault::statics::{StaticsOptions, WrenchVerdict};
 
 use crate::cli::InspectArgs;
 use crate::commands::platform;
@@ -33,8 +34,28 @@ pub fn run(a: &InspectArgs) -> Result<()> {
     let p = robot
         .inspect_modes(&config, twist.as_deref(), a.failures, &modes)
         .context("inspecting the pose")?;
+    let survey = match &a.wrench {
+        Some(text) => {
+            let what = if dim == 3 {
+                "FX,FY,MZ in N, N, N m"
+            } else {
+                "FX,FY,FZ,NX,NY,NZ in N and N m"
+            };
+            let w = input::numbers("--wrench", text, dim, what)?;
+            Some(
+                robot
+                    .wrench_survey(&config, &w, &StaticsOptions::default())
+                    .context("the statics survey of --wrench")?,
+            )
+        }
+        None => None,
+    };
     if a.json {
-        crate::outln!("{}", serde_json::to_value(&p)?);
+        let mut v = serde_json::to_value(&p)?;
+        if let (Some(s), serde_json::Value::Object(o)) = (&survey, &mut v) {
+            o.insert("wrench_survey".into(), serde_json::to_value(s)?);
+        }
+        crate::outln!("{}", v);
         return Ok(());
     }
     crate::outln!(
@@ -152,7 +173,71 @@ pub fn run(a: &InspectArgs) -> Result<()> {
         );
     }
     print_survey(robot.legs(), twist.is_some(), &p);
+    if let Some(s) = &survey {
+        print_wrench_survey(s);
+    }
     Ok(())
+}
+
+/// `full`, `partial` or `infeasible` (the JSON's words).
+fn verdict_text(v: WrenchVerdict) -> &'static str {
+    match v {
+        WrenchVerdict::Full => "full",
+        WrenchVerdict::Partial => "partial",
+        WrenchVerdict::Infeasible => "infeasible",
+    }
+}
+
+/// The statics survey of `--wrench`: one line per single failure.
+fn print_wrench_survey(s: &WrenchSurvey) {
+    let scale = |x: Option<f64>| x.map_or("none".to_string(), num);
+    crate::outln!(
+        "\nstatics, W = [{}] (within the model's effort/tension bounds): intact {}, {}, scale {}",
+        s.wrench
+            .iter()
+            .map(|x| num(*x))
+            .collect::<Vec<_>>()
+            .join(", "),
+        verdict_text(s.verdict),
+        if s.feasible {
+            "feasible"
+        } else {
+            "not feasible"
+        },
+        scale(s.scale)
+    );
+    crate::outln!(
+        "{}",
+        row(
+            "  failure",
+            ["verdict", "feasible", "scale", "margin"].map(String::from)
+        )
+    );
+    for e in &s.failures {
+        let name = if e.mode == "broken" {
+            format!("leg {} broken", e.leg)
+        } else {
+            format!("{}.{} {}", e.leg, e.joint, e.mode)
+        };
+        crate::outln!(
+            "{}",
+            row(
+                &format!("  {name}"),
+                [
+                    verdict_text(e.verdict).to_string(),
+                    if e.feasible { "yes" } else { "no" }.to_string(),
+                    scale(e.scale),
+                    scale(e.capacity_margin),
+                ]
+            )
+        );
+    }
+    let tol: Vec<String> = s
+        .tolerant
+        .iter()
+        .map(|(m, t)| format!("{m}: {}", if *t { "yes" } else { "no" }))
+        .collect();
+    crate::outln!("  W held after every single failure: {}", tol.join(", "));
 }
 
 /// The platform-level lines: per surveyed mode, how many single failures leave the

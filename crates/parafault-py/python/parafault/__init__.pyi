@@ -382,6 +382,7 @@ class Robot:
         failures: int = 2,
         *,
         modes: Union[str, Sequence[str], None] = None,
+        wrench: Optional[ArrayLike] = None,
         joints: Optional[Mapping[str, float]] = None,
         degrees: bool = False,
     ) -> Inspection:
@@ -392,7 +393,11 @@ class Robot:
         failure modes of the platform-level survey (``"jam"``, ``"free"``,
         ``"broken"``; a sequence or ``"jam,free"``; default ``("jam",)``), as
         ``inspect --modes``: each failure entry gets ``mode`` and ``platform_verdict``,
-        the result ``tolerant = {mode: bool}``."""
+        the result ``tolerant = {mode: bool}``. ``wrench`` (N, N m at P, base frame;
+        a payload L is held by W = -L) adds ``wrench_survey``, as ``inspect --wrench``:
+        every actuator free and jammed and every leg broken, whether W is still held
+        within the model's effort or tension bounds (``feasible``) and at what
+        ``scale``, and ``tolerant`` per mode."""
     def map(
         self,
         x: Tuple[float, float, int],
