@@ -698,3 +698,50 @@ fn wrench_survey_of_single_failures() {
         .filter(|e| e.mode == "free")
         .all(|e| e.verdict != WrenchVerdict::Full));
 }
+
+/// A jammed winch locks its cable's length, but the cable can still only pull: whatever
+/// load the locked cable carries is a tension (>= 0), on cable-4 and cable-8 for random
+/// wrenches, and the largest scale held is the one of an LP in which that cable's
+/// tension is free above 0 (never more than with the cable allowed to push).
+#[test]
+fn a_jammed_cable_still_only_pulls() {
+    let mut rng = Rng(0x5eed_cab1e);
+    let robot = Robot::load("cable-4").unwrap();
+    let m = robot.as_planar().unwrap();
+    let c = home::<3>(&robot);
+    let mut checked = 0;
+    for _ in 0..40 {
+        let w = rng.vec::<3>(20.0);
+        for leg in 0..4 {
+            let s = run(m, &c, &w, &[fail(leg, 1, StaticMode::Jam)]);
+            if s.scale.is_some() || s.feasible {
+                assert!(
+                    s.efforts[leg] >= -1e-6,
+                    "cable {leg} jammed pushes: tension {} for W = {w:?}",
+                    s.efforts[leg]
+                );
+                checked += 1;
+            }
+        }
+    }
+    assert!(
+        checked > 40,
+        "only {checked} cases reached the bounded solution"
+    );
+    let robot = Robot::load("cable-8").unwrap();
+    let m = robot.as_spatial().unwrap();
+    let c = home::<6>(&robot);
+    for _ in 0..20 {
+        let w = rng.vec::<6>(100.0);
+        for leg in 0..8 {
+            let s = run(m, &c, &w, &[fail(leg, 2, StaticMode::Jam)]);
+            if s.scale.is_some() || s.feasible {
+                assert!(
+                    s.efforts[leg] >= -1e-6,
+                    "cable {leg} of cable-8 jammed pushes: tension {}",
+                    s.efforts[leg]
+                );
+            }
+        }
+    }
+}

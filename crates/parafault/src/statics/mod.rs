@@ -49,7 +49,8 @@
 //!
 //! `free`: effort 0, the joint joins `J_i,u` (its leg's `N_i` shrinks). `effort:T`: a row
 //! `g_k x = T`. `jam`: the joint is locked and carries any load as structure (no row, no
-//! bound; its load is reported in its effort slot). `broken`: the leg transmits nothing
+//! bound; its load is reported in its effort slot), except that a jammed cable still
+//! only pulls (its tension stays >= 0, without upper bound). `broken`: the leg transmits nothing
 //! (`c_i = 0`). Where the intact design has the wrench map `H = -J^T`, the dual of eq.
 //! 4-9 is reported too: the lost wrench `dW_f = H (tau_h - tau_f)` (`tau_h` the intact
 //! efforts, `tau_f` with the failed entries at 0 / T; a jam holds `tau_h`), and the
@@ -652,11 +653,18 @@ pub fn statics<const M: usize>(
             })
         })
         .collect();
+    // A jammed winch locks its cable's length, but the cable still only pulls: its
+    // tension t = -tau stays >= 0 (no upper bound: the brake holds what the cable does).
+    let jammed_cables: Vec<usize> = actuators
+        .iter()
+        .filter(|a| a.cable && a.state == ActuatorState::Jammed)
+        .map(row)
+        .collect();
     let mut feasible = verdict == WrenchVerdict::Full;
     let mut scale = None;
     let mut at_limits = Vec::new();
     let c = d.e.ncols();
-    if !bounds.is_empty() && h.consistent && c > 0 {
+    if (!bounds.is_empty() || !jammed_cables.is_empty()) && h.consistent && c > 0 {
         // Inequality rows: g x <= hi, -g x <= -lo (finite bounds only).
         let mut ineq: Vec<(DVector<f64>, f64)> = Vec::new();
         for &(r, lo, hi) in &bounds {
@@ -667,6 +675,9 @@ pub fn statics<const M: usize>(
             if lo.is_finite() {
                 ineq.push((-gr, -lo));
             }
+        }
+        for &r in &jammed_cables {
+            ineq.push((d.g.row(r).transpose(), 0.0));
         }
         let mut a_in = DMatrix::zeros(ineq.len(), c);
         let mut b_in = DVector::zeros(ineq.len());
