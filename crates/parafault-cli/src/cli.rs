@@ -289,20 +289,23 @@ pub struct SimulateArgs {
 pub struct MapArgs {
     /// Built-in model name (see `parafault models`) or path to a TOML model file.
     pub model: String,
-    /// Platform x positions MIN:MAX:N (m): N points from MIN to MAX inclusive.
+    /// Platform x positions MIN:MAX:N (m): N points from MIN to MAX inclusive (shorthand
+    /// of `--grid x=MIN:MAX:N,...`).
     #[arg(long, allow_hyphen_values = true, value_name = "MIN:MAX:N")]
-    pub x: String,
+    pub x: Option<String>,
     /// Platform y positions MIN:MAX:N (m).
     #[arg(long, allow_hyphen_values = true, value_name = "MIN:MAX:N")]
-    pub y: String,
-    /// Platform orientation (degrees): phi for planar models, yaw for spatial ones.
-    #[arg(
-        long,
-        allow_hyphen_values = true,
-        default_value = "0",
-        value_name = "DEG"
-    )]
-    pub phi: String,
+    pub y: Option<String>,
+    /// N-D grid over any pose coordinates, instead of --x/--y/--phi/--fix: comma-separated
+    /// NAME=MIN:MAX:N (an axis) or NAME=VALUE (fixed); planar x, y, phi, spatial x, y, z,
+    /// roll, pitch, yaw (m, degrees); the first axis runs fastest in the rows, e.g.
+    /// x=-0.2:0.2:41,y=-0.2:0.2:41,z=0.8:1.2:21,yaw=-15:15:7.
+    #[arg(long, allow_hyphen_values = true, value_name = "NAME=MIN:MAX:N,..")]
+    pub grid: Option<String>,
+    /// Platform orientation (degrees): phi for planar models, yaw for spatial ones
+    /// (default 0).
+    #[arg(long, allow_hyphen_values = true, value_name = "DEG")]
+    pub phi: Option<String>,
     /// Spatial models: the other fixed pose coordinates, e.g. z=0.4,roll=5,pitch=0 (m,
     /// degrees; default 0).
     #[arg(long, allow_hyphen_values = true, value_name = "z=..,roll=..,pitch=..")]

@@ -4,6 +4,7 @@
 //! order ([`run`]), so memory stays flat as the grid grows.
 
 use std::borrow::Cow;
+use std::collections::BTreeMap;
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::Path;
@@ -11,7 +12,7 @@ use std::sync::Arc;
 
 use parafault::manipulator::Manipulator;
 use parafault::map::accum::{Histogram, MapStats};
-use parafault::map::{Grid, ModeResult, PoseResult, Shard, Sweep};
+use parafault::map::{Grid, GridAxis, ModeResult, PoseGrid, PoseResult, Shard, Sweep};
 use parquet::data_type::{BoolType, DoubleType, Int32Type};
 use parquet::file::properties::WriterProperties;
 use parquet::file::writer::SerializedFileWriter;
@@ -38,10 +39,28 @@ pub struct AxisMeta {
     pub n: usize,
 }
 
+/// One axis of an N-D grid in `summary.json`: its task coordinate (`x`, `y`, `phi`;
+/// spatial `x`, `y`, `z`, `roll`, `pitch`, `yaw`), `min`, `max` (m or rad) and `n`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct GridAxisMeta {
+    /// The task coordinate ([`parafault::map::grid::coordinate_names`]).
+    pub coordinate: String,
+    /// Last point (m or rad).
+    pub max: f64,
+    /// First point (m or rad).
+    pub min: f64,
+    /// Number of points.
+    pub n: usize,
+}
+
 /// The grid in `summary.json`: both axes and the row order.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct GridMeta {
-    /// Row order of the files: `x fastest: row = iy * nx + ix`.
+    /// The axes of an N-D grid (`--grid`), first fastest; absent for an x-y grid.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub axes: Option<Vec<GridAxisMeta>>,
+    /// Row order of the files: `x fastest: row = iy * nx + ix`, or for an N-D grid
+    /// `first axis fastest: row = i0 + n0 (i1 + n1 (i2 + ...))`.
     pub order: String,
     /// The x axis (base frame, m).
     pub x: AxisMeta,
@@ -230,6 +249,7 @@ pub fn metadata<const M: usize>(
     per_set: bool,
 ) -> MapMeta {
     let g = sweep.grid();
+    let pg = sweep.pose_grid();
     let o = sweep.options();
     let t = &robot.tolerances;
     let axis = |a: &parafault::map::Axis| AxisMeta {
@@ -245,7 +265,24 @@ pub fn metadata<const M: usize>(
             .collect(),
         fixed_coordinates: o.fixed.iter().copied().collect(),
         grid: GridMeta {
-            order: "x fastest: row = iy * nx + ix".into(),
+            axes: (!pg.is_plane()).then(|| {
+                let names = parafault::map::grid::coordinate_names(M);
+                pg.axes()
+                    .iter()
+                    .map(|a| GridAxisMeta {
+                        coordinate: names.get(a.coord).copied().unwrap_or("?").to_string(),
+                        max: a.axis.max,
+                        min: a.axis.min,
+                        n: a.axis.n,
+                    })
+                    .collect()
+            }),
+            order: if pg.is_plane() {
+                "x fastest: row = iy * nx + ix"
+            } else {
+                "first axis fastest: row = i0 + n0 (i1 + n1 (i2 + ...))"
+            }
+            .into(),
             x: axis(&g.x),
             y: axis(&g.y),
         },
@@ -288,6 +325,96 @@ impl MapMeta {
             x: a(&self.grid.x)?,
             y: a(&self.grid.y)?,
         })
+    }
+
+    /// The pose grid of the map: its N-D axes, or the x-y grid.
+    ///
+    /// # Errors
+    ///
+    /// [`parafault::map::MapError`] when an axis of the metadata is not valid.
+    pub fn pose_grid(&self) -> Result<PoseGrid, parafault::map::MapError> {
+        let Some(axes) = &self.grid.axes else {
+            return Ok(self.grid()?.into());
+        };
+        let dim = self.fixed_coordinates.len();
+        let names = parafault::map::grid::coordinate_names(dim);
+        let mut out = Vec::with_capacity(axes.len());
+        for a in axes {
+            let coord = names
+                .iter()
+                .position(|n| *n == a.coordinate)
+                .ok_or(parafault::map::MapError::BadCoordinate { coord: dim, dim })?;
+            out.push(GridAxis {
+                coord,
+                axis: parafault::map::Axis::new(a.min, a.max, a.n)?,
+            });
+        }
+        PoseGrid::new(out, dim)
+    }
+}
+
+/// The workspace measures of `summary.json` (key `workspace`): fractions of all the
+/// poses of the rows, and per-axis marginals.
+#[derive(Serialize)]
+pub struct WorkspaceJson {
+    /// Reachable poses over all poses (null for no pose).
+    pub fraction_reachable: Option<f64>,
+    /// Poses fault tolerant to any single jam over all poses (null for no pose).
+    pub fraction_single_fault_tolerant: Option<f64>,
+    /// Per `--modes` mode: poses where every single failure of the mode leaves the
+    /// platform fully recovered, over all poses.
+    pub fraction_tolerant_by_mode: BTreeMap<String, Option<f64>>,
+    /// Per axis of the grid (first fastest): per point, the fractions over the poses
+    /// with that value.
+    pub marginals: Vec<MarginalJson>,
+}
+
+/// The marginal of one grid axis.
+#[derive(Serialize)]
+pub struct MarginalJson {
+    /// The task coordinate.
+    pub coordinate: String,
+    /// Per point: reachable poses over the poses with this value.
+    pub fraction_reachable: Vec<Option<f64>>,
+    /// Per point: single fault tolerant poses over the poses with this value.
+    pub fraction_single_fault_tolerant: Vec<Option<f64>>,
+    /// Per point: reachable poses.
+    pub reachable: Vec<u64>,
+    /// Per point: single fault tolerant poses.
+    pub single_fault_tolerant: Vec<u64>,
+    /// The points (m or rad).
+    pub values: Vec<f64>,
+}
+
+/// The workspace measures of statistics `s` of a map with metadata `meta` and the
+/// `--modes` columns `modes`.
+pub fn workspace(meta: &MapMeta, s: &MapStats, modes: &[ModeColumn]) -> WorkspaceJson {
+    let frac = |a: u64, b: u64| (b > 0).then(|| a as f64 / b as f64);
+    let names = parafault::map::grid::coordinate_names(meta.fixed_coordinates.len());
+    let marginals = match meta.pose_grid() {
+        Ok(g) => g
+            .axes()
+            .iter()
+            .zip(&s.marginals)
+            .map(|(a, m)| MarginalJson {
+                coordinate: names.get(a.coord).copied().unwrap_or("?").to_string(),
+                fraction_reachable: m.iter().map(|c| frac(c[1], c[0])).collect(),
+                fraction_single_fault_tolerant: m.iter().map(|c| frac(c[2], c[0])).collect(),
+                reachable: m.iter().map(|c| c[1]).collect(),
+                single_fault_tolerant: m.iter().map(|c| c[2]).collect(),
+                values: (0..a.axis.n).map(|i| a.axis.value(i)).collect(),
+            })
+            .collect(),
+        Err(_) => Vec::new(),
+    };
+    WorkspaceJson {
+        fraction_reachable: frac(s.reachable, s.poses),
+        fraction_single_fault_tolerant: frac(s.single_fault_tolerant, s.poses),
+        fraction_tolerant_by_mode: modes
+            .iter()
+            .map(|m| (m.name.clone(), frac(m.tolerant, s.poses)))
+            .collect(),
+        marginals,
     }
 }
 
@@ -415,6 +542,8 @@ pub struct MapSummary<'a> {
     pub twist: Option<&'a [f64]>,
     /// See [`MapMeta::verdict_rule`].
     pub verdict_rule: &'a str,
+    /// The workspace measures.
+    pub workspace: WorkspaceJson,
 }
 
 /// The `--modes` keys of `summary.json`, from the [`ModeColumn`]s of the rows.
@@ -495,6 +624,7 @@ pub fn summary<'a>(
         tolerances: &meta.tolerances,
         twist: meta.twist.as_deref(),
         verdict_rule: &meta.verdict_rule,
+        workspace: workspace(meta, s, modes),
     }
 }
 
@@ -536,6 +666,9 @@ pub struct Row {
     pub y: f64,
     /// See `x`.
     pub phi: f64,
+    /// Spatial poses: z (m), roll and pitch (rad), the columns of an N-D grid (zero for
+    /// planar poses).
+    pub zrp: [f64; 3],
     /// The measures.
     pub r: PoseResult,
 }
@@ -549,6 +682,8 @@ pub struct RowText {
     phi_text: (f64, String),
     limits: bool,
     modes: usize,
+    /// Whether the `z, roll, pitch` columns follow `phi` ([`columns_with`]).
+    zrp: bool,
 }
 
 impl RowText {
@@ -561,6 +696,15 @@ impl RowText {
             phi_text: (f64::NAN, String::new()),
             limits,
             modes,
+            zrp: false,
+        }
+    }
+
+    /// [`RowText::new`] with (`zrp`) or without the `z, roll, pitch` columns.
+    pub fn with_zrp(limits: bool, modes: usize, zrp: bool) -> Self {
+        RowText {
+            zrp,
+            ..RowText::new(limits, modes)
         }
     }
 
@@ -579,6 +723,12 @@ impl RowText {
         l.extend_from_slice(self.y_text.1.as_bytes());
         l.push(b',');
         l.extend_from_slice(self.phi_text.1.as_bytes());
+        if self.zrp {
+            for v in row.zrp {
+                l.push(b',');
+                l.extend_from_slice(self.num.format(v).as_bytes());
+            }
+        }
         if r.reachable {
             l.extend_from_slice(b",true,");
             l.extend_from_slice(self.num.format(r.worst_sigma_min).as_bytes());
@@ -640,8 +790,9 @@ pub struct Writers {
     columns: Vec<Column>,
     /// Statistics and rasters.
     pub stats: MapStats,
-    grid: Grid,
+    grid: PoseGrid,
     limits: bool,
+    zrp: bool,
     /// Per `--modes` mode (column order): its tallies and per-pose counts.
     pub modes: Vec<ModeColumn>,
 }
@@ -688,6 +839,7 @@ struct Columns {
     x: Vec<f64>,
     y: Vec<f64>,
     phi: Vec<f64>,
+    zrp: [Vec<f64>; 3],
     reachable: Vec<bool>,
     sigma: Vec<f64>,
     rel: Vec<f64>,
@@ -715,6 +867,8 @@ pub enum ColumnData {
     Y,
     /// [`Row::phi`] (rad).
     Phi,
+    /// Component k of [`Row::zrp`] (z m, roll rad, pitch rad).
+    Zrp(usize),
     /// [`PoseResult::reachable`].
     Reachable,
     /// [`PoseResult::worst_sigma_min`].
@@ -814,7 +968,30 @@ pub fn mode_columns(k: usize, mode: &str) -> [Column; 2] {
 /// The columns of a map with (`limits`) or without the `--limits` columns and with the
 /// columns of the `--modes` `modes` (empty without), in file order.
 pub fn columns(limits: bool, modes: &ModesMeta) -> Vec<Column> {
-    let mut c = COLUMNS.to_vec();
+    columns_with(limits, modes, false)
+}
+
+/// The `z, roll, pitch` columns (m, rad, rad) that follow `phi` in maps of spatial N-D
+/// grids.
+pub const ZRP_COLUMNS: &[Column] = &[
+    col("z", "REQUIRED DOUBLE", ColumnData::Zrp(0)),
+    col("roll", "REQUIRED DOUBLE", ColumnData::Zrp(1)),
+    col("pitch", "REQUIRED DOUBLE", ColumnData::Zrp(2)),
+];
+
+/// Whether the rows of a map over `grid` carry the `z, roll, pitch` columns: a spatial
+/// grid (dimension 6) other than an x-y one.
+pub fn has_zrp(grid: &PoseGrid) -> bool {
+    grid.dim() == 6 && !grid.is_plane()
+}
+
+/// [`columns`] with (`zrp`) or without the [`ZRP_COLUMNS`] after `phi`.
+pub fn columns_with(limits: bool, modes: &ModesMeta, zrp: bool) -> Vec<Column> {
+    let mut c = COLUMNS[..3].to_vec();
+    if zrp {
+        c.extend_from_slice(ZRP_COLUMNS);
+    }
+    c.extend_from_slice(&COLUMNS[3..]);
     if limits {
         c.extend_from_slice(LIMIT_COLUMNS);
     }
@@ -849,16 +1026,18 @@ impl Writers {
     /// `--modes` `modes`.
     pub fn new(
         dir: &Path,
-        grid: Grid,
+        grid: impl Into<PoseGrid>,
         sets: usize,
         limits: bool,
         modes: &ModesMeta,
     ) -> Result<Self> {
+        let grid: PoseGrid = grid.into();
+        let zrp = has_zrp(&grid);
         let mut csv = BufWriter::with_capacity(
             1 << 20,
             File::create(dir.join("map.csv")).map_err(Error::file("cannot create map.csv"))?,
         );
-        let cols = columns(limits, modes);
+        let cols = columns_with(limits, modes, zrp);
         writeln!(csv, "{}", csv_header(&cols)).map_err(Error::file("map.csv"))?;
         let text = parquet_schema(&cols);
         let schema = Arc::new(parquet::schema::parser::parse_message_type(&text)?);
@@ -878,7 +1057,7 @@ impl Writers {
         Ok(Writers {
             csv,
             line: Vec::with_capacity(256),
-            text: RowText::new(limits, n_modes),
+            text: RowText::with_zrp(limits, n_modes, zrp),
             pq,
             cols: Columns {
                 mode_n: vec![Vec::new(); n_modes],
@@ -887,9 +1066,10 @@ impl Writers {
                 ..Columns::default()
             },
             columns: cols,
-            stats: MapStats::new(&grid, sets, RASTER_CELLS),
+            stats: MapStats::with_axes(&grid, &grid.plane(&[]), sets, RASTER_CELLS),
             grid,
             limits,
+            zrp,
             modes: modes.0.iter().map(ModeColumn::new).collect(),
         })
     }
@@ -916,13 +1096,19 @@ impl Writers {
 
     /// The statistics and the parquet columns of one row.
     fn record(&mut self, p: usize, row: &Row) -> Result<()> {
-        let (ix, iy) = self.grid.indices(p);
+        let (ix, iy) = self.grid.plane_indices(p);
         self.stats.add(ix, iy, &row.r);
+        self.stats.add_marginals(&self.grid, p, &row.r);
         let r = &row.r;
         let c = &mut self.cols;
         c.x.push(row.x);
         c.y.push(row.y);
         c.phi.push(row.phi);
+        if self.zrp {
+            for (v, x) in c.zrp.iter_mut().zip(row.zrp) {
+                v.push(x);
+            }
+        }
         c.reachable.push(r.reachable);
         c.def.push(r.reachable as i16);
         if r.reachable {
@@ -980,6 +1166,10 @@ impl Writers {
                 ColumnData::X => col.typed::<DoubleType>().write_batch(&c.x, None, None)?,
                 ColumnData::Y => col.typed::<DoubleType>().write_batch(&c.y, None, None)?,
                 ColumnData::Phi => col.typed::<DoubleType>().write_batch(&c.phi, None, None)?,
+                ColumnData::Zrp(k) => {
+                    let v = c.zrp.get(k).map_or(&[][..], |v| v.as_slice());
+                    col.typed::<DoubleType>().write_batch(v, None, None)?
+                }
                 ColumnData::Reachable => {
                     col.typed::<BoolType>()
                         .write_batch(&c.reachable, None, None)?
@@ -1026,6 +1216,9 @@ impl Writers {
         rg.close()?;
         let mut c = c;
         for v in [&mut c.x, &mut c.y, &mut c.phi, &mut c.sigma, &mut c.rel] {
+            v.clear();
+        }
+        for v in &mut c.zrp {
             v.clear();
         }
         c.reachable.clear();
@@ -1198,6 +1391,7 @@ impl Batch {
                 x: 0.0,
                 y: 0.0,
                 phi: 0.0,
+                zrp: [0.0; 3],
                 r: PoseResult::default(),
             },
         );
@@ -1226,12 +1420,19 @@ fn fill_chunk<const M: usize>(
     let mut res = [PoseResult::default(); CHUNK];
     let res = &mut res[..rows.len()];
     sweep.evaluate_into(start, res)?;
-    let phi = sweep.options().fixed[M - 1];
-    let mut fmt = RowText::new(limits, sweep.options().modes.len());
+    let zrp = has_zrp(sweep.pose_grid());
+    let mut fmt = RowText::with_zrp(limits, sweep.options().modes.len(), zrp);
     text.clear();
     for (k, (row, r)) in rows.iter_mut().zip(res.iter()).enumerate() {
-        let (x, y) = sweep.grid().point(start + k);
-        *row = Row { x, y, phi, r: *r };
+        let c = sweep.coords(start + k);
+        let g = |i: usize| if M == 6 { c[i] } else { 0.0 };
+        *row = Row {
+            x: c[0],
+            y: c[1],
+            phi: c[M - 1],
+            zrp: [g(2), g(3), g(4)],
+            r: *r,
+        };
         if format {
             fmt.format(row, text);
         }
@@ -1390,6 +1591,7 @@ pub fn parse_row(line: &str, modes: usize) -> Option<Row> {
         x: num(f[0])?,
         y: num(f[1])?,
         phi: num(f[2])?,
+        zrp: [0.0; 3],
         r,
     })
 }
@@ -1440,12 +1642,14 @@ mod tests {
                 x: -1.5,
                 y: 0.1,
                 phi: (-30.0f64).to_radians(),
+                zrp: [0.0; 3],
                 r: reach,
             },
             Row {
                 x: 2e-300,
                 y: 0.1,
                 phi: (-30.0f64).to_radians(),
+                zrp: [0.0; 3],
                 r: PoseResult::default(),
             },
         ]

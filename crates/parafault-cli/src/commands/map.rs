@@ -9,7 +9,7 @@ use std::path::Path;
 use anyhow::Result;
 use parafault::manipulator::Manipulator;
 use parafault::map::accum::MapStats;
-use parafault::map::{Axis, Grid, MapOptions, Shard, Sweep};
+use parafault::map::{Axis, Grid, GridSpec, MapOptions, PoseGrid, Shard, Sweep};
 use parafault::nalgebra::SVector;
 use parafault_io::map::{
     metadata, summary, summary_text, MapFiles, MapMeta, ModeColumn, SetsWriter, Writers,
@@ -80,7 +80,7 @@ pub fn shard(text: &str) -> Result<Shard> {
 
 /// The fixed task coordinates: planar `[0, 0, phi]`; spatial `[0, 0, z, roll, pitch, yaw]`.
 fn fixed_coords<const M: usize>(a: &MapArgs) -> Result<SVector<f64, M>> {
-    let phi = input::number("--phi", &a.phi, "degrees")?.to_radians();
+    let phi = input::number("--phi", a.phi.as_deref().unwrap_or("0"), "degrees")?.to_radians();
     let mut c = SVector::<f64, M>::zeros();
     c[M - 1] = phi;
     match (&a.fix, M) {
@@ -146,7 +146,13 @@ pub fn finish_dir(
 /// Refuses, unless `force`, a map of more than [`MAX_POSES_UNFORCED`] poses or an estimated
 /// output of more than [`MAX_BYTES_UNFORCED`] bytes (checked arithmetic throughout: a
 /// product that overflows counts as too large).
-fn check_size(poses: usize, sets_per_pose: usize, per_set: bool, force: bool) -> Result<()> {
+fn check_size(
+    flag: &str,
+    poses: usize,
+    sets_per_pose: usize,
+    per_set: bool,
+    force: bool,
+) -> Result<()> {
     let per_pose = if per_set {
         (sets_per_pose as u64)
             .checked_mul(BYTES_PER_SET_ROW)
@@ -160,13 +166,13 @@ fn check_size(poses: usize, sets_per_pose: usize, per_set: bool, force: bool) ->
     }
     if poses > MAX_POSES_UNFORCED {
         return Err(bad(format!(
-            "--x, --y: {poses} poses is more than {MAX_POSES_UNFORCED} without --force"
+            "{flag}: {poses} poses is more than {MAX_POSES_UNFORCED} without --force"
         )));
     }
     match bytes {
         Some(b) if b <= MAX_BYTES_UNFORCED => Ok(()),
         _ => Err(bad(format!(
-            "--x, --y: the output would take about {} GB{}, more than {} GB without --force",
+            "{flag}: the output would take about {} GB{}, more than {} GB without --force",
             bytes.map_or("> 10^10".to_string(), |b| format!("{:.1}", b as f64 / 1e9)),
             if per_set {
                 " (most of it sets.csv of --per-set)"
@@ -178,11 +184,39 @@ fn check_size(poses: usize, sets_per_pose: usize, per_set: bool, force: bool) ->
     }
 }
 
-fn run_m<const M: usize>(robot: &Manipulator<M>, a: &MapArgs) -> Result<()> {
-    let grid = Grid {
-        x: axis("--x", &a.x)?,
-        y: axis("--y", &a.y)?,
+/// The pose grid and fixed coordinates of `--grid`, or of the shorthand
+/// `--x --y --phi --fix`, and the flag to name in messages about the grid's size.
+fn pose_grid<const M: usize>(a: &MapArgs) -> Result<(PoseGrid, SVector<f64, M>, &'static str)> {
+    let Some(text) = &a.grid else {
+        let (Some(x), Some(y)) = (&a.x, &a.y) else {
+            return Err(bad(
+                "--x, --y: both are needed (or --grid NAME=MIN:MAX:N,...)",
+            ));
+        };
+        let grid = Grid {
+            x: axis("--x", x)?,
+            y: axis("--y", y)?,
+        };
+        grid.checked_len()
+            .map_err(|e| bad(format!("--x, --y: {e}")))?;
+        return Ok((grid.into(), fixed_coords::<M>(a)?, "--x, --y"));
     };
+    if a.x.is_some() || a.y.is_some() || a.phi.is_some() || a.fix.is_some() {
+        return Err(bad(
+            "--grid: give every coordinate in --grid, not also --x, --y, --phi or --fix",
+        ));
+    }
+    let spec = GridSpec::parse(text, M).map_err(|e| bad(format!("--grid: {e}")))?;
+    let grid = spec.grid(M).map_err(|e| bad(format!("--grid: {e}")))?;
+    let mut fixed = SVector::<f64, M>::zeros();
+    for &(k, v) in &spec.fixed {
+        fixed[k] = v;
+    }
+    Ok((grid, fixed, "--grid"))
+}
+
+fn run_m<const M: usize>(robot: &Manipulator<M>, a: &MapArgs) -> Result<()> {
+    let (grid, fixed, grid_flag) = pose_grid::<M>(a)?;
     let twist = match &a.twist {
         Some(t) => Some(SVector::<f64, M>::from_column_slice(&input::twist(
             "--twist", t, M,
@@ -199,7 +233,7 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &MapArgs) -> Result<()> {
     }
     let mut opts = MapOptions::new(
         twist.unwrap_or_else(parafault::screw::Twist::<M>::zeros),
-        fixed_coords::<M>(a)?,
+        fixed,
     );
     opts.twist = twist;
     opts.max_failures = a.failures;
@@ -225,15 +259,26 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &MapArgs) -> Result<()> {
             .map(|n| n.get())
             .unwrap_or(1),
     };
-    grid.checked_len()
-        .map_err(|e| bad(format!("--x, --y: {e}")))?;
-    let sweep = Sweep::new(robot, grid, opts).map_err(|e| bad(e.to_string()))?;
+    let sweep = Sweep::new(robot, grid.clone(), opts).map_err(|e| bad(e.to_string()))?;
     let meta = metadata(robot, &sweep, shard, a.per_set);
     let range = shard.range(grid.len());
-    check_size(range.len(), sweep.sets_per_pose(), a.per_set, a.force)?;
+    check_size(
+        grid_flag,
+        range.len(),
+        sweep.sets_per_pose(),
+        a.per_set,
+        a.force,
+    )?;
+    let plane = *sweep.grid();
     let start = std::time::Instant::now();
     let stats = crate::atomic::write_dir(&a.out, |dir| {
-        let w = Writers::new(dir, grid, sweep.sets_per_pose(), a.limits, &meta.modes)?;
+        let w = Writers::new(
+            dir,
+            grid.clone(),
+            sweep.sets_per_pose(),
+            a.limits,
+            &meta.modes,
+        )?;
         let sets = if a.per_set {
             Some(SetsWriter::new(dir, robot.legs())?)
         } else {
@@ -259,7 +304,7 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &MapArgs) -> Result<()> {
             &stats,
             &modes,
             robot.legs(),
-            &grid,
+            &plane,
             threads,
         )?;
         Ok(stats)

@@ -6,7 +6,7 @@
 
 use serde::Serialize;
 
-use super::{Grid, PoseResult};
+use super::{Grid, PoseGrid, PoseResult};
 
 /// A fixed-bin histogram over `[lo, hi)`, linear or in log10, with under- and overflow
 /// counts and the exact count, sum, minimum and maximum of what was added.
@@ -180,6 +180,10 @@ pub struct MapStats {
     pub sigma_raster: Raster,
     /// Raster of `n_full`.
     pub n_full_raster: Raster,
+    /// Per-axis marginals of an N-D grid ([`MapStats::with_axes`]; empty otherwise): per
+    /// axis (first fastest) and per point of it, `[poses, reachable, single fault
+    /// tolerant]` over the poses with that value.
+    pub marginals: Vec<Vec<[u64; 3]>>,
 }
 
 impl MapStats {
@@ -197,6 +201,31 @@ impl MapStats {
             min_scale: Histogram::new(0.0, 1.0 + 1e-12, 50, false),
             sigma_raster: Raster::new(grid, max_cells),
             n_full_raster: Raster::new(grid, max_cells),
+            marginals: Vec::new(),
+        }
+    }
+
+    /// Empty statistics that also keep the per-axis marginals of `grid` (the heatmap
+    /// rasters over its x-y plane `plane`).
+    pub fn with_axes(grid: &PoseGrid, plane: &Grid, sets: usize, max_cells: usize) -> Self {
+        MapStats {
+            marginals: grid.axes().iter().map(|a| vec![[0; 3]; a.axis.n]).collect(),
+            ..MapStats::new(plane, sets, max_cells)
+        }
+    }
+
+    /// Adds result `r` of pose index `p` of `grid` to the marginals (nothing when they
+    /// are not kept).
+    pub fn add_marginals(&mut self, grid: &PoseGrid, p: usize, r: &PoseResult) {
+        let mut q = p;
+        for (a, m) in grid.axes().iter().zip(self.marginals.iter_mut()) {
+            let i = q % a.axis.n;
+            q /= a.axis.n;
+            if let Some(c) = m.get_mut(i) {
+                c[0] += 1;
+                c[1] += r.reachable as u64;
+                c[2] += (r.reachable && r.all_single_full) as u64;
+            }
         }
     }
 
@@ -237,6 +266,13 @@ impl MapStats {
         self.min_scale.merge(&o.min_scale);
         self.sigma_raster.merge(&o.sigma_raster);
         self.n_full_raster.merge(&o.n_full_raster);
+        for (m, om) in self.marginals.iter_mut().zip(&o.marginals) {
+            for (c, oc) in m.iter_mut().zip(om) {
+                for k in 0..3 {
+                    c[k] += oc[k];
+                }
+            }
+        }
     }
 
     /// Fraction of the reachable poses that are fault tolerant to any single failure

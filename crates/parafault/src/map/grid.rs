@@ -1,6 +1,9 @@
-//! The pose grid of a workspace map: two axes `MIN:MAX:N` (N points from MIN to MAX
-//! inclusive, spaced as `numpy.linspace`), x running fastest (pose index
-//! `p = iy * nx + ix`), and contiguous shards `I/N` of that index range.
+//! The pose grid of a workspace map: axes `MIN:MAX:N` (N points from MIN to MAX
+//! inclusive, spaced as `numpy.linspace`) over any task coordinates of the model
+//! ([`crate::screw::pose_from_coords`]: planar `x, y, phi`; spatial
+//! `x, y, z, roll, pitch, yaw`), the first axis running fastest (pose index
+//! `p = i_0 + n_0 (i_1 + n_1 (i_2 + ...))`, for the x-y [`Grid`] `p = iy * nx + ix`), and
+//! contiguous shards `I/N` of that index range.
 
 use super::MapError;
 
@@ -104,6 +107,314 @@ impl Grid {
     }
 }
 
+/// The task coordinates of a planar pose, in order (m, m, rad).
+pub const PLANAR_COORDINATES: [&str; 3] = ["x", "y", "phi"];
+/// The task coordinates of a spatial pose, in order (m, m, m, rad, rad, rad; fixed-axis
+/// X-Y-Z angles, [`crate::screw::pose_from_coords`]).
+pub const SPATIAL_COORDINATES: [&str; 6] = ["x", "y", "z", "roll", "pitch", "yaw"];
+
+/// The names of the task coordinates of dimension `dim` (3 planar, 6 spatial; none
+/// otherwise).
+pub fn coordinate_names(dim: usize) -> &'static [&'static str] {
+    match dim {
+        3 => &PLANAR_COORDINATES,
+        6 => &SPATIAL_COORDINATES,
+        _ => &[],
+    }
+}
+
+/// Whether task coordinate `coord` of dimension `dim` is an angle (rad; degrees on the
+/// CLI): planar phi, spatial roll, pitch and yaw.
+pub fn is_angle(dim: usize, coord: usize) -> bool {
+    (dim == 3 && coord == 2) || (dim == 6 && coord >= 3)
+}
+
+/// One axis of a [`PoseGrid`]: the task coordinate it varies (index into the task
+/// coordinates of [`crate::screw::pose_from_coords`], m or rad) and its points.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GridAxis {
+    /// Task coordinate index: planar 0 = x, 1 = y, 2 = phi; spatial 0 = x, 1 = y, 2 = z,
+    /// 3 = roll, 4 = pitch, 5 = yaw.
+    pub coord: usize,
+    /// Its points (m for positions, rad for angles).
+    pub axis: Axis,
+}
+
+/// An N-D pose grid: axes over distinct task coordinates, the first axis fastest; the
+/// coordinates no axis varies keep the fixed values of the map
+/// ([`super::MapOptions::fixed`]). `From<Grid>` gives the x-y grid of today, with the
+/// same pose order.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PoseGrid {
+    axes: Vec<GridAxis>,
+    /// The task dimension the coordinates index, 0 when unknown (a grid made from a
+    /// [`Grid`]).
+    dim: usize,
+}
+
+impl From<Grid> for PoseGrid {
+    fn from(g: Grid) -> Self {
+        PoseGrid {
+            axes: vec![
+                GridAxis {
+                    coord: 0,
+                    axis: g.x,
+                },
+                GridAxis {
+                    coord: 1,
+                    axis: g.y,
+                },
+            ],
+            dim: 0,
+        }
+    }
+}
+
+impl From<&PoseGrid> for PoseGrid {
+    fn from(g: &PoseGrid) -> Self {
+        g.clone()
+    }
+}
+
+impl PoseGrid {
+    /// Checks the axes of a grid over task coordinates `0..dim`: at least one axis, each
+    /// coordinate below `dim` and at most once, the number of poses (the product of the
+    /// axis lengths, checked) at most [`MAX_POSES`].
+    ///
+    /// # Errors
+    ///
+    /// [`MapError::BadCoordinate`], [`MapError::DuplicateCoordinate`],
+    /// [`MapError::TooManyGridPoses`].
+    pub fn new(axes: Vec<GridAxis>, dim: usize) -> Result<Self, MapError> {
+        if axes.is_empty() {
+            return Err(MapError::BadCoordinate { coord: 0, dim });
+        }
+        for (i, a) in axes.iter().enumerate() {
+            if a.coord >= dim {
+                return Err(MapError::BadCoordinate {
+                    coord: a.coord,
+                    dim,
+                });
+            }
+            if axes[..i].iter().any(|b| b.coord == a.coord) {
+                return Err(MapError::DuplicateCoordinate(a.coord));
+            }
+        }
+        let g = PoseGrid { axes, dim };
+        g.checked_len()?;
+        Ok(g)
+    }
+
+    /// The axes, the first fastest.
+    pub fn axes(&self) -> &[GridAxis] {
+        &self.axes
+    }
+
+    /// The task dimension given to [`PoseGrid::new`] (0 for a grid made from a [`Grid`]).
+    pub fn dim(&self) -> usize {
+        self.dim
+    }
+
+    /// Whether this is an x-y grid: exactly the axes x then y (the grid of `--x --y`).
+    pub fn is_plane(&self) -> bool {
+        matches!(self.axes.as_slice(), [a, b] if a.coord == 0 && b.coord == 1)
+    }
+
+    /// Whether an axis varies task coordinate `coord` (more than one point).
+    pub fn varies(&self, coord: usize) -> bool {
+        self.axes.iter().any(|a| a.coord == coord && a.axis.n > 1)
+    }
+
+    /// The axis over task coordinate `coord`, if any.
+    pub fn axis_of(&self, coord: usize) -> Option<&Axis> {
+        self.axes.iter().find(|a| a.coord == coord).map(|a| &a.axis)
+    }
+
+    /// Number of poses (product of the axis lengths), saturating.
+    pub fn len(&self) -> usize {
+        self.axes
+            .iter()
+            .fold(1usize, |n, a| n.saturating_mul(a.axis.n))
+    }
+
+    /// Whether the grid is empty (never, for checked axes).
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Number of poses, checked against overflow and [`MAX_POSES`].
+    ///
+    /// # Errors
+    ///
+    /// [`MapError::TooManyGridPoses`] when the product overflows or passes the limit.
+    pub fn checked_len(&self) -> Result<usize, MapError> {
+        self.axes
+            .iter()
+            .try_fold(1usize, |n, a| n.checked_mul(a.axis.n))
+            .filter(|&n| n as u64 <= MAX_POSES)
+            .ok_or_else(|| MapError::TooManyGridPoses {
+                points: self.axes.iter().map(|a| a.axis.n).collect(),
+                max: MAX_POSES,
+            })
+    }
+
+    /// Writes the coordinates of pose index `p` into `c` (the axes' coordinates only; the
+    /// others are left as they are). No allocation.
+    pub fn fill(&self, p: usize, c: &mut [f64]) {
+        let mut q = p;
+        for a in &self.axes {
+            let i = q % a.axis.n;
+            q /= a.axis.n;
+            if let Some(slot) = c.get_mut(a.coord) {
+                *slot = a.axis.value(i);
+            }
+        }
+    }
+
+    /// The index along axis `k` (in [`PoseGrid::axes`] order) of pose index `p`.
+    pub fn index(&self, p: usize, k: usize) -> usize {
+        let mut q = p;
+        for a in &self.axes[..k.min(self.axes.len())] {
+            q /= a.axis.n;
+        }
+        self.axes.get(k).map_or(0, |a| q % a.axis.n)
+    }
+
+    /// `(ix, iy)` of pose index `p` on the x and y axes (0 for a coordinate no axis
+    /// varies): the cell of the x-y heatmaps.
+    pub fn plane_indices(&self, p: usize) -> (usize, usize) {
+        let mut q = p;
+        let (mut ix, mut iy) = (0, 0);
+        for a in &self.axes {
+            let i = q % a.axis.n;
+            q /= a.axis.n;
+            match a.coord {
+                0 => ix = i,
+                1 => iy = i,
+                _ => {}
+            }
+        }
+        (ix, iy)
+    }
+
+    /// The x-y grid of the heatmaps: the x and y axes, a coordinate no axis varies as the
+    /// one point `fixed[k]` (m).
+    pub fn plane(&self, fixed: &[f64]) -> Grid {
+        let one = |k: usize| {
+            let v = fixed.get(k).copied().unwrap_or(0.0);
+            Axis {
+                min: v,
+                max: v,
+                n: 1,
+            }
+        };
+        Grid {
+            x: self.axis_of(0).copied().unwrap_or_else(|| one(0)),
+            y: self.axis_of(1).copied().unwrap_or_else(|| one(1)),
+        }
+    }
+}
+
+/// The text form of an N-D grid, as `parafault map --grid` and `Robot.map(grid=...)` take
+/// it: comma-separated `NAME=MIN:MAX:N` (an axis) or `NAME=VALUE` (a fixed coordinate),
+/// `NAME` one of [`coordinate_names`], positions in m, angles in degrees; the axes in the
+/// order given, the first fastest.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GridSpec {
+    /// The axes (m, rad), first fastest.
+    pub axes: Vec<GridAxis>,
+    /// The fixed coordinates `(index, value)` (m, rad).
+    pub fixed: Vec<(usize, f64)>,
+}
+
+impl GridSpec {
+    /// Parses `text` for a model of task dimension `dim` (3 or 6).
+    ///
+    /// # Errors
+    ///
+    /// [`MapError::BadGrid`] (the message names the item) for an item that is not
+    /// `NAME=...`, an unknown coordinate, one given twice, a value that is not a finite
+    /// number, an invalid axis (N = 0, MIN > MAX, ...), no axis at all.
+    pub fn parse(text: &str, dim: usize) -> Result<Self, MapError> {
+        let names = coordinate_names(dim);
+        let mut spec = GridSpec {
+            axes: Vec::new(),
+            fixed: Vec::new(),
+        };
+        let bad = |m: String| MapError::BadGrid(m);
+        for item in text.split(',') {
+            let item = item.trim();
+            let (name, value) = item.split_once('=').ok_or_else(|| {
+                bad(format!(
+                    "expected NAME=MIN:MAX:N or NAME=VALUE, got '{item}'"
+                ))
+            })?;
+            let name = name.trim();
+            let coord = names.iter().position(|n| *n == name).ok_or_else(|| {
+                bad(format!(
+                    "unknown coordinate '{name}' (this model has {})",
+                    names.join(", ")
+                ))
+            })?;
+            if spec.axes.iter().any(|a| a.coord == coord) || spec.fixed.iter().any(|f| f.0 == coord)
+            {
+                return Err(bad(format!("coordinate '{name}' given twice")));
+            }
+            let angle = is_angle(dim, coord);
+            let unit = |x: f64| if angle { x.to_radians() } else { x };
+            let num = |t: &str| -> Result<f64, MapError> {
+                t.trim()
+                    .parse::<f64>()
+                    .ok()
+                    .filter(|x| x.is_finite())
+                    .ok_or_else(|| {
+                        bad(format!(
+                            "{name}: '{t}' is not a finite number ({})",
+                            if angle { "degrees" } else { "m" }
+                        ))
+                    })
+            };
+            let parts: Vec<&str> = value.split(':').collect();
+            match parts.as_slice() {
+                [v] => spec.fixed.push((coord, unit(num(v)?))),
+                [lo, hi, n] => {
+                    let n: usize = n.trim().parse().map_err(|_| {
+                        bad(format!(
+                            "{name}: N must be a whole number, got '{}'",
+                            n.trim()
+                        ))
+                    })?;
+                    let (lo, hi) = (num(lo)?, num(hi)?);
+                    let axis = Axis::new(unit(lo), unit(hi), n).map_err(|_| {
+                        bad(format!(
+                            "{name}={lo}:{hi}:{n}: an axis needs N >= 2 and MIN < MAX, or N = 1"
+                        ))
+                    })?;
+                    spec.axes.push(GridAxis { coord, axis });
+                }
+                _ => {
+                    return Err(bad(format!(
+                        "{name}: expected MIN:MAX:N or VALUE, got '{value}'"
+                    )))
+                }
+            }
+        }
+        if spec.axes.is_empty() {
+            return Err(bad("no axis NAME=MIN:MAX:N given".into()));
+        }
+        Ok(spec)
+    }
+
+    /// The pose grid of the axes, over task coordinates `0..dim`.
+    ///
+    /// # Errors
+    ///
+    /// As [`PoseGrid::new`].
+    pub fn grid(&self, dim: usize) -> Result<PoseGrid, MapError> {
+        PoseGrid::new(self.axes.clone(), dim)
+    }
+}
+
 /// Part `index` (from 1) of `count` contiguous parts of the pose index range.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Shard {
@@ -162,6 +473,79 @@ mod tests {
         assert!(Axis::new(-1e308, 1e308, 2).is_err());
         assert!(Axis::new(-f64::MAX, f64::MAX, 3).is_err());
         assert!(Axis::new(-1e307, 1e307, 3).is_ok());
+    }
+
+    #[test]
+    fn an_nd_grid_runs_first_axis_fastest() {
+        let ax = |coord, min, max, n| GridAxis {
+            coord,
+            axis: Axis::new(min, max, n).unwrap(),
+        };
+        let g = PoseGrid::new(
+            vec![ax(2, 0.8, 1.2, 3), ax(0, -1.0, 1.0, 2), ax(5, 0.0, 0.5, 2)],
+            6,
+        )
+        .unwrap();
+        assert_eq!(g.len(), 12);
+        let mut c = [9.0; 6];
+        g.fill(7, &mut c); // 7 = 1 + 3 * (0 + 2 * 1)
+        assert_eq!(c, [-1.0, 9.0, 1.0, 9.0, 9.0, 0.5]);
+        assert_eq!((g.index(7, 0), g.index(7, 1), g.index(7, 2)), (1, 0, 1));
+        assert_eq!(g.plane_indices(7), (0, 0));
+        assert!(!g.is_plane());
+        assert!(g.varies(5) && !g.varies(1));
+        assert!(matches!(
+            PoseGrid::new(vec![ax(0, 0.0, 1.0, 2), ax(0, 0.0, 1.0, 2)], 3),
+            Err(MapError::DuplicateCoordinate(0))
+        ));
+        assert!(PoseGrid::new(vec![ax(3, 0.0, 1.0, 2)], 3).is_err());
+        let big = ax(0, 0.0, 1.0, 1 << 21);
+        let big2 = ax(1, 0.0, 1.0, 1 << 21);
+        assert!(matches!(
+            PoseGrid::new(vec![big, big2], 3),
+            Err(MapError::TooManyGridPoses { .. })
+        ));
+        // the x-y grid: the same order as Grid::indices
+        let xy = Grid {
+            x: Axis::new(0.0, 1.0, 3).unwrap(),
+            y: Axis::new(0.0, 1.0, 4).unwrap(),
+        };
+        let pg = PoseGrid::from(xy);
+        assert!(pg.is_plane());
+        for p in 0..xy.len() {
+            assert_eq!(pg.plane_indices(p), xy.indices(p));
+            let mut c = [0.0; 3];
+            pg.fill(p, &mut c);
+            assert_eq!((c[0], c[1]), xy.point(p));
+        }
+    }
+
+    #[test]
+    fn grid_text_parses_in_degrees_and_refuses_bad_items() {
+        let g = GridSpec::parse("x=-0.2:0.2:41, y=-0.2:0.2:3,z=1.0,yaw=-15:15:7", 6).unwrap();
+        assert_eq!(g.axes.len(), 3);
+        assert_eq!(g.axes[2].coord, 5);
+        assert_eq!(g.axes[2].axis.max, 15f64.to_radians());
+        assert_eq!(g.fixed, vec![(2, 1.0)]);
+        assert_eq!(g.grid(6).unwrap().len(), 41 * 3 * 7);
+        let p = GridSpec::parse("x=0:1:2,phi=-30", 3).unwrap();
+        assert_eq!(p.fixed, vec![(2, (-30f64).to_radians())]);
+        for bad in [
+            "x=0:1:0",
+            "x=1:0:3",
+            "q=0:1:2",
+            "x=0:1:2,x=0.5",
+            "yaw=0:1:2",
+            "x",
+            "x=0:1",
+            "x=a:1:2",
+            "z=1.0",
+        ] {
+            assert!(
+                matches!(GridSpec::parse(bad, 3), Err(MapError::BadGrid(_))),
+                "{bad}"
+            );
+        }
     }
 
     #[test]

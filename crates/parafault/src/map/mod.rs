@@ -48,7 +48,7 @@ use crate::recovery::Verdict;
 use crate::screw::{pose_from_coords, Twist};
 use crate::singularity::{failure_measure, failure_measures, FailureMeasure, SingularityError};
 
-pub use grid::{Axis, Grid, Shard, MAX_POSES};
+pub use grid::{Axis, Grid, GridAxis, GridSpec, PoseGrid, Shard, MAX_POSES};
 
 /// Errors of a map.
 #[derive(Debug, Error, Clone, PartialEq)]
@@ -93,6 +93,28 @@ pub enum MapError {
         /// [`MAX_POSES`].
         max: u64,
     },
+    /// An N-D grid of more than [`MAX_POSES`] poses (or whose product overflows).
+    #[error("a grid of {} poses is more than the {max} poses a map handles", .points.iter().map(|n| n.to_string()).collect::<Vec<_>>().join(" x "))]
+    TooManyGridPoses {
+        /// Points per axis.
+        points: Vec<usize>,
+        /// [`MAX_POSES`].
+        max: u64,
+    },
+    /// A grid axis over a task coordinate the model does not have (or no axis at all).
+    #[error("grid coordinate {coord} is not one of the {dim} task coordinates (or the grid has no axis)")]
+    BadCoordinate {
+        /// The coordinate index.
+        coord: usize,
+        /// The task dimension.
+        dim: usize,
+    },
+    /// A grid text (`--grid`) that does not parse: the message names the item.
+    #[error("{0}")]
+    BadGrid(String),
+    /// Two grid axes over one task coordinate.
+    #[error("grid coordinate {0} is given twice")]
+    DuplicateCoordinate(usize),
     /// The recovery within limits scales a required twist: it needs one.
     #[error("the recovery within joint velocity limits needs a required twist")]
     LimitsNeedTwist,
@@ -141,8 +163,8 @@ pub struct MapOptions<const M: usize> {
     pub twist: Option<Twist<M>>,
     /// Largest number of jammed joints in a failure set (`K`, at least 1; default 2).
     pub max_failures: usize,
-    /// Task coordinates of every pose (see [`crate::screw::pose_from_coords`]);
-    /// components 0 and 1 (x and y, m) are replaced by the grid's.
+    /// Task coordinates of every pose (see [`crate::screw::pose_from_coords`]); the
+    /// components the grid's axes vary are replaced by the grid's.
     pub fixed: SVector<f64, M>,
     /// Where the fast kernel hands a matrix to the SVD: when its smallest singular value
     /// may be below `svd_switch * sigma_1` (a conditioning switch, not a decision
@@ -249,7 +271,9 @@ enum LegPath {
 pub struct Sweep<'a, const M: usize> {
     robot: &'a Manipulator<M>,
     opts: MapOptions<M>,
-    grid: Grid,
+    grid: PoseGrid,
+    /// The x-y grid of the heatmaps ([`PoseGrid::plane`]).
+    plane: Grid,
     paths: Vec<LegPath>,
     sets: Vec<Vec<u16>>,
     /// Per mode of `opts.modes`: the joint roles of each single failure.
@@ -266,18 +290,29 @@ pub fn failure_sets(l: usize, k: usize) -> Vec<u16> {
 }
 
 impl<'a, const M: usize> Sweep<'a, M> {
-    /// Checks the options and chooses the evaluation path of each leg.
+    /// Checks the options and chooses the evaluation path of each leg. `grid`: an x-y
+    /// [`Grid`] or an N-D [`PoseGrid`] over task coordinates `0..M`. The planar closed
+    /// form ([`kernel`]) holds the orientation fixed: a grid that varies phi takes the
+    /// general path for every leg.
     ///
     /// # Errors
     ///
     /// [`MapError`] for options that do not fit the manipulator (failure count, joints,
-    /// limits without a twist, non-finite values).
+    /// limits without a twist, non-finite values, grid coordinates past `M`).
     pub fn new(
         robot: &'a Manipulator<M>,
-        grid: Grid,
+        grid: impl Into<PoseGrid>,
         opts: MapOptions<M>,
     ) -> Result<Self, MapError> {
+        let grid: PoseGrid = grid.into();
         grid.checked_len()?;
+        if let Some(a) = grid.axes().iter().find(|a| a.coord >= M) {
+            return Err(MapError::BadCoordinate {
+                coord: a.coord,
+                dim: M,
+            });
+        }
+        let orientation_varies = grid.varies(M - 1);
         if opts.max_failures == 0 {
             return Err(MapError::BadFailureCount(0));
         }
@@ -300,8 +335,10 @@ impl<'a, const M: usize> Sweep<'a, M> {
                 });
             }
             sets.push(failure_sets(leg.len(), opts.max_failures));
-            let fast = if opts.fast && M == 3 {
-                kernel::PrprLeg::detect(leg, opts.fixed[M - 1])
+            let fast = if opts.fast && M == 3 && !orientation_varies {
+                // a one-point phi axis: its value, as the poses have it
+                let phi = grid.axis_of(M - 1).map_or(opts.fixed[M - 1], |a| a.min);
+                kernel::PrprLeg::detect(leg, phi)
             } else {
                 None
             };
@@ -334,18 +371,26 @@ impl<'a, const M: usize> Sweep<'a, M> {
                 .map_err(|_| MapError::BadModes)?;
             mode_roles.push(roles);
         }
+        let plane = grid.plane(opts.fixed.as_slice());
         Ok(Sweep {
             robot,
             opts,
             grid,
+            plane,
             paths,
             sets,
             mode_roles,
         })
     }
 
-    /// The grid.
+    /// The x-y grid of the heatmaps: the grid's x and y axes (a fixed coordinate as one
+    /// point); the whole grid for a map over x and y.
     pub fn grid(&self) -> &Grid {
+        &self.plane
+    }
+
+    /// The pose grid (every axis, first fastest).
+    pub fn pose_grid(&self) -> &PoseGrid {
         &self.grid
     }
 
@@ -369,10 +414,8 @@ impl<'a, const M: usize> Sweep<'a, M> {
 
     /// Task coordinates of pose index `p`.
     pub fn coords(&self, p: usize) -> SVector<f64, M> {
-        let (x, y) = self.grid.point(p);
         let mut c = self.opts.fixed;
-        c[0] = x;
-        c[1] = y;
+        self.grid.fill(p, c.as_mut_slice());
         c
     }
 
