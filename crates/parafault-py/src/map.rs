@@ -11,9 +11,12 @@ use std::path::{Path, PathBuf};
 use numpy::PyArray1;
 use parafault::manipulator::Manipulator;
 use parafault::map::accum::MapStats;
-use parafault::map::{Axis, Grid, MapOptions, Shard, Sweep};
+use parafault::map::{Axis, GridSpec, MapOptions, PoseGrid, Shard, Sweep};
 use parafault::nalgebra::SVector;
-use parafault_io::map::{metadata, summary, summary_text, MapMeta, MapSink, Row, Writers};
+use parafault::platform::ModeFamily;
+use parafault_io::map::{
+    has_zrp, metadata, summary, summary_text, MapMeta, MapSink, ModeColumn, Row, Writers,
+};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -21,8 +24,8 @@ use crate::errors;
 
 /// What `Robot.map` was asked for, validated.
 pub struct MapRequest {
-    pub x: Axis,
-    pub y: Axis,
+    /// The pose grid (x-y or N-D).
+    pub grid: PoseGrid,
     /// Fixed task coordinates (x, y entries unused), m and rad.
     pub fixed: Vec<f64>,
     pub twist: Option<Vec<f64>>,
@@ -30,6 +33,8 @@ pub struct MapRequest {
     pub threads: usize,
     pub shard: Shard,
     pub limits: bool,
+    /// The platform-level failure modes of the `--modes` columns.
+    pub modes: Vec<ModeFamily>,
 }
 
 /// The rows of a map (the columns of `map.parquet` on demand; `valid[k]` false: null,
@@ -38,7 +43,7 @@ pub struct MapRequest {
 pub struct MapResult {
     rows: Vec<Row>,
     meta: MapMeta,
-    grid: Grid,
+    grid: PoseGrid,
     range: std::ops::Range<usize>,
     summary: String,
 }
@@ -56,7 +61,9 @@ pub fn axis(arg: &str, t: (f64, f64, usize)) -> PyResult<Axis> {
 struct Collect {
     rows: Vec<Row>,
     stats: MapStats,
-    grid: Grid,
+    grid: PoseGrid,
+    /// Per `modes` mode: its tallies, as the CLI's writers keep them.
+    modes: Vec<ModeColumn>,
 }
 
 impl<const M: usize> MapSink<M> for Collect {
@@ -68,8 +75,19 @@ impl<const M: usize> MapSink<M> for Collect {
         _: &[u8],
     ) -> parafault_io::Result<()> {
         for (k, row) in rows.iter().enumerate() {
-            let (ix, iy) = self.grid.indices(start + k);
+            let (ix, iy) = self.grid.plane_indices(start + k);
             self.stats.add(ix, iy, &row.r);
+            self.stats.add_marginals(&self.grid, start + k, &row.r);
+            for (j, mc) in self.modes.iter_mut().enumerate() {
+                mc.add(
+                    row.r
+                        .modes
+                        .get(j)
+                        .copied()
+                        .flatten()
+                        .filter(|_| row.r.reachable),
+                );
+            }
         }
         self.rows.extend_from_slice(rows);
         Ok(())
@@ -99,7 +117,7 @@ pub fn run<const M: usize>(
     robot: &Manipulator<M>,
     req: MapRequest,
 ) -> PyResult<MapResult> {
-    let grid = Grid { x: req.x, y: req.y };
+    let grid = req.grid;
     let fixed = SVector::<f64, M>::from_column_slice(&req.fixed);
     let twist = req
         .twist
@@ -109,16 +127,20 @@ pub fn run<const M: usize>(
     opts.twist = twist;
     opts.max_failures = req.failures;
     opts.limits = req.limits;
-    let sweep = Sweep::new(robot, grid, opts).map_err(map_err)?;
+    opts.modes = req.modes;
+    let sweep = Sweep::new(robot, grid.clone(), opts).map_err(map_err)?;
+    let meta = metadata(robot, &sweep, req.shard, false);
     let range = req.shard.range(grid.len());
     let mut sink = Collect {
         rows: Vec::with_capacity(range.len()),
-        stats: MapStats::new(
+        stats: MapStats::with_axes(
             &grid,
+            &grid.plane(&[]),
             sweep.sets_per_pose(),
             parafault_io::map::RASTER_CELLS,
         ),
-        grid,
+        grid: grid.clone(),
+        modes: meta.modes.0.iter().map(ModeColumn::new).collect(),
     };
     let mut interrupt: Option<PyErr> = None;
     let ran = py.detach(|| {
@@ -134,9 +156,14 @@ pub fn run<const M: usize>(
         return Err(e);
     }
     ran.map_err(io_err)?;
-    let meta = metadata(robot, &sweep, req.shard, false);
-    let text =
-        summary_text(&summary(&meta, range.start, range.end, &sink.stats, &[])).map_err(io_err)?;
+    let text = summary_text(&summary(
+        &meta,
+        range.start,
+        range.end,
+        &sink.stats,
+        &sink.modes,
+    ))
+    .map_err(io_err)?;
     Ok(MapResult {
         rows: sink.rows,
         meta,
@@ -168,7 +195,7 @@ impl MapResult {
     fn write_files(&self, out: &Path) -> parafault_io::Result<()> {
         let mut w = Writers::new(
             out,
-            self.grid,
+            self.grid.clone(),
             self.meta.sets_per_pose,
             self.meta.limits,
             &self.meta.modes,
@@ -265,6 +292,11 @@ impl MapResult {
         d.set_item("x", (self.column(py, |r| r.x), &all))?;
         d.set_item("y", (self.column(py, |r| r.y), &all))?;
         d.set_item("phi", (self.column(py, |r| r.phi), &all))?;
+        if has_zrp(&self.grid) {
+            for (k, name) in ["z", "roll", "pitch"].iter().enumerate() {
+                d.set_item(*name, (self.column(py, |r| r.zrp[k]), &all))?;
+            }
+        }
         d.set_item("reachable", (&reach, &all))?;
         // unreachable: null measures (the values are placeholders behind the mask)
         d.set_item(
@@ -306,6 +338,30 @@ impl MapResult {
                 ),
             )?;
         }
+        for (k, mm) in self.meta.modes.0.iter().enumerate() {
+            let get = |r: &Row| {
+                r.r.modes
+                    .get(k)
+                    .copied()
+                    .flatten()
+                    .filter(|_| r.r.reachable)
+            };
+            let valid = self.column(py, |r| get(r).is_some());
+            d.set_item(
+                format!("n_full_{}", mm.name),
+                (
+                    self.column(py, |r| get(r).map_or(0, |m| m.n_full as i32)),
+                    &valid,
+                ),
+            )?;
+            d.set_item(
+                format!("tolerant_{}", mm.name),
+                (
+                    self.column(py, |r| get(r).is_some_and(|m| m.tolerant)),
+                    &valid,
+                ),
+            )?;
+        }
         Ok(d)
     }
 
@@ -324,10 +380,13 @@ impl MapResult {
     fn table<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let pa = py.import("pyarrow")?;
         let cols = self.columns(py)?;
-        let types = [
+        let mut types: Vec<(String, &str, bool)> = [
             ("x", "float64", false),
             ("y", "float64", false),
             ("phi", "float64", false),
+            ("z", "float64", false),
+            ("roll", "float64", false),
+            ("pitch", "float64", false),
             ("reachable", "bool_", false),
             ("worst_sigma_min", "float64", true),
             ("min_relative_manipulability", "float64", true),
@@ -336,10 +395,18 @@ impl MapResult {
             ("n_full_limited", "int32", true),
             ("min_scale", "float64", true),
             ("single_fault_tolerant_limited", "bool_", true),
-        ];
+        ]
+        .iter()
+        .map(|(n, t, b)| (n.to_string(), *t, *b))
+        .collect();
+        for mm in &self.meta.modes.0 {
+            types.push((format!("n_full_{}", mm.name), "int32", true));
+            types.push((format!("tolerant_{}", mm.name), "bool_", true));
+        }
         let fields = pyo3::types::PyList::empty(py);
         let arrays = pyo3::types::PyList::empty(py);
         for (name, ty, nullable) in types {
+            let name = name.as_str();
             let Some(c) = cols.get_item(name)? else {
                 continue;
             };
@@ -370,6 +437,73 @@ impl MapResult {
     fn __repr__(&self) -> String {
         format!("MapResult({} poses)", self.rows.len())
     }
+}
+
+/// The `grid=` argument of `Robot.map` for a model of dimension `m`: the text of
+/// `--grid`, or a dict `{name: (min, max, n) or value}` (m, degrees) turned into that
+/// text (floats in shortest round-trip form, so both give the same grid); returns the
+/// pose grid and the fixed coordinates (m, rad).
+pub fn grid_arg(m: usize, g: &Bound<'_, PyAny>) -> PyResult<(PoseGrid, Vec<f64>)> {
+    let text: String = if let Ok(t) = g.extract::<String>() {
+        t
+    } else if let Ok(d) = g.cast::<PyDict>() {
+        let mut items = Vec::new();
+        for (k, v) in d.iter() {
+            let key: String = k
+                .extract()
+                .map_err(|_| errors::input("grid: keys are coordinate names"))?;
+            if let Ok((lo, hi, n)) = v.extract::<(f64, f64, usize)>() {
+                items.push(format!("{key}={lo:?}:{hi:?}:{n}"));
+            } else if let Ok(x) = v.extract::<f64>() {
+                items.push(format!("{key}={x:?}"));
+            } else {
+                return Err(errors::input(format!(
+                    "grid: '{key}' must be (min, max, n) or a number"
+                )));
+            }
+        }
+        items.join(",")
+    } else {
+        return Err(errors::input(
+            "grid: expected the text of --grid or a dict {name: (min, max, n) or value}",
+        ));
+    };
+    let spec = GridSpec::parse(&text, m).map_err(|e| errors::input(format!("grid: {e}")))?;
+    let grid = spec
+        .grid(m)
+        .map_err(|e| errors::input(format!("grid: {e}")))?;
+    let mut fixed = vec![0.0; m];
+    for &(k, v) in &spec.fixed {
+        fixed[k] = v;
+    }
+    Ok((grid, fixed))
+}
+
+/// The `modes=` argument: a sequence of mode names or one comma-separated text (jam,
+/// free, broken, each at most once).
+pub fn modes_arg(modes: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<ModeFamily>> {
+    let Some(m) = modes else {
+        return Ok(Vec::new());
+    };
+    let names: Vec<String> = if let Ok(t) = m.extract::<String>() {
+        t.split(',').map(|s| s.trim().to_string()).collect()
+    } else {
+        m.extract()
+            .map_err(|_| errors::input("modes: expected a sequence of jam, free, broken"))?
+    };
+    let mut out = Vec::new();
+    for n in names {
+        let f = ModeFamily::parse(&n).map_err(|_| {
+            errors::input(format!(
+                "modes: '{n}' is not a failure mode of the survey (jam, free, broken)"
+            ))
+        })?;
+        if out.contains(&f) {
+            return Err(errors::input(format!("modes: '{n}' is given twice")));
+        }
+        out.push(f);
+    }
+    Ok(out)
 }
 
 /// Keeps the parsing of `fix` keys (spatial z, roll, pitch) next to the map.

@@ -614,18 +614,22 @@ impl Robot {
     }
 
     /// The fault-tolerance map of the x-y slice `x` x `y` (each `(min, max, n)`, m) at
-    /// orientation `phi` (rad; spatial: yaw, with `fix={"z", "roll", "pitch"}`), for the
-    /// required `twist` (None: a set counts as recoverable when J_f keeps rank m, i.e.
-    /// for every twist), failure sets of up to `failures` jammed joints per leg. Runs on
-    /// `threads` threads (default: all cores) with the GIL released; `shard=(i, n)`
-    /// computes part i of n (from 1), as `parafault map --shard I/N`.
+    /// orientation `phi` (rad; spatial: yaw, with `fix={"z", "roll", "pitch"}`), or of the
+    /// N-D grid `grid` (instead of x, y, phi, fix: the text of `parafault map --grid`, e.g.
+    /// "x=-0.1:0.1:5,z=0.9:1.1:3,yaw=-10:10:3", or a dict such as
+    /// `{"x": (-0.1, 0.1, 5), "z": 1.0}`; m and degrees as on the CLI, the first axis
+    /// fastest), for the required `twist` (None: a set counts as recoverable when J_f
+    /// keeps rank m, i.e. for every twist), failure sets of up to `failures` jammed joints
+    /// per leg, and the platform-level columns of `modes` (e.g. `("jam", "free")`, as
+    /// `--modes`). Runs on `threads` threads (default: all cores) with the GIL released;
+    /// `shard=(i, n)` computes part i of n (from 1), as `parafault map --shard I/N`.
     #[allow(clippy::too_many_arguments)]
-    #[pyo3(signature = (x, y, phi=0.0, twist=None, failures=2, threads=None, shard=None, *, limits=false, fix=None, degrees=false))]
+    #[pyo3(signature = (x=None, y=None, phi=0.0, twist=None, failures=2, threads=None, shard=None, *, limits=false, fix=None, degrees=false, grid=None, modes=None))]
     fn map(
         &self,
         py: Python<'_>,
-        x: (f64, f64, usize),
-        y: (f64, f64, usize),
+        x: Option<(f64, f64, usize)>,
+        y: Option<(f64, f64, usize)>,
         phi: f64,
         twist: Option<&Bound<'_, PyAny>>,
         failures: usize,
@@ -634,18 +638,44 @@ impl Robot {
         limits: bool,
         fix: Option<&Bound<'_, PyDict>>,
         degrees: bool,
+        grid: Option<&Bound<'_, PyAny>>,
+        modes: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<crate::map::MapResult> {
         let m = self.robot.dimension();
-        let x = crate::map::axis("x", x)?;
-        let y = crate::map::axis("y", y)?;
-        let mut fixed = crate::map::fixed_coords(m, phi, fix)?;
-        if degrees {
-            for (i, c) in fixed.iter_mut().enumerate() {
-                if i >= 3 || i == m - 1 {
-                    *c = c.to_radians();
+        let (grid, fixed) = match (grid, x, y) {
+            (Some(g), None, None) => {
+                if fix.is_some() || phi != 0.0 {
+                    return Err(errors::input(
+                        "grid: give every coordinate in grid=, not also phi= or fix=",
+                    ));
                 }
+                crate::map::grid_arg(m, g)?
             }
-        }
+            (Some(_), _, _) => {
+                return Err(errors::input(
+                    "grid: give every coordinate in grid=, not also x= or y=",
+                ))
+            }
+            (None, Some(x), Some(y)) => {
+                let x = crate::map::axis("x", x)?;
+                let y = crate::map::axis("y", y)?;
+                let mut fixed = crate::map::fixed_coords(m, phi, fix)?;
+                if degrees {
+                    for (i, c) in fixed.iter_mut().enumerate() {
+                        if i >= 3 || i == m - 1 {
+                            *c = c.to_radians();
+                        }
+                    }
+                }
+                (parafault::map::Grid { x, y }.into(), fixed)
+            }
+            (None, _, _) => {
+                return Err(errors::input(
+                    "x, y: both are needed (or grid=\"NAME=MIN:MAX:N,...\")",
+                ))
+            }
+        };
+        let modes = crate::map::modes_arg(modes)?;
         let twist = twist
             .map(|t| convert::vector("twist", t, m, convert::twist_what(m)))
             .transpose()?;
@@ -673,14 +703,14 @@ impl Robot {
             None => parafault::map::Shard::whole(),
         };
         let req = crate::map::MapRequest {
-            x,
-            y,
+            grid,
             fixed,
             twist,
             failures,
             threads,
             shard,
             limits,
+            modes,
         };
         self.robot.visit(crate::map::MapVisit { py, req })
     }

@@ -390,8 +390,8 @@ class Robot:
         eq. 1 Jacobian (the object of ``parafault inspect --json``)."""
     def map(
         self,
-        x: Tuple[float, float, int],
-        y: Tuple[float, float, int],
+        x: Optional[Tuple[float, float, int]] = None,
+        y: Optional[Tuple[float, float, int]] = None,
         phi: float = 0.0,
         twist: Optional[ArrayLike] = None,
         failures: int = 2,
@@ -401,6 +401,8 @@ class Robot:
         limits: bool = False,
         fix: Optional[Mapping[str, float]] = None,
         degrees: bool = False,
+        grid: Union[str, Mapping[str, Union[float, Tuple[float, float, int]]], None] = None,
+        modes: Union[str, Sequence[str], None] = None,
     ) -> MapResult:
         """The fault-tolerance map of a workspace slice (``parafault map``): at every
         pose of the grid ``x`` x ``y`` (each ``(min, max, n)``, m, spaced as
@@ -411,7 +413,16 @@ class Robot:
         zero; without a twist, when J_f keeps rank m). ``limits=True``: also within the
         joint velocity limits (needs a twist). ``threads``: Rust threads (default: all
         cores); ``shard=(i, n)``: part i of n (from 1). The GIL is released while it
-        runs and Ctrl-C interrupts it (``KeyboardInterrupt``)."""
+        runs and Ctrl-C interrupts it (``KeyboardInterrupt``).
+
+        ``grid``: instead of x, y, phi and fix, an N-D grid over any pose coordinates
+        (planar x, y, phi; spatial x, y, z, roll, pitch, yaw), the text of
+        ``parafault map --grid`` (``"x=-0.1:0.1:5,z=0.9:1.1:3,yaw=-10:10:3"``) or a dict
+        ``{"x": (-0.1, 0.1, 5), "z": 1.0}``; m and degrees as on the CLI; the first axis
+        runs fastest in the rows, which carry z, roll and pitch (rad) for spatial N-D
+        grids. ``modes``: platform-level failure modes (``("jam", "free", "broken")``,
+        as ``--modes``): columns ``n_full_<mode>``, ``tolerant_<mode>`` and the summary's
+        ``fraction_tolerant_<mode>``."""
     def simulate(
         self,
         path: Union[str, Tuple[Any, ...]],
