@@ -9,6 +9,7 @@
 //! the base frame (m) with orientations in rad.
 #![deny(missing_docs)]
 
+pub mod dataset;
 pub mod map;
 pub mod simulate;
 
@@ -57,6 +58,9 @@ pub enum Error {
     /// The batch size of this many threads overflows.
     #[error("--threads: {0} threads are too many")]
     TooManyThreads(usize),
+    /// The parts of a dataset do not make one map.
+    #[error("dataset parts: {0}")]
+    Parts(String),
     /// The pipeline was stopped by its progress callback (an interrupt).
     #[error("interrupted")]
     Interrupted,

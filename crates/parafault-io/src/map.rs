@@ -781,7 +781,8 @@ impl RowText {
 
 /// The streaming writers of map.csv, map.parquet and the statistics.
 pub struct Writers {
-    csv: BufWriter<File>,
+    /// `map.csv`; none for a Parquet part of a dataset ([`Writers::parquet_only`]).
+    csv: Option<BufWriter<File>>,
     line: Vec<u8>,
     text: RowText,
     pq: SerializedFileWriter<BufWriter<File>>,
@@ -1055,8 +1056,58 @@ impl Writers {
         let pq = SerializedFileWriter::new(file, schema, props)?;
         let n_modes = modes.0.len();
         Ok(Writers {
-            csv,
+            csv: Some(csv),
             line: Vec::with_capacity(256),
+            text: RowText::with_zrp(limits, n_modes, zrp),
+            pq,
+            cols: Columns {
+                mode_n: vec![Vec::new(); n_modes],
+                mode_t: vec![Vec::new(); n_modes],
+                def_mode: vec![Vec::new(); n_modes],
+                ..Columns::default()
+            },
+            columns: cols,
+            stats: MapStats::with_axes(&grid, &grid.plane(&[]), sets, RASTER_CELLS),
+            grid,
+            limits,
+            zrp,
+            modes: modes.0.iter().map(ModeColumn::new).collect(),
+        })
+    }
+
+    /// Writers of the Parquet file `path` alone (a part of a `--format dataset` map: no
+    /// map.csv), for the rows of `grid` as [`Writers::new`].
+    ///
+    /// # Errors
+    ///
+    /// A file that cannot be created.
+    pub fn parquet_only(
+        path: &Path,
+        grid: impl Into<PoseGrid>,
+        sets: usize,
+        limits: bool,
+        modes: &ModesMeta,
+    ) -> Result<Self> {
+        let grid: PoseGrid = grid.into();
+        let zrp = has_zrp(&grid);
+        let cols = columns_with(limits, modes, zrp);
+        let schema = Arc::new(parquet::schema::parser::parse_message_type(
+            &parquet_schema(&cols),
+        )?);
+        let props = Arc::new(
+            WriterProperties::builder()
+                .set_dictionary_enabled(false)
+                .build(),
+        );
+        let file = BufWriter::with_capacity(
+            1 << 20,
+            File::create(path).map_err(Error::file(format!("cannot create {}", path.display())))?,
+        );
+        let pq = SerializedFileWriter::new(file, schema, props)?;
+        let n_modes = modes.0.len();
+        Ok(Writers {
+            csv: None,
+            line: Vec::new(),
             text: RowText::with_zrp(limits, n_modes, zrp),
             pq,
             cols: Columns {
@@ -1076,18 +1127,20 @@ impl Writers {
 
     /// Appends the row of pose index `p`.
     pub fn push(&mut self, p: usize, row: &Row) -> Result<()> {
-        self.line.clear();
-        self.text.format(row, &mut self.line);
-        self.csv
-            .write_all(&self.line)
-            .map_err(Error::file("map.csv"))?;
+        if let Some(csv) = self.csv.as_mut() {
+            self.line.clear();
+            self.text.format(row, &mut self.line);
+            csv.write_all(&self.line).map_err(Error::file("map.csv"))?;
+        }
         self.record(p, row)
     }
 
     /// Appends `text`, the CSV lines (by [`RowText`]) of `rows`, the rows of pose
     /// indices `start ..`.
     pub fn push_formatted(&mut self, start: usize, rows: &[Row], text: &[u8]) -> Result<()> {
-        self.csv.write_all(text).map_err(Error::file("map.csv"))?;
+        if let Some(csv) = self.csv.as_mut() {
+            csv.write_all(text).map_err(Error::file("map.csv"))?;
+        }
         for (k, row) in rows.iter().enumerate() {
             self.record(start + k, row)?;
         }
@@ -1246,7 +1299,9 @@ impl Writers {
     /// Flushes and closes the files; returns the statistics.
     pub fn finish(mut self) -> Result<MapStats> {
         self.flush_group()?;
-        self.csv.flush().map_err(Error::file("map.csv"))?;
+        if let Some(csv) = self.csv.as_mut() {
+            csv.flush().map_err(Error::file("map.csv"))?;
+        }
         self.pq.close()?;
         Ok(self.stats)
     }
@@ -1350,6 +1405,10 @@ pub trait MapSink<const M: usize>: Send {
 impl<const M: usize> MapSink<M> for Writers {
     fn append(&mut self, _: &Sweep<M>, start: usize, rows: &[Row], text: &[u8]) -> Result<()> {
         self.push_formatted(start, rows, text)
+    }
+
+    fn wants_text(&self) -> bool {
+        self.csv.is_some()
     }
 }
 

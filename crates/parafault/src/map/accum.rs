@@ -281,3 +281,143 @@ impl MapStats {
         (self.reachable > 0).then(|| self.single_fault_tolerant as f64 / self.reachable as f64)
     }
 }
+
+/// Little word stream of [`MapStats::encode`] / [`MapStats::decode`].
+struct Words<'a>(&'a [u64]);
+
+impl Words<'_> {
+    fn next(&mut self) -> Option<u64> {
+        let (&w, rest) = self.0.split_first()?;
+        self.0 = rest;
+        Some(w)
+    }
+    fn f(&mut self) -> Option<f64> {
+        self.next().map(f64::from_bits)
+    }
+    fn len(&mut self, most: usize) -> Option<usize> {
+        usize::try_from(self.next()?).ok().filter(|&n| n <= most)
+    }
+}
+
+impl Histogram {
+    fn encode(&self, w: &mut Vec<u64>) {
+        w.extend([self.lo.to_bits(), self.hi.to_bits(), self.log as u64]);
+        w.push(self.counts.len() as u64);
+        w.extend_from_slice(&self.counts);
+        w.extend([
+            self.under,
+            self.over,
+            self.n,
+            self.sum.to_bits(),
+            self.min.to_bits(),
+            self.max.to_bits(),
+        ]);
+    }
+    fn decode(w: &mut Words<'_>) -> Option<Self> {
+        let (lo, hi, log) = (w.f()?, w.f()?, w.next()? != 0);
+        let n = w.len(1 << 24)?;
+        let counts = (0..n).map(|_| w.next()).collect::<Option<Vec<_>>>()?;
+        Some(Histogram {
+            lo,
+            hi,
+            log,
+            counts,
+            under: w.next()?,
+            over: w.next()?,
+            n: w.next()?,
+            sum: w.f()?,
+            min: w.f()?,
+            max: w.f()?,
+        })
+    }
+}
+
+impl Raster {
+    fn encode(&self, w: &mut Vec<u64>) {
+        w.extend([self.cx, self.cy, self.nx, self.ny].map(|v| v as u64));
+        w.extend(self.values.iter().map(|v| u64::from(v.to_bits())));
+    }
+    fn decode(w: &mut Words<'_>) -> Option<Self> {
+        let (cx, cy) = (w.len(1 << 16)?, w.len(1 << 16)?);
+        let (nx, ny) = (w.len(usize::MAX)?, w.len(usize::MAX)?);
+        let values = (0..cx.checked_mul(cy)?)
+            .map(|_| {
+                w.next()
+                    .and_then(|b| u32::try_from(b).ok())
+                    .map(f32::from_bits)
+            })
+            .collect::<Option<Vec<_>>>()?;
+        Some(Raster {
+            cx,
+            cy,
+            nx,
+            ny,
+            values,
+        })
+    }
+}
+
+impl MapStats {
+    /// The statistics as words (floats by their bits), exactly: the form in which the
+    /// parts of a dataset carry their statistics to the merge ([`MapStats::decode`]).
+    pub fn encode(&self) -> Vec<u64> {
+        let mut w = vec![self.poses, self.reachable, self.single_fault_tolerant];
+        for h in [&self.sigma_min, &self.relative_manipulability, &self.n_full] {
+            h.encode(&mut w);
+        }
+        w.push(self.single_fault_tolerant_limited);
+        self.n_full_limited.encode(&mut w);
+        self.min_scale.encode(&mut w);
+        self.sigma_raster.encode(&mut w);
+        self.n_full_raster.encode(&mut w);
+        w.push(self.marginals.len() as u64);
+        for m in &self.marginals {
+            w.push(m.len() as u64);
+            for c in m {
+                w.extend_from_slice(c);
+            }
+        }
+        w
+    }
+
+    /// The statistics of [`MapStats::encode`]; `None` when `words` are not such.
+    pub fn decode(words: &[u64]) -> Option<Self> {
+        let mut w = Words(words);
+        let (poses, reachable, single_fault_tolerant) = (w.next()?, w.next()?, w.next()?);
+        let sigma_min = Histogram::decode(&mut w)?;
+        let relative_manipulability = Histogram::decode(&mut w)?;
+        let n_full = Histogram::decode(&mut w)?;
+        let single_fault_tolerant_limited = w.next()?;
+        let n_full_limited = Histogram::decode(&mut w)?;
+        let min_scale = Histogram::decode(&mut w)?;
+        let sigma_raster = Raster::decode(&mut w)?;
+        let n_full_raster = Raster::decode(&mut w)?;
+        let axes = w.len(64)?;
+        let mut marginals = Vec::with_capacity(axes);
+        for _ in 0..axes {
+            let n = w.len(words.len())?;
+            marginals.push(
+                (0..n)
+                    .map(|_| Some([w.next()?, w.next()?, w.next()?]))
+                    .collect::<Option<Vec<_>>>()?,
+            );
+        }
+        if w.next().is_some() {
+            return None;
+        }
+        Some(MapStats {
+            poses,
+            reachable,
+            single_fault_tolerant,
+            sigma_min,
+            relative_manipulability,
+            n_full,
+            single_fault_tolerant_limited,
+            n_full_limited,
+            min_scale,
+            sigma_raster,
+            n_full_raster,
+            marginals,
+        })
+    }
+}
