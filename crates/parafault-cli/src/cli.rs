@@ -337,6 +337,16 @@ pub struct MapArgs {
     /// recoverable.png), written whole or not at all.
     #[arg(long, value_name = "DIR")]
     pub out: std::path::PathBuf,
+    /// Output format: `files` (map.csv, map.parquet, summary.json, heatmaps) or `dataset`
+    /// (a directory of Parquet parts `part-IIIII-of-NNNNN.parquet`, one per shard, their
+    /// statistics in `_stats/`, and the merged summary.json; read as one table by
+    /// `polars.scan_parquet("DIR/*.parquet")` or `pyarrow.dataset`).
+    #[arg(long, default_value = "files", value_name = "FORMAT")]
+    pub format: String,
+    /// With `--format dataset`: number of parts (default: one per million poses, at
+    /// least 1).
+    #[arg(long, value_name = "N")]
+    pub parts: Option<usize>,
     /// Compute grids past the size guard: more than 100,000,000 poses or an estimated
     /// output of more than 8 GB (about 200 bytes a pose, plus 64 a failure set with
     /// --per-set).

@@ -1,9 +1,11 @@
 //! `parafault map --format dataset`: a directory of Parquet parts, one per shard `I/N`
 //! of the pose index range (`part-IIIII-of-NNNNN.parquet`, the columns of `map.parquet`),
-//! each beside the statistics of its rows (`part-IIIII-of-NNNNN.stats.json`), and the
-//! `summary.json` of the whole map merged from them. The parts read as one table
-//! (`pyarrow.dataset.dataset(DIR)`, `polars.scan_parquet("DIR/*.parquet")`), in grid
-//! order when sorted by name.
+//! the statistics of each part's rows in `_stats/part-IIIII-of-NNNNN.json` (a directory
+//! that dataset readers skip, as every name starting with `_`), and the `summary.json`
+//! of the whole map merged from them. The parts read as one table
+//! (`polars.scan_parquet("DIR/*.parquet")`,
+//! `pyarrow.dataset.dataset(DIR, format="parquet", exclude_invalid_files=True)`, which
+//! skips summary.json), in grid order when sorted by name.
 //!
 //! Each part is written atomically (a temporary file in the directory, then a rename),
 //! and its bytes depend only on the map and the shard: a part computed again (a task
@@ -66,7 +68,7 @@ fn atomic(path: &Path, fill: impl FnOnce(&Path) -> Result<()>) -> Result<()> {
 }
 
 /// Computes part `shard` of `sweep` on `threads` threads and writes it into `dir` (which
-/// must exist): `part-*.parquet` and `part-*.stats.json`, each atomically. Returns its
+/// must exist): `part-*.parquet` and `_stats/part-*.json`, each atomically. Returns its
 /// statistics.
 ///
 /// # Errors
@@ -107,24 +109,30 @@ pub fn write_part<const M: usize>(
             .collect(),
     };
     let text = serde_json::to_string(&part)?;
-    atomic(&dir.join(name.replace(".parquet", ".stats.json")), |tmp| {
+    let stats_dir = dir.join(STATS_DIR);
+    std::fs::create_dir_all(&stats_dir).map_err(Error::file(stats_dir.display().to_string()))?;
+    atomic(&stats_dir.join(name.replace(".parquet", ".json")), |tmp| {
         std::fs::write(tmp, &text).map_err(Error::file("part statistics"))
     })?;
     Ok(part)
 }
 
-/// Reads every `part-*.stats.json` of `dir`.
+/// The directory of the parts' statistics inside a dataset.
+pub const STATS_DIR: &str = "_stats";
+
+/// Reads every `_stats/part-*.json` of dataset `dir`.
 ///
 /// # Errors
 ///
 /// A file that cannot be read or parsed.
 pub fn read_parts(dir: &Path) -> Result<Vec<PartSummary>> {
     let mut out = Vec::new();
+    let dir = &dir.join(STATS_DIR);
     let entries = std::fs::read_dir(dir).map_err(Error::file(dir.display().to_string()))?;
     for e in entries {
         let e = e.map_err(Error::file(dir.display().to_string()))?;
         let name = e.file_name().to_string_lossy().into_owned();
-        if name.starts_with("part-") && name.ends_with(".stats.json") {
+        if name.starts_with("part-") && name.ends_with(".json") {
             let text = std::fs::read_to_string(e.path())
                 .map_err(Error::file(e.path().display().to_string()))?;
             out.push(

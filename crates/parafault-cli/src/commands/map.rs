@@ -270,6 +270,19 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &MapArgs) -> Result<()> {
         a.force,
     )?;
     let plane = *sweep.grid();
+    match a.format.as_str() {
+        "files" => {
+            if a.parts.is_some() {
+                return Err(bad("--parts: only with --format dataset"));
+            }
+        }
+        "dataset" => return run_dataset(robot, a, &sweep, shard, threads),
+        other => {
+            return Err(bad(format!(
+                "--format: '{other}' is not files or dataset"
+            )))
+        }
+    }
     let start = std::time::Instant::now();
     let stats = crate::atomic::write_dir(&a.out, |dir| {
         let w = Writers::new(
@@ -322,5 +335,77 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &MapArgs) -> Result<()> {
         threads,
         a.out.display()
     );
+    Ok(())
+}
+
+/// Poses per part of `--format dataset` without `--parts`.
+const POSES_PER_PART: usize = 1_000_000;
+
+/// `--format dataset`: the parts of the map (or of its `--shard`: then that one part of
+/// `--shard I/N`) in `--out`, each computed on every thread, then the merged summary.json.
+fn run_dataset<const M: usize>(
+    robot: &Manipulator<M>,
+    a: &MapArgs,
+    sweep: &Sweep<M>,
+    shard: Shard,
+    threads: usize,
+) -> Result<()> {
+    if a.per_set || a.limits {
+        return Err(bad(
+            "--format dataset: without --per-set and --limits (use --format files)",
+        ));
+    }
+    let poses = sweep.pose_grid().len();
+    let count = match (a.parts, a.shard.is_some()) {
+        (Some(_), true) => return Err(bad("--parts: not with --shard (the shard is the part)")),
+        (Some(0), _) => return Err(bad("--parts: must be at least 1")),
+        (Some(n), _) if n > poses => {
+            return Err(bad(format!("--parts: {n} is more than the {poses} poses")))
+        }
+        (Some(n), _) => n,
+        (None, _) => poses.div_ceil(POSES_PER_PART).max(1),
+    };
+    let start = std::time::Instant::now();
+    let shards: Vec<Shard> = if a.shard.is_some() {
+        vec![shard]
+    } else {
+        (1..=count)
+            .map(|i| Shard::new(i, count))
+            .collect::<Result<_, _>>()
+            .map_err(|e| bad(format!("--parts: {e}")))?
+    };
+    let text = crate::atomic::write_dir(&a.out, |dir| {
+        let mut progress = Progress::new(shards.len() as u64, "parts");
+        for s in &shards {
+            parafault_io::dataset::write_part(dir, robot, sweep, *s, threads)?;
+            progress.inc(1);
+        }
+        progress.finish();
+        if a.shard.is_some() {
+            return Ok(String::new());
+        }
+        Ok(parafault_io::dataset::finish_dataset(dir)?)
+    })?;
+    let secs = start.elapsed().as_secs_f64();
+    if text.is_empty() {
+        outln!(
+            "part {} of {} ({:.3} s) -> {}",
+            shard.index,
+            shard.count,
+            secs,
+            a.out.display()
+        );
+    } else {
+        let v: serde_json::Value = serde_json::from_str(&text)?;
+        outln!(
+            "{} poses ({} reachable, {} fault tolerant to any single failure) in {} parts: {:.3} s -> {}",
+            v["poses"],
+            v["reachable"],
+            v["single_fault_tolerant"],
+            shards.len(),
+            secs,
+            a.out.display()
+        );
+    }
     Ok(())
 }
