@@ -22,8 +22,9 @@ use parafault::map::accum::MapStats;
 use parafault::map::{Shard, Sweep};
 use serde::{Deserialize, Serialize};
 
-use crate::map::{summary, summary_text, MapMeta, ModeColumn, ShardMeta, Writers};
+use crate::map::{summary, summary_text, MapMeta, ModeColumn, Row, ShardMeta, Writers};
 use crate::{Error, Result};
+use parafault::map::PoseGrid;
 
 /// The statistics of one part, as `part-*.stats.json` holds them.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -83,17 +84,50 @@ pub fn write_part<const M: usize>(
 ) -> Result<PartSummary> {
     let meta = crate::map::metadata(robot, sweep, shard, false);
     let range = shard.range(sweep.pose_grid().len());
-    let name = part_name(shard.index, shard.count);
+    write_part_with(dir, meta, sweep.pose_grid(), range, |w, range| {
+        crate::map::run(sweep, range, threads, w, &mut |_| Ok(()))
+    })
+}
+
+/// [`write_part`] of rows already computed: `rows` are the poses `range` of the map with
+/// metadata `meta` (its shard the part's) over `grid`.
+///
+/// # Errors
+///
+/// A file that cannot be written.
+pub fn write_part_rows(
+    dir: &Path,
+    meta: MapMeta,
+    grid: &PoseGrid,
+    range: std::ops::Range<usize>,
+    rows: &[Row],
+) -> Result<PartSummary> {
+    write_part_with(dir, meta, grid, range, |w, range| {
+        for (k, row) in rows.iter().enumerate() {
+            w.push(range.start + k, row)?;
+        }
+        Ok(())
+    })
+}
+
+fn write_part_with(
+    dir: &Path,
+    meta: MapMeta,
+    grid: &PoseGrid,
+    range: std::ops::Range<usize>,
+    fill: impl FnOnce(&mut Writers, std::ops::Range<usize>) -> Result<()>,
+) -> Result<PartSummary> {
+    let name = part_name(meta.shard.index, meta.shard.count);
     let mut stats = None;
     atomic(&dir.join(&name), |tmp| {
         let mut w = Writers::parquet_only(
             tmp,
-            sweep.pose_grid().clone(),
-            sweep.sets_per_pose(),
+            grid.clone(),
+            meta.sets_per_pose,
             meta.limits,
             &meta.modes,
         )?;
-        crate::map::run(sweep, range.clone(), threads, &mut w, &mut |_| Ok(()))?;
+        fill(&mut w, range.clone())?;
         let modes = std::mem::take(&mut w.modes);
         stats = Some((w.finish()?, modes));
         Ok(())

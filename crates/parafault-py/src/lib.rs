@@ -47,6 +47,7 @@ fn _parafault(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(robot::load, m)?)?;
     m.add_function(wrap_pyfunction!(robot::models, m)?)?;
     m.add_function(wrap_pyfunction!(measures::failure_measures, m)?)?;
+    m.add_function(wrap_pyfunction!(map::finish_dataset, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

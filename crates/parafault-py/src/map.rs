@@ -365,6 +365,31 @@ impl MapResult {
         Ok(d)
     }
 
+    /// Writes the rows as part `i` of `n` (the `shard=(i, n)` of the map) of the
+    /// `--format dataset` directory `dir` (created if needed): `part-IIIII-of-NNNNN.parquet`
+    /// and its statistics `_stats/part-IIIII-of-NNNNN.json`, each atomically (a temporary
+    /// file renamed into place; written again, a part has the same bytes). The GIL is
+    /// released.
+    fn write_part(&self, py: Python<'_>, dir: PathBuf) -> PyResult<()> {
+        if self.meta.per_set {
+            return Err(errors::input("write_part: not for per-set maps"));
+        }
+        py.detach(|| {
+            std::fs::create_dir_all(&dir).map_err(|e| {
+                errors::input(format!("dir: cannot create '{}' ({e})", dir.display()))
+            })?;
+            parafault_io::dataset::write_part_rows(
+                &dir,
+                self.meta.clone(),
+                &self.grid,
+                self.range.clone(),
+                &self.rows,
+            )
+            .map(|_| ())
+            .map_err(io_err)
+        })
+    }
+
     /// Writes `map.csv`, `map.parquet` and `summary.json` into directory `dir` as
     /// `parafault map --out DIR` does (same bytes for the same grid), whole or not at
     /// all: staged in a temporary directory beside `dir`, which then replaces `dir`.
@@ -542,4 +567,19 @@ pub fn fixed_coords(m: usize, phi: f64, fix: Option<&Bound<'_, PyDict>>) -> PyRe
         c[idx] = x;
     }
     Ok(c)
+}
+
+/// Merges the statistics of the parts of the `--format dataset` directory `dir` (any
+/// number of parts written in any order, by `MapResult.write_part` or
+/// `parafault map --format dataset`), writes its `summary.json` atomically and returns
+/// it as a dict. Raises `InputError` when the parts are not every part of one map.
+#[pyfunction]
+pub fn finish_dataset<'py>(py: Python<'py>, dir: PathBuf) -> PyResult<Bound<'py, PyAny>> {
+    let text = py
+        .detach(|| parafault_io::dataset::finish_dataset(&dir))
+        .map_err(|e| match e {
+            parafault_io::Error::Parts(m) => errors::input(format!("dataset parts: {m}")),
+            other => io_err(other),
+        })?;
+    py.import("json")?.call_method1("loads", (text,))
 }

@@ -277,11 +277,7 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &MapArgs) -> Result<()> {
             }
         }
         "dataset" => return run_dataset(robot, a, &sweep, shard, threads),
-        other => {
-            return Err(bad(format!(
-                "--format: '{other}' is not files or dataset"
-            )))
-        }
+        other => return Err(bad(format!("--format: '{other}' is not files or dataset"))),
     }
     let start = std::time::Instant::now();
     let stats = crate::atomic::write_dir(&a.out, |dir| {

@@ -27,6 +27,7 @@ from ._parafault import (
     Simulation,
     __version__,
     failure_measures,
+    finish_dataset,
     load,
     models,
 )
@@ -38,6 +39,7 @@ __all__ = [
     "KinematicsError",
     "LegRecovery",
     "MapResult",
+    "finish_dataset",
     "ModelError",
     "Recovery",
     "Robot",

@@ -51,6 +51,12 @@ def models() -> List[Dict[str, Any]]:
     """The built-in models: ``[{"name", "dimension" (3 or 6), "kind" ("planar" or
     "spatial"), "description"}]``."""
 
+def finish_dataset(dir: Union[str, "os.PathLike[str]"]) -> Dict[str, Any]:
+    """Merge the statistics of every part of the ``--format dataset`` directory ``dir``
+    (written in any order by :meth:`MapResult.write_part`, ``parafault.dask.map`` or
+    ``parafault map --format dataset``), write its ``summary.json`` and return it.
+    Raises :class:`InputError` when the parts are not every part of one map."""
+
 def failure_measures(
     jacobian: Union[npt.ArrayLike, FloatArray],
     k: int,
@@ -246,6 +252,12 @@ class MapResult:
     def write(self, dir: Union[str, "os.PathLike[str]"]) -> None:
         """Write map.csv, map.parquet and summary.json into ``dir`` as
         ``parafault map --out DIR`` does (same bytes), whole or not at all."""
+    def write_part(self, dir: Union[str, "os.PathLike[str]"]) -> None:
+        """Write the rows as part i of n (the ``shard=(i, n)`` of the map) of the
+        ``--format dataset`` directory ``dir`` (created if needed):
+        ``part-IIIII-of-NNNNN.parquet`` and ``_stats/part-IIIII-of-NNNNN.json``, each
+        atomically (temporary file, then rename); written again, a part has the same
+        bytes. Finish the dataset with :func:`finish_dataset`."""
 
 class Simulation:
     """The result of :meth:`Robot.simulate`: one run per controller."""
