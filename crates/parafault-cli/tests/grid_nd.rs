@@ -47,6 +47,7 @@ fn the_shorthand_and_grid_write_identical_files() {
         &b,
         &["--grid", "x=-0.1:0.1:3,y=-0.1:0.1:2,z=1.05,roll=3,yaw=5"],
     ));
+    assert!(!a.join("fault_tolerant_by_axis.png").exists());
     for f in ["map.csv", "summary.json"] {
         assert_eq!(text(&a.join(f)), text(&b.join(f)), "{f}");
     }
@@ -70,6 +71,7 @@ fn an_nd_map_is_its_x_y_slices_first_axis_fastest() {
             "0.1,0,0.05,0,0,0.2",
         ],
     ));
+    assert!(nd.join("fault_tolerant_by_axis.png").exists());
     let rows = text(&nd.join("map.csv"));
     let mut lines = rows.lines();
     let header = lines.next().unwrap();

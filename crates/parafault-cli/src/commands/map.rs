@@ -316,6 +316,7 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &MapArgs) -> Result<()> {
             &plane,
             threads,
         )?;
+        crate::commands::map_plot_nd::marginal_plot(dir, &stats, sweep.pose_grid(), M)?;
         Ok(stats)
     })?;
     let secs = start.elapsed().as_secs_f64();

@@ -6,6 +6,7 @@ pub mod inspect;
 pub mod map;
 pub mod map_merge;
 pub mod map_plot;
+pub mod map_plot_nd;
 pub mod models;
 pub mod platform;
 pub mod recover;
