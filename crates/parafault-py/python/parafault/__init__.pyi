@@ -51,6 +51,12 @@ def models() -> List[Dict[str, Any]]:
     """The built-in models: ``[{"name", "dimension" (3 or 6), "kind" ("planar" or
     "spatial"), "description"}]``."""
 
+def finish_dataset(dir: Union[str, "os.PathLike[str]"]) -> Dict[str, Any]:
+    """Merge the statistics of every part of the ``--format dataset`` directory ``dir``
+    (written in any order by :meth:`MapResult.write_part`, ``parafault.dask.map`` or
+    ``parafault map --format dataset``), write its ``summary.json`` and return it.
+    Raises :class:`InputError` when the parts are not every part of one map."""
+
 def failure_measures(
     jacobian: Union[npt.ArrayLike, FloatArray],
     k: int,
@@ -246,6 +252,12 @@ class MapResult:
     def write(self, dir: Union[str, "os.PathLike[str]"]) -> None:
         """Write map.csv, map.parquet and summary.json into ``dir`` as
         ``parafault map --out DIR`` does (same bytes), whole or not at all."""
+    def write_part(self, dir: Union[str, "os.PathLike[str]"]) -> None:
+        """Write the rows as part i of n (the ``shard=(i, n)`` of the map) of the
+        ``--format dataset`` directory ``dir`` (created if needed):
+        ``part-IIIII-of-NNNNN.parquet`` and ``_stats/part-IIIII-of-NNNNN.json``, each
+        atomically (temporary file, then rename); written again, a part has the same
+        bytes. Finish the dataset with :func:`finish_dataset`."""
 
 class Simulation:
     """The result of :meth:`Robot.simulate`: one run per controller."""
@@ -400,8 +412,8 @@ class Robot:
         ``scale``, and ``tolerant`` per mode."""
     def map(
         self,
-        x: Tuple[float, float, int],
-        y: Tuple[float, float, int],
+        x: Optional[Tuple[float, float, int]] = None,
+        y: Optional[Tuple[float, float, int]] = None,
         phi: float = 0.0,
         twist: Optional[ArrayLike] = None,
         failures: int = 2,
@@ -411,6 +423,8 @@ class Robot:
         limits: bool = False,
         fix: Optional[Mapping[str, float]] = None,
         degrees: bool = False,
+        grid: Union[str, Mapping[str, Union[float, Tuple[float, float, int]]], None] = None,
+        modes: Union[str, Sequence[str], None] = None,
     ) -> MapResult:
         """The fault-tolerance map of a workspace slice (``parafault map``): at every
         pose of the grid ``x`` x ``y`` (each ``(min, max, n)``, m, spaced as
@@ -421,7 +435,16 @@ class Robot:
         zero; without a twist, when J_f keeps rank m). ``limits=True``: also within the
         joint velocity limits (needs a twist). ``threads``: Rust threads (default: all
         cores); ``shard=(i, n)``: part i of n (from 1). The GIL is released while it
-        runs and Ctrl-C interrupts it (``KeyboardInterrupt``)."""
+        runs and Ctrl-C interrupts it (``KeyboardInterrupt``).
+
+        ``grid``: instead of x, y, phi and fix, an N-D grid over any pose coordinates
+        (planar x, y, phi; spatial x, y, z, roll, pitch, yaw), the text of
+        ``parafault map --grid`` (``"x=-0.1:0.1:5,z=0.9:1.1:3,yaw=-10:10:3"``) or a dict
+        ``{"x": (-0.1, 0.1, 5), "z": 1.0}``; m and degrees as on the CLI; the first axis
+        runs fastest in the rows, which carry z, roll and pitch (rad) for spatial N-D
+        grids. ``modes``: platform-level failure modes (``("jam", "free", "broken")``,
+        as ``--modes``): columns ``n_full_<mode>``, ``tolerant_<mode>`` and the summary's
+        ``fraction_tolerant_<mode>``."""
     def simulate(
         self,
         path: Union[str, Tuple[Any, ...]],
