@@ -141,3 +141,326 @@ fn a_grid_past_the_size_guard_needs_force_and_writes_nothing() {
     assert!(err.contains("GB") && err.contains("--per-set"), "{err}");
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
 }
+
+// ---- map-merge trusts nothing of its parts (issue 13, item 6) ----
+
+/// `map` of a small paper-3prpr grid in `parts` shards (`--per-set`) into `dir/p1..`;
+/// `model` is a built-in name or a file.
+fn map_parts(dir: &std::path::Path, model: &str, parts: usize, extra: &[&str]) -> Vec<String> {
+    (1..=parts)
+        .map(|i| {
+            let out = dir.join(format!("p{i}")).display().to_string();
+            let shard = format!("{i}/{parts}");
+            let mut args = vec![
+                "map",
+                model,
+                "--x",
+                "-1:1:7",
+                "--y",
+                "-0.8:0.8:5",
+                "--phi",
+                "-30",
+                "--twist",
+                "1,2,0.873",
+                "--shard",
+                &shard,
+                "--out",
+                &out,
+            ];
+            args.extend_from_slice(extra);
+            let o = parafault().args(&args).output().unwrap();
+            assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+            out
+        })
+        .collect()
+}
+
+/// Runs `map-merge` of `parts` into a fresh directory and expects exit 2 with one line
+/// naming `file` (and `line`, when given) within 30 s, nothing written.
+fn merge_refused(
+    dir: &std::path::Path,
+    parts: &[String],
+    file: &str,
+    line: Option<usize>,
+) -> String {
+    let out = dir.join("merged");
+    let mut args: Vec<&str> = vec!["map-merge"];
+    args.extend(parts.iter().map(String::as_str));
+    let o = out.display().to_string();
+    args.extend(["--out", &o]);
+    let start = Instant::now();
+    let err = one_line_exit_2(&args);
+    assert!(start.elapsed() < Duration::from_secs(30));
+    assert!(err.contains(file), "{err}");
+    if let Some(l) = line {
+        assert!(err.contains(&format!("{file}:{l}:")), "{err}");
+    }
+    assert!(!out.exists());
+    err
+}
+
+/// Replaces, in `path`, line `no` (from 1) by `f(line)`.
+fn edit_line(path: &std::path::Path, no: usize, f: impl Fn(&str) -> String) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let lines: Vec<String> = text
+        .lines()
+        .enumerate()
+        .map(|(k, l)| if k + 1 == no { f(l) } else { l.to_string() })
+        .collect();
+    std::fs::write(path, lines.join("\n") + "\n").unwrap();
+}
+
+/// Replaces cell `col` (from 0) of a CSV line.
+fn cell(line: &str, col: usize, v: &str) -> String {
+    let mut c: Vec<&str> = line.split(',').collect();
+    c[col] = v;
+    c.join(",")
+}
+
+/// A copy of part 1 of `parts` in `dir/name`, for one damage.
+fn damaged_copy(dir: &std::path::Path, parts: &[String], name: &str) -> Vec<String> {
+    let to = dir.join(name);
+    std::fs::create_dir_all(&to).unwrap();
+    for e in std::fs::read_dir(&parts[0]).unwrap() {
+        let e = e.unwrap();
+        std::fs::copy(e.path(), to.join(e.file_name())).unwrap();
+    }
+    let mut v = vec![to.display().to_string()];
+    v.extend_from_slice(&parts[1..]);
+    v
+}
+
+/// The line (from 1) of the first reachable row of a map.csv.
+fn first_reachable(path: &std::path::Path) -> usize {
+    let text = std::fs::read_to_string(path).unwrap();
+    text.lines()
+        .position(|l| l.split(',').nth(3) == Some("true"))
+        .expect("a reachable row")
+        + 1
+}
+
+#[test]
+fn map_merge_refuses_rows_that_are_not_the_grid_of_the_summary() {
+    let dir = tempfile::tempdir().unwrap();
+    let parts = map_parts(dir.path(), "paper-3prpr", 2, &[]);
+    let csv = |p: &[String]| std::path::Path::new(&p[0]).join("map.csv");
+    // x edited, phi edited
+    let p = damaged_copy(dir.path(), &parts, "x");
+    edit_line(&csv(&p), 3, |l| cell(l, 0, "0.25"));
+    let err = merge_refused(dir.path(), &p, "map.csv", Some(3));
+    assert!(err.contains("grid point"), "{err}");
+    let p = damaged_copy(dir.path(), &parts, "phi");
+    edit_line(&csv(&p), 4, |l| cell(l, 2, "0"));
+    let err = merge_refused(dir.path(), &p, "map.csv", Some(4));
+    assert!(err.contains("phi"), "{err}");
+    // rows reversed
+    let p = damaged_copy(dir.path(), &parts, "reversed");
+    let text = std::fs::read_to_string(csv(&p)).unwrap();
+    let mut lines: Vec<&str> = text.lines().collect();
+    lines[1..].reverse();
+    std::fs::write(csv(&p), lines.join("\n") + "\n").unwrap();
+    merge_refused(dir.path(), &p, "map.csv", Some(2));
+    // a row missing, a row given twice
+    let p = damaged_copy(dir.path(), &parts, "missing");
+    let text = std::fs::read_to_string(csv(&p)).unwrap();
+    let mut lines: Vec<&str> = text.lines().collect();
+    lines.remove(5);
+    std::fs::write(csv(&p), lines.join("\n") + "\n").unwrap();
+    merge_refused(dir.path(), &p, "map.csv", Some(6));
+    let p = damaged_copy(dir.path(), &parts, "twice");
+    let text = std::fs::read_to_string(csv(&p)).unwrap();
+    let mut lines: Vec<&str> = text.lines().collect();
+    lines.insert(5, lines[4]);
+    std::fs::write(csv(&p), lines.join("\n") + "\n").unwrap();
+    merge_refused(dir.path(), &p, "map.csv", Some(6));
+    // the last row dropped: the file ends early
+    let p = damaged_copy(dir.path(), &parts, "short");
+    let text = std::fs::read_to_string(csv(&p)).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    std::fs::write(csv(&p), lines[..lines.len() - 1].join("\n") + "\n").unwrap();
+    let err = merge_refused(dir.path(), &p, "map.csv", None);
+    assert!(err.contains("ends after"), "{err}");
+    // the undamaged parts still merge
+    let out = dir.path().join("ok").display().to_string();
+    let o = parafault()
+        .args(["map-merge", &parts[0], &parts[1], "--out", &out])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+#[test]
+fn map_merge_refuses_values_outside_their_domain_and_never_hangs_on_inf() {
+    let dir = tempfile::tempdir().unwrap();
+    let parts = map_parts(dir.path(), "paper-3prpr", 2, &[]);
+    let csv = |p: &[String]| std::path::Path::new(&p[0]).join("map.csv");
+    let line = first_reachable(&csv(&parts));
+    // (column, value, what the message names)
+    let cases = [
+        (4, "-0.5", "worst_sigma_min"),
+        (4, "inf", "worst_sigma_min"),
+        (4, "NaN", "worst_sigma_min"),
+        (5, "-inf", "min_relative_manipulability"),
+        (5, "NaN", "min_relative_manipulability"),
+        (6, "999", "n_full"),
+        (6, "-1", "n_full"),
+        (7, "banana", "all_single_full"),
+        (3, "banana", "reachable"),
+        (0, "inf", "x"),
+        (0, "NaN", "x"),
+        (1, "NaN", "y"),
+        (2, "inf", "phi"),
+    ];
+    for (k, (col, v, what)) in cases.iter().enumerate() {
+        let p = damaged_copy(dir.path(), &parts, &format!("c{k}"));
+        edit_line(&csv(&p), line, |l| cell(l, *col, v));
+        let err = merge_refused(dir.path(), &p, "map.csv", Some(line));
+        assert!(err.contains(what), "{col}={v}: {err}");
+    }
+}
+
+#[test]
+fn map_merge_refuses_a_truncated_or_garbage_sets_csv() {
+    let dir = tempfile::tempdir().unwrap();
+    let parts = map_parts(dir.path(), "paper-3prpr", 2, &["--per-set"]);
+    let sets = |p: &[String]| std::path::Path::new(&p[0]).join("sets.csv");
+    let text = std::fs::read_to_string(sets(&parts)).unwrap();
+    assert!(text.lines().count() > 10);
+    // cut in the middle of a line, cut at a line end, a garbage line, a value out of range,
+    // rows of another pose
+    let p = damaged_copy(dir.path(), &parts, "cut");
+    std::fs::write(sets(&p), &text[..text.len() / 2 + 3]).unwrap();
+    merge_refused(dir.path(), &p, "sets.csv", None);
+    let p = damaged_copy(dir.path(), &parts, "lines");
+    let lines: Vec<&str> = text.lines().collect();
+    std::fs::write(sets(&p), lines[..lines.len() - 3].join("\n") + "\n").unwrap();
+    let err = merge_refused(dir.path(), &p, "sets.csv", None);
+    assert!(err.contains("ends before"), "{err}");
+    for (k, (col, v, what)) in [
+        (0, "zzz", "pose"),
+        (1, "9", "leg"),
+        (4, "-1", "sigma_min"),
+        (4, "NaN", "sigma_min"),
+        (6, "banana", "verdict"),
+        (0, "34", "pose 34 where"),
+    ]
+    .iter()
+    .enumerate()
+    {
+        let p = damaged_copy(dir.path(), &parts, &format!("s{k}"));
+        edit_line(&sets(&p), 3, |l| cell(l, *col, v));
+        let err = merge_refused(dir.path(), &p, "sets.csv", Some(3));
+        assert!(err.contains(what), "{col}={v}: {err}");
+    }
+    let p = damaged_copy(dir.path(), &parts, "garbage");
+    std::fs::write(sets(&p), format!("{}\nhello world\n", lines[0])).unwrap();
+    merge_refused(dir.path(), &p, "sets.csv", Some(2));
+}
+
+#[test]
+fn map_merge_of_a_binary_map_csv_exits_2() {
+    let dir = tempfile::tempdir().unwrap();
+    let parts = map_parts(dir.path(), "paper-3prpr", 2, &[]);
+    let csv = |p: &[String]| std::path::Path::new(&p[0]).join("map.csv");
+    // invalid UTF-8 in a row, and a file of bytes without a newline
+    let p = damaged_copy(dir.path(), &parts, "utf8");
+    let mut bytes = std::fs::read(csv(&p)).unwrap();
+    let at = bytes.iter().position(|&b| b == b'\n').unwrap() + 2;
+    bytes[at] = 0xff;
+    std::fs::write(csv(&p), &bytes).unwrap();
+    let err = merge_refused(dir.path(), &p, "map.csv", Some(2));
+    assert!(err.contains("not text"), "{err}");
+    let p = damaged_copy(dir.path(), &parts, "bytes");
+    let noise: Vec<u8> = (0..100_000u32)
+        .map(|i| (i * 7919 % 251) as u8 | 1)
+        .collect();
+    std::fs::write(csv(&p), noise).unwrap();
+    merge_refused(dir.path(), &p, "map.csv", Some(1));
+}
+
+#[test]
+fn map_merge_refuses_absurd_sizes_in_the_summary_before_allocating() {
+    let dir = tempfile::tempdir().unwrap();
+    let parts = map_parts(dir.path(), "paper-3prpr", 2, &[]);
+    let summary = |p: &[String]| std::path::Path::new(&p[0]).join("summary.json");
+    let text = std::fs::read_to_string(summary(&parts)).unwrap();
+    let sets: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let sets = sets["sets_per_pose"].to_string();
+    let nx = "\"n\": 7";
+    assert!(text.contains(nx));
+    for (k, (from, to, what)) in [
+        (
+            format!("\"sets_per_pose\": {sets}"),
+            "\"sets_per_pose\": 1000000000000000".to_string(),
+            "sets_per_pose",
+        ),
+        (
+            format!("\"sets_per_pose\": {sets}"),
+            "\"sets_per_pose\": 18446744073709551615".to_string(),
+            "sets_per_pose",
+        ),
+        (
+            format!("\"sets_per_pose\": {sets}"),
+            "\"sets_per_pose\": 1e15".to_string(),
+            "summary.json",
+        ),
+        (
+            nx.to_string(),
+            "\"n\": 18446744073709551615".to_string(),
+            "grid",
+        ),
+        (nx.to_string(), "\"n\": -1".to_string(), "summary.json"),
+    ]
+    .iter()
+    .enumerate()
+    {
+        let p = damaged_copy(dir.path(), &parts, &format!("m{k}"));
+        assert!(text.contains(from.as_str()));
+        std::fs::write(summary(&p), text.replacen(from.as_str(), to, 1)).unwrap();
+        let err = merge_refused(dir.path(), &p, "summary.json", None);
+        assert!(err.contains(what), "{to}: {err}");
+    }
+}
+
+#[test]
+fn merged_heatmaps_of_a_model_file_equal_the_single_run() {
+    // A model file reusing a built-in's name with other base points: map-merge must draw
+    // the file's points (recorded in the parts), not the built-in's.
+    let dir = tempfile::tempdir().unwrap();
+    let root =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models/paper-3prpr.toml");
+    let text = std::fs::read_to_string(root).unwrap();
+    assert!(text.contains("base = [0.0, 1.5]"));
+    let model = dir.path().join("moved.toml");
+    std::fs::write(
+        &model,
+        text.replacen("base = [0.0, 1.5]", "base = [0.3, 1.9]", 1),
+    )
+    .unwrap();
+    let model = model.display().to_string();
+    std::fs::create_dir(dir.path().join("whole")).unwrap();
+    let whole = &map_parts(&dir.path().join("whole"), &model, 1, &["--modes", "jam"])[0];
+    let parts = map_parts(dir.path(), &model, 3, &["--modes", "jam"]);
+    let merged = dir.path().join("merged");
+    let o = parafault()
+        .arg("map-merge")
+        .args(&parts)
+        .arg("--out")
+        .arg(&merged)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let whole = std::path::Path::new(whole);
+    for f in [
+        "map.csv",
+        "summary.json",
+        "sigma_min.png",
+        "recoverable.png",
+        "recoverable_jam.png",
+    ] {
+        assert!(
+            std::fs::read(whole.join(f)).unwrap() == std::fs::read(merged.join(f)).unwrap(),
+            "{f} differs"
+        );
+    }
+}

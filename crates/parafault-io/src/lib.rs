@@ -10,6 +10,7 @@
 #![deny(missing_docs)]
 
 pub mod map;
+pub mod merge;
 pub mod simulate;
 
 /// What can go wrong while writing the files.

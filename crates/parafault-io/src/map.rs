@@ -76,6 +76,10 @@ pub struct TolerancesMeta {
 /// keys.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct MapMeta {
+    /// The base attachment points A_i of the legs, in leg order: x and y in the base frame
+    /// (m). The heatmaps draw them; `map-merge` reads them from here, so a merged map of a
+    /// model file equals the single run without the model.
+    pub base_points: Vec<[f64; 2]>,
     /// The failure mode of the sets: `jam`.
     pub failure_mode: String,
     /// Legs (from 1) evaluated by the closed-form fast kernel.
@@ -238,6 +242,7 @@ pub fn metadata<const M: usize>(
         n: a.n,
     };
     MapMeta {
+        base_points: robot.legs().iter().map(|l| [l.base.x, l.base.y]).collect(),
         failure_mode: "jam".into(),
         fast_kernel_legs: (0..robot.legs().len())
             .filter(|&i| sweep.is_fast(i))
@@ -367,6 +372,8 @@ pub struct Distributions<'a> {
 /// fractions, and the distributions. Fields are in the alphabetical order of the keys.
 #[derive(Serialize)]
 pub struct MapSummary<'a> {
+    /// See [`MapMeta::base_points`].
+    pub base_points: &'a [[f64; 2]],
     /// The distributions.
     pub distributions: Distributions<'a>,
     /// See [`MapMeta::failure_mode`].
@@ -459,6 +466,7 @@ pub fn summary<'a>(
 ) -> MapSummary<'a> {
     let limits = meta.limits;
     MapSummary {
+        base_points: &meta.base_points,
         distributions: Distributions {
             min_relative_manipulability: (&s.relative_manipulability).into(),
             min_scale: limits.then(|| (&s.min_scale).into()),
@@ -1325,9 +1333,20 @@ pub fn run<const M: usize>(
     })
 }
 
+/// `true` or `false`; `None` for anything else.
+fn strict_bool(s: &str) -> Option<bool> {
+    match s {
+        "true" => Some(true),
+        "false" => Some(false),
+        _ => None,
+    }
+}
+
 /// The row of one `map.csv` line with `modes` pairs of `--modes` columns at the end (8
 /// columns, or 11 with `--limits`, then `n_full_<mode>,tolerant_<mode>` per mode), as
-/// `map-merge` reads the parts back; `None` when `line` is not such a map row.
+/// `map-merge` reads the parts back; `None` when `line` is not such a map row. This reads
+/// the text only; [`crate::merge::read_row`] also checks each value against the grid and
+/// its domain.
 pub fn parse_row(line: &str, modes: usize) -> Option<Row> {
     let all: Vec<&str> = line.split(',').collect();
     let base = all.len().checked_sub(modes.checked_mul(2)?)?;
@@ -1365,7 +1384,7 @@ pub fn parse_row(line: &str, modes: usize) -> Option<Row> {
             worst_sigma_min: num(f[4])?,
             min_relative_manipulability: num(f[5])?,
             n_full: f[6].parse().ok()?,
-            all_single_full: f[7] == "true",
+            all_single_full: strict_bool(f[7])?,
             n_full_limited: if f.len() > 8 && !f[8].is_empty() {
                 Some(f[8].parse().ok()?)
             } else {
@@ -1377,7 +1396,7 @@ pub fn parse_row(line: &str, modes: usize) -> Option<Row> {
                 None
             },
             all_single_full_limited: if f.len() > 10 && !f[10].is_empty() {
-                Some(f[10] == "true")
+                Some(strict_bool(f[10])?)
             } else {
                 None
             },

@@ -123,20 +123,26 @@ pub fn finish_dir(
     range: std::ops::Range<usize>,
     stats: &MapStats,
     modes: &[ModeColumn],
-    legs: &[parafault::leg::Leg],
     grid: &Grid,
     threads: usize,
 ) -> Result<()> {
     let text = summary_text(&summary(meta, range.start, range.end, stats, modes))?;
     std::fs::write(dir.join("summary.json"), text)
         .map_err(|e| anyhow::Error::new(e).context("cannot write summary.json"))?;
-    crate::commands::map_plot::heatmaps(dir, stats, grid, legs, meta.sets_per_pose, threads)?;
+    crate::commands::map_plot::heatmaps(
+        dir,
+        stats,
+        grid,
+        &meta.base_points,
+        meta.sets_per_pose,
+        threads,
+    )?;
     for m in modes {
         crate::commands::map_plot::mode_heatmap(
             &dir.join(format!("recoverable_{}.png", m.name)),
             m,
             grid,
-            legs,
+            &meta.base_points,
             range.start,
         )?;
     }
@@ -252,16 +258,7 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &MapArgs) -> Result<()> {
         }
         let modes = std::mem::take(&mut w.modes);
         let stats = w.finish()?;
-        finish_dir(
-            dir,
-            &meta,
-            range.clone(),
-            &stats,
-            &modes,
-            robot.legs(),
-            &grid,
-            threads,
-        )?;
+        finish_dir(dir, &meta, range.clone(), &stats, &modes, &grid, threads)?;
         Ok(stats)
     })?;
     let secs = start.elapsed().as_secs_f64();

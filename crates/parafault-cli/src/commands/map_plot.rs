@@ -5,7 +5,6 @@
 use std::path::Path;
 
 use anyhow::{anyhow, Result};
-use parafault::leg::Leg;
 use parafault::map::accum::{MapStats, Raster};
 use parafault::map::Grid;
 use plotters::prelude::*;
@@ -38,7 +37,7 @@ pub fn heatmaps(
     dir: &Path,
     s: &MapStats,
     grid: &Grid,
-    legs: &[Leg],
+    base: &[[f64; 2]],
     sets: usize,
     threads: usize,
 ) -> Result<()> {
@@ -52,7 +51,7 @@ pub fn heatmaps(
             &dir.join("sigma_min.png"),
             &s.sigma_raster,
             grid,
-            legs,
+            base,
             "worst sigma_min of J_f over single joint failures",
             "log10 sigma_min (J entries in m and 1)",
             (lo, hi),
@@ -64,7 +63,7 @@ pub fn heatmaps(
             &dir.join("recoverable.png"),
             &s.n_full_raster,
             grid,
-            legs,
+            base,
             "fully recoverable failure sets per pose",
             &format!("failure sets fully recovered (of {sets})"),
             (0.0, sets as f64),
@@ -91,7 +90,7 @@ fn heatmap(
     path: &Path,
     raster: &Raster,
     grid: &Grid,
-    legs: &[Leg],
+    base: &[[f64; 2]],
     title: &str,
     bar: &str,
     (lo, hi): (f64, f64),
@@ -105,9 +104,9 @@ fn heatmap(
     // Plot range: the grid and the base points, with a margin.
     let mut xs = vec![grid.x.min, grid.x.max];
     let mut ys = vec![grid.y.min, grid.y.max];
-    for l in legs {
-        xs.push(l.base.x);
-        ys.push(l.base.y);
+    for b in base {
+        xs.push(b[0]);
+        ys.push(b[1]);
     }
     let (x0, x1) = xs
         .iter()
@@ -181,7 +180,7 @@ fn heatmap(
         }
     }
     // The base: attachment points A_i joined in leg order.
-    let mut pts: Vec<(f64, f64)> = legs.iter().map(|l| (l.base.x, l.base.y)).collect();
+    let mut pts: Vec<(f64, f64)> = base.iter().map(|b| (b[0], b[1])).collect();
     if pts.len() > 2 {
         pts.push(pts[0]);
     }
@@ -192,8 +191,8 @@ fn heatmap(
         )))
         .map_err(|e| err(&e))?;
     chart
-        .draw_series(legs.iter().enumerate().map(|(i, l)| {
-            EmptyElement::at((l.base.x, l.base.y))
+        .draw_series(base.iter().enumerate().map(|(i, b)| {
+            EmptyElement::at((b[0], b[1]))
                 + TriangleMarker::new((0, 0), 8, BLACK.filled())
                 + Text::new(format!("A{}", i + 1), (8, -18), ("sans-serif", 16))
         }))
@@ -240,7 +239,7 @@ pub fn mode_heatmap(
     path: &Path,
     m: &parafault_io::map::ModeColumn,
     grid: &Grid,
-    legs: &[Leg],
+    base: &[[f64; 2]],
     start: usize,
 ) -> Result<()> {
     init_fonts();
@@ -250,9 +249,9 @@ pub fn mode_heatmap(
     let (left, right) = root.split_horizontally(820);
     let mut xs = vec![grid.x.min, grid.x.max];
     let mut ys = vec![grid.y.min, grid.y.max];
-    for l in legs {
-        xs.push(l.base.x);
-        ys.push(l.base.y);
+    for b in base {
+        xs.push(b[0]);
+        ys.push(b[1]);
     }
     let lohi = |v: &[f64]| {
         v.iter()
@@ -320,8 +319,8 @@ pub fn mode_heatmap(
         }
     }
     chart
-        .draw_series(legs.iter().enumerate().map(|(i, l)| {
-            EmptyElement::at((l.base.x, l.base.y))
+        .draw_series(base.iter().enumerate().map(|(i, b)| {
+            EmptyElement::at((b[0], b[1]))
                 + TriangleMarker::new((0, 0), 8, BLACK.filled())
                 + Text::new(format!("A{}", i + 1), (8, -18), ("sans-serif", 16))
         }))
