@@ -277,6 +277,10 @@ pub struct SimulateArgs {
         value_name = "LEG.JOINT=VALUE"
     )]
     pub joints: Vec<String>,
+    /// Run even when timeseries.csv is estimated past 2 GB (the series is held in memory
+    /// until the end: about as many bytes of RAM as of CSV).
+    #[arg(long)]
+    pub force: bool,
     /// Output directory (timeseries.csv, summary.json, path.svg, path.png, errors.png,
     /// joints.png),
     /// written whole or not at all.

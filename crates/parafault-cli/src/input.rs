@@ -116,14 +116,26 @@ pub fn pose_list(c: &[f64]) -> String {
         .join(", ")
 }
 
-/// A twist flag for task dimension `dim` (m/s, rad/s).
+/// Largest magnitude of a twist component (m/s or rad/s): far past any manipulator, and
+/// small enough that the products of eq. 4-16 (twists times Jacobian entries, their
+/// squares in the norms) stay finite and the verdict is not decided on overflowed values.
+pub const MAX_TWIST: f64 = 1e6;
+
+/// A twist flag for task dimension `dim` (m/s, rad/s), each component at most
+/// [`MAX_TWIST`] in magnitude.
 pub fn twist(flag: &str, text: &str, dim: usize) -> Result<Vec<f64>> {
     let what = if dim == 3 {
         "VX,VY,WZ in m/s, m/s, rad/s"
     } else {
         "VX,VY,VZ,WX,WY,WZ in m/s and rad/s"
     };
-    numbers(flag, text, dim, what)
+    let v = numbers(flag, text, dim, what)?;
+    if let Some(x) = v.iter().find(|x| x.abs() > MAX_TWIST) {
+        return Err(bad(format!(
+            "{flag}: component {x} is larger than {MAX_TWIST:e} in magnitude (m/s, rad/s); results would overflow"
+        )));
+    }
+    Ok(v)
 }
 
 /// Resolves a leg given by number (from 1) or name to its index.

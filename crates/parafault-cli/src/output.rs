@@ -31,6 +31,11 @@ pub const COL: usize = 10;
 /// A number as the tables print it: three decimals, like the paper.
 pub fn num(x: f64) -> String {
     let x = if x.abs() < 5e-4 { 0.0 } else { x };
+    // Past 10^9 the fixed-point text would run to hundreds of digits: scientific instead,
+    // so the columns keep their width.
+    if x.abs() >= 1e9 && x.is_finite() {
+        return format!("{x:.3e}");
+    }
     format!("{x:.3}")
 }
 
@@ -80,4 +85,15 @@ pub fn joint_parameter_cells(groups: &[parafault::robot::JointGroupReport]) -> V
             )
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn huge_numbers_print_in_scientific_notation_not_hundreds_of_digits() {
+        assert_eq!(super::num(1e308), "1.000e308");
+        assert_eq!(super::num(-2.5e9), "-2.500e9");
+        assert_eq!(super::num(123456.0), "123456.000");
+        assert_eq!(super::num(1e-5), "0.000");
+    }
 }

@@ -464,3 +464,201 @@ fn merged_heatmaps_of_a_model_file_equal_the_single_run() {
         );
     }
 }
+
+#[test]
+fn simulate_past_the_output_size_guard_needs_force_and_writes_nothing() {
+    // 5e6 steps (the step cap) of three controllers: about 13 GB of timeseries.csv and as
+    // much memory, refused at once.
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("o").display().to_string();
+    let start = Instant::now();
+    let err = one_line_exit_2(&[
+        "simulate",
+        "paper-3prpr",
+        "--path",
+        "circle:0,0,0.25,-60",
+        "--duration",
+        "5000",
+        "--dt",
+        "0.001",
+        "--fail",
+        "1.l=jam@0.5",
+        "--compare",
+        "--out",
+        &out,
+    ]);
+    assert!(err.contains("GB") && err.contains("--force"), "{err}");
+    assert!(start.elapsed() < Duration::from_secs(30));
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
+}
+
+#[test]
+fn a_huge_twist_is_refused_instead_of_printing_inf_next_to_full_recovery() {
+    for cmd in [
+        vec![
+            "recover",
+            "paper-3prpr",
+            "--pose",
+            "0,0,-30",
+            "--fail",
+            "1.l=jam",
+        ],
+        vec!["inspect", "paper-3prpr", "--pose", "0,0,-30"],
+    ] {
+        let mut args = cmd.clone();
+        args.extend(["--twist", "1e308,0,0"]);
+        let err = one_line_exit_2(&args);
+        assert!(err.contains("--twist") && err.contains("overflow"), "{err}");
+    }
+    // the largest accepted twist prints finite columns of ordinary width
+    let out = parafault()
+        .args([
+            "recover",
+            "paper-3prpr",
+            "--pose",
+            "0,0,-30",
+            "--fail",
+            "1.l=jam",
+            "--twist",
+            "1e6,0,0",
+        ])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(!text.contains("inf") && !text.contains("NaN"), "{text}");
+    assert!(text.lines().all(|l| l.len() < 200), "{text}");
+    assert!(text.contains("1000000.000"), "{text}");
+}
+
+#[test]
+fn inspect_text_names_a_singular_condition_as_json_does() {
+    // paper-3rpr with B_1 on A_1 (l_1 = 0): the two revolute columns of leg 1 coincide,
+    // rank 2, condition number infinite (JSON null).
+    let pose = format!("{},-1.375,0", -2.0 + 0.25 * 30f64.to_radians().cos());
+    let run = |json: bool| {
+        let mut args = vec!["inspect", "paper-3rpr", "--pose", pose.as_str()];
+        if json {
+            args.push("--json");
+        }
+        let o = parafault().args(&args).output().unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        String::from_utf8_lossy(&o.stdout).into_owned()
+    };
+    let text = run(false);
+    assert!(
+        text.contains("leg 1 (rPr): rank 2 of 3, condition none (singular), SINGULAR"),
+        "{text}"
+    );
+    assert!(!text.contains("condition inf"), "{text}");
+    let json: serde_json::Value = serde_json::from_str(&run(true)).unwrap();
+    let legs = json["legs"].as_array().expect("legs");
+    assert!(legs[0]["condition"].is_null(), "{json}");
+}
+
+#[test]
+fn map_and_inspect_agree_on_reachability_far_from_the_base() {
+    let dir = tempfile::tempdir().unwrap();
+    for x in ["1000", "10000", "100000"] {
+        let out = dir.path().join(format!("m{x}"));
+        let o = out.display().to_string();
+        let ax = format!("{x}:{x}:1");
+        let m = parafault()
+            .args([
+                "map",
+                "paper-3prpr",
+                "--x",
+                &ax,
+                "--y",
+                "0:0:1",
+                "--phi",
+                "-30",
+                "--out",
+                &o,
+            ])
+            .output()
+            .unwrap();
+        assert!(m.status.success(), "{}", String::from_utf8_lossy(&m.stderr));
+        let csv = std::fs::read_to_string(out.join("map.csv")).unwrap();
+        let reachable = csv.lines().nth(1).unwrap().split(',').nth(3) == Some("true");
+        let pose = format!("{x},0,-30");
+        let i = parafault()
+            .args(["inspect", "paper-3prpr", "--pose", &pose])
+            .output()
+            .unwrap();
+        assert_eq!(
+            i.status.success(),
+            reachable,
+            "x = {x}: map says reachable = {reachable}, inspect: {}",
+            String::from_utf8_lossy(&i.stderr)
+        );
+    }
+}
+
+#[test]
+fn check_warns_on_degrees_in_a_radian_field_and_prints_the_home_pose_in_both_units() {
+    let dir = tempfile::tempdir().unwrap();
+    let root =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models/paper-3prpr.toml");
+    let text = std::fs::read_to_string(root).unwrap();
+    let model = dir.path().join("slip.toml");
+    std::fs::write(
+        &model,
+        text.replacen(
+            "home_pose = [0.0, 0.0, 0.0]",
+            "home_pose = [0.0, 0.0, -30.0]",
+            1,
+        ),
+    )
+    .unwrap();
+    let out = parafault().arg("check").arg(&model).output().unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        stdout.contains("warning: `home_pose[3]` = -30 rad is outside [-2 pi, 2 pi]"),
+        "{stdout}"
+    );
+    // -30 rad wraps to -30 + 10 pi = 1.416 rad = 81.13 deg
+    assert!(
+        stdout.contains("home pose: 0.000 m, 0.000 m, 81.127 deg = [0, 0, 1.41592"),
+        "{stdout}"
+    );
+    assert!(!stdout.contains("model OK\n"), "{stdout}");
+    // planar points have no z; the built-in has no unit warning
+    let out = parafault().args(["check", "paper-3prpr"]).output().unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        stdout.contains("A = [-2.0000, -1.5000] m (base frame), B = [-0.2165, -0.1250] m"),
+        "{stdout}"
+    );
+    assert!(stdout.contains("leg codes such as PrPr"), "{stdout}");
+    assert!(!stdout.contains("rad is outside"), "{stdout}");
+    assert!(stdout.contains("model OK, with 1 warning\n"), "{stdout}");
+}
+
+#[test]
+fn models_columns_are_aligned_and_leg_codes_explained() {
+    let out = parafault().arg("models").output().unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    let rows: Vec<&str> = text.lines().filter(|l| !l.starts_with('(')).collect();
+    let col = |l: &str| {
+        l.find(" description")
+            .or_else(|| l.find("planar").or(l.find("spatial")))
+    };
+    let kinds: Vec<usize> = rows
+        .iter()
+        .map(|l| {
+            l.find("planar")
+                .or(l.find("spatial"))
+                .or(l.find("kind"))
+                .unwrap()
+        })
+        .collect();
+    assert!(kinds.windows(2).all(|w| w[0] == w[1]), "{text}");
+    assert!(col(rows[0]).is_some());
+    assert!(text.contains("upper case active"), "{text}");
+}

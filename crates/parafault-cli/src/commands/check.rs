@@ -7,6 +7,9 @@ use parafault::nalgebra::DVector;
 use parafault::robot::Robot;
 
 use crate::cli::CheckArgs;
+
+/// What a leg code such as `PrPr` means (`check`, `inspect`, `models`).
+pub const LEG_CODES: &str = "(leg codes such as PrPr: one letter per joint from the base, P prismatic, R revolute; upper case active (driven), lower case passive)";
 use crate::input::{bad, load_robot};
 
 fn range(min: Option<f64>, max: Option<f64>, kind: JointKind) -> String {
@@ -83,19 +86,22 @@ pub fn run(a: &CheckArgs) -> Result<()> {
         if dim == 3 { "planar" } else { "spatial" },
         model.legs().len()
     );
+    // Planar models live in the x-y plane: their points without the z that is always 0.
+    let point = |v: &parafault::nalgebra::Vector3<f64>| {
+        if dim == 3 {
+            format!("[{:.4}, {:.4}]", v.x, v.y)
+        } else {
+            format!("[{:.4}, {:.4}, {:.4}]", v.x, v.y, v.z)
+        }
+    };
     for (i, leg) in model.legs().iter().enumerate() {
-        let p = leg.platform_point;
         crate::outln!(
-            "\nleg {} '{}' {}: A = [{:.4}, {:.4}, {:.4}] m (base frame), B = [{:.4}, {:.4}, {:.4}] m (platform frame)",
+            "\nleg {} '{}' {}: A = {} m (base frame), B = {} m (platform frame)",
             i + 1,
             leg.name,
             leg.layout(),
-            leg.base.x,
-            leg.base.y,
-            leg.base.z,
-            p.x,
-            p.y,
-            p.z
+            point(&leg.base),
+            point(&leg.platform_point)
         );
         crate::outln!(
             "  {:<3} {:<10} {:<10} {:<9} {:<10} {:<24} {:<20}",
@@ -131,19 +137,41 @@ pub fn run(a: &CheckArgs) -> Result<()> {
     crate::outln!(
         "\n(* redundant: held at its home value or --joint LEG.JOINT=VALUE by inverse kinematics)"
     );
-    let mut n_warnings = 0;
+    crate::outln!("{LEG_CODES}");
+    let mut n_warnings = model.model().unit_warnings.len();
+    for w in &model.model().unit_warnings {
+        crate::outln!("warning: {w}");
+    }
+    if let Some(c) = model.home_pose() {
+        crate::outln!(
+            "home pose: {} = [{}] (m and rad)",
+            crate::input::pose_list(&c),
+            c.iter()
+                .map(|x| format!("{x}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+    }
     if let Some(solved) = model.home_configuration() {
         match solved {
             Ok(config) => {
                 let q = &config.q;
                 crate::outln!("home pose reached by every leg:");
                 for (i, qi) in q.iter().enumerate() {
-                    let vals: Vec<String> = qi.iter().map(|x| format!("{x:.4}")).collect();
-                    crate::outln!("  leg {}: q = [{}] (rad, m)", i + 1, vals.join(", "));
+                    let leg = &model.legs()[i];
+                    let vals: Vec<String> = qi
+                        .iter()
+                        .zip(&leg.joints)
+                        .map(|(x, j)| match j.kind {
+                            JointKind::Revolute => format!("{:.2} deg", x.to_degrees()),
+                            JointKind::Prismatic => format!("{x:.4} m"),
+                        })
+                        .collect();
+                    crate::outln!("  leg {}: q = [{}]", i + 1, vals.join(", "));
                 }
                 singularity_lines(&model, q)?;
                 let warnings = home_warnings(&model, &config)?;
-                n_warnings = warnings.len();
+                n_warnings += warnings.len();
                 for w in warnings {
                     crate::outln!("warning: {w}");
                 }
@@ -159,7 +187,10 @@ pub fn run(a: &CheckArgs) -> Result<()> {
     if n_warnings == 0 {
         crate::outln!("model OK");
     } else {
-        crate::outln!("model OK, with {n_warnings} warning(s) about its home pose");
+        crate::outln!(
+            "model OK, with {n_warnings} warning{}",
+            if n_warnings == 1 { "" } else { "s" }
+        );
     }
     Ok(())
 }

@@ -58,10 +58,11 @@ pub fn run(a: &InspectArgs) -> Result<()> {
             leg.layout(),
             s.rank,
             dim,
+            // As the JSON (null): an infinite condition number is a singular Jacobian.
             if s.condition.is_finite() {
                 format!("{:.3}", s.condition)
             } else {
-                "inf".into()
+                "none (singular)".into()
             },
             if s.singular { "SINGULAR" } else { "regular" }
         );

@@ -3,8 +3,10 @@
 use anyhow::Result;
 use parafault::model::{parse, BUILTINS};
 
-/// Prints `name  dimension  description` for every built-in model.
+/// Prints `name  dimension  legs  description` for every built-in model, the columns
+/// as wide as their longest entry, then what the leg codes mean.
 pub fn run() -> Result<()> {
+    let mut rows = Vec::new();
     for (name, text) in BUILTINS {
         let m = parse(text, &format!("builtin:{name}"))?;
         let kind = if m.dimension() == 3 {
@@ -12,7 +14,25 @@ pub fn run() -> Result<()> {
         } else {
             "spatial"
         };
-        crate::outln!("{name:<16} {kind:<8} {}", m.description());
+        let description = m.description().to_string();
+        let robot = parafault::robot::Robot::from_model(m);
+        let mut codes: Vec<String> = robot.legs().iter().map(|l| l.layout()).collect();
+        codes.dedup();
+        rows.push((name.to_string(), kind, codes.join(","), description));
     }
+    let w = |f: &dyn Fn(&(String, &str, String, String)) -> usize| {
+        rows.iter().map(f).max().unwrap_or(0)
+    };
+    let (wn, wk, wc) = (w(&|r| r.0.len()), w(&|r| r.1.len()), w(&|r| r.2.len()));
+    crate::outln!(
+        "{:<wn$}  {:<wk$}  {:<wc$}  description",
+        "name",
+        "kind",
+        "legs"
+    );
+    for (name, kind, codes, desc) in &rows {
+        crate::outln!("{name:<wn$}  {kind:<wk$}  {codes:<wc$}  {desc}");
+    }
+    crate::outln!("{}", crate::commands::check::LEG_CODES);
     Ok(())
 }

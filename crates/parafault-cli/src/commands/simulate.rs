@@ -21,6 +21,32 @@ use crate::progress::Progress;
 /// Largest number of steps of one run (guards against a typo in `--dt`).
 const MAX_STEPS: usize = 5_000_000;
 
+/// Largest estimated `timeseries.csv` without `--force` (bytes).
+const MAX_BYTES_UNFORCED: u64 = 2_000_000_000;
+/// Estimated bytes per cell of `timeseries.csv` (measured: 828 bytes a row of 44 cells on
+/// paper-3prpr with `--compare`, rounded up); the samples held in memory take about as
+/// much (540 MB resident for 600,003 samples of that run).
+const BYTES_PER_CELL: u64 = 20;
+
+/// Refuses, unless `force`, a run whose `timeseries.csv` (`steps` samples per controller,
+/// `controllers` controllers, `cells` columns) is estimated past [`MAX_BYTES_UNFORCED`]:
+/// checked arithmetic, an overflow counts as too large.
+fn check_size(steps: u64, controllers: u64, cells: u64, force: bool) -> Result<()> {
+    let bytes = steps
+        .checked_mul(controllers)
+        .and_then(|r| r.checked_mul(cells))
+        .and_then(|c| c.checked_mul(BYTES_PER_CELL));
+    match bytes {
+        _ if force => Ok(()),
+        Some(b) if b <= MAX_BYTES_UNFORCED => Ok(()),
+        _ => Err(bad(format!(
+            "--dt, --duration: timeseries.csv would take about {} GB (and as much memory), more than {} GB without --force",
+            bytes.map_or("> 10^10".to_string(), |b| format!("{:.1}", b as f64 / 1e9)),
+            MAX_BYTES_UNFORCED / 1_000_000_000
+        ))),
+    }
+}
+
 /// Runs the command.
 pub fn run(a: &SimulateArgs) -> Result<()> {
     input::load_robot(&a.model)?.visit(Run(a))
@@ -203,6 +229,17 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &SimulateArgs) -> Result<()>
         vec![chosen]
     };
     let task_weights = crate::commands::platform::task_weights(&a.weights_task, M)?;
+    // The size guard: samples t = 0, dt, ..., duration per controller, and the columns of
+    // `write_timeseries` (controller, t, desired and actual pose, two errors, twist, q and
+    // qdot of every joint, seven status columns).
+    // A bad dt or duration, or more than MAX_STEPS steps, is left to `simulate`'s own
+    // messages.
+    let steps = (duration / a.dt).ceil();
+    if a.dt > 0.0 && duration > 0.0 && steps.is_finite() && steps <= MAX_STEPS as f64 {
+        let joints: usize = robot.legs().iter().map(|l| l.joints.len()).sum();
+        let cells = (2 + 3 * M + 2 + 2 * joints + 7) as u64;
+        check_size(steps as u64 + 1, controllers.len() as u64, cells, a.force)?;
+    }
     // the length of the bar is known at the first step (steps per controller)
     let mut progress = Progress::new(0, "simulate");
     let runs = controllers.len() as u64;

@@ -46,6 +46,11 @@ impl Leg {
 
     /// Newton iterations from the seed `q0` (and from the seeds that turn free revolute
     /// joints by pi), the general path of [`Leg::inverse`].
+    ///
+    /// The residual test is `Tolerances::ik_residual`, raised to `1e-14 |p|` for a target
+    /// far from the base origin (`|p|` in m, past 100 m): a residual of 1e-12 m is below
+    /// the spacing of doubles near `|p| = 10^4` m, so a branch could never be accepted there
+    /// and the IK would disagree with the map's closed-form kernel on reachability.
     pub(crate) fn newton_inverse(
         &self,
         leg: usize,
@@ -55,6 +60,17 @@ impl Leg {
         tol: &Tolerances,
     ) -> Result<DVector<f64>, KinematicsError> {
         let comps = task_components(m).unwrap_or(&[0, 1, 2, 3, 4, 5]);
+        let far = 1e-14 * target.translation.vector.norm();
+        let scaled;
+        let tol = if far > tol.ik_residual {
+            scaled = Tolerances {
+                ik_residual: far,
+                ..*tol
+            };
+            &scaled
+        } else {
+            tol
+        };
         let n = self.len();
         let free: Vec<usize> = (0..n).filter(|&k| !self.joints[k].redundant).collect();
         let flippable: Vec<usize> = free

@@ -105,6 +105,7 @@ impl Builder<'_> {
             .enumerate()
             .map(|(i, l)| self.leg(i, l, dim, home_pose.as_ref()))
             .collect::<Result<Vec<_>, _>>()?;
+        let unit_warnings = unit_warnings(raw.home_pose.as_deref(), dim, &legs);
         let to_err = |e: ManipulatorError| self.err("legs", e.to_string());
         let manipulator = if dim == 3 {
             AnyManipulator::Planar(
@@ -119,6 +120,7 @@ impl Builder<'_> {
             manipulator,
             home_pose,
             source: self.file.to_string(),
+            unit_warnings,
         })
     }
 
@@ -722,4 +724,44 @@ fn unit_axis(a: &Vector3<f64>) -> Option<Unit<Vector3<f64>>> {
         return None;
     }
     Unit::try_new(a / scale, 0.0)
+}
+
+/// The values of radian fields outside [-2 pi, 2 pi] ([`Model::unit_warnings`]): the
+/// orientation entries of `home_pose` (planar: the third; spatial: the last three) and the
+/// `home`, `min`, `max` of revolute joints, keys numbered from 1 as in the errors.
+fn unit_warnings(home_pose: Option<&[f64]>, dim: usize, legs: &[crate::leg::Leg]) -> Vec<String> {
+    let turn = 2.0 * std::f64::consts::PI;
+    let odd = |x: f64| x.is_finite() && x.abs() > turn;
+    let say = |key: String, x: f64| {
+        format!(
+            "`{key}` = {x} rad is outside [-2 pi, 2 pi] ({:.1} deg): degrees in a radian field? (write the key with _deg or the value in rad)",
+            x.to_degrees()
+        )
+    };
+    let mut out = Vec::new();
+    let first_angle = if dim == 3 { 2 } else { 3 };
+    for (k, &x) in home_pose
+        .unwrap_or(&[])
+        .iter()
+        .enumerate()
+        .skip(first_angle)
+    {
+        if odd(x) {
+            out.push(say(format!("home_pose[{}]", k + 1), x));
+        }
+    }
+    for (i, leg) in legs.iter().enumerate() {
+        for (k, j) in leg.joints.iter().enumerate() {
+            if j.kind != crate::joint::JointKind::Revolute {
+                continue;
+            }
+            let key = |f: &str| format!("legs[{}].joints[{}].{f}", i + 1, k + 1);
+            for (f, x) in [("home", Some(j.home)), ("min", j.min), ("max", j.max)] {
+                if let Some(x) = x.filter(|&x| odd(x)) {
+                    out.push(say(key(f), x));
+                }
+            }
+        }
+    }
+    out
 }

@@ -84,6 +84,10 @@ pub struct Model {
     pub home_pose: Option<Pose>,
     /// `builtin:NAME` or the file path.
     pub source: String,
+    /// Likely unit slips the file passes with (`parafault check` prints them): a value in
+    /// a radian field (the angles of `home_pose`, a revolute joint's `home`, `min`, `max`)
+    /// outside [-2 pi, 2 pi], such as degrees written where radians are read.
+    pub unit_warnings: Vec<String>,
 }
 
 impl Model {
