@@ -39,6 +39,15 @@ pub fn num(x: f64) -> String {
     format!("{x:.3}")
 }
 
+/// `text` (a formatted number) without the sign of a value that rounds to zero: `-0.00`
+/// reads as `0.00`.
+pub fn unsigned_zero(text: String) -> String {
+    match text.strip_prefix('-') {
+        Some(rest) if rest.chars().all(|c| c == '0' || c == '.') => rest.to_string(),
+        _ => text,
+    }
+}
+
 /// One table row: a left label then right-aligned cells.
 pub fn row(label: &str, cells: impl IntoIterator<Item = String>) -> String {
     let mut s = format!("{label:<22}");

@@ -145,7 +145,7 @@ pub fn run(a: &CheckArgs) -> Result<()> {
     if let Some(c) = model.home_pose() {
         crate::outln!(
             "home pose: {} = [{}] (m and rad)",
-            crate::input::pose_list(&c),
+            crate::input::pose_list(&c).replace("-0.000 ", "0.000 "),
             c.iter()
                 .map(|x| format!("{x}"))
                 .collect::<Vec<_>>()
@@ -163,8 +163,13 @@ pub fn run(a: &CheckArgs) -> Result<()> {
                         .iter()
                         .zip(&leg.joints)
                         .map(|(x, j)| match j.kind {
-                            JointKind::Revolute => format!("{:.2} deg", x.to_degrees()),
-                            JointKind::Prismatic => format!("{x:.4} m"),
+                            JointKind::Revolute => format!(
+                                "{} deg",
+                                crate::output::unsigned_zero(format!("{:.2}", x.to_degrees()))
+                            ),
+                            JointKind::Prismatic => {
+                                format!("{} m", crate::output::unsigned_zero(format!("{x:.4}")))
+                            }
                         })
                         .collect();
                     crate::outln!("  leg {}: q = [{}]", i + 1, vals.join(", "));
