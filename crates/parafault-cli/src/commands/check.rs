@@ -147,7 +147,7 @@ pub fn run(a: &CheckArgs) -> Result<()> {
             "home pose: {} = [{}] (m and rad)",
             crate::input::pose_list(&c).replace("-0.000 ", "0.000 "),
             c.iter()
-                .map(|x| format!("{x}"))
+                .map(|x| format!("{}", x + 0.0))
                 .collect::<Vec<_>>()
                 .join(", ")
         );
