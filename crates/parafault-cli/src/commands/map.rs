@@ -113,6 +113,39 @@ fn fixed_coords<const M: usize>(a: &MapArgs) -> Result<SVector<f64, M>> {
     Ok(c)
 }
 
+/// The second title line of the heatmaps: the fixed pose coordinates (planar phi; spatial
+/// z, roll, pitch, yaw) in m and degrees, and the required twist or the rank rule.
+fn plot_context(meta: &MapMeta) -> String {
+    let g = |x: f64| {
+        crate::output::unsigned_zero(
+            format!("{x:.4}")
+                .trim_end_matches('0')
+                .trim_end_matches('.')
+                .to_string(),
+        )
+    };
+    let f = &meta.fixed_coordinates;
+    let pose = if f.len() == 6 {
+        format!(
+            "z = {} m, roll = {} deg, pitch = {} deg, yaw = {} deg",
+            g(f[2]),
+            g(f[3].to_degrees()),
+            g(f[4].to_degrees()),
+            g(f[5].to_degrees())
+        )
+    } else {
+        format!("phi = {} deg", g(meta.phi_rad.to_degrees()))
+    };
+    let twist = match &meta.twist {
+        Some(v) => format!(
+            "twist V = [{}] (m/s, rad/s)",
+            v.iter().map(|&x| g(x)).collect::<Vec<_>>().join(", ")
+        ),
+        None => "every twist (rank J_f = m)".to_string(),
+    };
+    format!("{pose}, {twist}")
+}
+
 /// Writes summary.json and the heatmaps next to the finished rows (the heatmaps on two
 /// threads when `threads` is at least 2), with the `--modes` keys and one
 /// `recoverable_<mode>.png` per column of `modes`.
@@ -127,6 +160,7 @@ pub fn finish_dir(
     threads: usize,
 ) -> Result<()> {
     let text = summary_text(&summary(meta, range.start, range.end, stats, modes))?;
+    let context = plot_context(meta);
     std::fs::write(dir.join("summary.json"), text)
         .map_err(|e| anyhow::Error::new(e).context("cannot write summary.json"))?;
     crate::commands::map_plot::heatmaps(
@@ -136,6 +170,7 @@ pub fn finish_dir(
         &meta.base_points,
         meta.sets_per_pose,
         threads,
+        &context,
     )?;
     for m in modes {
         crate::commands::map_plot::mode_heatmap(
@@ -144,6 +179,7 @@ pub fn finish_dir(
             grid,
             &meta.base_points,
             range.start,
+            &context,
         )?;
     }
     Ok(())

@@ -1,6 +1,9 @@
-//! Heatmaps of a map (`sigma_min.png`, `recoverable.png`): the fixed-size raster of
-//! [`MapStats`] drawn over the x-y plane in metres, the base attachment points A_i of the
-//! legs drawn in, and a colour bar with the measure and its unit.
+//! Heatmaps of a map (`sigma_min.png`, `recoverable.png`, `recoverable_<mode>.png`): the
+//! fixed-size raster of [`MapStats`] (or the per-pose counts of a `--modes` column) drawn
+//! over the x-y plane in metres, the title with the fixed orientation and the twist, the
+//! convex hull of the base attachment points A_i and the points themselves drawn in, and a
+//! colour bar with the measure and its unit. Counts (`n_full`, a mode's full single
+//! failures) share one discrete heatmap ([`count_heatmap`]): one colour per integer.
 
 use std::path::Path;
 
@@ -32,7 +35,8 @@ fn colour(t: f64) -> RGBColor {
     RGBColor(m(a.0, b.0), m(a.1, b.1), m(a.2, b.2))
 }
 
-/// Writes both heatmaps into `dir`, on two threads when `threads` is at least 2.
+/// Writes both heatmaps into `dir`, on two threads when `threads` is at least 2;
+/// `context` (the fixed orientation and the twist) is the second title line.
 pub fn heatmaps(
     dir: &Path,
     s: &MapStats,
@@ -40,6 +44,7 @@ pub fn heatmaps(
     base: &[[f64; 2]],
     sets: usize,
     threads: usize,
+    context: &str,
 ) -> Result<()> {
     let (lo, hi) = if s.sigma_min.n > 0 && s.sigma_min.min > 0.0 {
         (s.sigma_min.min.log10(), s.sigma_min.max.log10())
@@ -52,22 +57,27 @@ pub fn heatmaps(
             &s.sigma_raster,
             grid,
             base,
-            "worst sigma_min of J_f over single joint failures",
-            "log10 sigma_min (J entries in m and 1)",
+            &format!("worst sigma_min of J_f over single joint failures\n{context}"),
+            &format!("log10 sigma_min (J entries in m and 1; sigma_min = 0 drawn at {lo:.1})"),
             (lo, hi),
-            true,
         )
     };
+    let counts = |ix: usize, iy: usize| {
+        let v = s.n_full_raster.get(
+            ix * s.n_full_raster.cx / grid.x.n,
+            iy * s.n_full_raster.cy / grid.y.n,
+        );
+        (!v.is_nan()).then(|| v.max(0.0) as u32)
+    };
     let recoverable = || {
-        heatmap(
+        count_heatmap(
             &dir.join("recoverable.png"),
-            &s.n_full_raster,
             grid,
             base,
-            "fully recoverable failure sets per pose",
+            &format!("fully recoverable failure sets per pose\n{context}"),
             &format!("failure sets fully recovered (of {sets})"),
-            (0.0, sets as f64),
-            false,
+            u32::try_from(sets).unwrap_or(u32::MAX),
+            &counts,
         )
     };
     if threads < 2 {
@@ -85,168 +95,95 @@ pub fn heatmaps(
     })
 }
 
-#[allow(clippy::too_many_arguments)]
-fn heatmap(
-    path: &Path,
-    raster: &Raster,
-    grid: &Grid,
-    base: &[[f64; 2]],
-    title: &str,
-    bar: &str,
-    (lo, hi): (f64, f64),
-    log: bool,
-) -> Result<()> {
-    init_fonts();
-    let err = |e: &dyn std::fmt::Display| anyhow!("cannot draw {}: {e}", path.display());
-    let root = BitMapBackend::new(path, (960, 760)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| err(&e))?;
-    let (left, right) = root.split_horizontally(820);
-    // Plot range: the grid and the base points, with a margin.
-    let mut xs = vec![grid.x.min, grid.x.max];
-    let mut ys = vec![grid.y.min, grid.y.max];
-    for b in base {
-        xs.push(b[0]);
-        ys.push(b[1]);
-    }
-    let (x0, x1) = xs
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
-            (a.min(v), b.max(v))
-        });
-    let (y0, y1) = ys
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
-            (a.min(v), b.max(v))
-        });
-    let m = 0.05 * ((x1 - x0).max(y1 - y0)).max(1e-3);
-    let mut chart = ChartBuilder::on(&left)
-        .caption(title, ("sans-serif", 22))
-        .margin(12)
-        .x_label_area_size(45)
-        .y_label_area_size(60)
-        .build_cartesian_2d((x0 - m)..(x1 + m), (y0 - m)..(y1 + m))
-        .map_err(|e| err(&e))?;
-    chart
-        .configure_mesh()
-        .disable_mesh()
-        .x_desc("x (m)")
-        .y_desc("y (m)")
-        .label_style(("sans-serif", 15))
-        .draw()
-        .map_err(|e| err(&e))?;
-    let area = chart.plotting_area();
-    let (xr, yr) = area.get_pixel_range();
-    let (px0, px1, py0, py1) = (xr.start, xr.end, yr.start, yr.end);
-    let spec = chart.as_coord_spec().clone();
-    let span = |a: &parafault::map::Axis| {
-        if a.n > 1 {
-            (a.max - a.min) / (a.n - 1) as f64
-        } else {
-            1.0
-        }
-    };
-    let (dx, dy) = (span(&grid.x), span(&grid.y));
-    let grey = RGBColor(200, 200, 200);
-    for i in px0..px1 {
-        for j in py0..py1 {
-            let Some((x, y)) =
-                plotters::coord::ReverseCoordTranslate::reverse_translate(&spec, (i, j))
-            else {
-                continue;
-            };
-            let fx = (x - grid.x.min) / dx;
-            let fy = (y - grid.y.min) / dy;
-            if fx < -0.5 || fy < -0.5 || fx > grid.x.n as f64 - 0.5 || fy > grid.y.n as f64 - 0.5 {
-                continue;
-            }
-            let ix = (fx.round().max(0.0) as usize).min(grid.x.n - 1);
-            let iy = (fy.round().max(0.0) as usize).min(grid.y.n - 1);
-            let v = raster.get(ix * raster.cx / grid.x.n, iy * raster.cy / grid.y.n) as f64;
-            let c = if v.is_nan() {
-                grey
-            } else {
-                let t = if log {
-                    if v > 0.0 {
-                        v.log10()
-                    } else {
-                        lo
-                    }
-                } else {
-                    v
-                };
-                colour(if hi > lo { (t - lo) / (hi - lo) } else { 0.5 })
-            };
-            root.draw_pixel((i, j), &c).map_err(|e| err(&e))?;
-        }
-    }
-    // The base: attachment points A_i joined in leg order.
-    let mut pts: Vec<(f64, f64)> = base.iter().map(|b| (b[0], b[1])).collect();
-    if pts.len() > 2 {
-        pts.push(pts[0]);
-    }
-    chart
-        .draw_series(std::iter::once(PathElement::new(
-            pts.clone(),
-            BLACK.stroke_width(2),
-        )))
-        .map_err(|e| err(&e))?;
-    chart
-        .draw_series(base.iter().enumerate().map(|(i, b)| {
-            EmptyElement::at((b[0], b[1]))
-                + TriangleMarker::new((0, 0), 8, BLACK.filled())
-                + Text::new(format!("A{}", i + 1), (8, -18), ("sans-serif", 16))
-        }))
-        .map_err(|e| err(&e))?;
-    // Colour bar.
-    let (blo, bhi) = if hi > lo {
-        (lo, hi)
-    } else {
-        (lo - 0.5, lo + 0.5)
-    };
-    let mut cb = ChartBuilder::on(&right)
-        .margin_top(50)
-        .margin_bottom(57)
-        .margin_right(8)
-        .y_label_area_size(70)
-        .build_cartesian_2d(0.0..1.0, blo..bhi)
-        .map_err(|e| err(&e))?;
-    cb.configure_mesh()
-        .disable_mesh()
-        .disable_x_axis()
-        .y_desc(bar)
-        .label_style(("sans-serif", 13))
-        .draw()
-        .map_err(|e| err(&e))?;
-    let steps = 200;
-    cb.draw_series((0..steps).map(|k| {
-        let a = blo + (bhi - blo) * k as f64 / steps as f64;
-        let b = blo + (bhi - blo) * (k + 1) as f64 / steps as f64;
-        Rectangle::new(
-            [(0.0, a), (1.0, b)],
-            colour((a - blo) / (bhi - blo)).filled(),
-        )
-    }))
-    .map_err(|e| err(&e))?;
-    root.present().map_err(|e| err(&e))?;
-    Ok(())
-}
-
 /// `recoverable_<mode>.png` of `map --modes`: per pose the number of single failures of
-/// the mode whose platform verdict is full, on a discrete colour scale (one colour per
-/// integer count 0..=singles, the colour bar labelled with the counts); grey where no
-/// leg configuration reaches the pose or outside the shard (`start`: first pose index).
+/// the mode whose platform verdict is full, on the discrete scale of [`count_heatmap`];
+/// grey where no leg configuration reaches the pose or outside the shard (`start`: first
+/// pose index).
 pub fn mode_heatmap(
     path: &Path,
     m: &parafault_io::map::ModeColumn,
     grid: &Grid,
     base: &[[f64; 2]],
     start: usize,
+    context: &str,
 ) -> Result<()> {
-    init_fonts();
-    let err = |e: &dyn std::fmt::Display| anyhow!("cannot draw {}: {e}", path.display());
-    let root = BitMapBackend::new(path, (960, 760)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| err(&e))?;
-    let (left, right) = root.split_horizontally(820);
+    let counts = |ix: usize, iy: usize| {
+        let p = iy * grid.x.n + ix;
+        match p.checked_sub(start).and_then(|k| m.counts.get(k)) {
+            Some(&k) if k != u32::MAX => Some(k),
+            _ => None,
+        }
+    };
+    count_heatmap(
+        path,
+        grid,
+        base,
+        &format!(
+            "single '{}' failures with the platform fully recovered\n{context}",
+            m.name
+        ),
+        &format!("single '{}' failures full (of {})", m.name, m.singles),
+        m.singles,
+        &counts,
+    )
+}
+
+/// Tick text: at most 3 decimals, trailing zeros dropped, no sign on a zero (`-0.0`
+/// reads `0`).
+fn tick(v: &f64) -> String {
+    let t = format!("{v:.3}");
+    let t = t.trim_end_matches('0').trim_end_matches('.').to_string();
+    crate::output::unsigned_zero(t)
+}
+
+/// The convex hull of `pts` (Andrew's monotone chain), counter-clockwise, closed (the
+/// first point repeated at the end) when it has 3 or more corners.
+fn hull(pts: &[(f64, f64)]) -> Vec<(f64, f64)> {
+    let mut p: Vec<(f64, f64)> = pts.to_vec();
+    p.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
+    p.dedup();
+    if p.len() < 3 {
+        return p;
+    }
+    let cross = |o: (f64, f64), a: (f64, f64), b: (f64, f64)| {
+        (a.0 - o.0) * (b.1 - o.1) - (a.1 - o.1) * (b.0 - o.0)
+    };
+    let mut h: Vec<(f64, f64)> = Vec::new();
+    for pass in 0..2 {
+        let start = h.len();
+        let it: Box<dyn Iterator<Item = &(f64, f64)>> = if pass == 0 {
+            Box::new(p.iter())
+        } else {
+            Box::new(p.iter().rev())
+        };
+        for &q in it {
+            while h.len() >= start + 2 && cross(h[h.len() - 2], h[h.len() - 1], q) <= 0.0 {
+                h.pop();
+            }
+            h.push(q);
+        }
+        h.pop();
+    }
+    if let Some(&f) = h.first() {
+        h.push(f);
+    }
+    h
+}
+
+/// Draws the plane of a heatmap on the left 820 pixels of `root`: the axes in m (the grid
+/// and the base points with a margin), one pixel colour per grid point from `colour_at`
+/// (`None`: grey), the convex hull of the base points and the points A_i.
+fn plane<DB: DrawingBackend>(
+    root: &DrawingArea<DB, plotters::coord::Shift>,
+    grid: &Grid,
+    base: &[[f64; 2]],
+    title: &str,
+    colour_at: &dyn Fn(usize, usize) -> Option<RGBColor>,
+) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    let err = |e: &dyn std::fmt::Display| anyhow!("cannot draw the heatmap: {e}");
     let mut xs = vec![grid.x.min, grid.x.max];
     let mut ys = vec![grid.y.min, grid.y.max];
     for b in base {
@@ -261,14 +198,11 @@ pub fn mode_heatmap(
     };
     let ((x0, x1), (y0, y1)) = (lohi(&xs), lohi(&ys));
     let margin = 0.05 * ((x1 - x0).max(y1 - y0)).max(1e-3);
-    let mut chart = ChartBuilder::on(&left)
-        .caption(
-            format!(
-                "single '{}' failures with the platform fully recovered",
-                m.name
-            ),
-            ("sans-serif", 22),
-        )
+    let (title, sub) = title.split_once('\n').unwrap_or((title, ""));
+    let (top, body) = root.split_vertically(34);
+    top.titled(title, ("sans-serif", 22)).map_err(|e| err(&e))?;
+    let mut chart = ChartBuilder::on(&body)
+        .caption(sub, ("sans-serif", 16))
         .margin(12)
         .x_label_area_size(45)
         .y_label_area_size(60)
@@ -279,11 +213,11 @@ pub fn mode_heatmap(
         .disable_mesh()
         .x_desc("x (m)")
         .y_desc("y (m)")
+        .x_label_formatter(&tick)
+        .y_label_formatter(&tick)
         .label_style(("sans-serif", 15))
         .draw()
         .map_err(|e| err(&e))?;
-    let n = m.singles.max(1) as f64;
-    let discrete = |k: u32| colour(k as f64 / n);
     let area = chart.plotting_area();
     let (xr, yr) = area.get_pixel_range();
     let spec = chart.as_coord_spec().clone();
@@ -310,14 +244,19 @@ pub fn mode_heatmap(
             }
             let ix = (fx.round().max(0.0) as usize).min(grid.x.n - 1);
             let iy = (fy.round().max(0.0) as usize).min(grid.y.n - 1);
-            let p = iy * grid.x.n + ix;
-            let c = match p.checked_sub(start).and_then(|k| m.counts.get(k)) {
-                Some(&k) if k != u32::MAX => discrete(k),
-                _ => grey,
-            };
+            let c = colour_at(ix, iy).unwrap_or(grey);
             root.draw_pixel((i, j), &c).map_err(|e| err(&e))?;
         }
     }
+    // The base: the convex hull of the attachment points A_i (their leg order need not go
+    // round it), then the points.
+    let pts: Vec<(f64, f64)> = base.iter().map(|b| (b[0], b[1])).collect();
+    chart
+        .draw_series(std::iter::once(PathElement::new(
+            hull(&pts),
+            BLACK.stroke_width(2),
+        )))
+        .map_err(|e| err(&e))?;
     chart
         .draw_series(base.iter().enumerate().map(|(i, b)| {
             EmptyElement::at((b[0], b[1]))
@@ -325,10 +264,93 @@ pub fn mode_heatmap(
                 + Text::new(format!("A{}", i + 1), (8, -18), ("sans-serif", 16))
         }))
         .map_err(|e| err(&e))?;
-    // Discrete colour bar: one block per count.
-    let top = m.singles as f64 + 0.5;
+    Ok(())
+}
+
+/// A heatmap of a continuous measure: `raster` values, log10 (non-positive values at
+/// `lo`), on the viridis scale from `lo` to `hi`, with a colour bar labelled `bar`.
+fn heatmap(
+    path: &Path,
+    raster: &Raster,
+    grid: &Grid,
+    base: &[[f64; 2]],
+    title: &str,
+    bar: &str,
+    (lo, hi): (f64, f64),
+) -> Result<()> {
+    init_fonts();
+    let err = |e: &dyn std::fmt::Display| anyhow!("cannot draw {}: {e}", path.display());
+    let root = BitMapBackend::new(path, (960, 760)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(&e))?;
+    let (left, right) = root.split_horizontally(820);
+    let at = |ix: usize, iy: usize| {
+        let v = raster.get(ix * raster.cx / grid.x.n, iy * raster.cy / grid.y.n) as f64;
+        if v.is_nan() {
+            return None;
+        }
+        let t = if v > 0.0 { v.log10() } else { lo };
+        Some(colour(if hi > lo { (t - lo) / (hi - lo) } else { 0.5 }))
+    };
+    plane(&left, grid, base, title, &at).map_err(|e| err(&e))?;
+    let (blo, bhi) = if hi > lo {
+        (lo, hi)
+    } else {
+        (lo - 0.5, lo + 0.5)
+    };
     let mut cb = ChartBuilder::on(&right)
-        .margin_top(50)
+        .margin_top(84)
+        .margin_bottom(57)
+        .margin_right(8)
+        .y_label_area_size(70)
+        .build_cartesian_2d(0.0..1.0, blo..bhi)
+        .map_err(|e| err(&e))?;
+    cb.configure_mesh()
+        .disable_mesh()
+        .disable_x_axis()
+        .y_desc(bar)
+        .y_label_formatter(&tick)
+        .label_style(("sans-serif", 13))
+        .draw()
+        .map_err(|e| err(&e))?;
+    let steps = 200;
+    cb.draw_series((0..steps).map(|k| {
+        let a = blo + (bhi - blo) * k as f64 / steps as f64;
+        let b = blo + (bhi - blo) * (k + 1) as f64 / steps as f64;
+        Rectangle::new(
+            [(0.0, a), (1.0, b)],
+            colour((a - blo) / (bhi - blo)).filled(),
+        )
+    }))
+    .map_err(|e| err(&e))?;
+    root.present().map_err(|e| err(&e))?;
+    Ok(())
+}
+
+/// A heatmap of a count from 0 to `max`: one colour per integer (`count_at`; `None`
+/// grey), the colour bar one block per count labelled with the counts (at most about 20
+/// labels; past 256 counts the blocks blend into a gradient).
+pub fn count_heatmap(
+    path: &Path,
+    grid: &Grid,
+    base: &[[f64; 2]],
+    title: &str,
+    bar: &str,
+    max: u32,
+    count_at: &dyn Fn(usize, usize) -> Option<u32>,
+) -> Result<()> {
+    init_fonts();
+    let err = |e: &dyn std::fmt::Display| anyhow!("cannot draw {}: {e}", path.display());
+    let root = BitMapBackend::new(path, (960, 760)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(&e))?;
+    let (left, right) = root.split_horizontally(820);
+    let n = max.max(1) as f64;
+    let discrete = |k: u32| colour(k as f64 / n);
+    let at = |ix: usize, iy: usize| count_at(ix, iy).map(discrete);
+    plane(&left, grid, base, title, &at).map_err(|e| err(&e))?;
+    let top = max as f64 + 0.5;
+    let every = (max / 20).max(1);
+    let mut cb = ChartBuilder::on(&right)
+        .margin_top(84)
         .margin_bottom(57)
         .margin_right(8)
         .y_label_area_size(70)
@@ -337,24 +359,30 @@ pub fn mode_heatmap(
     cb.configure_mesh()
         .disable_mesh()
         .disable_x_axis()
-        .y_labels(m.singles as usize + 2)
+        .y_labels((max / every) as usize + 2)
         .y_label_formatter(&|v| {
-            if (v - v.round()).abs() < 1e-9 && *v >= 0.0 {
-                format!("{}", v.round() as i64)
+            let k = v.round();
+            if (v - k).abs() < 1e-9 && k >= 0.0 && (k as u32) % every == 0 {
+                format!("{}", k as u64)
             } else {
                 String::new()
             }
         })
-        .y_desc(format!(
-            "single '{}' failures full (of {})",
-            m.name, m.singles
-        ))
+        .y_desc(bar)
         .label_style(("sans-serif", 13))
         .draw()
         .map_err(|e| err(&e))?;
-    cb.draw_series((0..=m.singles).map(|k| {
+    let blocks = max.min(4096);
+    let step = if max > blocks {
+        max as f64 / blocks as f64
+    } else {
+        1.0
+    };
+    cb.draw_series((0..=blocks).map(|b| {
+        let at = b as f64 * step;
+        let k = (at.round() as u32).min(max);
         Rectangle::new(
-            [(0.0, k as f64 - 0.5), (1.0, k as f64 + 0.5)],
+            [(0.0, at - 0.5), (1.0, (at - 0.5 + step).min(top))],
             discrete(k).filled(),
         )
     }))
