@@ -362,7 +362,7 @@ pub fn count_heatmap(
         .y_labels((max / every) as usize + 2)
         .y_label_formatter(&|v| {
             let k = v.round();
-            if (v - k).abs() < 1e-9 && k >= 0.0 && (k as u32) % every == 0 {
+            if (v - k).abs() < 1e-9 && k >= 0.0 && (k as u32).is_multiple_of(every) {
                 format!("{}", k as u64)
             } else {
                 String::new()

@@ -20,10 +20,9 @@ pub fn run() -> Result<()> {
         codes.dedup();
         rows.push((name.to_string(), kind, codes.join(","), description));
     }
-    let w = |f: &dyn Fn(&(String, &str, String, String)) -> usize| {
-        rows.iter().map(f).max().unwrap_or(0)
-    };
-    let (wn, wk, wc) = (w(&|r| r.0.len()), w(&|r| r.1.len()), w(&|r| r.2.len()));
+    let wn = rows.iter().map(|r| r.0.len()).max().unwrap_or(0);
+    let wk = rows.iter().map(|r| r.1.len()).max().unwrap_or(0);
+    let wc = rows.iter().map(|r| r.2.len()).max().unwrap_or(0);
     crate::outln!(
         "{:<wn$}  {:<wk$}  {:<wc$}  description",
         "name",

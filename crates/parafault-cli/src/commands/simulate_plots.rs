@@ -5,6 +5,7 @@
 use std::path::Path as FsPath;
 
 use anyhow::{anyhow, Result};
+use parafault::joint::JointKind;
 use parafault::manipulator::Manipulator;
 use parafault::nalgebra::DVector;
 use parafault::sim::{Controller, Path, Sample, Trajectory};
@@ -240,8 +241,8 @@ fn draw_path<DB: DrawingBackend, const M: usize>(
             .map_err(pe)?;
         chart
             .configure_mesh()
-            .x_desc("x [m]")
-            .y_desc("y [m]")
+            .x_desc("x (m)")
+            .y_desc("y (m)")
             .label_style(("sans-serif", 15))
             .axis_desc_style(("sans-serif", 17))
             .draw()
@@ -344,34 +345,42 @@ pub fn errors_png<const M: usize>(
         (
             &top,
             &position_title,
-            "position error |p_d - p| [mm]",
+            "position error |p_d - p| (mm)",
             |s| s.position_error * 1e3,
         ),
         (
             &bottom,
             "Orientation error",
-            "orientation error [deg]",
+            "orientation error (deg)",
             |s| s.orientation_error.to_degrees(),
         ),
     ];
     for (area, title, ydesc, get) in panels {
-        let ymax = runs
-            .iter()
-            .flat_map(|(_, t)| t.samples.iter().map(get))
-            .fold(0.0, f64::max);
-        let ymax = if ymax > 0.0 { ymax * 1.1 } else { 1.0 };
-        let ymax = ymax.max(1e-6);
+        // A log axis: the recovered errors (about 1e-9 m) would sit flat at zero on a
+        // linear one. Values below the floor (exact zeros among them) are drawn on it.
+        let values = || runs.iter().flat_map(|(_, t)| t.samples.iter().map(get));
+        let ymax = values().fold(0.0, f64::max);
+        let ymax = if ymax > 0.0 { ymax * 2.0 } else { 1.0 };
+        let ymin = values().filter(|v| *v > 0.0).fold(f64::INFINITY, f64::min);
+        let floor = if ymin.is_finite() {
+            ymin * 0.5
+        } else {
+            ymax * 1e-12
+        }
+        .max(ymax * 1e-15);
+        let at = |v: f64| v.max(floor);
         let mut chart = ChartBuilder::on(area)
             .caption(title, ("sans-serif", 22))
             .margin(15)
             .x_label_area_size(45)
             .y_label_area_size(80)
-            .build_cartesian_2d(0.0..t1, 0.0..ymax)
+            .build_cartesian_2d(0.0..t1, (floor..ymax).log_scale())
             .map_err(pe)?;
         chart
             .configure_mesh()
-            .x_desc("time [s]")
-            .y_desc(ydesc)
+            .x_desc("time (s)")
+            .y_desc(format!("{ydesc}, log scale (0 at the bottom)"))
+            .y_label_formatter(&|v| format!("{v:.0e}"))
             .label_style(("sans-serif", 15))
             .axis_desc_style(("sans-serif", 17))
             .draw()
@@ -379,7 +388,7 @@ pub fn errors_png<const M: usize>(
         if let Some(ft) = ft {
             chart
                 .draw_series(DashedLineSeries::new(
-                    [(ft, 0.0), (ft, ymax)],
+                    [(ft, floor), (ft, ymax)],
                     6,
                     4,
                     BLACK.stroke_width(1),
@@ -388,23 +397,26 @@ pub fn errors_png<const M: usize>(
                 .label(format!("failure at t = {ft:.2} s"))
                 .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK));
         }
-        for (c, t) in &runs {
+        let mut order: Vec<_> = runs.iter().collect();
+        order.sort_by_key(|(c, _)| *c == Controller::Paper);
+        for (c, t) in order {
             let col = color(*c);
             let name = match c {
                 Controller::None => "no recovery",
-                Controller::Paper => "paper's recovery (sec. 3)",
+                Controller::Paper => "paper's recovery (sec. 3), dashed",
                 Controller::Optimal => "optimal recovery",
             };
-            chart
-                .draw_series(LineSeries::new(
-                    t.samples.iter().map(|s| (s.t, get(s))),
-                    col.stroke_width(3),
-                ))
-                .map_err(pe)?
-                .label(name)
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], col.stroke_width(3))
-                });
+            let points = t.samples.iter().map(|s| (s.t, at(get(s))));
+            // The paper's line is dashed and drawn last: where it equals the optimum it
+            // still shows through.
+            let series = if *c == Controller::Paper {
+                chart.draw_series(DashedLineSeries::new(points, 10, 6, col.stroke_width(3)))
+            } else {
+                chart.draw_series(LineSeries::new(points, col.stroke_width(3)))
+            };
+            series.map_err(pe)?.label(name).legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], col.stroke_width(3))
+            });
         }
         legend(&mut chart, SeriesLabelPosition::UpperLeft, 15)?;
     }
@@ -436,7 +448,7 @@ pub fn joints_png<const M: usize>(
     let legs = robot.legs();
     let (cols, rows) = (runs.len(), legs.len());
     let root =
-        BitMapBackend::new(file, (620 * cols as u32, 330 * rows as u32 + 50)).into_drawing_area();
+        BitMapBackend::new(file, (780 * cols as u32, 420 * rows as u32 + 50)).into_drawing_area();
     root.fill(&WHITE).map_err(pe)?;
     let root = root
         .titled(
@@ -460,93 +472,140 @@ pub fn joints_png<const M: usize>(
     for (li, leg) in legs.iter().enumerate() {
         for (ci, (c, t)) in runs.iter().enumerate() {
             let area = &areas[li * cols + ci];
-            let t1 = t.samples.last().map_or(1.0, |s| s.t).max(1e-9);
-            let mut lo = 0.0f64;
-            let mut hi = 0.0f64;
-            for s in &t.samples {
-                for x in s.q_dot[li].iter() {
-                    lo = lo.min(*x);
-                    hi = hi.max(*x);
-                }
-            }
-            for j in &leg.joints {
-                if let Some(l) = j.velocity_limit {
-                    // Show a limit only if it is within reach of the plotted range.
-                    if l.max.is_finite() && l.max < 4.0 * (hi - lo).max(1e-3) + hi {
-                        hi = hi.max(l.max);
-                    }
-                    if l.min.is_finite() && l.min > lo - 4.0 * (hi - lo).max(1e-3) {
-                        lo = lo.min(l.min);
-                    }
-                }
-            }
-            let pad = ((hi - lo) * 0.08).max(1e-3);
-            let (lo, hi) = (lo - pad, hi + pad);
             let ctrl = match c {
                 Controller::None => "no recovery",
                 Controller::Paper => "paper's recovery",
                 Controller::Optimal => "optimal recovery",
             };
-            let mut chart = ChartBuilder::on(area)
-                .caption(
-                    format!("leg {} ({}), {ctrl}", li + 1, leg.layout()),
-                    ("sans-serif", 18),
-                )
-                .margin(10)
-                .x_label_area_size(40)
-                .y_label_area_size(70)
-                .build_cartesian_2d(0.0..t1, lo..hi)
-                .map_err(pe)?;
-            chart
-                .configure_mesh()
-                .x_desc("time [s]")
-                .y_desc("velocity [m/s or rad/s]")
-                .label_style(("sans-serif", 13))
-                .axis_desc_style(("sans-serif", 14))
-                .draw()
-                .map_err(pe)?;
-            for (k, j) in leg.joints.iter().enumerate() {
-                let col = JOINT_COLORS[k % JOINT_COLORS.len()];
-                let unit = j.kind.velocity_unit();
-                let kind = if j.actuation.is_active() {
-                    "active"
-                } else {
-                    "passive"
-                };
-                let failed = t.events.iter().any(|e| e.leg == li && e.joint == k);
-                let name = format!(
-                    "{} [{unit}], {kind}{}",
-                    j.name,
-                    if failed { ", FAILED" } else { "" }
-                );
-                chart
-                    .draw_series(LineSeries::new(
-                        t.samples.iter().map(|s| (s.t, s.q_dot[li][k])),
-                        col.stroke_width(2),
-                    ))
-                    .map_err(pe)?
-                    .label(name)
-                    .legend(move |(x, y)| {
-                        PathElement::new(vec![(x, y), (x + 18, y)], col.stroke_width(2))
-                    });
-                if let Some(l) = j.velocity_limit {
-                    for v in [l.min, l.max] {
-                        if v >= lo && v <= hi {
-                            chart
-                                .draw_series(DashedLineSeries::new(
-                                    [(0.0, v), (t1, v)],
-                                    6,
-                                    4,
-                                    col.stroke_width(1),
-                                ))
-                                .map_err(pe)?;
-                        }
-                    }
-                }
+            // m/s and rad/s never share an axis: one panel per joint kind the leg has.
+            let kinds: Vec<JointKind> = [JointKind::Prismatic, JointKind::Revolute]
+                .into_iter()
+                .filter(|k| leg.joints.iter().any(|j| j.kind == *k))
+                .collect();
+            let title = format!("leg {} ({}), {ctrl}", li + 1, leg.layout());
+            let (head, body) = area.split_vertically(26);
+            head.titled(&title, ("sans-serif", 18)).map_err(pe)?;
+            let panels = body.split_evenly((kinds.len().max(1), 1));
+            for (kind, panel) in kinds.iter().zip(panels.iter()) {
+                joint_panel(panel, leg, li, t, *kind)?;
             }
-            legend(&mut chart, SeriesLabelPosition::UpperRight, 12)?;
         }
     }
     root.present().map_err(pe)?;
+    Ok(())
+}
+
+/// One panel of `joints.png`: the velocities of the joints of `leg` (index `li`) of kind
+/// `kind` (m/s for prismatic, rad/s for revolute joints) over the run `t`, their velocity
+/// limits dashed, and the legend beside the plot (never over the curves).
+fn joint_panel<const M: usize, DB: DrawingBackend>(
+    area: &DrawingArea<DB, plotters::coord::Shift>,
+    leg: &parafault::leg::Leg,
+    li: usize,
+    t: &Trajectory<M>,
+    kind: JointKind,
+) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    let (w, _) = area.dim_in_pixel();
+    let (plot, key) = area.split_horizontally(w.saturating_sub(190));
+    let joints: Vec<usize> = (0..leg.joints.len())
+        .filter(|&k| leg.joints[k].kind == kind)
+        .collect();
+    let t1 = t.samples.last().map_or(1.0, |s| s.t).max(1e-9);
+    let mut lo = 0.0f64;
+    let mut hi = 0.0f64;
+    for s in &t.samples {
+        for &k in &joints {
+            let x = s.q_dot[li][k];
+            if x.is_finite() {
+                lo = lo.min(x);
+                hi = hi.max(x);
+            }
+        }
+    }
+    for &k in &joints {
+        if let Some(l) = leg.joints[k].velocity_limit {
+            // Show a limit only if it is within reach of the plotted range.
+            if l.max.is_finite() && l.max < 4.0 * (hi - lo).max(1e-3) + hi {
+                hi = hi.max(l.max);
+            }
+            if l.min.is_finite() && l.min > lo - 4.0 * (hi - lo).max(1e-3) {
+                lo = lo.min(l.min);
+            }
+        }
+    }
+    let pad = ((hi - lo) * 0.08).max(1e-3);
+    let (lo, hi) = (lo - pad, hi + pad);
+    let unit = kind.velocity_unit();
+    let what = match kind {
+        JointKind::Prismatic => "prismatic",
+        JointKind::Revolute => "revolute",
+    };
+    let mut chart = ChartBuilder::on(&plot)
+        .margin(8)
+        .x_label_area_size(36)
+        .y_label_area_size(70)
+        .build_cartesian_2d(0.0..t1, lo..hi)
+        .map_err(pe)?;
+    chart
+        .configure_mesh()
+        .x_desc("time (s)")
+        .y_desc(format!("{what} joints ({unit})"))
+        .y_label_formatter(&|v| {
+            let s = format!("{v:.2}");
+            crate::output::unsigned_zero(s)
+        })
+        .label_style(("sans-serif", 13))
+        .axis_desc_style(("sans-serif", 14))
+        .draw()
+        .map_err(pe)?;
+    for (row, &k) in joints.iter().enumerate() {
+        let j = &leg.joints[k];
+        let col = JOINT_COLORS[k % JOINT_COLORS.len()];
+        chart
+            .draw_series(LineSeries::new(
+                t.samples.iter().map(|s| (s.t, s.q_dot[li][k])),
+                col.stroke_width(2),
+            ))
+            .map_err(pe)?;
+        if let Some(l) = j.velocity_limit {
+            for v in [l.min, l.max] {
+                if v >= lo && v <= hi {
+                    chart
+                        .draw_series(DashedLineSeries::new(
+                            [(0.0, v), (t1, v)],
+                            6,
+                            4,
+                            col.stroke_width(1),
+                        ))
+                        .map_err(pe)?;
+                }
+            }
+        }
+        let failed = t.events.iter().any(|e| e.leg == li && e.joint == k);
+        let state = if j.actuation.is_active() {
+            "active"
+        } else {
+            "passive"
+        };
+        let y = 14 + 22 * row as i32;
+        key.draw(&PathElement::new(
+            vec![(4, y), (24, y)],
+            col.stroke_width(3),
+        ))
+        .map_err(pe)?;
+        key.draw(&Text::new(
+            format!(
+                "{}, {state}{}",
+                j.name,
+                if failed { ", FAILED" } else { "" }
+            ),
+            (30, y - 7),
+            ("sans-serif", 13),
+        ))
+        .map_err(pe)?;
+    }
     Ok(())
 }
