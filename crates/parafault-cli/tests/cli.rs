@@ -344,8 +344,11 @@ fn text_output_is_laid_out_like_table_1() {
 #[test]
 fn models_and_check() {
     let text = run_ok(&["models"]);
+    // A header line, one line per model, the note on leg codes.
     let names: Vec<&str> = text
         .lines()
+        .skip(1)
+        .filter(|l| !l.starts_with('('))
         .map(|l| l.split_whitespace().next().unwrap())
         .collect();
     assert_eq!(
@@ -363,8 +366,13 @@ fn models_and_check() {
         ]
     );
     // The planar built-ins first, then the spatial ones.
-    assert!(text.lines().take(6).all(|l| l.contains("planar")));
-    assert!(text.lines().skip(6).all(|l| l.contains("spatial")));
+    let rows: Vec<&str> = text
+        .lines()
+        .skip(1)
+        .filter(|l| !l.starts_with('('))
+        .collect();
+    assert!(rows.iter().take(6).all(|l| l.contains("planar")));
+    assert!(rows.iter().skip(6).all(|l| l.contains("spatial")));
     for m in ["paper-3prpr", "paper-3rpr", "3rrr"] {
         let text = run_ok(&["check", m]);
         // paper-3prpr's home pose (0, 0, 0) is an actuation singularity: `check` says so
