@@ -11,6 +11,7 @@
 
 pub mod dataset;
 pub mod map;
+pub mod merge;
 pub mod simulate;
 
 /// What can go wrong while writing the files.
