@@ -159,6 +159,8 @@ pub fn read_row(line: &str, m: &MapMeta, grid: &Grid, p: usize) -> Result<Row, S
             x,
             y,
             phi: m.phi_rad,
+            // map-merge joins x-y maps only: their rows have no z, roll, pitch columns
+            zrp: [0.0; 3],
             r: PoseResult::default(),
         });
     }
@@ -200,6 +202,7 @@ pub fn read_row(line: &str, m: &MapMeta, grid: &Grid, p: usize) -> Result<Row, S
         x,
         y,
         phi: m.phi_rad,
+        zrp: [0.0; 3],
         r,
     })
 }
