@@ -1041,46 +1041,22 @@ impl Writers {
         modes: &ModesMeta,
     ) -> Result<Self> {
         let grid: PoseGrid = grid.into();
-        let zrp = has_zrp(&grid);
         let mut csv = BufWriter::with_capacity(
             1 << 20,
             File::create(dir.join("map.csv")).map_err(Error::file("cannot create map.csv"))?,
         );
-        let cols = columns_with(limits, modes, zrp);
+        let cols = columns_with(limits, modes, has_zrp(&grid));
         writeln!(csv, "{}", csv_header(&cols)).map_err(Error::file("map.csv"))?;
-        let text = parquet_schema(&cols);
-        let schema = Arc::new(parquet::schema::parser::parse_message_type(&text)?);
-        // Plain encoding: the measures rarely repeat, a dictionary only costs time.
-        let props = Arc::new(
-            WriterProperties::builder()
-                .set_dictionary_enabled(false)
-                .build(),
-        );
-        let file = BufWriter::with_capacity(
-            1 << 20,
-            File::create(dir.join("map.parquet"))
-                .map_err(Error::file("cannot create map.parquet"))?,
-        );
-        let pq = SerializedFileWriter::new(file, schema, props)?;
-        let n_modes = modes.0.len();
-        Ok(Writers {
-            csv: Some(csv),
-            line: Vec::with_capacity(256),
-            text: RowText::with_zrp(limits, n_modes, zrp),
-            pq,
-            cols: Columns {
-                mode_n: vec![Vec::new(); n_modes],
-                mode_t: vec![Vec::new(); n_modes],
-                def_mode: vec![Vec::new(); n_modes],
-                ..Columns::default()
-            },
-            columns: cols,
-            stats: MapStats::with_axes(&grid, &grid.plane(&[]), sets, RASTER_CELLS),
+        let parquet = dir.join("map.parquet");
+        Self::with_files(
+            Some(csv),
+            &parquet,
+            "map.parquet",
             grid,
+            sets,
             limits,
-            zrp,
-            modes: modes.0.iter().map(ModeColumn::new).collect(),
-        })
+            modes,
+        )
     }
 
     /// Writers of the Parquet file `path` alone (a part of a `--format dataset` map: no
@@ -1096,12 +1072,27 @@ impl Writers {
         limits: bool,
         modes: &ModesMeta,
     ) -> Result<Self> {
-        let grid: PoseGrid = grid.into();
+        let name = path.display().to_string();
+        Self::with_files(None, path, &name, grid.into(), sets, limits, modes)
+    }
+
+    /// The writers over an open map.csv (its header written) or none, and the Parquet
+    /// file `parquet` (`name` in messages).
+    fn with_files(
+        csv: Option<BufWriter<File>>,
+        parquet: &Path,
+        name: &str,
+        grid: PoseGrid,
+        sets: usize,
+        limits: bool,
+        modes: &ModesMeta,
+    ) -> Result<Self> {
         let zrp = has_zrp(&grid);
         let cols = columns_with(limits, modes, zrp);
         let schema = Arc::new(parquet::schema::parser::parse_message_type(
             &parquet_schema(&cols),
         )?);
+        // Plain encoding: the measures rarely repeat, a dictionary only costs time.
         let props = Arc::new(
             WriterProperties::builder()
                 .set_dictionary_enabled(false)
@@ -1109,13 +1100,13 @@ impl Writers {
         );
         let file = BufWriter::with_capacity(
             1 << 20,
-            File::create(path).map_err(Error::file(format!("cannot create {}", path.display())))?,
+            File::create(parquet).map_err(Error::file(format!("cannot create {name}")))?,
         );
         let pq = SerializedFileWriter::new(file, schema, props)?;
         let n_modes = modes.0.len();
         Ok(Writers {
-            csv: None,
-            line: Vec::new(),
+            line: Vec::with_capacity(if csv.is_some() { 256 } else { 0 }),
+            csv,
             text: RowText::with_zrp(limits, n_modes, zrp),
             pq,
             cols: Columns {
