@@ -1148,9 +1148,7 @@ impl Writers {
 
     /// The statistics and the parquet columns of one row.
     fn record(&mut self, p: usize, row: &Row) -> Result<()> {
-        let (ix, iy) = self.grid.plane_indices(p);
-        self.stats.add(ix, iy, &row.r);
-        self.stats.add_marginals(&self.grid, p, &row.r);
+        self.stats.add_pose(&self.grid, p, &row.r);
         let r = &row.r;
         let c = &mut self.cols;
         c.x.push(row.x);

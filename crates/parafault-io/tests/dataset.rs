@@ -19,9 +19,7 @@ impl<const M: usize> MapSink<M> for Stats {
         _: &[u8],
     ) -> parafault_io::Result<()> {
         for (k, r) in rows.iter().enumerate() {
-            let (ix, iy) = self.1.plane_indices(start + k);
-            self.0.add(ix, iy, &r.r);
-            self.0.add_marginals(&self.1, start + k, &r.r);
+            self.0.add_pose(&self.1, start + k, &r.r);
         }
         Ok(())
     }

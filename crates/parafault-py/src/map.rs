@@ -75,9 +75,7 @@ impl<const M: usize> MapSink<M> for Collect {
         _: &[u8],
     ) -> parafault_io::Result<()> {
         for (k, row) in rows.iter().enumerate() {
-            let (ix, iy) = self.grid.plane_indices(start + k);
-            self.stats.add(ix, iy, &row.r);
-            self.stats.add_marginals(&self.grid, start + k, &row.r);
+            self.stats.add_pose(&self.grid, start + k, &row.r);
             for (j, mc) in self.modes.iter_mut().enumerate() {
                 mc.add(
                     row.r

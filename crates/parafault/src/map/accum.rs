@@ -229,6 +229,14 @@ impl MapStats {
         }
     }
 
+    /// Adds result `r` of pose index `p` of `grid`: to the statistics at its x-y grid
+    /// point ([`PoseGrid::plane_indices`]) and to the marginals.
+    pub fn add_pose(&mut self, grid: &PoseGrid, p: usize, r: &PoseResult) {
+        let (ix, iy) = grid.plane_indices(p);
+        self.add(ix, iy, r);
+        self.add_marginals(grid, p, r);
+    }
+
     /// Adds the result of grid point (ix, iy).
     pub fn add(&mut self, ix: usize, iy: usize, r: &PoseResult) {
         self.poses += 1;
