@@ -422,3 +422,77 @@ fn bad_time_grid_and_gain_name_the_flag() {
         assert!(!out.exists(), "{flags:?} left an output directory");
     }
 }
+
+/// A run longer than the plots keep (20,000 samples per controller) still writes every
+/// sample to timeseries.csv, and its summary.json (figures accumulated while streaming)
+/// equals the one computed from the run kept whole in memory.
+#[test]
+fn long_run_streams_every_sample_and_summarises_them_all() {
+    use parafault::robot::Robot;
+    use parafault::sim::{simulate, Controller, FailureEvent, Path as SimPath, SimOptions};
+    use parafault_io::simulate::SimulateSummary;
+
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("run");
+    let (dt, duration) = (1e-4, 2.5);
+    bin()
+        .args([
+            "simulate",
+            "paper-3prpr",
+            "--path",
+            "line:-0.3,-0.2,-60,0.3,0.2,-40",
+            "--duration",
+            "2.5",
+            "--dt",
+            "0.0001",
+            "--fail",
+            "1.d=jam@1",
+            "--recover",
+            "paper",
+            "--out",
+        ])
+        .arg(&out)
+        .assert()
+        .success();
+    let csv = std::fs::read_to_string(out.join("timeseries.csv")).unwrap();
+    assert_eq!(
+        csv.lines().count(),
+        1 + 25_001,
+        "header and t = 0, dt, ..., 2.5 s"
+    );
+
+    let model = Robot::load("paper-3prpr").unwrap();
+    let robot = model.as_planar().unwrap();
+    let path = SimPath::line(
+        parafault::nalgebra::SVector::<f64, 3>::new(-0.3, -0.2, (-60f64).to_radians()),
+        parafault::nalgebra::SVector::<f64, 3>::new(0.3, 0.2, (-40f64).to_radians()),
+        duration,
+    )
+    .unwrap();
+    let events = [FailureEvent {
+        time: 1.0,
+        leg: 0,
+        joint: 0,
+        mode: parafault::failure::FailureMode::Jammed,
+    }];
+    let opts = SimOptions {
+        dt,
+        duration,
+        controller: Controller::Paper,
+        ..SimOptions::default()
+    };
+    let t = simulate(robot, &path, &events, &opts, &mut |_, _| {}).unwrap();
+    let expected = SimulateSummary::new(
+        robot,
+        "line:-0.3,-0.2,-60,0.3,0.2,-40",
+        dt,
+        opts.gain,
+        false,
+        duration,
+        &events,
+        &[(Controller::Paper, t)],
+    )
+    .to_value()
+    .unwrap();
+    assert_eq!(summary(&out), expected);
+}

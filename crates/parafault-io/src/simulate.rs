@@ -7,7 +7,7 @@ use std::path::Path as FsPath;
 
 use parafault::failure::FailureMode;
 use parafault::manipulator::Manipulator;
-use parafault::sim::{Controller, FailureEvent, Summary, Trajectory};
+use parafault::sim::{Controller, FailureEvent, Sample, Summary, Trajectory};
 use serde::Serialize;
 use serde_json::Value;
 
@@ -101,6 +101,24 @@ impl SimulateSummary {
         events: &[FailureEvent],
         outcomes: &[(Controller, Trajectory<M>)],
     ) -> Self {
+        let figures: Vec<(Controller, Summary)> =
+            outcomes.iter().map(|(c, t)| (*c, t.summary())).collect();
+        Self::from_summaries(robot, path, dt, gain, compare, duration, events, figures)
+    }
+
+    /// [`SimulateSummary::new`] from the figures of each controller's run (a streamed
+    /// run, [`parafault::sim::simulate_with`], keeps no trajectory).
+    #[allow(clippy::too_many_arguments)]
+    pub fn from_summaries<const M: usize>(
+        robot: &Manipulator<M>,
+        path: &str,
+        dt: f64,
+        gain: f64,
+        compare: bool,
+        duration: f64,
+        events: &[FailureEvent],
+        figures: Vec<(Controller, Summary)>,
+    ) -> Self {
         let failures = events
             .iter()
             .map(|e| FailureRecord {
@@ -111,14 +129,11 @@ impl SimulateSummary {
             })
             .collect();
         let (controller, single, compare) = if compare {
-            let runs = outcomes
-                .iter()
-                .map(|(c, t)| (c.as_str(), t.summary()))
-                .collect();
+            let runs = figures.into_iter().map(|(c, s)| (c.as_str(), s)).collect();
             (None, None, runs)
         } else {
-            match outcomes.first() {
-                Some((c, t)) => (Some(*c), Some(t.summary()), BTreeMap::new()),
+            match figures.into_iter().next() {
+                Some((c, s)) => (Some(c), Some(s), BTreeMap::new()),
                 None => (None, None, BTreeMap::new()),
             }
         };
@@ -147,7 +162,8 @@ impl SimulateSummary {
 }
 
 /// Writes `timeseries.csv` to `file`: one row per controller and sample, task
-/// coordinates in m and rad, twists in m/s and rad/s, joint values in their units.
+/// coordinates in m and rad, twists in m/s and rad/s, joint values in their units
+/// ([`TimeseriesWriter`] over the stored samples).
 ///
 /// # Errors
 ///
@@ -157,71 +173,121 @@ pub fn write_timeseries<const M: usize>(
     robot: &Manipulator<M>,
     outcomes: &[(Controller, Trajectory<M>)],
 ) -> Result<()> {
-    let f = std::fs::File::create(file).map_err(Error::file("cannot create timeseries.csv"))?;
-    let mut w = std::io::BufWriter::new(f);
-    let names = coord_names(M);
-    let mut header: Vec<String> = vec!["controller".into(), "t".into()];
-    header.extend(names.iter().map(|n| format!("desired_{n}")));
-    header.extend(names.iter().map(|n| n.to_string()));
-    header.extend(["position_error".into(), "orientation_error".into()]);
-    header.extend(twist_labels(M).iter().map(|n| format!("actual_{n}")));
-    let joints: Vec<String> = robot
-        .legs()
-        .iter()
-        .enumerate()
-        .flat_map(|(i, l)| {
-            l.joints
-                .iter()
-                .map(move |j| format!("{}.{}", i + 1, j.name))
-        })
-        .collect();
-    header.extend(joints.iter().map(|j| format!("q_{j}")));
-    header.extend(joints.iter().map(|j| format!("qdot_{j}")));
-    header.extend(
-        [
-            "verdict",
-            "saturated",
-            "binding_residual",
-            "uncontrolled",
-            "sigma_min",
-            "task_scale",
-            "closure_error",
-        ]
-        .iter()
-        .map(|s| s.to_string()),
-    );
-    writeln!(w, "{}", header.join(",")).map_err(Error::file("timeseries.csv"))?;
+    let mut w = TimeseriesWriter::create(file, robot)?;
     for (c, t) in outcomes {
         for s in &t.samples {
-            let mut cells: Vec<String> = vec![c.as_str().into(), format!("{}", s.t)];
-            cells.extend(s.desired.iter().map(|x| format!("{x}")));
-            cells.extend(s.actual.iter().map(|x| format!("{x}")));
-            cells.push(format!("{}", s.position_error));
-            cells.push(format!("{}", s.orientation_error));
-            cells.extend(s.twist.iter().map(|x| format!("{x}")));
-            cells.extend(s.q.iter().flat_map(|q| q.iter().map(|x| format!("{x}"))));
-            cells.extend(
-                s.q_dot
-                    .iter()
-                    .flat_map(|q| q.iter().map(|x| format!("{x}"))),
-            );
-            cells.push(s.verdict.map_or("none", |v| v.as_str()).into());
-            cells.push(
-                s.saturated
-                    .iter()
-                    .map(|&(l, j)| format!("{}.{}", l + 1, robot.legs()[l].joints[j].name))
-                    .collect::<Vec<_>>()
-                    .join(";"),
-            );
-            cells.push(format!("{}", s.residual));
-            cells.push(format!("{}", s.uncontrolled));
-            cells.push(format!("{}", s.sigma_min));
-            cells.push(s.task_scale.map_or(String::new(), |x| format!("{x}")));
-            cells.push(format!("{}", s.closure_error));
-            writeln!(w, "{}", cells.join(",")).map_err(Error::file("timeseries.csv"))?;
+            w.push(*c, s)?;
         }
     }
-    w.flush()
-        .map_err(Error::file("cannot write timeseries.csv"))?;
-    Ok(())
+    w.finish()
+}
+
+/// `timeseries.csv` written row by row as the samples come (the header first), so that a
+/// streamed run ([`parafault::sim::simulate_with`]) holds no sample in memory: columns
+/// `controller, t`, the desired and actual task coordinates, `position_error`,
+/// `orientation_error`, the actual twist, `q_` and `qdot_` of every joint (`LEG.JOINT`,
+/// legs from 1), `verdict, saturated, binding_residual, uncontrolled, sigma_min,
+/// task_scale, closure_error`.
+pub struct TimeseriesWriter<'a, const M: usize> {
+    w: std::io::BufWriter<std::fs::File>,
+    robot: &'a Manipulator<M>,
+    line: String,
+}
+
+impl<'a, const M: usize> TimeseriesWriter<'a, M> {
+    /// Creates `file` and writes the header.
+    ///
+    /// # Errors
+    ///
+    /// The file cannot be created or written.
+    pub fn create(file: &FsPath, robot: &'a Manipulator<M>) -> Result<Self> {
+        let f = std::fs::File::create(file).map_err(Error::file("cannot create timeseries.csv"))?;
+        let mut w = std::io::BufWriter::new(f);
+        let names = coord_names(M);
+        let mut header: Vec<String> = vec!["controller".into(), "t".into()];
+        header.extend(names.iter().map(|n| format!("desired_{n}")));
+        header.extend(names.iter().map(|n| n.to_string()));
+        header.extend(["position_error".into(), "orientation_error".into()]);
+        header.extend(twist_labels(M).iter().map(|n| format!("actual_{n}")));
+        let joints: Vec<String> = robot
+            .legs()
+            .iter()
+            .enumerate()
+            .flat_map(|(i, l)| {
+                l.joints
+                    .iter()
+                    .map(move |j| format!("{}.{}", i + 1, j.name))
+            })
+            .collect();
+        header.extend(joints.iter().map(|j| format!("q_{j}")));
+        header.extend(joints.iter().map(|j| format!("qdot_{j}")));
+        header.extend(
+            [
+                "verdict",
+                "saturated",
+                "binding_residual",
+                "uncontrolled",
+                "sigma_min",
+                "task_scale",
+                "closure_error",
+            ]
+            .iter()
+            .map(|s| s.to_string()),
+        );
+        writeln!(w, "{}", header.join(",")).map_err(Error::file("timeseries.csv"))?;
+        Ok(TimeseriesWriter {
+            w,
+            robot,
+            line: String::new(),
+        })
+    }
+
+    /// Writes the row of sample `s` of controller `c`.
+    ///
+    /// # Errors
+    ///
+    /// The file cannot be written.
+    pub fn push(&mut self, c: Controller, s: &Sample<M>) -> Result<()> {
+        use std::fmt::Write as _;
+        let l = &mut self.line;
+        l.clear();
+        // writing into a String cannot fail
+        let _ = write!(l, "{},{}", c.as_str(), s.t);
+        let numbers = s
+            .desired
+            .iter()
+            .chain(s.actual.iter())
+            .chain([&s.position_error, &s.orientation_error])
+            .chain(s.twist.iter())
+            .chain(s.q.iter().flat_map(|q| q.iter()))
+            .chain(s.q_dot.iter().flat_map(|q| q.iter()));
+        for x in numbers {
+            let _ = write!(l, ",{x}");
+        }
+        let _ = write!(l, ",{},", s.verdict.map_or("none", |v| v.as_str()));
+        for (k, &(leg, j)) in s.saturated.iter().enumerate() {
+            let sep = if k == 0 { "" } else { ";" };
+            let name = &self.robot.legs()[leg].joints[j].name;
+            let _ = write!(l, "{sep}{}.{name}", leg + 1);
+        }
+        let _ = write!(l, ",{},{},{},", s.residual, s.uncontrolled, s.sigma_min);
+        if let Some(x) = s.task_scale {
+            let _ = write!(l, "{x}");
+        }
+        let _ = writeln!(l, ",{}", s.closure_error);
+        self.w
+            .write_all(l.as_bytes())
+            .map_err(Error::file("cannot write timeseries.csv"))
+    }
+
+    /// Flushes the file.
+    ///
+    /// # Errors
+    ///
+    /// The file cannot be written.
+    pub fn finish(mut self) -> Result<()> {
+        self.w
+            .flush()
+            .map_err(Error::file("cannot write timeseries.csv"))
+    }
 }

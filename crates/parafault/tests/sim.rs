@@ -577,3 +577,64 @@ fn spatial_redundant_platform_recovers_a_jammed_leg_and_the_stewart_platform_can
     assert!(paper.max_position_error > 1e-4, "{paper:?}");
     assert!(paper.max_closure_error < 1e-6, "{paper:?}");
 }
+
+/// `simulate_with` streams exactly the samples `simulate` keeps, in time order, and its
+/// figures (accumulated as the samples pass) equal `Trajectory::summary` bit for bit, for
+/// every controller, with a failure, saturation-free and saturated runs alike.
+#[test]
+fn streamed_run_gives_the_samples_and_summary_of_the_stored_run() {
+    use parafault::sim::simulate_with;
+    let r = prpr();
+    for c in [Controller::None, Controller::Paper, Controller::Optimal] {
+        let opts = SimOptions {
+            dt: 0.02,
+            duration: 2.0,
+            gain: 2.0,
+            controller: c,
+            ..SimOptions::default()
+        };
+        let events = jam_rail(0.7);
+        let stored = simulate(&r, &line(), &events, &opts, &mut |_, _| {}).unwrap();
+        let mut streamed = Vec::new();
+        let figures = simulate_with(&r, &line(), &events, &opts, &mut |_, _| {}, &mut |s| {
+            streamed.push(s);
+            Ok(())
+        })
+        .unwrap();
+        assert_eq!(streamed.len(), 101, "{c:?}: t = 0, 0.02, ..., 2");
+        assert_eq!(streamed, stored.samples, "{c:?}");
+        assert_eq!(figures, stored.summary(), "{c:?}");
+        assert_eq!(figures.fail_time, Some(0.7));
+        assert!(!figures.verdicts.is_empty());
+    }
+}
+
+/// A sink that fails stops the run with `SimError::Sink` at that sample's time.
+#[test]
+fn failing_sample_sink_stops_the_run() {
+    use parafault::sim::{simulate_with, SimError};
+    let r = prpr();
+    let opts = SimOptions {
+        dt: 0.1,
+        duration: 2.0,
+        ..SimOptions::default()
+    };
+    let mut n = 0;
+    let e = simulate_with(&r, &line(), &[], &opts, &mut |_, _| {}, &mut |_| {
+        n += 1;
+        if n == 4 {
+            Err("disk full".into())
+        } else {
+            Ok(())
+        }
+    })
+    .unwrap_err();
+    match e {
+        SimError::Sink { t, reason } => {
+            assert!((t - 0.3).abs() < 1e-12, "{t}");
+            assert_eq!(reason, "disk full");
+        }
+        other => panic!("expected a sink error, got {other:?}"),
+    }
+    assert_eq!(n, 4, "no sample is offered after the sink failed");
+}

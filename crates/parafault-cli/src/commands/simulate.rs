@@ -8,11 +8,11 @@ use parafault::nalgebra::SVector;
 use parafault::recovery::RecoveryOptions;
 use parafault::sim::path::Spline;
 use parafault::sim::{
-    failure_mode, simulate, Controller, FailureEvent, Path, SimError, SimOptions, StepProblem,
-    Trajectory,
+    check, failure_mode, simulate_with, Controller, FailureEvent, Path, Sample, SimError,
+    SimOptions, StepProblem, Summary, Trajectory, TIME_SLACK,
 };
 
-use parafault_io::simulate::{write_timeseries, SimulateSummary};
+use parafault_io::simulate::{SimulateSummary, TimeseriesWriter};
 
 use crate::cli::SimulateArgs;
 use crate::input::{self, bad};
@@ -24,8 +24,8 @@ const MAX_STEPS: usize = 5_000_000;
 /// Largest estimated `timeseries.csv` without `--force` (bytes).
 const MAX_BYTES_UNFORCED: u64 = 2_000_000_000;
 /// Estimated bytes per cell of `timeseries.csv` (measured: 828 bytes a row of 44 cells on
-/// paper-3prpr with `--compare`, rounded up); the samples held in memory take about as
-/// much (540 MB resident for 600,003 samples of that run).
+/// paper-3prpr with `--compare`, rounded up). The rows are streamed to the file as the run
+/// goes; memory holds at most [`MAX_PLOT_SAMPLES`] samples per controller for the plots.
 const BYTES_PER_CELL: u64 = 20;
 
 /// Refuses, unless `force`, a run whose `timeseries.csv` (`steps` samples per controller,
@@ -40,7 +40,7 @@ fn check_size(steps: u64, controllers: u64, cells: u64, force: bool) -> Result<(
         _ if force => Ok(()),
         Some(b) if b <= MAX_BYTES_UNFORCED => Ok(()),
         _ => Err(bad(format!(
-            "--dt, --duration: timeseries.csv would take about {} GB (and as much memory), more than {} GB without --force",
+            "--dt, --duration: timeseries.csv would take about {} GB of disk, more than {} GB without --force",
             bytes.map_or("> 10^10".to_string(), |b| format!("{:.1}", b as f64 / 1e9)),
             MAX_BYTES_UNFORCED / 1_000_000_000
         ))),
@@ -235,52 +235,79 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &SimulateArgs) -> Result<()>
     // A bad dt or duration, or more than MAX_STEPS steps, is left to `simulate`'s own
     // messages.
     let steps = (duration / a.dt).ceil();
-    if a.dt > 0.0 && duration > 0.0 && steps.is_finite() && steps <= MAX_STEPS as f64 {
+    let steps = if steps.is_finite() && steps >= 0.0 {
+        steps
+    } else {
+        0.0
+    };
+    if a.dt > 0.0 && duration > 0.0 && steps <= MAX_STEPS as f64 {
         let joints: usize = robot.legs().iter().map(|l| l.joints.len()).sum();
         let cells = (2 + 3 * M + 2 + 2 * joints + 7) as u64;
         check_size(steps as u64 + 1, controllers.len() as u64, cells, a.force)?;
     }
+    let opts_of = |c: Controller| SimOptions {
+        dt: a.dt,
+        duration,
+        gain: a.gain,
+        controller: c,
+        fixed: fixed.clone(),
+        recovery: RecoveryOptions::default(),
+        max_steps: MAX_STEPS,
+        task_weights: task_weights.clone(),
+    };
+    // bad input is refused before the output directory is touched
+    check(robot, &path, &events, &opts_of(controllers[0])).map_err(sim_error)?;
+    let stride = (steps as usize + 1).div_ceil(MAX_PLOT_SAMPLES).max(1);
     // the length of the bar is known at the first step (steps per controller)
     let mut progress = Progress::new(0, "simulate");
     let runs = controllers.len() as u64;
-    let mut outcomes: Vec<(Controller, Trajectory<M>)> = Vec::new();
-    for &c in &controllers {
-        let opts = SimOptions {
-            dt: a.dt,
+    let result = crate::atomic::write_dir(&a.out, |dir| {
+        let mut csv = TimeseriesWriter::create(&dir.join("timeseries.csv"), robot)?;
+        let mut figures: Vec<(Controller, Summary)> = Vec::new();
+        let mut kept: Vec<(Controller, Trajectory<M>)> = Vec::new();
+        for &c in &controllers {
+            let mut on_step = |done: usize, all: usize| {
+                if done == 1 {
+                    progress.set_len((all as u64).saturating_mul(runs));
+                }
+                progress.inc(1)
+            };
+            let mut plot = PlotSamples::new(stride, a.dt, &events);
+            let mut write_error = None;
+            let run = simulate_with(robot, &path, &events, &opts_of(c), &mut on_step, &mut |s| {
+                csv.push(c, &s).map_err(|e| {
+                    let text = e.to_string();
+                    write_error = Some(e);
+                    text
+                })?;
+                plot.offer(s);
+                Ok(())
+            });
+            match run {
+                Ok(f) => figures.push((c, f)),
+                Err(e) => {
+                    progress.finish();
+                    return Err(match write_error {
+                        Some(w) => anyhow::Error::new(w),
+                        None => sim_error(e),
+                    });
+                }
+            }
+            kept.push((c, plot.into_trajectory(c, &events)));
+        }
+        progress.finish();
+        csv.finish()?;
+        let summary = SimulateSummary::from_summaries(
+            robot,
+            &a.path,
+            a.dt,
+            a.gain,
+            a.compare,
             duration,
-            gain: a.gain,
-            controller: c,
-            fixed: fixed.clone(),
-            recovery: RecoveryOptions::default(),
-            max_steps: MAX_STEPS,
-            task_weights: task_weights.clone(),
-        };
-        let mut on_step = |done: usize, all: usize| {
-            if done == 1 {
-                progress.set_len((all as u64).saturating_mul(runs));
-            }
-            progress.inc(1)
-        };
-        match simulate(robot, &path, &events, &opts, &mut on_step) {
-            Ok(t) => outcomes.push((c, t)),
-            Err(e) => {
-                progress.finish();
-                return Err(sim_error(e));
-            }
-        }
-    }
-    progress.finish();
-    for (c, t) in &outcomes {
-        for w in t.warnings() {
-            eprintln!("warning: controller {}: {w}", c.as_str());
-        }
-    }
-    let summary = SimulateSummary::new(
-        robot, &a.path, a.dt, a.gain, a.compare, duration, &events, &outcomes,
-    )
-    .to_value()?;
-    crate::atomic::write_dir(&a.out, |dir| {
-        write_timeseries(&dir.join("timeseries.csv"), robot, &outcomes)?;
+            &events,
+            figures.clone(),
+        )
+        .to_value()?;
         let text = serde_json::to_string_pretty(&summary)?;
         std::fs::write(dir.join("summary.json"), text + "\n")
             .context("cannot write summary.json")?;
@@ -289,13 +316,19 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &SimulateArgs) -> Result<()>
             &dir.join("path.png"),
             robot,
             &path,
-            &outcomes,
+            &kept,
         )?;
-        super::simulate_plots::errors_png(&dir.join("errors.png"), robot, &outcomes)?;
-        super::simulate_plots::joints_png(&dir.join("joints.png"), robot, &outcomes)?;
-        Ok(())
-    })?;
-    print_table(robot, &outcomes);
+        super::simulate_plots::errors_png(&dir.join("errors.png"), robot, &kept)?;
+        super::simulate_plots::joints_png(&dir.join("joints.png"), robot, &kept)?;
+        Ok(figures)
+    });
+    let figures = result?;
+    for (c, f) in &figures {
+        for w in &f.warnings {
+            eprintln!("warning: controller {}: {w}", c.as_str());
+        }
+    }
+    print_table(robot, &figures);
     crate::outln!(
         "wrote {} (timeseries.csv, summary.json, path.svg, path.png, errors.png, joints.png)",
         a.out.display()
@@ -303,7 +336,63 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &SimulateArgs) -> Result<()>
     Ok(())
 }
 
-fn print_table<const M: usize>(robot: &Manipulator<M>, outcomes: &[(Controller, Trajectory<M>)]) {
+/// Most samples per controller kept in memory for the plots; `timeseries.csv` and
+/// `summary.json` are written from every sample as the run goes.
+const MAX_PLOT_SAMPLES: usize = 20_000;
+
+/// The samples a plot draws: every `stride`-th sample of a run, the first sample at or
+/// after each failure time (the failure markers) and the last one, so that memory stays
+/// bounded however many steps the run takes.
+struct PlotSamples<const M: usize> {
+    stride: usize,
+    n: usize,
+    slack: f64,
+    fail_times: Vec<f64>,
+    prev_t: f64,
+    samples: Vec<Sample<M>>,
+    last: Option<Sample<M>>,
+}
+
+impl<const M: usize> PlotSamples<M> {
+    fn new(stride: usize, dt: f64, events: &[FailureEvent]) -> Self {
+        PlotSamples {
+            stride,
+            n: 0,
+            slack: TIME_SLACK * dt,
+            fail_times: events.iter().map(|e| e.time).collect(),
+            prev_t: f64::NEG_INFINITY,
+            samples: Vec::new(),
+            last: None,
+        }
+    }
+
+    fn offer(&mut self, s: Sample<M>) {
+        let first_after_failure = self
+            .fail_times
+            .iter()
+            .any(|&f| self.prev_t < f - self.slack && f - self.slack <= s.t);
+        self.prev_t = s.t;
+        let keep = self.n.is_multiple_of(self.stride) || first_after_failure;
+        self.n += 1;
+        if keep {
+            self.samples.push(s);
+            self.last = None;
+        } else {
+            self.last = Some(s);
+        }
+    }
+
+    fn into_trajectory(mut self, c: Controller, events: &[FailureEvent]) -> Trajectory<M> {
+        self.samples.extend(self.last);
+        Trajectory {
+            controller: c,
+            samples: self.samples,
+            events: events.to_vec(),
+        }
+    }
+}
+
+fn print_table<const M: usize>(robot: &Manipulator<M>, figures: &[(Controller, Summary)]) {
     let line = |cells: [&str; 7]| {
         let mut s = format!("{:<10}", cells[0]);
         for c in &cells[1..] {
@@ -324,10 +413,9 @@ fn print_table<const M: usize>(robot: &Manipulator<M>, outcomes: &[(Controller, 
             "binding res",
         ])
     );
-    for (c, t) in outcomes {
+    for (c, s) in figures {
         {
             {
-                let s = t.summary();
                 crate::outln!(
                     "{}",
                     line([
@@ -368,6 +456,8 @@ fn print_table<const M: usize>(robot: &Manipulator<M>, outcomes: &[(Controller, 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use parafault::sim::simulate;
+    use parafault_io::simulate::write_timeseries;
 
     #[test]
     fn writer_failing_midway_leaves_no_output_dir() {

@@ -135,6 +135,15 @@ pub enum SimError {
     /// The recovery under joint velocity limits failed.
     #[error(transparent)]
     Limits(#[from] LimitsError),
+    /// The sample sink of [`simulate_with`] stopped the run (e.g. its file could not be
+    /// written).
+    #[error("at t = {t} s: the samples could not be stored: {reason}")]
+    Sink {
+        /// Time of the sample (s).
+        t: f64,
+        /// What the sink reported.
+        reason: String,
+    },
 }
 
 /// What is wrong with the time grid or gain of [`SimOptions`] ([`SimError::BadStep`]).
@@ -651,24 +660,31 @@ fn axpy(q: &[DVector<f64>], a: f64, dq: &[DVector<f64>]) -> Vec<DVector<f64>> {
     q.iter().zip(dq).map(|(x, d)| x + d * a).collect()
 }
 
-/// Runs a simulation: the platform starts on the path at `t = 0` (inverse kinematics with
-/// `opts.fixed` for the redundant joints) and moves under the controller for
-/// `opts.duration`. `on_step` is called after every step with (steps done, steps in all).
+/// Checks a run before it starts, as [`simulate`] does first: the time grid, gain and
+/// step count of `opts`, the failure `events`, the task weights and the inverse kinematics
+/// of the start pose. A front end calls it to refuse bad input before it creates any
+/// output.
 ///
 /// # Errors
 ///
-/// [`SimError::BadStep`] for a bad `dt`, gain or step count; [`SimError::BadEvent`] for
-/// bad events; [`SimError::BadTaskWeights`] for task weights that are not `M` positive
-/// finite numbers; [`SimError::Start`] when the start pose is unreachable;
-/// [`SimError::Recovery`], [`SimError::Limits`] or [`SimError::Linalg`] when a step's
-/// computation fails.
-pub fn simulate<const M: usize>(
+/// [`SimError::BadStep`], [`SimError::BadEvent`], [`SimError::BadTaskWeights`] or
+/// [`SimError::Start`], as [`simulate`].
+pub fn check<const M: usize>(
     robot: &Manipulator<M>,
     path: &Path<M>,
     events: &[FailureEvent],
     opts: &SimOptions,
-    on_step: &mut dyn FnMut(usize, usize),
-) -> Result<Trajectory<M>, SimError> {
+) -> Result<(), SimError> {
+    prepare(robot, path, events, opts).map(|_| ())
+}
+
+/// The checks of [`check`]; returns the step count and the start configuration.
+fn prepare<const M: usize>(
+    robot: &Manipulator<M>,
+    path: &Path<M>,
+    events: &[FailureEvent],
+    opts: &SimOptions,
+) -> Result<(usize, crate::manipulator::Configuration), SimError> {
     let (dt, duration) = (opts.dt, opts.duration);
     let bad = |problem| SimError::BadStep {
         dt,
@@ -699,6 +715,62 @@ pub fn simulate<const M: usize>(
             });
         }
     }
+    let (x0, _) = path.desired(0.0);
+    let config = robot.inverse_kinematics(&x0, &opts.fixed, None)?;
+    Ok((steps, config))
+}
+
+/// Runs a simulation: the platform starts on the path at `t = 0` (inverse kinematics with
+/// `opts.fixed` for the redundant joints) and moves under the controller for
+/// `opts.duration`. `on_step` is called after every step with (steps done, steps in all).
+/// Every sample is kept in memory: [`simulate_with`] streams them instead.
+///
+/// # Errors
+///
+/// Those of [`simulate_with`] except [`SimError::Sink`].
+pub fn simulate<const M: usize>(
+    robot: &Manipulator<M>,
+    path: &Path<M>,
+    events: &[FailureEvent],
+    opts: &SimOptions,
+    on_step: &mut dyn FnMut(usize, usize),
+) -> Result<Trajectory<M>, SimError> {
+    let mut samples = Vec::new();
+    simulate_with(robot, path, events, opts, on_step, &mut |s| {
+        samples.push(s);
+        Ok(())
+    })?;
+    Ok(Trajectory {
+        controller: opts.controller,
+        samples,
+        events: events.to_vec(),
+    })
+}
+
+/// [`simulate`] with the samples handed to `on_sample` one by one, in time order, instead
+/// of kept: memory stays bounded however long the run (a writer streams them to disk).
+/// Returns the figures of the run, equal to [`Trajectory::summary`] of the same samples
+/// (accumulated as they pass, [`SummaryBuilder`]). An `Err(reason)` of `on_sample` stops
+/// the run with [`SimError::Sink`].
+///
+/// # Errors
+///
+/// [`SimError::BadStep`] for a bad `dt`, gain or step count; [`SimError::BadEvent`] for
+/// bad events; [`SimError::BadTaskWeights`] for task weights that are not `M` positive
+/// finite numbers; [`SimError::Start`] when the start pose is unreachable;
+/// [`SimError::Recovery`], [`SimError::Limits`] or [`SimError::Linalg`] when a step's
+/// computation fails.
+pub fn simulate_with<const M: usize>(
+    robot: &Manipulator<M>,
+    path: &Path<M>,
+    events: &[FailureEvent],
+    opts: &SimOptions,
+    on_step: &mut dyn FnMut(usize, usize),
+    on_sample: &mut dyn FnMut(Sample<M>) -> Result<(), String>,
+) -> Result<Summary, SimError> {
+    let (steps, config) = prepare(robot, path, events, opts)?;
+    let dt = opts.dt;
+    let duration = opts.duration;
     let sim = Sim {
         robot,
         path,
@@ -707,11 +779,15 @@ pub fn simulate<const M: usize>(
         recovery: robot.with_own_tolerances(&opts.recovery),
     };
     let (x0, _) = path.desired(0.0);
-    let config = robot.inverse_kinematics(&x0, &opts.fixed, None)?;
     let mut pose = x0;
     let mut q = config.q;
     let slack = TIME_SLACK * dt;
-    let mut samples = Vec::with_capacity(steps + 1);
+    let mut figures = SummaryBuilder::new(opts.controller, events);
+    let mut emit = |s: Sample<M>| {
+        figures.push(&s);
+        let t = s.t;
+        on_sample(s).map_err(|reason| SimError::Sink { t, reason })
+    };
     for n in 0..=steps {
         let t = (n as f64 * dt).min(duration);
         let active: Vec<FailureEvent> = sim
@@ -722,7 +798,7 @@ pub fn simulate<const M: usize>(
             .collect();
         let k1 = sim.rates(t, &active, &pose, &q)?;
         if n == steps {
-            samples.push(sim.sample(t, &pose, &q, k1));
+            emit(sim.sample(t, &pose, &q, k1))?;
             break;
         }
         let h = ((n + 1) as f64 * dt).min(duration) - t;
@@ -756,7 +832,7 @@ pub fn simulate<const M: usize>(
             .map(|i| &k1.q_dot[i] + (&k2.q_dot[i] + &k3.q_dot[i]) * 2.0 + &k4.q_dot[i])
             .collect();
         let q_next = axpy(&q, h / 6.0, &dq);
-        samples.push(sim.sample(t, &pose, &q, k1));
+        emit(sim.sample(t, &pose, &q, k1))?;
         pose = displace(&pose, &u);
         q = q_next;
         let finite = pose.translation.vector.iter().all(|x| x.is_finite())
@@ -769,11 +845,7 @@ pub fn simulate<const M: usize>(
         }
         on_step(n + 1, steps);
     }
-    Ok(Trajectory {
-        controller: opts.controller,
-        samples,
-        events: events.to_vec(),
-    })
+    Ok(figures.finish())
 }
 
 impl<const M: usize> Trajectory<M> {
@@ -799,99 +871,180 @@ impl<const M: usize> Trajectory<M> {
         self.samples.iter().find(|s| s.t >= ft - slack)
     }
 
-    /// The figures of the run.
+    /// The figures of the run ([`SummaryBuilder`] over the samples).
     pub fn summary(&self) -> Summary {
-        let s = &self.samples;
-        let n = s.len().max(1) as f64;
-        let max = |f: &dyn Fn(&Sample<M>) -> f64| s.iter().map(f).fold(0.0, f64::max);
-        // Time a condition holds: each sample stands for the step that follows it.
-        let held = |f: &dyn Fn(&Sample<M>) -> bool| {
-            s.windows(2)
-                .filter(|w| f(&w[0]))
-                .map(|w| w[1].t - w[0].t)
-                .fold(0.0, |a, b| a + b)
-        };
-        let mut verdicts: Vec<VerdictSpan> = Vec::new();
-        for w in s.windows(2) {
-            let v = w[0].verdict.map_or("none", Verdict::as_str);
-            match verdicts.last_mut() {
-                Some(last) if last.verdict == v => last.end = w[1].t,
-                _ => verdicts.push(VerdictSpan {
-                    start: w[0].t,
-                    end: w[1].t,
-                    verdict: v,
-                }),
-            }
+        let mut b = SummaryBuilder::new(self.controller, &self.events);
+        for x in &self.samples {
+            b.push(x);
         }
-        Summary {
-            controller: self.controller,
-            fail_time: self.fail_time(),
-            max_position_error: max(&|x| x.position_error),
-            rms_position_error: (s.iter().map(|x| x.position_error.powi(2)).sum::<f64>() / n)
-                .sqrt(),
-            max_orientation_error: max(&|x| x.orientation_error),
-            final_position_error: s.last().map_or(0.0, |x| x.position_error),
-            saturated_time: held(&|x| !x.saturated.is_empty()),
-            max_binding_residual: max(&|x| x.residual),
-            uncontrolled_time: held(&|x| x.uncontrolled > 0),
-            first_uncontrolled: s.iter().find(|x| x.uncontrolled > 0).map(|x| Uncontrolled {
-                time: x.t,
-                directions: x
-                    .uncontrolled_directions
-                    .iter()
-                    .map(|d| d.iter().copied().collect())
-                    .collect(),
-            }),
-            max_closure_error: max(&|x| x.closure_error),
-            min_sigma: s
-                .iter()
-                .filter(|x| x.uncontrolled == 0)
-                .map(|x| x.sigma_min)
-                .min_by(|a, b| a.total_cmp(b)),
-            min_task_scale: s
-                .iter()
-                .filter_map(|x| x.task_scale)
-                .min_by(|a, b| a.total_cmp(b)),
-            warnings: self.warnings(),
-            verdicts,
-        }
+        b.finish()
     }
 
     /// The warnings of [`Summary::warnings`].
     pub fn warnings(&self) -> Vec<String> {
-        let s = &self.samples;
-        let mut w = Vec::new();
-        if let Some(x) = s
-            .iter()
-            .find(|x| x.platform_verdict.is_none() && x.uncontrolled > 0)
-        {
-            w.push(format!(
-                "the platform is uncontrolled before any failure (t = {} s, {} direction(s)): an actuation singularity",
-                x.t, x.uncontrolled
+        self.summary().warnings
+    }
+}
+
+/// The figures of a run ([`Summary`]) accumulated sample by sample, so that a streamed
+/// run ([`simulate_with`]) needs no sample kept: maxima, the mean square of the position
+/// error, the time each condition holds (each sample stands for the step that follows
+/// it), the verdict spans and the first samples of interest. Summing in time order, it
+/// gives the same bits as a pass over the stored samples.
+#[derive(Clone, Debug)]
+pub struct SummaryBuilder {
+    controller: Controller,
+    fail_time: Option<f64>,
+    n: usize,
+    sum_sq_position: f64,
+    max_position: f64,
+    max_orientation: f64,
+    final_position: f64,
+    saturated_time: f64,
+    max_residual: f64,
+    uncontrolled_time: f64,
+    first_uncontrolled: Option<Uncontrolled>,
+    max_closure: f64,
+    min_sigma: Option<f64>,
+    min_task_scale: Option<f64>,
+    verdicts: Vec<VerdictSpan>,
+    /// (t, uncontrolled before any failure, uncontrolled after one) of the first such samples.
+    uncontrolled_before: Option<(f64, usize)>,
+    uncontrolled_after: Option<(f64, usize)>,
+    /// The previous sample's time, saturation, uncontrolled flag and verdict.
+    prev: Option<(f64, bool, bool, &'static str)>,
+}
+
+impl SummaryBuilder {
+    /// An empty builder for a run of `controller` with the failure `events`.
+    pub fn new(controller: Controller, events: &[FailureEvent]) -> Self {
+        SummaryBuilder {
+            controller,
+            fail_time: events.iter().map(|e| e.time).min_by(|a, b| a.total_cmp(b)),
+            n: 0,
+            sum_sq_position: 0.0,
+            max_position: 0.0,
+            max_orientation: 0.0,
+            final_position: 0.0,
+            saturated_time: 0.0,
+            max_residual: 0.0,
+            uncontrolled_time: 0.0,
+            first_uncontrolled: None,
+            max_closure: 0.0,
+            min_sigma: None,
+            min_task_scale: None,
+            verdicts: Vec::new(),
+            uncontrolled_before: None,
+            uncontrolled_after: None,
+            prev: None,
+        }
+    }
+
+    /// Adds the next sample (time order).
+    pub fn push<const M: usize>(&mut self, x: &Sample<M>) {
+        let min = |cur: &mut Option<f64>, v: f64| {
+            if cur.is_none_or(|c| v.total_cmp(&c).is_lt()) {
+                *cur = Some(v);
+            }
+        };
+        self.n += 1;
+        self.sum_sq_position += x.position_error.powi(2);
+        self.max_position = self.max_position.max(x.position_error);
+        self.max_orientation = self.max_orientation.max(x.orientation_error);
+        self.final_position = x.position_error;
+        self.max_residual = self.max_residual.max(x.residual);
+        self.max_closure = self.max_closure.max(x.closure_error);
+        if x.uncontrolled == 0 {
+            min(&mut self.min_sigma, x.sigma_min);
+        }
+        if let Some(s) = x.task_scale {
+            min(&mut self.min_task_scale, s);
+        }
+        if x.uncontrolled > 0 {
+            if self.first_uncontrolled.is_none() {
+                self.first_uncontrolled = Some(Uncontrolled {
+                    time: x.t,
+                    directions: x
+                        .uncontrolled_directions
+                        .iter()
+                        .map(|d| d.iter().copied().collect())
+                        .collect(),
+                });
+            }
+            let slot = if x.platform_verdict.is_none() {
+                &mut self.uncontrolled_before
+            } else {
+                &mut self.uncontrolled_after
+            };
+            slot.get_or_insert((x.t, x.uncontrolled));
+        }
+        if let Some((t0, saturated, uncontrolled, verdict)) = self.prev {
+            let h = x.t - t0;
+            if saturated {
+                self.saturated_time += h;
+            }
+            if uncontrolled {
+                self.uncontrolled_time += h;
+            }
+            match self.verdicts.last_mut() {
+                Some(last) if last.verdict == verdict => last.end = x.t,
+                _ => self.verdicts.push(VerdictSpan {
+                    start: t0,
+                    end: x.t,
+                    verdict,
+                }),
+            }
+        }
+        self.prev = Some((
+            x.t,
+            !x.saturated.is_empty(),
+            x.uncontrolled > 0,
+            x.verdict.map_or("none", Verdict::as_str),
+        ));
+    }
+
+    /// The figures of the samples pushed so far.
+    pub fn finish(self) -> Summary {
+        let mut warnings = Vec::new();
+        if let Some((t, k)) = self.uncontrolled_before {
+            warnings.push(format!(
+                "the platform is uncontrolled before any failure (t = {t} s, {k} direction(s)): an actuation singularity"
             ));
         }
-        if let Some(x) = s
-            .iter()
-            .find(|x| x.platform_verdict.is_some() && x.uncontrolled > 0)
-        {
-            w.push(format!(
-                "the platform becomes uncontrolled after the failure (t = {} s, {} direction(s) no commanded joint fixes)",
-                x.t, x.uncontrolled
+        if let Some((t, k)) = self.uncontrolled_after {
+            warnings.push(format!(
+                "the platform becomes uncontrolled after the failure (t = {t} s, {k} direction(s) no commanded joint fixes)"
             ));
         }
-        let closure = s.iter().map(|x| x.closure_error).fold(0.0, f64::max);
+        let closure = self.max_closure;
         if closure > CLOSURE_WARNING {
-            w.push(format!(
+            warnings.push(format!(
                 "closure error reaches {closure:.3e} (m and rad, above {CLOSURE_WARNING:e}): the legs no longer meet at the platform"
             ));
         }
-        let binding = s.iter().map(|x| x.residual).fold(0.0, f64::max);
+        let binding = self.max_residual;
         if binding > BINDING_WARNING {
-            w.push(format!(
+            warnings.push(format!(
                 "binding residual reaches {binding:.3e} (above {BINDING_WARNING:e}): the legs' motions contradict each other"
             ));
         }
-        w
+        Summary {
+            controller: self.controller,
+            fail_time: self.fail_time,
+            max_position_error: self.max_position,
+            rms_position_error: (self.sum_sq_position / self.n.max(1) as f64).sqrt(),
+            max_orientation_error: self.max_orientation,
+            final_position_error: self.final_position,
+            saturated_time: self.saturated_time,
+            max_binding_residual: self.max_residual,
+            uncontrolled_time: self.uncontrolled_time,
+            first_uncontrolled: self.first_uncontrolled,
+            max_closure_error: self.max_closure,
+            min_sigma: self.min_sigma,
+            min_task_scale: self.min_task_scale,
+            warnings,
+            verdicts: self.verdicts,
+        }
     }
 }
 
