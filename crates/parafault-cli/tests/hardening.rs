@@ -467,8 +467,8 @@ fn merged_heatmaps_of_a_model_file_equal_the_single_run() {
 
 #[test]
 fn simulate_past_the_output_size_guard_needs_force_and_writes_nothing() {
-    // 5e6 steps (the step cap) of three controllers: about 13 GB of timeseries.csv and as
-    // much memory, refused at once.
+    // 5e6 steps (the step cap) of three controllers: about 13 GB of timeseries.csv (streamed,
+    // so bounded in memory, but the disk), refused at once.
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("o").display().to_string();
     let start = Instant::now();
