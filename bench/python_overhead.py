@@ -6,7 +6,9 @@ to compare with the Rust examples `recover_timing` and `map_timing`.
     cargo run --release -p parafault-io --example map_timing 1   # and 2
     python bench/python_overhead.py
 
-Prints medians (and minima) of several rounds.
+Prints medians (and minima) of several rounds. `--calls N` runs N recover calls once,
+`--map N` one N x N map (W1's region and twist), and exits: bench/overhead.sh runs them
+under callgrind at two sizes to count the instructions per call and per pose.
 """
 
 import math
@@ -49,5 +51,26 @@ def main():
         print(f"  ... building the pyarrow table: {time.perf_counter() - t:.3f} s")
 
 
+def once(argv):
+    r = parafault.load("paper-3prpr")
+    if argv[0] == "--calls":
+        pose = [1.0, 0.5, math.radians(-30.0)]
+        twist = [1.0, 2.0, 0.873]
+        fail = {"1.d": 5.0}
+        for _ in range(int(argv[1])):
+            r.recover(pose, twist, fail)
+    elif argv[0] == "--map":
+        n = int(argv[1])
+        m = r.map((-1.5, 1.5, n), (-1.2, 1.2, n), -30, [1, 2, 0.873], threads=1, degrees=True)
+        assert len(m) == n * n
+    else:
+        raise SystemExit(f"unknown option {argv[0]}: --calls N or --map N")
+
+
 if __name__ == "__main__":
-    main()
+    import sys
+
+    if len(sys.argv) > 2:
+        once(sys.argv[1:])
+    else:
+        main()

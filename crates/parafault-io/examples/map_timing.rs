@@ -4,9 +4,11 @@
 //! poses per thread on a rayon pool) feeding a sink that only accumulates the summary
 //! statistics in grid order, as the Python binding's `Robot.map` does (README, "Python").
 //!
-//!     cargo run --release -p parafault-io --example map_timing [THREADS]
+//!     cargo run --release -p parafault-io --example map_timing [THREADS] [N] [ROUNDS]
 //!
-//! Prints the median and minimum wall time over 3 runs.
+//! Prints the median and minimum wall time over ROUNDS runs (default 3) of the N x N grid
+//! (default 1000: W1). Under `valgrind --tool=callgrind` at two sizes (bench/overhead.sh)
+//! the difference gives the instructions per pose.
 
 use std::time::Instant;
 
@@ -51,9 +53,16 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let AnyManipulator::Planar(robot) = model::load("paper-3prpr")?.manipulator else {
         return Err("paper-3prpr is planar".into());
     };
+    let arg = |k: usize, default: usize| {
+        std::env::args()
+            .nth(k)
+            .and_then(|a| a.parse().ok())
+            .unwrap_or(default)
+    };
+    let (n, rounds) = (arg(2, 1000).max(1), arg(3, 3).max(1));
     let grid = Grid {
-        x: Axis::new(-1.5, 1.5, 1000)?,
-        y: Axis::new(-1.2, 1.2, 1000)?,
+        x: Axis::new(-1.5, 1.5, n)?,
+        y: Axis::new(-1.2, 1.2, n)?,
     };
     let opts = MapOptions::new(
         Vector3::new(1.0, 2.0, 0.873),
@@ -61,7 +70,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     );
     let sweep = Sweep::new(&robot, grid, opts)?;
     let mut times = Vec::new();
-    for _ in 0..3 {
+    for _ in 0..rounds {
         let t = Instant::now();
         let mut sink = Stats {
             stats: MapStats::new(&grid, sweep.sets_per_pose(), 800),
@@ -69,12 +78,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         };
         parafault_io::map::run(&sweep, 0..grid.len(), threads, &mut sink, &mut |_| Ok(()))?;
         times.push(t.elapsed().as_secs_f64());
-        assert_eq!(sink.stats.poses, 1_000_000);
+        assert_eq!(sink.stats.poses, n * n);
     }
     times.sort_by(f64::total_cmp);
     println!(
-        "Rust W1 sweep + statistics, {threads} thread(s): median {:.3} s, min {:.3} s",
-        times[1], times[0]
+        "Rust W1 sweep + statistics, {n} x {n}, {threads} thread(s): median {:.3} s, min {:.3} s",
+        times[times.len() / 2],
+        times[0]
     );
     Ok(())
 }

@@ -2,9 +2,11 @@
 //! the failed leg), the reference for the Python binding's per-call overhead (README,
 //! "Python"): Table 1 case 1, leg 1 of the 3-PRPR, rail joint d at 5 m/s.
 //!
-//!     cargo run --release -p parafault --example recover_timing
+//!     cargo run --release -p parafault --example recover_timing [CALLS] [ROUNDS]
 //!
-//! Prints the median and the minimum over 10 rounds of 2,000 calls, in microseconds.
+//! Prints the median and the minimum over ROUNDS rounds (default 10) of CALLS calls
+//! (default 2,000), in microseconds. `recover_timing 200 1` and `recover_timing 2200 1`
+//! under `valgrind --tool=callgrind` give the instructions per call (bench/overhead.sh).
 
 use std::hint::black_box;
 use std::time::Instant;
@@ -36,9 +38,15 @@ fn main() {
         tolerances: robot.tolerances,
         ..RecoveryOptions::default()
     };
-    let calls = 2_000;
+    let arg = |k: usize, default: usize| {
+        std::env::args()
+            .nth(k)
+            .and_then(|a| a.parse().ok())
+            .unwrap_or(default)
+    };
+    let (calls, n_rounds) = (arg(1, 2_000).max(1), arg(2, 10).max(1));
     let mut rounds = Vec::new();
-    for _ in 0..10 {
+    for _ in 0..n_rounds {
         let t = Instant::now();
         for _ in 0..calls {
             let pose = robot.pose(black_box(&coords));

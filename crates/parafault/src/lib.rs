@@ -18,7 +18,7 @@
 //!
 //! 1. [`linalg`], [`screw`]: generalized inverses, projectors, rank; twists and poses.
 //! 2. [`joint`], [`failure`]: joints; the failure vocabulary (sec. 2).
-//! 3. [`leg`]: a leg's forward kinematics and Jacobian (eq. 3, 23); [`reference`]: `LEG.JOINT`
+//! 3. [`leg`]: a leg's forward kinematics and Jacobian (eq. 3, 23); [`mod@reference`]: `LEG.JOINT`
 //!    references by number or name.
 //! 4. [`ik`]: inverse kinematics of a leg, closed forms and Newton
 //!    ([`ik::closed`] uses [`ik::newton`]'s polishing; `leg` does not import `ik`).

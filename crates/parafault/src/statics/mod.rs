@@ -1,5 +1,5 @@
 //! Statics of a manipulator at a pose: the force dual of the motion recovery, after the
-//! methodology of the paper's ref. [13] that sec. 1 builds on ("because of the duality
+//! methodology of the paper's ref. \[13\] that sec. 1 builds on ("because of the duality
 //! between the force/moment and motion").
 //!
 //! # Frames, units, signs
