@@ -78,7 +78,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         };
         parafault_io::map::run(&sweep, 0..grid.len(), threads, &mut sink, &mut |_| Ok(()))?;
         times.push(t.elapsed().as_secs_f64());
-        assert_eq!(sink.stats.poses, n * n);
+        assert_eq!(sink.stats.poses, (n * n) as u64);
     }
     times.sort_by(f64::total_cmp);
     println!(
