@@ -1,40 +1,15 @@
-//! Output directories written whole or not at all: files go to a temporary directory
-//! beside the target, which takes the target's place only when every file is written. An
-//! interrupted run leaves the previous output (or nothing), never half a set of files.
-//!
-//! - `--out` must name a directory to create or replace: `.`, `/`, `..`, an existing
-//!   regular file, a symbolic link (dangling, looping or not) are refused as bad input
-//!   before anything is touched.
-//! - Runs on the same `--out` take turns: an exclusive `flock` on a lock file in the
-//!   system's temporary directory, named by a hash of the output's canonical path.
-//! - The new directory replaces the old one in one atomic exchange (`renameat2` with
-//!   `RENAME_EXCHANGE`, Linux 3.15+); where the file system refuses it the fallback is two
-//!   renames (old -> `.NAME.old-PID`, new -> NAME) with a short window in which NAME does
-//!   not exist.
-//! - SIGINT and SIGTERM remove the temporary directory before the process exits (exit
-//!   code 130); after a SIGKILL the next run on the same `--out` removes the temporary
-//!   directories left by processes that no longer exist.
+//! `--out DIR` written whole or not at all: [`parafault_io::outdir`] (temporary directory
+//! beside the target, lock, atomic exchange, stale directories of dead processes
+//! removed), plus what only a program may do: the SIGINT/SIGTERM handler that removes
+//! the temporary directories before exiting with code 130, and exit code 2 for a target
+//! that cannot be a directory.
 
-use std::fs::File;
-use std::path::{Path, PathBuf};
-use std::sync::Mutex;
+use std::path::Path;
 
-use anyhow::{Context, Result};
+use anyhow::Result;
+use parafault_io::outdir::{self, OutDirError};
 
 use crate::input::bad;
-
-/// The temporary directories being written now, removed by the SIGINT/SIGTERM handler.
-static ACTIVE: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
-
-/// Removes a temporary directory, retrying while workers may still be adding files.
-fn remove_tree(dir: &Path) {
-    for _ in 0..20 {
-        if std::fs::remove_dir_all(dir).is_ok() || !dir.exists() {
-            return;
-        }
-        std::thread::sleep(std::time::Duration::from_millis(20));
-    }
-}
 
 /// Installs the SIGINT/SIGTERM handler once: it removes every active temporary directory
 /// and exits with code 130.
@@ -44,202 +19,30 @@ fn install_signal_cleanup() {
         // A second handler cannot be installed only if another one exists already; the
         // cleanup after SIGKILL (stale directories) still covers that case.
         let _ = ctrlc::set_handler(|| {
-            let dirs = ACTIVE.lock().map(|d| d.clone()).unwrap_or_default();
-            for d in &dirs {
-                remove_tree(d);
-            }
+            outdir::remove_active();
             eprintln!("error: interrupted; the output directory was left as it was");
             std::process::exit(130);
         });
     });
 }
 
-/// Whether the process `pid` still exists (signal 0 probes without sending anything).
-fn alive(pid: u32) -> bool {
-    let Ok(pid) = libc::pid_t::try_from(pid) else {
-        return false;
-    };
-    // SAFETY: kill with signal 0 only checks for the process' existence.
-    let r = unsafe { libc::kill(pid, 0) };
-    r == 0 || std::io::Error::last_os_error().raw_os_error() == Some(libc::EPERM)
-}
+/// An error of the output directory as the CLI reports it: bad input (exit 2) or a file
+/// system error (exit 1).
+struct CliError(anyhow::Error);
 
-/// Removes `.NAME.tmp-PID-*` and `.NAME.old-PID` left in `parent` by processes that no
-/// longer exist (a run killed with SIGKILL, a power cut).
-fn remove_stale(parent: &Path, name: &str) {
-    let Ok(entries) = std::fs::read_dir(parent) else {
-        return;
-    };
-    let tmp = format!(".{name}.tmp-");
-    let old = format!(".{name}.old-");
-    for e in entries.flatten() {
-        let file = e.file_name();
-        let file = file.to_string_lossy();
-        let rest = file.strip_prefix(&tmp).or_else(|| file.strip_prefix(&old));
-        let Some(rest) = rest else { continue };
-        let pid = rest.split('-').next().and_then(|p| p.parse::<u32>().ok());
-        if let Some(pid) = pid {
-            if pid != std::process::id() && !alive(pid) {
-                remove_tree(&e.path());
-            }
-        }
-    }
-}
-
-/// Checks `out` before anything is written: returns its parent directory and file name.
-fn target(out: &Path) -> Result<(PathBuf, String)> {
-    // `.`, `..`, `/` and paths ending in them have no file name.
-    let name = match out.file_name() {
-        Some(n) => n.to_string_lossy().into_owned(),
-        None => {
-            return Err(bad(format!(
-                "--out: '{}' is not a directory parafault can create or replace; name a new \
-                 or existing output directory such as --out results",
-                out.display()
-            )))
-        }
-    };
-    if let Ok(meta) = std::fs::symlink_metadata(out) {
-        if meta.file_type().is_symlink() {
-            return Err(bad(format!(
-                "--out: {} is a symbolic link; give the directory itself (the link would be \
-                 replaced by a directory)",
-                out.display()
-            )));
-        }
-        if !meta.is_dir() {
-            return Err(bad(format!(
-                "--out: {} exists and is not a directory; choose another name (nothing was \
-                 changed)",
-                out.display()
-            )));
-        }
-    }
-    let parent = match out.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
-    Ok((parent, name))
-}
-
-/// An exclusive lock for the output `parent/name`, held until the value is dropped. The
-/// lock file lives in the system's temporary directory (`parafault-locks/`, named by a
-/// hash of the canonical output path), so that nothing is left beside the user's output.
-fn lock(parent: &Path, name: &str) -> Result<File> {
-    let canonical = parent
-        .canonicalize()
-        .with_context(|| format!("--out: cannot resolve {}", parent.display()))?
-        .join(name);
-    use std::os::unix::ffi::OsStrExt as _;
-    let hash = canonical
-        .as_os_str()
-        .as_bytes()
-        .iter()
-        .fold(0xcbf2_9ce4_8422_2325u64, |h, &b| {
-            (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
-        });
-    let dir = std::env::temp_dir().join("parafault-locks");
-    std::fs::create_dir_all(&dir)
-        .with_context(|| format!("--out: cannot create the lock directory {}", dir.display()))?;
-    let path = dir.join(format!("{hash:016x}.lock"));
-    let file = File::options()
-        .create(true)
-        .truncate(false)
-        .write(true)
-        .open(&path)
-        .with_context(|| format!("--out: cannot create the lock file {}", path.display()))?;
-    use std::os::fd::AsRawFd as _;
-    // SAFETY: flock on a file descriptor this function owns.
-    if unsafe { libc::flock(file.as_raw_fd(), libc::LOCK_EX) } != 0 {
-        return Err(std::io::Error::last_os_error())
-            .with_context(|| format!("--out: cannot lock {}", path.display()));
-    }
-    Ok(file)
-}
-
-/// Swaps two paths atomically (`renameat2(RENAME_EXCHANGE)`); `Ok(false)` where the
-/// system or file system does not support it.
-fn exchange(a: &Path, b: &Path) -> std::io::Result<bool> {
-    use std::os::unix::ffi::OsStrExt as _;
-    let ca = std::ffi::CString::new(a.as_os_str().as_bytes())?;
-    let cb = std::ffi::CString::new(b.as_os_str().as_bytes())?;
-    // SAFETY: two NUL-terminated paths relative to the current directory; the syscall
-    // only reads them.
-    let r = unsafe {
-        libc::syscall(
-            libc::SYS_renameat2,
-            libc::AT_FDCWD,
-            ca.as_ptr(),
-            libc::AT_FDCWD,
-            cb.as_ptr(),
-            libc::RENAME_EXCHANGE,
-        )
-    };
-    if r == 0 {
-        return Ok(true);
-    }
-    let e = std::io::Error::last_os_error();
-    match e.raw_os_error() {
-        Some(libc::ENOSYS) | Some(libc::EINVAL) | Some(libc::ENOTSUP) => Ok(false),
-        _ => Err(e),
+impl From<OutDirError> for CliError {
+    fn from(e: OutDirError) -> Self {
+        CliError(match e {
+            OutDirError::Bad { .. } => bad(e.to_string()),
+            OutDirError::Io { .. } => anyhow::Error::new(e),
+        })
     }
 }
 
 /// Runs `write` on a fresh temporary directory next to `out`, then puts it in `out`'s
-/// place (replacing an existing directory of that name). On error, SIGINT or SIGTERM the
-/// temporary directory is removed and `out` is left as it was.
+/// place ([`outdir::write_dir`] with the argument named `--out`). On error, SIGINT or
+/// SIGTERM the temporary directory is removed and `out` is left as it was.
 pub fn write_dir<T>(out: &Path, write: impl FnOnce(&Path) -> Result<T>) -> Result<T> {
-    let (parent, name) = target(out)?;
-    std::fs::create_dir_all(&parent)
-        .with_context(|| format!("--out: cannot create directory {}", parent.display()))?;
     install_signal_cleanup();
-    let _lock = lock(&parent, &name)?;
-    remove_stale(&parent, &name);
-    let tmp = tempfile::Builder::new()
-        .prefix(&format!(".{name}.tmp-{}-", std::process::id()))
-        .tempdir_in(&parent)
-        .with_context(|| format!("--out: cannot write in {}", parent.display()))?;
-    if let Ok(mut a) = ACTIVE.lock() {
-        a.push(tmp.path().to_path_buf());
-    }
-    let result = write(tmp.path());
-    if let Ok(mut a) = ACTIVE.lock() {
-        a.retain(|p| p != tmp.path());
-    }
-    let value = result?;
-    // Checked again under the lock: another process may have put something there.
-    target(out)?;
-    let staged = tmp.keep();
-    let placed = if out.exists() {
-        replace(&staged, out, &parent, &name)
-    } else {
-        std::fs::rename(&staged, out)
-            .with_context(|| format!("--out: cannot move output into {}", out.display()))
-    };
-    if placed.is_err() {
-        remove_tree(&staged);
-    }
-    placed?;
-    Ok(value)
-}
-
-/// Replaces the directory `out` by `staged`: one atomic exchange where the file system
-/// allows it, else two renames. The previous output is removed afterwards.
-fn replace(staged: &Path, out: &Path, parent: &Path, name: &str) -> Result<()> {
-    if exchange(staged, out).with_context(|| format!("--out: cannot replace {}", out.display()))? {
-        // `staged` now holds the previous output.
-        std::fs::remove_dir_all(staged)
-            .with_context(|| format!("cannot remove the previous output {}", staged.display()))?;
-        return Ok(());
-    }
-    let old = parent.join(format!(".{name}.old-{}", std::process::id()));
-    std::fs::rename(out, &old)
-        .with_context(|| format!("--out: cannot replace {}", out.display()))?;
-    if let Err(e) = std::fs::rename(staged, out) {
-        // Put the previous output back before reporting.
-        let _ = std::fs::rename(&old, out);
-        return Err(e).with_context(|| format!("--out: cannot move output into {}", out.display()));
-    }
-    std::fs::remove_dir_all(&old)
-        .with_context(|| format!("cannot remove the previous output {}", old.display()))
+    outdir::write_dir(out, "--out", |dir| write(dir).map_err(CliError)).map_err(|e| e.0)
 }

@@ -12,6 +12,7 @@
 pub mod dataset;
 pub mod map;
 pub mod merge;
+pub mod outdir;
 pub mod simulate;
 
 /// What can go wrong while writing the files.
