@@ -1,8 +1,11 @@
 //! Fixed-size, mergeable summaries of a map that grow with neither the grid nor the
 //! number of shards: fixed-bin histograms of the per-pose measures and a raster of at
 //! most `max_cells` x `max_cells` cells for the heatmaps (the worst value of the poses
-//! that fall in each cell). Merging two summaries of disjoint poses gives the summary of
-//! their union.
+//! that fall in each cell), per-axis marginals and the small multiples of an N-D grid.
+//! Merging two summaries of disjoint poses gives the summary of their union, exactly and
+//! in any order: counts are integers, minima and maxima are order independent, and the
+//! sums behind the histogram means are [`ExactSum`]s (fixed point, no rounding), so a map
+//! merged from parts in any order has the statistics of a single run to the last bit.
 
 use serde::Serialize;
 
@@ -26,8 +29,8 @@ pub struct Histogram {
     pub over: u64,
     /// Number of values added.
     pub n: u64,
-    /// Sum of the values.
-    pub sum: f64,
+    /// Sum of the values, exact ([`ExactSum::value`] rounds it once).
+    pub sum: ExactSum,
     /// Smallest value (`+inf` when empty).
     pub min: f64,
     /// Largest value (`-inf` when empty).
@@ -45,7 +48,7 @@ impl Histogram {
             under: 0,
             over: 0,
             n: 0,
-            sum: 0.0,
+            sum: ExactSum::default(),
             min: f64::INFINITY,
             max: f64::NEG_INFINITY,
         }
@@ -54,9 +57,9 @@ impl Histogram {
     /// Adds one value.
     pub fn add(&mut self, x: f64) {
         self.n += 1;
-        self.sum += x;
-        self.min = self.min.min(x);
-        self.max = self.max.max(x);
+        self.sum.add(x);
+        self.min = lower(self.min, x);
+        self.max = higher(self.max, x);
         let t = if self.log {
             if x > 0.0 {
                 x.log10()
@@ -85,14 +88,223 @@ impl Histogram {
         self.under += o.under;
         self.over += o.over;
         self.n += o.n;
-        self.sum += o.sum;
-        self.min = self.min.min(o.min);
-        self.max = self.max.max(o.max);
+        self.sum.merge(&o.sum);
+        self.min = lower(self.min, o.min);
+        self.max = higher(self.max, o.max);
     }
 
-    /// Mean of the values, `None` when empty.
+    /// Mean of the values (the exact sum rounded once, over the count), `None` when
+    /// empty: the same bits whatever the order the values or partial histograms came in.
     pub fn mean(&self) -> Option<f64> {
-        (self.n > 0).then(|| self.sum / self.n as f64)
+        (self.n > 0).then(|| self.sum.value() / self.n as f64)
+    }
+}
+
+/// Limbs of an [`ExactSum`]: every finite `f64` is an integer multiple of 2^-1074 below
+/// 2^1024, so 2098 bits hold one, 64 more hold the sum of 2^64 of them, and a sign bit:
+/// 34 x 64 = 2176 bits.
+const LIMBS: usize = 34;
+
+/// The exact sum of `f64` values: a fixed-point integer in units of 2^-1074 (the smallest
+/// subnormal), in two's complement over [`LIMBS`] 64-bit limbs, so that adding is
+/// associative and commutative: the sum of the same values in any order, and any merge
+/// of partial sums, is the same integer to the last bit. Non-finite values (never added
+/// by a map: its measures are finite) are kept apart, in an `f64` whose IEEE sum of
+/// infinities and NaNs is itself order independent.
+#[derive(Clone, Debug, PartialEq, Eq, Hash)]
+pub struct ExactSum {
+    limbs: [u64; LIMBS],
+    /// The sum of the non-finite values added (bits; 0.0 when none).
+    special: u64,
+}
+
+impl Default for ExactSum {
+    fn default() -> Self {
+        ExactSum {
+            limbs: [0; LIMBS],
+            special: 0f64.to_bits(),
+        }
+    }
+}
+
+impl ExactSum {
+    /// Adds `x` exactly.
+    pub fn add(&mut self, x: f64) {
+        if !x.is_finite() {
+            self.special = (f64::from_bits(self.special) + x).to_bits();
+            return;
+        }
+        let bits = x.to_bits();
+        let exp = ((bits >> 52) & 0x7ff) as usize;
+        let frac = bits & ((1u64 << 52) - 1);
+        // x = m 2^(max(exp, 1) - 1075) = (m << shift) 2^-1074
+        let (m, shift) = if exp == 0 {
+            (frac, 0)
+        } else {
+            (frac | (1u64 << 52), exp - 1)
+        };
+        if m == 0 {
+            return;
+        }
+        let (limb, off) = (shift / 64, shift % 64);
+        let wide = u128::from(m) << off;
+        let words = [wide as u64, (wide >> 64) as u64];
+        if x.is_sign_negative() {
+            self.sub_at(limb, words);
+        } else {
+            self.add_at(limb, words);
+        }
+    }
+
+    /// Adds the two words `w` at limbs `limb`, `limb + 1`, carrying upwards (modulo
+    /// 2^2176: two's complement).
+    fn add_at(&mut self, limb: usize, w: [u64; 2]) {
+        let mut carry = 0u64;
+        for (k, slot) in self.limbs.iter_mut().enumerate().skip(limb) {
+            let add = w.get(k - limb).copied().unwrap_or(0);
+            let (s1, c1) = slot.overflowing_add(add);
+            let (s2, c2) = s1.overflowing_add(carry);
+            *slot = s2;
+            carry = u64::from(c1) + u64::from(c2);
+            if carry == 0 && k >= limb + 1 {
+                break;
+            }
+        }
+    }
+
+    /// Subtracts the two words `w` at limbs `limb`, `limb + 1`, borrowing upwards.
+    fn sub_at(&mut self, limb: usize, w: [u64; 2]) {
+        let mut borrow = 0u64;
+        for (k, slot) in self.limbs.iter_mut().enumerate().skip(limb) {
+            let sub = w.get(k - limb).copied().unwrap_or(0);
+            let (s1, b1) = slot.overflowing_sub(sub);
+            let (s2, b2) = s1.overflowing_sub(borrow);
+            *slot = s2;
+            borrow = u64::from(b1) + u64::from(b2);
+            if borrow == 0 && k >= limb + 1 {
+                break;
+            }
+        }
+    }
+
+    /// Adds another exact sum (exactly).
+    pub fn merge(&mut self, o: &ExactSum) {
+        let mut carry = 0u64;
+        for (a, &b) in self.limbs.iter_mut().zip(&o.limbs) {
+            let (s1, c1) = a.overflowing_add(b);
+            let (s2, c2) = s1.overflowing_add(carry);
+            *a = s2;
+            carry = u64::from(c1) + u64::from(c2);
+        }
+        if o.special != 0f64.to_bits() {
+            self.special = (f64::from_bits(self.special) + f64::from_bits(o.special)).to_bits();
+        }
+    }
+
+    /// The sum as the nearest `f64` (ties to even; inf past `f64::MAX`; the IEEE sum of
+    /// the non-finite values when any was added). Below 2^-1022 (a subnormal sum) the
+    /// result may be one unit in the last place from the nearest; it is the same for the
+    /// same values in any order in every case.
+    pub fn value(&self) -> f64 {
+        let special = f64::from_bits(self.special);
+        if special != 0.0 {
+            return special;
+        }
+        let negative = self.limbs[LIMBS - 1] >> 63 == 1;
+        let mut mag = self.limbs;
+        if negative {
+            // two's complement: invert and add one
+            let mut carry = 1u64;
+            for w in mag.iter_mut() {
+                let (s, c) = (!*w).overflowing_add(carry);
+                *w = s;
+                carry = u64::from(c);
+            }
+        }
+        let Some(top_limb) = mag.iter().rposition(|&w| w != 0) else {
+            return 0.0;
+        };
+        // the highest set bit and the 64 bits below it from there, the rest as a sticky bit
+        let top = 64 * top_limb + 63 - mag[top_limb].leading_zeros() as usize;
+        let v = if top < 64 {
+            scale(mag[0] as f64, -1074)
+        } else {
+            let lo_bit = top - 63;
+            let (l, off) = (lo_bit / 64, lo_bit % 64);
+            let mut w = mag[l] >> off;
+            if off > 0 {
+                w |= mag[l + 1] << (64 - off);
+            }
+            let rest_nonzero =
+                mag[..l].iter().any(|&x| x != 0) || (off > 0 && mag[l] & ((1u64 << off) - 1) != 0);
+            w |= u64::from(rest_nonzero);
+            scale(w as f64, lo_bit as i32 - 1074)
+        };
+        if negative {
+            -v
+        } else {
+            v
+        }
+    }
+
+    /// The sum as words (limbs, then the bits of the non-finite sum), for
+    /// [`MapStats::encode`].
+    fn encode(&self, w: &mut Vec<u64>) {
+        w.extend_from_slice(&self.limbs);
+        w.push(self.special);
+    }
+
+    fn decode(w: &mut Words<'_>) -> Option<Self> {
+        let mut s = ExactSum::default();
+        for l in s.limbs.iter_mut() {
+            *l = w.next()?;
+        }
+        s.special = w.next()?;
+        Some(s)
+    }
+}
+
+/// 2^e for a normal exponent `e` in -1022 ..= 1023.
+fn pow2(e: i32) -> f64 {
+    f64::from_bits(((e.clamp(-1022, 1023) + 1023) as u64) << 52)
+}
+
+/// `x` 2^e, in steps that stay within the normal exponents (exact but where the result
+/// is subnormal or overflows).
+fn scale(mut x: f64, mut e: i32) -> f64 {
+    while e > 1023 {
+        x *= pow2(1023);
+        e -= 1023;
+    }
+    while e < -1022 {
+        x *= pow2(-1022);
+        e += 1022;
+    }
+    x * pow2(e)
+}
+
+/// The smaller of `a` and `x`, ignoring NaN and taking -0 below +0, so that the minimum
+/// of the same values is the same bits in any order.
+fn lower(a: f64, x: f64) -> f64 {
+    if x < a || (x == a && x.is_sign_negative()) || a.is_nan() {
+        x
+    } else {
+        a
+    }
+}
+
+/// The larger, as [`lower`].
+fn higher(a: f64, x: f64) -> f64 {
+    if x > a || (x == a && x.is_sign_positive()) || a.is_nan() {
+        x
+    } else {
+        a
+    }
+}
+
+impl Serialize for ExactSum {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_f64(self.value())
     }
 }
 
@@ -130,7 +342,7 @@ impl Raster {
         let i = (iy * self.cy / self.ny) * self.cx + ix * self.cx / self.nx;
         if let Some(c) = self.values.get_mut(i) {
             let v = v as f32;
-            if c.is_nan() || v < *c {
+            if c.is_nan() || v < *c || (v == *c && v.is_sign_negative()) {
                 *c = v;
             }
         }
@@ -139,7 +351,7 @@ impl Raster {
     /// The cell-wise minimum of two rasters of the same grid.
     pub fn merge(&mut self, o: &Raster) {
         for (a, b) in self.values.iter_mut().zip(&o.values) {
-            if a.is_nan() || *b < *a {
+            if a.is_nan() || *b < *a || (*b == *a && b.is_sign_negative()) {
                 *a = *b;
             }
         }
@@ -151,6 +363,125 @@ impl Raster {
             .get(j * self.cx + i)
             .copied()
             .unwrap_or(f32::NAN)
+    }
+}
+
+/// Most panels of the small multiples ([`Panels`]): beyond that many points of the panel
+/// axis, that many evenly spaced points.
+pub const MAX_PANELS: usize = 12;
+/// Most cells per axis of a panel of the small multiples (memory: 12 x 100 x 100 x 24
+/// bytes at most).
+pub const PANEL_CELLS: usize = 100;
+
+/// The small multiples of an N-D map: for up to [`MAX_PANELS`] points of its panel axis
+/// (the slowest varying axis other than x and y), an x-y raster of at most
+/// [`PANEL_CELLS`] x [`PANEL_CELLS`] cells counting, over every other axis, the poses,
+/// the reachable ones and those fault tolerant to any single failure that fall in each
+/// cell. Integer counts: parts merge exactly, in any order.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Panels {
+    /// The panel axis: its index in [`PoseGrid::axes`].
+    pub axis: usize,
+    /// The indices along the panel axis drawn, increasing: every point when the axis has
+    /// at most [`MAX_PANELS`], else [`MAX_PANELS`] evenly spaced from first to last.
+    pub points: Vec<usize>,
+    /// Cells along x.
+    pub cx: usize,
+    /// Cells along y.
+    pub cy: usize,
+    nx: usize,
+    ny: usize,
+    /// Per panel, row-major cells (row 0 at the smallest y): `[poses, reachable, single
+    /// fault tolerant]`.
+    pub counts: Vec<[u64; 3]>,
+}
+
+impl Panels {
+    /// The small multiples of `grid`, when it varies x, y and at least one more axis;
+    /// `None` otherwise.
+    pub fn new(grid: &PoseGrid) -> Option<Self> {
+        let axes = grid.axes();
+        let nx = grid.axis_of(0).map_or(1, |a| a.n);
+        let ny = grid.axis_of(1).map_or(1, |a| a.n);
+        if nx < 2 || ny < 2 {
+            return None;
+        }
+        let axis = axes
+            .iter()
+            .rposition(|a| a.coord > 1 && a.axis.n > 1)?;
+        let n = axes[axis].axis.n;
+        let points: Vec<usize> = if n <= MAX_PANELS {
+            (0..n).collect()
+        } else {
+            // round(k (n - 1) / (P - 1)): distinct and increasing since n > P
+            (0..MAX_PANELS)
+                .map(|k| (k * (n - 1) + (MAX_PANELS - 1) / 2) / (MAX_PANELS - 1))
+                .collect()
+        };
+        let (cx, cy) = (nx.min(PANEL_CELLS), ny.min(PANEL_CELLS));
+        Some(Panels {
+            axis,
+            counts: vec![[0; 3]; points.len() * cx * cy],
+            points,
+            cx,
+            cy,
+            nx,
+            ny,
+        })
+    }
+
+    /// Counts the result `r` of the pose at grid point (ix, iy) and index `i` of the panel
+    /// axis (nothing when `i` is not a drawn point).
+    fn add(&mut self, ix: usize, iy: usize, i: usize, r: &PoseResult) {
+        let Ok(k) = self.points.binary_search(&i) else {
+            return;
+        };
+        let cell = (iy * self.cy / self.ny) * self.cx + ix * self.cx / self.nx;
+        if let Some(c) = self.counts.get_mut(k * self.cx * self.cy + cell) {
+            c[0] += 1;
+            c[1] += r.reachable as u64;
+            c[2] += (r.reachable && r.all_single_full) as u64;
+        }
+    }
+
+    /// `[poses, reachable, single fault tolerant]` of cell (i, j) of panel `k`.
+    pub fn get(&self, k: usize, i: usize, j: usize) -> [u64; 3] {
+        self.counts
+            .get((k * self.cy + j) * self.cx + i)
+            .copied()
+            .unwrap_or([0; 3])
+    }
+
+    fn encode(&self, w: &mut Vec<u64>) {
+        w.extend([self.axis, self.points.len()].map(|v| v as u64));
+        w.extend(self.points.iter().map(|&v| v as u64));
+        w.extend([self.cx, self.cy, self.nx, self.ny].map(|v| v as u64));
+        for c in &self.counts {
+            w.extend_from_slice(c);
+        }
+    }
+
+    fn decode(w: &mut Words<'_>) -> Option<Self> {
+        let axis = w.len(64)?;
+        let np = w.len(MAX_PANELS)?;
+        let points = (0..np).map(|_| w.len(usize::MAX)).collect::<Option<Vec<_>>>()?;
+        let (cx, cy) = (w.len(PANEL_CELLS)?, w.len(PANEL_CELLS)?);
+        let (nx, ny) = (w.len(usize::MAX)?, w.len(usize::MAX)?);
+        if nx == 0 || ny == 0 {
+            return None;
+        }
+        let counts = (0..np * cx * cy)
+            .map(|_| Some([w.next()?, w.next()?, w.next()?]))
+            .collect::<Option<Vec<_>>>()?;
+        Some(Panels {
+            axis,
+            points,
+            cx,
+            cy,
+            nx,
+            ny,
+            counts,
+        })
     }
 }
 
@@ -184,6 +515,8 @@ pub struct MapStats {
     /// axis (first fastest) and per point of it, `[poses, reachable, single fault
     /// tolerant]` over the poses with that value.
     pub marginals: Vec<Vec<[u64; 3]>>,
+    /// The small multiples of an N-D grid ([`MapStats::keep_panels`]; `None` otherwise).
+    pub panels: Option<Panels>,
 }
 
 impl MapStats {
@@ -202,6 +535,7 @@ impl MapStats {
             sigma_raster: Raster::new(grid, max_cells),
             n_full_raster: Raster::new(grid, max_cells),
             marginals: Vec::new(),
+            panels: None,
         }
     }
 
@@ -212,6 +546,12 @@ impl MapStats {
             marginals: grid.axes().iter().map(|a| vec![[0; 3]; a.axis.n]).collect(),
             ..MapStats::new(plane, sets, max_cells)
         }
+    }
+
+    /// Also keeps the small multiples of `grid` ([`Panels::new`]; none when it does not
+    /// vary x, y and a third axis). `grid` must be the grid the poses are added with.
+    pub fn keep_panels(&mut self, grid: &PoseGrid) {
+        self.panels = Panels::new(grid);
     }
 
     /// Adds result `r` of pose index `p` of `grid` to the marginals (nothing when they
@@ -235,6 +575,10 @@ impl MapStats {
         let (ix, iy) = grid.plane_indices(p);
         self.add(ix, iy, r);
         self.add_marginals(grid, p, r);
+        if let Some(pn) = self.panels.as_mut() {
+            let i = grid.index(p, pn.axis);
+            pn.add(ix, iy, i, r);
+        }
     }
 
     /// Adds the result of grid point (ix, iy).
@@ -281,6 +625,15 @@ impl MapStats {
                 }
             }
         }
+        if let (Some(a), Some(b)) = (self.panels.as_mut(), o.panels.as_ref()) {
+            if a.points == b.points && a.counts.len() == b.counts.len() {
+                for (c, oc) in a.counts.iter_mut().zip(&b.counts) {
+                    for k in 0..3 {
+                        c[k] += oc[k];
+                    }
+                }
+            }
+        }
     }
 
     /// Fraction of the reachable poses that are fault tolerant to any single failure
@@ -289,6 +642,10 @@ impl MapStats {
         (self.reachable > 0).then(|| self.single_fault_tolerant as f64 / self.reachable as f64)
     }
 }
+
+/// The first word of [`MapStats::encode`]: the layout of the words (2: exact sums and
+/// small multiples), so that statistics written by another version are refused.
+const STATS_VERSION: u64 = 2;
 
 /// Little word stream of [`MapStats::encode`] / [`MapStats::decode`].
 struct Words<'a>(&'a [u64]);
@@ -316,26 +673,27 @@ impl Histogram {
             self.under,
             self.over,
             self.n,
-            self.sum.to_bits(),
             self.min.to_bits(),
             self.max.to_bits(),
         ]);
+        self.sum.encode(w);
     }
     fn decode(w: &mut Words<'_>) -> Option<Self> {
         let (lo, hi, log) = (w.f()?, w.f()?, w.next()? != 0);
         let n = w.len(1 << 24)?;
         let counts = (0..n).map(|_| w.next()).collect::<Option<Vec<_>>>()?;
+        let (under, over, n, min, max) = (w.next()?, w.next()?, w.next()?, w.f()?, w.f()?);
         Some(Histogram {
             lo,
             hi,
             log,
             counts,
-            under: w.next()?,
-            over: w.next()?,
-            n: w.next()?,
-            sum: w.f()?,
-            min: w.f()?,
-            max: w.f()?,
+            under,
+            over,
+            n,
+            sum: ExactSum::decode(w)?,
+            min,
+            max,
         })
     }
 }
@@ -369,7 +727,12 @@ impl MapStats {
     /// The statistics as words (floats by their bits), exactly: the form in which the
     /// parts of a dataset carry their statistics to the merge ([`MapStats::decode`]).
     pub fn encode(&self) -> Vec<u64> {
-        let mut w = vec![self.poses, self.reachable, self.single_fault_tolerant];
+        let mut w = vec![
+            STATS_VERSION,
+            self.poses,
+            self.reachable,
+            self.single_fault_tolerant,
+        ];
         for h in [&self.sigma_min, &self.relative_manipulability, &self.n_full] {
             h.encode(&mut w);
         }
@@ -385,12 +748,22 @@ impl MapStats {
                 w.extend_from_slice(c);
             }
         }
+        match &self.panels {
+            None => w.push(0),
+            Some(p) => {
+                w.push(1);
+                p.encode(&mut w);
+            }
+        }
         w
     }
 
     /// The statistics of [`MapStats::encode`]; `None` when `words` are not such.
     pub fn decode(words: &[u64]) -> Option<Self> {
         let mut w = Words(words);
+        if w.next()? != STATS_VERSION {
+            return None;
+        }
         let (poses, reachable, single_fault_tolerant) = (w.next()?, w.next()?, w.next()?);
         let sigma_min = Histogram::decode(&mut w)?;
         let relative_manipulability = Histogram::decode(&mut w)?;
@@ -410,6 +783,11 @@ impl MapStats {
                     .collect::<Option<Vec<_>>>()?,
             );
         }
+        let panels = match w.next()? {
+            0 => None,
+            1 => Some(Panels::decode(&mut w)?),
+            _ => return None,
+        };
         if w.next().is_some() {
             return None;
         }
@@ -426,6 +804,174 @@ impl MapStats {
             sigma_raster,
             n_full_raster,
             marginals,
+            panels,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A small deterministic generator (xorshift) of values of many magnitudes.
+    fn values(n: usize, seed: u64) -> Vec<f64> {
+        let mut s = seed;
+        (0..n)
+            .map(|_| {
+                s ^= s << 13;
+                s ^= s >> 7;
+                s ^= s << 17;
+                let mant = (s >> 11) as f64 / (1u64 << 53) as f64;
+                let exp = (s % 61) as i32 - 30;
+                let sign = if s & (1 << 5) != 0 { -1.0 } else { 1.0 };
+                sign * mant * 2f64.powi(exp)
+            })
+            .collect()
+    }
+
+    fn exact(xs: &[f64]) -> ExactSum {
+        let mut e = ExactSum::default();
+        for &x in xs {
+            e.add(x);
+        }
+        e
+    }
+
+    #[test]
+    fn an_exact_sum_does_not_depend_on_the_order_where_a_float_sum_does() {
+        let xs = values(2000, 0x9e3779b97f4a7c15);
+        let mut rev = xs.clone();
+        rev.reverse();
+        let naive = |v: &[f64]| v.iter().fold(0.0, |a, &b| a + b);
+        // the float sum changes with the order (the bug this type removes) ...
+        assert_ne!(naive(&xs).to_bits(), naive(&rev).to_bits());
+        // ... the exact one does not, nor when merged from parts split anywhere
+        let want = exact(&xs);
+        assert_eq!(exact(&rev), want);
+        for cut in [1, 700, 1999] {
+            let mut a = exact(&xs[cut..]);
+            a.merge(&exact(&xs[..cut]));
+            assert_eq!(a, want);
+        }
+        // and it is the sum: within a unit in the last place of a compensated (two-sum)
+        // reference
+        let (mut s, mut c) = (0.0f64, 0.0f64);
+        for &x in &xs {
+            let t = s + x;
+            c += if s.abs() >= x.abs() { (s - t) + x } else { (x - t) + s };
+            s = t;
+        }
+        let r = s + c;
+        assert!((want.value() - r).abs() <= f64::EPSILON * r.abs(), "{} {r}", want.value());
+    }
+
+    #[test]
+    fn an_exact_sum_is_exact_where_floats_round() {
+        let mut e = ExactSum::default();
+        for x in [1e16, 1.0, -1e16, 1.0] {
+            e.add(x);
+        }
+        assert_eq!(e.value(), 2.0); // the float sum in this order is 0 or 1
+        let mut e = ExactSum::default();
+        e.add(f64::MAX);
+        e.add(f64::MAX);
+        assert_eq!(e.value(), f64::INFINITY);
+        e.add(-f64::MAX);
+        assert_eq!(e.value(), f64::MAX);
+        let mut t = ExactSum::default();
+        t.add(5e-324);
+        t.add(5e-324);
+        assert_eq!(t.value(), 1e-323);
+        t.add(-3.0);
+        assert_eq!(t.value(), -3.0);
+        assert_eq!(ExactSum::default().value(), 0.0);
+        let mut n = ExactSum::default();
+        n.add(f64::INFINITY);
+        n.add(1.0);
+        assert_eq!(n.value(), f64::INFINITY);
+        // ties to even: 2^53 + 1 is halfway between 2^53 and 2^53 + 2
+        let mut h = ExactSum::default();
+        h.add(9007199254740992.0);
+        h.add(1.0);
+        assert_eq!(h.value(), 9007199254740992.0);
+        h.add(2f64.powi(-60)); // past halfway: rounds up
+        assert_eq!(h.value(), 9007199254740994.0);
+    }
+
+    #[test]
+    fn statistics_merge_in_any_order_to_the_same_words() {
+        let grid = Grid {
+            x: super::super::Axis::new(0.0, 1.0, 4).unwrap(),
+            y: super::super::Axis::new(0.0, 1.0, 3).unwrap(),
+        };
+        let pg = PoseGrid::from(grid);
+        let xs = values(48, 7);
+        let mut parts: Vec<MapStats> = (0..4).map(|_| MapStats::new(&grid, 5, 800)).collect();
+        let mut single = MapStats::new(&grid, 5, 800);
+        for (p, &x) in xs.iter().enumerate() {
+            let r = PoseResult {
+                reachable: p % 5 != 0,
+                worst_sigma_min: x.abs(),
+                min_relative_manipulability: (x.abs() / 1e9).min(1.0),
+                n_full: (p % 6) as u32,
+                all_single_full: p % 3 == 0,
+                ..PoseResult::default()
+            };
+            parts[p % 4].add_pose(&pg, p % 12, &r);
+            single.add_pose(&pg, p % 12, &r);
+        }
+        let want = single.encode();
+        let orders = [[0, 1, 2, 3], [3, 2, 1, 0], [2, 0, 3, 1], [1, 3, 0, 2]];
+        for o in orders {
+            let mut m = parts[o[0]].clone();
+            for &k in &o[1..] {
+                m.merge(&parts[k]);
+            }
+            assert_eq!(m.encode(), want);
+        }
+        assert_eq!(MapStats::decode(&want), Some(single));
+        let mut other = want.clone();
+        other[0] = 1; // another layout version
+        assert_eq!(MapStats::decode(&other), None);
+    }
+
+    #[test]
+    fn small_multiples_take_the_slowest_other_axis_at_most_twelve_points() {
+        let ax = |coord, n| super::super::GridAxis {
+            coord,
+            axis: super::super::Axis::new(0.0, 1.0, n).unwrap(),
+        };
+        let g = PoseGrid::new(vec![ax(0, 3), ax(2, 4), ax(1, 2), ax(5, 30), ax(4, 1)], 6).unwrap();
+        let p = Panels::new(&g).unwrap();
+        assert_eq!(p.axis, 3);
+        assert_eq!(p.points.len(), MAX_PANELS);
+        assert_eq!((p.points[0], p.points[11]), (0, 29));
+        assert!(p.points.windows(2).all(|w| w[0] < w[1]));
+        let small = PoseGrid::new(vec![ax(0, 3), ax(1, 2), ax(2, 4)], 6).unwrap();
+        assert_eq!(Panels::new(&small).unwrap().points, vec![0, 1, 2, 3]);
+        // no third varying axis, or x or y fixed: no small multiples
+        assert!(Panels::new(&PoseGrid::new(vec![ax(0, 3), ax(1, 2), ax(2, 1)], 6).unwrap()).is_none());
+        assert!(Panels::new(&PoseGrid::new(vec![ax(0, 3), ax(2, 2), ax(3, 2)], 6).unwrap()).is_none());
+        // every pose of a drawn point is counted once, in its x-y cell
+        let mut s = MapStats::with_axes(&small, &small.plane(&[]), 1, 800);
+        s.keep_panels(&small);
+        for q in 0..small.len() {
+            let r = PoseResult {
+                reachable: true,
+                all_single_full: q % 2 == 0,
+                ..PoseResult::default()
+            };
+            s.add_pose(&small, q, &r);
+        }
+        let pn = s.panels.as_ref().unwrap();
+        for k in 0..4 {
+            for i in 0..3 {
+                for j in 0..2 {
+                    let q = i + 3 * (j + 2 * k);
+                    assert_eq!(pn.get(k, i, j), [1, 1, (q % 2 == 0) as u64]);
+                }
+            }
+        }
+        assert_eq!(MapStats::decode(&s.encode()).as_ref(), Some(&s));
     }
 }
