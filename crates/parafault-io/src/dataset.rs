@@ -9,11 +9,14 @@
 //!
 //! Each part is written atomically (a temporary file in the directory, then a rename),
 //! and its bytes depend only on the map and the shard: a part computed again (a task
-//! retried on another machine) replaces itself with the same bytes. The merge of the
-//! statistics sorts the parts by shard first, so they combine in any order with the same
-//! result; the counts, histograms and marginals are those of a single run, the sums
-//! behind the histogram means are added part by part (their last bits may differ from a
-//! single `parafault map` run, which adds pose by pose).
+//! retried on another machine) replaces itself with the same bytes. The statistics merge
+//! exactly ([`MapStats::merge`]: integer counts, exact sums), so the parts combine in any
+//! order into the statistics of a single `parafault map` run, to the last bit of the
+//! histogram means.
+//!
+//! `map-merge` of dataset directories ([`copy_part`]) trusts neither the parts'
+//! statistics nor their rows: every row of every Parquet part is read back, checked as a
+//! `map.csv` row is ([`crate::merge::read_row`]), written again and counted anew.
 
 use std::path::{Path, PathBuf};
 
@@ -22,7 +25,10 @@ use parafault::map::accum::MapStats;
 use parafault::map::{Shard, Sweep};
 use serde::{Deserialize, Serialize};
 
-use crate::map::{summary, summary_text, MapMeta, ModeColumn, Row, ShardMeta, Writers};
+use crate::map::{
+    columns_with, has_zrp, parquet_schema, summary, summary_text, MapMeta, ModeColumn, Row,
+    RowText, ShardMeta, Writers,
+};
 use crate::{Error, Result};
 use parafault::map::PoseGrid;
 
@@ -200,6 +206,11 @@ pub fn merge_parts(mut parts: Vec<PartSummary>) -> Result<(MapMeta, MapStats, Ve
     if parts.len() != count {
         return Err(bad(format!("{} parts, the map has {count}", parts.len())));
     }
+    let poses = meta
+        .pose_grid()
+        .map_err(|e| bad(format!("grid: {e}")))?
+        .checked_len()
+        .map_err(|e| bad(format!("grid: {e}")))?;
     let mut stats: Option<MapStats> = None;
     let mut modes: Vec<ModeColumn> = Vec::new();
     let mut next = 0;
@@ -212,6 +223,19 @@ pub fn merge_parts(mut parts: Vec<PartSummary>) -> Result<(MapMeta, MapStats, Ve
         }
         if p.meta.shard.index != k + 1 || p.range[0] != next {
             return Err(bad(format!("part {} is missing or given twice", k + 1)));
+        }
+        let want = Shard {
+            index: k + 1,
+            count,
+        }
+        .range(poses);
+        if p.range != [want.start, want.end] {
+            return Err(bad(format!(
+                "part {}: poses {:?}, the part {}/{count} of {poses} poses is {want:?}",
+                k + 1,
+                p.range,
+                k + 1
+            )));
         }
         next = p.range[1];
         let s = MapStats::decode(&p.stats)
@@ -261,4 +285,201 @@ pub fn finish_dataset(dir: &Path) -> Result<String> {
         std::fs::write(tmp, &text).map_err(Error::file("summary.json"))
     })?;
     Ok(text)
+}
+
+/// Reads the rows of the Parquet part `path`, the poses `range` of `grid` of the map
+/// `meta`, and hands each to `each` with its pose index, checked: the columns (names,
+/// types, nullability) those [`Writers::parquet_only`] writes, `range.len()` rows (read
+/// from the footer before any row), nulls exactly where the map writes them (every
+/// measure of an unreachable pose, none of a reachable one), and each row as
+/// [`crate::merge::read_row`] checks a `map.csv` row (every coordinate bit for bit that of
+/// its pose, each value in its domain).
+///
+/// # Errors
+///
+/// [`Error::Parts`] naming the file and the row (from 1) of what does not fit.
+pub fn read_part_rows(
+    path: &Path,
+    meta: &MapMeta,
+    grid: &PoseGrid,
+    range: std::ops::Range<usize>,
+    each: &mut dyn FnMut(usize, &Row) -> Result<()>,
+) -> Result<()> {
+    use parquet::file::reader::{FileReader, SerializedFileReader};
+    use parquet::record::Field;
+    let name = path.display().to_string();
+    let bad = |m: String| Error::Parts(format!("{name}: {m}"));
+    let file = std::fs::File::open(path).map_err(|e| bad(e.to_string()))?;
+    let reader = SerializedFileReader::new(file)
+        .map_err(|e| bad(format!("not a Parquet part of a map ({e})")))?;
+    let zrp = has_zrp(grid);
+    let cols = columns_with(meta.limits, &meta.modes, zrp);
+    let want = parquet::schema::parser::parse_message_type(&parquet_schema(&cols))?;
+    let have = reader.metadata().file_metadata().schema_descr();
+    let leaf = |t: &parquet::schema::types::Type| {
+        (
+            t.name().to_string(),
+            t.is_primitive().then(|| t.get_physical_type()),
+            t.get_basic_info().repetition(),
+        )
+    };
+    let same = have.num_columns() == want.get_fields().len()
+        && have
+            .columns()
+            .iter()
+            .zip(want.get_fields())
+            .all(|(c, w)| leaf(c.self_type()) == leaf(w));
+    if !same {
+        return Err(bad("not the columns of this map's parts".into()));
+    }
+    let rows = reader.metadata().file_metadata().num_rows();
+    if usize::try_from(rows).ok() != Some(range.len()) {
+        return Err(bad(format!(
+            "{rows} rows, part {}/{} has {}",
+            meta.shard.index,
+            meta.shard.count,
+            range.len()
+        )));
+    }
+    let mut text = RowText::with_zrp(meta.limits, meta.modes.0.len(), zrp);
+    let mut line = Vec::with_capacity(256);
+    let iter = reader
+        .get_row_iter(None)
+        .map_err(|e| bad(format!("cannot read the rows ({e})")))?;
+    let mut p = range.start;
+    for (k, rec) in iter.enumerate() {
+        let at = |m: String| bad(format!("row {}: {m}", k + 1));
+        let rec = rec.map_err(|e| at(format!("cannot read ({e})")))?;
+        if p >= range.end {
+            return Err(at("more rows than the footer says".into()));
+        }
+        let f: Vec<&Field> = rec.get_column_iter().map(|(_, f)| f).collect();
+        if f.len() != cols.len() {
+            return Err(at(format!(
+                "{} columns, the map has {}",
+                f.len(),
+                cols.len()
+            )));
+        }
+        let mut row = Row {
+            x: 0.0,
+            y: 0.0,
+            phi: 0.0,
+            zrp: [0.0; 3],
+            r: parafault::map::PoseResult::default(),
+        };
+        // first the nulls and types, then the values through the checks of map.csv
+        let reachable = matches!(
+            cols.iter()
+                .zip(&f)
+                .find(|(c, _)| c.data == crate::map::ColumnData::Reachable),
+            Some((_, Field::Bool(true)))
+        );
+        for (c, v) in cols.iter().zip(&f) {
+            use crate::map::ColumnData as D;
+            let what = |m: &str| at(format!("{}: {m}", c.name));
+            let optional = !matches!(c.data, D::X | D::Y | D::Phi | D::Zrp(_) | D::Reachable);
+            if optional && !reachable && !matches!(v, Field::Null) {
+                return Err(what("a value in an unreachable row"));
+            }
+            let count = |v: &Field| match v {
+                Field::Int(n) => {
+                    u32::try_from(*n).map_err(|_| what(&format!("{n} is not a count")))
+                }
+                _ => Err(what("not an int32")),
+            };
+            let double = |v: &Field| match v {
+                Field::Double(x) => Ok(*x),
+                _ => Err(what("not a double")),
+            };
+            let boolean = |v: &Field| match v {
+                Field::Bool(b) => Ok(*b),
+                _ => Err(what("not a boolean")),
+            };
+            let r = &mut row.r;
+            match (c.data, v) {
+                (D::NFullLimited | D::MinScale | D::SingleFaultTolerantLimited, Field::Null) => {}
+                (D::ModeNFull(_) | D::ModeTolerant(_), Field::Null) => {}
+                (_, Field::Null) if optional && !reachable => {}
+                (_, Field::Null) => return Err(what("null in a reachable row")),
+                (D::X, v) => row.x = double(v)?,
+                (D::Y, v) => row.y = double(v)?,
+                (D::Phi, v) => row.phi = double(v)?,
+                (D::Zrp(i), v) => row.zrp[i.min(2)] = double(v)?,
+                (D::Reachable, v) => r.reachable = boolean(v)?,
+                (D::WorstSigmaMin, v) => r.worst_sigma_min = double(v)?,
+                (D::MinRelativeManipulability, v) => r.min_relative_manipulability = double(v)?,
+                (D::NFull, v) => r.n_full = count(v)?,
+                (D::SingleFaultTolerant, v) => r.all_single_full = boolean(v)?,
+                (D::NFullLimited, v) => r.n_full_limited = Some(count(v)?),
+                (D::MinScale, v) => r.min_scale = Some(double(v)?),
+                (D::SingleFaultTolerantLimited, v) => r.all_single_full_limited = Some(boolean(v)?),
+                (D::ModeNFull(i), v) => {
+                    let m = r.modes.get_mut(i).ok_or_else(|| what("no such mode"))?;
+                    m.get_or_insert_with(Default::default).n_full = count(v)?;
+                }
+                (D::ModeTolerant(i), v) => {
+                    let m = r.modes.get_mut(i).ok_or_else(|| what("no such mode"))?;
+                    m.get_or_insert_with(Default::default).tolerant = boolean(v)?;
+                }
+            }
+        }
+        // a mode's two columns are null together
+        for (i, pair) in cols
+            .iter()
+            .zip(&f)
+            .filter(|(c, _)| {
+                matches!(
+                    c.data,
+                    crate::map::ColumnData::ModeNFull(_) | crate::map::ColumnData::ModeTolerant(_)
+                )
+            })
+            .collect::<Vec<_>>()
+            .chunks(2)
+            .enumerate()
+        {
+            if let [(_, a), (_, b)] = pair {
+                if matches!(a, Field::Null) != matches!(b, Field::Null) {
+                    return Err(at(format!(
+                        "mode {}: one of its two columns is null",
+                        i + 1
+                    )));
+                }
+            }
+        }
+        line.clear();
+        text.format(&row, &mut line);
+        let l = std::str::from_utf8(&line).unwrap_or_default().trim_end();
+        let row = crate::merge::read_row(l, meta, grid, p).map_err(at)?;
+        each(p, &row)?;
+        p += 1;
+    }
+    if p != range.end {
+        return Err(bad(format!(
+            "{} rows, the footer says {}",
+            p - range.start,
+            range.len()
+        )));
+    }
+    Ok(())
+}
+
+/// Writes part `meta.shard` of the map `meta` over `grid` into dataset directory `dir`
+/// (part and statistics, atomically, as [`write_part`] does) from the rows of the Parquet
+/// part `src`, each checked by [`read_part_rows`]; the statistics are counted from the
+/// rows, not read from the source. The part has the bytes of the part a single run
+/// writes.
+///
+/// # Errors
+///
+/// As [`read_part_rows`]; a file that cannot be written.
+pub fn copy_part(dir: &Path, src: &Path, meta: MapMeta, grid: &PoseGrid) -> Result<PartSummary> {
+    let poses = grid.len();
+    let shard = Shard::new(meta.shard.index, meta.shard.count)
+        .map_err(|e| Error::Parts(format!("{}: {e}", src.display())))?;
+    let range = shard.range(poses);
+    let m = meta.clone();
+    write_part_with(dir, meta, grid, range, |w, range| {
+        read_part_rows(src, &m, grid, range, &mut |p, row| w.push(p, row))
+    })
 }

@@ -1048,7 +1048,7 @@ impl Writers {
         let cols = columns_with(limits, modes, has_zrp(&grid));
         writeln!(csv, "{}", csv_header(&cols)).map_err(Error::file("map.csv"))?;
         let parquet = dir.join("map.parquet");
-        Self::with_files(
+        let mut w = Self::with_files(
             Some(csv),
             &parquet,
             "map.parquet",
@@ -1056,7 +1056,10 @@ impl Writers {
             sets,
             limits,
             modes,
-        )
+        )?;
+        // the small multiples of an N-D map's heatmaps (not kept for dataset parts)
+        w.stats.keep_panels(&w.grid);
+        Ok(w)
     }
 
     /// Writers of the Parquet file `path` alone (a part of a `--format dataset` map: no

@@ -9,9 +9,9 @@
 //! in the base frame (m) with the orientation in rad. A message names the column and the
 //! value; the caller adds the file and the line.
 
-use parafault::map::{Grid, ModeResult, PoseResult};
+use parafault::map::{ModeResult, PoseGrid, PoseResult};
 
-use crate::map::{MapMeta, Row};
+use crate::map::{has_zrp, MapMeta, Row};
 
 /// Most failure sets per pose a map can have: [`parafault::model::MAX_LEGS`] legs of at
 /// most 16 joints (failure sets are 16-bit masks), each with at most `2^16 - 1` non-empty
@@ -21,8 +21,9 @@ pub const MAX_SETS_PER_POSE: usize = parafault::model::MAX_LEGS * 0xFFFF;
 /// Most `--modes` columns of a map (`jam`, `free`, `broken`).
 pub const MAX_MODES: usize = 3;
 
-/// The grid of the map `m` describes, once its sizes are checked: the grid itself (finite
-/// axes, at most [`parafault::map::MAX_POSES`] poses), at most [`MAX_SETS_PER_POSE`]
+/// The pose grid of the map `m` describes (x-y or N-D), once its sizes are checked: the
+/// grid itself (finite axes over distinct coordinates of the model, at most
+/// [`parafault::map::MAX_POSES`] poses), at most [`MAX_SETS_PER_POSE`]
 /// failure sets per pose, between 1 and [`parafault::model::MAX_LEGS`] base points (finite),
 /// at most [`MAX_MODES`] modes, a finite orientation, twist and fixed coordinates, and a
 /// shard count of at most the number of poses.
@@ -30,8 +31,12 @@ pub const MAX_MODES: usize = 3;
 /// # Errors
 ///
 /// A message naming the key of `summary.json` that is out of range.
-pub fn checked_grid(m: &MapMeta) -> Result<Grid, String> {
-    let grid = m.grid().map_err(|e| format!("grid: {e}"))?;
+pub fn checked_grid(m: &MapMeta) -> Result<PoseGrid, String> {
+    m.grid().map_err(|e| format!("grid: {e}"))?;
+    if m.grid.axes.as_ref().is_some_and(|a| a.len() > 6) {
+        return Err("grid: more than 6 axes".into());
+    }
+    let grid = m.pose_grid().map_err(|e| format!("grid: {e}"))?;
     let poses = grid.checked_len().map_err(|e| format!("grid: {e}"))?;
     if m.sets_per_pose == 0 || m.sets_per_pose > MAX_SETS_PER_POSE {
         return Err(format!(
@@ -118,37 +123,61 @@ fn coordinate(col: &str, s: &str) -> Result<f64, String> {
 }
 
 /// The row of `map.csv` line `line` of the map `m` at pose index `p` of `grid`, checked:
-/// the number of columns (8, 11 with `--limits`, 2 more per `--modes` mode), x, y and phi
-/// bit for bit the grid point and orientation of pose `p` (the files hold the shortest
-/// round-trip decimals), each value in its domain (booleans `true`/`false`, measures
+/// the number of columns (8, 11 with `--limits`, 2 more per `--modes` mode, 3 more
+/// `z, roll, pitch` for a spatial N-D grid), every pose coordinate bit for bit that of
+/// pose `p` (the files hold the shortest round-trip decimals), each value in its domain (booleans `true`/`false`, measures
 /// finite and non-negative, `n_full` at most `sets_per_pose`, a mode's count at most its
 /// single failures) and an unreachable row's measure cells empty.
 ///
 /// # Errors
 ///
 /// A message naming the column and what is wrong with it.
-pub fn read_row(line: &str, m: &MapMeta, grid: &Grid, p: usize) -> Result<Row, String> {
-    let cells: Vec<&str> = line.split(',').collect();
+pub fn read_row(line: &str, m: &MapMeta, grid: &PoseGrid, p: usize) -> Result<Row, String> {
+    let all: Vec<&str> = line.split(',').collect();
     let base = if m.limits { 11 } else { 8 };
-    let want = base + 2 * m.modes.0.len();
-    if cells.len() != want {
-        return Err(format!("{} columns, the map has {want}", cells.len()));
+    let zrp = has_zrp(grid);
+    let want = base + 2 * m.modes.0.len() + if zrp { 3 } else { 0 };
+    if all.len() != want {
+        return Err(format!("{} columns, the map has {want}", all.len()));
     }
-    let (x, y) = grid.point(p);
-    let (ix, iy) = grid.indices(p);
+    // the z, roll, pitch cells of a spatial N-D row apart, the others as an x-y row's
+    let (cells, zrp_cells): (Vec<&str>, &[&str]) = if zrp {
+        ([&all[..3], &all[6..]].concat(), &all[3..6])
+    } else {
+        (all.clone(), &[])
+    };
+    let mut c = m.fixed_coordinates.clone();
+    if c.len() < 3 {
+        c.resize(3, 0.0);
+    }
+    grid.fill(p, &mut c);
+    let (x, y, phi) = (c[0], c[1], *c.last().unwrap_or(&m.phi_rad));
     let rx = coordinate("x", cells[0])?;
     let ry = coordinate("y", cells[1])?;
     let rphi = coordinate("phi", cells[2])?;
     if rx.to_bits() != x.to_bits() || ry.to_bits() != y.to_bits() {
+        let (ix, iy) = grid.plane_indices(p);
         return Err(format!(
             "x, y = {rx}, {ry} is not grid point ({ix}, {iy}) = {x}, {y} of the summary's grid"
         ));
     }
-    if rphi.to_bits() != m.phi_rad.to_bits() {
-        return Err(format!(
-            "phi: {rphi} is not the map's phi_rad {}",
-            m.phi_rad
-        ));
+    if rphi.to_bits() != phi.to_bits() {
+        return Err(if grid.varies(c.len() - 1) {
+            format!("phi: {rphi} is not {phi}, the orientation of pose {p} of the grid")
+        } else {
+            format!("phi: {rphi} is not the map's phi_rad {phi}")
+        });
+    }
+    let mut zrp_v = [0.0; 3];
+    for (k, (name, cell)) in ["z", "roll", "pitch"].iter().zip(zrp_cells).enumerate() {
+        let v = coordinate(name, cell)?;
+        let want = c.get(2 + k).copied().unwrap_or(0.0);
+        if v.to_bits() != want.to_bits() {
+            return Err(format!(
+                "{name}: {v} is not {want}, that of pose {p} of the grid"
+            ));
+        }
+        zrp_v[k] = v;
     }
     let reachable = boolean("reachable", cells[3])?;
     if !reachable {
@@ -158,9 +187,8 @@ pub fn read_row(line: &str, m: &MapMeta, grid: &Grid, p: usize) -> Result<Row, S
         return Ok(Row {
             x,
             y,
-            phi: m.phi_rad,
-            // map-merge joins x-y maps only: their rows have no z, roll, pitch columns
-            zrp: [0.0; 3],
+            phi,
+            zrp: zrp_v,
             r: PoseResult::default(),
         });
     }
@@ -201,8 +229,8 @@ pub fn read_row(line: &str, m: &MapMeta, grid: &Grid, p: usize) -> Result<Row, S
     Ok(Row {
         x,
         y,
-        phi: m.phi_rad,
-        zrp: [0.0; 3],
+        phi,
+        zrp: zrp_v,
         r,
     })
 }

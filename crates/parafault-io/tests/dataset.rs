@@ -1,5 +1,6 @@
 //! `--format dataset`: parts written per shard merge, in any order, into the statistics of
-//! a single run; a part written again has the same bytes; the statistics encode exactly.
+//! a single run (to the last bit of the histogram means); a part written again has the
+//! same bytes; the statistics encode exactly.
 
 use parafault::map::accum::MapStats;
 use parafault::map::{GridSpec, MapOptions, Shard, Sweep};
@@ -68,13 +69,42 @@ fn parts_merge_in_any_order_into_a_single_run() {
     assert_eq!(merged.sigma_min.counts, single.0.sigma_min.counts);
     assert_eq!(merged.marginals, single.0.marginals);
     assert_eq!(merged.sigma_raster, single.0.sigma_raster);
+    // the exact sums too: the merged statistics are the single run's, word for word
+    assert_eq!(merged.encode(), single.0.encode());
     assert_eq!(MapStats::decode(&merged.encode()).as_ref(), Some(&merged));
     let want = merged_summary(parts.clone()).unwrap();
-    // every order of the parts: the same summary, to the byte
-    let orders: [[usize; 4]; 4] = [[3, 2, 1, 0], [1, 3, 0, 2], [2, 0, 3, 1], [0, 2, 1, 3]];
-    for o in orders {
+    // every order of the parts (all 24): the same summary, to the byte; and the
+    // statistics merged in that order without sorting (MapStats::merge alone) the same
+    // words
+    let mut perms: Vec<Vec<usize>> = vec![vec![]];
+    for _ in 0..count {
+        perms = perms
+            .into_iter()
+            .flat_map(|p| {
+                (0..count)
+                    .filter(|k| !p.contains(k))
+                    .map(|k| {
+                        let mut q = p.clone();
+                        q.push(k);
+                        q
+                    })
+                    .collect::<Vec<_>>()
+            })
+            .collect();
+    }
+    assert_eq!(perms.len(), 24);
+    let decoded: Vec<MapStats> = parts
+        .iter()
+        .map(|p| MapStats::decode(&p.stats).unwrap())
+        .collect();
+    for o in &perms {
         let shuffled: Vec<_> = o.iter().map(|&k| parts[k].clone()).collect();
-        assert_eq!(merged_summary(shuffled).unwrap(), want);
+        assert_eq!(merged_summary(shuffled).unwrap(), want, "{o:?}");
+        let mut m = decoded[o[0]].clone();
+        for &k in &o[1..] {
+            m.merge(&decoded[k]);
+        }
+        assert_eq!(m.encode(), single.0.encode(), "{o:?}");
     }
     // a missing or doubled part is refused
     assert!(merge_parts(parts[..3].to_vec()).is_err());

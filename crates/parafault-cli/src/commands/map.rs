@@ -349,7 +349,7 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &MapArgs) -> Result<()> {
         let modes = std::mem::take(&mut w.modes);
         let stats = w.finish()?;
         finish_dir(dir, &meta, range.clone(), &stats, &modes, &plane, threads)?;
-        crate::commands::map_plot_nd::marginal_plot(dir, &stats, sweep.pose_grid(), M)?;
+        crate::commands::map_plot_nd::nd_plots(dir, &stats, sweep.pose_grid(), M)?;
         Ok(stats)
     })?;
     let secs = start.elapsed().as_secs_f64();

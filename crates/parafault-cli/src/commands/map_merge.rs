@@ -1,5 +1,7 @@
-//! `parafault map-merge`: joins the output directories of `map --shard I/N` into the files
-//! a single run writes. The parts must be of one map (same model, grid, twist, failure
+//! `parafault map-merge`: joins the output directories of `map --shard I/N` (x-y or N-D
+//! `--grid` maps) into the files a single run writes, or the directories of
+//! `map --format dataset` (each with one or more parts) into the dataset a single
+//! `--format dataset --parts N` run writes. The parts must be of one map (same model, grid, twist, failure
 //! sets, tolerances) and together hold every part 1..N once; their rows are streamed in
 //! order through the writers of `map`, so the result equals a single run's. Nothing of a
 //! part is trusted ([`parafault_io::merge`]): the sizes in its `summary.json` are checked
@@ -10,11 +12,14 @@
 
 use std::fs::File;
 use std::io::{BufRead, BufReader, BufWriter, Read, Write};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
 use parafault::map::Shard;
-use parafault_io::map::{columns, csv_header, read_meta, MapMeta, ShardMeta, Writers, SETS_HEADER};
+use parafault_io::dataset::{copy_part, part_name, read_parts, STATS_DIR};
+use parafault_io::map::{
+    columns_with, csv_header, has_zrp, read_meta, MapMeta, ShardMeta, Writers, SETS_HEADER,
+};
 use parafault_io::merge::{checked_grid, read_row, read_set_row};
 
 use crate::cli::MapMergeArgs;
@@ -91,17 +96,9 @@ impl Lines {
     }
 }
 
-/// Runs the command.
-pub fn run(a: &MapMergeArgs) -> Result<()> {
-    let mut parts = Vec::new();
-    for d in &a.parts {
-        let s = read_meta(d).map_err(|e| bad(e.to_string()))?;
-        // Sizes first: nothing is allocated from a summary before it is checked.
-        checked_grid(&s).map_err(|e| bad(format!("{}: {e}", d.join("summary.json").display())))?;
-        let shard = Shard::new(s.shard.index, s.shard.count)
-            .map_err(|e| bad(format!("{}: {e}", d.display())))?;
-        parts.push((shard, d.clone(), s));
-    }
+/// Sorts `parts` by shard and checks that they are the parts 1..N of one map, each once;
+/// returns the metadata of the whole map (shard 1/1).
+fn check_parts(parts: &mut [(Shard, PathBuf, MapMeta)]) -> Result<MapMeta> {
     parts.sort_by_key(|p| p.0.index);
     let Some(head) = parts.first() else {
         return Err(bad("map-merge: no parts given"));
@@ -130,13 +127,45 @@ pub fn run(a: &MapMergeArgs) -> Result<()> {
             if n == 1 { "part" } else { "parts" }
         )));
     }
+    Ok(first)
+}
+
+/// Runs the command.
+pub fn run(a: &MapMergeArgs) -> Result<()> {
+    let datasets = a
+        .parts
+        .iter()
+        .filter(|d| d.join(STATS_DIR).is_dir())
+        .count();
+    if datasets > 0 {
+        if datasets < a.parts.len() {
+            return Err(bad(
+                "map-merge: give map directories or --format dataset directories, not both",
+            ));
+        }
+        return run_dataset(a);
+    }
+    let mut parts = Vec::new();
+    for d in &a.parts {
+        let s = read_meta(d).map_err(|e| bad(e.to_string()))?;
+        // Sizes first: nothing is allocated from a summary before it is checked.
+        checked_grid(&s).map_err(|e| bad(format!("{}: {e}", d.join("summary.json").display())))?;
+        let shard = Shard::new(s.shard.index, s.shard.count)
+            .map_err(|e| bad(format!("{}: {e}", d.display())))?;
+        parts.push((shard, d.clone(), s));
+    }
+    let first = check_parts(&mut parts)?;
+    let count = first_count(&parts);
     let grid = checked_grid(&first).map_err(|e| bad(format!("summary.json: {e}")))?;
+    let plane = first
+        .grid()
+        .map_err(|e| bad(format!("summary.json: grid: {e}")))?;
     let sets = first.sets_per_pose;
     let legs = first.base_points.len();
-    let header = csv_header(&columns(first.limits, &first.modes));
+    let header = csv_header(&columns_with(first.limits, &first.modes, has_zrp(&grid)));
     let meta = first.clone();
     let stats = crate::atomic::write_dir(&a.out, |dir| {
-        let mut w = Writers::new(dir, grid, sets, first.limits, &first.modes)?;
+        let mut w = Writers::new(dir, grid.clone(), sets, first.limits, &first.modes)?;
         let mut sets_out = if first.per_set {
             let mut out = BufWriter::new(
                 File::create(dir.join("sets.csv")).context("cannot create sets.csv")?,
@@ -214,13 +243,68 @@ pub fn run(a: &MapMergeArgs) -> Result<()> {
         // The `--modes` tallies (and so their fractions) recounted over the whole grid.
         let modes = std::mem::take(&mut w.modes);
         let stats = w.finish()?;
-        finish_dir(dir, &meta, 0..grid.len(), &stats, &modes, &grid, 1)?;
+        finish_dir(dir, &meta, 0..grid.len(), &stats, &modes, &plane, 1)?;
+        let dim = meta.fixed_coordinates.len();
+        crate::commands::map_plot_nd::nd_plots(dir, &stats, &grid, dim)?;
         Ok(stats)
     })?;
     outln!(
         "{} poses from {} {} -> {}",
         stats.poses,
         count,
+        if count == 1 { "part" } else { "parts" },
+        a.out.display()
+    );
+    Ok(())
+}
+
+/// The number of parts of checked `parts`.
+fn first_count(parts: &[(Shard, PathBuf, MapMeta)]) -> usize {
+    parts.first().map_or(0, |p| p.0.count)
+}
+
+/// `map-merge` of `--format dataset` directories: every part of every directory (its
+/// `_stats/part-*.json` says which part of which map it is; sizes checked before anything
+/// is allocated), the parts 1..N of one map each once, each Parquet part read row by row,
+/// checked, written again and counted anew into `--out`, then the merged summary.json:
+/// the directory a single `--format dataset --parts N` run writes, byte for byte.
+fn run_dataset(a: &MapMergeArgs) -> Result<()> {
+    let mut parts = Vec::new();
+    for d in &a.parts {
+        let found = read_parts(d).map_err(|e| bad(e.to_string()))?;
+        if found.is_empty() {
+            return Err(bad(format!("{}: no part in {STATS_DIR}", d.display())));
+        }
+        for p in found {
+            checked_grid(&p.meta).map_err(|e| {
+                bad(format!(
+                    "{}: part {}: {e}",
+                    d.join(STATS_DIR).display(),
+                    p.meta.shard.index
+                ))
+            })?;
+            let shard = Shard::new(p.meta.shard.index, p.meta.shard.count)
+                .map_err(|e| bad(format!("{}: {e}", d.display())))?;
+            parts.push((shard, d.clone(), p.meta));
+        }
+    }
+    let first = check_parts(&mut parts)?;
+    let count = first_count(&parts);
+    let grid = checked_grid(&first).map_err(|e| bad(format!("summary.json: {e}")))?;
+    let text = crate::atomic::write_dir(&a.out, |dir| {
+        for (sh, d, meta) in &parts {
+            let src = d.join(part_name(sh.index, sh.count));
+            copy_part(dir, &src, meta.clone(), &grid).map_err(|e| match e {
+                parafault_io::Error::Parts(m) => bad(m),
+                other => anyhow::Error::new(other),
+            })?;
+        }
+        Ok(parafault_io::dataset::finish_dataset(dir)?)
+    })?;
+    let v: serde_json::Value = serde_json::from_str(&text)?;
+    outln!(
+        "{} poses from {count} dataset {} -> {}",
+        v["poses"],
         if count == 1 { "part" } else { "parts" },
         a.out.display()
     );

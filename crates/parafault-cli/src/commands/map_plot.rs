@@ -15,7 +15,7 @@ use plotters::prelude::*;
 use crate::plot::init_fonts;
 
 /// A viridis-like colour for `t` in [0, 1].
-fn colour(t: f64) -> RGBColor {
+pub(crate) fn colour(t: f64) -> RGBColor {
     const STOPS: [(f64, f64, f64); 5] = [
         (68.0, 1.0, 84.0),
         (59.0, 82.0, 139.0),

@@ -406,9 +406,7 @@ impl Panels {
         if nx < 2 || ny < 2 {
             return None;
         }
-        let axis = axes
-            .iter()
-            .rposition(|a| a.coord > 1 && a.axis.n > 1)?;
+        let axis = axes.iter().rposition(|a| a.coord > 1 && a.axis.n > 1)?;
         let n = axes[axis].axis.n;
         let points: Vec<usize> = if n <= MAX_PANELS {
             (0..n).collect()
@@ -464,7 +462,9 @@ impl Panels {
     fn decode(w: &mut Words<'_>) -> Option<Self> {
         let axis = w.len(64)?;
         let np = w.len(MAX_PANELS)?;
-        let points = (0..np).map(|_| w.len(usize::MAX)).collect::<Option<Vec<_>>>()?;
+        let points = (0..np)
+            .map(|_| w.len(usize::MAX))
+            .collect::<Option<Vec<_>>>()?;
         let (cx, cy) = (w.len(PANEL_CELLS)?, w.len(PANEL_CELLS)?);
         let (nx, ny) = (w.len(usize::MAX)?, w.len(usize::MAX)?);
         if nx == 0 || ny == 0 {
@@ -858,11 +858,19 @@ mod tests {
         let (mut s, mut c) = (0.0f64, 0.0f64);
         for &x in &xs {
             let t = s + x;
-            c += if s.abs() >= x.abs() { (s - t) + x } else { (x - t) + s };
+            c += if s.abs() >= x.abs() {
+                (s - t) + x
+            } else {
+                (x - t) + s
+            };
             s = t;
         }
         let r = s + c;
-        assert!((want.value() - r).abs() <= f64::EPSILON * r.abs(), "{} {r}", want.value());
+        assert!(
+            (want.value() - r).abs() <= f64::EPSILON * r.abs(),
+            "{} {r}",
+            want.value()
+        );
     }
 
     #[test]
@@ -950,8 +958,12 @@ mod tests {
         let small = PoseGrid::new(vec![ax(0, 3), ax(1, 2), ax(2, 4)], 6).unwrap();
         assert_eq!(Panels::new(&small).unwrap().points, vec![0, 1, 2, 3]);
         // no third varying axis, or x or y fixed: no small multiples
-        assert!(Panels::new(&PoseGrid::new(vec![ax(0, 3), ax(1, 2), ax(2, 1)], 6).unwrap()).is_none());
-        assert!(Panels::new(&PoseGrid::new(vec![ax(0, 3), ax(2, 2), ax(3, 2)], 6).unwrap()).is_none());
+        assert!(
+            Panels::new(&PoseGrid::new(vec![ax(0, 3), ax(1, 2), ax(2, 1)], 6).unwrap()).is_none()
+        );
+        assert!(
+            Panels::new(&PoseGrid::new(vec![ax(0, 3), ax(2, 2), ax(3, 2)], 6).unwrap()).is_none()
+        );
         // every pose of a drawn point is counted once, in its x-y cell
         let mut s = MapStats::with_axes(&small, &small.plane(&[]), 1, 800);
         s.keep_panels(&small);
