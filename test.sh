@@ -2,7 +2,8 @@
 # The single test command: the Rust tests (cargo test --workspace), then the Python
 # package's tests (pytest, crates/parafault-py/tests) against an extension built from
 # this tree into the virtual environment .venv (created on first use; maturin, numpy,
-# pyarrow, pytest, matplotlib, polars and dask[distributed] come from the package index).
+# pyarrow, pytest, matplotlib, polars, dask[distributed] and duckdb come from the package
+# index).
 #
 # The extension is built in the dev profile, whose settings the test profile inherits
 # (Cargo.toml), so it reuses the dependencies `cargo test` just compiled (all but pyo3,
@@ -27,7 +28,7 @@ if [ ! -x "$VENV/bin/python" ]; then
     "$PY" -m venv "$VENV"
 fi
 "$VENV/bin/python" -m pip install --quiet --disable-pip-version-check \
-    "maturin>=1.9.4,<2" numpy pyarrow pytest matplotlib polars "dask[distributed]"
+    "maturin>=1.9.4,<2" numpy pyarrow pytest matplotlib polars "dask[distributed]" duckdb
 profile=${PARAFAULT_PY_PROFILE:-dev}
 VIRTUAL_ENV="$PWD/$VENV" "$VENV/bin/maturin" develop --quiet \
     -m crates/parafault-py/Cargo.toml --profile "$profile"

@@ -13,6 +13,7 @@ pub mod dataset;
 pub mod map;
 pub mod merge;
 pub mod simulate;
+pub mod size;
 
 /// What can go wrong while writing the files.
 #[derive(Debug, thiserror::Error)]

@@ -1310,9 +1310,11 @@ impl Writers {
 /// The header of `sets.csv`.
 pub const SETS_HEADER: &str = "pose,leg,jammed,rank,sigma_min,relative_manipulability,verdict";
 
-/// `sets.csv` (`--per-set`): one row per pose, leg and failure set, in grid order.
-pub struct SetsWriter {
-    out: BufWriter<File>,
+/// `sets.csv` (`--per-set`): one row per pose, leg and failure set, in grid order, into
+/// the file (`W` = `BufWriter<File>`, [`SetsWriter::new`]) or any writer
+/// ([`SetsWriter::to`]: Python keeps the text in memory).
+pub struct SetsWriter<W: Write = BufWriter<File>> {
+    out: W,
     names: Vec<Vec<String>>,
     num: zmij::Buffer,
     line: String,
@@ -1321,10 +1323,17 @@ pub struct SetsWriter {
 impl SetsWriter {
     /// Creates `sets.csv` in `dir`; `legs` give the joint names.
     pub fn new(dir: &Path, legs: &[parafault::leg::Leg]) -> Result<Self> {
-        let mut out = BufWriter::with_capacity(
+        let out = BufWriter::with_capacity(
             1 << 20,
             File::create(dir.join("sets.csv")).map_err(Error::file("cannot create sets.csv"))?,
         );
+        SetsWriter::to(out, legs)
+    }
+}
+
+impl<W: Write> SetsWriter<W> {
+    /// The rows of sets.csv, its header first, into `out`; `legs` give the joint names.
+    pub fn to(mut out: W, legs: &[parafault::leg::Leg]) -> Result<Self> {
         writeln!(out, "{SETS_HEADER}").map_err(Error::file("sets.csv"))?;
         Ok(SetsWriter {
             out,
@@ -1377,8 +1386,14 @@ impl SetsWriter {
     }
 
     /// Flushes the file.
-    pub fn finish(mut self) -> Result<()> {
-        self.out.flush().map_err(Error::file("sets.csv"))
+    pub fn finish(self) -> Result<()> {
+        self.into_inner().map(|_| ())
+    }
+
+    /// Flushes and returns the writer.
+    pub fn into_inner(mut self) -> Result<W> {
+        self.out.flush().map_err(Error::file("sets.csv"))?;
+        Ok(self.out)
     }
 }
 

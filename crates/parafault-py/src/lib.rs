@@ -48,6 +48,8 @@ fn _parafault(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(robot::models, m)?)?;
     m.add_function(wrap_pyfunction!(measures::failure_measures, m)?)?;
     m.add_function(wrap_pyfunction!(map::finish_dataset, m)?)?;
+    m.add_function(wrap_pyfunction!(map::_check_map_size, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add("MAX_POSES_UNFORCED", parafault_io::size::MAX_POSES_UNFORCED)?;
     Ok(())
 }

@@ -15,7 +15,8 @@ use parafault::map::{Axis, GridSpec, MapOptions, PoseGrid, Shard, Sweep};
 use parafault::nalgebra::SVector;
 use parafault::platform::ModeFamily;
 use parafault_io::map::{
-    has_zrp, metadata, summary, summary_text, MapMeta, MapSink, ModeColumn, Row, Writers,
+    has_zrp, metadata, summary, summary_text, MapMeta, MapSink, ModeColumn, Row, SetsWriter,
+    Writers,
 };
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -35,6 +36,12 @@ pub struct MapRequest {
     pub limits: bool,
     /// The platform-level failure modes of the `--modes` columns.
     pub modes: Vec<ModeFamily>,
+    /// Whether the per-set rows of `sets.csv` are kept (`--per-set`).
+    pub per_set: bool,
+    /// Whether a map past the limits of `parafault_io::size` runs (`--force`).
+    pub force: bool,
+    /// The argument that gave the grid, for messages (`grid`, `x, y`).
+    pub what: &'static str,
 }
 
 /// The rows of a map (the columns of `map.parquet` on demand; `valid[k]` false: null,
@@ -46,6 +53,8 @@ pub struct MapResult {
     grid: PoseGrid,
     range: std::ops::Range<usize>,
     summary: String,
+    /// The text of `sets.csv` (`per_set=True`).
+    sets: Option<Vec<u8>>,
 }
 
 fn map_err(e: parafault::map::MapError) -> PyErr {
@@ -57,23 +66,30 @@ pub fn axis(arg: &str, t: (f64, f64, usize)) -> PyResult<Axis> {
     Axis::new(t.0, t.1, t.2).map_err(|e| errors::input(format!("{arg}: {e}")))
 }
 
-/// The sink of the pipeline: keeps the rows and the statistics (no CSV text).
+/// The sink of the pipeline: keeps the rows and the statistics (no CSV text), and with
+/// `per_set` the text of sets.csv.
 struct Collect {
     rows: Vec<Row>,
     stats: MapStats,
     grid: PoseGrid,
     /// Per `modes` mode: its tallies, as the CLI's writers keep them.
     modes: Vec<ModeColumn>,
+    sets: Option<SetsWriter<Vec<u8>>>,
 }
 
 impl<const M: usize> MapSink<M> for Collect {
     fn append(
         &mut self,
-        _: &Sweep<M>,
+        sweep: &Sweep<M>,
         start: usize,
         rows: &[Row],
         _: &[u8],
     ) -> parafault_io::Result<()> {
+        if let Some(sw) = self.sets.as_mut() {
+            for p in start..start + rows.len() {
+                sw.write(sweep, p)?;
+            }
+        }
         for (k, row) in rows.iter().enumerate() {
             self.stats.add_pose(&self.grid, start + k, &row.r);
             for (j, mc) in self.modes.iter_mut().enumerate() {
@@ -126,9 +142,19 @@ pub fn run<const M: usize>(
     opts.max_failures = req.failures;
     opts.limits = req.limits;
     opts.modes = req.modes;
-    let sweep = Sweep::new(robot, grid.clone(), opts).map_err(map_err)?;
-    let meta = metadata(robot, &sweep, req.shard, false);
     let range = req.shard.range(grid.len());
+    let sweep = Sweep::new(robot, grid.clone(), opts).map_err(map_err)?;
+    // the limits of `parafault map` (--force), before the rows are allocated
+    if !req.force {
+        parafault_io::size::check_size(range.len(), sweep.sets_per_pose(), req.per_set)
+            .map_err(|e| errors::input(e.message(req.what, "force=True")))?;
+    }
+    let meta = metadata(robot, &sweep, req.shard, req.per_set);
+    let sets = if req.per_set {
+        Some(SetsWriter::to(Vec::new(), robot.legs()).map_err(io_err)?)
+    } else {
+        None
+    };
     let mut sink = Collect {
         rows: Vec::with_capacity(range.len()),
         stats: MapStats::with_axes(
@@ -139,6 +165,7 @@ pub fn run<const M: usize>(
         ),
         grid: grid.clone(),
         modes: meta.modes.0.iter().map(ModeColumn::new).collect(),
+        sets,
     };
     let mut interrupt: Option<PyErr> = None;
     let ran = py.detach(|| {
@@ -162,12 +189,18 @@ pub fn run<const M: usize>(
         &sink.modes,
     ))
     .map_err(io_err)?;
+    let sets = sink
+        .sets
+        .map(SetsWriter::into_inner)
+        .transpose()
+        .map_err(io_err)?;
     Ok(MapResult {
         rows: sink.rows,
         meta,
         grid,
         range,
         summary: text,
+        sets,
     })
 }
 
@@ -203,6 +236,10 @@ impl MapResult {
         }
         let w_modes = std::mem::take(&mut w.modes);
         let stats = w.finish()?;
+        if let Some(sets) = &self.sets {
+            std::fs::write(out.join("sets.csv"), sets)
+                .map_err(parafault_io::Error::file("cannot write sets.csv"))?;
+        }
         let text = summary_text(&summary(
             &self.meta,
             self.range.start,
@@ -388,9 +425,10 @@ impl MapResult {
         })
     }
 
-    /// Writes `map.csv`, `map.parquet` and `summary.json` into directory `dir` as
-    /// `parafault map --out DIR` does (same bytes for the same grid), whole or not at
-    /// all: staged in a temporary directory beside `dir`, which then replaces `dir`.
+    /// Writes the files of `parafault map --out DIR` into directory `dir` (same bytes for
+    /// the same map): `map.csv`, `map.parquet`, `summary.json` and, for a map made with
+    /// `per_set=True`, `sets.csv`; not the heatmap PNGs. Whole or not at all: staged in a
+    /// temporary directory beside `dir`, which then replaces `dir`.
     fn write(&self, py: Python<'_>, dir: PathBuf) -> PyResult<()> {
         py.detach(|| write_dir(&dir, |tmp| self.write_files(tmp).map_err(io_err)))
     }
@@ -580,4 +618,24 @@ pub fn finish_dataset<'py>(py: Python<'py>, dir: PathBuf) -> PyResult<Bound<'py,
             other => io_err(other),
         })?;
     py.import("json")?.call_method1("loads", (text,))
+}
+
+/// `_check_map_size(poses, sets_per_pose, per_set=False, force=False)`: raises
+/// `InputError` naming `force=True` when a map of `poses` poses with `sets_per_pose`
+/// failure sets each passes the limits of `parafault map` without `--force` (10^8
+/// poses, 8 GB of files: `parafault_io::size`). For `parafault.dask.map`, which checks
+/// the whole grid on the driver before any task.
+#[pyfunction]
+#[pyo3(signature = (poses, sets_per_pose, per_set=false, force=false))]
+pub fn _check_map_size(
+    poses: usize,
+    sets_per_pose: usize,
+    per_set: bool,
+    force: bool,
+) -> PyResult<()> {
+    if force {
+        return Ok(());
+    }
+    parafault_io::size::check_size(poses, sets_per_pose, per_set)
+        .map_err(|e| errors::input(e.message("grid", "force=True")))
 }

@@ -651,8 +651,11 @@ impl Robot {
     /// per leg, and the platform-level columns of `modes` (e.g. `("jam", "free")`, as
     /// `--modes`). Runs on `threads` threads (default: all cores) with the GIL released;
     /// `shard=(i, n)` computes part i of n (from 1), as `parafault map --shard I/N`.
+    /// `per_set=True` also keeps the rows of `sets.csv` (`--per-set`, for `write`).
+    /// A map of more than 10^8 poses, or whose files would take more than 8 GB, raises
+    /// `InputError` unless `force=True` (`--force`), before anything is allocated.
     #[allow(clippy::too_many_arguments)]
-    #[pyo3(signature = (x=None, y=None, phi=0.0, twist=None, failures=2, threads=None, shard=None, *, limits=false, fix=None, degrees=false, grid=None, modes=None))]
+    #[pyo3(signature = (x=None, y=None, phi=0.0, twist=None, failures=2, threads=None, shard=None, *, limits=false, fix=None, degrees=false, grid=None, modes=None, per_set=false, force=false))]
     fn map(
         &self,
         py: Python<'_>,
@@ -668,8 +671,11 @@ impl Robot {
         degrees: bool,
         grid: Option<&Bound<'_, PyAny>>,
         modes: Option<&Bound<'_, PyAny>>,
+        per_set: bool,
+        force: bool,
     ) -> PyResult<crate::map::MapResult> {
         let m = self.robot.dimension();
+        let what = if grid.is_some() { "grid" } else { "x, y" };
         let (grid, fixed) = match (grid, x, y) {
             (Some(g), None, None) => {
                 if fix.is_some() || phi != 0.0 {
@@ -739,6 +745,9 @@ impl Robot {
             shard,
             limits,
             modes,
+            per_set,
+            force,
+            what,
         };
         self.robot.visit(crate::map::MapVisit { py, req })
     }

@@ -46,16 +46,12 @@ def read(out):
 
 
 def same_summary(a, b):
-    """Equal but for the histogram means (sums added part by part, see dataset.rs)."""
+    """Equal but for the pose range: the histogram means too, to the last bit (the parts'
+    statistics merge exactly, see dataset.rs)."""
     for k in set(a) | set(b):
-        if k in ("distributions", "pose_range"):
+        if k == "pose_range":
             continue
         assert a[k] == b[k], k
-    for k, h in a["distributions"].items():
-        assert {kk: v for kk, v in h.items() if kk != "mean"} == {
-            kk: v for kk, v in b["distributions"][k].items() if kk != "mean"
-        }
-        assert h["mean"] == pytest.approx(b["distributions"][k]["mean"], rel=1e-12)
 
 
 def test_dask_map_equals_the_single_machine_run(client, single, tmp_path, cli_raw):

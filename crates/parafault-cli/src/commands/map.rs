@@ -23,16 +23,6 @@ use crate::progress::Progress;
 /// Upper bound of `--threads`: far above any core count this tool meets, low enough that a
 /// typo (`--threads 100000`) is an error rather than an attempt to start that many threads.
 const MAX_THREADS: usize = 1024;
-/// Without `--force`, maps of more poses than this are refused (a 10,000 x 10,000 grid).
-pub const MAX_POSES_UNFORCED: usize = 100_000_000;
-/// Without `--force`, maps whose estimated output passes this many bytes are refused.
-pub const MAX_BYTES_UNFORCED: u64 = 8_000_000_000;
-/// Estimated bytes per pose of map.csv + map.parquet + the heatmaps' share (measured: 108 +
-/// 57 bytes on paper-3prpr with `--limits`, rounded up).
-const BYTES_PER_POSE: u64 = 200;
-/// Estimated bytes per row of sets.csv (measured: 42 planar, ~50 spatial, rounded up).
-const BYTES_PER_SET_ROW: u64 = 64;
-
 /// Runs the command.
 pub fn run(a: &MapArgs) -> Result<()> {
     input::load_robot(&a.model)?.visit(Run(a))
@@ -185,9 +175,7 @@ pub fn finish_dir(
     Ok(())
 }
 
-/// Refuses, unless `force`, a map of more than [`MAX_POSES_UNFORCED`] poses or an estimated
-/// output of more than [`MAX_BYTES_UNFORCED`] bytes (checked arithmetic throughout: a
-/// product that overflows counts as too large).
+/// Refuses, unless `force`, a map past the limits of [`parafault_io::size`].
 fn check_size(
     flag: &str,
     poses: usize,
@@ -195,35 +183,11 @@ fn check_size(
     per_set: bool,
     force: bool,
 ) -> Result<()> {
-    let per_pose = if per_set {
-        (sets_per_pose as u64)
-            .checked_mul(BYTES_PER_SET_ROW)
-            .and_then(|b| b.checked_add(BYTES_PER_POSE))
-    } else {
-        Some(BYTES_PER_POSE)
-    };
-    let bytes = per_pose.and_then(|b| b.checked_mul(poses as u64));
     if force {
         return Ok(());
     }
-    if poses > MAX_POSES_UNFORCED {
-        return Err(bad(format!(
-            "{flag}: {poses} poses is more than {MAX_POSES_UNFORCED} without --force"
-        )));
-    }
-    match bytes {
-        Some(b) if b <= MAX_BYTES_UNFORCED => Ok(()),
-        _ => Err(bad(format!(
-            "{flag}: the output would take about {} GB{}, more than {} GB without --force",
-            bytes.map_or("> 10^10".to_string(), |b| format!("{:.1}", b as f64 / 1e9)),
-            if per_set {
-                " (most of it sets.csv of --per-set)"
-            } else {
-                ""
-            },
-            MAX_BYTES_UNFORCED / 1_000_000_000
-        ))),
-    }
+    parafault_io::size::check_size(poses, sets_per_pose, per_set)
+        .map_err(|e| bad(e.message(flag, "--force")))
 }
 
 /// The pose grid and fixed coordinates of `--grid`, or of the shorthand

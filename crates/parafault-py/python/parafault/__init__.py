@@ -18,6 +18,7 @@ from ._parafault import (
     Configuration,
     InputError,
     Inspection,
+    MAX_POSES_UNFORCED,
     KinematicsError,
     LegRecovery,
     MapResult,

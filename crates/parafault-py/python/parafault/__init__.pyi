@@ -26,6 +26,9 @@ import numpy as np
 import numpy.typing as npt
 
 __version__: str
+MAX_POSES_UNFORCED: int
+"""Most poses :meth:`Robot.map` and :func:`parafault.dask.map` compute without
+``force=True`` (10^8, the limit of ``parafault map`` without ``--force``)."""
 
 ArrayLike = Union[Sequence[float], npt.NDArray[np.float64]]
 FloatArray = npt.NDArray[np.float64]
@@ -250,8 +253,9 @@ class MapResult:
         """The columns as numpy arrays, ``{name: (values, valid)}``; ``valid`` False
         where the table has a null."""
     def write(self, dir: Union[str, "os.PathLike[str]"]) -> None:
-        """Write map.csv, map.parquet and summary.json into ``dir`` as
-        ``parafault map --out DIR`` does (same bytes), whole or not at all."""
+        """Write the files of ``parafault map --out DIR`` into ``dir`` (same bytes):
+        map.csv, map.parquet, summary.json and, for a map made with ``per_set=True``,
+        sets.csv (``--per-set``); not the heatmap PNGs. Whole or not at all."""
     def write_part(self, dir: Union[str, "os.PathLike[str]"]) -> None:
         """Write the rows as part i of n (the ``shard=(i, n)`` of the map) of the
         ``--format dataset`` directory ``dir`` (created if needed):
@@ -425,6 +429,8 @@ class Robot:
         degrees: bool = False,
         grid: Union[str, Mapping[str, Union[float, Tuple[float, float, int]]], None] = None,
         modes: Union[str, Sequence[str], None] = None,
+        per_set: bool = False,
+        force: bool = False,
     ) -> MapResult:
         """The fault-tolerance map of a workspace slice (``parafault map``): at every
         pose of the grid ``x`` x ``y`` (each ``(min, max, n)``, m, spaced as
@@ -444,7 +450,12 @@ class Robot:
         runs fastest in the rows, which carry z, roll and pitch (rad) for spatial N-D
         grids. ``modes``: platform-level failure modes (``("jam", "free", "broken")``,
         as ``--modes``): columns ``n_full_<mode>``, ``tolerant_<mode>`` and the summary's
-        ``fraction_tolerant_<mode>``."""
+        ``fraction_tolerant_<mode>``. ``per_set=True``: also the rows of ``sets.csv``
+        (``--per-set``; one per pose, leg and failure set, written by
+        :meth:`MapResult.write`). A map of more than :data:`MAX_POSES_UNFORCED` poses
+        (10^8, in the shard), or whose files would take more than 8 GB, raises
+        :class:`InputError` naming ``force=True`` before anything is allocated, as
+        ``parafault map`` refuses it without ``--force``."""
     def simulate(
         self,
         path: Union[str, Tuple[Any, ...]],

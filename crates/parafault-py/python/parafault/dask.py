@@ -57,6 +57,7 @@ def _part(
     modes: Optional[Sequence[str]],
     threads: int,
     hook: Optional[Callable[[int], None]],
+    force: bool = False,
 ) -> int:
     """One task: part ``index`` of ``parts``, computed and written into ``out``."""
     if hook is not None:
@@ -69,6 +70,7 @@ def _part(
         modes=modes,
         shard=(index, parts),
         threads=threads,
+        force=force,
     )
     result.write_part(out)
     return index
@@ -85,6 +87,7 @@ def map(
     modes: Optional[Sequence[str]] = None,
     threads: int = 1,
     retries: int = 3,
+    force: bool = False,
     _hook: Optional[Callable[[int], None]] = None,
 ) -> Dict[str, Any]:
     """The map of ``robot`` (a :class:`parafault.Robot` of a built-in model, or a model
@@ -93,8 +96,11 @@ def map(
     cluster of the ``dask.distributed`` ``client``, into the dataset directory ``out``
     (shared storage). ``twist``, ``failures``, ``modes``: as :meth:`Robot.map`;
     ``threads``: Rust threads per task (1: one task per worker thread); ``retries``: how
-    often a failed task is run again. Returns the merged summary (also written to
-    ``out/summary.json``)."""
+    often a failed task is run again; ``force``: run a grid past the limits of
+    ``parafault map`` without ``--force`` (more than 10^8 poses or 8 GB of files, about
+    4 x 10^7 poses), which is refused otherwise, naming ``force=True``, before any
+    directory or task is made.
+    Returns the merged summary (also written to ``out/summary.json``)."""
     model = robot if isinstance(robot, str) else robot.name
     if not isinstance(parts, int) or parts < 1:
         raise parafault.InputError(f"parts: must be a whole number >= 1, got {parts!r}")
@@ -109,6 +115,8 @@ def map(
     poses = 1
     for a in axes:
         poses *= a["n"]
+    # the limits of `parafault map --format dataset` without --force, on the whole grid
+    parafault._parafault._check_map_size(poses, probe.summary["sets_per_pose"], False, force)
     if parts > poses:
         raise parafault.InputError(f"parts: {parts} is more than the {poses} poses")
     out = os.fspath(out)
@@ -125,6 +133,7 @@ def map(
         [modes] * parts,
         [threads] * parts,
         [_hook] * parts,
+        [force] * parts,
         key=[f"parafault-part-{i}-of-{parts}" for i in range(1, parts + 1)],
         retries=retries,
         pure=False,
@@ -148,6 +157,7 @@ def _main(argv: Optional[Sequence[str]] = None) -> int:
     m.add_argument("--failures", type=int, default=2, help="largest number of jammed joints per set")
     m.add_argument("--modes", help="platform-level modes, comma-separated among jam, free, broken")
     m.add_argument("--threads", type=int, default=1, help="Rust threads per task")
+    m.add_argument("--force", action="store_true", help="run a grid past the size limits (10^8 poses, 8 GB of files)")
     g = m.add_mutually_exclusive_group(required=True)
     g.add_argument("--scheduler", help="address of a running scheduler, e.g. tcp://host:8786")
     g.add_argument("--workers", type=int, help="start a local cluster of this many worker processes")
@@ -169,7 +179,7 @@ def _main(argv: Optional[Sequence[str]] = None) -> int:
             client = Client(cluster)
         with client:
             s = map(a.model, a.grid, client, a.parts, a.out, twist=twist,
-                    failures=a.failures, modes=modes, threads=a.threads)
+                    failures=a.failures, modes=modes, threads=a.threads, force=a.force)
     except (parafault.InputError, parafault.ModelError) as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
