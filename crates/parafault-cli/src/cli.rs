@@ -44,7 +44,8 @@ pub enum Command {
     Simulate(SimulateArgs),
     /// Fault-tolerance map of the workspace: every pose of an x-y grid, every failure set.
     Map(MapArgs),
-    /// Join the parts of `map --shard I/N` into the files of a single run.
+    /// Join the parts of `map --shard I/N` (or `--format dataset` directories) into the
+    /// files of a single run.
     MapMerge(MapMergeArgs),
     /// Print a shell completion script to stdout, e.g.
     /// `parafault completions bash > ~/.local/share/bash-completion/completions/parafault`.
@@ -374,10 +375,11 @@ pub struct MapArgs {
 /// `parafault map-merge`.
 #[derive(Debug, Args)]
 pub struct MapMergeArgs {
-    /// Output directories of `parafault map --shard I/N`, one per part, any order.
+    /// Output directories of `parafault map --shard I/N`, one per part, any order; or
+    /// `--format dataset` directories, each with one or more parts.
     #[arg(required = true, value_name = "DIR")]
     pub parts: Vec<std::path::PathBuf>,
-    /// Output directory: the same files a single run writes.
+    /// Output directory: the same files a single run writes (a dataset for datasets).
     #[arg(long, value_name = "DIR")]
     pub out: std::path::PathBuf,
 }

@@ -324,7 +324,7 @@ fn dataset_directories_merge_into_the_dataset_of_a_single_run() {
     assert_eq!(files(&single), files(&merged));
     // the whole dataset merges into itself
     let again = d.path().join("again");
-    ok(merge(&[single.clone()], &again));
+    ok(merge(std::slice::from_ref(&single), &again));
     assert_eq!(files(&single), files(&again));
 
     let bad = |parts: &[std::path::PathBuf], want: &str| {

@@ -166,7 +166,7 @@ impl ExactSum {
             let (s2, c2) = s1.overflowing_add(carry);
             *slot = s2;
             carry = u64::from(c1) + u64::from(c2);
-            if carry == 0 && k >= limb + 1 {
+            if carry == 0 && k > limb {
                 break;
             }
         }
@@ -181,7 +181,7 @@ impl ExactSum {
             let (s2, b2) = s1.overflowing_sub(borrow);
             *slot = s2;
             borrow = u64::from(b1) + u64::from(b2);
-            if borrow == 0 && k >= limb + 1 {
+            if borrow == 0 && k > limb {
                 break;
             }
         }
