@@ -82,7 +82,16 @@ mod tests {
 
     #[test]
     fn the_limits_are_inclusive_and_overflow_is_too_large() {
-        assert!(check_size(MAX_POSES_UNFORCED, 1, false).is_ok());
+        // 200 bytes a pose: the 8 GB bind first, at 4 x 10^7 poses
+        assert!(check_size(40_000_000, 1, false).is_ok());
+        assert!(matches!(
+            check_size(40_000_001, 1, false),
+            Err(TooLarge::Bytes { per_set: false, .. })
+        ));
+        assert!(matches!(
+            check_size(MAX_POSES_UNFORCED, 1, false),
+            Err(TooLarge::Bytes { .. })
+        ));
         assert_eq!(
             check_size(MAX_POSES_UNFORCED + 1, 1, false),
             Err(TooLarge::Poses(MAX_POSES_UNFORCED + 1))
