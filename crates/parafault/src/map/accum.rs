@@ -157,33 +157,35 @@ impl ExactSum {
     }
 
     /// Adds the two words `w` at limbs `limb`, `limb + 1`, carrying upwards (modulo
-    /// 2^2176: two's complement).
+    /// 2^2176: two's complement). `limb` is at most 2045 / 64 = 31, so both are limbs.
     fn add_at(&mut self, limb: usize, w: [u64; 2]) {
-        let mut carry = 0u64;
-        for (k, slot) in self.limbs.iter_mut().enumerate().skip(limb) {
-            let add = w.get(k - limb).copied().unwrap_or(0);
-            let (s1, c1) = slot.overflowing_add(add);
-            let (s2, c2) = s1.overflowing_add(carry);
-            *slot = s2;
-            carry = u64::from(c1) + u64::from(c2);
-            if carry == 0 && k > limb {
+        let (s0, c0) = self.limbs[limb].overflowing_add(w[0]);
+        self.limbs[limb] = s0;
+        let (s1, c1) = self.limbs[limb + 1].overflowing_add(w[1]);
+        let (s1, c2) = s1.overflowing_add(u64::from(c0));
+        self.limbs[limb + 1] = s1;
+        let mut carry = c1 || c2;
+        for slot in self.limbs.iter_mut().skip(limb + 2) {
+            if !carry {
                 break;
             }
+            (*slot, carry) = slot.overflowing_add(1);
         }
     }
 
     /// Subtracts the two words `w` at limbs `limb`, `limb + 1`, borrowing upwards.
     fn sub_at(&mut self, limb: usize, w: [u64; 2]) {
-        let mut borrow = 0u64;
-        for (k, slot) in self.limbs.iter_mut().enumerate().skip(limb) {
-            let sub = w.get(k - limb).copied().unwrap_or(0);
-            let (s1, b1) = slot.overflowing_sub(sub);
-            let (s2, b2) = s1.overflowing_sub(borrow);
-            *slot = s2;
-            borrow = u64::from(b1) + u64::from(b2);
-            if borrow == 0 && k > limb {
+        let (s0, b0) = self.limbs[limb].overflowing_sub(w[0]);
+        self.limbs[limb] = s0;
+        let (s1, b1) = self.limbs[limb + 1].overflowing_sub(w[1]);
+        let (s1, b2) = s1.overflowing_sub(u64::from(b0));
+        self.limbs[limb + 1] = s1;
+        let mut borrow = b1 || b2;
+        for slot in self.limbs.iter_mut().skip(limb + 2) {
+            if !borrow {
                 break;
             }
+            (*slot, borrow) = slot.overflowing_sub(1);
         }
     }
 
