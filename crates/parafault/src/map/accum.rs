@@ -106,7 +106,7 @@ impl Histogram {
 const LIMBS: usize = 34;
 
 /// The exact sum of `f64` values: a fixed-point integer in units of 2^-1074 (the smallest
-/// subnormal), in two's complement over [`LIMBS`] 64-bit limbs, so that adding is
+/// subnormal), in two's complement over 34 64-bit limbs, so that adding is
 /// associative and commutative: the sum of the same values in any order, and any merge
 /// of partial sums, is the same integer to the last bit. Non-finite values (never added
 /// by a map: its measures are finite) are kept apart, in an `f64` whose IEEE sum of
