@@ -364,6 +364,17 @@ fn dataset_directories_merge_into_the_dataset_of_a_single_run() {
     // a part that is not Parquet
     std::fs::write(parts[0].join(name), b"not parquet").unwrap();
     bad(&parts, "not a Parquet part of a map");
+    // a statistics file too large to be one is not read (a sparse file: no disk used)
+    let huge = parts[1].join("_stats").join("part-00009-of-00009.json");
+    std::fs::File::create(&huge)
+        .unwrap()
+        .set_len((1 << 28) + 1)
+        .unwrap();
+    bad(
+        &parts[1..],
+        "more than the 268435456 of a part's statistics",
+    );
+    std::fs::remove_file(&huge).unwrap();
     // a map directory with dataset directories
     let files_map = d.path().join("files");
     ok(map(

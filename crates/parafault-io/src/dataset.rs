@@ -157,6 +157,9 @@ fn write_part_with(
     Ok(part)
 }
 
+/// Largest `_stats/part-*.json` read (256 MB).
+pub const MAX_STATS_BYTES: u64 = 1 << 28;
+
 /// The directory of the parts' statistics inside a dataset.
 pub const STATS_DIR: &str = "_stats";
 
@@ -173,6 +176,15 @@ pub fn read_parts(dir: &Path) -> Result<Vec<PartSummary>> {
         let e = e.map_err(Error::file(dir.display().to_string()))?;
         let name = e.file_name().to_string_lossy().into_owned();
         if name.starts_with("part-") && name.ends_with(".json") {
+            // a part's statistics are kilobytes (megabytes for axes of 10^5 points):
+            // a larger file is not one, and is not read into memory
+            let len = e.metadata().map(|m| m.len()).unwrap_or(0);
+            if len > MAX_STATS_BYTES {
+                return Err(Error::Parts(format!(
+                    "{}: {len} bytes, more than the {MAX_STATS_BYTES} of a part's statistics",
+                    e.path().display()
+                )));
+            }
             let text = std::fs::read_to_string(e.path())
                 .map_err(Error::file(e.path().display().to_string()))?;
             out.push(
