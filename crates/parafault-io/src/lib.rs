@@ -14,6 +14,7 @@ pub mod map;
 pub mod merge;
 pub mod outdir;
 pub mod simulate;
+pub mod size;
 
 /// What can go wrong while writing the files.
 #[derive(Debug, thiserror::Error)]
