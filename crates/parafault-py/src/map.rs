@@ -252,63 +252,24 @@ impl MapResult {
     }
 }
 
-/// Writes a directory whole or not at all: the files go to a temporary directory beside
-/// `target`, which then takes its place (an existing directory is replaced).
+/// An error of [`parafault_io::outdir::write_dir`] or of the files written into the
+/// directory, as a Python exception (`InputError` for a target that cannot be a
+/// directory and for file system errors, as the other `dir` errors).
+struct WriteError(PyErr);
+
+impl From<parafault_io::outdir::OutDirError> for WriteError {
+    fn from(e: parafault_io::outdir::OutDirError) -> Self {
+        WriteError(errors::input(e.to_string()))
+    }
+}
+
+/// Writes a directory whole or not at all, as the CLI's `--out`
+/// ([`parafault_io::outdir::write_dir`]: staged beside `target`, which it then replaces
+/// in one atomic exchange, under a lock; stale temporary directories of dead processes
+/// removed).
 fn write_dir(target: &Path, fill: impl FnOnce(&Path) -> PyResult<()>) -> PyResult<()> {
-    let name = target
-        .file_name()
-        .ok_or_else(|| errors::input(format!("dir: '{}' names no directory", target.display())))?
-        .to_string_lossy()
-        .into_owned();
-    let parent = match target.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
-    if let Ok(m) = std::fs::symlink_metadata(target) {
-        if !m.is_dir() {
-            return Err(errors::input(format!(
-                "dir: '{}' exists and is not a directory",
-                target.display()
-            )));
-        }
-    }
-    let tmp = tempfile::Builder::new()
-        .prefix(&format!(".{name}.tmp-"))
-        .tempdir_in(&parent)
-        .map_err(|e| {
-            errors::input(format!(
-                "dir: cannot create a directory in '{}' ({e})",
-                parent.display()
-            ))
-        })?;
-    fill(tmp.path())?;
-    let staged = tmp.keep();
-    let old = parent.join(format!(".{name}.old-{}", std::process::id()));
-    let had_old = target.exists();
-    let moved = if had_old {
-        std::fs::rename(target, &old)
-    } else {
-        Ok(())
-    }
-    .and_then(|()| std::fs::rename(&staged, target));
-    match moved {
-        Ok(()) => {
-            if had_old {
-                let _ = std::fs::remove_dir_all(&old);
-            }
-            Ok(())
-        }
-        Err(e) => {
-            let _ = std::fs::remove_dir_all(&staged);
-            if had_old && !target.exists() {
-                let _ = std::fs::rename(&old, target);
-            }
-            Err(errors::other(format!(
-                "dir: cannot move the files into '{}' ({e})",
-                target.display()
-            )))
-        }
-    }
+    parafault_io::outdir::write_dir(target, "dir", |tmp| fill(tmp).map_err(WriteError))
+        .map_err(|e| e.0)
 }
 
 #[pymethods]
