@@ -107,7 +107,9 @@ pub fn pose_error(target: &Pose, pose: &Pose) -> Vector6<f64> {
 /// Wraps an angle (rad) to (-pi, pi].
 pub fn wrap_angle(a: f64) -> f64 {
     let two_pi = 2.0 * std::f64::consts::PI;
-    let mut x = a % two_pi;
+    // `a % two_pi` is a libm call (fmod); for |a| < 2 pi it returns `a` exactly, so the
+    // common case skips it with the same result.
+    let mut x = if a.abs() < two_pi { a } else { a % two_pi };
     if x <= -std::f64::consts::PI {
         x += two_pi;
     } else if x > std::f64::consts::PI {

@@ -454,6 +454,14 @@ impl<'a, const M: usize> Sweep<'a, M> {
         let mut fast_cols: [Option<kernel::LegState>; 8] = [None; 8];
         let mut general_j: Vec<(usize, LegJacobian<M>)> = Vec::new();
         let mut spatial_j: [Option<spatial_kernel::SpatialJacobian>; 8] = [None; 8];
+        // The pose once for every spatial leg (rotation matrix and position of P).
+        let spatial_pose = (M == 6).then(|| {
+            let pose = pose_from_coords(&c);
+            (
+                *pose.rotation.to_rotation_matrix().matrix(),
+                pose.translation.vector,
+            )
+        });
         for (i, (leg, path)) in self.robot.legs().iter().zip(&self.paths).enumerate() {
             match path {
                 LegPath::Fast(k) => match k.solve(c[0], c[1]) {
@@ -462,7 +470,10 @@ impl<'a, const M: usize> Sweep<'a, M> {
                     None => return Ok(false),
                 },
                 LegPath::Spatial(Some(k)) if i < spatial_j.len() => {
-                    match k.jacobian(&pose_from_coords(&c), &self.robot.tolerances) {
+                    let jac = spatial_pose
+                        .as_ref()
+                        .and_then(|(rt, p)| k.jacobian_at(rt, p, &self.robot.tolerances));
+                    match jac {
                         Some(j) => spatial_j[i] = Some(j),
                         None => match self.general_jacobian(leg, i, &c) {
                             Some(j) => general_j.push((i, j)),

@@ -13,9 +13,11 @@
 //! Jacobian equals the library's ([`Leg::inverse`], [`Leg::jacobian`]) to 1e-9 at test
 //! poses.
 
-use nalgebra::{Rotation3, Unit, Vector3};
+use nalgebra::{Matrix3, Rotation3, Unit, Vector3};
 
-use crate::ik::{subproblem1, subproblem2, ups_layout};
+use crate::ik::ups_layout;
+#[cfg(doc)]
+use crate::ik::{subproblem1, subproblem2};
 use crate::joint::{Joint, JointKind};
 use crate::leg::Leg;
 use crate::linalg::Tolerances;
@@ -40,16 +42,15 @@ pub struct UpsLeg {
     s: [Unit<Vector3<f64>>; 3],
     /// A vector normal to s3 (for its angle).
     probe: Vector3<f64>,
+    /// `R_pl^-1 s3` and `R_pl^-1 probe` (`R_pl` the leg's platform rotation).
+    s3_last: Vector3<f64>,
+    probe_last: Vector3<f64>,
     /// Platform point and rotation of the leg's end.
     b: Vector3<f64>,
     r_pl_inv: Rotation3<f64>,
     /// The six free joints (for ranges) and their home values (the seed).
     free: [Joint; 6],
     seed: [f64; 6],
-}
-
-fn rot(axis: &Unit<Vector3<f64>>, angle: f64) -> Rotation3<f64> {
-    Rotation3::from_axis_angle(axis, angle)
 }
 
 impl UpsLeg {
@@ -93,6 +94,8 @@ impl UpsLeg {
             u: j[lay.p].axis.into_inner(),
             s: [j[lay.s].axis, j[lay.s + 1].axis, s3],
             probe,
+            s3_last: leg.platform_rotation.inverse() * s3.into_inner(),
+            probe_last: leg.platform_rotation.inverse() * probe,
             b: leg.platform_point,
             r_pl_inv: leg.platform_rotation.inverse().to_rotation_matrix(),
             free: std::array::from_fn(|m| j[lay.u + m].clone()),
@@ -134,18 +137,35 @@ impl UpsLeg {
     /// would polish it), or no candidate reaches it within the joint ranges (the library
     /// then decides whether the pose is unreachable).
     pub fn jacobian(&self, target: &Pose, tol: &Tolerances) -> Option<SpatialJacobian> {
-        let rt = target.rotation.to_rotation_matrix();
-        let r_last = rt * self.r_pl_inv;
-        let p = target.translation.vector;
+        let rt = *target.rotation.to_rotation_matrix().matrix();
+        self.jacobian_at(&rt, &target.translation.vector, tol)
+    }
+
+    /// [`UpsLeg::jacobian`] at the platform pose given by its rotation matrix `rt` (base
+    /// frame) and the position `p` of P (m): the caller converts a pose once for all
+    /// legs. The angles are those of the library (the same `atan2` of the same
+    /// subproblems, so the same candidates in the same order); the rotations are built
+    /// from the cosines and sines the subproblems give (Rodrigues), without `sin`/`cos`.
+    pub fn jacobian_at(
+        &self,
+        rt: &Matrix3<f64>,
+        p: &Vector3<f64>,
+        tol: &Tolerances,
+    ) -> Option<SpatialJacobian> {
         let bpt = p + rt * self.b;
-        let d = self.r0.inverse() * (bpt - self.c);
+        let r0 = self.r0.matrix();
+        let d = r0.transpose() * (bpt - self.c);
         let len = d.norm();
         if len.is_nan() || len <= 1e-12 {
             return None;
         }
         let [s1, s2, s3] = &self.s;
-        // Candidates (q1, q2, l, t1, t2, t3) in the library's order, with their distance.
-        let mut cand = [([0.0f64; 6], f64::INFINITY); 8];
+        // r_s = (R0 R_U)^T R_last is needed only applied to s3 and to the probe:
+        // R_U^T (R0^T R_last s3), vector turns instead of matrix products.
+        let w3 = r0.tr_mul(&(rt * self.s3_last));
+        let wp = r0.tr_mul(&(rt * self.probe_last));
+        // Candidates in the library's order, with their distance to the seed.
+        let mut cand = [Candidate::default(); 8];
         let mut n = 0;
         for sign in [1.0, -1.0] {
             // A candidate outside the prismatic joint's range is never the one returned
@@ -154,23 +174,24 @@ impl UpsLeg {
                 continue;
             }
             let t = d * (sign / len);
-            for (q1, q2) in subproblem2(&self.a1, &self.a2, &self.u, &t, 1e-10) {
-                let r_u = rot(&self.a1, q1) * rot(&self.a2, q2);
-                let r_s = (self.r0 * r_u).inverse() * r_last;
-                let target_s3 = r_s * s3.into_inner();
-                for (t1, t2) in subproblem2(s1, s2, s3, &target_s3, 1e-10) {
-                    let rest = (rot(s1, t1) * rot(s2, t2)).inverse() * r_s;
-                    let Some(t3) = subproblem1(s3, &self.probe, &(rest * self.probe)) else {
+            let (us, nu) = subproblem2_cs(&self.a1, &self.a2, &self.u, &t, 1e-10);
+            for &(q1, q2) in &us[..nu] {
+                let target_s3 = q2.turn_back(&self.a2, &q1.turn_back(&self.a1, &w3));
+                let probe_s = q2.turn_back(&self.a2, &q1.turn_back(&self.a1, &wp));
+                let (ss, ns) = subproblem2_cs(s1, s2, s3, &target_s3, 1e-10);
+                for &(t1, t2) in &ss[..ns] {
+                    let rest_probe = t2.turn_back(s2, &t1.turn_back(s1, &probe_s));
+                    let Some(t3) = subproblem1_cs(s3, &self.probe, &rest_probe) else {
                         continue;
                     };
                     if n < cand.len() {
                         let q = [
-                            wrap_angle(q1),
-                            wrap_angle(q2),
+                            wrap_angle(q1.angle),
+                            wrap_angle(q2.angle),
                             sign * len,
-                            wrap_angle(t1),
-                            wrap_angle(t2),
-                            wrap_angle(t3),
+                            wrap_angle(t1.angle),
+                            wrap_angle(t2.angle),
+                            wrap_angle(t3.angle),
                         ];
                         let dist: f64 = (0..6)
                             .map(|m| {
@@ -182,7 +203,11 @@ impl UpsLeg {
                                 }
                             })
                             .sum();
-                        cand[n] = (q, dist);
+                        cand[n] = Candidate {
+                            q,
+                            dist,
+                            turns: [q1, q2, t1, t2, t3],
+                        };
                         n += 1;
                     }
                 }
@@ -190,26 +215,26 @@ impl UpsLeg {
         }
         // Stable order by distance (ties keep the order of generation, as sort_by does).
         let mut order: [usize; 8] = std::array::from_fn(|i| i);
-        order[..n].sort_by(|&x, &y| cand[x].1.total_cmp(&cand[y].1));
+        order[..n].sort_by(|&x, &y| cand[x].dist.total_cmp(&cand[y].dist));
         for &i in &order[..n] {
-            let q = cand[i].0;
+            let Candidate { q, turns, .. } = &cand[i];
             // Axes and centres of the chain, and the forward kinematics of q.
-            let r1 = self.r0 * rot(&self.a1, q[0]);
-            let ru = r1 * rot(&self.a2, q[1]);
-            let rs1 = ru * rot(s1, q[3]);
-            let rs2 = rs1 * rot(s2, q[4]);
-            let rs3 = rs2 * rot(s3, q[5]);
+            let r1 = r0 * turns[0].rotation(&self.a1);
+            let ru = r1 * turns[1].rotation(&self.a2);
+            let rs1 = ru * turns[2].rotation(s1);
+            let rs2 = rs1 * turns[3].rotation(s2);
+            let rs3 = rs2 * turns[4].rotation(s3);
             let b_fk = self.c + ru * self.u * q[2];
-            let r_fk = rs3 * self.r_pl_inv.inverse();
+            let r_fk = rs3 * self.r_pl_inv.matrix().transpose();
             let p_fk = b_fk - r_fk * self.b;
-            let res = (p_fk - p).amax().max((r_fk.matrix() - rt.matrix()).amax());
+            let res = (p_fk - p).amax().max((r_fk - rt).amax());
             if res.is_nan() || res > tol.ik_residual {
                 return None; // the library would polish this candidate
             }
             if !self
                 .free
                 .iter()
-                .zip(&q)
+                .zip(q)
                 .all(|(jt, &v)| jt.in_range(v, 1e-12))
             {
                 continue;
@@ -226,7 +251,7 @@ impl UpsLeg {
             }
             let up = ru * self.u;
             for col in [
-                rev(self.r0 * self.a1.into_inner(), &self.c),
+                rev(r0 * self.a1.into_inner(), &self.c),
                 rev(r1 * self.a2.into_inner(), &self.c),
                 [up.x, up.y, up.z, 0.0, 0.0, 0.0],
                 rev(ru * s1.into_inner(), &b_fk),
@@ -240,4 +265,126 @@ impl UpsLeg {
         }
         None
     }
+}
+
+/// A turn about a unit axis by `angle` (rad, as `atan2(sin, cos)`), with its cosine and
+/// sine.
+#[derive(Clone, Copy, Debug)]
+struct Turn {
+    angle: f64,
+    cos: f64,
+    sin: f64,
+}
+
+impl Default for Turn {
+    fn default() -> Self {
+        Turn {
+            angle: 0.0,
+            cos: 1.0,
+            sin: 0.0,
+        }
+    }
+}
+
+impl Turn {
+    /// `Rot(w, -angle) v = cos v - sin (w x v) + (1 - cos) (w . v) w`.
+    #[inline]
+    fn turn_back(&self, w: &Unit<Vector3<f64>>, v: &Vector3<f64>) -> Vector3<f64> {
+        v * self.cos - w.cross(v) * self.sin + w.into_inner() * ((1.0 - self.cos) * w.dot(v))
+    }
+
+    /// `Rot(w, angle) = cos I + sin [w]x + (1 - cos) w w^T` (Rodrigues), no `sin`/`cos`.
+    #[inline]
+    fn rotation(&self, w: &Unit<Vector3<f64>>) -> Matrix3<f64> {
+        let (c, s) = (self.cos, self.sin);
+        let t = 1.0 - c;
+        let (x, y, z) = (w.x, w.y, w.z);
+        Matrix3::new(
+            c + t * x * x,
+            t * x * y - s * z,
+            t * x * z + s * y,
+            t * x * y + s * z,
+            c + t * y * y,
+            t * y * z - s * x,
+            t * x * z - s * y,
+            t * y * z + s * x,
+            c + t * z * z,
+        )
+    }
+}
+
+/// One candidate of the closed form: the six free joints (U angles, length, S angles),
+/// its distance to the seed and the five turns.
+#[derive(Clone, Copy, Debug)]
+struct Candidate {
+    q: [f64; 6],
+    dist: f64,
+    turns: [Turn; 5],
+}
+
+impl Default for Candidate {
+    fn default() -> Self {
+        Candidate {
+            q: [0.0; 6],
+            dist: f64::INFINITY,
+            turns: [Turn::default(); 5],
+        }
+    }
+}
+
+/// [`subproblem1`] as a [`Turn`]: the same projections, test and `atan2`; the cosine and
+/// sine are its arguments over their norm (`|pp| |qq|`).
+#[inline]
+fn subproblem1_cs(w: &Vector3<f64>, p: &Vector3<f64>, q: &Vector3<f64>) -> Option<Turn> {
+    let pp = p - w * w.dot(p);
+    let qq = q - w * w.dot(q);
+    let scale = p.norm().max(q.norm()).max(1e-300);
+    if pp.norm() <= 1e-12 * scale || qq.norm() <= 1e-12 * scale {
+        return None;
+    }
+    let y = w.dot(&pp.cross(&qq));
+    let x = pp.dot(&qq);
+    let r = (x * x + y * y).sqrt();
+    Some(Turn {
+        angle: y.atan2(x),
+        cos: x / r,
+        sin: y / r,
+    })
+}
+
+/// [`subproblem2`] on the stack, as [`Turn`]s: up to two solutions `(theta1, theta2)` of
+/// `Rot(w1, theta1) Rot(w2, theta2) p = q`, in the library's order.
+#[inline]
+fn subproblem2_cs(
+    w1: &Vector3<f64>,
+    w2: &Vector3<f64>,
+    p: &Vector3<f64>,
+    q: &Vector3<f64>,
+    slack: f64,
+) -> ([(Turn, Turn); 2], usize) {
+    let mut out = [(Turn::default(), Turn::default()); 2];
+    let k = w1.dot(w2);
+    let cross = w1.cross(w2);
+    let den = 1.0 - k * k;
+    if den <= 1e-12 {
+        return (out, 0);
+    }
+    let alpha = (w1.dot(q) - k * w2.dot(p)) / den;
+    let beta = (w2.dot(p) - k * w1.dot(q)) / den;
+    let g2 = (p.norm_squared() - alpha * alpha - beta * beta - 2.0 * alpha * beta * k)
+        / cross.norm_squared();
+    if g2 < -slack {
+        return (out, 0);
+    }
+    let g = g2.max(0.0).sqrt();
+    let n = if g == 0.0 { 1 } else { 2 };
+    for (slot, s) in out.iter_mut().zip([1.0, -1.0]).take(n) {
+        let c = w1 * alpha + w2 * beta + cross * (s * g);
+        // theta2 turns p onto c about w2; theta1 turns c onto q about w1. A point on an
+        // axis turns by any angle: take 0.
+        let t2 = subproblem1_cs(w2, p, &c).unwrap_or_default();
+        let t1 = subproblem1_cs(w1, &c, q).unwrap_or_default();
+        *slot = (t1, t2);
+    }
+    (out, n)
 }
