@@ -51,6 +51,9 @@ pub struct UpsLeg {
     /// The six free joints (for ranges) and their home values (the seed).
     free: [Joint; 6],
     seed: [f64; 6],
+    /// Every free revolute joint unbounded and at 0 in the seed: only the nearest
+    /// candidate can be returned (see [`UpsLeg::jacobian_at`]).
+    nearest_only: bool,
 }
 
 impl UpsLeg {
@@ -100,6 +103,10 @@ impl UpsLeg {
             r_pl_inv: leg.platform_rotation.inverse().to_rotation_matrix(),
             free: std::array::from_fn(|m| j[lay.u + m].clone()),
             seed: std::array::from_fn(|m| home[lay.u + m]),
+            nearest_only: (0..6).filter(|&m| m != 2).all(|m| {
+                let jt = &j[lay.u + m];
+                jt.min.is_none() && jt.max.is_none() && home[lay.u + m] == 0.0
+            }),
         };
         // Against the library at the home pose and a few poses around it.
         let mut checked = 0;
@@ -141,6 +148,31 @@ impl UpsLeg {
         self.jacobian_at(&rt, &target.translation.vector, tol)
     }
 
+    /// The joint values (wrapped angles, as the library's) of a candidate and its
+    /// distance to the seed, summed as the library sums it.
+    fn distance(&self, c: &Candidate) -> ([f64; 6], f64) {
+        let t = &c.turns;
+        let q = [
+            wrap_angle(t[0].angle()),
+            wrap_angle(t[1].angle()),
+            c.len,
+            wrap_angle(t[2].angle()),
+            wrap_angle(t[3].angle()),
+            wrap_angle(t[4].angle()),
+        ];
+        let dist: f64 = (0..6)
+            .map(|m| {
+                let dq = q[m] - self.seed[m];
+                if m == 2 {
+                    dq * dq
+                } else {
+                    wrap_angle(dq).powi(2)
+                }
+            })
+            .sum();
+        (q, dist)
+    }
+
     /// [`UpsLeg::jacobian`] at the platform pose given by its rotation matrix `rt` (base
     /// frame) and the position `p` of P (m): the caller converts a pose once for all
     /// legs. The angles are those of the library (the same `atan2` of the same
@@ -164,7 +196,7 @@ impl UpsLeg {
         // R_U^T (R0^T R_last s3), vector turns instead of matrix products.
         let w3 = r0.tr_mul(&(rt * self.s3_last));
         let wp = r0.tr_mul(&(rt * self.probe_last));
-        // Candidates in the library's order, with their distance to the seed.
+        // Candidates in the library's order (their angles computed lazily).
         let mut cand = [Candidate::default(); 8];
         let mut n = 0;
         for sign in [1.0, -1.0] {
@@ -185,27 +217,8 @@ impl UpsLeg {
                         continue;
                     };
                     if n < cand.len() {
-                        let q = [
-                            wrap_angle(q1.angle),
-                            wrap_angle(q2.angle),
-                            sign * len,
-                            wrap_angle(t1.angle),
-                            wrap_angle(t2.angle),
-                            wrap_angle(t3.angle),
-                        ];
-                        let dist: f64 = (0..6)
-                            .map(|m| {
-                                let dq = q[m] - self.seed[m];
-                                if m == 2 {
-                                    dq * dq
-                                } else {
-                                    wrap_angle(dq).powi(2)
-                                }
-                            })
-                            .sum();
                         cand[n] = Candidate {
-                            q,
-                            dist,
+                            len: sign * len,
                             turns: [q1, q2, t1, t2, t3],
                         };
                         n += 1;
@@ -213,11 +226,46 @@ impl UpsLeg {
                 }
             }
         }
-        // Stable order by distance (ties keep the order of generation, as sort_by does).
+        // The library sorts the candidates by distance to the seed (stable) and returns
+        // the first in every joint range; with unbounded revolutes and zero seeds
+        // (`nearest_only`) that is the one of least distance, found from lower bounds
+        // without the angles of the far branches.
         let mut order: [usize; 8] = std::array::from_fn(|i| i);
-        order[..n].sort_by(|&x, &y| cand[x].dist.total_cmp(&cand[y].dist));
-        for &i in &order[..n] {
-            let Candidate { q, turns, .. } = &cand[i];
+        let mut m = n;
+        if self.nearest_only && n > 0 {
+            let lb: [f64; 8] = std::array::from_fn(|i| cand[i].distance_lower_bound(&self.seed));
+            let mut best = 0;
+            for i in 1..n {
+                if lb[i] < lb[best] {
+                    best = i;
+                }
+            }
+            let mut best_d = self.distance(&cand[best]).1;
+            for i in 0..n {
+                // lb is a lower bound up to rounding (1e-9 of margin): a candidate above
+                // it cannot be nearer, nor tie.
+                if i == best || lb[i] * (1.0 - 1e-9) > best_d {
+                    continue;
+                }
+                let di = self.distance(&cand[i]).1;
+                if di < best_d || (di == best_d && i < best) {
+                    best = i;
+                    best_d = di;
+                }
+            }
+            order[0] = best;
+            m = 1;
+        } else {
+            let mut dist = [f64::INFINITY; 8];
+            for i in 0..n {
+                dist[i] = self.distance(&cand[i]).1;
+            }
+            // Stable order by distance (ties keep the order of generation, as sort_by does).
+            order[..n].sort_by(|&x, &y| dist[x].total_cmp(&dist[y]));
+        }
+        for &i in &order[..m] {
+            let turns = &cand[i].turns;
+            let (q, _) = self.distance(&cand[i]);
             // Axes and centres of the chain, and the forward kinematics of q.
             let r1 = r0 * turns[0].rotation(&self.a1);
             let ru = r1 * turns[1].rotation(&self.a2);
@@ -234,9 +282,12 @@ impl UpsLeg {
             if !self
                 .free
                 .iter()
-                .zip(q)
+                .zip(&q)
                 .all(|(jt, &v)| jt.in_range(v, 1e-12))
             {
+                if self.nearest_only {
+                    return None; // not expected (unbounded revolutes): the library decides
+                }
                 continue;
             }
             let rev = |w: Vector3<f64>, c: &Vector3<f64>| {
@@ -267,11 +318,12 @@ impl UpsLeg {
     }
 }
 
-/// A turn about a unit axis by `angle` (rad, as `atan2(sin, cos)`), with its cosine and
-/// sine.
+/// A turn about a unit axis: `(x, y)` the arguments of its angle `atan2(y, x)` (rad, as
+/// the library computes it), `cos`, `sin` their quotients by their norm.
 #[derive(Clone, Copy, Debug)]
 struct Turn {
-    angle: f64,
+    x: f64,
+    y: f64,
     cos: f64,
     sin: f64,
 }
@@ -279,7 +331,8 @@ struct Turn {
 impl Default for Turn {
     fn default() -> Self {
         Turn {
-            angle: 0.0,
+            x: 1.0,
+            y: 0.0,
             cos: 1.0,
             sin: 0.0,
         }
@@ -287,6 +340,12 @@ impl Default for Turn {
 }
 
 impl Turn {
+    /// The angle, `atan2(y, x)` as in [`subproblem1`] (so equal to the library's).
+    #[inline]
+    fn angle(&self) -> f64 {
+        self.y.atan2(self.x)
+    }
+
     /// `Rot(w, -angle) v = cos v - sin (w x v) + (1 - cos) (w . v) w`.
     #[inline]
     fn turn_back(&self, w: &Unit<Vector3<f64>>, v: &Vector3<f64>) -> Vector3<f64> {
@@ -313,22 +372,33 @@ impl Turn {
     }
 }
 
-/// One candidate of the closed form: the six free joints (U angles, length, S angles),
-/// its distance to the seed and the five turns.
-#[derive(Clone, Copy, Debug)]
+/// One candidate of the closed form: the prismatic joint's value (m) and the five turns
+/// (U angles, S angles).
+#[derive(Clone, Copy, Debug, Default)]
 struct Candidate {
-    q: [f64; 6],
-    dist: f64,
+    len: f64,
     turns: [Turn; 5],
 }
 
-impl Default for Candidate {
-    fn default() -> Self {
-        Candidate {
-            q: [0.0; 6],
-            dist: f64::INFINITY,
-            turns: [Turn::default(); 5],
-        }
+impl Candidate {
+    /// A lower bound of the distance to a seed whose revolute values are 0 (up to
+    /// rounding): `|theta| >= |sin theta|` where `cos >= 0`, `|theta| >= pi - (pi / 2)
+    /// |sin theta|` (>= pi / 2) where `cos < 0`.
+    fn distance_lower_bound(&self, seed: &[f64; 6]) -> f64 {
+        let lb = |t: &Turn| {
+            let s = t.sin.abs();
+            let b = if t.cos >= 0.0 {
+                s
+            } else {
+                std::f64::consts::PI - std::f64::consts::FRAC_PI_2 * s
+            };
+            b * b
+        };
+        let dl = self.len - seed[2];
+        lb(&self.turns[0])
+            + lb(&self.turns[1])
+            + dl * dl
+            + self.turns[2..].iter().map(lb).sum::<f64>()
     }
 }
 
@@ -346,7 +416,8 @@ fn subproblem1_cs(w: &Vector3<f64>, p: &Vector3<f64>, q: &Vector3<f64>) -> Optio
     let x = pp.dot(&qq);
     let r = (x * x + y * y).sqrt();
     Some(Turn {
-        angle: y.atan2(x),
+        x,
+        y,
         cos: x / r,
         sin: y / r,
     })
