@@ -119,6 +119,89 @@ fn orthonormalise(v: &mut [[f64; 6]; 6], n: usize) -> bool {
     true
 }
 
+/// Smallest `det(G) / (G_00 G_11 G_22)` (Hadamard ratio, in (0, 1]) of the Gram matrix
+/// `G` of 2 or 3 basis vectors for which [`gram_projection`] solves the normal equations:
+/// then `lambda_min(N) >= det(N) / lambda_max(N)^2 >= GRAM_MIN_RATIO / 9` for the Gram
+/// matrix `N` of the normalised vectors, `cond(N) <= 27 / GRAM_MIN_RATIO = 2.7e4`, and the
+/// projection is accurate to ~`cond(N) eps |V| = 6e-12 |V|`, far below the verdict
+/// tolerance (`zero_rtol = 1e-9`). Below it (two vectors within 1.8 deg, say), the
+/// re-orthogonalised Gram-Schmidt path ([`orthonormalise`]) takes over.
+pub const GRAM_MIN_RATIO: f64 = 1e-3;
+
+/// The coefficients `c` of `V_perp = sum_a c_a b_a`, the projection of `v` on the span of
+/// `N` = 2 or 3 vectors `b_a`, from the normal equations `G c = r` (`G_ac = b_a . b_c`,
+/// upper triangle used; `r_a = b_a . v`) by `L D L^T`; `None` when
+/// `det G < GRAM_MIN_RATIO prod G_aa` (or a pivot is not positive).
+#[inline(always)]
+fn gram_solve<const N: usize>(g: &[[f64; N]; N], r: &[f64; N]) -> Option<[f64; N]> {
+    let d0 = g[0][0];
+    let l10 = g[0][1] / d0;
+    let d1 = g[1][1] - l10 * g[0][1];
+    let mut c = [0.0f64; N];
+    if N == 2 {
+        if !(d0 > 0.0 && d1 > 0.0 && d0 * d1 >= GRAM_MIN_RATIO * g[0][0] * g[1][1]) {
+            return None;
+        }
+        let y1 = r[1] - l10 * r[0];
+        c[1] = y1 / d1;
+        c[0] = r[0] / d0 - l10 * c[1];
+    } else {
+        let l20 = g[0][2] / d0;
+        let e12 = g[1][2] - l20 * g[0][1];
+        let l21 = e12 / d1;
+        let d2 = g[2][2] - l20 * g[0][2] - l21 * e12;
+        if !(d0 > 0.0
+            && d1 > 0.0
+            && d2 > 0.0
+            && d0 * d1 * d2 >= GRAM_MIN_RATIO * g[0][0] * g[1][1] * g[2][2])
+        {
+            return None;
+        }
+        let y1 = r[1] - l10 * r[0];
+        let y2 = r[2] - l20 * r[0] - l21 * y1;
+        c[2] = y2 / d2;
+        c[1] = y1 / d1 - l21 * c[2];
+        c[0] = r[0] / d0 - l10 * c[1] - l20 * c[2];
+    }
+    c.iter().all(|x| x.is_finite()).then_some(c)
+}
+
+/// [`gram_solve`] for the vectors `b[..n]` (`n` = 2 or 3): `V_perp` into `dv`; false,
+/// with `dv` unspecified, when the Gram matrix is ill conditioned (or `n` is not 2 or 3).
+fn gram_projection(b: &[[f64; 6]; 6], n: usize, v: &[f64; 6], dv: &mut [f64; 6]) -> bool {
+    match n {
+        2 => {
+            let g = [
+                [dot(&b[0], &b[0]), dot(&b[0], &b[1])],
+                [0.0, dot(&b[1], &b[1])],
+            ];
+            let Some(c) = gram_solve::<2>(&g, &[dot(&b[0], v), dot(&b[1], v)]) else {
+                return false;
+            };
+            for i in 0..6 {
+                dv[i] = c[0] * b[0][i] + c[1] * b[1][i];
+            }
+            true
+        }
+        3 => {
+            let g = [
+                [dot(&b[0], &b[0]), dot(&b[0], &b[1]), dot(&b[0], &b[2])],
+                [0.0, dot(&b[1], &b[1]), dot(&b[1], &b[2])],
+                [0.0, 0.0, dot(&b[2], &b[2])],
+            ];
+            let r = [dot(&b[0], v), dot(&b[1], v), dot(&b[2], v)];
+            let Some(c) = gram_solve::<3>(&g, &r) else {
+                return false;
+            };
+            for i in 0..6 {
+                dv[i] = c[0] * b[0][i] + c[1] * b[1][i] + c[2] * b[2][i];
+            }
+            true
+        }
+        _ => false,
+    }
+}
+
 /// Eigendecomposition of a symmetric 6 x 6 matrix by cyclic Jacobi rotations: returns the
 /// eigenvalues and the eigenvectors as columns (`u[k][i]` = entry k of vector i), `None`
 /// when 30 sweeps do not converge.
@@ -341,6 +424,8 @@ pub fn eval_sets(
     };
     // H = P^T P = X X^T and its eigendecomposition, for single jams of 7-joint legs.
     let mut eig: Option<Option<Eigen6>> = None;
+    // l = 6: the Gram matrix P P^T of the rows of J^-1 and P V, for pairs and triples.
+    let mut gp: Option<([[f64; 6]; 6], [f64; 6])> = None;
     for &mask in sets {
         let h = mask.count_ones() as usize;
         let n = l.saturating_sub(h);
@@ -398,6 +483,63 @@ pub fn eval_sets(
             }
             continue;
         }
+        // l = 6, pairs and triples: the closed form on the Gram matrix of rows F of J^-1
+        // (from `gp`, computed once per leg) where it is well conditioned.
+        if l == 6 && (h == 2 || h == 3) {
+            let gp = gp.get_or_insert_with(|| {
+                let mut g = [[0.0f64; 6]; 6];
+                for a in 0..6 {
+                    for b in a..6 {
+                        g[a][b] = dot(&p[a], &p[b]);
+                        g[b][a] = g[a][b];
+                    }
+                }
+                let pv: [f64; 6] = std::array::from_fn(|a| dot(&p[a], v));
+                (g, pv)
+            });
+            let (g6, pv) = (&gp.0, &gp.1);
+            let j0 = mask.trailing_zeros() as usize;
+            let m1 = mask & (mask - 1);
+            let j1 = m1.trailing_zeros() as usize;
+            let j2 = (m1 & (m1 - 1)).trailing_zeros() as usize;
+            let mut dv = [0.0f64; 6];
+            let solved = if h == 2 {
+                gram_solve::<2>(
+                    &[[g6[j0][j0], g6[j0][j1]], [0.0, g6[j1][j1]]],
+                    &[pv[j0], pv[j1]],
+                )
+                .map(|c| {
+                    for i in 0..6 {
+                        dv[i] = c[0] * p[j0][i] + c[1] * p[j1][i];
+                    }
+                })
+            } else {
+                gram_solve::<3>(
+                    &[
+                        [g6[j0][j0], g6[j0][j1], g6[j0][j2]],
+                        [0.0, g6[j1][j1], g6[j1][j2]],
+                        [0.0, 0.0, g6[j2][j2]],
+                    ],
+                    &[pv[j0], pv[j1], pv[j2]],
+                )
+                .map(|c| {
+                    for i in 0..6 {
+                        dv[i] = c[0] * p[j0][i] + c[1] * p[j1][i] + c[2] * p[j2][i];
+                    }
+                })
+            };
+            if solved.is_some() {
+                f(Outcome::Done(SetResult {
+                    leg: 0,
+                    joints: mask,
+                    rank: n as u8,
+                    sigma_min: 0.0,
+                    relative_manipulability: 0.0,
+                    verdict: full_if(&dv),
+                }));
+                continue;
+            }
+        }
         // Complement of range(A): rows F of J^-1 (l = 6), or rows F \ {k} of B_k^-1.
         let mut basis = [[0.0f64; 6]; 6];
         let mut nb = 0;
@@ -452,15 +594,20 @@ pub fn eval_sets(
             }));
             continue;
         }
-        if !orthonormalise(&mut basis, nb) {
-            f(Outcome::NeedsSvd(mask));
-            continue;
-        }
         let mut dv = [0.0f64; 6];
-        for b in &basis[..nb] {
-            let s = dot(b, v);
-            for i in 0..6 {
-                dv[i] += s * b[i];
+        // Two or three vectors: the closed form on their Gram matrix where it is well
+        // conditioned, re-orthogonalised Gram-Schmidt otherwise.
+        if !gram_projection(&basis, nb, v, &mut dv) {
+            if !orthonormalise(&mut basis, nb) {
+                f(Outcome::NeedsSvd(mask));
+                continue;
+            }
+            dv = [0.0; 6];
+            for b in &basis[..nb] {
+                let s = dot(b, v);
+                for i in 0..6 {
+                    dv[i] += s * b[i];
+                }
             }
         }
         f(Outcome::Done(SetResult {
