@@ -484,3 +484,56 @@ fn w2_maps_equal_the_numpy_golden_files() {
     equals_numpy_golden("stewart-6ups", "w2_numpy_stewart_n10.csv", 1.2);
     equals_numpy_golden("redundant-6pups", "w2_numpy_6pups_n10.csv", 0.6);
 }
+
+#[test]
+fn six_joint_sets_with_an_ill_conditioned_gram_matrix_equal_the_svd() {
+    // A stewart-6ups leg Jacobian whose inverse has rows 0 and 1 turned towards each
+    // other (p1 -> p0 + t p1): the Gram matrix of the pairs and triples with joints 0 and 1
+    // has a Hadamard ratio below GRAM_MIN_RATIO for small t (asserted), so those sets take
+    // the re-orthogonalised Gram-Schmidt fallback, the others the closed form; every set
+    // must equal the library's SVD path, for twists recovered by some sets and not.
+    use parafault::map::spatial_kernel::GRAM_MIN_RATIO;
+    let r = robot("stewart-6ups");
+    let tol = r.tolerances;
+    let c = V6::new(0.04, -0.03, 1.02, 0.05, -0.04, 0.07);
+    let j0 = leg_jacobian(&r, &c, 2).unwrap();
+    let p0 = j0.clone().try_inverse().unwrap();
+    let mut below = 0;
+    for t in [0.3, 0.1, 0.03, 0.01, 3e-3, 1e-3] {
+        let mut p = p0.clone();
+        for col in 0..6 {
+            p[(1, col)] = p0[(0, col)] + t * p0[(1, col)];
+        }
+        let j = p.clone().try_inverse().unwrap();
+        let (r0, r1) = (p.row(0), p.row(1));
+        let ratio = (r0.dot(&r0) * r1.dot(&r1) - r0.dot(&r1).powi(2)) / (r0.dot(&r0) * r1.dot(&r1));
+        below += (ratio < GRAM_MIN_RATIO) as usize;
+        let jj = LegJacobian::<6>::from_fn(6, |a, b| j[(a, b)]);
+        let v = V6::new(0.1, 0.0, 0.05, 0.0, 0.0, 0.2);
+        // In the range of the columns 2..5 (recovered by the sets that jam 0 and 1 only).
+        let in_range = V6::from_fn(|a, _| 0.3 * j[(a, 2)] - 0.7 * j[(a, 4)] + j[(a, 5)]);
+        for k in [2, 3] {
+            for tw in [v, in_range] {
+                let a = kernel_sets(&jj, &tw, k, &tol);
+                let b: Vec<SetResult> = failure_measures(&jj, k, Some(&tw), &tol)
+                    .unwrap()
+                    .iter()
+                    .map(|m| SetResult {
+                        leg: 0,
+                        joints: m.joints.iter().fold(0u16, |a, &q| a | (1 << q)),
+                        rank: m.rank as u8,
+                        sigma_min: m.sigma_min,
+                        relative_manipulability: m.relative_manipulability,
+                        verdict: m.verdict.unwrap(),
+                    })
+                    .collect();
+                same_sets(&a, &b, &format!("t {t:e} K = {k}"));
+                let full = a.iter().filter(|s| s.verdict == Verdict::Full).count();
+                if tw == in_range {
+                    assert!(full > 0, "t {t:e} K = {k}: some set recovers");
+                }
+            }
+        }
+    }
+    assert!(below >= 3, "{below} of 6 below the ratio");
+}

@@ -202,10 +202,159 @@ fn gram_projection(b: &[[f64; 6]; 6], n: usize, v: &[f64; 6], dv: &mut [f64; 6])
     }
 }
 
-/// Eigendecomposition of a symmetric 6 x 6 matrix by cyclic Jacobi rotations: returns the
-/// eigenvalues and the eigenvectors as columns (`u[k][i]` = entry k of vector i), `None`
-/// when 30 sweeps do not converge.
+/// Eigendecomposition of a symmetric 6 x 6 matrix: Householder reduction to tridiagonal
+/// form, then implicit QL with Wilkinson shifts (Golub & Van Loan 8.3; EISPACK tred2 /
+/// tql2): returns the eigenvalues and the eigenvectors as columns (`u[k][i]` = entry k of
+/// vector i), `None` when an eigenvalue takes more than 30 iterations. Backward stable
+/// like the cyclic Jacobi method it replaced ([`sym_eigen_jacobi`], kept as the tests'
+/// reference), with about a fifth of its operations on the 6 x 6 matrices here.
 fn sym_eigen(mut a: [[f64; 6]; 6]) -> Option<([f64; 6], [[f64; 6]; 6])> {
+    const N: usize = 6;
+    let mut d = [0.0f64; N];
+    let mut e = [0.0f64; N];
+    // Householder: on exit `a` holds the accumulated orthogonal transformation.
+    for i in (1..N).rev() {
+        let l = i - 1;
+        let mut h = 0.0;
+        if l > 0 {
+            let scale: f64 = (0..=l).map(|k| a[i][k].abs()).sum();
+            if scale == 0.0 {
+                e[i] = a[i][l];
+            } else {
+                for k in 0..=l {
+                    a[i][k] /= scale;
+                    h += a[i][k] * a[i][k];
+                }
+                let f = a[i][l];
+                let g = if f >= 0.0 { -h.sqrt() } else { h.sqrt() };
+                e[i] = scale * g;
+                h -= f * g;
+                a[i][l] = f - g;
+                let mut f = 0.0;
+                for j in 0..=l {
+                    a[j][i] = a[i][j] / h;
+                    let mut g = 0.0;
+                    for k in 0..=j {
+                        g += a[j][k] * a[i][k];
+                    }
+                    for k in j + 1..=l {
+                        g += a[k][j] * a[i][k];
+                    }
+                    e[j] = g / h;
+                    f += e[j] * a[i][j];
+                }
+                let hh = f / (h + h);
+                for j in 0..=l {
+                    let f = a[i][j];
+                    let g = e[j] - hh * f;
+                    e[j] = g;
+                    for k in 0..=j {
+                        a[j][k] -= f * e[k] + g * a[i][k];
+                    }
+                }
+            }
+        } else {
+            e[i] = a[i][l];
+        }
+        d[i] = h;
+    }
+    d[0] = 0.0;
+    e[0] = 0.0;
+    for i in 0..N {
+        if d[i] != 0.0 {
+            for j in 0..i {
+                let mut g = 0.0;
+                for k in 0..i {
+                    g += a[i][k] * a[k][j];
+                }
+                for k in 0..i {
+                    a[k][j] -= g * a[k][i];
+                }
+            }
+        }
+        d[i] = a[i][i];
+        a[i][i] = 1.0;
+        for j in 0..i {
+            a[j][i] = 0.0;
+            a[i][j] = 0.0;
+        }
+    }
+    // Implicit QL on the tridiagonal (d, e), rotations accumulated into `a`.
+    for i in 1..N {
+        e[i - 1] = e[i];
+    }
+    e[N - 1] = 0.0;
+    for l in 0..N {
+        let mut iter = 0;
+        loop {
+            let mut m = l;
+            while m < N - 1 {
+                let dd = d[m].abs() + d[m + 1].abs();
+                if e[m].abs() <= f64::EPSILON * dd {
+                    break;
+                }
+                m += 1;
+            }
+            if m == l {
+                break;
+            }
+            iter += 1;
+            if iter > 30 {
+                return None;
+            }
+            let mut g = (d[l + 1] - d[l]) / (2.0 * e[l]);
+            // sqrt rather than hypot (a libm call): the entries here are far from
+            // overflow (H has condition below 1e12 on this path).
+            let mut r = (g * g + 1.0).sqrt();
+            g = d[m] - d[l] + e[l] / (g + r.copysign(g));
+            let (mut s, mut c, mut p) = (1.0f64, 1.0f64, 0.0f64);
+            let mut underflow = false;
+            let mut i = m;
+            while i > l {
+                i -= 1;
+                let f = s * e[i];
+                let b = c * e[i];
+                r = (f * f + g * g).sqrt();
+                e[i + 1] = r;
+                if r == 0.0 {
+                    d[i + 1] -= p;
+                    e[m] = 0.0;
+                    underflow = true;
+                    break;
+                }
+                s = f / r;
+                c = g / r;
+                g = d[i + 1] - p;
+                r = (d[i] - g) * s + 2.0 * c * b;
+                p = s * r;
+                d[i + 1] = g + p;
+                g = c * r - b;
+                for row in a.iter_mut() {
+                    let f = row[i + 1];
+                    row[i + 1] = s * row[i] + c * f;
+                    row[i] = c * row[i] - s * f;
+                }
+            }
+            if underflow {
+                continue;
+            }
+            d[l] -= p;
+            e[l] = g;
+            e[m] = 0.0;
+        }
+    }
+    if d.iter().chain(a.iter().flatten()).all(|x| x.is_finite()) {
+        Some((d, a))
+    } else {
+        None
+    }
+}
+
+/// Eigendecomposition of a symmetric 6 x 6 matrix by cyclic Jacobi rotations (the
+/// method [`sym_eigen`] replaced; the tests' reference): returns the eigenvalues and the
+/// eigenvectors as columns, `None` when 30 sweeps do not converge.
+#[cfg(test)]
+fn sym_eigen_jacobi(mut a: [[f64; 6]; 6]) -> Option<([f64; 6], [[f64; 6]; 6])> {
     let mut u = [[0.0; 6]; 6];
     for (i, row) in u.iter_mut().enumerate() {
         row[i] = 1.0;
@@ -641,6 +790,136 @@ mod tests {
         let want = e.iter().cloned().fold(f64::MIN, f64::max);
         let got = secular_max(&d, &u).unwrap();
         assert!((got - want).abs() <= 1e-13 * want, "{got} vs {want}");
+    }
+
+    /// A small deterministic generator (xorshift), uniform in [-1, 1).
+    fn rng(state: &mut u64) -> f64 {
+        *state ^= *state << 13;
+        *state ^= *state >> 7;
+        *state ^= *state << 17;
+        (*state >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+    }
+
+    #[test]
+    fn tridiagonal_eigen_equals_jacobi() {
+        // Random symmetric matrices, SPD ones of condition up to 1e12 (as H = (J J^T)^-1),
+        // diagonal and with repeated eigenvalues: same eigenvalues as the Jacobi method to
+        // a few eps of the norm, eigenvectors orthonormal and A u = d u.
+        let mut st = 0x9e3779b97f4a7c15u64;
+        let mut cases: Vec<[[f64; 6]; 6]> = Vec::new();
+        for c in 0..300 {
+            let b: [[f64; 6]; 6] = std::array::from_fn(|_| std::array::from_fn(|_| rng(&mut st)));
+            let scale: [f64; 6] =
+                std::array::from_fn(|i| 10f64.powf(-((c % 7) as f64) * i as f64 / 3.0));
+            let mut a = [[0.0; 6]; 6];
+            for i in 0..6 {
+                for j in 0..6 {
+                    a[i][j] = if c % 3 == 0 {
+                        b[i][j] + b[j][i]
+                    } else {
+                        (0..6)
+                            .map(|k| b[i][k] * scale[k] * b[j][k] * scale[k])
+                            .sum()
+                    };
+                }
+            }
+            cases.push(a);
+        }
+        let mut diag = [[0.0; 6]; 6];
+        for i in 0..6 {
+            diag[i][i] = [3.0, -1.0, 2.0, 2.0, 0.0, 5.0][i];
+        }
+        cases.push(diag);
+        let mut rep = [[1.0; 6]; 6]; // rank one: eigenvalue 0 five times
+        rep[0][0] = 1.0;
+        cases.push(rep);
+        for a in &cases {
+            let (d, u) = sym_eigen(*a).unwrap();
+            let (dj, _) = sym_eigen_jacobi(*a).unwrap();
+            let norm = d.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+            let (mut x, mut y) = (d, dj);
+            x.sort_by(f64::total_cmp);
+            y.sort_by(f64::total_cmp);
+            for i in 0..6 {
+                assert!(
+                    (x[i] - y[i]).abs() <= 1e-14 * norm.max(1e-300),
+                    "{x:?} vs {y:?}"
+                );
+                for r in 0..6 {
+                    let au: f64 = (0..6).map(|k| a[r][k] * u[k][i]).sum();
+                    assert!(
+                        (au - d[i] * u[r][i]).abs() <= 1e-14 * norm,
+                        "vector {i}, row {r}"
+                    );
+                }
+                for j in 0..6 {
+                    let uu: f64 = (0..6).map(|k| u[k][i] * u[k][j]).sum();
+                    let want = if i == j { 1.0 } else { 0.0 };
+                    assert!((uu - want).abs() <= 1e-14, "u{i} . u{j} = {uu}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn gram_closed_form_equals_gram_schmidt_and_hands_on_when_ill_conditioned() {
+        // Pairs and triples of random vectors, and the same with the last one turned
+        // towards the first (the difference scaled by 1 down to 1e-5): where the Hadamard
+        // ratio is at least GRAM_MIN_RATIO the closed form gives the projection of the
+        // re-orthogonalised Gram-Schmidt path to 1e-11 |V|; below it, it hands on.
+        let mut st = 0x1234_5678_9abc_def1u64;
+        let (mut solved, mut handed_on) = (0, 0);
+        for c in 0..400 {
+            let n = 2 + c % 2;
+            let mut b = [[0.0f64; 6]; 6];
+            for v in b.iter_mut().take(n) {
+                *v = std::array::from_fn(|_| rng(&mut st));
+            }
+            let t = 10f64.powf(-((c % 20) as f64) / 4.0);
+            for i in 0..6 {
+                b[n - 1][i] = b[0][i] + t * b[n - 1][i];
+            }
+            let v: [f64; 6] = std::array::from_fn(|_| rng(&mut st));
+            let mut dv = [0.0; 6];
+            let ok = gram_projection(&b, n, &v, &mut dv);
+            let g: Vec<Vec<f64>> = (0..n)
+                .map(|a| (0..n).map(|c| dot(&b[a], &b[c])).collect())
+                .collect();
+            let det = if n == 2 {
+                g[0][0] * g[1][1] - g[0][1] * g[0][1]
+            } else {
+                g[0][0] * (g[1][1] * g[2][2] - g[1][2] * g[1][2])
+                    - g[0][1] * (g[0][1] * g[2][2] - g[1][2] * g[0][2])
+                    + g[0][2] * (g[0][1] * g[1][2] - g[1][1] * g[0][2])
+            };
+            let ratio = det / (0..n).map(|a| g[a][a]).product::<f64>();
+            // Within rounding of the threshold either answer is right.
+            if (ratio - GRAM_MIN_RATIO).abs() > 1e-9 {
+                assert_eq!(ok, ratio >= GRAM_MIN_RATIO, "ratio {ratio:e}");
+            }
+            if !ok {
+                handed_on += 1;
+                continue;
+            }
+            solved += 1;
+            let mut q = b;
+            assert!(orthonormalise(&mut q, n));
+            let mut want = [0.0; 6];
+            for w in &q[..n] {
+                let s = dot(w, &v);
+                for i in 0..6 {
+                    want[i] += s * w[i];
+                }
+            }
+            let vn = v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+            for i in 0..6 {
+                assert!((dv[i] - want[i]).abs() <= 1e-11 * vn, "{dv:?} vs {want:?}");
+            }
+        }
+        assert!(
+            solved > 100 && handed_on > 100,
+            "{solved} solved, {handed_on} handed on"
+        );
     }
 
     #[test]
