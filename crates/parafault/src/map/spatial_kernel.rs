@@ -16,8 +16,11 @@
 //! `n = l - h` healthy columns:
 //! - `l = 6`: `J` is square and invertible, and `range(A)` is the orthogonal complement of
 //!   the rows `F` of `J^-1 = P`: for `y = A x`, `p_j . y = x_j = 0` for `j` in `F`. So
-//!   `V_perp = (I - A A^#) V` (eq. 14-15) is the projection of `V` on `span {p_j, j in F}`
-//!   (orthonormalised, twice), `rank A = n` because `sigma_n(A) >= sigma_6(J)`, and
+//!   `V_perp = (I - A A^#) V` (eq. 14-15) is the projection of `V` on `span {p_j, j in F}`:
+//!   for pairs and triples from the normal equations on the Gram matrix `P P^T` (formed
+//!   once per leg) by a 2 x 2 / 3 x 3 `L D L^T`, where its Hadamard ratio is at least
+//!   [`GRAM_MIN_RATIO`], otherwise (and for more vectors) by Gram-Schmidt twice;
+//!   `rank A = n` because `sigma_n(A) >= sigma_6(J)`, and
 //!   `sigma_min = 0` and the relative manipulability is 0 (fewer than 6 columns);
 //! - `l = 7`: with a pivot `k` in `F` (`z_k != 0`), the square `B_k = J` without column
 //!   `k` has `B_k^-1` with rows `p_j - (z_j / z_k) p_k` (`j != k`; from `x = P y + t z`
@@ -29,8 +32,9 @@
 //!   `|det B_k| / sqrt(det J J^T) = |z_k|` (Cauchy-Binet: `(det B_k)_k` is a null vector of
 //!   `J`), `V_perp = 0` (rank 6), and `sigma_min = sigma_6(B_k) = 1 / sqrt(lambda_max)`
 //!   of `B_k^-1 B_k^-T`, whose eigenvalues are those of `(P - z w^T)^T (P - z w^T) =
-//!   H + w w^T` (`w = p_k / z_k`, `H = P^T P = R^-1 R^-T`): one Jacobi eigendecomposition
-//!   `H = U diag(d) U^T` per leg, then per set the largest root of the secular equation
+//!   H + w w^T` (`w = p_k / z_k`, `H = P^T P = R^-1 R^-T`): one eigendecomposition
+//!   `H = U diag(d) U^T` per leg (Householder tridiagonalisation and implicit QL), then per
+//!   set the largest root of the secular equation
 //!   `1 = sum_i u_i^2 / (lambda - d_i)`, `u = U^T w`, by Newton steps from a lower bound
 //!   (monotone: the function is increasing and concave right of `max d`). The largest
 //!   eigenvalue is computed to a relative accuracy of rounding, so `sigma_min` is too.
