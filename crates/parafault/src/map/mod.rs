@@ -769,7 +769,8 @@ impl<'a, const M: usize> Sweep<'a, M> {
         let reachable = self.visit(p, &mut |r: SetResult| {
             let full = r.verdict == Verdict::Full;
             n_full += full as u32;
-            if r.joints.count_ones() == 1 {
+            // a single jam (is_power_of_two: count_ones has no popcnt on baseline x86-64)
+            if r.joints.is_power_of_two() {
                 worst = worst.min(r.sigma_min);
                 min_rel = min_rel.min(r.relative_manipulability);
                 all_single &= full;
@@ -886,7 +887,8 @@ impl<'a, const M: usize> Sweep<'a, M> {
         let mut add = |l: usize, r: &SetResult| {
             let full = r.verdict == Verdict::Full;
             n_full[l] += full as u32;
-            if r.joints.count_ones() == 1 {
+            // a single jam (is_power_of_two: count_ones has no popcnt on baseline x86-64)
+            if r.joints.is_power_of_two() {
                 worst[l] = worst[l].min(r.sigma_min);
                 min_rel[l] = min_rel[l].min(r.relative_manipulability);
                 all_single[l] &= full;

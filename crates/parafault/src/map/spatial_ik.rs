@@ -232,28 +232,34 @@ impl UpsLeg {
         // without the angles of the far branches.
         let mut order: [usize; 8] = std::array::from_fn(|i| i);
         let mut m = n;
+        let mut nearest_q = None;
         if self.nearest_only && n > 0 {
-            let lb: [f64; 8] = std::array::from_fn(|i| cand[i].distance_lower_bound(&self.seed));
+            let mut lb = [f64::INFINITY; 8];
+            for i in 0..n {
+                lb[i] = cand[i].distance_lower_bound(&self.seed);
+            }
             let mut best = 0;
             for i in 1..n {
                 if lb[i] < lb[best] {
                     best = i;
                 }
             }
-            let mut best_d = self.distance(&cand[best]).1;
+            let (mut best_q, mut best_d) = self.distance(&cand[best]);
             for i in 0..n {
                 // lb is a lower bound up to rounding (1e-9 of margin): a candidate above
                 // it cannot be nearer, nor tie.
                 if i == best || lb[i] * (1.0 - 1e-9) > best_d {
                     continue;
                 }
-                let di = self.distance(&cand[i]).1;
+                let (qi, di) = self.distance(&cand[i]);
                 if di < best_d || (di == best_d && i < best) {
                     best = i;
                     best_d = di;
+                    best_q = qi;
                 }
             }
             order[0] = best;
+            nearest_q = Some(best_q);
             m = 1;
         } else {
             let mut dist = [f64::INFINITY; 8];
@@ -265,7 +271,10 @@ impl UpsLeg {
         }
         for &i in &order[..m] {
             let turns = &cand[i].turns;
-            let (q, _) = self.distance(&cand[i]);
+            let q = match nearest_q {
+                Some(q) => q,
+                None => self.distance(&cand[i]).0,
+            };
             // Axes and centres of the chain, and the forward kinematics of q.
             let r1 = r0 * turns[0].rotation(&self.a1);
             let ru = r1 * turns[1].rotation(&self.a2);

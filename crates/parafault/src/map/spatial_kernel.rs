@@ -91,12 +91,32 @@ type Eigen6 = ([f64; 6], [[f64; 6]; 6]);
 
 #[inline(always)]
 fn dot<const N: usize>(a: &[f64; N], b: &[f64; N]) -> f64 {
-    let mut s = 0.0;
-    for i in 0..N {
-        s += a[i] * b[i];
+    // Two partial sums (even and odd entries): independent chains that the compiler
+    // keeps in the two lanes of one SSE2 register.
+    let (mut s0, mut s1) = (0.0, 0.0);
+    let mut i = 0;
+    while i + 1 < N {
+        s0 += a[i] * b[i];
+        s1 += a[i + 1] * b[i + 1];
+        i += 2;
     }
-    s
+    if i < N {
+        s0 += a[i] * b[i];
+    }
+    s0 + s1
 }
+
+/// Number of jammed joints of a set of a leg of at most 7 joints (`count_ones` is a
+/// dozen instructions on the x86-64 baseline, which has no `popcnt`).
+const SET_SIZE: [u8; 128] = {
+    let mut t = [0u8; 128];
+    let mut m = 0;
+    while m < 128 {
+        t[m] = (m as u32).count_ones() as u8;
+        m += 1;
+    }
+    t
+};
 
 /// Orthonormalises `v[..n]` in place (classical Gram-Schmidt, twice); false when a vector
 /// is (numerically) dependent on the ones before it.
@@ -481,6 +501,8 @@ pub fn eval_sets(
             jf2 += c[k][r] * c[k][r];
         }
     }
+    let mut x = [[0.0f64; 6]; 6];
+    let mut p = [[0.0f64; 6]; MAX_JOINTS];
     // J^T = Q R, classical Gram-Schmidt twice.
     let mut rr = [[0.0f64; 6]; 6];
     for i in 0..6 {
@@ -503,7 +525,6 @@ pub fn eval_sets(
         }
     }
     // X = R^-1 (upper triangular).
-    let mut x = [[0.0f64; 6]; 6];
     for i in (0..6).rev() {
         x[i][i] = 1.0 / rr[i][i];
         for j in i + 1..6 {
@@ -515,9 +536,6 @@ pub fn eval_sets(
         }
     }
     // P = J^+ = Q R^-T: P[k][r] = sum_m Q[k][m] X[r][m] (rows p_k, k < l).
-    let mut p = [[0.0f64; 6]; MAX_JOINTS];
-    let mut pk2 = [0.0f64; MAX_JOINTS];
-    let mut pf2 = 0.0;
     for k in 0..l {
         for r in 0..6 {
             let mut s = 0.0;
@@ -526,6 +544,10 @@ pub fn eval_sets(
             }
             p[k][r] = s;
         }
+    }
+    let mut pk2 = [0.0f64; MAX_JOINTS];
+    let mut pf2 = 0.0;
+    for k in 0..l {
         pk2[k] = dot(&p[k], &p[k]);
         pf2 += pk2[k];
     }
@@ -580,7 +602,10 @@ pub fn eval_sets(
     // l = 6: the Gram matrix P P^T of the rows of J^-1 and P V, for pairs and triples.
     let mut gp: Option<([[f64; 6]; 6], [f64; 6])> = None;
     for &mask in sets {
-        let h = mask.count_ones() as usize;
+        let h = match SET_SIZE.get(mask as usize) {
+            Some(&h) => h as usize,
+            None => mask.count_ones() as usize,
+        };
         let n = l.saturating_sub(h);
         if mask >> l != 0 || h == 0 {
             f(Outcome::NeedsSvd(mask));
