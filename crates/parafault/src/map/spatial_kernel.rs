@@ -493,7 +493,8 @@ pub fn eval_sets(
     let sw2 = sw * sw;
     let atol2 = tol.rank_atol * tol.rank_atol;
     // Rows of J as l-vectors (padded with zeros to 7).
-    let mut q = [[0.0f64; MAX_JOINTS]; 6];
+    // Padded to 8 entries (zeros): the loops over a row then vectorise in pairs.
+    let mut q = [[0.0f64; 8]; 6];
     let mut jf2 = 0.0;
     for k in 0..l {
         for r in 0..6 {
@@ -510,7 +511,7 @@ pub fn eval_sets(
             for m in 0..i {
                 let s = dot(&q[m], &q[i]);
                 rr[m][i] += s;
-                for k in 0..MAX_JOINTS {
+                for k in 0..8 {
                     q[i][k] -= s * q[m][k];
                 }
             }
@@ -520,8 +521,9 @@ pub fn eval_sets(
             return false;
         }
         rr[i][i] = nn;
-        for k in 0..MAX_JOINTS {
-            q[i][k] /= nn;
+        let inv_nn = 1.0 / nn;
+        for k in 0..8 {
+            q[i][k] *= inv_nn;
         }
     }
     // X = R^-1 (upper triangular).
@@ -557,7 +559,7 @@ pub fn eval_sets(
     }
     // The null vector of J (l = 7): the coordinate direction least covered by Q,
     // orthogonalised twice against it.
-    let mut z = [0.0f64; MAX_JOINTS];
+    let mut z = [0.0f64; 8];
     let mut inv2 = [pf2; MAX_JOINTS];
     if l == 7 {
         let mut best = 0;
@@ -573,7 +575,7 @@ pub fn eval_sets(
         for _ in 0..2 {
             for m in 0..6 {
                 let s = dot(&q[m], &z);
-                for k in 0..7 {
+                for k in 0..8 {
                     z[k] -= s * q[m][k];
                 }
             }
