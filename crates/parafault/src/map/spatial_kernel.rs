@@ -451,9 +451,11 @@ fn secular_max(d: &[f64; 6], u: &[f64; 6]) -> Option<f64> {
             if !(g > 0.0) {
                 return None;
             }
-            let r = u2[i] / g;
+            // One division per term (the Newton step needs u_i^2 / g and u_i^2 / g^2).
+            let ig = 1.0 / g;
+            let r = u2[i] * ig;
             f -= r;
-            df += r / g;
+            df += r * ig;
         }
         if !(f < 0.0) {
             // At (or, by rounding, right of) the root: f is increasing.
