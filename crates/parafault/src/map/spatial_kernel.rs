@@ -144,12 +144,12 @@ fn orthonormalise(v: &mut [[f64; 6]; 6], n: usize) -> bool {
 }
 
 /// Smallest `det(G) / (G_00 G_11 G_22)` (Hadamard ratio, in (0, 1]) of the Gram matrix
-/// `G` of 2 or 3 basis vectors for which [`gram_projection`] solves the normal equations:
+/// `G` of 2 or 3 basis vectors for which the closed form solves the normal equations:
 /// then `lambda_min(N) >= det(N) / lambda_max(N)^2 >= GRAM_MIN_RATIO / 9` for the Gram
 /// matrix `N` of the normalised vectors, `cond(N) <= 27 / GRAM_MIN_RATIO = 2.7e4`, and the
 /// projection is accurate to ~`cond(N) eps |V| = 6e-12 |V|`, far below the verdict
 /// tolerance (`zero_rtol = 1e-9`). Below it (two vectors within 1.8 deg, say), the
-/// re-orthogonalised Gram-Schmidt path ([`orthonormalise`]) takes over.
+/// re-orthogonalised Gram-Schmidt path takes over.
 pub const GRAM_MIN_RATIO: f64 = 1e-3;
 
 /// The coefficients `c` of `V_perp = sum_a c_a b_a`, the projection of `v` on the span of
