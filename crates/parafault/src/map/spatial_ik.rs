@@ -13,9 +13,11 @@
 //! Jacobian equals the library's ([`Leg::inverse`], [`Leg::jacobian`]) to 1e-9 at test
 //! poses.
 
-use nalgebra::{Rotation3, Unit, Vector3};
+use nalgebra::{Matrix3, Rotation3, Unit, Vector3};
 
-use crate::ik::{subproblem1, subproblem2, ups_layout};
+use crate::ik::ups_layout;
+#[cfg(doc)]
+use crate::ik::{subproblem1, subproblem2};
 use crate::joint::{Joint, JointKind};
 use crate::leg::Leg;
 use crate::linalg::Tolerances;
@@ -40,16 +42,18 @@ pub struct UpsLeg {
     s: [Unit<Vector3<f64>>; 3],
     /// A vector normal to s3 (for its angle).
     probe: Vector3<f64>,
+    /// `R_pl^-1 s3` and `R_pl^-1 probe` (`R_pl` the leg's platform rotation).
+    s3_last: Vector3<f64>,
+    probe_last: Vector3<f64>,
     /// Platform point and rotation of the leg's end.
     b: Vector3<f64>,
     r_pl_inv: Rotation3<f64>,
     /// The six free joints (for ranges) and their home values (the seed).
     free: [Joint; 6],
     seed: [f64; 6],
-}
-
-fn rot(axis: &Unit<Vector3<f64>>, angle: f64) -> Rotation3<f64> {
-    Rotation3::from_axis_angle(axis, angle)
+    /// Every free revolute joint unbounded and at 0 in the seed: only the nearest
+    /// candidate can be returned (see [`UpsLeg::jacobian_at`]).
+    nearest_only: bool,
 }
 
 impl UpsLeg {
@@ -93,10 +97,16 @@ impl UpsLeg {
             u: j[lay.p].axis.into_inner(),
             s: [j[lay.s].axis, j[lay.s + 1].axis, s3],
             probe,
+            s3_last: leg.platform_rotation.inverse() * s3.into_inner(),
+            probe_last: leg.platform_rotation.inverse() * probe,
             b: leg.platform_point,
             r_pl_inv: leg.platform_rotation.inverse().to_rotation_matrix(),
             free: std::array::from_fn(|m| j[lay.u + m].clone()),
             seed: std::array::from_fn(|m| home[lay.u + m]),
+            nearest_only: (0..6).filter(|&m| m != 2).all(|m| {
+                let jt = &j[lay.u + m];
+                jt.min.is_none() && jt.max.is_none() && home[lay.u + m] == 0.0
+            }),
         };
         // Against the library at the home pose and a few poses around it.
         let mut checked = 0;
@@ -134,18 +144,60 @@ impl UpsLeg {
     /// would polish it), or no candidate reaches it within the joint ranges (the library
     /// then decides whether the pose is unreachable).
     pub fn jacobian(&self, target: &Pose, tol: &Tolerances) -> Option<SpatialJacobian> {
-        let rt = target.rotation.to_rotation_matrix();
-        let r_last = rt * self.r_pl_inv;
-        let p = target.translation.vector;
+        let rt = *target.rotation.to_rotation_matrix().matrix();
+        self.jacobian_at(&rt, &target.translation.vector, tol)
+    }
+
+    /// The joint values (wrapped angles, as the library's) of a candidate and its
+    /// distance to the seed, summed as the library sums it.
+    fn distance(&self, c: &Candidate) -> ([f64; 6], f64) {
+        let t = &c.turns;
+        let q = [
+            wrap_angle(t[0].angle()),
+            wrap_angle(t[1].angle()),
+            c.len,
+            wrap_angle(t[2].angle()),
+            wrap_angle(t[3].angle()),
+            wrap_angle(t[4].angle()),
+        ];
+        let dist: f64 = (0..6)
+            .map(|m| {
+                let dq = q[m] - self.seed[m];
+                if m == 2 {
+                    dq * dq
+                } else {
+                    wrap_angle(dq).powi(2)
+                }
+            })
+            .sum();
+        (q, dist)
+    }
+
+    /// [`UpsLeg::jacobian`] at the platform pose given by its rotation matrix `rt` (base
+    /// frame) and the position `p` of P (m): the caller converts a pose once for all
+    /// legs. The angles are those of the library (the same `atan2` of the same
+    /// subproblems, so the same candidates in the same order); the rotations are built
+    /// from the cosines and sines the subproblems give (Rodrigues), without `sin`/`cos`.
+    pub fn jacobian_at(
+        &self,
+        rt: &Matrix3<f64>,
+        p: &Vector3<f64>,
+        tol: &Tolerances,
+    ) -> Option<SpatialJacobian> {
         let bpt = p + rt * self.b;
-        let d = self.r0.inverse() * (bpt - self.c);
+        let r0 = self.r0.matrix();
+        let d = r0.transpose() * (bpt - self.c);
         let len = d.norm();
         if len.is_nan() || len <= 1e-12 {
             return None;
         }
         let [s1, s2, s3] = &self.s;
-        // Candidates (q1, q2, l, t1, t2, t3) in the library's order, with their distance.
-        let mut cand = [([0.0f64; 6], f64::INFINITY); 8];
+        // r_s = (R0 R_U)^T R_last is needed only applied to s3 and to the probe:
+        // R_U^T (R0^T R_last s3), vector turns instead of matrix products.
+        let w3 = r0.tr_mul(&(rt * self.s3_last));
+        let wp = r0.tr_mul(&(rt * self.probe_last));
+        // Candidates in the library's order (their angles computed lazily).
+        let mut cand = [Candidate::default(); 8];
         let mut n = 0;
         for sign in [1.0, -1.0] {
             // A candidate outside the prismatic joint's range is never the one returned
@@ -154,55 +206,85 @@ impl UpsLeg {
                 continue;
             }
             let t = d * (sign / len);
-            for (q1, q2) in subproblem2(&self.a1, &self.a2, &self.u, &t, 1e-10) {
-                let r_u = rot(&self.a1, q1) * rot(&self.a2, q2);
-                let r_s = (self.r0 * r_u).inverse() * r_last;
-                let target_s3 = r_s * s3.into_inner();
-                for (t1, t2) in subproblem2(s1, s2, s3, &target_s3, 1e-10) {
-                    let rest = (rot(s1, t1) * rot(s2, t2)).inverse() * r_s;
-                    let Some(t3) = subproblem1(s3, &self.probe, &(rest * self.probe)) else {
+            let (us, nu) = subproblem2_cs(&self.a1, &self.a2, &self.u, &t, 1e-10);
+            for &(q1, q2) in &us[..nu] {
+                let target_s3 = q2.turn_back(&self.a2, &q1.turn_back(&self.a1, &w3));
+                let probe_s = q2.turn_back(&self.a2, &q1.turn_back(&self.a1, &wp));
+                let (ss, ns) = subproblem2_cs(s1, s2, s3, &target_s3, 1e-10);
+                for &(t1, t2) in &ss[..ns] {
+                    let rest_probe = t2.turn_back(s2, &t1.turn_back(s1, &probe_s));
+                    let Some(t3) = subproblem1_cs(s3, &self.probe, &rest_probe) else {
                         continue;
                     };
                     if n < cand.len() {
-                        let q = [
-                            wrap_angle(q1),
-                            wrap_angle(q2),
-                            sign * len,
-                            wrap_angle(t1),
-                            wrap_angle(t2),
-                            wrap_angle(t3),
-                        ];
-                        let dist: f64 = (0..6)
-                            .map(|m| {
-                                let dq = q[m] - self.seed[m];
-                                if m == 2 {
-                                    dq * dq
-                                } else {
-                                    wrap_angle(dq).powi(2)
-                                }
-                            })
-                            .sum();
-                        cand[n] = (q, dist);
+                        cand[n] = Candidate {
+                            len: sign * len,
+                            turns: [q1, q2, t1, t2, t3],
+                        };
                         n += 1;
                     }
                 }
             }
         }
-        // Stable order by distance (ties keep the order of generation, as sort_by does).
+        // The library sorts the candidates by distance to the seed (stable) and returns
+        // the first in every joint range; with unbounded revolutes and zero seeds
+        // (`nearest_only`) that is the one of least distance, found from lower bounds
+        // without the angles of the far branches.
         let mut order: [usize; 8] = std::array::from_fn(|i| i);
-        order[..n].sort_by(|&x, &y| cand[x].1.total_cmp(&cand[y].1));
-        for &i in &order[..n] {
-            let q = cand[i].0;
+        let mut m = n;
+        let mut nearest_q = None;
+        if self.nearest_only && n > 0 {
+            let mut lb = [f64::INFINITY; 8];
+            for i in 0..n {
+                lb[i] = cand[i].distance_lower_bound(&self.seed);
+            }
+            let mut best = 0;
+            for i in 1..n {
+                if lb[i] < lb[best] {
+                    best = i;
+                }
+            }
+            let (mut best_q, mut best_d) = self.distance(&cand[best]);
+            for i in 0..n {
+                // lb is a lower bound up to rounding (1e-9 of margin): a candidate above
+                // it cannot be nearer, nor tie.
+                if i == best || lb[i] * (1.0 - 1e-9) > best_d {
+                    continue;
+                }
+                let (qi, di) = self.distance(&cand[i]);
+                if di < best_d || (di == best_d && i < best) {
+                    best = i;
+                    best_d = di;
+                    best_q = qi;
+                }
+            }
+            order[0] = best;
+            nearest_q = Some(best_q);
+            m = 1;
+        } else {
+            let mut dist = [f64::INFINITY; 8];
+            for i in 0..n {
+                dist[i] = self.distance(&cand[i]).1;
+            }
+            // Stable order by distance (ties keep the order of generation, as sort_by does).
+            order[..n].sort_by(|&x, &y| dist[x].total_cmp(&dist[y]));
+        }
+        for &i in &order[..m] {
+            let turns = &cand[i].turns;
+            let q = match nearest_q {
+                Some(q) => q,
+                None => self.distance(&cand[i]).0,
+            };
             // Axes and centres of the chain, and the forward kinematics of q.
-            let r1 = self.r0 * rot(&self.a1, q[0]);
-            let ru = r1 * rot(&self.a2, q[1]);
-            let rs1 = ru * rot(s1, q[3]);
-            let rs2 = rs1 * rot(s2, q[4]);
-            let rs3 = rs2 * rot(s3, q[5]);
+            let r1 = r0 * turns[0].rotation(&self.a1);
+            let ru = r1 * turns[1].rotation(&self.a2);
+            let rs1 = ru * turns[2].rotation(s1);
+            let rs2 = rs1 * turns[3].rotation(s2);
+            let rs3 = rs2 * turns[4].rotation(s3);
             let b_fk = self.c + ru * self.u * q[2];
-            let r_fk = rs3 * self.r_pl_inv.inverse();
+            let r_fk = rs3 * self.r_pl_inv.matrix().transpose();
             let p_fk = b_fk - r_fk * self.b;
-            let res = (p_fk - p).amax().max((r_fk.matrix() - rt.matrix()).amax());
+            let res = (p_fk - p).amax().max((r_fk - rt).amax());
             if res.is_nan() || res > tol.ik_residual {
                 return None; // the library would polish this candidate
             }
@@ -212,6 +294,9 @@ impl UpsLeg {
                 .zip(&q)
                 .all(|(jt, &v)| jt.in_range(v, 1e-12))
             {
+                if self.nearest_only {
+                    return None; // not expected (unbounded revolutes): the library decides
+                }
                 continue;
             }
             let rev = |w: Vector3<f64>, c: &Vector3<f64>| {
@@ -226,7 +311,7 @@ impl UpsLeg {
             }
             let up = ru * self.u;
             for col in [
-                rev(self.r0 * self.a1.into_inner(), &self.c),
+                rev(r0 * self.a1.into_inner(), &self.c),
                 rev(r1 * self.a2.into_inner(), &self.c),
                 [up.x, up.y, up.z, 0.0, 0.0, 0.0],
                 rev(ru * s1.into_inner(), &b_fk),
@@ -240,4 +325,146 @@ impl UpsLeg {
         }
         None
     }
+}
+
+/// A turn about a unit axis: `(x, y)` the arguments of its angle `atan2(y, x)` (rad, as
+/// the library computes it), `cos`, `sin` their quotients by their norm.
+#[derive(Clone, Copy, Debug)]
+struct Turn {
+    x: f64,
+    y: f64,
+    cos: f64,
+    sin: f64,
+}
+
+impl Default for Turn {
+    fn default() -> Self {
+        Turn {
+            x: 1.0,
+            y: 0.0,
+            cos: 1.0,
+            sin: 0.0,
+        }
+    }
+}
+
+impl Turn {
+    /// The angle, `atan2(y, x)` as in [`subproblem1`] (so equal to the library's).
+    #[inline]
+    fn angle(&self) -> f64 {
+        self.y.atan2(self.x)
+    }
+
+    /// `Rot(w, -angle) v = cos v - sin (w x v) + (1 - cos) (w . v) w`.
+    #[inline]
+    fn turn_back(&self, w: &Unit<Vector3<f64>>, v: &Vector3<f64>) -> Vector3<f64> {
+        v * self.cos - w.cross(v) * self.sin + w.into_inner() * ((1.0 - self.cos) * w.dot(v))
+    }
+
+    /// `Rot(w, angle) = cos I + sin [w]x + (1 - cos) w w^T` (Rodrigues), no `sin`/`cos`.
+    #[inline]
+    fn rotation(&self, w: &Unit<Vector3<f64>>) -> Matrix3<f64> {
+        let (c, s) = (self.cos, self.sin);
+        let t = 1.0 - c;
+        let (x, y, z) = (w.x, w.y, w.z);
+        Matrix3::new(
+            c + t * x * x,
+            t * x * y - s * z,
+            t * x * z + s * y,
+            t * x * y + s * z,
+            c + t * y * y,
+            t * y * z - s * x,
+            t * x * z - s * y,
+            t * y * z + s * x,
+            c + t * z * z,
+        )
+    }
+}
+
+/// One candidate of the closed form: the prismatic joint's value (m) and the five turns
+/// (U angles, S angles).
+#[derive(Clone, Copy, Debug, Default)]
+struct Candidate {
+    len: f64,
+    turns: [Turn; 5],
+}
+
+impl Candidate {
+    /// A lower bound of the distance to a seed whose revolute values are 0 (up to
+    /// rounding): `|theta| >= |sin theta|` where `cos >= 0`, `|theta| >= pi - (pi / 2)
+    /// |sin theta|` (>= pi / 2) where `cos < 0`.
+    fn distance_lower_bound(&self, seed: &[f64; 6]) -> f64 {
+        let lb = |t: &Turn| {
+            let s = t.sin.abs();
+            let b = if t.cos >= 0.0 {
+                s
+            } else {
+                std::f64::consts::PI - std::f64::consts::FRAC_PI_2 * s
+            };
+            b * b
+        };
+        let dl = self.len - seed[2];
+        lb(&self.turns[0])
+            + lb(&self.turns[1])
+            + dl * dl
+            + self.turns[2..].iter().map(lb).sum::<f64>()
+    }
+}
+
+/// [`subproblem1`] as a [`Turn`]: the same projections, test and `atan2`; the cosine and
+/// sine are its arguments over their norm (`|pp| |qq|`).
+#[inline]
+fn subproblem1_cs(w: &Vector3<f64>, p: &Vector3<f64>, q: &Vector3<f64>) -> Option<Turn> {
+    let pp = p - w * w.dot(p);
+    let qq = q - w * w.dot(q);
+    let scale = p.norm().max(q.norm()).max(1e-300);
+    if pp.norm() <= 1e-12 * scale || qq.norm() <= 1e-12 * scale {
+        return None;
+    }
+    let y = w.dot(&pp.cross(&qq));
+    let x = pp.dot(&qq);
+    let r = (x * x + y * y).sqrt();
+    Some(Turn {
+        x,
+        y,
+        cos: x / r,
+        sin: y / r,
+    })
+}
+
+/// [`subproblem2`] on the stack, as [`Turn`]s: up to two solutions `(theta1, theta2)` of
+/// `Rot(w1, theta1) Rot(w2, theta2) p = q`, in the library's order.
+#[inline]
+fn subproblem2_cs(
+    w1: &Vector3<f64>,
+    w2: &Vector3<f64>,
+    p: &Vector3<f64>,
+    q: &Vector3<f64>,
+    slack: f64,
+) -> ([(Turn, Turn); 2], usize) {
+    let mut out = [(Turn::default(), Turn::default()); 2];
+    let k = w1.dot(w2);
+    let cross = w1.cross(w2);
+    let den = 1.0 - k * k;
+    if den <= 1e-12 {
+        return (out, 0);
+    }
+    let alpha = (w1.dot(q) - k * w2.dot(p)) / den;
+    let beta = (w2.dot(p) - k * w1.dot(q)) / den;
+    let g2 = (p.norm_squared() - alpha * alpha - beta * beta - 2.0 * alpha * beta * k)
+        / cross.norm_squared();
+    if g2 < -slack {
+        return (out, 0);
+    }
+    let g = g2.max(0.0).sqrt();
+    let n = if g == 0.0 { 1 } else { 2 };
+    for (slot, s) in out.iter_mut().zip([1.0, -1.0]).take(n) {
+        let c = w1 * alpha + w2 * beta + cross * (s * g);
+        // theta2 turns p onto c about w2; theta1 turns c onto q about w1. A point on an
+        // axis turns by any angle: take 0.
+        let t2 = subproblem1_cs(w2, p, &c).unwrap_or_default();
+        let t1 = subproblem1_cs(w1, &c, q).unwrap_or_default();
+        *slot = (t1, t2);
+    }
+    (out, n)
 }

@@ -16,8 +16,11 @@
 //! `n = l - h` healthy columns:
 //! - `l = 6`: `J` is square and invertible, and `range(A)` is the orthogonal complement of
 //!   the rows `F` of `J^-1 = P`: for `y = A x`, `p_j . y = x_j = 0` for `j` in `F`. So
-//!   `V_perp = (I - A A^#) V` (eq. 14-15) is the projection of `V` on `span {p_j, j in F}`
-//!   (orthonormalised, twice), `rank A = n` because `sigma_n(A) >= sigma_6(J)`, and
+//!   `V_perp = (I - A A^#) V` (eq. 14-15) is the projection of `V` on `span {p_j, j in F}`:
+//!   for pairs and triples from the normal equations on the Gram matrix `P P^T` (formed
+//!   once per leg) by a 2 x 2 / 3 x 3 `L D L^T`, where its Hadamard ratio is at least
+//!   [`GRAM_MIN_RATIO`], otherwise (and for more vectors) by Gram-Schmidt twice;
+//!   `rank A = n` because `sigma_n(A) >= sigma_6(J)`, and
 //!   `sigma_min = 0` and the relative manipulability is 0 (fewer than 6 columns);
 //! - `l = 7`: with a pivot `k` in `F` (`z_k != 0`), the square `B_k = J` without column
 //!   `k` has `B_k^-1` with rows `p_j - (z_j / z_k) p_k` (`j != k`; from `x = P y + t z`
@@ -29,8 +32,9 @@
 //!   `|det B_k| / sqrt(det J J^T) = |z_k|` (Cauchy-Binet: `(det B_k)_k` is a null vector of
 //!   `J`), `V_perp = 0` (rank 6), and `sigma_min = sigma_6(B_k) = 1 / sqrt(lambda_max)`
 //!   of `B_k^-1 B_k^-T`, whose eigenvalues are those of `(P - z w^T)^T (P - z w^T) =
-//!   H + w w^T` (`w = p_k / z_k`, `H = P^T P = R^-1 R^-T`): one Jacobi eigendecomposition
-//!   `H = U diag(d) U^T` per leg, then per set the largest root of the secular equation
+//!   H + w w^T` (`w = p_k / z_k`, `H = P^T P = R^-1 R^-T`): one eigendecomposition
+//!   `H = U diag(d) U^T` per leg (Householder tridiagonalisation and implicit QL), then per
+//!   set the largest root of the secular equation
 //!   `1 = sum_i u_i^2 / (lambda - d_i)`, `u = U^T w`, by Newton steps from a lower bound
 //!   (monotone: the function is increasing and concave right of `max d`). The largest
 //!   eigenvalue is computed to a relative accuracy of rounding, so `sigma_min` is too.
@@ -87,12 +91,32 @@ type Eigen6 = ([f64; 6], [[f64; 6]; 6]);
 
 #[inline(always)]
 fn dot<const N: usize>(a: &[f64; N], b: &[f64; N]) -> f64 {
-    let mut s = 0.0;
-    for i in 0..N {
-        s += a[i] * b[i];
+    // Two partial sums (even and odd entries): independent chains that the compiler
+    // keeps in the two lanes of one SSE2 register.
+    let (mut s0, mut s1) = (0.0, 0.0);
+    let mut i = 0;
+    while i + 1 < N {
+        s0 += a[i] * b[i];
+        s1 += a[i + 1] * b[i + 1];
+        i += 2;
     }
-    s
+    if i < N {
+        s0 += a[i] * b[i];
+    }
+    s0 + s1
 }
+
+/// Number of jammed joints of a set of a leg of at most 7 joints (`count_ones` is a
+/// dozen instructions on the x86-64 baseline, which has no `popcnt`).
+const SET_SIZE: [u8; 128] = {
+    let mut t = [0u8; 128];
+    let mut m = 0;
+    while m < 128 {
+        t[m] = (m as u32).count_ones() as u8;
+        m += 1;
+    }
+    t
+};
 
 /// Orthonormalises `v[..n]` in place (classical Gram-Schmidt, twice); false when a vector
 /// is (numerically) dependent on the ones before it.
@@ -119,10 +143,242 @@ fn orthonormalise(v: &mut [[f64; 6]; 6], n: usize) -> bool {
     true
 }
 
-/// Eigendecomposition of a symmetric 6 x 6 matrix by cyclic Jacobi rotations: returns the
-/// eigenvalues and the eigenvectors as columns (`u[k][i]` = entry k of vector i), `None`
-/// when 30 sweeps do not converge.
+/// Smallest `det(G) / (G_00 G_11 G_22)` (Hadamard ratio, in (0, 1]) of the Gram matrix
+/// `G` of 2 or 3 basis vectors for which the closed form solves the normal equations:
+/// then `lambda_min(N) >= det(N) / lambda_max(N)^2 >= GRAM_MIN_RATIO / 9` for the Gram
+/// matrix `N` of the normalised vectors, `cond(N) <= 27 / GRAM_MIN_RATIO = 2.7e4`, and the
+/// projection is accurate to ~`cond(N) eps |V| = 6e-12 |V|`, far below the verdict
+/// tolerance (`zero_rtol = 1e-9`). Below it (two vectors within 1.8 deg, say), the
+/// re-orthogonalised Gram-Schmidt path takes over.
+pub const GRAM_MIN_RATIO: f64 = 1e-3;
+
+/// The coefficients `c` of `V_perp = sum_a c_a b_a`, the projection of `v` on the span of
+/// `N` = 2 or 3 vectors `b_a`, from the normal equations `G c = r` (`G_ac = b_a . b_c`,
+/// upper triangle used; `r_a = b_a . v`) by `L D L^T`; `None` when
+/// `det G < GRAM_MIN_RATIO prod G_aa` (or a pivot is not positive).
+#[inline(always)]
+fn gram_solve<const N: usize>(g: &[[f64; N]; N], r: &[f64; N]) -> Option<[f64; N]> {
+    let d0 = g[0][0];
+    let l10 = g[0][1] / d0;
+    let d1 = g[1][1] - l10 * g[0][1];
+    let mut c = [0.0f64; N];
+    if N == 2 {
+        if !(d0 > 0.0 && d1 > 0.0 && d0 * d1 >= GRAM_MIN_RATIO * g[0][0] * g[1][1]) {
+            return None;
+        }
+        let y1 = r[1] - l10 * r[0];
+        c[1] = y1 / d1;
+        c[0] = r[0] / d0 - l10 * c[1];
+    } else {
+        let l20 = g[0][2] / d0;
+        let e12 = g[1][2] - l20 * g[0][1];
+        let l21 = e12 / d1;
+        let d2 = g[2][2] - l20 * g[0][2] - l21 * e12;
+        if !(d0 > 0.0
+            && d1 > 0.0
+            && d2 > 0.0
+            && d0 * d1 * d2 >= GRAM_MIN_RATIO * g[0][0] * g[1][1] * g[2][2])
+        {
+            return None;
+        }
+        let y1 = r[1] - l10 * r[0];
+        let y2 = r[2] - l20 * r[0] - l21 * y1;
+        c[2] = y2 / d2;
+        c[1] = y1 / d1 - l21 * c[2];
+        c[0] = r[0] / d0 - l10 * c[1] - l20 * c[2];
+    }
+    c.iter().all(|x| x.is_finite()).then_some(c)
+}
+
+/// [`gram_solve`] for the vectors `b[..n]` (`n` = 2 or 3): `V_perp` into `dv`; false,
+/// with `dv` unspecified, when the Gram matrix is ill conditioned (or `n` is not 2 or 3).
+fn gram_projection(b: &[[f64; 6]; 6], n: usize, v: &[f64; 6], dv: &mut [f64; 6]) -> bool {
+    match n {
+        2 => {
+            let g = [
+                [dot(&b[0], &b[0]), dot(&b[0], &b[1])],
+                [0.0, dot(&b[1], &b[1])],
+            ];
+            let Some(c) = gram_solve::<2>(&g, &[dot(&b[0], v), dot(&b[1], v)]) else {
+                return false;
+            };
+            for i in 0..6 {
+                dv[i] = c[0] * b[0][i] + c[1] * b[1][i];
+            }
+            true
+        }
+        3 => {
+            let g = [
+                [dot(&b[0], &b[0]), dot(&b[0], &b[1]), dot(&b[0], &b[2])],
+                [0.0, dot(&b[1], &b[1]), dot(&b[1], &b[2])],
+                [0.0, 0.0, dot(&b[2], &b[2])],
+            ];
+            let r = [dot(&b[0], v), dot(&b[1], v), dot(&b[2], v)];
+            let Some(c) = gram_solve::<3>(&g, &r) else {
+                return false;
+            };
+            for i in 0..6 {
+                dv[i] = c[0] * b[0][i] + c[1] * b[1][i] + c[2] * b[2][i];
+            }
+            true
+        }
+        _ => false,
+    }
+}
+
+/// Eigendecomposition of a symmetric 6 x 6 matrix: Householder reduction to tridiagonal
+/// form, then implicit QL with Wilkinson shifts (Golub & Van Loan 8.3; EISPACK tred2 /
+/// tql2): returns the eigenvalues and the eigenvectors as columns (`u[k][i]` = entry k of
+/// vector i), `None` when an eigenvalue takes more than 30 iterations. Backward stable
+/// like the cyclic Jacobi method it replaced ([`sym_eigen_jacobi`], kept as the tests'
+/// reference), with about a fifth of its operations on the 6 x 6 matrices here.
 fn sym_eigen(mut a: [[f64; 6]; 6]) -> Option<([f64; 6], [[f64; 6]; 6])> {
+    const N: usize = 6;
+    let mut d = [0.0f64; N];
+    let mut e = [0.0f64; N];
+    // Householder: on exit `a` holds the accumulated orthogonal transformation.
+    for i in (1..N).rev() {
+        let l = i - 1;
+        let mut h = 0.0;
+        if l > 0 {
+            let scale: f64 = (0..=l).map(|k| a[i][k].abs()).sum();
+            if scale == 0.0 {
+                e[i] = a[i][l];
+            } else {
+                for k in 0..=l {
+                    a[i][k] /= scale;
+                    h += a[i][k] * a[i][k];
+                }
+                let f = a[i][l];
+                let g = if f >= 0.0 { -h.sqrt() } else { h.sqrt() };
+                e[i] = scale * g;
+                h -= f * g;
+                a[i][l] = f - g;
+                let mut f = 0.0;
+                for j in 0..=l {
+                    a[j][i] = a[i][j] / h;
+                    let mut g = 0.0;
+                    for k in 0..=j {
+                        g += a[j][k] * a[i][k];
+                    }
+                    for k in j + 1..=l {
+                        g += a[k][j] * a[i][k];
+                    }
+                    e[j] = g / h;
+                    f += e[j] * a[i][j];
+                }
+                let hh = f / (h + h);
+                for j in 0..=l {
+                    let f = a[i][j];
+                    let g = e[j] - hh * f;
+                    e[j] = g;
+                    for k in 0..=j {
+                        a[j][k] -= f * e[k] + g * a[i][k];
+                    }
+                }
+            }
+        } else {
+            e[i] = a[i][l];
+        }
+        d[i] = h;
+    }
+    d[0] = 0.0;
+    e[0] = 0.0;
+    for i in 0..N {
+        if d[i] != 0.0 {
+            for j in 0..i {
+                let mut g = 0.0;
+                for k in 0..i {
+                    g += a[i][k] * a[k][j];
+                }
+                for k in 0..i {
+                    a[k][j] -= g * a[k][i];
+                }
+            }
+        }
+        d[i] = a[i][i];
+        a[i][i] = 1.0;
+        for j in 0..i {
+            a[j][i] = 0.0;
+            a[i][j] = 0.0;
+        }
+    }
+    // Implicit QL on the tridiagonal (d, e), rotations accumulated into `a`.
+    for i in 1..N {
+        e[i - 1] = e[i];
+    }
+    e[N - 1] = 0.0;
+    for l in 0..N {
+        let mut iter = 0;
+        loop {
+            let mut m = l;
+            while m < N - 1 {
+                let dd = d[m].abs() + d[m + 1].abs();
+                if e[m].abs() <= f64::EPSILON * dd {
+                    break;
+                }
+                m += 1;
+            }
+            if m == l {
+                break;
+            }
+            iter += 1;
+            if iter > 30 {
+                return None;
+            }
+            let mut g = (d[l + 1] - d[l]) / (2.0 * e[l]);
+            // sqrt rather than hypot (a libm call): the entries here are far from
+            // overflow (H has condition below 1e12 on this path).
+            let mut r = (g * g + 1.0).sqrt();
+            g = d[m] - d[l] + e[l] / (g + r.copysign(g));
+            let (mut s, mut c, mut p) = (1.0f64, 1.0f64, 0.0f64);
+            let mut underflow = false;
+            let mut i = m;
+            while i > l {
+                i -= 1;
+                let f = s * e[i];
+                let b = c * e[i];
+                r = (f * f + g * g).sqrt();
+                e[i + 1] = r;
+                if r == 0.0 {
+                    d[i + 1] -= p;
+                    e[m] = 0.0;
+                    underflow = true;
+                    break;
+                }
+                s = f / r;
+                c = g / r;
+                g = d[i + 1] - p;
+                r = (d[i] - g) * s + 2.0 * c * b;
+                p = s * r;
+                d[i + 1] = g + p;
+                g = c * r - b;
+                for row in a.iter_mut() {
+                    let f = row[i + 1];
+                    row[i + 1] = s * row[i] + c * f;
+                    row[i] = c * row[i] - s * f;
+                }
+            }
+            if underflow {
+                continue;
+            }
+            d[l] -= p;
+            e[l] = g;
+            e[m] = 0.0;
+        }
+    }
+    if d.iter().chain(a.iter().flatten()).all(|x| x.is_finite()) {
+        Some((d, a))
+    } else {
+        None
+    }
+}
+
+/// Eigendecomposition of a symmetric 6 x 6 matrix by cyclic Jacobi rotations (the
+/// method [`sym_eigen`] replaced; the tests' reference): returns the eigenvalues and the
+/// eigenvectors as columns, `None` when 30 sweeps do not converge.
+#[cfg(test)]
+fn sym_eigen_jacobi(mut a: [[f64; 6]; 6]) -> Option<([f64; 6], [[f64; 6]; 6])> {
     let mut u = [[0.0; 6]; 6];
     for (i, row) in u.iter_mut().enumerate() {
         row[i] = 1.0;
@@ -195,9 +451,11 @@ fn secular_max(d: &[f64; 6], u: &[f64; 6]) -> Option<f64> {
             if !(g > 0.0) {
                 return None;
             }
-            let r = u2[i] / g;
+            // One division per term (the Newton step needs u_i^2 / g and u_i^2 / g^2).
+            let ig = 1.0 / g;
+            let r = u2[i] * ig;
             f -= r;
-            df += r / g;
+            df += r * ig;
         }
         if !(f < 0.0) {
             // At (or, by rounding, right of) the root: f is increasing.
@@ -237,7 +495,8 @@ pub fn eval_sets(
     let sw2 = sw * sw;
     let atol2 = tol.rank_atol * tol.rank_atol;
     // Rows of J as l-vectors (padded with zeros to 7).
-    let mut q = [[0.0f64; MAX_JOINTS]; 6];
+    // Padded to 8 entries (zeros): the loops over a row then vectorise in pairs.
+    let mut q = [[0.0f64; 8]; 6];
     let mut jf2 = 0.0;
     for k in 0..l {
         for r in 0..6 {
@@ -245,6 +504,8 @@ pub fn eval_sets(
             jf2 += c[k][r] * c[k][r];
         }
     }
+    let mut x = [[0.0f64; 6]; 6];
+    let mut p = [[0.0f64; 6]; MAX_JOINTS];
     // J^T = Q R, classical Gram-Schmidt twice.
     let mut rr = [[0.0f64; 6]; 6];
     for i in 0..6 {
@@ -252,7 +513,7 @@ pub fn eval_sets(
             for m in 0..i {
                 let s = dot(&q[m], &q[i]);
                 rr[m][i] += s;
-                for k in 0..MAX_JOINTS {
+                for k in 0..8 {
                     q[i][k] -= s * q[m][k];
                 }
             }
@@ -262,12 +523,12 @@ pub fn eval_sets(
             return false;
         }
         rr[i][i] = nn;
-        for k in 0..MAX_JOINTS {
-            q[i][k] /= nn;
+        let inv_nn = 1.0 / nn;
+        for k in 0..8 {
+            q[i][k] *= inv_nn;
         }
     }
     // X = R^-1 (upper triangular).
-    let mut x = [[0.0f64; 6]; 6];
     for i in (0..6).rev() {
         x[i][i] = 1.0 / rr[i][i];
         for j in i + 1..6 {
@@ -279,9 +540,6 @@ pub fn eval_sets(
         }
     }
     // P = J^+ = Q R^-T: P[k][r] = sum_m Q[k][m] X[r][m] (rows p_k, k < l).
-    let mut p = [[0.0f64; 6]; MAX_JOINTS];
-    let mut pk2 = [0.0f64; MAX_JOINTS];
-    let mut pf2 = 0.0;
     for k in 0..l {
         for r in 0..6 {
             let mut s = 0.0;
@@ -290,6 +548,10 @@ pub fn eval_sets(
             }
             p[k][r] = s;
         }
+    }
+    let mut pk2 = [0.0f64; MAX_JOINTS];
+    let mut pf2 = 0.0;
+    for k in 0..l {
         pk2[k] = dot(&p[k], &p[k]);
         pf2 += pk2[k];
     }
@@ -299,7 +561,7 @@ pub fn eval_sets(
     }
     // The null vector of J (l = 7): the coordinate direction least covered by Q,
     // orthogonalised twice against it.
-    let mut z = [0.0f64; MAX_JOINTS];
+    let mut z = [0.0f64; 8];
     let mut inv2 = [pf2; MAX_JOINTS];
     if l == 7 {
         let mut best = 0;
@@ -315,7 +577,7 @@ pub fn eval_sets(
         for _ in 0..2 {
             for m in 0..6 {
                 let s = dot(&q[m], &z);
-                for k in 0..7 {
+                for k in 0..8 {
                     z[k] -= s * q[m][k];
                 }
             }
@@ -341,8 +603,13 @@ pub fn eval_sets(
     };
     // H = P^T P = X X^T and its eigendecomposition, for single jams of 7-joint legs.
     let mut eig: Option<Option<Eigen6>> = None;
+    // l = 6: the Gram matrix P P^T of the rows of J^-1 and P V, for pairs and triples.
+    let mut gp: Option<([[f64; 6]; 6], [f64; 6])> = None;
     for &mask in sets {
-        let h = mask.count_ones() as usize;
+        let h = match SET_SIZE.get(mask as usize) {
+            Some(&h) => h as usize,
+            None => mask.count_ones() as usize,
+        };
         let n = l.saturating_sub(h);
         if mask >> l != 0 || h == 0 {
             f(Outcome::NeedsSvd(mask));
@@ -398,6 +665,63 @@ pub fn eval_sets(
             }
             continue;
         }
+        // l = 6, pairs and triples: the closed form on the Gram matrix of rows F of J^-1
+        // (from `gp`, computed once per leg) where it is well conditioned.
+        if l == 6 && (h == 2 || h == 3) {
+            let gp = gp.get_or_insert_with(|| {
+                let mut g = [[0.0f64; 6]; 6];
+                for a in 0..6 {
+                    for b in a..6 {
+                        g[a][b] = dot(&p[a], &p[b]);
+                        g[b][a] = g[a][b];
+                    }
+                }
+                let pv: [f64; 6] = std::array::from_fn(|a| dot(&p[a], v));
+                (g, pv)
+            });
+            let (g6, pv) = (&gp.0, &gp.1);
+            let j0 = mask.trailing_zeros() as usize;
+            let m1 = mask & (mask - 1);
+            let j1 = m1.trailing_zeros() as usize;
+            let j2 = (m1 & (m1 - 1)).trailing_zeros() as usize;
+            let mut dv = [0.0f64; 6];
+            let solved = if h == 2 {
+                gram_solve::<2>(
+                    &[[g6[j0][j0], g6[j0][j1]], [0.0, g6[j1][j1]]],
+                    &[pv[j0], pv[j1]],
+                )
+                .map(|c| {
+                    for i in 0..6 {
+                        dv[i] = c[0] * p[j0][i] + c[1] * p[j1][i];
+                    }
+                })
+            } else {
+                gram_solve::<3>(
+                    &[
+                        [g6[j0][j0], g6[j0][j1], g6[j0][j2]],
+                        [0.0, g6[j1][j1], g6[j1][j2]],
+                        [0.0, 0.0, g6[j2][j2]],
+                    ],
+                    &[pv[j0], pv[j1], pv[j2]],
+                )
+                .map(|c| {
+                    for i in 0..6 {
+                        dv[i] = c[0] * p[j0][i] + c[1] * p[j1][i] + c[2] * p[j2][i];
+                    }
+                })
+            };
+            if solved.is_some() {
+                f(Outcome::Done(SetResult {
+                    leg: 0,
+                    joints: mask,
+                    rank: n as u8,
+                    sigma_min: 0.0,
+                    relative_manipulability: 0.0,
+                    verdict: full_if(&dv),
+                }));
+                continue;
+            }
+        }
         // Complement of range(A): rows F of J^-1 (l = 6), or rows F \ {k} of B_k^-1.
         let mut basis = [[0.0f64; 6]; 6];
         let mut nb = 0;
@@ -452,15 +776,20 @@ pub fn eval_sets(
             }));
             continue;
         }
-        if !orthonormalise(&mut basis, nb) {
-            f(Outcome::NeedsSvd(mask));
-            continue;
-        }
         let mut dv = [0.0f64; 6];
-        for b in &basis[..nb] {
-            let s = dot(b, v);
-            for i in 0..6 {
-                dv[i] += s * b[i];
+        // Two or three vectors: the closed form on their Gram matrix where it is well
+        // conditioned, re-orthogonalised Gram-Schmidt otherwise.
+        if !gram_projection(&basis, nb, v, &mut dv) {
+            if !orthonormalise(&mut basis, nb) {
+                f(Outcome::NeedsSvd(mask));
+                continue;
+            }
+            dv = [0.0; 6];
+            for b in &basis[..nb] {
+                let s = dot(b, v);
+                for i in 0..6 {
+                    dv[i] += s * b[i];
+                }
             }
         }
         f(Outcome::Done(SetResult {
@@ -494,6 +823,136 @@ mod tests {
         let want = e.iter().cloned().fold(f64::MIN, f64::max);
         let got = secular_max(&d, &u).unwrap();
         assert!((got - want).abs() <= 1e-13 * want, "{got} vs {want}");
+    }
+
+    /// A small deterministic generator (xorshift), uniform in [-1, 1).
+    fn rng(state: &mut u64) -> f64 {
+        *state ^= *state << 13;
+        *state ^= *state >> 7;
+        *state ^= *state << 17;
+        (*state >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+    }
+
+    #[test]
+    fn tridiagonal_eigen_equals_jacobi() {
+        // Random symmetric matrices, SPD ones of condition up to 1e12 (as H = (J J^T)^-1),
+        // diagonal and with repeated eigenvalues: same eigenvalues as the Jacobi method to
+        // a few eps of the norm, eigenvectors orthonormal and A u = d u.
+        let mut st = 0x9e3779b97f4a7c15u64;
+        let mut cases: Vec<[[f64; 6]; 6]> = Vec::new();
+        for c in 0..300 {
+            let b: [[f64; 6]; 6] = std::array::from_fn(|_| std::array::from_fn(|_| rng(&mut st)));
+            let scale: [f64; 6] =
+                std::array::from_fn(|i| 10f64.powf(-((c % 7) as f64) * i as f64 / 3.0));
+            let mut a = [[0.0; 6]; 6];
+            for i in 0..6 {
+                for j in 0..6 {
+                    a[i][j] = if c % 3 == 0 {
+                        b[i][j] + b[j][i]
+                    } else {
+                        (0..6)
+                            .map(|k| b[i][k] * scale[k] * b[j][k] * scale[k])
+                            .sum()
+                    };
+                }
+            }
+            cases.push(a);
+        }
+        let mut diag = [[0.0; 6]; 6];
+        for i in 0..6 {
+            diag[i][i] = [3.0, -1.0, 2.0, 2.0, 0.0, 5.0][i];
+        }
+        cases.push(diag);
+        let mut rep = [[1.0; 6]; 6]; // rank one: eigenvalue 0 five times
+        rep[0][0] = 1.0;
+        cases.push(rep);
+        for a in &cases {
+            let (d, u) = sym_eigen(*a).unwrap();
+            let (dj, _) = sym_eigen_jacobi(*a).unwrap();
+            let norm = d.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+            let (mut x, mut y) = (d, dj);
+            x.sort_by(f64::total_cmp);
+            y.sort_by(f64::total_cmp);
+            for i in 0..6 {
+                assert!(
+                    (x[i] - y[i]).abs() <= 1e-14 * norm.max(1e-300),
+                    "{x:?} vs {y:?}"
+                );
+                for r in 0..6 {
+                    let au: f64 = (0..6).map(|k| a[r][k] * u[k][i]).sum();
+                    assert!(
+                        (au - d[i] * u[r][i]).abs() <= 1e-14 * norm,
+                        "vector {i}, row {r}"
+                    );
+                }
+                for j in 0..6 {
+                    let uu: f64 = (0..6).map(|k| u[k][i] * u[k][j]).sum();
+                    let want = if i == j { 1.0 } else { 0.0 };
+                    assert!((uu - want).abs() <= 1e-14, "u{i} . u{j} = {uu}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn gram_closed_form_equals_gram_schmidt_and_hands_on_when_ill_conditioned() {
+        // Pairs and triples of random vectors, and the same with the last one turned
+        // towards the first (the difference scaled by 1 down to 1e-5): where the Hadamard
+        // ratio is at least GRAM_MIN_RATIO the closed form gives the projection of the
+        // re-orthogonalised Gram-Schmidt path to 1e-11 |V|; below it, it hands on.
+        let mut st = 0x1234_5678_9abc_def1u64;
+        let (mut solved, mut handed_on) = (0, 0);
+        for c in 0..400 {
+            let n = 2 + c % 2;
+            let mut b = [[0.0f64; 6]; 6];
+            for v in b.iter_mut().take(n) {
+                *v = std::array::from_fn(|_| rng(&mut st));
+            }
+            let t = 10f64.powf(-((c % 20) as f64) / 4.0);
+            for i in 0..6 {
+                b[n - 1][i] = b[0][i] + t * b[n - 1][i];
+            }
+            let v: [f64; 6] = std::array::from_fn(|_| rng(&mut st));
+            let mut dv = [0.0; 6];
+            let ok = gram_projection(&b, n, &v, &mut dv);
+            let g: Vec<Vec<f64>> = (0..n)
+                .map(|a| (0..n).map(|c| dot(&b[a], &b[c])).collect())
+                .collect();
+            let det = if n == 2 {
+                g[0][0] * g[1][1] - g[0][1] * g[0][1]
+            } else {
+                g[0][0] * (g[1][1] * g[2][2] - g[1][2] * g[1][2])
+                    - g[0][1] * (g[0][1] * g[2][2] - g[1][2] * g[0][2])
+                    + g[0][2] * (g[0][1] * g[1][2] - g[1][1] * g[0][2])
+            };
+            let ratio = det / (0..n).map(|a| g[a][a]).product::<f64>();
+            // Within rounding of the threshold either answer is right.
+            if (ratio - GRAM_MIN_RATIO).abs() > 1e-9 {
+                assert_eq!(ok, ratio >= GRAM_MIN_RATIO, "ratio {ratio:e}");
+            }
+            if !ok {
+                handed_on += 1;
+                continue;
+            }
+            solved += 1;
+            let mut q = b;
+            assert!(orthonormalise(&mut q, n));
+            let mut want = [0.0; 6];
+            for w in &q[..n] {
+                let s = dot(w, &v);
+                for i in 0..6 {
+                    want[i] += s * w[i];
+                }
+            }
+            let vn = v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+            for i in 0..6 {
+                assert!((dv[i] - want[i]).abs() <= 1e-11 * vn, "{dv:?} vs {want:?}");
+            }
+        }
+        assert!(
+            solved > 100 && handed_on > 100,
+            "{solved} solved, {handed_on} handed on"
+        );
     }
 
     #[test]
