@@ -339,6 +339,20 @@ pub struct MapArgs {
     /// Also count the sets still fully recoverable within the joint velocity limits.
     #[arg(long)]
     pub limits: bool,
+    /// The wrench-feasible workspace: the required platform wrench W the legs exert on
+    /// the platform, at P in the base frame (planar FX,FY,MZ in N, N, N m; spatial 6
+    /// values; a payload L is held by W = -L). Columns `wrench_feasible` (W held within
+    /// the model's effort and tension bounds) and `wrench_scale` (largest scale of W held,
+    /// empty when none is finite), with --modes per mode `n_full_wrench_<mode>` and
+    /// `tolerant_wrench_<mode>` (the single actuator failures of `inspect --wrench`);
+    /// heatmaps wrench_feasible.png and tolerant_wrench_<mode>.png.
+    #[arg(long, allow_hyphen_values = true, value_name = "FX,FY,MZ")]
+    pub wrench: Option<String>,
+    /// With --wrench: a static failure in force for `wrench_feasible` and `wrench_scale`,
+    /// LEG.JOINT=MODE (free, effort:T, jam, broken; e.g. 3.l=broken for a snapped cable),
+    /// repeatable; not with --modes.
+    #[arg(long = "wrench-fail", value_name = "LEG.JOINT=MODE")]
+    pub wrench_fail: Vec<String>,
     /// Also write sets.csv: rank of J_f, sigma_min, relative manipulability and verdict of
     /// every failure set of every leg at every pose (30 rows per pose for W1).
     #[arg(long)]

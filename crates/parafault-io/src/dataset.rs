@@ -22,7 +22,9 @@ use parafault::map::accum::MapStats;
 use parafault::map::{Shard, Sweep};
 use serde::{Deserialize, Serialize};
 
-use crate::map::{summary, summary_text, MapMeta, ModeColumn, Row, ShardMeta, Writers};
+use crate::map::{
+    summary_text, summary_with, MapMeta, ModeColumn, Row, ShardMeta, WrenchColumns, Writers,
+};
 use crate::{Error, Result};
 use parafault::map::PoseGrid;
 
@@ -37,6 +39,10 @@ pub struct PartSummary {
     pub stats: Vec<u64>,
     /// Per `--modes` mode: `(name, tolerant poses, single failures per pose)`.
     pub modes: Vec<(String, u64, u32)>,
+    /// With `--wrench`: poses where `W` is held, and per `--modes` mode `(name, poses
+    /// where `W` is held after every single failure, single failures per pose)`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wrench: Option<(u64, Vec<(String, u64, u32)>)>,
 }
 
 /// File name of part `index` of `count` (from 1): `part-00001-of-00004.parquet`.
@@ -120,27 +126,32 @@ fn write_part_with(
     let name = part_name(meta.shard.index, meta.shard.count);
     let mut stats = None;
     atomic(&dir.join(&name), |tmp| {
-        let mut w = Writers::parquet_only(
+        let mut w = Writers::parquet_only_with(
             tmp,
             grid.clone(),
             meta.sets_per_pose,
             meta.limits,
             &meta.modes,
+            meta.wrench.as_ref(),
         )?;
         fill(&mut w, range.clone())?;
         let modes = std::mem::take(&mut w.modes);
-        stats = Some((w.finish()?, modes));
+        let wrench = w.wrench.take();
+        stats = Some((w.finish()?, modes, wrench));
         Ok(())
     })?;
-    let (stats, modes) = stats.ok_or(Error::WriterPanicked)?;
+    let (stats, modes, wrench) = stats.ok_or(Error::WriterPanicked)?;
+    let tally = |m: &[ModeColumn]| {
+        m.iter()
+            .map(|m| (m.name.clone(), m.tolerant, m.singles))
+            .collect::<Vec<_>>()
+    };
     let part = PartSummary {
         meta,
         range: [range.start, range.end],
         stats: stats.encode(),
-        modes: modes
-            .iter()
-            .map(|m| (m.name.clone(), m.tolerant, m.singles))
-            .collect(),
+        modes: tally(&modes),
+        wrench: wrench.map(|w| (w.feasible, tally(&w.modes))),
     };
     let text = serde_json::to_string(&part)?;
     let stats_dir = dir.join(STATS_DIR);
@@ -187,7 +198,20 @@ pub fn read_parts(dir: &Path) -> Result<Vec<PartSummary>> {
 /// # Errors
 ///
 /// [`Error::Parts`] naming what does not fit.
-pub fn merge_parts(mut parts: Vec<PartSummary>) -> Result<(MapMeta, MapStats, Vec<ModeColumn>)> {
+pub fn merge_parts(parts: Vec<PartSummary>) -> Result<(MapMeta, MapStats, Vec<ModeColumn>)> {
+    merge_parts_with(parts).map(|(meta, stats, modes, _)| (meta, stats, modes))
+}
+
+/// [`merge_parts`], and the `--wrench` tallies summed over the parts (`None` without
+/// `--wrench`; the per-pose values of the heatmaps are not in the parts' statistics).
+///
+/// # Errors
+///
+/// As [`merge_parts`]; parts with and without wrench tallies.
+#[allow(clippy::type_complexity)]
+pub fn merge_parts_with(
+    mut parts: Vec<PartSummary>,
+) -> Result<(MapMeta, MapStats, Vec<ModeColumn>, Option<WrenchColumns>)> {
     parts.sort_by_key(|p| p.meta.shard.index);
     let bad = |m: String| Error::Parts(m);
     let first = parts.first().ok_or_else(|| bad("no part".into()))?;
@@ -202,6 +226,7 @@ pub fn merge_parts(mut parts: Vec<PartSummary>) -> Result<(MapMeta, MapStats, Ve
     }
     let mut stats: Option<MapStats> = None;
     let mut modes: Vec<ModeColumn> = Vec::new();
+    let mut wrench: Option<WrenchColumns> = None;
     let mut next = 0;
     for (k, p) in parts.iter().enumerate() {
         if whole(&p.meta) != meta || p.meta.shard.count != count {
@@ -234,9 +259,35 @@ pub fn merge_parts(mut parts: Vec<PartSummary>) -> Result<(MapMeta, MapStats, Ve
         for (m, (_, t, _)) in modes.iter_mut().zip(&p.modes) {
             m.tolerant += t;
         }
+        match (&p.wrench, meta.wrench.is_some()) {
+            (Some((feasible, wm)), true) => {
+                let w = wrench.get_or_insert_with(|| WrenchColumns {
+                    modes: wm
+                        .iter()
+                        .map(|(name, _, singles)| ModeColumn {
+                            name: name.clone(),
+                            singles: *singles,
+                            ..ModeColumn::default()
+                        })
+                        .collect(),
+                    ..WrenchColumns::default()
+                });
+                w.feasible += feasible;
+                for (m, (_, t, _)) in w.modes.iter_mut().zip(wm) {
+                    m.tolerant += t;
+                }
+            }
+            (None, false) => {}
+            _ => {
+                return Err(bad(format!(
+                    "part {}: its wrench statistics do not fit the map's --wrench",
+                    k + 1
+                )))
+            }
+        }
     }
     let stats = stats.ok_or_else(|| bad("no part".into()))?;
-    Ok((meta, stats, modes))
+    Ok((meta, stats, modes, wrench))
 }
 
 /// The text of the merged `summary.json` of `parts` (any order), as [`merge_parts`].
@@ -245,9 +296,16 @@ pub fn merge_parts(mut parts: Vec<PartSummary>) -> Result<(MapMeta, MapStats, Ve
 ///
 /// As [`merge_parts`].
 pub fn merged_summary(parts: Vec<PartSummary>) -> Result<String> {
-    let (meta, stats, modes) = merge_parts(parts)?;
+    let (meta, stats, modes, wrench) = merge_parts_with(parts)?;
     let poses = stats.poses as usize;
-    summary_text(&summary(&meta, 0, poses, &stats, &modes))
+    summary_text(&summary_with(
+        &meta,
+        0,
+        poses,
+        &stats,
+        &modes,
+        wrench.as_ref(),
+    ))
 }
 
 /// Writes `summary.json` of the parts in `dir`, merged; returns its text.

@@ -131,6 +131,70 @@ pub struct MapMeta {
     pub twist: Option<Vec<f64>>,
     /// How the verdict is decided.
     pub verdict_rule: String,
+    /// The `--wrench` of the wrench columns (key `wrench`; absent without `--wrench`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wrench: Option<WrenchMeta>,
+}
+
+/// The `--wrench` of a map in `summary.json` (key `wrench`): the required platform wrench,
+/// the static failures in force for `wrench_feasible` and `wrench_scale`, and per
+/// `--modes` mode its single actuator failures per pose (the largest
+/// `n_full_wrench_<mode>`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct WrenchMeta {
+    /// `--wrench-fail` failures, `LEG.JOINT=MODE` (legs from 1, joint names); empty: the
+    /// intact manipulator.
+    pub failures: Vec<String>,
+    /// How `wrench_feasible` is decided.
+    pub rule: String,
+    /// Per `--modes` mode: its single actuator failures per pose
+    /// ([`parafault::statics::single_failures`]).
+    pub singles: BTreeMap<String, u32>,
+    /// The required wrench `W` at P in the base frame (N, N m), held by the legs on the
+    /// platform (a payload `L` is held by `W = -L`).
+    pub wrench: Vec<f64>,
+}
+
+impl WrenchMeta {
+    /// The single failures per pose of mode `name` (0 when it has none recorded).
+    pub fn singles_of(&self, name: &str) -> u32 {
+        self.singles.get(name).copied().unwrap_or(0)
+    }
+}
+
+/// The `--wrench` metadata of `sweep` over `robot` (`None` without a wrench).
+pub fn wrench_meta<const M: usize>(robot: &Manipulator<M>, sweep: &Sweep<M>) -> Option<WrenchMeta> {
+    let o = sweep.options();
+    let w = o.wrench.as_ref()?;
+    let legs = robot.legs();
+    Some(WrenchMeta {
+        failures: w
+            .failures
+            .iter()
+            .map(|f| {
+                let name = legs
+                    .get(f.leg)
+                    .and_then(|l| l.joints.get(f.joint))
+                    .map_or("?", |j| j.name.as_str());
+                format!("{}.{}={}", f.leg + 1, name, f.mode)
+            })
+            .collect(),
+        rule: "W held within the model's effort and tension bounds (statics LP/QP, clarabel)"
+            .into(),
+        singles: o
+            .modes
+            .iter()
+            .map(|&m| {
+                let n = parafault::statics::single_failures(
+                    robot,
+                    parafault::map::wrench::static_mode(m),
+                )
+                .len();
+                (m.as_str().to_string(), u32::try_from(n).unwrap_or(u32::MAX))
+            })
+            .collect(),
+        wrench: w.wrench.iter().copied().collect(),
+    })
 }
 
 /// One `--modes` mode of a map: its name and its single failures per pose.
@@ -315,6 +379,7 @@ pub fn metadata<const M: usize>(
             "V_perp = 0 for the twist (eq. 14-15)"
         }
         .into(),
+        wrench: wrench_meta(robot, sweep),
     }
 }
 
@@ -369,6 +434,13 @@ pub struct WorkspaceJson {
     /// Per `--modes` mode: poses where every single failure of the mode leaves the
     /// platform fully recovered, over all poses.
     pub fraction_tolerant_by_mode: BTreeMap<String, Option<f64>>,
+    /// With `--wrench`: poses where `W` is held within the bounds, over all poses.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub fraction_wrench_feasible: Option<Option<f64>>,
+    /// With `--wrench` and `--modes`: per mode, poses where `W` is held after every single
+    /// failure of the mode, over all poses.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub fraction_tolerant_wrench_by_mode: Option<BTreeMap<String, Option<f64>>>,
     /// Per axis of the grid (first fastest): per point, the fractions over the poses
     /// with that value.
     pub marginals: Vec<MarginalJson>,
@@ -394,6 +466,16 @@ pub struct MarginalJson {
 /// The workspace measures of statistics `s` of a map with metadata `meta` and the
 /// `--modes` columns `modes`.
 pub fn workspace(meta: &MapMeta, s: &MapStats, modes: &[ModeColumn]) -> WorkspaceJson {
+    workspace_with(meta, s, modes, None)
+}
+
+/// [`workspace`] with the `--wrench` tallies `wrench` (none without `--wrench`).
+pub fn workspace_with(
+    meta: &MapMeta,
+    s: &MapStats,
+    modes: &[ModeColumn],
+    wrench: Option<&WrenchColumns>,
+) -> WorkspaceJson {
     let frac = |a: u64, b: u64| (b > 0).then(|| a as f64 / b as f64);
     let names = parafault::map::grid::coordinate_names(meta.fixed_coordinates.len());
     let marginals = match meta.pose_grid() {
@@ -419,6 +501,13 @@ pub fn workspace(meta: &MapMeta, s: &MapStats, modes: &[ModeColumn]) -> Workspac
             .iter()
             .map(|m| (m.name.clone(), frac(m.tolerant, s.poses)))
             .collect(),
+        fraction_wrench_feasible: wrench.map(|w| frac(w.feasible, s.poses)),
+        fraction_tolerant_wrench_by_mode: wrench.map(|w| {
+            w.modes
+                .iter()
+                .map(|m| (m.name.clone(), frac(m.tolerant, s.poses)))
+                .collect()
+        }),
         marginals,
     }
 }
@@ -551,6 +640,42 @@ pub struct MapSummary<'a> {
     pub verdict_rule: &'a str,
     /// The workspace measures.
     pub workspace: WorkspaceJson,
+    /// See [`MapMeta::wrench`].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub wrench: Option<&'a WrenchMeta>,
+    /// The `--wrench` counts: `wrench_feasible`, `wrench_feasible_fraction`, per mode
+    /// `tolerant_wrench_<mode>` and `fraction_tolerant_wrench_<mode>` (none without).
+    #[serde(flatten)]
+    pub wrench_counts: WrenchSummary<'a>,
+}
+
+/// The `--wrench` counts of `summary.json`, from the [`WrenchColumns`] of the rows; the
+/// fractions are over the reachable poses, as `fraction_single_fault_tolerant`.
+#[derive(Clone, Copy, Debug)]
+pub struct WrenchSummary<'a> {
+    /// The tallies (`None` without `--wrench`: no key is written).
+    pub columns: Option<&'a WrenchColumns>,
+    /// Reachable poses of the map.
+    pub reachable: u64,
+}
+
+impl Serialize for WrenchSummary<'_> {
+    fn serialize<S: Serializer>(&self, ser: S) -> std::result::Result<S::Ok, S::Error> {
+        let mut m = ser.serialize_map(None)?;
+        if let Some(w) = self.columns {
+            let frac = |n: u64| (self.reachable > 0).then(|| n as f64 / self.reachable as f64);
+            m.serialize_entry("wrench_feasible", &w.feasible)?;
+            m.serialize_entry("wrench_feasible_fraction", &frac(w.feasible))?;
+            for c in &w.modes {
+                m.serialize_entry(&format!("tolerant_wrench_{}", c.name), &c.tolerant)?;
+                m.serialize_entry(
+                    &format!("fraction_tolerant_wrench_{}", c.name),
+                    &frac(c.tolerant),
+                )?;
+            }
+        }
+        m.end()
+    }
 }
 
 /// The `--modes` keys of `summary.json`, from the [`ModeColumn`]s of the rows.
@@ -593,6 +718,19 @@ pub fn summary<'a>(
     s: &'a MapStats,
     modes: &'a [ModeColumn],
 ) -> MapSummary<'a> {
+    summary_with(meta, first, end, s, modes, None)
+}
+
+/// [`summary`] with the `--wrench` tallies `wrench` of the rows ([`Writers::wrench`];
+/// `None` without `--wrench`).
+pub fn summary_with<'a>(
+    meta: &'a MapMeta,
+    first: usize,
+    end: usize,
+    s: &'a MapStats,
+    modes: &'a [ModeColumn],
+    wrench: Option<&'a WrenchColumns>,
+) -> MapSummary<'a> {
     let limits = meta.limits;
     MapSummary {
         base_points: &meta.base_points,
@@ -632,7 +770,12 @@ pub fn summary<'a>(
         tolerances: &meta.tolerances,
         twist: meta.twist.as_deref(),
         verdict_rule: &meta.verdict_rule,
-        workspace: workspace(meta, s, modes),
+        workspace: workspace_with(meta, s, modes, wrench),
+        wrench: meta.wrench.as_ref(),
+        wrench_counts: WrenchSummary {
+            columns: wrench,
+            reachable: s.reachable,
+        },
     }
 }
 
@@ -692,6 +835,8 @@ pub struct RowText {
     modes: usize,
     /// Whether the `z, roll, pitch` columns follow `phi` ([`columns_with`]).
     zrp: bool,
+    /// With `--wrench`: its `--modes` count ([`columns_full`]).
+    wrench: Option<usize>,
 }
 
 impl RowText {
@@ -705,6 +850,44 @@ impl RowText {
             limits,
             modes,
             zrp: false,
+            wrench: None,
+        }
+    }
+
+    /// This formatter with the `--wrench` columns (`Some(number of --modes)`) or without.
+    pub fn with_wrench(self, wrench: Option<usize>) -> Self {
+        RowText { wrench, ..self }
+    }
+
+    /// The `--wrench` cells of `r` (each after a comma): `wrench_feasible,wrench_scale`,
+    /// then per mode `n_full_wrench_<mode>,tolerant_wrench_<mode>`; empty where there is
+    /// no result (an unreachable pose).
+    fn wrench_cells(&mut self, r: &PoseResult, l: &mut Vec<u8>) {
+        let Some(n) = self.wrench else {
+            return;
+        };
+        match r.wrench.filter(|_| r.reachable) {
+            Some(w) => {
+                l.extend_from_slice(if w.feasible { b",true," } else { b",false," });
+                if let Some(x) = w.scale {
+                    l.extend_from_slice(self.num.format(x).as_bytes());
+                }
+                for m in w.modes.iter().take(n) {
+                    l.push(b',');
+                    if let Some(m) = m {
+                        l.extend_from_slice(itoa::Buffer::new().format(m.n_full).as_bytes());
+                        l.extend_from_slice(if m.tolerant { b",true" } else { b",false" });
+                    } else {
+                        l.push(b',');
+                    }
+                }
+            }
+            None => {
+                l.extend_from_slice(b",,");
+                for _ in 0..n {
+                    l.extend_from_slice(b",,");
+                }
+            }
         }
     }
 
@@ -772,6 +955,7 @@ impl RowText {
                     l.push(b',');
                 }
             }
+            self.wrench_cells(r, l);
             l.push(b'\n');
         } else {
             l.extend_from_slice(if self.limits {
@@ -782,6 +966,7 @@ impl RowText {
             for _ in 0..self.modes {
                 l.extend_from_slice(b",,");
             }
+            self.wrench_cells(r, l);
             l.push(b'\n');
         }
     }
@@ -804,6 +989,58 @@ pub struct Writers {
     zrp: bool,
     /// Per `--modes` mode (column order): its tallies and per-pose counts.
     pub modes: Vec<ModeColumn>,
+    /// With `--wrench`: its tallies and per-pose values.
+    pub wrench: Option<WrenchColumns>,
+}
+
+/// The `--wrench` columns as the rows pass: the tallies of `summary.json` and the
+/// per-pose values of the heatmaps `wrench_feasible.png` and `tolerant_wrench_<mode>.png`.
+#[derive(Clone, Debug, Default)]
+pub struct WrenchColumns {
+    /// Poses where `W` is held within the bounds.
+    pub feasible: u64,
+    /// Per pose of the rows, in order: 1 held, 0 not, [`WrenchColumns::NONE`] no result.
+    pub held: Vec<u8>,
+    /// Per `--modes` mode: `tolerant` = poses where `W` is held after every single
+    /// failure, `counts` = `n_full_wrench_<mode>` per pose (`u32::MAX`: no result),
+    /// `singles` = single failures per pose.
+    pub modes: Vec<ModeColumn>,
+}
+
+impl WrenchColumns {
+    /// [`WrenchColumns::held`] of a pose without a result (unreachable).
+    pub const NONE: u8 = u8::MAX;
+
+    /// Empty columns of the wrench `w` with the `--modes` `modes`.
+    pub fn new(w: &WrenchMeta, modes: &ModesMeta) -> Self {
+        WrenchColumns {
+            modes: modes
+                .0
+                .iter()
+                .map(|m| ModeColumn {
+                    name: m.name.clone(),
+                    singles: w.singles_of(&m.name),
+                    ..ModeColumn::default()
+                })
+                .collect(),
+            ..WrenchColumns::default()
+        }
+    }
+
+    /// Tallies the wrench result of pose result `r`.
+    pub fn add(&mut self, r: &PoseResult) {
+        let w = r.wrench.filter(|_| r.reachable);
+        match w {
+            Some(w) => {
+                self.feasible += w.feasible as u64;
+                self.held.push(w.feasible as u8);
+            }
+            None => self.held.push(Self::NONE),
+        }
+        for (k, mc) in self.modes.iter_mut().enumerate() {
+            mc.add(w.and_then(|w| w.modes.get(k).copied().flatten()));
+        }
+    }
 }
 
 /// The platform-level columns of one `--modes` mode, as the rows pass: the tally of
@@ -864,6 +1101,15 @@ struct Columns {
     mode_n: Vec<Vec<i32>>,
     mode_t: Vec<Vec<bool>>,
     def_mode: Vec<Vec<i16>>,
+    /// `--wrench`: `wrench_feasible`, `wrench_scale`, per mode `n_full_wrench_<mode>`,
+    /// `tolerant_wrench_<mode>`, and their definition levels.
+    w_feas: Vec<bool>,
+    def_w: Vec<i16>,
+    w_scale: Vec<f64>,
+    def_w_scale: Vec<i16>,
+    w_mode_n: Vec<Vec<i32>>,
+    w_mode_t: Vec<Vec<bool>>,
+    def_w_mode: Vec<Vec<i16>>,
 }
 
 /// Where the values of a column come from: a field of [`Row`] (the `--modes` ones with
@@ -898,6 +1144,14 @@ pub enum ColumnData {
     ModeNFull(usize),
     /// [`ModeResult::tolerant`] of `--modes` mode k.
     ModeTolerant(usize),
+    /// [`parafault::map::WrenchResult::feasible`] (`--wrench`).
+    WrenchFeasible,
+    /// [`parafault::map::WrenchResult::scale`].
+    WrenchScale,
+    /// [`parafault::map::WrenchResult::modes`] `n_full` of mode k.
+    WrenchModeNFull(usize),
+    /// [`parafault::map::WrenchResult::modes`] `tolerant` of mode k.
+    WrenchModeTolerant(usize),
 }
 
 /// One column of `map.csv` and `map.parquet`: its name (CSV header, parquet field),
@@ -974,6 +1228,36 @@ pub fn mode_columns(k: usize, mode: &str) -> [Column; 2] {
     ]
 }
 
+/// The columns `--wrench` adds at the end: `wrench_feasible` (`W` held within the
+/// bounds) and `wrench_scale` (the largest scale of `W` held; null when no finite one
+/// exists: unbounded, or no scale held), null where the pose is unreachable.
+pub const WRENCH_COLUMNS: &[Column] = &[
+    col(
+        "wrench_feasible",
+        "OPTIONAL BOOLEAN",
+        ColumnData::WrenchFeasible,
+    ),
+    col("wrench_scale", "OPTIONAL DOUBLE", ColumnData::WrenchScale),
+];
+
+/// The two `--wrench` columns of `--modes` mode number `k` named `mode`:
+/// `n_full_wrench_<mode>` (single failures of the mode after which `W` is still held
+/// within the bounds) and `tolerant_wrench_<mode>` (after all of them).
+pub fn wrench_mode_columns(k: usize, mode: &str) -> [Column; 2] {
+    [
+        Column {
+            name: Cow::Owned(format!("n_full_wrench_{mode}")),
+            parquet: "OPTIONAL INT32",
+            data: ColumnData::WrenchModeNFull(k),
+        },
+        Column {
+            name: Cow::Owned(format!("tolerant_wrench_{mode}")),
+            parquet: "OPTIONAL BOOLEAN",
+            data: ColumnData::WrenchModeTolerant(k),
+        },
+    ]
+}
+
 /// The columns of a map with (`limits`) or without the `--limits` columns and with the
 /// columns of the `--modes` `modes` (empty without), in file order.
 pub fn columns(limits: bool, modes: &ModesMeta) -> Vec<Column> {
@@ -996,6 +1280,12 @@ pub fn has_zrp(grid: &PoseGrid) -> bool {
 
 /// [`columns`] with (`zrp`) or without the [`ZRP_COLUMNS`] after `phi`.
 pub fn columns_with(limits: bool, modes: &ModesMeta, zrp: bool) -> Vec<Column> {
+    columns_full(limits, modes, zrp, false)
+}
+
+/// [`columns_with`], and with (`wrench`) the [`WRENCH_COLUMNS`] and per mode the
+/// [`wrench_mode_columns`] at the end.
+pub fn columns_full(limits: bool, modes: &ModesMeta, zrp: bool, wrench: bool) -> Vec<Column> {
     let mut c = COLUMNS[..3].to_vec();
     if zrp {
         c.extend_from_slice(ZRP_COLUMNS);
@@ -1006,6 +1296,12 @@ pub fn columns_with(limits: bool, modes: &ModesMeta, zrp: bool) -> Vec<Column> {
     }
     for (k, m) in modes.0.iter().enumerate() {
         c.extend(mode_columns(k, &m.name));
+    }
+    if wrench {
+        c.extend_from_slice(WRENCH_COLUMNS);
+        for (k, m) in modes.0.iter().enumerate() {
+            c.extend(wrench_mode_columns(k, &m.name));
+        }
     }
     c
 }
@@ -1040,12 +1336,28 @@ impl Writers {
         limits: bool,
         modes: &ModesMeta,
     ) -> Result<Self> {
+        Self::new_with(dir, grid, sets, limits, modes, None)
+    }
+
+    /// [`Writers::new`] with the columns of the `--wrench` `wrench` (none without).
+    ///
+    /// # Errors
+    ///
+    /// A file that cannot be created or written.
+    pub fn new_with(
+        dir: &Path,
+        grid: impl Into<PoseGrid>,
+        sets: usize,
+        limits: bool,
+        modes: &ModesMeta,
+        wrench: Option<&WrenchMeta>,
+    ) -> Result<Self> {
         let grid: PoseGrid = grid.into();
         let mut csv = BufWriter::with_capacity(
             1 << 20,
             File::create(dir.join("map.csv")).map_err(Error::file("cannot create map.csv"))?,
         );
-        let cols = columns_with(limits, modes, has_zrp(&grid));
+        let cols = columns_full(limits, modes, has_zrp(&grid), wrench.is_some());
         writeln!(csv, "{}", csv_header(&cols)).map_err(Error::file("map.csv"))?;
         let parquet = dir.join("map.parquet");
         Self::with_files(
@@ -1056,6 +1368,7 @@ impl Writers {
             sets,
             limits,
             modes,
+            wrench,
         )
     }
 
@@ -1072,12 +1385,29 @@ impl Writers {
         limits: bool,
         modes: &ModesMeta,
     ) -> Result<Self> {
+        Self::parquet_only_with(path, grid, sets, limits, modes, None)
+    }
+
+    /// [`Writers::parquet_only`] with the columns of the `--wrench` `wrench`.
+    ///
+    /// # Errors
+    ///
+    /// A file that cannot be created.
+    pub fn parquet_only_with(
+        path: &Path,
+        grid: impl Into<PoseGrid>,
+        sets: usize,
+        limits: bool,
+        modes: &ModesMeta,
+        wrench: Option<&WrenchMeta>,
+    ) -> Result<Self> {
         let name = path.display().to_string();
-        Self::with_files(None, path, &name, grid.into(), sets, limits, modes)
+        Self::with_files(None, path, &name, grid.into(), sets, limits, modes, wrench)
     }
 
     /// The writers over an open map.csv (its header written) or none, and the Parquet
     /// file `parquet` (`name` in messages).
+    #[allow(clippy::too_many_arguments)]
     fn with_files(
         csv: Option<BufWriter<File>>,
         parquet: &Path,
@@ -1086,9 +1416,10 @@ impl Writers {
         sets: usize,
         limits: bool,
         modes: &ModesMeta,
+        wrench: Option<&WrenchMeta>,
     ) -> Result<Self> {
         let zrp = has_zrp(&grid);
-        let cols = columns_with(limits, modes, zrp);
+        let cols = columns_full(limits, modes, zrp, wrench.is_some());
         let schema = Arc::new(parquet::schema::parser::parse_message_type(
             &parquet_schema(&cols),
         )?);
@@ -1107,12 +1438,15 @@ impl Writers {
         Ok(Writers {
             line: Vec::with_capacity(if csv.is_some() { 256 } else { 0 }),
             csv,
-            text: RowText::with_zrp(limits, n_modes, zrp),
+            text: RowText::with_zrp(limits, n_modes, zrp).with_wrench(wrench.map(|_| n_modes)),
             pq,
             cols: Columns {
                 mode_n: vec![Vec::new(); n_modes],
                 mode_t: vec![Vec::new(); n_modes],
                 def_mode: vec![Vec::new(); n_modes],
+                w_mode_n: vec![Vec::new(); n_modes],
+                w_mode_t: vec![Vec::new(); n_modes],
+                def_w_mode: vec![Vec::new(); n_modes],
                 ..Columns::default()
             },
             columns: cols,
@@ -1121,6 +1455,7 @@ impl Writers {
             limits,
             zrp,
             modes: modes.0.iter().map(ModeColumn::new).collect(),
+            wrench: wrench.map(|w| WrenchColumns::new(w, modes)),
         })
     }
 
@@ -1189,6 +1524,31 @@ impl Writers {
             }
             mc.add(m);
         }
+        if let Some(wc) = self.wrench.as_mut() {
+            let w = r.wrench.filter(|_| r.reachable);
+            c.def_w.push(w.is_some() as i16);
+            c.def_w_scale
+                .push(w.is_some_and(|w| w.scale.is_some()) as i16);
+            if let Some(w) = w {
+                c.w_feas.push(w.feasible);
+                if let Some(x) = w.scale {
+                    c.w_scale.push(x);
+                }
+            }
+            for k in 0..wc.modes.len() {
+                let m = w.and_then(|w| w.modes.get(k).copied().flatten());
+                if let (Some(m), Some(n), Some(t)) =
+                    (m, c.w_mode_n.get_mut(k), c.w_mode_t.get_mut(k))
+                {
+                    n.push(i32::try_from(m.n_full).unwrap_or(i32::MAX));
+                    t.push(m.tolerant);
+                }
+                if let Some(d) = c.def_w_mode.get_mut(k) {
+                    d.push(m.is_some() as i16);
+                }
+            }
+            wc.add(r);
+        }
         if c.x.len() >= ROW_GROUP {
             self.flush_group()?;
         }
@@ -1208,6 +1568,12 @@ impl Writers {
             };
             let mode = |k: usize| -> Result<(&[i32], &[bool], &[i16])> {
                 match (c.mode_n.get(k), c.mode_t.get(k), c.def_mode.get(k)) {
+                    (Some(n), Some(t), Some(d)) => Ok((n, t, d)),
+                    _ => Err(Error::UnknownColumn(column.name.to_string())),
+                }
+            };
+            let w_mode = |k: usize| -> Result<(&[i32], &[bool], &[i16])> {
+                match (c.w_mode_n.get(k), c.w_mode_t.get(k), c.def_w_mode.get(k)) {
                     (Some(n), Some(t), Some(d)) => Ok((n, t, d)),
                     _ => Err(Error::UnknownColumn(column.name.to_string())),
                 }
@@ -1260,6 +1626,22 @@ impl Writers {
                     let (_, t, d) = mode(k)?;
                     col.typed::<BoolType>().write_batch(t, Some(d), None)?
                 }
+                ColumnData::WrenchFeasible => {
+                    col.typed::<BoolType>()
+                        .write_batch(&c.w_feas, Some(&c.def_w), None)?
+                }
+                ColumnData::WrenchScale => {
+                    col.typed::<DoubleType>()
+                        .write_batch(&c.w_scale, Some(&c.def_w_scale), None)?
+                }
+                ColumnData::WrenchModeNFull(k) => {
+                    let (n, _, d) = w_mode(k)?;
+                    col.typed::<Int32Type>().write_batch(n, Some(d), None)?
+                }
+                ColumnData::WrenchModeTolerant(k) => {
+                    let (_, t, d) = w_mode(k)?;
+                    col.typed::<BoolType>().write_batch(t, Some(d), None)?
+                }
             };
             col.close()?;
         }
@@ -1287,6 +1669,19 @@ impl Writers {
             v.clear();
         }
         for v in &mut c.def_mode {
+            v.clear();
+        }
+        c.w_feas.clear();
+        c.def_w.clear();
+        c.w_scale.clear();
+        c.def_w_scale.clear();
+        for v in c.w_mode_n.iter_mut() {
+            v.clear();
+        }
+        for v in c.w_mode_t.iter_mut() {
+            v.clear();
+        }
+        for v in c.def_w_mode.iter_mut() {
             v.clear();
         }
         self.cols = c;
@@ -1477,7 +1872,9 @@ fn fill_chunk<const M: usize>(
     let res = &mut res[..rows.len()];
     sweep.evaluate_into(start, res)?;
     let zrp = has_zrp(sweep.pose_grid());
-    let mut fmt = RowText::with_zrp(limits, sweep.options().modes.len(), zrp);
+    let n_modes = sweep.options().modes.len();
+    let mut fmt = RowText::with_zrp(limits, n_modes, zrp)
+        .with_wrench(sweep.options().wrench.as_ref().map(|_| n_modes));
     text.clear();
     for (k, (row, r)) in rows.iter_mut().zip(res.iter()).enumerate() {
         let c = sweep.coords(start + k);
@@ -1650,6 +2047,7 @@ pub fn parse_row(line: &str, modes: usize) -> Option<Row> {
                 None
             },
             modes: mode_results,
+            wrench: None,
         }
     } else {
         PoseResult::default()

@@ -9,7 +9,7 @@
 //! in the base frame (m) with the orientation in rad. A message names the column and the
 //! value; the caller adds the file and the line.
 
-use parafault::map::{Grid, ModeResult, PoseResult};
+use parafault::map::{Grid, ModeResult, PoseResult, WrenchResult};
 
 use crate::map::{MapMeta, Row};
 
@@ -72,6 +72,15 @@ pub fn checked_grid(m: &MapMeta) -> Result<Grid, String> {
             return Err("twist: more than 6 components or not finite".into());
         }
     }
+    if let Some(w) = &m.wrench {
+        if w.wrench.len() > 6 || w.wrench.iter().any(|v| !v.is_finite()) {
+            return Err("wrench.wrench: more than 6 components or not finite".into());
+        }
+        let names: Vec<&str> = m.modes.0.iter().map(|x| x.name.as_str()).collect();
+        if w.singles.len() != names.len() || names.iter().any(|n| !w.singles.contains_key(*n)) {
+            return Err("wrench.singles: not one entry per mode of modes".into());
+        }
+    }
     if m.shard.count == 0 || m.shard.count > poses || m.shard.index > m.shard.count {
         return Err(format!(
             "shard: {}/{} is not a part of {poses} poses",
@@ -118,7 +127,8 @@ fn coordinate(col: &str, s: &str) -> Result<f64, String> {
 }
 
 /// The row of `map.csv` line `line` of the map `m` at pose index `p` of `grid`, checked:
-/// the number of columns (8, 11 with `--limits`, 2 more per `--modes` mode), x, y and phi
+/// the number of columns (8, 11 with `--limits`, 2 more per `--modes` mode; with
+/// `--wrench` 2 more and again 2 per mode), x, y and phi
 /// bit for bit the grid point and orientation of pose `p` (the files hold the shortest
 /// round-trip decimals), each value in its domain (booleans `true`/`false`, measures
 /// finite and non-negative, `n_full` at most `sets_per_pose`, a mode's count at most its
@@ -130,7 +140,9 @@ fn coordinate(col: &str, s: &str) -> Result<f64, String> {
 pub fn read_row(line: &str, m: &MapMeta, grid: &Grid, p: usize) -> Result<Row, String> {
     let cells: Vec<&str> = line.split(',').collect();
     let base = if m.limits { 11 } else { 8 };
-    let want = base + 2 * m.modes.0.len();
+    // --wrench: wrench_feasible, wrench_scale and a pair per mode at the end
+    let wrench_at = base + 2 * m.modes.0.len();
+    let want = wrench_at + m.wrench.as_ref().map_or(0, |_| 2 + 2 * m.modes.0.len());
     if cells.len() != want {
         return Err(format!("{} columns, the map has {want}", cells.len()));
     }
@@ -196,6 +208,36 @@ pub fn read_row(line: &str, m: &MapMeta, grid: &Grid, p: usize) -> Result<Row, S
                 n_full: count(&format!("n_full_{}", mode.name), n, mode.singles as usize)?,
                 tolerant: boolean(&format!("tolerant_{}", mode.name), t)?,
             }),
+        };
+    }
+    if let Some(w) = &m.wrench {
+        r.wrench = match (cells[wrench_at], cells[wrench_at + 1]) {
+            ("", "") => None,
+            (f, _) => {
+                let mut out = WrenchResult {
+                    feasible: boolean("wrench_feasible", f)?,
+                    scale: opt(wrench_at + 1)
+                        .map(|c| measure("wrench_scale", c))
+                        .transpose()?,
+                    ..WrenchResult::default()
+                };
+                for (k, mode) in m.modes.0.iter().enumerate() {
+                    let at = wrench_at + 2 + 2 * k;
+                    let name = &mode.name;
+                    out.modes[k] = match (cells[at], cells[at + 1]) {
+                        ("", "") => None,
+                        (n, t) => Some(ModeResult {
+                            n_full: count(
+                                &format!("n_full_wrench_{name}"),
+                                n,
+                                w.singles_of(name) as usize,
+                            )?,
+                            tolerant: boolean(&format!("tolerant_wrench_{name}"), t)?,
+                        }),
+                    };
+                }
+                Some(out)
+            }
         };
     }
     Ok(Row {

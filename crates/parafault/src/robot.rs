@@ -767,6 +767,42 @@ impl Robot {
         })
     }
 
+    fn wrench_survey_m<const M: usize>(
+        m: &Manipulator<M>,
+        config: &Configuration,
+        wrench: &[f64],
+        options: &StaticsOptions,
+    ) -> Result<WrenchSurvey, RobotError> {
+        use crate::statics::StaticMode;
+        let w = fixed::<M>("wrench", wrench)?;
+        let modes = [StaticMode::Free, StaticMode::Jam, StaticMode::Broken];
+        let s = crate::statics::survey(m, config, &w, &[], &modes, options, true)?;
+        let mut failures = Vec::new();
+        let mut tolerant = std::collections::BTreeMap::new();
+        for (sm, name) in s.modes.iter().zip(["free", "jam", "broken"]) {
+            for e in &sm.entries {
+                failures.push(WrenchFailureEntry {
+                    leg: e.failure.leg + 1,
+                    joint: m.legs()[e.failure.leg].joints[e.failure.joint].name.clone(),
+                    mode: name,
+                    verdict: e.held.verdict,
+                    feasible: e.held.feasible,
+                    scale: e.held.scale,
+                    capacity_margin: e.held.capacity_margin,
+                });
+            }
+            tolerant.insert(name, sm.tolerant);
+        }
+        Ok(WrenchSurvey {
+            wrench: wrench.to_vec(),
+            verdict: s.base.verdict,
+            feasible: s.base.feasible,
+            scale: s.base.scale,
+            failures,
+            tolerant,
+        })
+    }
+
     fn recover_m<const M: usize>(
         m: &Manipulator<M>,
         config: &Configuration,
@@ -1101,54 +1137,7 @@ impl Robot {
         wrench: &[f64],
         options: &StaticsOptions,
     ) -> Result<WrenchSurvey, RobotError> {
-        use crate::statics::StaticMode;
-        let intact = self.statics(config, wrench, &[], options)?;
-        let mut failures = Vec::new();
-        let mut tolerant = std::collections::BTreeMap::new();
-        for (mode, name) in [
-            (StaticMode::Free, "free"),
-            (StaticMode::Jam, "jam"),
-            (StaticMode::Broken, "broken"),
-        ] {
-            let mut all = true;
-            for (l, leg) in self.legs().iter().enumerate() {
-                let active: Vec<usize> = (0..leg.len())
-                    .filter(|&k| leg.joints[k].actuation.is_active())
-                    .collect();
-                let joints = if mode == StaticMode::Broken {
-                    active.first().copied().into_iter().collect()
-                } else {
-                    active
-                };
-                for k in joints {
-                    let f = StaticFailure {
-                        leg: l,
-                        joint: k,
-                        mode,
-                    };
-                    let r = self.statics(config, wrench, &[f], options)?;
-                    all &= r.feasible;
-                    failures.push(WrenchFailureEntry {
-                        leg: l + 1,
-                        joint: leg.joints[k].name.clone(),
-                        mode: name,
-                        verdict: r.verdict,
-                        feasible: r.feasible,
-                        scale: r.scale,
-                        capacity_margin: r.capacity_margin,
-                    });
-                }
-            }
-            tolerant.insert(name, all);
-        }
-        Ok(WrenchSurvey {
-            wrench: wrench.to_vec(),
-            verdict: intact.verdict,
-            feasible: intact.feasible,
-            scale: intact.scale,
-            failures,
-            tolerant,
-        })
+        dispatch!(self, m => Self::wrench_survey_m(m, config, wrench, options))
     }
 
     /// Statics at the configuration ([`crate::statics`]): `wrench` is the required

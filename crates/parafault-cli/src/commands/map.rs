@@ -9,10 +9,11 @@ use std::path::Path;
 use anyhow::Result;
 use parafault::manipulator::Manipulator;
 use parafault::map::accum::MapStats;
-use parafault::map::{Axis, Grid, GridSpec, MapOptions, PoseGrid, Shard, Sweep};
+use parafault::map::{Axis, Grid, GridSpec, MapOptions, MapWrench, PoseGrid, Shard, Sweep};
 use parafault::nalgebra::SVector;
 use parafault_io::map::{
-    metadata, summary, summary_text, MapFiles, MapMeta, ModeColumn, SetsWriter, Writers,
+    metadata, summary_text, summary_with, MapFiles, MapMeta, ModeColumn, SetsWriter, WrenchColumns,
+    Writers,
 };
 
 use crate::cli::MapArgs;
@@ -124,6 +125,28 @@ fn plot_context(meta: &MapMeta) -> String {
                 .to_string(),
         )
     };
+    let pose = pose_text(meta);
+    let twist = match &meta.twist {
+        Some(v) => format!(
+            "twist V = [{}] (m/s, rad/s)",
+            v.iter().map(|&x| g(x)).collect::<Vec<_>>().join(", ")
+        ),
+        None => "every twist (rank J_f = m)".to_string(),
+    };
+    format!("{pose}, {twist}")
+}
+
+/// The fixed pose coordinates of the heatmaps' titles (planar phi; spatial z, roll,
+/// pitch, yaw) in m and degrees.
+fn pose_text(meta: &MapMeta) -> String {
+    let g = |x: f64| {
+        crate::output::unsigned_zero(
+            format!("{x:.4}")
+                .trim_end_matches('0')
+                .trim_end_matches('.')
+                .to_string(),
+        )
+    };
     let f = &meta.fixed_coordinates;
     let pose = if f.len() == 6 {
         format!(
@@ -136,30 +159,66 @@ fn plot_context(meta: &MapMeta) -> String {
     } else {
         format!("phi = {} deg", g(meta.phi_rad.to_degrees()))
     };
-    let twist = match &meta.twist {
-        Some(v) => format!(
-            "twist V = [{}] (m/s, rad/s)",
-            v.iter().map(|&x| g(x)).collect::<Vec<_>>().join(", ")
-        ),
-        None => "every twist (rank J_f = m)".to_string(),
+    pose
+}
+
+/// The second title line of the wrench heatmaps: the model, the fixed pose coordinates,
+/// the wrench W (N, N m) and the failures in force.
+fn wrench_context(meta: &MapMeta, w: &parafault_io::map::WrenchMeta) -> String {
+    let g = |x: f64| {
+        crate::output::unsigned_zero(
+            format!("{x:.3}")
+                .trim_end_matches('0')
+                .trim_end_matches('.')
+                .to_string(),
+        )
     };
-    format!("{pose}, {twist}")
+    let pose = pose_text(meta);
+    let units = if w.wrench.len() == 3 {
+        "N, N, N m"
+    } else {
+        "N and N m"
+    };
+    let fail = if w.failures.is_empty() {
+        String::new()
+    } else {
+        format!(", with {}", w.failures.join(", "))
+    };
+    format!(
+        "{}: {pose}, W = [{}] ({units}){fail}",
+        meta.model,
+        w.wrench
+            .iter()
+            .map(|&x| g(x))
+            .collect::<Vec<_>>()
+            .join(", ")
+    )
 }
 
 /// Writes summary.json and the heatmaps next to the finished rows (the heatmaps on two
 /// threads when `threads` is at least 2), with the `--modes` keys and one
-/// `recoverable_<mode>.png` per column of `modes`.
+/// `recoverable_<mode>.png` per column of `modes`, and with the `--wrench` tallies
+/// `wrench` (none without) its summary keys and the heatmaps `wrench_feasible.png` and
+/// `tolerant_wrench_<mode>.png`.
 #[allow(clippy::too_many_arguments)]
-pub fn finish_dir(
+pub fn finish_dir_with(
     dir: &Path,
     meta: &MapMeta,
     range: std::ops::Range<usize>,
     stats: &MapStats,
     modes: &[ModeColumn],
+    wrench: Option<&WrenchColumns>,
     grid: &Grid,
     threads: usize,
 ) -> Result<()> {
-    let text = summary_text(&summary(meta, range.start, range.end, stats, modes))?;
+    let text = summary_text(&summary_with(
+        meta,
+        range.start,
+        range.end,
+        stats,
+        modes,
+        wrench,
+    ))?;
     let context = plot_context(meta);
     std::fs::write(dir.join("summary.json"), text)
         .map_err(|e| anyhow::Error::new(e).context("cannot write summary.json"))?;
@@ -180,6 +239,16 @@ pub fn finish_dir(
             &meta.base_points,
             range.start,
             &context,
+        )?;
+    }
+    if let (Some(wc), Some(wm)) = (wrench, &meta.wrench) {
+        crate::commands::map_plot::wrench_heatmaps(
+            dir,
+            wc,
+            grid,
+            &meta.base_points,
+            range.start,
+            &wrench_context(meta, wm),
         )?;
     }
     Ok(())
@@ -283,6 +352,7 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &MapArgs) -> Result<()> {
     if let Some(m) = &a.modes {
         opts.modes = crate::commands::platform::modes(m)?;
     }
+    opts.wrench = wrench::<M>(robot, a)?;
     let shard = a
         .shard
         .as_deref()
@@ -322,13 +392,15 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &MapArgs) -> Result<()> {
         other => return Err(bad(format!("--format: '{other}' is not files or dataset"))),
     }
     let start = std::time::Instant::now();
+    let mut held = None;
     let stats = crate::atomic::write_dir(&a.out, |dir| {
-        let w = Writers::new(
+        let w = Writers::new_with(
             dir,
             grid.clone(),
             sweep.sets_per_pose(),
             a.limits,
             &meta.modes,
+            meta.wrench.as_ref(),
         )?;
         let sets = if a.per_set {
             Some(SetsWriter::new(dir, robot.legs())?)
@@ -347,15 +419,29 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &MapArgs) -> Result<()> {
             sw.finish()?;
         }
         let modes = std::mem::take(&mut w.modes);
+        let wrench = w.wrench.take();
         let stats = w.finish()?;
-        finish_dir(dir, &meta, range.clone(), &stats, &modes, &plane, threads)?;
+        finish_dir_with(
+            dir,
+            &meta,
+            range.clone(),
+            &stats,
+            &modes,
+            wrench.as_ref(),
+            &plane,
+            threads,
+        )?;
+        if let Some(wc) = &wrench {
+            held = Some(wc.feasible);
+        }
         crate::commands::map_plot_nd::marginal_plot(dir, &stats, sweep.pose_grid(), M)?;
         Ok(stats)
     })?;
     let secs = start.elapsed().as_secs_f64();
     let evals = stats.poses as f64 * sweep.sets_per_pose() as f64;
+    let held = held.map_or(String::new(), |n| format!(", W held at {n}"));
     outln!(
-        "{} poses ({} reachable, {} fault tolerant to any single failure), {} failure sets each: {:.3} s, {:.1} ns per evaluation, {} threads -> {}",
+        "{} poses ({} reachable, {} fault tolerant to any single failure{held}), {} failure sets each: {:.3} s, {:.1} ns per evaluation, {} threads -> {}",
         stats.poses,
         stats.reachable,
         stats.single_fault_tolerant,
@@ -366,6 +452,33 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &MapArgs) -> Result<()> {
         a.out.display()
     );
     Ok(())
+}
+
+/// The `--wrench` and `--wrench-fail` flags, validated (`None` without `--wrench`).
+fn wrench<const M: usize>(robot: &Manipulator<M>, a: &MapArgs) -> Result<Option<MapWrench<M>>> {
+    let Some(text) = &a.wrench else {
+        if !a.wrench_fail.is_empty() {
+            return Err(bad("--wrench-fail: only with --wrench"));
+        }
+        return Ok(None);
+    };
+    let what = if M == 3 {
+        "FX,FY,MZ in N, N, N m"
+    } else {
+        "FX,FY,FZ,NX,NY,NZ in N and N m"
+    };
+    let w = input::numbers("--wrench", text, M, what)?;
+    let failures =
+        crate::commands::statics::failures_of("--wrench-fail", robot.legs(), &a.wrench_fail)?;
+    if !failures.is_empty() && a.modes.is_some() {
+        return Err(bad(
+            "--wrench-fail: not with --modes (the single failures of --modes are those of the intact manipulator)",
+        ));
+    }
+    Ok(Some(MapWrench {
+        wrench: SVector::<f64, M>::from_column_slice(&w),
+        failures,
+    }))
 }
 
 /// Poses per part of `--format dataset` without `--parts`.

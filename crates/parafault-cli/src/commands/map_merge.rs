@@ -14,11 +14,13 @@ use std::path::Path;
 
 use anyhow::{Context, Result};
 use parafault::map::Shard;
-use parafault_io::map::{columns, csv_header, read_meta, MapMeta, ShardMeta, Writers, SETS_HEADER};
+use parafault_io::map::{
+    columns_full, csv_header, read_meta, MapMeta, ShardMeta, Writers, SETS_HEADER,
+};
 use parafault_io::merge::{checked_grid, read_row, read_set_row};
 
 use crate::cli::MapMergeArgs;
-use crate::commands::map::finish_dir;
+use crate::commands::map::finish_dir_with;
 use crate::input::bad;
 use crate::outln;
 
@@ -133,10 +135,22 @@ pub fn run(a: &MapMergeArgs) -> Result<()> {
     let grid = checked_grid(&first).map_err(|e| bad(format!("summary.json: {e}")))?;
     let sets = first.sets_per_pose;
     let legs = first.base_points.len();
-    let header = csv_header(&columns(first.limits, &first.modes));
+    let header = csv_header(&columns_full(
+        first.limits,
+        &first.modes,
+        false,
+        first.wrench.is_some(),
+    ));
     let meta = first.clone();
     let stats = crate::atomic::write_dir(&a.out, |dir| {
-        let mut w = Writers::new(dir, grid, sets, first.limits, &first.modes)?;
+        let mut w = Writers::new_with(
+            dir,
+            grid,
+            sets,
+            first.limits,
+            &first.modes,
+            first.wrench.as_ref(),
+        )?;
         let mut sets_out = if first.per_set {
             let mut out = BufWriter::new(
                 File::create(dir.join("sets.csv")).context("cannot create sets.csv")?,
@@ -213,8 +227,18 @@ pub fn run(a: &MapMergeArgs) -> Result<()> {
         }
         // The `--modes` tallies (and so their fractions) recounted over the whole grid.
         let modes = std::mem::take(&mut w.modes);
+        let wrench = w.wrench.take();
         let stats = w.finish()?;
-        finish_dir(dir, &meta, 0..grid.len(), &stats, &modes, &grid, 1)?;
+        finish_dir_with(
+            dir,
+            &meta,
+            0..grid.len(),
+            &stats,
+            &modes,
+            wrench.as_ref(),
+            &grid,
+            1,
+        )?;
         Ok(stats)
     })?;
     outln!(

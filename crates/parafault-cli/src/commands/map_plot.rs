@@ -338,6 +338,80 @@ pub fn count_heatmap(
     max: u32,
     count_at: &dyn Fn(usize, usize) -> Option<u32>,
 ) -> Result<()> {
+    labelled_heatmap(path, grid, base, title, bar, max, count_at, None)
+}
+
+/// The heatmaps of `map --wrench`: `wrench_feasible.png` (where W is held within the
+/// bounds: yes / no) and per `--modes` mode `tolerant_wrench_<mode>.png` (per pose the
+/// single failures of the mode after which W is still held, on the discrete scale of
+/// [`count_heatmap`]: the tolerant part is the top colour), grey where the pose has no
+/// result (unreachable) or lies outside the shard (`start`: first pose index). `context`:
+/// the second title line (model, pose, W).
+pub fn wrench_heatmaps(
+    dir: &Path,
+    w: &parafault_io::map::WrenchColumns,
+    grid: &Grid,
+    base: &[[f64; 2]],
+    start: usize,
+    context: &str,
+) -> Result<()> {
+    let at_pose = |ix: usize, iy: usize| (iy * grid.x.n + ix).checked_sub(start);
+    let held = |ix: usize, iy: usize| {
+        at_pose(ix, iy)
+            .and_then(|k| w.held.get(k))
+            .filter(|&&v| v != parafault_io::map::WrenchColumns::NONE)
+            .map(|&v| u32::from(v))
+    };
+    let yes_no: &[&str] = &["no", "yes"];
+    labelled_heatmap(
+        &dir.join("wrench_feasible.png"),
+        grid,
+        base,
+        &format!("wrench-feasible workspace: W held within the effort/tension bounds\n{context}"),
+        "W held within the bounds",
+        1,
+        &held,
+        Some(yes_no),
+    )?;
+    for m in &w.modes {
+        // The count per pose: the tolerant part (every single failure survived) is the
+        // top colour, the rest shows how many of them are.
+        let counts = |ix: usize, iy: usize| match at_pose(ix, iy).and_then(|k| m.counts.get(k)) {
+            Some(&k) if k != u32::MAX => Some(k),
+            _ => None,
+        };
+        count_heatmap(
+            &dir.join(format!("tolerant_wrench_{}.png", m.name)),
+            grid,
+            base,
+            &format!(
+                "single '{}' failures after which W is still held (tolerant: all {})\n{context}",
+                m.name, m.singles
+            ),
+            &format!(
+                "single '{}' failures with W held (of {})",
+                m.name, m.singles
+            ),
+            m.singles,
+            &counts,
+        )?;
+    }
+    Ok(())
+}
+
+/// [`count_heatmap`], the colour bar's blocks labelled `labels[k]` instead of the counts
+/// when given (one label per count from 0 to `max`).
+#[allow(clippy::too_many_arguments)]
+fn labelled_heatmap(
+    path: &Path,
+    grid: &Grid,
+    base: &[[f64; 2]],
+    title: &str,
+    bar: &str,
+    max: u32,
+    count_at: &dyn Fn(usize, usize) -> Option<u32>,
+    labels: Option<&[&str]>,
+) -> Result<()> {
     init_fonts();
     let err = |e: &dyn std::fmt::Display| anyhow!("cannot draw {}: {e}", path.display());
     let root = BitMapBackend::new(path, (960, 760)).into_drawing_area();
@@ -363,7 +437,10 @@ pub fn count_heatmap(
         .y_label_formatter(&|v| {
             let k = v.round();
             if (v - k).abs() < 1e-9 && k >= 0.0 && (k as u32).is_multiple_of(every) {
-                format!("{}", k as u64)
+                match labels.and_then(|l| l.get(k as usize)) {
+                    Some(t) => t.to_string(),
+                    None => format!("{}", k as u64),
+                }
             } else {
                 String::new()
             }

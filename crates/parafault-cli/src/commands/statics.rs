@@ -34,21 +34,26 @@ fn wrench_units(m: usize) -> &'static str {
 /// The `--fail LEG.JOINT=MODE` flags (the joint reference parsed as every other command
 /// does, the mode by the library).
 pub fn failures(legs: &[Leg], flags: &[String]) -> Result<Vec<StaticFailure>> {
+    failures_of("--fail", legs, flags)
+}
+
+/// [`failures`] of the flag `flag` (`--fail`, or `map --wrench-fail`), named in messages.
+pub fn failures_of(flag: &str, legs: &[Leg], flags: &[String]) -> Result<Vec<StaticFailure>> {
     let mut out: Vec<StaticFailure> = Vec::new();
     for f in flags {
-        let (leg, joint, v) = input::joint_ref("--fail", legs, f, None, false)?;
-        let mode = StaticMode::parse(v).map_err(|e| bad(format!("--fail: {e}")))?;
+        let (leg, joint, v) = input::joint_ref(flag, legs, f, None, false)?;
+        let mode = StaticMode::parse(v).map_err(|e| bad(format!("{flag}: {e}")))?;
         let j = &legs[leg].joints[joint];
         if matches!(mode, StaticMode::Free | StaticMode::Effort(_)) && !j.actuation.is_active() {
             return Err(bad(format!(
-                "--fail: joint '{}' of leg {} is passive: only an actuator can be free or stuck at an effort (use jam or broken)",
+                "{flag}: joint '{}' of leg {} is passive: only an actuator can be free or stuck at an effort (use jam or broken)",
                 j.name,
                 leg + 1
             )));
         }
         if out.iter().any(|g| g.leg == leg && g.joint == joint) {
             return Err(bad(format!(
-                "--fail: joint '{}' of leg {} is given twice",
+                "{flag}: joint '{}' of leg {} is given twice",
                 j.name,
                 leg + 1
             )));

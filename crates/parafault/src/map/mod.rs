@@ -33,6 +33,7 @@ pub mod kernel;
 pub mod kernel_simd;
 pub mod spatial_ik;
 pub mod spatial_kernel;
+pub mod wrench;
 
 use nalgebra::SVector;
 use thiserror::Error;
@@ -49,6 +50,7 @@ use crate::screw::{pose_from_coords, Twist};
 use crate::singularity::{failure_measure, failure_measures, FailureMeasure, SingularityError};
 
 pub use grid::{Axis, Grid, GridAxis, GridSpec, PoseGrid, Shard, MAX_POSES};
+pub use wrench::{MapWrench, WrenchResult};
 
 /// Errors of a map.
 #[derive(Debug, Error, Clone, PartialEq)]
@@ -142,6 +144,21 @@ pub enum MapError {
     /// More than three modes, or one twice.
     #[error("the failure modes of a map are jam, free and broken, each at most once")]
     BadModes,
+    /// The statics of `--wrench` failed (a solver without an answer).
+    #[error("pose index {pose}: the statics of the wrench: {source}")]
+    Statics {
+        /// Pose index in the grid.
+        pose: usize,
+        /// What failed.
+        source: crate::statics::StaticsError,
+    },
+    /// Named static failures of the wrench together with `modes`: the single failures of
+    /// the modes are counted from the intact design, so the two do not combine.
+    #[error("the wrench's failures (--wrench-fail) do not go with the failure modes (--modes), whose single failures are those of the intact manipulator")]
+    WrenchFailuresWithModes,
+    /// A static failure of the wrench that does not fit the manipulator.
+    #[error("wrench failure: {0}")]
+    BadWrenchFailure(String),
     /// The recovery within limits failed.
     #[error("pose index {pose}, leg {}: {source}", .leg + 1)]
     Limits {
@@ -180,6 +197,10 @@ pub struct MapOptions<const M: usize> {
     /// single failures whose platform verdict is full ([`crate::platform::survey_verdict`]
     /// on the general path) and whether all are. Default none.
     pub modes: Vec<ModeFamily>,
+    /// The wrench-feasible workspace (`map --wrench`): per pose the statics of
+    /// [`wrench`] for this wrench within the model's effort and tension bounds (and per
+    /// mode of `modes` its single failures). Default none.
+    pub wrench: Option<MapWrench<M>>,
 }
 
 impl<const M: usize> MapOptions<M> {
@@ -193,6 +214,7 @@ impl<const M: usize> MapOptions<M> {
             fast: true,
             limits: false,
             modes: Vec::new(),
+            wrench: None,
         }
     }
 }
@@ -246,6 +268,10 @@ pub struct PoseResult {
     /// Per mode of [`MapOptions::modes`] (same order; `None` past their number or when
     /// unreachable): the platform-level result of its single failures.
     pub modes: [Option<ModeResult>; 3],
+    /// With [`MapOptions::wrench`] at a reachable pose: its statics (`None` without a
+    /// wrench, at an unreachable pose or where the library's inverse kinematics finds no
+    /// configuration).
+    pub wrench: Option<WrenchResult>,
 }
 
 /// The platform-level result of one failure mode at one pose (sec. 2).
@@ -361,6 +387,9 @@ impl<'a, const M: usize> Sweep<'a, M> {
                 .any(|(i, m)| opts.modes[..i].contains(m))
         {
             return Err(MapError::BadModes);
+        }
+        if let Some(w) = &opts.wrench {
+            wrench::check(robot, w, &opts.modes)?;
         }
         let mut mode_roles = Vec::with_capacity(opts.modes.len());
         for &m in &opts.modes {
@@ -778,6 +807,7 @@ impl<'a, const M: usize> Sweep<'a, M> {
         if !self.opts.modes.is_empty() {
             r.modes = self.evaluate_modes(p)?.unwrap_or_default();
         }
+        r.wrench = self.evaluate_wrench(p)?;
         if self.opts.limits {
             if let Some((n, scale, single)) = self.evaluate_limited(p)? {
                 r.n_full_limited = Some(n);
@@ -816,6 +846,7 @@ impl<'a, const M: usize> Sweep<'a, M> {
         let batch = self.opts.twist.is_some()
             && !self.opts.limits
             && self.opts.modes.is_empty()
+            && self.opts.wrench.is_none()
             && self.paths.len() <= 8
             && self.paths.iter().all(|p| matches!(p, LegPath::Fast(_)))
             && kernel_simd::KernelPath::detect() == kernel_simd::KernelPath::Avx2;

@@ -80,9 +80,11 @@
 
 mod conic;
 mod failure;
+pub mod survey;
 
 pub use conic::SOLVER_TOLERANCE;
 pub use failure::{ModeError, StaticFailure, StaticMode};
+pub use survey::{single_failures, survey, Held, Survey, SurveyEntry, SurveyMode};
 
 use nalgebra::{DMatrix, DVector, SVector};
 use serde::Serialize;
@@ -460,6 +462,22 @@ pub fn statics<const M: usize>(
     failures: &[StaticFailure],
     options: &StaticsOptions,
 ) -> Result<Statics, StaticsError> {
+    statics_with(m, config, wrench, failures, options, true)
+}
+
+/// [`statics`], with (`report`) or without the quantities that only describe the
+/// result: without, the intact distribution and its duals of eq. 5 and 9, the wrench
+/// map, the capacity margin and the wrench closure are not computed
+/// ([`Statics::healthy_efforts`] is zero, the others `None`); the verdict, feasibility,
+/// scale, efforts and wrenches are the same (a workspace map needs only those).
+pub(crate) fn statics_with<const M: usize>(
+    m: &Manipulator<M>,
+    config: &Configuration,
+    wrench: &SVector<f64, M>,
+    failures: &[StaticFailure],
+    options: &StaticsOptions,
+    report: bool,
+) -> Result<Statics, StaticsError> {
     let tol = m.tolerances;
     let legs = m.legs();
     if wrench.iter().any(|x| !x.is_finite()) {
@@ -798,6 +816,30 @@ pub fn statics<const M: usize>(
             }
         })
     };
+
+    if !report {
+        return Ok(Statics {
+            capacity_margin: None,
+            wrench_closure: None,
+            actuators,
+            efforts,
+            wrench: held,
+            dwrench,
+            recoverable,
+            verdict,
+            feasible,
+            scale,
+            at_limits,
+            wrench_map: None,
+            healthy_efforts: DVector::zeros(na),
+            lost_wrench: None,
+            dtau_corr: None,
+            internal_forces,
+            constraint_rows: c,
+            leg_wrenches,
+            joint_efforts,
+        });
+    }
 
     // The intact design: healthy efforts, wrench map, eq. 5 and eq. 9 duals.
     let no_broken = vec![false; legs.len()];
