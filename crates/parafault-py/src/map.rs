@@ -11,11 +11,12 @@ use std::path::{Path, PathBuf};
 use numpy::PyArray1;
 use parafault::manipulator::Manipulator;
 use parafault::map::accum::MapStats;
-use parafault::map::{Axis, GridSpec, MapOptions, PoseGrid, Shard, Sweep};
+use parafault::map::{Axis, GridSpec, MapOptions, MapWrench, PoseGrid, Shard, Sweep};
 use parafault::nalgebra::SVector;
 use parafault::platform::ModeFamily;
 use parafault_io::map::{
-    has_zrp, metadata, summary, summary_text, MapMeta, MapSink, ModeColumn, Row, Writers,
+    has_zrp, metadata, summary_text, summary_with, MapMeta, MapSink, ModeColumn, Row,
+    WrenchColumns, Writers,
 };
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -35,6 +36,8 @@ pub struct MapRequest {
     pub limits: bool,
     /// The platform-level failure modes of the `--modes` columns.
     pub modes: Vec<ModeFamily>,
+    /// The `--wrench` (W at P, base frame, N and N m) and its `--wrench-fail` failures.
+    pub wrench: Option<(Vec<f64>, Vec<parafault::statics::StaticFailure>)>,
 }
 
 /// The rows of a map (the columns of `map.parquet` on demand; `valid[k]` false: null,
@@ -64,6 +67,8 @@ struct Collect {
     grid: PoseGrid,
     /// Per `modes` mode: its tallies, as the CLI's writers keep them.
     modes: Vec<ModeColumn>,
+    /// With a wrench: its tallies.
+    wrench: Option<WrenchColumns>,
 }
 
 impl<const M: usize> MapSink<M> for Collect {
@@ -85,6 +90,9 @@ impl<const M: usize> MapSink<M> for Collect {
                         .flatten()
                         .filter(|_| row.r.reachable),
                 );
+            }
+            if let Some(w) = self.wrench.as_mut() {
+                w.add(&row.r);
             }
         }
         self.rows.extend_from_slice(rows);
@@ -126,6 +134,10 @@ pub fn run<const M: usize>(
     opts.max_failures = req.failures;
     opts.limits = req.limits;
     opts.modes = req.modes;
+    opts.wrench = req.wrench.map(|(w, failures)| MapWrench {
+        wrench: SVector::<f64, M>::from_column_slice(&w),
+        failures,
+    });
     let sweep = Sweep::new(robot, grid.clone(), opts).map_err(map_err)?;
     let meta = metadata(robot, &sweep, req.shard, false);
     let range = req.shard.range(grid.len());
@@ -139,6 +151,10 @@ pub fn run<const M: usize>(
         ),
         grid: grid.clone(),
         modes: meta.modes.0.iter().map(ModeColumn::new).collect(),
+        wrench: meta
+            .wrench
+            .as_ref()
+            .map(|w| WrenchColumns::new(w, &meta.modes)),
     };
     let mut interrupt: Option<PyErr> = None;
     let ran = py.detach(|| {
@@ -154,12 +170,13 @@ pub fn run<const M: usize>(
         return Err(e);
     }
     ran.map_err(io_err)?;
-    let text = summary_text(&summary(
+    let text = summary_text(&summary_with(
         &meta,
         range.start,
         range.end,
         &sink.stats,
         &sink.modes,
+        sink.wrench.as_ref(),
     ))
     .map_err(io_err)?;
     Ok(MapResult {
@@ -191,24 +208,27 @@ impl MapResult {
 
     /// Writes the map files of the CLI into the new directory `out`, staged beside it.
     fn write_files(&self, out: &Path) -> parafault_io::Result<()> {
-        let mut w = Writers::new(
+        let mut w = Writers::new_with(
             out,
             self.grid.clone(),
             self.meta.sets_per_pose,
             self.meta.limits,
             &self.meta.modes,
+            self.meta.wrench.as_ref(),
         )?;
         for (k, row) in self.rows.iter().enumerate() {
             w.push(self.range.start + k, row)?;
         }
         let w_modes = std::mem::take(&mut w.modes);
+        let w_wrench = w.wrench.take();
         let stats = w.finish()?;
-        let text = summary_text(&summary(
+        let text = summary_text(&summary_with(
             &self.meta,
             self.range.start,
             self.range.end,
             &stats,
             &w_modes,
+            w_wrench.as_ref(),
         ))?;
         std::fs::write(out.join("summary.json"), text)
             .map_err(parafault_io::Error::file("cannot write summary.json"))
@@ -360,6 +380,43 @@ impl MapResult {
                 ),
             )?;
         }
+        if self.meta.wrench.is_some() {
+            let get = |r: &Row| r.r.wrench.filter(|_| r.r.reachable);
+            let valid = self.column(py, |r| get(r).is_some());
+            d.set_item(
+                "wrench_feasible",
+                (
+                    self.column(py, |r| get(r).is_some_and(|w| w.feasible)),
+                    &valid,
+                ),
+            )?;
+            // null where no finite largest scale exists (unbounded, or no scale held)
+            d.set_item(
+                "wrench_scale",
+                (
+                    self.column(py, |r| get(r).and_then(|w| w.scale).unwrap_or(0.0)),
+                    self.column(py, |r| get(r).is_some_and(|w| w.scale.is_some())),
+                ),
+            )?;
+            for (k, mm) in self.meta.modes.0.iter().enumerate() {
+                let m = |r: &Row| get(r).and_then(|w| w.modes.get(k).copied().flatten());
+                let valid = self.column(py, |r| m(r).is_some());
+                d.set_item(
+                    format!("n_full_wrench_{}", mm.name),
+                    (
+                        self.column(py, |r| m(r).map_or(0, |m| m.n_full as i32)),
+                        &valid,
+                    ),
+                )?;
+                d.set_item(
+                    format!("tolerant_wrench_{}", mm.name),
+                    (
+                        self.column(py, |r| m(r).is_some_and(|m| m.tolerant)),
+                        &valid,
+                    ),
+                )?;
+            }
+        }
         Ok(d)
     }
 
@@ -425,6 +482,14 @@ impl MapResult {
         for mm in &self.meta.modes.0 {
             types.push((format!("n_full_{}", mm.name), "int32", true));
             types.push((format!("tolerant_{}", mm.name), "bool_", true));
+        }
+        if self.meta.wrench.is_some() {
+            types.push(("wrench_feasible".into(), "bool_", true));
+            types.push(("wrench_scale".into(), "float64", true));
+            for mm in &self.meta.modes.0 {
+                types.push((format!("n_full_wrench_{}", mm.name), "int32", true));
+                types.push((format!("tolerant_wrench_{}", mm.name), "bool_", true));
+            }
         }
         let fields = pyo3::types::PyList::empty(py);
         let arrays = pyo3::types::PyList::empty(py);

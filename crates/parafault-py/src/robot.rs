@@ -506,7 +506,7 @@ impl Robot {
         joints: Option<&Bound<'py, PyDict>>,
         degrees: bool,
     ) -> PyResult<Bound<'py, PyAny>> {
-        use parafault::statics::{StaticFailure, StaticMode, StaticsOptions};
+        use parafault::statics::StaticsOptions;
         let m = self.robot.dimension();
         let config = self.configuration(pose, joints, degrees)?;
         let what = if m == 3 {
@@ -516,23 +516,7 @@ impl Robot {
         };
         let w = convert::vector("wrench", wrench, m, what)?;
         let legs = self.legs_ref();
-        let mut fails = Vec::new();
-        if let Some(f) = fail {
-            for (k, v) in f.iter() {
-                let key: String = k
-                    .extract()
-                    .map_err(|_| errors::input("fail: keys are \"LEG.JOINT\" strings"))?;
-                let (leg, joint) = convert::joint_key("fail", legs, &key, None)?;
-                let text: String = v.extract().map_err(|_| {
-                    errors::input(format!(
-                        "fail: '{key}': give \"free\", \"effort:T\", \"jam\" or \"broken\""
-                    ))
-                })?;
-                let mode = StaticMode::parse(&text)
-                    .map_err(|e| errors::input(format!("fail: '{key}': {e}")))?;
-                fails.push(StaticFailure { leg, joint, mode });
-            }
-        }
+        let fails = static_failures("fail", legs, fail)?;
         let mut limits = Vec::new();
         if let Some(l) = effort_limits {
             for (k, v) in l.iter() {
@@ -651,8 +635,13 @@ impl Robot {
     /// per leg, and the platform-level columns of `modes` (e.g. `("jam", "free")`, as
     /// `--modes`). Runs on `threads` threads (default: all cores) with the GIL released;
     /// `shard=(i, n)` computes part i of n (from 1), as `parafault map --shard I/N`.
+    /// `wrench`: the wrench-feasible workspace, as `--wrench` (W at P in the base frame,
+    /// N and N m: columns `wrench_feasible`, `wrench_scale`, with `modes`
+    /// `n_full_wrench_<mode>`, `tolerant_wrench_<mode>`); `wrench_fail`: the static
+    /// failures in force for it, `{"LEG.JOINT": "MODE"}` as `statics(fail=)` (as
+    /// `--wrench-fail`; not with `modes`).
     #[allow(clippy::too_many_arguments)]
-    #[pyo3(signature = (x=None, y=None, phi=0.0, twist=None, failures=2, threads=None, shard=None, *, limits=false, fix=None, degrees=false, grid=None, modes=None))]
+    #[pyo3(signature = (x=None, y=None, phi=0.0, twist=None, failures=2, threads=None, shard=None, *, limits=false, fix=None, degrees=false, grid=None, modes=None, wrench=None, wrench_fail=None))]
     fn map(
         &self,
         py: Python<'_>,
@@ -668,6 +657,8 @@ impl Robot {
         degrees: bool,
         grid: Option<&Bound<'_, PyAny>>,
         modes: Option<&Bound<'_, PyAny>>,
+        wrench: Option<&Bound<'_, PyAny>>,
+        wrench_fail: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<crate::map::MapResult> {
         let m = self.robot.dimension();
         let (grid, fixed) = match (grid, x, y) {
@@ -704,6 +695,27 @@ impl Robot {
             }
         };
         let modes = crate::map::modes_arg(modes)?;
+        let wrench = match wrench {
+            Some(w) => {
+                let what = if m == 3 {
+                    "[fx, fy, mz] in N, N, N m"
+                } else {
+                    "[fx, fy, fz, nx, ny, nz] in N and N m"
+                };
+                let w = convert::vector("wrench", w, m, what)?;
+                let fails = static_failures("wrench_fail", self.legs_ref(), wrench_fail)?;
+                if !fails.is_empty() && !modes.is_empty() {
+                    return Err(errors::input(
+                        "wrench_fail: not with modes (the single failures of modes are those of the intact manipulator)",
+                    ));
+                }
+                Some((w, fails))
+            }
+            None if wrench_fail.is_some_and(|d| !d.is_empty()) => {
+                return Err(errors::input("wrench_fail: only with wrench="))
+            }
+            None => None,
+        };
         let twist = twist
             .map(|t| convert::vector("twist", t, m, convert::twist_what(m)))
             .transpose()?;
@@ -739,6 +751,7 @@ impl Robot {
             shard,
             limits,
             modes,
+            wrench,
         };
         self.robot.visit(crate::map::MapVisit { py, req })
     }
@@ -1093,4 +1106,33 @@ fn survey_modes(obj: &Bound<'_, PyAny>) -> PyResult<Vec<ModeFamily>> {
         out.push(m);
     }
     Ok(out)
+}
+
+/// The static failures of argument `arg`, `{"LEG.JOINT": "MODE"}` (MODE `free`,
+/// `effort:T`, `jam` or `broken`; the joint reference as every other argument), none
+/// without it.
+fn static_failures(
+    arg: &str,
+    legs: &[parafault::leg::Leg],
+    fail: Option<&Bound<'_, PyDict>>,
+) -> PyResult<Vec<parafault::statics::StaticFailure>> {
+    use parafault::statics::{StaticFailure, StaticMode};
+    let mut fails = Vec::new();
+    if let Some(f) = fail {
+        for (k, v) in f.iter() {
+            let key: String = k
+                .extract()
+                .map_err(|_| errors::input(format!("{arg}: keys are \"LEG.JOINT\" strings")))?;
+            let (leg, joint) = convert::joint_key(arg, legs, &key, None)?;
+            let text: String = v.extract().map_err(|_| {
+                errors::input(format!(
+                    "{arg}: '{key}': give \"free\", \"effort:T\", \"jam\" or \"broken\""
+                ))
+            })?;
+            let mode = StaticMode::parse(&text)
+                .map_err(|e| errors::input(format!("{arg}: '{key}': {e}")))?;
+            fails.push(StaticFailure { leg, joint, mode });
+        }
+    }
+    Ok(fails)
 }

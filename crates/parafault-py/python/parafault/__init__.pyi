@@ -425,6 +425,8 @@ class Robot:
         degrees: bool = False,
         grid: Union[str, Mapping[str, Union[float, Tuple[float, float, int]]], None] = None,
         modes: Union[str, Sequence[str], None] = None,
+        wrench: Optional[ArrayLike] = None,
+        wrench_fail: Optional[Mapping[str, str]] = None,
     ) -> MapResult:
         """The fault-tolerance map of a workspace slice (``parafault map``): at every
         pose of the grid ``x`` x ``y`` (each ``(min, max, n)``, m, spaced as
@@ -444,7 +446,16 @@ class Robot:
         runs fastest in the rows, which carry z, roll and pitch (rad) for spatial N-D
         grids. ``modes``: platform-level failure modes (``("jam", "free", "broken")``,
         as ``--modes``): columns ``n_full_<mode>``, ``tolerant_<mode>`` and the summary's
-        ``fraction_tolerant_<mode>``."""
+        ``fraction_tolerant_<mode>``.
+
+        ``wrench``: the wrench-feasible workspace (``--wrench``): W the legs exert on the
+        platform at P in the base frame (N, N m; a payload L is held by W = -L), columns
+        ``wrench_feasible`` (W held within the model's effort and tension bounds),
+        ``wrench_scale`` (largest scale of W held; null when no finite one exists) and
+        with ``modes`` ``n_full_wrench_<mode>`` and ``tolerant_wrench_<mode>`` (the single
+        actuator failures of ``inspect(wrench=)``); ``wrench_fail``: static failures in
+        force for it, ``{"LEG.JOINT": "MODE"}`` as ``statics(fail=)`` (not with
+        ``modes``)."""
     def simulate(
         self,
         path: Union[str, Tuple[Any, ...]],

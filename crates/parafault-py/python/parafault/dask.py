@@ -57,6 +57,8 @@ def _part(
     modes: Optional[Sequence[str]],
     threads: int,
     hook: Optional[Callable[[int], None]],
+    wrench: Optional[Sequence[float]] = None,
+    wrench_fail: Optional[Mapping[str, str]] = None,
 ) -> int:
     """One task: part ``index`` of ``parts``, computed and written into ``out``."""
     if hook is not None:
@@ -69,6 +71,8 @@ def _part(
         modes=modes,
         shard=(index, parts),
         threads=threads,
+        wrench=wrench,
+        wrench_fail=wrench_fail,
     )
     result.write_part(out)
     return index
@@ -86,12 +90,15 @@ def map(
     threads: int = 1,
     retries: int = 3,
     _hook: Optional[Callable[[int], None]] = None,
+    wrench: Optional[Sequence[float]] = None,
+    wrench_fail: Optional[Mapping[str, str]] = None,
 ) -> Dict[str, Any]:
     """The map of ``robot`` (a :class:`parafault.Robot` of a built-in model, or a model
     name or file path every worker can open) over ``grid`` (the text of ``--grid`` or a
     dict ``{"x": (min, max, n), "z": value}``, m and degrees) in ``parts`` tasks on the
     cluster of the ``dask.distributed`` ``client``, into the dataset directory ``out``
-    (shared storage). ``twist``, ``failures``, ``modes``: as :meth:`Robot.map`;
+    (shared storage). ``twist``, ``failures``, ``modes``, ``wrench``, ``wrench_fail``
+    (the wrench-feasible workspace, ``--wrench`` / ``--wrench-fail``): as :meth:`Robot.map`;
     ``threads``: Rust threads per task (1: one task per worker thread); ``retries``: how
     often a failed task is run again. Returns the merged summary (also written to
     ``out/summary.json``)."""
@@ -102,7 +109,14 @@ def map(
     # checks every argument on the driver before any task runs: a part of no pose (the
     # first of 2^62 shards) validates the grid, twist and modes and computes nothing
     probe = parafault.load(model).map(
-        grid=text, twist=twist, failures=failures, modes=modes, shard=(1, 1 << 62), threads=1
+        grid=text,
+        twist=twist,
+        failures=failures,
+        modes=modes,
+        shard=(1, 1 << 62),
+        threads=1,
+        wrench=wrench,
+        wrench_fail=wrench_fail,
     )
     g = probe.summary["grid"]
     axes = g.get("axes") or [g["x"], g["y"]]
@@ -125,6 +139,8 @@ def map(
         [modes] * parts,
         [threads] * parts,
         [_hook] * parts,
+        [wrench] * parts,
+        [dict(wrench_fail) if wrench_fail else None] * parts,
         key=[f"parafault-part-{i}-of-{parts}" for i in range(1, parts + 1)],
         retries=retries,
         pure=False,
@@ -148,6 +164,9 @@ def _main(argv: Optional[Sequence[str]] = None) -> int:
     m.add_argument("--failures", type=int, default=2, help="largest number of jammed joints per set")
     m.add_argument("--modes", help="platform-level modes, comma-separated among jam, free, broken")
     m.add_argument("--threads", type=int, default=1, help="Rust threads per task")
+    m.add_argument("--wrench", help="wrench-feasible workspace: W, comma-separated (N, N m)")
+    m.add_argument("--wrench-fail", action="append", default=[],
+                   help="LEG.JOINT=MODE in force for the wrench columns (repeatable)")
     g = m.add_mutually_exclusive_group(required=True)
     g.add_argument("--scheduler", help="address of a running scheduler, e.g. tcp://host:8786")
     g.add_argument("--workers", type=int, help="start a local cluster of this many worker processes")
@@ -160,6 +179,18 @@ def _main(argv: Optional[Sequence[str]] = None) -> int:
         print(f"error: --twist: not numbers: '{a.twist}'", file=sys.stderr)
         return 2
     modes = a.modes.split(",") if a.modes else None
+    try:
+        wrench = [float(v) for v in a.wrench.split(",")] if a.wrench else None
+    except ValueError:
+        print(f"error: --wrench: not numbers: '{a.wrench}'", file=sys.stderr)
+        return 2
+    wrench_fail = {}
+    for f in a.wrench_fail:
+        key, sep, mode = f.partition("=")
+        if not sep:
+            print(f"error: --wrench-fail: expected LEG.JOINT=MODE, got '{f}'", file=sys.stderr)
+            return 2
+        wrench_fail[key] = mode
     cluster = None
     try:
         if a.scheduler:
@@ -169,7 +200,8 @@ def _main(argv: Optional[Sequence[str]] = None) -> int:
             client = Client(cluster)
         with client:
             s = map(a.model, a.grid, client, a.parts, a.out, twist=twist,
-                    failures=a.failures, modes=modes, threads=a.threads)
+                    failures=a.failures, modes=modes, threads=a.threads,
+                    wrench=wrench, wrench_fail=wrench_fail or None)
     except (parafault.InputError, parafault.ModelError) as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
