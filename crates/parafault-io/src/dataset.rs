@@ -38,12 +38,16 @@ pub struct PartSummary {
     /// [`MapStats::encode`] of the part's rows (exact: floats by their bits).
     pub stats: Vec<u64>,
     /// Per `--modes` mode: `(name, tolerant poses, single failures per pose)`.
-    pub modes: Vec<(String, u64, u32)>,
+    pub modes: Vec<ModeTally>,
     /// With `--wrench`: poses where `W` is held, and per `--modes` mode `(name, poses
     /// where `W` is held after every single failure, single failures per pose)`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub wrench: Option<(u64, Vec<(String, u64, u32)>)>,
+    pub wrench: Option<(u64, Vec<ModeTally>)>,
 }
+
+/// The tally of one `--modes` mode in a part: `(name, tolerant poses, single failures
+/// per pose)`.
+pub type ModeTally = (String, u64, u32);
 
 /// File name of part `index` of `count` (from 1): `part-00001-of-00004.parquet`.
 pub fn part_name(index: usize, count: usize) -> String {

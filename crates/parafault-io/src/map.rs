@@ -2101,6 +2101,7 @@ mod tests {
                 }),
                 None,
             ],
+            wrench: None,
         };
         vec![
             Row {
