@@ -415,3 +415,45 @@ fn map_wrench_dataset_parts_carry_the_columns_and_the_counts() {
         );
     }
 }
+
+#[test]
+fn map_wrench_on_an_nd_grid_writes_the_columns_but_no_heatmap() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("m");
+    let o = parafault()
+        .args([
+            "map",
+            "cable-8",
+            "--grid",
+            "x=-0.5:0.5:3,y=0,z=1.4:1.6:3",
+            "--failures",
+            "1",
+            "--wrench",
+            "0,0,98.1,0,0,0",
+            "--out",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let rows = rows(&out);
+    assert_eq!(rows.len(), 9);
+    for r in &rows {
+        assert!(r.contains_key("z") && r.contains_key("wrench_scale"));
+        if r["reachable"] == "true" {
+            let pose = format!("{},{},{},0,0,0", r["x"], r["y"], r["z"]);
+            let v = json(&[
+                "statics",
+                "cable-8",
+                "--pose",
+                &pose,
+                "--wrench",
+                "0,0,98.1,0,0,0",
+                "--json",
+            ]);
+            assert_eq!(r["wrench_feasible"], v["feasible"].to_string(), "{pose}");
+        }
+    }
+    assert!(!out.join("wrench_feasible.png").exists());
+    assert!(summary(&out)["wrench_feasible"].as_u64().is_some());
+}

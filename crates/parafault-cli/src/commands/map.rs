@@ -241,7 +241,9 @@ pub fn finish_dir_with(
             &context,
         )?;
     }
-    if let (Some(wc), Some(wm)) = (wrench, &meta.wrench) {
+    // Drawn for x-y maps only: the per-pose values of an N-D map are not one plane (the
+    // N-D plots are drawn elsewhere, without the wrench columns so far).
+    if let (Some(wc), Some(wm), None) = (wrench, &meta.wrench, &meta.grid.axes) {
         crate::commands::map_plot::wrench_heatmaps(
             dir,
             wc,
