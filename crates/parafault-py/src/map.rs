@@ -15,7 +15,7 @@ use parafault::map::{Axis, GridSpec, MapOptions, MapWrench, PoseGrid, Shard, Swe
 use parafault::nalgebra::SVector;
 use parafault::platform::ModeFamily;
 use parafault_io::map::{
-    has_zrp, metadata, summary_text, summary_with, MapMeta, MapSink, ModeColumn, Row,
+    has_zrp, metadata, summary_text, summary_with, MapMeta, MapSink, ModeColumn, Row, SetsWriter,
     WrenchColumns, Writers,
 };
 use pyo3::prelude::*;
@@ -38,6 +38,12 @@ pub struct MapRequest {
     pub modes: Vec<ModeFamily>,
     /// The `--wrench` (W at P, base frame, N and N m) and its `--wrench-fail` failures.
     pub wrench: Option<(Vec<f64>, Vec<parafault::statics::StaticFailure>)>,
+    /// Whether the per-set rows of `sets.csv` are kept (`--per-set`).
+    pub per_set: bool,
+    /// Whether a map past the limits of `parafault_io::size` runs (`--force`).
+    pub force: bool,
+    /// The argument that gave the grid, for messages (`grid`, `x, y`).
+    pub what: &'static str,
 }
 
 /// The rows of a map (the columns of `map.parquet` on demand; `valid[k]` false: null,
@@ -49,6 +55,8 @@ pub struct MapResult {
     grid: PoseGrid,
     range: std::ops::Range<usize>,
     summary: String,
+    /// The text of `sets.csv` (`per_set=True`).
+    sets: Option<Vec<u8>>,
 }
 
 fn map_err(e: parafault::map::MapError) -> PyErr {
@@ -60,7 +68,8 @@ pub fn axis(arg: &str, t: (f64, f64, usize)) -> PyResult<Axis> {
     Axis::new(t.0, t.1, t.2).map_err(|e| errors::input(format!("{arg}: {e}")))
 }
 
-/// The sink of the pipeline: keeps the rows and the statistics (no CSV text).
+/// The sink of the pipeline: keeps the rows and the statistics (no CSV text), and with
+/// `per_set` the text of sets.csv.
 struct Collect {
     rows: Vec<Row>,
     stats: MapStats,
@@ -69,16 +78,22 @@ struct Collect {
     modes: Vec<ModeColumn>,
     /// With a wrench: its tallies.
     wrench: Option<WrenchColumns>,
+    sets: Option<SetsWriter<Vec<u8>>>,
 }
 
 impl<const M: usize> MapSink<M> for Collect {
     fn append(
         &mut self,
-        _: &Sweep<M>,
+        sweep: &Sweep<M>,
         start: usize,
         rows: &[Row],
         _: &[u8],
     ) -> parafault_io::Result<()> {
+        if let Some(sw) = self.sets.as_mut() {
+            for p in start..start + rows.len() {
+                sw.write(sweep, p)?;
+            }
+        }
         for (k, row) in rows.iter().enumerate() {
             self.stats.add_pose(&self.grid, start + k, &row.r);
             for (j, mc) in self.modes.iter_mut().enumerate() {
@@ -138,9 +153,19 @@ pub fn run<const M: usize>(
         wrench: SVector::<f64, M>::from_column_slice(&w),
         failures,
     });
-    let sweep = Sweep::new(robot, grid.clone(), opts).map_err(map_err)?;
-    let meta = metadata(robot, &sweep, req.shard, false);
     let range = req.shard.range(grid.len());
+    let sweep = Sweep::new(robot, grid.clone(), opts).map_err(map_err)?;
+    // the limits of `parafault map` (--force), before the rows are allocated
+    if !req.force {
+        parafault_io::size::check_size(range.len(), sweep.sets_per_pose(), req.per_set)
+            .map_err(|e| errors::input(e.message(req.what, "force=True")))?;
+    }
+    let meta = metadata(robot, &sweep, req.shard, req.per_set);
+    let sets = if req.per_set {
+        Some(SetsWriter::to(Vec::new(), robot.legs()).map_err(io_err)?)
+    } else {
+        None
+    };
     let mut sink = Collect {
         rows: Vec::with_capacity(range.len()),
         stats: MapStats::with_axes(
@@ -155,6 +180,7 @@ pub fn run<const M: usize>(
             .wrench
             .as_ref()
             .map(|w| WrenchColumns::new(w, &meta.modes)),
+        sets,
     };
     let mut interrupt: Option<PyErr> = None;
     let ran = py.detach(|| {
@@ -179,12 +205,18 @@ pub fn run<const M: usize>(
         sink.wrench.as_ref(),
     ))
     .map_err(io_err)?;
+    let sets = sink
+        .sets
+        .map(SetsWriter::into_inner)
+        .transpose()
+        .map_err(io_err)?;
     Ok(MapResult {
         rows: sink.rows,
         meta,
         grid,
         range,
         summary: text,
+        sets,
     })
 }
 
@@ -222,6 +254,10 @@ impl MapResult {
         let w_modes = std::mem::take(&mut w.modes);
         let w_wrench = w.wrench.take();
         let stats = w.finish()?;
+        if let Some(sets) = &self.sets {
+            std::fs::write(out.join("sets.csv"), sets)
+                .map_err(parafault_io::Error::file("cannot write sets.csv"))?;
+        }
         let text = summary_text(&summary_with(
             &self.meta,
             self.range.start,
@@ -235,63 +271,24 @@ impl MapResult {
     }
 }
 
-/// Writes a directory whole or not at all: the files go to a temporary directory beside
-/// `target`, which then takes its place (an existing directory is replaced).
+/// An error of [`parafault_io::outdir::write_dir`] or of the files written into the
+/// directory, as a Python exception (`InputError` for a target that cannot be a
+/// directory and for file system errors, as the other `dir` errors).
+struct WriteError(PyErr);
+
+impl From<parafault_io::outdir::OutDirError> for WriteError {
+    fn from(e: parafault_io::outdir::OutDirError) -> Self {
+        WriteError(errors::input(e.to_string()))
+    }
+}
+
+/// Writes a directory whole or not at all, as the CLI's `--out`
+/// ([`parafault_io::outdir::write_dir`]: staged beside `target`, which it then replaces
+/// in one atomic exchange, under a lock; stale temporary directories of dead processes
+/// removed).
 fn write_dir(target: &Path, fill: impl FnOnce(&Path) -> PyResult<()>) -> PyResult<()> {
-    let name = target
-        .file_name()
-        .ok_or_else(|| errors::input(format!("dir: '{}' names no directory", target.display())))?
-        .to_string_lossy()
-        .into_owned();
-    let parent = match target.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
-    if let Ok(m) = std::fs::symlink_metadata(target) {
-        if !m.is_dir() {
-            return Err(errors::input(format!(
-                "dir: '{}' exists and is not a directory",
-                target.display()
-            )));
-        }
-    }
-    let tmp = tempfile::Builder::new()
-        .prefix(&format!(".{name}.tmp-"))
-        .tempdir_in(&parent)
-        .map_err(|e| {
-            errors::input(format!(
-                "dir: cannot create a directory in '{}' ({e})",
-                parent.display()
-            ))
-        })?;
-    fill(tmp.path())?;
-    let staged = tmp.keep();
-    let old = parent.join(format!(".{name}.old-{}", std::process::id()));
-    let had_old = target.exists();
-    let moved = if had_old {
-        std::fs::rename(target, &old)
-    } else {
-        Ok(())
-    }
-    .and_then(|()| std::fs::rename(&staged, target));
-    match moved {
-        Ok(()) => {
-            if had_old {
-                let _ = std::fs::remove_dir_all(&old);
-            }
-            Ok(())
-        }
-        Err(e) => {
-            let _ = std::fs::remove_dir_all(&staged);
-            if had_old && !target.exists() {
-                let _ = std::fs::rename(&old, target);
-            }
-            Err(errors::other(format!(
-                "dir: cannot move the files into '{}' ({e})",
-                target.display()
-            )))
-        }
-    }
+    parafault_io::outdir::write_dir(target, "dir", |tmp| fill(tmp).map_err(WriteError))
+        .map_err(|e| e.0)
 }
 
 #[pymethods]
@@ -445,9 +442,10 @@ impl MapResult {
         })
     }
 
-    /// Writes `map.csv`, `map.parquet` and `summary.json` into directory `dir` as
-    /// `parafault map --out DIR` does (same bytes for the same grid), whole or not at
-    /// all: staged in a temporary directory beside `dir`, which then replaces `dir`.
+    /// Writes the files of `parafault map --out DIR` into directory `dir` (same bytes for
+    /// the same map): `map.csv`, `map.parquet`, `summary.json` and, for a map made with
+    /// `per_set=True`, `sets.csv`; not the heatmap PNGs. Whole or not at all: staged in a
+    /// temporary directory beside `dir`, which then replaces `dir`.
     fn write(&self, py: Python<'_>, dir: PathBuf) -> PyResult<()> {
         py.detach(|| write_dir(&dir, |tmp| self.write_files(tmp).map_err(io_err)))
     }
@@ -645,4 +643,24 @@ pub fn finish_dataset<'py>(py: Python<'py>, dir: PathBuf) -> PyResult<Bound<'py,
             other => io_err(other),
         })?;
     py.import("json")?.call_method1("loads", (text,))
+}
+
+/// `_check_map_size(poses, sets_per_pose, per_set=False, force=False)`: raises
+/// `InputError` naming `force=True` when a map of `poses` poses with `sets_per_pose`
+/// failure sets each passes the limits of `parafault map` without `--force` (10^8
+/// poses, 8 GB of files: `parafault_io::size`). For `parafault.dask.map`, which checks
+/// the whole grid on the driver before any task.
+#[pyfunction]
+#[pyo3(signature = (poses, sets_per_pose, per_set=false, force=false))]
+pub fn _check_map_size(
+    poses: usize,
+    sets_per_pose: usize,
+    per_set: bool,
+    force: bool,
+) -> PyResult<()> {
+    if force {
+        return Ok(());
+    }
+    parafault_io::size::check_size(poses, sets_per_pose, per_set)
+        .map_err(|e| errors::input(e.message("grid", "force=True")))
 }

@@ -635,13 +635,16 @@ impl Robot {
     /// per leg, and the platform-level columns of `modes` (e.g. `("jam", "free")`, as
     /// `--modes`). Runs on `threads` threads (default: all cores) with the GIL released;
     /// `shard=(i, n)` computes part i of n (from 1), as `parafault map --shard I/N`.
+    /// `per_set=True` also keeps the rows of `sets.csv` (`--per-set`, for `write`).
+    /// A map of more than 10^8 poses, or whose files would take more than 8 GB, raises
+    /// `InputError` unless `force=True` (`--force`), before anything is allocated.
     /// `wrench`: the wrench-feasible workspace, as `--wrench` (W at P in the base frame,
     /// N and N m: columns `wrench_feasible`, `wrench_scale`, with `modes`
     /// `n_full_wrench_<mode>`, `tolerant_wrench_<mode>`); `wrench_fail`: the static
     /// failures in force for it, `{"LEG.JOINT": "MODE"}` as `statics(fail=)` (as
     /// `--wrench-fail`; not with `modes`).
     #[allow(clippy::too_many_arguments)]
-    #[pyo3(signature = (x=None, y=None, phi=0.0, twist=None, failures=2, threads=None, shard=None, *, limits=false, fix=None, degrees=false, grid=None, modes=None, wrench=None, wrench_fail=None))]
+    #[pyo3(signature = (x=None, y=None, phi=0.0, twist=None, failures=2, threads=None, shard=None, *, limits=false, fix=None, degrees=false, grid=None, modes=None, per_set=false, force=false, wrench=None, wrench_fail=None))]
     fn map(
         &self,
         py: Python<'_>,
@@ -657,10 +660,13 @@ impl Robot {
         degrees: bool,
         grid: Option<&Bound<'_, PyAny>>,
         modes: Option<&Bound<'_, PyAny>>,
+        per_set: bool,
+        force: bool,
         wrench: Option<&Bound<'_, PyAny>>,
         wrench_fail: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<crate::map::MapResult> {
         let m = self.robot.dimension();
+        let what = if grid.is_some() { "grid" } else { "x, y" };
         let (grid, fixed) = match (grid, x, y) {
             (Some(g), None, None) => {
                 if fix.is_some() || phi != 0.0 {
@@ -752,6 +758,9 @@ impl Robot {
             limits,
             modes,
             wrench,
+            per_set,
+            force,
+            what,
         };
         self.robot.visit(crate::map::MapVisit { py, req })
     }

@@ -57,6 +57,7 @@ def _part(
     modes: Optional[Sequence[str]],
     threads: int,
     hook: Optional[Callable[[int], None]],
+    force: bool = False,
     wrench: Optional[Sequence[float]] = None,
     wrench_fail: Optional[Mapping[str, str]] = None,
 ) -> int:
@@ -71,6 +72,7 @@ def _part(
         modes=modes,
         shard=(index, parts),
         threads=threads,
+        force=force,
         wrench=wrench,
         wrench_fail=wrench_fail,
     )
@@ -89,6 +91,7 @@ def map(
     modes: Optional[Sequence[str]] = None,
     threads: int = 1,
     retries: int = 3,
+    force: bool = False,
     _hook: Optional[Callable[[int], None]] = None,
     wrench: Optional[Sequence[float]] = None,
     wrench_fail: Optional[Mapping[str, str]] = None,
@@ -100,8 +103,11 @@ def map(
     (shared storage). ``twist``, ``failures``, ``modes``, ``wrench``, ``wrench_fail``
     (the wrench-feasible workspace, ``--wrench`` / ``--wrench-fail``): as :meth:`Robot.map`;
     ``threads``: Rust threads per task (1: one task per worker thread); ``retries``: how
-    often a failed task is run again. Returns the merged summary (also written to
-    ``out/summary.json``)."""
+    often a failed task is run again; ``force``: run a grid past the limits of
+    ``parafault map`` without ``--force`` (more than 10^8 poses or 8 GB of files, about
+    4 x 10^7 poses), which is refused otherwise, naming ``force=True``, before any
+    directory or task is made.
+    Returns the merged summary (also written to ``out/summary.json``)."""
     model = robot if isinstance(robot, str) else robot.name
     if not isinstance(parts, int) or parts < 1:
         raise parafault.InputError(f"parts: must be a whole number >= 1, got {parts!r}")
@@ -123,6 +129,8 @@ def map(
     poses = 1
     for a in axes:
         poses *= a["n"]
+    # the limits of `parafault map --format dataset` without --force, on the whole grid
+    parafault._parafault._check_map_size(poses, probe.summary["sets_per_pose"], False, force)
     if parts > poses:
         raise parafault.InputError(f"parts: {parts} is more than the {poses} poses")
     out = os.fspath(out)
@@ -139,6 +147,7 @@ def map(
         [modes] * parts,
         [threads] * parts,
         [_hook] * parts,
+        [force] * parts,
         [wrench] * parts,
         [dict(wrench_fail) if wrench_fail else None] * parts,
         key=[f"parafault-part-{i}-of-{parts}" for i in range(1, parts + 1)],
@@ -164,6 +173,7 @@ def _main(argv: Optional[Sequence[str]] = None) -> int:
     m.add_argument("--failures", type=int, default=2, help="largest number of jammed joints per set")
     m.add_argument("--modes", help="platform-level modes, comma-separated among jam, free, broken")
     m.add_argument("--threads", type=int, default=1, help="Rust threads per task")
+    m.add_argument("--force", action="store_true", help="run a grid past the size limits (10^8 poses, 8 GB of files)")
     m.add_argument("--wrench", help="wrench-feasible workspace: W, comma-separated (N, N m)")
     m.add_argument("--wrench-fail", action="append", default=[],
                    help="LEG.JOINT=MODE in force for the wrench columns (repeatable)")
@@ -200,7 +210,7 @@ def _main(argv: Optional[Sequence[str]] = None) -> int:
             client = Client(cluster)
         with client:
             s = map(a.model, a.grid, client, a.parts, a.out, twist=twist,
-                    failures=a.failures, modes=modes, threads=a.threads,
+                    failures=a.failures, modes=modes, threads=a.threads, force=a.force,
                     wrench=wrench, wrench_fail=wrench_fail or None)
     except (parafault.InputError, parafault.ModelError) as e:
         print(f"error: {e}", file=sys.stderr)
