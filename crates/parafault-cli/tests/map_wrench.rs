@@ -457,3 +457,48 @@ fn map_wrench_on_an_nd_grid_writes_the_columns_but_no_heatmap() {
     assert!(!out.join("wrench_feasible.png").exists());
     assert!(summary(&out)["wrench_feasible"].as_u64().is_some());
 }
+
+#[test]
+fn map_wrench_dataset_shards_merged_equal_the_dataset_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut parts = Vec::new();
+    for i in [2, 1] {
+        let p = dir.path().join(format!("s{i}"));
+        let o = map_cable4(
+            &p,
+            &[
+                "--modes",
+                "broken",
+                "--format",
+                "dataset",
+                "--shard",
+                &format!("{i}/2"),
+            ],
+        );
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        parts.push(p);
+    }
+    let merged = dir.path().join("merged");
+    let o = parafault()
+        .arg("map-merge")
+        .args(&parts)
+        .arg("--out")
+        .arg(&merged)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let whole = dir.path().join("whole");
+    let o = map_cable4(
+        &whole,
+        &["--modes", "broken", "--format", "dataset", "--parts", "2"],
+    );
+    assert!(o.status.success());
+    for f in [
+        "part-00001-of-00002.parquet",
+        "part-00002-of-00002.parquet",
+        "summary.json",
+    ] {
+        assert!(read(&whole.join(f)) == read(&merged.join(f)), "{f} differs");
+    }
+    assert!(summary(&merged)["wrench_feasible"].as_u64().unwrap() > 0);
+}
