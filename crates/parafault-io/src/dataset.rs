@@ -26,8 +26,8 @@ use parafault::map::{Shard, Sweep};
 use serde::{Deserialize, Serialize};
 
 use crate::map::{
-    columns_with, has_zrp, parquet_schema, summary, summary_text, MapMeta, ModeColumn, Row,
-    RowText, ShardMeta, Writers,
+    columns_full, has_zrp, parquet_schema, summary_text, summary_with, MapMeta, ModeColumn, Row,
+    RowText, ShardMeta, WrenchColumns, Writers,
 };
 use crate::{Error, Result};
 use parafault::map::PoseGrid;
@@ -42,8 +42,16 @@ pub struct PartSummary {
     /// [`MapStats::encode`] of the part's rows (exact: floats by their bits).
     pub stats: Vec<u64>,
     /// Per `--modes` mode: `(name, tolerant poses, single failures per pose)`.
-    pub modes: Vec<(String, u64, u32)>,
+    pub modes: Vec<ModeTally>,
+    /// With `--wrench`: poses where `W` is held, and per `--modes` mode `(name, poses
+    /// where `W` is held after every single failure, single failures per pose)`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wrench: Option<(u64, Vec<ModeTally>)>,
 }
+
+/// The tally of one `--modes` mode in a part: `(name, tolerant poses, single failures
+/// per pose)`.
+pub type ModeTally = (String, u64, u32);
 
 /// File name of part `index` of `count` (from 1): `part-00001-of-00004.parquet`.
 pub fn part_name(index: usize, count: usize) -> String {
@@ -126,27 +134,32 @@ fn write_part_with(
     let name = part_name(meta.shard.index, meta.shard.count);
     let mut stats = None;
     atomic(&dir.join(&name), |tmp| {
-        let mut w = Writers::parquet_only(
+        let mut w = Writers::parquet_only_with(
             tmp,
             grid.clone(),
             meta.sets_per_pose,
             meta.limits,
             &meta.modes,
+            meta.wrench.as_ref(),
         )?;
         fill(&mut w, range.clone())?;
         let modes = std::mem::take(&mut w.modes);
-        stats = Some((w.finish()?, modes));
+        let wrench = w.wrench.take();
+        stats = Some((w.finish()?, modes, wrench));
         Ok(())
     })?;
-    let (stats, modes) = stats.ok_or(Error::WriterPanicked)?;
+    let (stats, modes, wrench) = stats.ok_or(Error::WriterPanicked)?;
+    let tally = |m: &[ModeColumn]| {
+        m.iter()
+            .map(|m| (m.name.clone(), m.tolerant, m.singles))
+            .collect::<Vec<_>>()
+    };
     let part = PartSummary {
         meta,
         range: [range.start, range.end],
         stats: stats.encode(),
-        modes: modes
-            .iter()
-            .map(|m| (m.name.clone(), m.tolerant, m.singles))
-            .collect(),
+        modes: tally(&modes),
+        wrench: wrench.map(|w| (w.feasible, tally(&w.modes))),
     };
     let text = serde_json::to_string(&part)?;
     let stats_dir = dir.join(STATS_DIR);
@@ -205,7 +218,20 @@ pub fn read_parts(dir: &Path) -> Result<Vec<PartSummary>> {
 /// # Errors
 ///
 /// [`Error::Parts`] naming what does not fit.
-pub fn merge_parts(mut parts: Vec<PartSummary>) -> Result<(MapMeta, MapStats, Vec<ModeColumn>)> {
+pub fn merge_parts(parts: Vec<PartSummary>) -> Result<(MapMeta, MapStats, Vec<ModeColumn>)> {
+    merge_parts_with(parts).map(|(meta, stats, modes, _)| (meta, stats, modes))
+}
+
+/// [`merge_parts`], and the `--wrench` tallies summed over the parts (`None` without
+/// `--wrench`; the per-pose values of the heatmaps are not in the parts' statistics).
+///
+/// # Errors
+///
+/// As [`merge_parts`]; parts with and without wrench tallies.
+#[allow(clippy::type_complexity)]
+pub fn merge_parts_with(
+    mut parts: Vec<PartSummary>,
+) -> Result<(MapMeta, MapStats, Vec<ModeColumn>, Option<WrenchColumns>)> {
     parts.sort_by_key(|p| p.meta.shard.index);
     let bad = |m: String| Error::Parts(m);
     let first = parts.first().ok_or_else(|| bad("no part".into()))?;
@@ -225,6 +251,7 @@ pub fn merge_parts(mut parts: Vec<PartSummary>) -> Result<(MapMeta, MapStats, Ve
         .map_err(|e| bad(format!("grid: {e}")))?;
     let mut stats: Option<MapStats> = None;
     let mut modes: Vec<ModeColumn> = Vec::new();
+    let mut wrench: Option<WrenchColumns> = None;
     let mut next = 0;
     for (k, p) in parts.iter().enumerate() {
         if whole(&p.meta) != meta || p.meta.shard.count != count {
@@ -270,9 +297,35 @@ pub fn merge_parts(mut parts: Vec<PartSummary>) -> Result<(MapMeta, MapStats, Ve
         for (m, (_, t, _)) in modes.iter_mut().zip(&p.modes) {
             m.tolerant += t;
         }
+        match (&p.wrench, meta.wrench.is_some()) {
+            (Some((feasible, wm)), true) => {
+                let w = wrench.get_or_insert_with(|| WrenchColumns {
+                    modes: wm
+                        .iter()
+                        .map(|(name, _, singles)| ModeColumn {
+                            name: name.clone(),
+                            singles: *singles,
+                            ..ModeColumn::default()
+                        })
+                        .collect(),
+                    ..WrenchColumns::default()
+                });
+                w.feasible += feasible;
+                for (m, (_, t, _)) in w.modes.iter_mut().zip(wm) {
+                    m.tolerant += t;
+                }
+            }
+            (None, false) => {}
+            _ => {
+                return Err(bad(format!(
+                    "part {}: its wrench statistics do not fit the map's --wrench",
+                    k + 1
+                )))
+            }
+        }
     }
     let stats = stats.ok_or_else(|| bad("no part".into()))?;
-    Ok((meta, stats, modes))
+    Ok((meta, stats, modes, wrench))
 }
 
 /// The text of the merged `summary.json` of `parts` (any order), as [`merge_parts`].
@@ -281,9 +334,16 @@ pub fn merge_parts(mut parts: Vec<PartSummary>) -> Result<(MapMeta, MapStats, Ve
 ///
 /// As [`merge_parts`].
 pub fn merged_summary(parts: Vec<PartSummary>) -> Result<String> {
-    let (meta, stats, modes) = merge_parts(parts)?;
+    let (meta, stats, modes, wrench) = merge_parts_with(parts)?;
     let poses = stats.poses as usize;
-    summary_text(&summary(&meta, 0, poses, &stats, &modes))
+    summary_text(&summary_with(
+        &meta,
+        0,
+        poses,
+        &stats,
+        &modes,
+        wrench.as_ref(),
+    ))
 }
 
 /// Writes `summary.json` of the parts in `dir`, merged; returns its text.
@@ -325,7 +385,7 @@ pub fn read_part_rows(
     let reader = SerializedFileReader::new(file)
         .map_err(|e| bad(format!("not a Parquet part of a map ({e})")))?;
     let zrp = has_zrp(grid);
-    let cols = columns_with(meta.limits, &meta.modes, zrp);
+    let cols = columns_full(meta.limits, &meta.modes, zrp, meta.wrench.is_some());
     let want = parquet::schema::parser::parse_message_type(&parquet_schema(&cols))?;
     let have = reader.metadata().file_metadata().schema_descr();
     let leaf = |t: &parquet::schema::types::Type| {
@@ -353,7 +413,8 @@ pub fn read_part_rows(
             range.len()
         )));
     }
-    let mut text = RowText::with_zrp(meta.limits, meta.modes.0.len(), zrp);
+    let mut text = RowText::with_zrp(meta.limits, meta.modes.0.len(), zrp)
+        .with_wrench(meta.wrench.as_ref().map(|_| meta.modes.0.len()));
     let mut line = Vec::with_capacity(256);
     let iter = reader
         .get_row_iter(None)
@@ -381,6 +442,7 @@ pub fn read_part_rows(
             r: parafault::map::PoseResult::default(),
         };
         // first the nulls and types, then the values through the checks of map.csv
+        let mut wrench_feasible_set = false;
         let reachable = matches!(
             cols.iter()
                 .zip(&f)
@@ -412,6 +474,14 @@ pub fn read_part_rows(
             match (c.data, v) {
                 (D::NFullLimited | D::MinScale | D::SingleFaultTolerantLimited, Field::Null) => {}
                 (D::ModeNFull(_) | D::ModeTolerant(_), Field::Null) => {}
+                // --wrench: null where a reachable pose has no wrench result or scale
+                (
+                    D::WrenchFeasible
+                    | D::WrenchScale
+                    | D::WrenchModeNFull(_)
+                    | D::WrenchModeTolerant(_),
+                    Field::Null,
+                ) => {}
                 (_, Field::Null) if optional && !reachable => {}
                 (_, Field::Null) => return Err(what("null in a reachable row")),
                 (D::X, v) => row.x = double(v)?,
@@ -434,7 +504,30 @@ pub fn read_part_rows(
                     let m = r.modes.get_mut(i).ok_or_else(|| what("no such mode"))?;
                     m.get_or_insert_with(Default::default).tolerant = boolean(v)?;
                 }
+                (D::WrenchFeasible, v) => {
+                    r.wrench.get_or_insert_with(Default::default).feasible = boolean(v)?;
+                    wrench_feasible_set = true;
+                }
+                (D::WrenchScale, v) => {
+                    r.wrench.get_or_insert_with(Default::default).scale = Some(double(v)?);
+                }
+                (D::WrenchModeNFull(i), v) => {
+                    let w = r.wrench.get_or_insert_with(Default::default);
+                    let m = w.modes.get_mut(i).ok_or_else(|| what("no such mode"))?;
+                    m.get_or_insert_with(Default::default).n_full = count(v)?;
+                }
+                (D::WrenchModeTolerant(i), v) => {
+                    let w = r.wrench.get_or_insert_with(Default::default);
+                    let m = w.modes.get_mut(i).ok_or_else(|| what("no such mode"))?;
+                    m.get_or_insert_with(Default::default).tolerant = boolean(v)?;
+                }
             }
+        }
+        // a wrench result has its wrench_feasible cell (the others may be null)
+        if row.r.wrench.is_some() && !wrench_feasible_set {
+            return Err(at(
+                "wrench_feasible: null where the other wrench columns are not".into(),
+            ));
         }
         // a mode's two columns are null together
         for (i, pair) in cols

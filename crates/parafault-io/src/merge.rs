@@ -9,7 +9,7 @@
 //! in the base frame (m) with the orientation in rad. A message names the column and the
 //! value; the caller adds the file and the line.
 
-use parafault::map::{ModeResult, PoseGrid, PoseResult};
+use parafault::map::{ModeResult, PoseGrid, PoseResult, WrenchResult};
 
 use crate::map::{has_zrp, MapMeta, Row};
 
@@ -77,6 +77,15 @@ pub fn checked_grid(m: &MapMeta) -> Result<PoseGrid, String> {
             return Err("twist: more than 6 components or not finite".into());
         }
     }
+    if let Some(w) = &m.wrench {
+        if w.wrench.len() > 6 || w.wrench.iter().any(|v| !v.is_finite()) {
+            return Err("wrench.wrench: more than 6 components or not finite".into());
+        }
+        let names: Vec<&str> = m.modes.0.iter().map(|x| x.name.as_str()).collect();
+        if w.singles.len() != names.len() || names.iter().any(|n| !w.singles.contains_key(*n)) {
+            return Err("wrench.singles: not one entry per mode of modes".into());
+        }
+    }
     if m.shard.count == 0 || m.shard.count > poses || m.shard.index > m.shard.count {
         return Err(format!(
             "shard: {}/{} is not a part of {poses} poses",
@@ -124,7 +133,8 @@ fn coordinate(col: &str, s: &str) -> Result<f64, String> {
 
 /// The row of `map.csv` line `line` of the map `m` at pose index `p` of `grid`, checked:
 /// the number of columns (8, 11 with `--limits`, 2 more per `--modes` mode, 3 more
-/// `z, roll, pitch` for a spatial N-D grid), every pose coordinate bit for bit that of
+/// `z, roll, pitch` for a spatial N-D grid; with `--wrench` 2 more and again 2 per mode),
+/// every pose coordinate bit for bit that of
 /// pose `p` (the files hold the shortest round-trip decimals), each value in its domain (booleans `true`/`false`, measures
 /// finite and non-negative, `n_full` at most `sets_per_pose`, a mode's count at most its
 /// single failures) and an unreachable row's measure cells empty.
@@ -136,7 +146,12 @@ pub fn read_row(line: &str, m: &MapMeta, grid: &PoseGrid, p: usize) -> Result<Ro
     let all: Vec<&str> = line.split(',').collect();
     let base = if m.limits { 11 } else { 8 };
     let zrp = has_zrp(grid);
-    let want = base + 2 * m.modes.0.len() + if zrp { 3 } else { 0 };
+    // --wrench: wrench_feasible, wrench_scale and a pair per mode at the end (index in
+    // the cells without z, roll, pitch)
+    let wrench_at = base + 2 * m.modes.0.len();
+    let want = wrench_at
+        + if zrp { 3 } else { 0 }
+        + m.wrench.as_ref().map_or(0, |_| 2 + 2 * m.modes.0.len());
     if all.len() != want {
         return Err(format!("{} columns, the map has {want}", all.len()));
     }
@@ -224,6 +239,36 @@ pub fn read_row(line: &str, m: &MapMeta, grid: &PoseGrid, p: usize) -> Result<Ro
                 n_full: count(&format!("n_full_{}", mode.name), n, mode.singles as usize)?,
                 tolerant: boolean(&format!("tolerant_{}", mode.name), t)?,
             }),
+        };
+    }
+    if let Some(w) = &m.wrench {
+        r.wrench = match (cells[wrench_at], cells[wrench_at + 1]) {
+            ("", "") => None,
+            (f, _) => {
+                let mut out = WrenchResult {
+                    feasible: boolean("wrench_feasible", f)?,
+                    scale: opt(wrench_at + 1)
+                        .map(|c| measure("wrench_scale", c))
+                        .transpose()?,
+                    ..WrenchResult::default()
+                };
+                for (k, mode) in m.modes.0.iter().enumerate() {
+                    let at = wrench_at + 2 + 2 * k;
+                    let name = &mode.name;
+                    out.modes[k] = match (cells[at], cells[at + 1]) {
+                        ("", "") => None,
+                        (n, t) => Some(ModeResult {
+                            n_full: count(
+                                &format!("n_full_wrench_{name}"),
+                                n,
+                                w.singles_of(name) as usize,
+                            )?,
+                            tolerant: boolean(&format!("tolerant_wrench_{name}"), t)?,
+                        }),
+                    };
+                }
+                Some(out)
+            }
         };
     }
     Ok(Row {

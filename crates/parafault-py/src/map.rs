@@ -11,12 +11,12 @@ use std::path::{Path, PathBuf};
 use numpy::PyArray1;
 use parafault::manipulator::Manipulator;
 use parafault::map::accum::MapStats;
-use parafault::map::{Axis, GridSpec, MapOptions, PoseGrid, Shard, Sweep};
+use parafault::map::{Axis, GridSpec, MapOptions, MapWrench, PoseGrid, Shard, Sweep};
 use parafault::nalgebra::SVector;
 use parafault::platform::ModeFamily;
 use parafault_io::map::{
-    has_zrp, metadata, summary, summary_text, MapMeta, MapSink, ModeColumn, Row, SetsWriter,
-    Writers,
+    has_zrp, metadata, summary_text, summary_with, MapMeta, MapSink, ModeColumn, Row, SetsWriter,
+    WrenchColumns, Writers,
 };
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -36,6 +36,8 @@ pub struct MapRequest {
     pub limits: bool,
     /// The platform-level failure modes of the `--modes` columns.
     pub modes: Vec<ModeFamily>,
+    /// The `--wrench` (W at P, base frame, N and N m) and its `--wrench-fail` failures.
+    pub wrench: Option<(Vec<f64>, Vec<parafault::statics::StaticFailure>)>,
     /// Whether the per-set rows of `sets.csv` are kept (`--per-set`).
     pub per_set: bool,
     /// Whether a map past the limits of `parafault_io::size` runs (`--force`).
@@ -74,6 +76,8 @@ struct Collect {
     grid: PoseGrid,
     /// Per `modes` mode: its tallies, as the CLI's writers keep them.
     modes: Vec<ModeColumn>,
+    /// With a wrench: its tallies.
+    wrench: Option<WrenchColumns>,
     sets: Option<SetsWriter<Vec<u8>>>,
 }
 
@@ -101,6 +105,9 @@ impl<const M: usize> MapSink<M> for Collect {
                         .flatten()
                         .filter(|_| row.r.reachable),
                 );
+            }
+            if let Some(w) = self.wrench.as_mut() {
+                w.add(&row.r);
             }
         }
         self.rows.extend_from_slice(rows);
@@ -142,6 +149,10 @@ pub fn run<const M: usize>(
     opts.max_failures = req.failures;
     opts.limits = req.limits;
     opts.modes = req.modes;
+    opts.wrench = req.wrench.map(|(w, failures)| MapWrench {
+        wrench: SVector::<f64, M>::from_column_slice(&w),
+        failures,
+    });
     let range = req.shard.range(grid.len());
     let sweep = Sweep::new(robot, grid.clone(), opts).map_err(map_err)?;
     // the limits of `parafault map` (--force), before the rows are allocated
@@ -165,6 +176,10 @@ pub fn run<const M: usize>(
         ),
         grid: grid.clone(),
         modes: meta.modes.0.iter().map(ModeColumn::new).collect(),
+        wrench: meta
+            .wrench
+            .as_ref()
+            .map(|w| WrenchColumns::new(w, &meta.modes)),
         sets,
     };
     let mut interrupt: Option<PyErr> = None;
@@ -181,12 +196,13 @@ pub fn run<const M: usize>(
         return Err(e);
     }
     ran.map_err(io_err)?;
-    let text = summary_text(&summary(
+    let text = summary_text(&summary_with(
         &meta,
         range.start,
         range.end,
         &sink.stats,
         &sink.modes,
+        sink.wrench.as_ref(),
     ))
     .map_err(io_err)?;
     let sets = sink
@@ -224,28 +240,31 @@ impl MapResult {
 
     /// Writes the map files of the CLI into the new directory `out`, staged beside it.
     fn write_files(&self, out: &Path) -> parafault_io::Result<()> {
-        let mut w = Writers::new(
+        let mut w = Writers::new_with(
             out,
             self.grid.clone(),
             self.meta.sets_per_pose,
             self.meta.limits,
             &self.meta.modes,
+            self.meta.wrench.as_ref(),
         )?;
         for (k, row) in self.rows.iter().enumerate() {
             w.push(self.range.start + k, row)?;
         }
         let w_modes = std::mem::take(&mut w.modes);
+        let w_wrench = w.wrench.take();
         let stats = w.finish()?;
         if let Some(sets) = &self.sets {
             std::fs::write(out.join("sets.csv"), sets)
                 .map_err(parafault_io::Error::file("cannot write sets.csv"))?;
         }
-        let text = summary_text(&summary(
+        let text = summary_text(&summary_with(
             &self.meta,
             self.range.start,
             self.range.end,
             &stats,
             &w_modes,
+            w_wrench.as_ref(),
         ))?;
         std::fs::write(out.join("summary.json"), text)
             .map_err(parafault_io::Error::file("cannot write summary.json"))
@@ -358,6 +377,43 @@ impl MapResult {
                 ),
             )?;
         }
+        if self.meta.wrench.is_some() {
+            let get = |r: &Row| r.r.wrench.filter(|_| r.r.reachable);
+            let valid = self.column(py, |r| get(r).is_some());
+            d.set_item(
+                "wrench_feasible",
+                (
+                    self.column(py, |r| get(r).is_some_and(|w| w.feasible)),
+                    &valid,
+                ),
+            )?;
+            // null where no finite largest scale exists (unbounded, or no scale held)
+            d.set_item(
+                "wrench_scale",
+                (
+                    self.column(py, |r| get(r).and_then(|w| w.scale).unwrap_or(0.0)),
+                    self.column(py, |r| get(r).is_some_and(|w| w.scale.is_some())),
+                ),
+            )?;
+            for (k, mm) in self.meta.modes.0.iter().enumerate() {
+                let m = |r: &Row| get(r).and_then(|w| w.modes.get(k).copied().flatten());
+                let valid = self.column(py, |r| m(r).is_some());
+                d.set_item(
+                    format!("n_full_wrench_{}", mm.name),
+                    (
+                        self.column(py, |r| m(r).map_or(0, |m| m.n_full as i32)),
+                        &valid,
+                    ),
+                )?;
+                d.set_item(
+                    format!("tolerant_wrench_{}", mm.name),
+                    (
+                        self.column(py, |r| m(r).is_some_and(|m| m.tolerant)),
+                        &valid,
+                    ),
+                )?;
+            }
+        }
         Ok(d)
     }
 
@@ -424,6 +480,14 @@ impl MapResult {
         for mm in &self.meta.modes.0 {
             types.push((format!("n_full_{}", mm.name), "int32", true));
             types.push((format!("tolerant_{}", mm.name), "bool_", true));
+        }
+        if self.meta.wrench.is_some() {
+            types.push(("wrench_feasible".into(), "bool_", true));
+            types.push(("wrench_scale".into(), "float64", true));
+            for mm in &self.meta.modes.0 {
+                types.push((format!("n_full_wrench_{}", mm.name), "int32", true));
+                types.push((format!("tolerant_wrench_{}", mm.name), "bool_", true));
+            }
         }
         let fields = pyo3::types::PyList::empty(py);
         let arrays = pyo3::types::PyList::empty(py);

@@ -18,12 +18,12 @@ use anyhow::{Context, Result};
 use parafault::map::Shard;
 use parafault_io::dataset::{copy_part, part_name, read_parts, STATS_DIR};
 use parafault_io::map::{
-    columns_with, csv_header, has_zrp, read_meta, MapMeta, ShardMeta, Writers, SETS_HEADER,
+    columns_full, csv_header, has_zrp, read_meta, MapMeta, ShardMeta, Writers, SETS_HEADER,
 };
 use parafault_io::merge::{checked_grid, read_row, read_set_row};
 
 use crate::cli::MapMergeArgs;
-use crate::commands::map::finish_dir;
+use crate::commands::map::finish_dir_with;
 use crate::input::bad;
 use crate::outln;
 
@@ -162,10 +162,22 @@ pub fn run(a: &MapMergeArgs) -> Result<()> {
         .map_err(|e| bad(format!("summary.json: grid: {e}")))?;
     let sets = first.sets_per_pose;
     let legs = first.base_points.len();
-    let header = csv_header(&columns_with(first.limits, &first.modes, has_zrp(&grid)));
+    let header = csv_header(&columns_full(
+        first.limits,
+        &first.modes,
+        has_zrp(&grid),
+        first.wrench.is_some(),
+    ));
     let meta = first.clone();
     let stats = crate::atomic::write_dir(&a.out, |dir| {
-        let mut w = Writers::new(dir, grid.clone(), sets, first.limits, &first.modes)?;
+        let mut w = Writers::new_with(
+            dir,
+            grid.clone(),
+            sets,
+            first.limits,
+            &first.modes,
+            first.wrench.as_ref(),
+        )?;
         let mut sets_out = if first.per_set {
             let mut out = BufWriter::new(
                 File::create(dir.join("sets.csv")).context("cannot create sets.csv")?,
@@ -242,8 +254,18 @@ pub fn run(a: &MapMergeArgs) -> Result<()> {
         }
         // The `--modes` tallies (and so their fractions) recounted over the whole grid.
         let modes = std::mem::take(&mut w.modes);
+        let wrench = w.wrench.take();
         let stats = w.finish()?;
-        finish_dir(dir, &meta, 0..grid.len(), &stats, &modes, &plane, 1)?;
+        finish_dir_with(
+            dir,
+            &meta,
+            0..grid.len(),
+            &stats,
+            &modes,
+            wrench.as_ref(),
+            &plane,
+            1,
+        )?;
         let dim = meta.fixed_coordinates.len();
         crate::commands::map_plot_nd::nd_plots(dir, &stats, &grid, dim)?;
         Ok(stats)

@@ -431,6 +431,8 @@ class Robot:
         modes: Union[str, Sequence[str], None] = None,
         per_set: bool = False,
         force: bool = False,
+        wrench: Optional[ArrayLike] = None,
+        wrench_fail: Optional[Mapping[str, str]] = None,
     ) -> MapResult:
         """The fault-tolerance map of a workspace slice (``parafault map``): at every
         pose of the grid ``x`` x ``y`` (each ``(min, max, n)``, m, spaced as
@@ -455,7 +457,16 @@ class Robot:
         :meth:`MapResult.write`). A map of more than :data:`MAX_POSES_UNFORCED` poses
         (10^8, in the shard), or whose files would take more than 8 GB, raises
         :class:`InputError` naming ``force=True`` before anything is allocated, as
-        ``parafault map`` refuses it without ``--force``."""
+        ``parafault map`` refuses it without ``--force``.
+
+        ``wrench``: the wrench-feasible workspace (``--wrench``): W the legs exert on the
+        platform at P in the base frame (N, N m; a payload L is held by W = -L), columns
+        ``wrench_feasible`` (W held within the model's effort and tension bounds),
+        ``wrench_scale`` (largest scale of W held; null when no finite one exists) and
+        with ``modes`` ``n_full_wrench_<mode>`` and ``tolerant_wrench_<mode>`` (the single
+        actuator failures of ``inspect(wrench=)``); ``wrench_fail``: static failures in
+        force for it, ``{"LEG.JOINT": "MODE"}`` as ``statics(fail=)`` (not with
+        ``modes``)."""
     def simulate(
         self,
         path: Union[str, Tuple[Any, ...]],

@@ -58,6 +58,8 @@ def _part(
     threads: int,
     hook: Optional[Callable[[int], None]],
     force: bool = False,
+    wrench: Optional[Sequence[float]] = None,
+    wrench_fail: Optional[Mapping[str, str]] = None,
 ) -> int:
     """One task: part ``index`` of ``parts``, computed and written into ``out``."""
     if hook is not None:
@@ -71,6 +73,8 @@ def _part(
         shard=(index, parts),
         threads=threads,
         force=force,
+        wrench=wrench,
+        wrench_fail=wrench_fail,
     )
     result.write_part(out)
     return index
@@ -89,12 +93,15 @@ def map(
     retries: int = 3,
     force: bool = False,
     _hook: Optional[Callable[[int], None]] = None,
+    wrench: Optional[Sequence[float]] = None,
+    wrench_fail: Optional[Mapping[str, str]] = None,
 ) -> Dict[str, Any]:
     """The map of ``robot`` (a :class:`parafault.Robot` of a built-in model, or a model
     name or file path every worker can open) over ``grid`` (the text of ``--grid`` or a
     dict ``{"x": (min, max, n), "z": value}``, m and degrees) in ``parts`` tasks on the
     cluster of the ``dask.distributed`` ``client``, into the dataset directory ``out``
-    (shared storage). ``twist``, ``failures``, ``modes``: as :meth:`Robot.map`;
+    (shared storage). ``twist``, ``failures``, ``modes``, ``wrench``, ``wrench_fail``
+    (the wrench-feasible workspace, ``--wrench`` / ``--wrench-fail``): as :meth:`Robot.map`;
     ``threads``: Rust threads per task (1: one task per worker thread); ``retries``: how
     often a failed task is run again; ``force``: run a grid past the limits of
     ``parafault map`` without ``--force`` (more than 10^8 poses or 8 GB of files, about
@@ -108,7 +115,14 @@ def map(
     # checks every argument on the driver before any task runs: a part of no pose (the
     # first of 2^62 shards) validates the grid, twist and modes and computes nothing
     probe = parafault.load(model).map(
-        grid=text, twist=twist, failures=failures, modes=modes, shard=(1, 1 << 62), threads=1
+        grid=text,
+        twist=twist,
+        failures=failures,
+        modes=modes,
+        shard=(1, 1 << 62),
+        threads=1,
+        wrench=wrench,
+        wrench_fail=wrench_fail,
     )
     g = probe.summary["grid"]
     axes = g.get("axes") or [g["x"], g["y"]]
@@ -134,6 +148,8 @@ def map(
         [threads] * parts,
         [_hook] * parts,
         [force] * parts,
+        [wrench] * parts,
+        [dict(wrench_fail) if wrench_fail else None] * parts,
         key=[f"parafault-part-{i}-of-{parts}" for i in range(1, parts + 1)],
         retries=retries,
         pure=False,
@@ -158,6 +174,9 @@ def _main(argv: Optional[Sequence[str]] = None) -> int:
     m.add_argument("--modes", help="platform-level modes, comma-separated among jam, free, broken")
     m.add_argument("--threads", type=int, default=1, help="Rust threads per task")
     m.add_argument("--force", action="store_true", help="run a grid past the size limits (10^8 poses, 8 GB of files)")
+    m.add_argument("--wrench", help="wrench-feasible workspace: W, comma-separated (N, N m)")
+    m.add_argument("--wrench-fail", action="append", default=[],
+                   help="LEG.JOINT=MODE in force for the wrench columns (repeatable)")
     g = m.add_mutually_exclusive_group(required=True)
     g.add_argument("--scheduler", help="address of a running scheduler, e.g. tcp://host:8786")
     g.add_argument("--workers", type=int, help="start a local cluster of this many worker processes")
@@ -170,6 +189,18 @@ def _main(argv: Optional[Sequence[str]] = None) -> int:
         print(f"error: --twist: not numbers: '{a.twist}'", file=sys.stderr)
         return 2
     modes = a.modes.split(",") if a.modes else None
+    try:
+        wrench = [float(v) for v in a.wrench.split(",")] if a.wrench else None
+    except ValueError:
+        print(f"error: --wrench: not numbers: '{a.wrench}'", file=sys.stderr)
+        return 2
+    wrench_fail = {}
+    for f in a.wrench_fail:
+        key, sep, mode = f.partition("=")
+        if not sep:
+            print(f"error: --wrench-fail: expected LEG.JOINT=MODE, got '{f}'", file=sys.stderr)
+            return 2
+        wrench_fail[key] = mode
     cluster = None
     try:
         if a.scheduler:
@@ -179,7 +210,8 @@ def _main(argv: Optional[Sequence[str]] = None) -> int:
             client = Client(cluster)
         with client:
             s = map(a.model, a.grid, client, a.parts, a.out, twist=twist,
-                    failures=a.failures, modes=modes, threads=a.threads, force=a.force)
+                    failures=a.failures, modes=modes, threads=a.threads, force=a.force,
+                    wrench=wrench, wrench_fail=wrench_fail or None)
     except (parafault.InputError, parafault.ModelError) as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
