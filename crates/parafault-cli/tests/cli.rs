@@ -904,3 +904,29 @@ proptest::proptest! {
         }
     }
 }
+
+/// At an actuation singularity `recover` warns on stderr, but only once every flag is
+/// read: a bad flag there is still exit 2 with one line (found by
+/// `random_flag_values_never_panic`).
+#[test]
+fn warning_at_a_singular_pose_waits_for_the_flags() {
+    let args = [
+        "recover",
+        "paper-3prpr",
+        "--pose",
+        "0,0,0",
+        "--twist",
+        "1,2,0.873",
+        "--fail",
+        "1.d=5",
+    ];
+    let out = cmd().args(args).output().unwrap();
+    assert_eq!(out.status.code(), Some(0));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("uncontrolled at this pose"), "{stderr}");
+    let out = cmd().args(args).args(["--weights", ""]).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    assert!(stderr.contains("--weights"), "{stderr}");
+}

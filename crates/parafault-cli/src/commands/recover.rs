@@ -140,11 +140,6 @@ pub fn run(a: &RecoverArgs) -> Result<()> {
     let plat = robot
         .platform(&config, &v, &all_fails, task_weights.as_deref())
         .map_err(|e| platform::robot_error("--fail", e))?;
-    if !plat.controlled_before_failure {
-        eprintln!(
-            "warning: the platform is uncontrolled at this pose before any failure (an actuation singularity: constraint rank below {dim} with every actuator healthy)"
-        );
-    }
     let legs: Vec<usize> = fails.iter().map(|(l, _)| *l).collect();
     let sizes: Vec<usize> = legs.iter().map(|&l| robot.legs()[l].len()).collect();
     let weights = per_joint_list("--weights", &a.weights, &legs, &sizes)?;
@@ -186,6 +181,12 @@ pub fn run(a: &RecoverArgs) -> Result<()> {
             RobotError::Linalg(e) => anyhow::Error::new(e),
             e => bad(e.to_string()),
         })?;
+    // warned only once every flag is read: bad input stays one line on stderr
+    if !plat.controlled_before_failure {
+        eprintln!(
+            "warning: the platform is uncontrolled at this pose before any failure (an actuation singularity: constraint rank below {dim} with every actuator healthy)"
+        );
+    }
     if a.json {
         let mut out = match result.legs.as_slice() {
             [one] => serde_json::to_value(one)?,
