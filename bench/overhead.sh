@@ -13,6 +13,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PY=${PY:-.venv/bin/python}
+# numpy's OpenBLAS threads spin while they wait, which callgrind counts
+export OPENBLAS_NUM_THREADS=1
 T=${CARGO_TARGET_DIR:-target}/release/examples
 count() { # total instructions of a command under callgrind
     local out

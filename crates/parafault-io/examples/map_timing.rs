@@ -2,7 +2,8 @@
 //! V = [1, 2, 0.873], 30 failure sets per pose) computed as `parafault map` computes it,
 //! without writing files: the one map pipeline (`parafault_io::map::run`, batches of 8,192
 //! poses per thread on a rayon pool) feeding a sink that only accumulates the summary
-//! statistics in grid order, as the Python binding's `Robot.map` does (README, "Python").
+//! statistics in grid order (per grid point and the per-axis marginals, as the CLI's
+//! writers and the Python binding's `Robot.map` do; README, "Python").
 //!
 //!     cargo run --release -p parafault-io --example map_timing [THREADS] [N] [ROUNDS]
 //!
@@ -13,15 +14,16 @@
 use std::time::Instant;
 
 use parafault::map::accum::MapStats;
-use parafault::map::{Axis, Grid, MapOptions, Sweep};
+use parafault::map::{Axis, Grid, MapOptions, PoseGrid, Sweep};
 use parafault::model::{self, AnyManipulator};
 use parafault::nalgebra::Vector3;
 use parafault_io::map::{MapSink, Row};
 
-/// Accumulates the statistics only (no CSV text, no files).
+/// Accumulates the statistics only (no CSV text, no files), as the CLI's writers do:
+/// per x-y grid point and per-axis marginals (`MapStats::add_pose`).
 struct Stats {
     stats: MapStats,
-    grid: Grid,
+    grid: PoseGrid,
 }
 
 impl MapSink<3> for Stats {
@@ -33,8 +35,7 @@ impl MapSink<3> for Stats {
         _: &[u8],
     ) -> parafault_io::Result<()> {
         for (k, row) in rows.iter().enumerate() {
-            let (ix, iy) = self.grid.indices(start + k);
-            self.stats.add(ix, iy, &row.r);
+            self.stats.add_pose(&self.grid, start + k, &row.r);
         }
         Ok(())
     }
@@ -72,9 +73,15 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut times = Vec::new();
     for _ in 0..rounds {
         let t = Instant::now();
+        let pose_grid = PoseGrid::from(grid);
         let mut sink = Stats {
-            stats: MapStats::new(&grid, sweep.sets_per_pose(), 800),
-            grid,
+            stats: MapStats::with_axes(
+                &pose_grid,
+                &grid,
+                sweep.sets_per_pose(),
+                parafault_io::map::RASTER_CELLS,
+            ),
+            grid: pose_grid,
         };
         parafault_io::map::run(&sweep, 0..grid.len(), threads, &mut sink, &mut |_| Ok(()))?;
         times.push(t.elapsed().as_secs_f64());
