@@ -4,9 +4,11 @@
 //! precomputed, then every failure set of 1 and 2 joints of every leg (30 evaluations
 //! per pose, V = [1, 2, 0.873]) evaluated `REPS` times, on the scalar kernel
 //! (`map::kernel::eval_sets`, pose by pose) or the AVX2 batch kernel
-//! (`map::kernel_simd::eval_sets_batch`, 4 poses at once).
+//! (`map::kernel_simd::eval_sets_batch`, 4 poses at once, one outcome per set) or the
+//! AVX2 per-pose aggregates (`map::kernel_simd::eval_aggregates_batch`, `avx2-agg`: what
+//! `parafault map` runs).
 //!
-//!     cargo run --release -p parafault --example w1_kernel -- scalar|avx2 REPS
+//!     cargo run --release -p parafault --example w1_kernel -- scalar|avx2|avx2-agg REPS
 //!
 //! Prints the wall time per evaluation over the `REPS` passes and a checksum (number of
 //! fully recovered sets and the smallest sigma_min, identical on both paths). Instructions
@@ -16,7 +18,9 @@
 use std::time::Instant;
 
 use parafault::map::kernel::{eval_sets, LegState, Outcome, PrprLeg};
-use parafault::map::kernel_simd::{eval_sets_batch, KernelPath, LANES};
+use parafault::map::kernel_simd::{
+    eval_aggregates_batch, eval_sets_batch, KernelPath, SetPlan, LANES,
+};
 use parafault::map::{failure_sets, Axis, Grid};
 use parafault::model::{self, AnyManipulator};
 use parafault::nalgebra::Vector3;
@@ -24,11 +28,13 @@ use parafault::recovery::Verdict;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut args = std::env::args().skip(1);
-    let path = match args.next().as_deref() {
+    let mode = args.next();
+    let aggregates = mode.as_deref().is_some_and(|m| m.ends_with("-agg"));
+    let path = match mode.as_deref() {
         Some("scalar") => KernelPath::Scalar,
-        Some("avx2") if KernelPath::avx2_available() => KernelPath::Avx2,
-        Some("avx2") => return Err("this CPU has no AVX2 + FMA".into()),
-        _ => return Err("usage: w1_kernel scalar|avx2 REPS".into()),
+        Some("avx2" | "avx2-agg") if KernelPath::avx2_available() => KernelPath::Avx2,
+        Some("avx2" | "avx2-agg") => return Err("this CPU has no AVX2 + FMA".into()),
+        _ => return Err("usage: w1_kernel scalar|avx2|avx2-agg REPS".into()),
     };
     let reps: usize = args.next().map(|a| a.parse()).transpose()?.unwrap_or(100);
     let AnyManipulator::Planar(robot) = model::load("paper-3prpr")?.manipulator else {
@@ -54,6 +60,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
     }
     let sets = failure_sets(4, 2);
+    let plan = SetPlan::new(&sets);
     let tol = robot.tolerances;
     let mut n_full = 0u64;
     let mut worst = f64::INFINITY;
@@ -82,6 +89,22 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     }
                     for c in chunks {
                         let c: &[LegState; LANES] = c.try_into()?;
+                        if aggregates {
+                            let a = eval_aggregates_batch(
+                                path,
+                                c,
+                                &v,
+                                &plan,
+                                &tol,
+                                1e-6,
+                                &mut |_, _| n_svd += 1,
+                            );
+                            for l in 0..LANES {
+                                n_full += u64::from(a.n_full[l]);
+                                worst = worst.min(a.worst_sigma_min[l]);
+                            }
+                            continue;
+                        }
                         eval_sets_batch(path, c, &v, &sets, &tol, 1e-6, &mut |_, o| match o {
                             Outcome::Done(r) => {
                                 n_full += u64::from(r.verdict == Verdict::Full);
@@ -99,8 +122,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let dt = t0.elapsed().as_secs_f64();
     let evals = (reps * grid.len() * sets.len() * legs.len()) as f64;
     println!(
-        "{path:?}: {reps} x {} poses x {} sets: {:.3} s, {:.2} ns/eval; checksum {n_full} full, \
+        "{}: {reps} x {} poses x {} sets: {:.3} s, {:.2} ns/eval; checksum {n_full} full, \
          {n_svd} to the SVD, worst sigma_min {worst:.17e}",
+        mode.as_deref().unwrap_or_default(),
         grid.len(),
         sets.len() * legs.len(),
         dt,

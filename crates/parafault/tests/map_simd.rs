@@ -9,7 +9,9 @@
 use parafault::linalg::Tolerances;
 use parafault::manipulator::Manipulator;
 use parafault::map::kernel::{eval_sets, LegState, Outcome, PrprLeg};
-use parafault::map::kernel_simd::{eval_sets_batch, KernelPath, LANES};
+use parafault::map::kernel_simd::{
+    eval_aggregates_batch, eval_sets_batch, KernelPath, LegAggregates, SetPlan, LANES,
+};
 use parafault::map::{failure_sets, Axis, Grid, MapOptions, PoseResult, Sweep};
 use parafault::model::{self, AnyManipulator};
 use parafault::nalgebra::{Matrix3, Vector3};
@@ -80,7 +82,68 @@ fn compare(
             }
         }
     }
+    compare_aggregates(path, states, v, sets, tol, sw, &got, done)?;
     Ok((n_svd, n_rejected))
+}
+
+/// The per-pose aggregates of `eval_aggregates_batch` equal, bit for bit, those of the
+/// per-set outcomes `got` of `eval_sets_batch` (smallest single-jam sigma_min and relative
+/// manipulability, count of full sets, the same `J` switch), and its SVD callbacks are the
+/// `NeedsSvd` outcomes, per lane in the same order.
+#[allow(clippy::too_many_arguments)]
+fn compare_aggregates(
+    path: KernelPath,
+    states: &[LegState; LANES],
+    v: &Vector3<f64>,
+    sets: &[u16],
+    tol: &Tolerances,
+    sw: f64,
+    got: &[Vec<Outcome>],
+    done: [bool; LANES],
+) -> Result<(), String> {
+    let mut svd: Vec<Vec<u16>> = vec![Vec::new(); LANES];
+    let plan = SetPlan::new(sets);
+    let a = eval_aggregates_batch(path, states, v, &plan, tol, sw, &mut |l, m| svd[l].push(m));
+    let mut want = LegAggregates {
+        ok_j: done,
+        worst_sigma_min: [f64::INFINITY; LANES],
+        min_relative_manipulability: [f64::INFINITY; LANES],
+        n_full: [0; LANES],
+    };
+    for l in 0..LANES {
+        let mut want_svd = Vec::new();
+        for o in &got[l] {
+            match o {
+                Outcome::Done(r) => {
+                    want.n_full[l] += u32::from(r.verdict == parafault::recovery::Verdict::Full);
+                    if r.joints.is_power_of_two() {
+                        want.worst_sigma_min[l] = want.worst_sigma_min[l].min(r.sigma_min);
+                        want.min_relative_manipulability[l] =
+                            want.min_relative_manipulability[l].min(r.relative_manipulability);
+                    }
+                }
+                Outcome::NeedsSvd(m) => want_svd.push(*m),
+            }
+        }
+        if svd[l] != want_svd {
+            return Err(format!(
+                "{path:?} lane {l}: SVD sets {:?} vs {want_svd:?}",
+                svd[l]
+            ));
+        }
+    }
+    let bits = |x: &LegAggregates| {
+        (
+            x.ok_j,
+            x.worst_sigma_min.map(f64::to_bits),
+            x.min_relative_manipulability.map(f64::to_bits),
+            x.n_full,
+        )
+    };
+    if bits(&a) != bits(&want) {
+        return Err(format!("{path:?}: aggregates {a:?} vs {want:?}"));
+    }
+    Ok(())
 }
 
 fn w1() -> (Vec<PrprLeg>, Tolerances, Vector3<f64>, Vec<u16>) {

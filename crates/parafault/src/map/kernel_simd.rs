@@ -124,17 +124,48 @@ fn lanes(g: impl Fn(usize) -> f64) -> Lanes {
     std::array::from_fn(g)
 }
 
-/// The batch kernel: portable code over arrays of lanes, vectorised by the compiler in
-/// the `#[target_feature]` function that inlines it.
+/// Everything the set loop picks from, for all lanes (computed once per leg and batch).
+struct Prepared {
+    /// The scalar kernel's test of `J`, per pose (false: that lane reports nothing).
+    ok_j: [bool; LANES],
+    /// The twist `[vx, vy, wz]`.
+    v: [f64; 3],
+    /// The zero limit of the verdicts (`zero_atol + zero_rtol |V|_inf`).
+    lim: f64,
+    /// Single jam of joint h: sigma_min (eq. 22-23) and whether it is trusted.
+    sigma1: [Lanes; 4],
+    ok1: [[bool; LANES]; 4],
+    /// Single jam of joint h: relative manipulability `|det J_f| / prod |J|` (eq. 27).
+    rel1: [Lanes; 4],
+    /// Pair of columns left (order of [`PAIR`]): well conditioned, and full.
+    pair_well: [[bool; LANES]; 6],
+    pair_is_full: [[bool; LANES]; 6],
+    /// Single column `a` left: well conditioned, and full.
+    one_well: [[bool; LANES]; 4],
+    one_full: [[bool; LANES]; 4],
+    /// The columns, their squared norms and cross products ([`Invariants`]), for the
+    /// aggregate path's own pair and single-column tests.
+    c: [[Lanes; 3]; 4],
+    n2: [Lanes; 4],
+    x: [[Lanes; 3]; 6],
+    x2: [Lanes; 6],
+    /// `svd_switch^2` and `rank_atol^2`.
+    sw2: f64,
+    atol2: f64,
+}
+
+/// The batch kernel up to the set loop: portable code over arrays of lanes, vectorised
+/// by the compiler in the `#[target_feature]` function that inlines it. `None` when no
+/// lane has a well-conditioned `J`. With `PER_SET` false the pair and single-column
+/// booleans are left false (the aggregate path computes them as vector masks itself).
 #[inline(always)]
-fn batch_body(
+fn prepare<const PER_SET: bool>(
     states: &[LegState; LANES],
     v: &nalgebra::Vector3<f64>,
     sets: &[u16],
     tol: &Tolerances,
     svd_switch: f64,
-    f: &mut impl FnMut(usize, Outcome),
-) -> [bool; LANES] {
+) -> Option<Prepared> {
     let v = [v[0], v[1], v[2]];
     // c[k][r][l]: row r of column k at pose l.
     let c: [[Lanes; 3]; 4] =
@@ -154,7 +185,7 @@ fn batch_body(
     let ok_j: [bool; LANES] =
         std::array::from_fn(|l| j_well_conditioned(sum_d2[l], tr_g[l], c2_g[l], sw2, atol2));
     if !ok_j.iter().any(|&o| o) {
-        return ok_j;
+        return None;
     }
     let amax_v = v[0].abs().max(v[1].abs()).max(v[2].abs());
     let lim = tol.zero_atol + tol.zero_rtol * amax_v;
@@ -221,6 +252,7 @@ fn batch_body(
     let (has_pairs, has_triples) = sets.iter().fold((false, false), |(p, t), m| {
         (p | (m.count_ones() == 2), t | (m.count_ones() == 3))
     });
+    let (has_pairs, has_triples) = (has_pairs & PER_SET, has_triples & PER_SET);
     let mut pair_well = [[false; LANES]; 6];
     let mut pair_is_full = [[false; LANES]; 6];
     for (pi, &(a, bb)) in PAIR_COLS.iter().enumerate().filter(|_| has_pairs) {
@@ -243,12 +275,59 @@ fn batch_body(
         one_full[a] =
             std::array::from_fn(|l| full_if(&[dv[0][l], dv[1][l], dv[2][l]], lim) == Verdict::Full);
     }
+    let rel1: [Lanes; 4] = std::array::from_fn(|h| lanes(|l| det[h][l].abs() * inv_prod_j[l]));
+    Some(Prepared {
+        ok_j,
+        v,
+        lim,
+        sigma1,
+        ok1,
+        rel1,
+        pair_well,
+        pair_is_full,
+        one_well,
+        one_full,
+        c,
+        n2,
+        x,
+        x2,
+        sw2,
+        atol2,
+    })
+}
+
+/// The batch kernel with one outcome per (pose, set) through `f`.
+#[inline(always)]
+fn batch_body(
+    states: &[LegState; LANES],
+    v: &nalgebra::Vector3<f64>,
+    sets: &[u16],
+    tol: &Tolerances,
+    svd_switch: f64,
+    f: &mut impl FnMut(usize, Outcome),
+) -> [bool; LANES] {
+    let Some(Prepared {
+        ok_j,
+        v,
+        lim,
+        sigma1,
+        ok1,
+        rel1,
+        pair_well,
+        pair_is_full,
+        one_well,
+        one_full,
+        ..
+    }) = prepare::<true>(states, v, sets, tol, svd_switch)
+    else {
+        return [false; LANES];
+    };
     for &mask in sets {
         let jammed = mask.count_ones();
         match jammed {
             1 => {
                 let h = mask.trailing_zeros() as usize;
-                let rel = lanes(|l| det[h][l].abs() * inv_prod_j[l]);
+                let rel = rel1[h];
                 for l in 0..LANES {
                     if !ok_j[l] {
                         continue;
@@ -336,4 +415,274 @@ fn batch_body(
         }
     }
     ok_j
+}
+
+/// What a map row takes from the failure sets of one leg, per pose of a batch
+/// ([`eval_aggregates_batch`]): the [`super::PoseResult`] fields over the sets the kernel
+/// computed in closed form. The sets handed to the SVD (through the callback) are not in
+/// these figures; the caller adds them.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LegAggregates {
+    /// Per pose: what [`eval_sets_batch`] returns (false: that pose's `J` may be near rank
+    /// loss; nothing below counts for it and no set of it was handed on).
+    pub ok_j: [bool; LANES],
+    /// Per pose: the smallest `sigma_min` (eq. 22-23) of the single jams computed here
+    /// (`+inf` when none).
+    pub worst_sigma_min: Lanes,
+    /// Per pose: the smallest relative manipulability (eq. 27) of the single jams computed
+    /// here (`+inf` when none).
+    pub min_relative_manipulability: Lanes,
+    /// Per pose: how many of the sets computed here are fully recovered. A single jam
+    /// computed here always is (rank 3: `J_f` spans the task space), so the map row's
+    /// "every single failure full" depends only on the sets handed to the SVD.
+    pub n_full: [u32; LANES],
+}
+
+/// [`eval_sets_batch`] reduced to per-pose aggregates: the same sets, the same tests and
+/// numbers (`plan` holds the sets), but instead of one [`Outcome`] per (pose, set), vector `min`s and mask counts
+/// per pose ([`LegAggregates`]); `svd(l, mask)` is called only for the sets of pose `l`
+/// that need the SVD path, in the order of `sets` (what `eval_sets_batch` reports as
+/// [`Outcome::NeedsSvd`]). Masks of joints past the fourth go to `svd` too. The aggregates
+/// equal those of the outcomes of [`eval_sets_batch`] bit for bit (`min` and counts do not
+/// depend on the order).
+#[inline]
+pub fn eval_aggregates_batch(
+    path: KernelPath,
+    states: &[LegState; LANES],
+    v: &nalgebra::Vector3<f64>,
+    plan: &SetPlan,
+    tol: &Tolerances,
+    svd_switch: f64,
+    svd: &mut impl FnMut(usize, u16),
+) -> LegAggregates {
+    #[cfg(target_arch = "x86_64")]
+    if path == KernelPath::Avx2 && KernelPath::avx2_available() {
+        // SAFETY: `aggregates_avx2` only needs the CPU features of its `target_feature`
+        // attribute, detected at run time on the line above.
+        return unsafe { aggregates_avx2(states, v, plan, tol, svd_switch, svd) };
+    }
+    let _ = path;
+    let mut a = LegAggregates {
+        ok_j: [false; LANES],
+        worst_sigma_min: [f64::INFINITY; LANES],
+        min_relative_manipulability: [f64::INFINITY; LANES],
+        n_full: [0; LANES],
+    };
+    for (l, state) in states.iter().enumerate() {
+        let (mut worst, mut min_rel, mut n_full) = (f64::INFINITY, f64::INFINITY, 0u32);
+        a.ok_j[l] = eval_sets(state, v, plan.sets(), tol, svd_switch, &mut |o| match o {
+            Outcome::Done(r) => {
+                n_full += u32::from(r.verdict == Verdict::Full);
+                if r.joints.is_power_of_two() {
+                    worst = worst.min(r.sigma_min);
+                    min_rel = min_rel.min(r.relative_manipulability);
+                }
+            }
+            Outcome::NeedsSvd(mask) => svd(l, mask),
+        });
+        a.worst_sigma_min[l] = worst;
+        a.min_relative_manipulability[l] = min_rel;
+        a.n_full[l] = n_full;
+    }
+    a
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn aggregates_avx2(
+    states: &[LegState; LANES],
+    v: &nalgebra::Vector3<f64>,
+    plan: &SetPlan,
+    tol: &Tolerances,
+    svd_switch: f64,
+    svd: &mut impl FnMut(usize, u16),
+) -> LegAggregates {
+    aggregates_body(states, v, plan, tol, svd_switch, svd)
+}
+
+/// The failure sets of one leg (bit masks of jammed joints, the same at every pose) and
+/// how often each kind occurs, counted once per sweep for [`eval_aggregates_batch`]:
+/// single jam of joint h, pair of columns left (order of [`PAIR`]), single column left,
+/// all four jammed (or none); `other`: masks past the fourth joint (the SVD path's).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct SetPlan {
+    sets: Vec<u16>,
+    one_jam: [u32; 4],
+    pair_left: [u32; 6],
+    one_left: [u32; 4],
+    rank0: u32,
+    other: bool,
+}
+
+impl SetPlan {
+    /// The plan of `sets` (e.g. [`super::failure_sets`]`(4, k)`).
+    pub fn new(sets: &[u16]) -> Self {
+        let mut c = SetPlan {
+            sets: sets.to_vec(),
+            ..SetPlan::default()
+        };
+        for &mask in sets {
+            if mask > 0xf {
+                c.other = true;
+                continue;
+            }
+            let free = !mask & 0xf;
+            match mask.count_ones() {
+                1 => c.one_jam[mask.trailing_zeros() as usize] += 1,
+                2 => {
+                    let a = free.trailing_zeros() as usize;
+                    let b = 15 - free.leading_zeros() as usize;
+                    c.pair_left[PAIR[a][b]] += 1;
+                }
+                3 => c.one_left[free.trailing_zeros() as usize] += 1,
+                _ => c.rank0 += 1,
+            }
+        }
+        c
+    }
+
+    /// The sets, in the order given.
+    pub fn sets(&self) -> &[u16] {
+        &self.sets
+    }
+}
+
+/// [`eval_aggregates_batch`] on lanes: the loop over sets becomes a loop over the 14 kinds
+/// of set with constant indices (vector blends, `min`s and counts), the per-set work only
+/// where some lane needs the SVD.
+#[inline(always)]
+fn aggregates_body(
+    states: &[LegState; LANES],
+    v: &nalgebra::Vector3<f64>,
+    plan: &SetPlan,
+    tol: &Tolerances,
+    svd_switch: f64,
+    svd: &mut impl FnMut(usize, u16),
+) -> LegAggregates {
+    let inf = [f64::INFINITY; LANES];
+    let Some(p) = prepare::<false>(states, v, plan.sets(), tol, svd_switch) else {
+        return LegAggregates {
+            ok_j: [false; LANES],
+            worst_sigma_min: inf,
+            min_relative_manipulability: inf,
+            n_full: [0; LANES],
+        };
+    };
+    let ok_j = p.ok_j;
+    let counts = plan;
+    let sets = plan.sets();
+    let mut worst = inf;
+    let mut min_rel = inf;
+    // Counts as f64 lanes (exact integers) and conditions as 1.0 / 0.0 indicator lanes,
+    // every kind of set by a call with constant indices and no early exit, so that the
+    // compiler keeps them in vector registers (bool arrays would be packed into bytes).
+    let ind = |b: bool| if b { 1.0 } else { 0.0 };
+    let okj = lanes(|l| ind(ok_j[l]));
+    let mut full = [0.0f64; LANES];
+    let mut n_svd = lanes(|l| okj[l] * f64::from(u32::from(counts.other)));
+    // Macros rather than closures: a closure called six times is not inlined, and its
+    // arguments would stop being constants.
+    macro_rules! single {
+        ($h:expr) => {{
+            let h: usize = $h;
+            let n = f64::from(counts.one_jam[h]);
+            if n != 0.0 {
+                let ok = lanes(|l| ind(p.ok1[h][l]));
+                let (s, r) = (p.sigma1[h], p.rel1[h]);
+                worst = lanes(|l| worst[l].min(if p.ok1[h][l] { s[l] } else { f64::INFINITY }));
+                min_rel = lanes(|l| min_rel[l].min(if p.ok1[h][l] { r[l] } else { f64::INFINITY }));
+                full = lanes(|l| full[l] + okj[l] * ok[l] * n);
+                n_svd = lanes(|l| n_svd[l] + okj[l] * (1.0 - ok[l]) * n);
+            }
+        }};
+    }
+    single!(0);
+    single!(1);
+    single!(2);
+    single!(3);
+    let (v, lim, sw2, atol2) = (p.v, p.lim, p.sw2, p.atol2);
+    // The pair tests of the per-set path (same operations, see `prepare`).
+    macro_rules! pair {
+        ($pi:expr, $a:expr, $bb:expr) => {{
+            let (pi, a, bb): (usize, usize, usize) = ($pi, $a, $bb);
+            let n = f64::from(counts.pair_left[pi]);
+            if n != 0.0 {
+                let nv = &p.x[pi];
+                let xx = p.x2[pi];
+                let t = lanes(|l| p.n2[a][l] + p.n2[bb][l]);
+                let nl = lanes(|l| (nv[0][l] * v[0] + nv[1][l] * v[1] + nv[2][l] * v[2]).abs());
+                let well = lanes(|l| ind(pair_well_conditioned(xx[l], t[l], sw2, atol2)));
+                let limx = lanes(|l| lim * xx[l]);
+                let is_full =
+                    lanes(|l| ind(pair_full([nv[0][l], nv[1][l], nv[2][l]], nl[l], limx[l])));
+                full = lanes(|l| full[l] + okj[l] * well[l] * is_full[l] * n);
+                n_svd = lanes(|l| n_svd[l] + okj[l] * (1.0 - well[l]) * n);
+            }
+        }};
+    }
+    pair!(0, 0, 1);
+    pair!(1, 0, 2);
+    pair!(2, 0, 3);
+    pair!(3, 1, 2);
+    pair!(4, 1, 3);
+    pair!(5, 2, 3);
+    let rank_atol = tol.rank_atol;
+    macro_rules! one {
+        ($a:expr) => {{
+            let a: usize = $a;
+            let n = f64::from(counts.one_left[a]);
+            if n != 0.0 {
+                let ca = &p.c[a];
+                let n2a = p.n2[a];
+                let well = lanes(|l| ind(n2a[l].sqrt() > rank_atol));
+                let k = lanes(|l| (ca[0][l] * v[0] + ca[1][l] * v[1] + ca[2][l] * v[2]) / n2a[l]);
+                let dv: [Lanes; 3] = std::array::from_fn(|r| lanes(|q| v[r] - ca[r][q] * k[q]));
+                let is_full =
+                    lanes(|l| ind(full_if(&[dv[0][l], dv[1][l], dv[2][l]], lim) == Verdict::Full));
+                full = lanes(|l| full[l] + okj[l] * well[l] * is_full[l] * n);
+                n_svd = lanes(|l| n_svd[l] + okj[l] * (1.0 - well[l]) * n);
+            }
+        }};
+    }
+    one!(0);
+    one!(1);
+    one!(2);
+    one!(3);
+    let rank0_full = ind(full_if(&p.v, p.lim) == Verdict::Full) * f64::from(counts.rank0);
+    full = lanes(|l| full[l] + okj[l] * rank0_full);
+    // Exact integers below 2^53: the conversion is exact.
+    let n_full: [u32; LANES] = std::array::from_fn(|l| full[l] as u32);
+    let worst = lanes(|l| if ok_j[l] { worst[l] } else { f64::INFINITY });
+    let min_rel = lanes(|l| if ok_j[l] { min_rel[l] } else { f64::INFINITY });
+    let need = n_svd.iter().any(|&n| n != 0.0);
+    // Rare: the sets some lane hands to the SVD, in the order of `sets` (as the per-set
+    // kernel reports them).
+    if need {
+        for &mask in sets {
+            let free = !mask & 0xf;
+            for l in (0..LANES).filter(|&l| ok_j[l]) {
+                let needs = mask > 0xf
+                    || match mask.count_ones() {
+                        1 => !p.ok1[mask.trailing_zeros() as usize][l],
+                        2 => {
+                            let a = free.trailing_zeros() as usize;
+                            let b = 15 - free.leading_zeros() as usize;
+                            let t = p.n2[a][l] + p.n2[b][l];
+                            !pair_well_conditioned(p.x2[PAIR[a][b]][l], t, p.sw2, p.atol2)
+                        }
+                        3 => !(p.n2[free.trailing_zeros() as usize][l].sqrt() > tol.rank_atol),
+                        _ => false,
+                    };
+                if needs {
+                    svd(l, mask);
+                }
+            }
+        }
+    }
+    LegAggregates {
+        ok_j,
+        worst_sigma_min: worst,
+        min_relative_manipulability: min_rel,
+        n_full,
+    }
 }

@@ -302,6 +302,8 @@ pub struct Sweep<'a, const M: usize> {
     plane: Grid,
     paths: Vec<LegPath>,
     sets: Vec<Vec<u16>>,
+    /// `sets` counted by kind for the batch kernel's per-pose aggregates.
+    plans: Vec<kernel_simd::SetPlan>,
     /// Per mode of `opts.modes`: the joint roles of each single failure.
     mode_roles: Vec<Vec<Roles>>,
 }
@@ -407,6 +409,7 @@ impl<'a, const M: usize> Sweep<'a, M> {
             grid,
             plane,
             paths,
+            plans: sets.iter().map(|s| kernel_simd::SetPlan::new(s)).collect(),
             sets,
             mode_roles,
         })
@@ -851,7 +854,7 @@ impl<'a, const M: usize> Sweep<'a, M> {
     ///
     /// Where every leg runs on [`kernel`], a twist is given, `limits` is off and no
     /// platform-level `modes` are asked for (the batch kernel computes the jam sets only), poses go
-    /// in batches of [`kernel_simd::LANES`] through [`kernel_simd::eval_sets_batch`] on
+    /// in batches of [`kernel_simd::LANES`] through [`kernel_simd::eval_aggregates_batch`] on
     /// the path of [`kernel_simd::KernelPath::detect`] (AVX2 when the CPU has it, unless
     /// `PARAFAULT_SIMD=off`): the same results as [`Sweep::evaluate`], bit for bit.
     pub fn evaluate_into(&self, start: usize, out: &mut [PoseResult]) -> Result<(), MapError> {
@@ -915,16 +918,6 @@ impl<'a, const M: usize> Sweep<'a, M> {
         let mut min_rel = [f64::INFINITY; L];
         let mut n_full = [0u32; L];
         let mut all_single = [true; L];
-        let mut add = |l: usize, r: &SetResult| {
-            let full = r.verdict == Verdict::Full;
-            n_full[l] += full as u32;
-            // a single jam (is_power_of_two: count_ones has no popcnt on baseline x86-64)
-            if r.joints.is_power_of_two() {
-                worst[l] = worst[l].min(r.sigma_min);
-                min_rel[l] = min_rel[l].min(r.relative_manipulability);
-                all_single[l] &= full;
-            }
-        };
         let path = kernel_simd::KernelPath::detect();
         for (i, (p, st)) in self.paths.iter().zip(&states).enumerate() {
             let (LegPath::Fast(k), [Some(s0), Some(s1), Some(s2), Some(s3)]) = (p, st) else {
@@ -932,23 +925,28 @@ impl<'a, const M: usize> Sweep<'a, M> {
             };
             let mut pending = [[0u16; 16]; L];
             let mut n_pending = [0usize; L];
-            let done = kernel_simd::eval_sets_batch(
+            // Per-pose aggregates (vector mins and counts); a callback only for the sets
+            // that need the SVD.
+            let agg = kernel_simd::eval_aggregates_batch(
                 path,
                 &[*s0, *s1, *s2, *s3],
                 &v,
-                &self.sets[i],
+                &self.plans[i],
                 tol,
                 self.opts.svd_switch,
-                &mut |l, o| match o {
-                    kernel::Outcome::Done(r) => add(l, &r),
-                    kernel::Outcome::NeedsSvd(mask) => {
-                        if let Some(slot) = pending[l].get_mut(n_pending[l]) {
-                            *slot = mask;
-                            n_pending[l] += 1;
-                        }
+                &mut |l, mask| {
+                    if let Some(slot) = pending[l].get_mut(n_pending[l]) {
+                        *slot = mask;
+                        n_pending[l] += 1;
                     }
                 },
             );
+            let done = agg.ok_j;
+            for l in 0..L {
+                worst[l] = worst[l].min(agg.worst_sigma_min[l]);
+                min_rel[l] = min_rel[l].min(agg.min_relative_manipulability[l]);
+                n_full[l] += agg.n_full[l];
+            }
             // The library path, as in Sweep::visit, for the sets (or legs) the kernel
             // hands on.
             for l in 0..L {
@@ -956,7 +954,16 @@ impl<'a, const M: usize> Sweep<'a, M> {
                     continue;
                 }
                 let j = k.jacobian::<M>(xy[l].0, xy[l].1);
-                let mut g = |r: SetResult| add(l, &r);
+                let mut g = |r: SetResult| {
+                    let full = r.verdict == Verdict::Full;
+                    n_full[l] += full as u32;
+                    // a single jam (is_power_of_two: no popcnt on baseline x86-64)
+                    if r.joints.is_power_of_two() {
+                        worst[l] = worst[l].min(r.sigma_min);
+                        min_rel[l] = min_rel[l].min(r.relative_manipulability);
+                        all_single[l] &= full;
+                    }
+                };
                 for &mask in &pending[l][..n_pending[l]] {
                     self.general_sets(start + l, i, &j, Some(mask), &mut g)?;
                 }
