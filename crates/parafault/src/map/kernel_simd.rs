@@ -15,6 +15,11 @@
 //! nothing and returns false, a set that may be ill conditioned comes back as
 //! [`Outcome::NeedsSvd`] for the caller's library path.
 //!
+//! Maps take [`eval_aggregates_batch`]: the same numbers reduced per pose to what a map
+//! row needs ([`LegAggregates`]: vector `min`s and counts over the sets, counted by kind
+//! once per sweep in a [`SetPlan`]), a callback only for the sets that need the SVD;
+//! [`eval_sets_batch`] gives one [`Outcome`] per (pose, set) (tests, per-set output).
+//!
 //! Units and frames as in [`super::kernel`]: planar twists `[vx, vy, wz]` (m/s, rad/s)
 //! at P in the base frame, Jacobian columns per unit joint rate.
 
@@ -502,7 +507,7 @@ fn aggregates_avx2(
 
 /// The failure sets of one leg (bit masks of jammed joints, the same at every pose) and
 /// how often each kind occurs, counted once per sweep for [`eval_aggregates_batch`]:
-/// single jam of joint h, pair of columns left (order of [`PAIR`]), single column left,
+/// single jam of joint h, pair of columns left (order 01, 02, 03, 12, 13, 23), single column left,
 /// all four jammed (or none); `other`: masks past the fourth joint (the SVD path's).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct SetPlan {
