@@ -169,6 +169,12 @@ pub struct StaticsArgs {
     /// by W = -L.
     #[arg(long, allow_hyphen_values = true, value_name = "FX,FY,MZ")]
     pub wrench: String,
+    /// A disturbance box about --wrench: half-widths B1,..,Bm >= 0 (N, N m; one per
+    /// wrench component), the set W + [-B, B]. Adds the verdict for the whole set
+    /// (every box vertex held within the bounds), its worst vertex and the largest scale
+    /// of the box held (JSON key `wrench_set`).
+    #[arg(long = "wrench-box", value_name = "BX,BY,BMZ")]
+    pub wrench_box: Option<String>,
     /// A failed joint: LEG.JOINT=MODE (LEG and JOINT numbers from 1 or names), MODE one
     /// of `free` (effort 0), `effort:T` (stuck at T N or N m; a cable's tension), `jam`
     /// (locked, carries any load), `broken` (the leg is lost). Repeatable.
@@ -221,6 +227,10 @@ pub struct InspectArgs {
     /// effort or tension bounds and at what scale (JSON key `wrench_survey`).
     #[arg(long, allow_hyphen_values = true, value_name = "FX,FY,MZ")]
     pub wrench: Option<String>,
+    /// With --wrench: a disturbance box B1,..,Bm >= 0 (N, N m) about it; the survey then
+    /// asks whether the whole set W + [-B, B] is held (its `scale` is the box scale).
+    #[arg(long = "wrench-box", value_name = "BX,BY,BMZ", requires = "wrench")]
+    pub wrench_box: Option<String>,
     /// One JSON object on stdout instead of the tables.
     #[arg(long)]
     pub json: bool,
@@ -354,6 +364,11 @@ pub struct MapArgs {
     /// repeatable; not with --modes.
     #[arg(long = "wrench-fail", value_name = "LEG.JOINT=MODE")]
     pub wrench_fail: Vec<String>,
+    /// With --wrench: a disturbance box B1,..,Bm >= 0 (N, N m) about W; then
+    /// `wrench_feasible` means the whole set W + [-B, B] is held (every box vertex) and
+    /// `wrench_scale` is the largest scale of the box about W held.
+    #[arg(long = "wrench-box", value_name = "BX,BY,BMZ", requires = "wrench")]
+    pub wrench_box: Option<String>,
     /// Also write sets.csv: rank of J_f, sigma_min, relative manipulability and verdict of
     /// every failure set of every leg at every pose (30 rows per pose for W1).
     #[arg(long)]

@@ -53,6 +53,23 @@ pub fn numbers(flag: &str, text: &str, n: usize, what: &str) -> Result<Vec<f64>>
     Ok(out)
 }
 
+/// `--wrench-box` for task dimension `dim`: one half-width `b_k >= 0` per wrench
+/// component (N, N m).
+pub fn wrench_box(text: &str, dim: usize) -> Result<Vec<f64>> {
+    let what = if dim == 3 {
+        "BX,BY,BMZ >= 0 in N, N, N m"
+    } else {
+        "BX,BY,BZ,BNX,BNY,BNZ >= 0 in N and N m"
+    };
+    let b = numbers("--wrench-box", text, dim, what)?;
+    if let Some(x) = b.iter().find(|x| **x < 0.0) {
+        return Err(bad(format!(
+            "--wrench-box: {x} is negative (expected half-widths {what})"
+        )));
+    }
+    Ok(b)
+}
+
 /// The pose flag for task dimension `dim`: planar PX,PY,PHI_DEG; spatial
 /// X,Y,Z,ROLL,PITCH,YAW (angles in degrees on the command line, radians from here on).
 pub fn pose(flag: &str, text: &str, dim: usize) -> Result<Vec<f64>> {

@@ -153,6 +153,10 @@ pub struct WrenchMeta {
     /// The required wrench `W` at P in the base frame (N, N m), held by the legs on the
     /// platform (a payload `L` is held by `W = -L`).
     pub wrench: Vec<f64>,
+    /// `--wrench-box` half-widths (N, N m): then `wrench_feasible` means the whole set
+    /// `W + [-B, B]` is held and `wrench_scale` is the largest scale of the box about `W`.
+    #[serde(default, rename = "box", skip_serializing_if = "Option::is_none")]
+    pub wrench_box: Option<Vec<f64>>,
 }
 
 impl WrenchMeta {
@@ -179,8 +183,12 @@ pub fn wrench_meta<const M: usize>(robot: &Manipulator<M>, sweep: &Sweep<M>) -> 
                 format!("{}.{}={}", f.leg + 1, name, f.mode)
             })
             .collect(),
-        rule: "W held within the model's effort and tension bounds (statics LP/QP, clarabel)"
-            .into(),
+        rule: if w.wrench_box.is_some() {
+            "every vertex of W + [-B, B] held within the model's effort and tension bounds (statics LP/QP per vertex, clarabel; the set is convex)"
+                .into()
+        } else {
+            "W held within the model's effort and tension bounds (statics LP/QP, clarabel)".into()
+        },
         singles: o
             .modes
             .iter()
@@ -194,6 +202,7 @@ pub fn wrench_meta<const M: usize>(robot: &Manipulator<M>, sweep: &Sweep<M>) -> 
             })
             .collect(),
         wrench: w.wrench.iter().copied().collect(),
+        wrench_box: w.wrench_box.map(|b| b.iter().copied().collect()),
     })
 }
 

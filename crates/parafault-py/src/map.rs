@@ -152,6 +152,7 @@ pub fn run<const M: usize>(
     opts.wrench = req.wrench.map(|(w, failures)| MapWrench {
         wrench: SVector::<f64, M>::from_column_slice(&w),
         failures,
+        wrench_box: None,
     });
     let range = req.shard.range(grid.len());
     let sweep = Sweep::new(robot, grid.clone(), opts).map_err(map_err)?;

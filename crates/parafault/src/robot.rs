@@ -677,6 +677,10 @@ pub struct StaticsReport {
     pub capacity_margin: Option<f64>,
     /// Cables in wrench closure, or null unless every carrying actuator is a cable.
     pub wrench_closure: Option<bool>,
+    /// With a wrench box ([`Robot::statics_set`]): the verdict for the whole set; absent
+    /// otherwise.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub wrench_set: Option<WrenchSetReport>,
 }
 
 /// One single actuator failure of the statics survey ([`Robot::wrench_survey`],
@@ -717,6 +721,77 @@ pub struct WrenchSurvey {
     pub failures: Vec<WrenchFailureEntry>,
     /// Per mode: every single failure of the mode leaves `W` held within the bounds.
     pub tolerant: std::collections::BTreeMap<&'static str, bool>,
+    /// With a wrench box ([`Robot::wrench_survey_set`]): its half-widths; then every
+    /// `feasible` means the whole set `W + box` is held, `scale` is the set's
+    /// [`WrenchSetReport::box_scale`] and `verdict` that of its worst vertex.
+    #[serde(rename = "box", skip_serializing_if = "Option::is_none")]
+    pub wrench_box: Option<Vec<f64>>,
+}
+
+/// A wrench set's verdict ([`crate::statics::wrench_set`]): `W0` plus a box.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct WrenchSetReport {
+    /// Box half-widths `b_k` (N, N m).
+    pub r#box: Vec<f64>,
+    /// Every vertex, hence the whole set, held within the bounds.
+    pub feasible: bool,
+    /// The centre `W0` held within the bounds.
+    pub centre_feasible: bool,
+    /// Number of distinct vertices evaluated.
+    pub vertices: usize,
+    /// The first vertex not held, or the one with the smallest scale.
+    pub worst_vertex: WorstVertex,
+    /// Largest `s >= 0` with `W0 + s box` held; null when unbounded or `W0` is not held.
+    pub box_scale: Option<f64>,
+}
+
+/// The worst vertex of a wrench set.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct WorstVertex {
+    /// Vertex index (bit k set: `+b_k`, over the components with `b_k > 0`).
+    pub index: usize,
+    /// The vertex wrench (N, N m).
+    pub wrench: Vec<f64>,
+    /// Its verdict without bounds.
+    pub verdict: WrenchVerdict,
+    /// Held within the bounds.
+    pub feasible: bool,
+    /// Largest scale of the vertex wrench held, or null.
+    pub scale: Option<f64>,
+}
+
+/// The façade report of a statics survey.
+fn survey_report<const M: usize>(
+    m: &Manipulator<M>,
+    wrench: &[f64],
+    half_widths: Option<&[f64]>,
+    s: &crate::statics::Survey,
+) -> WrenchSurvey {
+    let mut failures = Vec::new();
+    let mut tolerant = std::collections::BTreeMap::new();
+    for (sm, name) in s.modes.iter().zip(["free", "jam", "broken"]) {
+        for e in &sm.entries {
+            failures.push(WrenchFailureEntry {
+                leg: e.failure.leg + 1,
+                joint: m.legs()[e.failure.leg].joints[e.failure.joint].name.clone(),
+                mode: name,
+                verdict: e.held.verdict,
+                feasible: e.held.feasible,
+                scale: e.held.scale,
+                capacity_margin: e.held.capacity_margin,
+            });
+        }
+        tolerant.insert(name, sm.tolerant);
+    }
+    WrenchSurvey {
+        wrench: wrench.to_vec(),
+        verdict: s.base.verdict,
+        feasible: s.base.feasible,
+        scale: s.base.scale,
+        failures,
+        tolerant,
+        wrench_box: half_widths.map(<[f64]>::to_vec),
+    }
 }
 
 /// The generic bodies of the façade's methods, instantiated for `M` = 3 and 6.
@@ -764,7 +839,56 @@ impl Robot {
             leg_wrenches: s.leg_wrenches.iter().map(v).collect(),
             capacity_margin: s.capacity_margin,
             wrench_closure: s.wrench_closure,
+            wrench_set: None,
         })
+    }
+
+    fn wrench_set_m<const M: usize>(
+        m: &Manipulator<M>,
+        config: &Configuration,
+        wrench: &[f64],
+        half_widths: &[f64],
+        failures: &[StaticFailure],
+        options: &StaticsOptions,
+    ) -> Result<WrenchSetReport, RobotError> {
+        let set = crate::statics::WrenchSet::new(
+            fixed::<M>("wrench", wrench)?,
+            fixed::<M>("wrench box", half_widths)?,
+            Vec::new(),
+        )?;
+        let r = crate::statics::wrench_set(m, config, &set, failures, options)?;
+        Ok(WrenchSetReport {
+            r#box: half_widths.to_vec(),
+            feasible: r.feasible,
+            centre_feasible: r.centre_feasible,
+            vertices: r.vertices,
+            worst_vertex: WorstVertex {
+                index: r.worst_vertex.index,
+                wrench: r.worst_vertex.wrench,
+                verdict: r.worst_vertex.verdict,
+                feasible: r.worst_vertex.feasible,
+                scale: r.worst_vertex.scale,
+            },
+            box_scale: r.box_scale,
+        })
+    }
+
+    fn wrench_survey_set_m<const M: usize>(
+        m: &Manipulator<M>,
+        config: &Configuration,
+        wrench: &[f64],
+        half_widths: &[f64],
+        options: &StaticsOptions,
+    ) -> Result<WrenchSurvey, RobotError> {
+        use crate::statics::StaticMode;
+        let set = crate::statics::WrenchSet::new(
+            fixed::<M>("wrench", wrench)?,
+            fixed::<M>("wrench box", half_widths)?,
+            Vec::new(),
+        )?;
+        let modes = [StaticMode::Free, StaticMode::Jam, StaticMode::Broken];
+        let s = crate::statics::survey_set(m, config, &set, &[], &modes, options)?;
+        Ok(survey_report(m, wrench, Some(half_widths), &s))
     }
 
     fn wrench_survey_m<const M: usize>(
@@ -777,30 +901,7 @@ impl Robot {
         let w = fixed::<M>("wrench", wrench)?;
         let modes = [StaticMode::Free, StaticMode::Jam, StaticMode::Broken];
         let s = crate::statics::survey(m, config, &w, &[], &modes, options, true)?;
-        let mut failures = Vec::new();
-        let mut tolerant = std::collections::BTreeMap::new();
-        for (sm, name) in s.modes.iter().zip(["free", "jam", "broken"]) {
-            for e in &sm.entries {
-                failures.push(WrenchFailureEntry {
-                    leg: e.failure.leg + 1,
-                    joint: m.legs()[e.failure.leg].joints[e.failure.joint].name.clone(),
-                    mode: name,
-                    verdict: e.held.verdict,
-                    feasible: e.held.feasible,
-                    scale: e.held.scale,
-                    capacity_margin: e.held.capacity_margin,
-                });
-            }
-            tolerant.insert(name, sm.tolerant);
-        }
-        Ok(WrenchSurvey {
-            wrench: wrench.to_vec(),
-            verdict: s.base.verdict,
-            feasible: s.base.feasible,
-            scale: s.base.scale,
-            failures,
-            tolerant,
-        })
+        Ok(survey_report(m, wrench, None, &s))
     }
 
     fn recover_m<const M: usize>(
@@ -1138,6 +1239,38 @@ impl Robot {
         options: &StaticsOptions,
     ) -> Result<WrenchSurvey, RobotError> {
         dispatch!(self, m => Self::wrench_survey_m(m, config, wrench, options))
+    }
+
+    /// [`Robot::wrench_survey`] for the wrench set `wrench + box(half_widths)`
+    /// ([`crate::statics::survey_set`]): each entry says whether the whole set is held.
+    pub fn wrench_survey_set(
+        &self,
+        config: &Configuration,
+        wrench: &[f64],
+        half_widths: &[f64],
+        options: &StaticsOptions,
+    ) -> Result<WrenchSurvey, RobotError> {
+        dispatch!(self, m => Self::wrench_survey_set_m(m, config, wrench, half_widths, options))
+    }
+
+    /// [`Robot::statics`] for `wrench`, plus (with `half_widths`, one `b_k >= 0` per
+    /// wrench component, N and N m) the verdict for the wrench set `wrench + box`
+    /// ([`crate::statics::wrench_set`]) in [`StaticsReport::wrench_set`].
+    pub fn statics_set(
+        &self,
+        config: &Configuration,
+        wrench: &[f64],
+        half_widths: Option<&[f64]>,
+        failures: &[StaticFailure],
+        options: &StaticsOptions,
+    ) -> Result<StaticsReport, RobotError> {
+        let mut r = self.statics(config, wrench, failures, options)?;
+        if let Some(b) = half_widths {
+            r.wrench_set = Some(
+                dispatch!(self, m => Self::wrench_set_m(m, config, wrench, b, failures, options))?,
+            );
+        }
+        Ok(r)
     }
 
     /// Statics at the configuration ([`crate::statics`]): `wrench` is the required

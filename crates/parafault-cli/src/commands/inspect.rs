@@ -42,11 +42,14 @@ pub fn run(a: &InspectArgs) -> Result<()> {
                 "FX,FY,FZ,NX,NY,NZ in N and N m"
             };
             let w = input::numbers("--wrench", text, dim, what)?;
-            Some(
-                robot
-                    .wrench_survey(&config, &w, &StaticsOptions::default())
-                    .context("the statics survey of --wrench")?,
-            )
+            let s = match &a.wrench_box {
+                None => robot.wrench_survey(&config, &w, &StaticsOptions::default()),
+                Some(t) => {
+                    let b = input::wrench_box(t, dim)?;
+                    robot.wrench_survey_set(&config, &w, &b, &StaticsOptions::default())
+                }
+            };
+            Some(s.context("the statics survey of --wrench")?)
         }
         None => None,
     };
@@ -207,6 +210,12 @@ fn print_wrench_survey(s: &WrenchSurvey) {
         },
         scale(s.scale)
     );
+    if let Some(b) = &s.wrench_box {
+        crate::outln!(
+            "  (the set W + [-B, B], B = [{}]: feasible = every box vertex held, scale = of the box about W)",
+            b.iter().map(|x| num(*x)).collect::<Vec<_>>().join(", ")
+        );
+    }
     crate::outln!(
         "{}",
         row(

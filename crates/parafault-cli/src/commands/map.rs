@@ -441,9 +441,16 @@ fn wrench<const M: usize>(robot: &Manipulator<M>, a: &MapArgs) -> Result<Option<
             "--wrench-fail: not with --modes (the single failures of --modes are those of the intact manipulator)",
         ));
     }
+    let wrench_box = match &a.wrench_box {
+        Some(t) => Some(SVector::<f64, M>::from_column_slice(&input::wrench_box(
+            t, M,
+        )?)),
+        None => None,
+    };
     Ok(Some(MapWrench {
         wrench: SVector::<f64, M>::from_column_slice(&w),
         failures,
+        wrench_box,
     }))
 }
 

@@ -149,8 +149,12 @@ pub fn run(a: &StaticsArgs) -> Result<()> {
         limits,
         model_limits: true,
     };
+    let wbox = match &a.wrench_box {
+        Some(t) => Some(input::wrench_box(t, dim)?),
+        None => None,
+    };
     let r = robot
-        .statics(&config, &w, &fails, &opts)
+        .statics_set(&config, &w, wbox.as_deref(), &fails, &opts)
         .map_err(|e| match e {
             RobotError::Statics(parafault::statics::StaticsError::Solver(s)) => {
                 anyhow::anyhow!("statics: {s}")
@@ -298,6 +302,44 @@ fn print_table(
         crate::outln!(
             "wrench closure of the cables: {}",
             if c { "yes" } else { "no" }
+        );
+    }
+    if let Some(ws) = &r.wrench_set {
+        let v = |x: &[f64]| {
+            x.iter()
+                .map(|x| format!("{x:.3}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        crate::outln!(
+            "\nwrench set W + [-B, B], B = [{}]: {} ({} vertices; W itself {})",
+            v(&ws.r#box),
+            if ws.feasible {
+                "held (every vertex within the bounds)"
+            } else {
+                "not held"
+            },
+            ws.vertices,
+            if ws.centre_feasible {
+                "held"
+            } else {
+                "not held"
+            }
+        );
+        let wv = &ws.worst_vertex;
+        crate::outln!(
+            "worst vertex #{} [{}]: {}, scale {}",
+            wv.index,
+            v(&wv.wrench),
+            if wv.feasible { "held" } else { "not held" },
+            wv.scale.map_or("none".to_string(), |s| format!("{s:.6}"))
+        );
+        crate::outln!(
+            "largest scale of the box about W held: {}",
+            ws.box_scale
+                .map_or("none (unbounded, or W not held)".to_string(), |s| format!(
+                    "{s:.6}"
+                ))
         );
     }
     let why = match r.verdict {

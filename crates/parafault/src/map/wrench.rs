@@ -11,7 +11,7 @@ use nalgebra::SVector;
 use super::{MapError, ModeResult, Sweep};
 use crate::platform::ModeFamily;
 use crate::screw::pose_from_coords;
-use crate::statics::{survey, StaticFailure, StaticMode, StaticsOptions};
+use crate::statics::{survey, survey_set, StaticFailure, StaticMode, StaticsOptions, WrenchSet};
 
 /// The wrench of a map.
 #[derive(Clone, Debug, PartialEq)]
@@ -24,6 +24,12 @@ pub struct MapWrench<const M: usize> {
     /// Not with [`super::MapOptions::modes`], whose single failures are counted from the
     /// intact design.
     pub failures: Vec<StaticFailure>,
+    /// A disturbance box about [`MapWrench::wrench`]: half-widths `b_k >= 0` (N, N m).
+    /// With it [`WrenchResult::feasible`] means the whole set `W + [-b, b]` is held (every
+    /// vertex, [`crate::statics::wrench_set`]), [`WrenchResult::scale`] is the set's
+    /// [`crate::statics::WrenchSetResult::box_scale`] and a mode's single failure counts
+    /// when the whole set is still held after it.
+    pub wrench_box: Option<SVector<f64, M>>,
 }
 
 /// The statics of one pose of a wrench map (the numbers `inspect --wrench` reports).
@@ -59,6 +65,13 @@ pub(super) fn check<const M: usize>(
 ) -> Result<(), MapError> {
     if w.wrench.iter().any(|x| !x.is_finite()) {
         return Err(MapError::NonFinite("the wrench"));
+    }
+    if let Some(b) = &w.wrench_box {
+        if b.iter().any(|x| !(x.is_finite() && *x >= 0.0)) {
+            return Err(MapError::NonFinite(
+                "the wrench box (need finite values >= 0)",
+            ));
+        }
     }
     if !w.failures.is_empty() && !modes.is_empty() {
         return Err(MapError::WrenchFailuresWithModes);
@@ -111,15 +124,27 @@ impl<const M: usize> Sweep<'_, M> {
             return Ok(None);
         };
         let modes: Vec<StaticMode> = self.opts.modes.iter().map(|&m| static_mode(m)).collect();
-        let s = survey(
-            self.robot,
-            &config,
-            &w.wrench,
-            &w.failures,
-            &modes,
-            &StaticsOptions::default(),
-            false,
-        )
+        let s = match &w.wrench_box {
+            None => survey(
+                self.robot,
+                &config,
+                &w.wrench,
+                &w.failures,
+                &modes,
+                &StaticsOptions::default(),
+                false,
+            ),
+            Some(b) => WrenchSet::new(w.wrench, *b, Vec::new()).and_then(|set| {
+                survey_set(
+                    self.robot,
+                    &config,
+                    &set,
+                    &w.failures,
+                    &modes,
+                    &StaticsOptions::default(),
+                )
+            }),
+        }
         .map_err(|source| MapError::Statics { pose: p, source })?;
         let mut out = WrenchResult {
             feasible: s.base.feasible,

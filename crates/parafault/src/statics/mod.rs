@@ -81,10 +81,12 @@
 mod conic;
 mod failure;
 pub mod survey;
+pub mod wrench_set;
 
 pub use conic::SOLVER_TOLERANCE;
 pub use failure::{ModeError, StaticFailure, StaticMode};
-pub use survey::{single_failures, survey, Held, Survey, SurveyEntry, SurveyMode};
+pub use survey::{single_failures, survey, survey_set, Held, Survey, SurveyEntry, SurveyMode};
+pub use wrench_set::{wrench_set, VertexResult, WrenchSet, WrenchSetResult};
 
 use nalgebra::{DMatrix, DVector, SVector};
 use serde::Serialize;
@@ -163,6 +165,14 @@ pub enum StaticsError {
     NonFinite {
         /// What held it.
         what: &'static str,
+    },
+    /// A wrench-box half-width negative or not finite.
+    #[error("wrench box: component {component} must be a finite value >= 0, got {value}")]
+    BadBox {
+        /// Component, from 0.
+        component: usize,
+        /// Value given.
+        value: f64,
     },
     /// The linear algebra failed (non-finite joint values).
     #[error(transparent)]
@@ -478,6 +488,34 @@ pub(crate) fn statics_with<const M: usize>(
     options: &StaticsOptions,
     report: bool,
 ) -> Result<Statics, StaticsError> {
+    statics_rays(m, config, wrench, failures, options, report, &[]).map(|(s, _)| s)
+}
+
+/// How far the ray `W + s d` (`s >= 0`) stays held within the bounds.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum Ray {
+    /// Held for `0 <= s <= S` (an LP optimum; `S = 0` when only `W` is).
+    Scale(f64),
+    /// Held for every `s >= 0`.
+    Unbounded,
+    /// `W` itself is not held.
+    NotHeld,
+}
+
+/// [`statics_with`], and for each direction `d` of `rays` the largest `s >= 0` with
+/// `W + s d` held within the same bounds and failures (an LP: `max s, E x - s d = W`,
+/// stuck rows, bounds; without bounds the held set is an affine subspace through `W`,
+/// so the ray is held entirely or only at `s = 0`).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn statics_rays<const M: usize>(
+    m: &Manipulator<M>,
+    config: &Configuration,
+    wrench: &SVector<f64, M>,
+    failures: &[StaticFailure],
+    options: &StaticsOptions,
+    report: bool,
+    rays: &[DVector<f64>],
+) -> Result<(Statics, Vec<Ray>), StaticsError> {
     let tol = m.tolerances;
     let legs = m.legs();
     if wrench.iter().any(|x| !x.is_finite()) {
@@ -681,8 +719,10 @@ pub(crate) fn statics_with<const M: usize>(
     let mut feasible = verdict == WrenchVerdict::Full;
     let mut scale = None;
     let mut at_limits = Vec::new();
+    let mut ray_out = Vec::with_capacity(rays.len());
     let c = d.e.ncols();
-    if (!bounds.is_empty() || !jammed_cables.is_empty()) && h.consistent && c > 0 {
+    let bounded = (!bounds.is_empty() || !jammed_cables.is_empty()) && h.consistent && c > 0;
+    if bounded {
         // Inequality rows: g x <= hi, -g x <= -lo (finite bounds only).
         let mut ineq: Vec<(DVector<f64>, f64)> = Vec::new();
         for &(r, lo, hi) in &bounds {
@@ -775,6 +815,33 @@ pub(crate) fn statics_with<const M: usize>(
         } else if scale.is_some() {
             dwrench = &w - &held;
         }
+        if feasible {
+            for dir in rays {
+                // max s, E x - s d = W, stuck rows, bounds, s >= 0.
+                let mut a_eq_r = a_eq_s.clone();
+                for r in 0..M {
+                    a_eq_r[(r, c)] = -dir[r];
+                }
+                let mut b_eq_r = b_eq_s.clone();
+                b_eq_r.rows_mut(0, M).copy_from(&w);
+                ray_out.push(
+                    match conic::solve(
+                        &DMatrix::zeros(c + 1, c + 1),
+                        &q,
+                        &a_eq_r,
+                        &b_eq_r,
+                        &a_in_s,
+                        &b_in_s,
+                    ) {
+                        Outcome::Solved(sol) => Ray::Scale(sol[c].max(0.0)),
+                        Outcome::Unbounded => Ray::Unbounded,
+                        // W itself is held, so s = 0 is: only numerically infeasible.
+                        Outcome::Infeasible => Ray::Scale(0.0),
+                        Outcome::Failed(s) => return Err(StaticsError::Solver(s)),
+                    },
+                );
+            }
+        }
         let tau = &g_h * &x;
         for &(r, lo, hi) in &bounds {
             let t = tau[r];
@@ -782,6 +849,22 @@ pub(crate) fn statics_with<const M: usize>(
             if near(lo) || near(hi) {
                 at_limits.push(healthy[r]);
             }
+        }
+    }
+    if !feasible {
+        ray_out = vec![Ray::NotHeld; rays.len()];
+    } else if !bounded {
+        // Unbounded: W is held, the held set an affine subspace through it.
+        for dir in rays {
+            let wd = &w + dir;
+            let hd = hold(&d.e, &g_fix, &t_fix, &g_h, &w_h, &wd, &tol)?;
+            let sc = wd.amax();
+            let full = (&wd - &hd.held).iter().all(|x| tol.is_zero(*x, sc));
+            ray_out.push(if full {
+                Ray::Unbounded
+            } else {
+                Ray::Scale(0.0)
+            });
         }
     }
     let efforts = efforts_of(&x);
@@ -818,27 +901,30 @@ pub(crate) fn statics_with<const M: usize>(
     };
 
     if !report {
-        return Ok(Statics {
-            capacity_margin: None,
-            wrench_closure: None,
-            actuators,
-            efforts,
-            wrench: held,
-            dwrench,
-            recoverable,
-            verdict,
-            feasible,
-            scale,
-            at_limits,
-            wrench_map: None,
-            healthy_efforts: DVector::zeros(na),
-            lost_wrench: None,
-            dtau_corr: None,
-            internal_forces,
-            constraint_rows: c,
-            leg_wrenches,
-            joint_efforts,
-        });
+        return Ok((
+            Statics {
+                capacity_margin: None,
+                wrench_closure: None,
+                actuators,
+                efforts,
+                wrench: held,
+                dwrench,
+                recoverable,
+                verdict,
+                feasible,
+                scale,
+                at_limits,
+                wrench_map: None,
+                healthy_efforts: DVector::zeros(na),
+                lost_wrench: None,
+                dtau_corr: None,
+                internal_forces,
+                constraint_rows: c,
+                leg_wrenches,
+                joint_efforts,
+            },
+            ray_out,
+        ));
     }
 
     // The intact design: healthy efforts, wrench map, eq. 5 and eq. 9 duals.
@@ -911,27 +997,30 @@ pub(crate) fn statics_with<const M: usize>(
         _ => (None, None),
     };
 
-    Ok(Statics {
-        capacity_margin,
-        wrench_closure,
-        actuators,
-        efforts,
-        wrench: held,
-        dwrench,
-        recoverable,
-        verdict,
-        feasible,
-        scale,
-        at_limits,
-        wrench_map,
-        healthy_efforts,
-        lost_wrench,
-        dtau_corr,
-        internal_forces,
-        constraint_rows: c,
-        leg_wrenches,
-        joint_efforts,
-    })
+    Ok((
+        Statics {
+            capacity_margin,
+            wrench_closure,
+            actuators,
+            efforts,
+            wrench: held,
+            dwrench,
+            recoverable,
+            verdict,
+            feasible,
+            scale,
+            at_limits,
+            wrench_map,
+            healthy_efforts,
+            lost_wrench,
+            dtau_corr,
+            internal_forces,
+            constraint_rows: c,
+            leg_wrenches,
+            joint_efforts,
+        },
+        ray_out,
+    ))
 }
 
 /// Capacity margin and wrench closure of the actuators still carrying load (see

@@ -7,6 +7,7 @@
 
 use nalgebra::SVector;
 
+use super::wrench_set::{wrench_set, WrenchSet};
 use super::{statics_with, StaticFailure, StaticMode, StaticsError, StaticsOptions, WrenchVerdict};
 use crate::manipulator::{Configuration, Manipulator};
 
@@ -113,6 +114,44 @@ pub fn survey<const M: usize>(
             capacity_margin: s.capacity_margin,
         })
     };
+    run(m, base, modes, &held)
+}
+
+/// [`survey`] for a wrench set ([`WrenchSet`]): each [`Held`] says whether the whole set
+/// is held ([`super::WrenchSetResult::feasible`]), `scale` is the set's
+/// [`super::WrenchSetResult::box_scale`], `verdict` that of its worst vertex and
+/// `capacity_margin` is `None`.
+///
+/// # Errors
+///
+/// [`StaticsError`] as [`super::statics`].
+pub fn survey_set<const M: usize>(
+    m: &Manipulator<M>,
+    config: &Configuration,
+    set: &WrenchSet<M>,
+    base: &[StaticFailure],
+    modes: &[StaticMode],
+    options: &StaticsOptions,
+) -> Result<Survey, StaticsError> {
+    let held = |failures: &[StaticFailure]| -> Result<Held, StaticsError> {
+        let s = wrench_set(m, config, set, failures, options)?;
+        Ok(Held {
+            verdict: s.worst_vertex.verdict,
+            feasible: s.feasible,
+            scale: s.box_scale,
+            capacity_margin: None,
+        })
+    };
+    run(m, base, modes, &held)
+}
+
+/// The survey loop over `held` of one failure set.
+fn run<const M: usize>(
+    m: &Manipulator<M>,
+    base: &[StaticFailure],
+    modes: &[StaticMode],
+    held: &dyn Fn(&[StaticFailure]) -> Result<Held, StaticsError>,
+) -> Result<Survey, StaticsError> {
     let base = held(base)?;
     let mut out = Vec::with_capacity(modes.len());
     for &mode in modes {
