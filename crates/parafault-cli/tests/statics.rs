@@ -281,3 +281,115 @@ fn inspect_wrench_adds_the_single_failure_survey() {
     assert!(text.contains("W held after every single failure"), "{text}");
     bad(&[&base[..6], &["--wrench", "1,2"]].concat(), "--wrench");
 }
+
+#[test]
+fn bad_wrench_box_exits_2_naming_the_flag() {
+    let base = [
+        "statics", "cable-4", "--pose", "0,0,0", "--wrench", "0,9.81,0",
+    ];
+    for b in ["2,-2,0.2", "2,NaN,0.2", "2,2", "2,2,x"] {
+        bad(&[&base[..], &["--wrench-box", b]].concat(), "--wrench-box");
+        bad(
+            &[
+                "inspect",
+                "cable-4",
+                "--pose",
+                "0,0,0",
+                "--wrench",
+                "0,9.81,0",
+                "--wrench-box",
+                b,
+            ],
+            "--wrench-box",
+        );
+    }
+}
+
+/// `map --wrench W --wrench-box B`: the `wrench_feasible` column is `statics --wrench W
+/// --wrench-box B`'s `wrench_set.feasible` at the map's poses, and `wrench_scale` its
+/// `box_scale`.
+#[test]
+fn map_wrench_box_column_equals_statics() {
+    let dir = std::env::temp_dir().join(format!("pf-wbox-{}", std::process::id()));
+    let out = dir.to_str().unwrap().to_string();
+    let st = std::process::Command::new(env!("CARGO_BIN_EXE_parafault"))
+        .args([
+            "map",
+            "cable-4",
+            "--x",
+            "-0.8:0.8:5",
+            "--y",
+            "-0.8:0.8:5",
+            "--failures",
+            "1",
+            "--wrench",
+            "0,9.81,0",
+            "--wrench-box",
+            "4,4,0.4",
+            "--out",
+            &out,
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        st.status.success(),
+        "{}",
+        String::from_utf8_lossy(&st.stderr)
+    );
+    let csv = std::fs::read_to_string(dir.join("map.csv")).unwrap();
+    let mut lines = csv.lines();
+    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |n: &str| head.iter().position(|h| *h == n).unwrap();
+    let (cx, cy, cf, cs) = (
+        col("x"),
+        col("y"),
+        col("wrench_feasible"),
+        col("wrench_scale"),
+    );
+    let (mut yes, mut no) = (0, 0);
+    for line in lines {
+        let f: Vec<&str> = line.split(',').collect();
+        if f[cf].is_empty() {
+            continue;
+        }
+        let pose = format!("{},{},0", f[cx], f[cy]);
+        let r = run(&[
+            "statics",
+            "cable-4",
+            "--pose",
+            &pose,
+            "--wrench",
+            "0,9.81,0",
+            "--wrench-box",
+            "4,4,0.4",
+            "--json",
+        ]);
+        let ws = &r["wrench_set"];
+        let feasible = ws["feasible"].as_bool().unwrap();
+        assert_eq!(
+            f[cf] == "true" || f[cf] == "1",
+            feasible,
+            "pose {pose}: {line}"
+        );
+        match ws["box_scale"].as_f64() {
+            Some(s) => {
+                let m: f64 = f[cs].parse().unwrap();
+                assert!(
+                    (m - s).abs() <= 1e-6 * s.max(1.0),
+                    "pose {pose}: {m} vs {s}"
+                );
+            }
+            None => assert!(f[cs].is_empty(), "pose {pose}: {line}"),
+        }
+        if feasible {
+            yes += 1;
+        } else {
+            no += 1;
+        }
+    }
+    std::fs::remove_dir_all(&dir).ok();
+    assert!(
+        yes > 0 && no > 0,
+        "held {yes}, not held {no}: both must occur"
+    );
+}
