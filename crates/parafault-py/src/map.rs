@@ -23,6 +23,13 @@ use pyo3::types::PyDict;
 
 use crate::errors;
 
+/// `wrench=`, its `wrench_fail=` failures and its `wrench_box=` half-widths (N, N m).
+pub type WrenchArg = (
+    Vec<f64>,
+    Vec<parafault::statics::StaticFailure>,
+    Option<Vec<f64>>,
+);
+
 /// What `Robot.map` was asked for, validated.
 pub struct MapRequest {
     /// The pose grid (x-y or N-D).
@@ -37,7 +44,8 @@ pub struct MapRequest {
     /// The platform-level failure modes of the `--modes` columns.
     pub modes: Vec<ModeFamily>,
     /// The `--wrench` (W at P, base frame, N and N m) and its `--wrench-fail` failures.
-    pub wrench: Option<(Vec<f64>, Vec<parafault::statics::StaticFailure>)>,
+    /// With its `--wrench-box` half-widths (N, N m), if any.
+    pub wrench: Option<WrenchArg>,
     /// Whether the per-set rows of `sets.csv` are kept (`--per-set`).
     pub per_set: bool,
     /// Whether a map past the limits of `parafault_io::size` runs (`--force`).
@@ -149,10 +157,10 @@ pub fn run<const M: usize>(
     opts.max_failures = req.failures;
     opts.limits = req.limits;
     opts.modes = req.modes;
-    opts.wrench = req.wrench.map(|(w, failures)| MapWrench {
+    opts.wrench = req.wrench.map(|(w, failures, b)| MapWrench {
         wrench: SVector::<f64, M>::from_column_slice(&w),
         failures,
-        wrench_box: None,
+        wrench_box: b.map(|b| SVector::<f64, M>::from_column_slice(&b)),
     });
     let range = req.shard.range(grid.len());
     let sweep = Sweep::new(robot, grid.clone(), opts).map_err(map_err)?;

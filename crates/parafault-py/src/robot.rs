@@ -492,9 +492,11 @@ impl Robot {
     /// L is held by W = -L) with the static failures `fail` (`{"LEG.JOINT": "free" |
     /// "effort:T" | "jam" | "broken"}`), effort limits `effort_limits`
     /// (`{"LEG.JOINT": MAX or (MIN, MAX)}`, overriding the model's) and actuator
-    /// `weights` (one per actuator, > 0).
+    /// `weights` (one per actuator, > 0). `wrench_box` (one half-width >= 0 per wrench
+    /// component, N and N m) adds `wrench_set`: whether the whole set `wrench + [-B, B]`
+    /// is held, as `statics --wrench-box`.
     #[allow(clippy::too_many_arguments)]
-    #[pyo3(signature = (pose, wrench, fail=None, *, effort_limits=None, weights=None, joints=None, degrees=false))]
+    #[pyo3(signature = (pose, wrench, fail=None, *, effort_limits=None, weights=None, joints=None, degrees=false, wrench_box=None))]
     fn statics<'py>(
         &self,
         py: Python<'py>,
@@ -505,8 +507,12 @@ impl Robot {
         weights: Option<&Bound<'py, PyAny>>,
         joints: Option<&Bound<'py, PyDict>>,
         degrees: bool,
+        wrench_box: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
         use parafault::statics::StaticsOptions;
+        let wbox = wrench_box
+            .map(|b| box_arg(b, self.robot.dimension()))
+            .transpose()?;
         let m = self.robot.dimension();
         let config = self.configuration(pose, joints, degrees)?;
         let what = if m == 3 {
@@ -562,7 +568,7 @@ impl Robot {
         };
         let r = self
             .robot
-            .statics(&config, &w, &fails, &opts)
+            .statics_set(&config, &w, wbox.as_deref(), &fails, &opts)
             .map_err(errors::robot)?;
         to_py(py, &r)
     }
@@ -574,7 +580,9 @@ impl Robot {
     /// failure modes of the platform-level survey, as `inspect --modes` (sec. 2).
     /// `wrench` (N, N m at P, base frame) adds the single-actuator-failure survey in
     /// statics under `wrench_survey`, as `inspect --wrench`.
-    #[pyo3(signature = (pose, twist=None, failures=2, *, modes=None, wrench=None, joints=None, degrees=false))]
+    /// `wrench_box` (half-widths >= 0, with `wrench`): the survey asks whether the whole
+    /// set `wrench + [-B, B]` is held, as `inspect --wrench-box`.
+    #[pyo3(signature = (pose, twist=None, failures=2, *, modes=None, wrench=None, joints=None, degrees=false, wrench_box=None))]
     #[allow(clippy::too_many_arguments)]
     fn inspect(
         &self,
@@ -586,6 +594,7 @@ impl Robot {
         wrench: Option<&Bound<'_, PyAny>>,
         joints: Option<&Bound<'_, PyDict>>,
         degrees: bool,
+        wrench_box: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<crate::inspect::Inspection> {
         let modes = match modes {
             Some(obj) => survey_modes(obj)?,
@@ -614,11 +623,18 @@ impl Robot {
                     "fx, fy, fz, nx, ny, nz in N and N m"
                 };
                 let w = convert::vector("wrench", obj, m, what)?;
-                Some(
-                    self.robot
-                        .wrench_survey(&config, &w, &parafault::statics::StaticsOptions::default())
-                        .map_err(errors::robot)?,
-                )
+                let o = parafault::statics::StaticsOptions::default();
+                let r = match wrench_box {
+                    None => self.robot.wrench_survey(&config, &w, &o),
+                    Some(b) => {
+                        let b = box_arg(b, m)?;
+                        self.robot.wrench_survey_set(&config, &w, &b, &o)
+                    }
+                };
+                Some(r.map_err(errors::robot)?)
+            }
+            None if wrench_box.is_some() => {
+                return Err(errors::input("wrench_box: only with wrench="))
             }
             None => None,
         };
@@ -644,7 +660,9 @@ impl Robot {
     /// failures in force for it, `{"LEG.JOINT": "MODE"}` as `statics(fail=)` (as
     /// `--wrench-fail`; not with `modes`).
     #[allow(clippy::too_many_arguments)]
-    #[pyo3(signature = (x=None, y=None, phi=0.0, twist=None, failures=2, threads=None, shard=None, *, limits=false, fix=None, degrees=false, grid=None, modes=None, per_set=false, force=false, wrench=None, wrench_fail=None))]
+    /// `wrench_box` (half-widths >= 0, with `wrench`): `wrench_feasible` then means the
+    /// whole set `wrench + [-B, B]` is held, as `--wrench-box`.
+    #[pyo3(signature = (x=None, y=None, phi=0.0, twist=None, failures=2, threads=None, shard=None, *, limits=false, fix=None, degrees=false, grid=None, modes=None, per_set=false, force=false, wrench=None, wrench_fail=None, wrench_box=None))]
     fn map(
         &self,
         py: Python<'_>,
@@ -664,6 +682,7 @@ impl Robot {
         force: bool,
         wrench: Option<&Bound<'_, PyAny>>,
         wrench_fail: Option<&Bound<'_, PyDict>>,
+        wrench_box: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<crate::map::MapResult> {
         let m = self.robot.dimension();
         let what = if grid.is_some() { "grid" } else { "x, y" };
@@ -715,10 +734,14 @@ impl Robot {
                         "wrench_fail: not with modes (the single failures of modes are those of the intact manipulator)",
                     ));
                 }
-                Some((w, fails))
+                let b = wrench_box.map(|b| box_arg(b, m)).transpose()?;
+                Some((w, fails, b))
             }
             None if wrench_fail.is_some_and(|d| !d.is_empty()) => {
                 return Err(errors::input("wrench_fail: only with wrench="))
+            }
+            None if wrench_box.is_some() => {
+                return Err(errors::input("wrench_box: only with wrench="))
             }
             None => None,
         };
@@ -1115,6 +1138,22 @@ fn survey_modes(obj: &Bound<'_, PyAny>) -> PyResult<Vec<ModeFamily>> {
         out.push(m);
     }
     Ok(out)
+}
+
+/// `wrench_box`: one half-width `b_k >= 0` per wrench component (N, N m).
+fn box_arg(b: &Bound<'_, PyAny>, m: usize) -> PyResult<Vec<f64>> {
+    let what = if m == 3 {
+        "[bx, by, bmz] >= 0 in N, N, N m"
+    } else {
+        "[bx, by, bz, bnx, bny, bnz] >= 0 in N and N m"
+    };
+    let v = convert::vector("wrench_box", b, m, what)?;
+    if let Some(x) = v.iter().find(|x| **x < 0.0) {
+        return Err(errors::input(format!(
+            "wrench_box: {x} is negative (expected half-widths {what})"
+        )));
+    }
+    Ok(v)
 }
 
 /// The static failures of argument `arg`, `{"LEG.JOINT": "MODE"}` (MODE `free`,

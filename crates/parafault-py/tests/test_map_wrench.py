@@ -23,6 +23,8 @@ FLAGS = ["--x", "-1:1:9", "--y", "-0.9:0.9:7", "--failures", "1"]
          dict(wrench=[0, 9.81, 0], modes=("broken", "free"))),
         (["--wrench", "0,9.81,0", "--wrench-fail", "3.l=broken"],
          dict(wrench=[0, 9.81, 0], wrench_fail={"3.l": "broken"})),
+        (["--wrench", "0,9.81,0", "--wrench-box", "2,2,0.2", "--modes", "broken"],
+         dict(wrench=[0, 9.81, 0], wrench_box=[2, 2, 0.2], modes=("broken",))),
     ],
 )
 def test_map_wrench_table_equals_cli_parquet(cli_raw, tmp_path, flags, kw):

@@ -42,3 +42,34 @@ def test_cable_tensions_in_bounds_and_wrench_map():
 def test_bad_mode_is_value_error():
     with pytest.raises(ValueError, match="free"):
         parafault.load("paper-3rpr").statics([0, 0, -30], [1, 0, 0], {"1.l": "vel:2"}, degrees=True)
+
+
+def test_wrench_box_equals_cli(cli):
+    """statics(wrench_box=) is `statics --wrench-box --json`; inspect(wrench_box=) the
+    survey of `inspect --wrench-box`."""
+    want = cli("statics", "cable-4", "--pose", "0.2,0.1,5", "--wrench", "0,9.81,0",
+               "--wrench-box", "2,2,0.2")
+    r = parafault.load("cable-4")
+    got = r.statics([0.2, 0.1, 5], [0, 9.81, 0], degrees=True, wrench_box=[2, 2, 0.2])
+    assert got == want
+    ws = got["wrench_set"]
+    assert ws["vertices"] == 8 and ws["feasible"] and ws["box_scale"] > 1.0
+    # zero box: one vertex, the single-wrench verdict
+    z = r.statics([0.2, 0.1, 5], [0, 9.81, 0], degrees=True, wrench_box=[0, 0, 0])
+    assert z["wrench_set"]["vertices"] == 1
+    assert z["wrench_set"]["feasible"] == z["feasible"]
+    want_i = cli("inspect", "cable-4", "--pose", "0.2,0.1,5", "--wrench", "0,9.81,0",
+                 "--wrench-box", "2,2,0.2")
+    got_i = r.inspect([0.2, 0.1, 5], wrench=[0, 9.81, 0], degrees=True, wrench_box=[2, 2, 0.2])
+    assert got_i.to_dict()["wrench_survey"] == want_i["wrench_survey"]
+
+
+@pytest.mark.parametrize("box", [[2, -2, 0.2], [2, float("nan"), 0.2], [2, 2]])
+def test_bad_wrench_box_raises_input_error(box):
+    r = parafault.load("cable-4")
+    with pytest.raises(parafault.InputError, match="wrench_box"):
+        r.statics([0, 0, 0], [0, 9.81, 0], wrench_box=box)
+    with pytest.raises(parafault.InputError, match="wrench_box"):
+        r.inspect([0, 0, 0], wrench=[0, 9.81, 0], wrench_box=box)
+    with pytest.raises(parafault.InputError, match="wrench_box"):
+        r.map(x=(-0.5, 0.5, 3), y=(-0.5, 0.5, 3), wrench=[0, 9.81, 0], wrench_box=box)

@@ -23,6 +23,7 @@ fn options(w: [f64; 3], failures: Vec<StaticFailure>, modes: Vec<ModeFamily>) ->
     o.wrench = Some(MapWrench {
         wrench: Vector3::from(w),
         failures,
+        wrench_box: None,
     });
     o
 }

@@ -343,8 +343,11 @@ class Robot:
         weights: Optional[ArrayLike] = None,
         joints: Optional[Mapping[str, float]] = None,
         degrees: bool = False,
+        wrench_box: Optional[ArrayLike] = None,
     ) -> Dict[str, Any]:
-        """Statics at ``pose`` (the dict of ``parafault statics --json``): actuator
+        """Statics at ``pose`` (the dict of ``parafault statics --json``; with
+        ``wrench_box``, half-widths >= 0 per wrench component, also ``wrench_set``: the
+        verdict for the whole set ``wrench + [-B, B]``, as ``--wrench-box``): actuator
         efforts for the platform wrench ``wrench`` (at P, base frame, N and N m; a
         payload L is held by W = -L), static failures ``fail``
         (``{"LEG.JOINT": "free" | "effort:T" | "jam" | "broken"}``), effort limits
@@ -401,8 +404,11 @@ class Robot:
         wrench: Optional[ArrayLike] = None,
         joints: Optional[Mapping[str, float]] = None,
         degrees: bool = False,
+        wrench_box: Optional[ArrayLike] = None,
     ) -> Inspection:
-        """Sec. 3.2-3.3 at ``pose``: every leg's singular values, rank, condition number
+        """(``wrench_box`` with ``wrench``: the statics survey asks whether the whole
+        set ``wrench + [-B, B]`` is held, as ``inspect --wrench-box``.)
+        Sec. 3.2-3.3 at ``pose``: every leg's singular values, rank, condition number
         and (with ``twist``) ``V_perp``; the measures of every failure set of 1 up to
         ``failures`` joints of each leg; the stacked constraints of note 4 and the
         eq. 1 Jacobian (the object of ``parafault inspect --json``). ``modes``: the
@@ -433,8 +439,11 @@ class Robot:
         force: bool = False,
         wrench: Optional[ArrayLike] = None,
         wrench_fail: Optional[Mapping[str, str]] = None,
+        wrench_box: Optional[ArrayLike] = None,
     ) -> MapResult:
-        """The fault-tolerance map of a workspace slice (``parafault map``): at every
+        """(``wrench_box`` with ``wrench``: ``wrench_feasible`` means the whole set
+        ``wrench + [-B, B]`` is held and ``wrench_scale`` is the box scale, as
+        ``map --wrench-box``.) The fault-tolerance map of a workspace slice (``parafault map``): at every
         pose of the grid ``x`` x ``y`` (each ``(min, max, n)``, m, spaced as
         ``numpy.linspace``) at orientation ``phi`` (rad; spatial: the yaw, with
         ``fix={"z": m, "roll": rad, "pitch": rad}``), for every leg and every set of 1
