@@ -728,7 +728,7 @@ pub struct WrenchSurvey {
     pub wrench_box: Option<Vec<f64>>,
 }
 
-/// A wrench set's verdict ([`crate::statics::wrench_set`]): `W0` plus a box.
+/// A wrench set's verdict ([`crate::statics::wrench_set()`]): `W0` plus a box.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct WrenchSetReport {
     /// Box half-widths `b_k` (N, N m).
@@ -1242,7 +1242,7 @@ impl Robot {
     }
 
     /// [`Robot::wrench_survey`] for the wrench set `wrench + box(half_widths)`
-    /// ([`crate::statics::survey_set`]): each entry says whether the whole set is held.
+    /// ([`crate::statics::survey_set()`]): each entry says whether the whole set is held.
     pub fn wrench_survey_set(
         &self,
         config: &Configuration,
@@ -1255,7 +1255,7 @@ impl Robot {
 
     /// [`Robot::statics`] for `wrench`, plus (with `half_widths`, one `b_k >= 0` per
     /// wrench component, N and N m) the verdict for the wrench set `wrench + box`
-    /// ([`crate::statics::wrench_set`]) in [`StaticsReport::wrench_set`].
+    /// ([`crate::statics::wrench_set()`]) in [`StaticsReport::wrench_set`].
     pub fn statics_set(
         &self,
         config: &Configuration,

@@ -221,3 +221,28 @@ fn bad_boxes_are_rejected() {
     let nan = SVector::<f64, 3>::new(f64::NAN, 0.0, 0.0);
     assert!(WrenchSet::new(nan, SVector::zeros(), Vec::new()).is_err());
 }
+
+/// A listed wrench joins the set: a set with one listed wrench that is not held is not
+/// held, that wrench is the worst vertex, and the box scale is at most that ray's.
+#[test]
+fn a_listed_wrench_that_is_not_held_makes_the_set_not_held() {
+    let robot = Robot::load("cable-4").unwrap();
+    let m = robot.as_planar().unwrap();
+    let c = robot.home_configuration().unwrap().unwrap();
+    let w0 = SVector::<f64, 3>::new(0.0, 9.81, 0.0);
+    let b = SVector::<f64, 3>::new(1.0, 1.0, 0.1);
+    let far = SVector::<f64, 3>::new(0.0, -500.0, 0.0);
+    assert!(!held(m, &c, &far, &[]));
+    let boxed = WrenchSet::new(w0, b, Vec::new()).unwrap();
+    let r0 = wrench_set(m, &c, &boxed, &[], &StaticsOptions::default()).unwrap();
+    assert!(r0.feasible);
+    let set = WrenchSet::new(w0, b, vec![far]).unwrap();
+    assert_eq!(set.vertices().len(), 9);
+    let r = wrench_set(m, &c, &set, &[], &StaticsOptions::default()).unwrap();
+    assert!(!r.feasible);
+    assert_eq!(r.worst_vertex.index, 8);
+    assert_eq!(r.worst_vertex.wrench, far.as_slice().to_vec());
+    let s = r.box_scale.unwrap();
+    assert!(s < 1.0 && s >= 0.0, "scale {s}");
+    assert!(s <= r0.box_scale.unwrap_or(f64::INFINITY));
+}

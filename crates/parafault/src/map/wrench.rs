@@ -1,5 +1,5 @@
 //! The wrench-feasible workspace (`map --wrench`, issue 14): at every reachable pose of a
-//! map, the statics survey of [`crate::statics::survey`] — the same function as
+//! map, the statics survey of [`crate::statics::survey()`] — the same function as
 //! `inspect --wrench` — for one required platform wrench `W` (at P, base frame, N and
 //! N m; a payload `L` is held by `W = -L`) within the model's effort and tension bounds:
 //! whether `W` is held (with the named failures of [`MapWrench::failures`], none for the
@@ -26,7 +26,7 @@ pub struct MapWrench<const M: usize> {
     pub failures: Vec<StaticFailure>,
     /// A disturbance box about [`MapWrench::wrench`]: half-widths `b_k >= 0` (N, N m).
     /// With it [`WrenchResult::feasible`] means the whole set `W + [-b, b]` is held (every
-    /// vertex, [`crate::statics::wrench_set`]), [`WrenchResult::scale`] is the set's
+    /// vertex, [`crate::statics::wrench_set()`]), [`WrenchResult::scale`] is the set's
     /// [`crate::statics::WrenchSetResult::box_scale`] and a mode's single failure counts
     /// when the whole set is still held after it.
     pub wrench_box: Option<SVector<f64, M>>,
@@ -106,7 +106,7 @@ pub(super) fn check<const M: usize>(
 
 impl<const M: usize> Sweep<'_, M> {
     /// With [`super::MapOptions::wrench`]: the statics survey of pose `p` within the
-    /// model's effort and tension bounds ([`crate::statics::survey`] at the configuration
+    /// model's effort and tension bounds ([`crate::statics::survey()`] at the configuration
     /// of [`crate::manipulator::Manipulator::inverse_kinematics`], as `inspect --wrench`
     /// computes it); `None` without a wrench or when the pose is unreachable (no leg
     /// configuration), as the other columns of an unreachable pose.
