@@ -243,6 +243,6 @@ fn a_listed_wrench_that_is_not_held_makes_the_set_not_held() {
     assert_eq!(r.worst_vertex.index, 8);
     assert_eq!(r.worst_vertex.wrench, far.as_slice().to_vec());
     let s = r.box_scale.unwrap();
-    assert!(s < 1.0 && s >= 0.0, "scale {s}");
+    assert!((0.0..1.0).contains(&s), "scale {s}");
     assert!(s <= r0.box_scale.unwrap_or(f64::INFINITY));
 }
