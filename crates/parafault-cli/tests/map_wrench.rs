@@ -7,7 +7,7 @@ mod common;
 
 use std::path::Path;
 
-use common::{bad, json, parafault};
+use common::{bad, json, map_merge, parafault};
 use serde_json::Value;
 
 fn read(p: &Path) -> Vec<u8> {
@@ -275,13 +275,7 @@ fn map_wrench_shards_merged_equal_a_single_run() {
         parts.push(p);
     }
     let merged = dir.path().join("merged");
-    let o = parafault()
-        .arg("map-merge")
-        .args(&parts)
-        .arg("--out")
-        .arg(&merged)
-        .output()
-        .unwrap();
+    let o = map_merge(&parts, &merged);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     for f in [
         "map.csv",
@@ -314,13 +308,7 @@ fn map_wrench_shards_merged_equal_a_single_run() {
         .output()
         .unwrap();
     assert!(o.status.success());
-    let o = parafault()
-        .arg("map-merge")
-        .args([&plain, &parts[0], &parts[2]])
-        .arg("--out")
-        .arg(dir.path().join("bad"))
-        .output()
-        .unwrap();
+    let o = map_merge([&plain, &parts[0], &parts[2]], &dir.path().join("bad"));
     assert_eq!(o.status.code(), Some(2));
     // a damaged wrench cell is named
     let csv = parts[1].join("map.csv");
@@ -338,13 +326,7 @@ fn map_wrench_shards_merged_equal_a_single_run() {
     cells[col] = "banana";
     lines[k] = cells.join(",");
     std::fs::write(&csv, lines.join("\n") + "\n").unwrap();
-    let o = parafault()
-        .arg("map-merge")
-        .args(&parts)
-        .arg("--out")
-        .arg(dir.path().join("bad2"))
-        .output()
-        .unwrap();
+    let o = map_merge(&parts, &dir.path().join("bad2"));
     assert_eq!(o.status.code(), Some(2));
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("wrench_feasible"), "{err}");
@@ -479,13 +461,7 @@ fn map_wrench_dataset_shards_merged_equal_the_dataset_run() {
         parts.push(p);
     }
     let merged = dir.path().join("merged");
-    let o = parafault()
-        .arg("map-merge")
-        .args(&parts)
-        .arg("--out")
-        .arg(&merged)
-        .output()
-        .unwrap();
+    let o = map_merge(&parts, &merged);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let whole = dir.path().join("whole");
     let o = map_cable4(

@@ -134,7 +134,7 @@ fn write_part_with(
     let name = part_name(meta.shard.index, meta.shard.count);
     let mut stats = None;
     atomic(&dir.join(&name), |tmp| {
-        let mut w = Writers::parquet_only_with(
+        let mut w = Writers::parquet_only(
             tmp,
             grid.clone(),
             meta.sets_per_pose,

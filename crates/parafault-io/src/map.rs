@@ -472,14 +472,9 @@ pub struct MarginalJson {
     pub values: Vec<f64>,
 }
 
-/// The workspace measures of statistics `s` of a map with metadata `meta` and the
-/// `--modes` columns `modes`.
-pub fn workspace(meta: &MapMeta, s: &MapStats, modes: &[ModeColumn]) -> WorkspaceJson {
-    workspace_with(meta, s, modes, None)
-}
-
-/// [`workspace`] with the `--wrench` tallies `wrench` (none without `--wrench`).
-pub fn workspace_with(
+/// The workspace measures of statistics `s` of a map with metadata `meta`, the `--modes`
+/// columns `modes` and the `--wrench` tallies `wrench` (none without `--wrench`).
+pub fn workspace(
     meta: &MapMeta,
     s: &MapStats,
     modes: &[ModeColumn],
@@ -779,7 +774,7 @@ pub fn summary_with<'a>(
         tolerances: &meta.tolerances,
         twist: meta.twist.as_deref(),
         verdict_rule: &meta.verdict_rule,
-        workspace: workspace_with(meta, s, modes, wrench),
+        workspace: workspace(meta, s, modes, wrench),
         wrench: meta.wrench.as_ref(),
         wrench_counts: WrenchSummary {
             columns: wrench,
@@ -1336,24 +1331,13 @@ pub fn parquet_schema(columns: &[Column]) -> String {
 
 impl Writers {
     /// Creates the files in `dir` for the rows of `grid` with `sets` failure sets per pose,
-    /// with (`limits`) or without the `--limits` columns and with the columns of the
-    /// `--modes` `modes`.
-    pub fn new(
-        dir: &Path,
-        grid: impl Into<PoseGrid>,
-        sets: usize,
-        limits: bool,
-        modes: &ModesMeta,
-    ) -> Result<Self> {
-        Self::new_with(dir, grid, sets, limits, modes, None)
-    }
-
-    /// [`Writers::new`] with the columns of the `--wrench` `wrench` (none without).
+    /// with (`limits`) or without the `--limits` columns, with the columns of the
+    /// `--modes` `modes` and those of the `--wrench` `wrench` (none without).
     ///
     /// # Errors
     ///
     /// A file that cannot be created or written.
-    pub fn new_with(
+    pub fn new(
         dir: &Path,
         grid: impl Into<PoseGrid>,
         sets: usize,
@@ -1391,21 +1375,6 @@ impl Writers {
     ///
     /// A file that cannot be created.
     pub fn parquet_only(
-        path: &Path,
-        grid: impl Into<PoseGrid>,
-        sets: usize,
-        limits: bool,
-        modes: &ModesMeta,
-    ) -> Result<Self> {
-        Self::parquet_only_with(path, grid, sets, limits, modes, None)
-    }
-
-    /// [`Writers::parquet_only`] with the columns of the `--wrench` `wrench`.
-    ///
-    /// # Errors
-    ///
-    /// A file that cannot be created.
-    pub fn parquet_only_with(
         path: &Path,
         grid: impl Into<PoseGrid>,
         sets: usize,

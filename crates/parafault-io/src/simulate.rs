@@ -161,27 +161,6 @@ impl SimulateSummary {
     }
 }
 
-/// Writes `timeseries.csv` to `file`: one row per controller and sample, task
-/// coordinates in m and rad, twists in m/s and rad/s, joint values in their units
-/// ([`TimeseriesWriter`] over the stored samples).
-///
-/// # Errors
-///
-/// The file cannot be created or written.
-pub fn write_timeseries<const M: usize>(
-    file: &FsPath,
-    robot: &Manipulator<M>,
-    outcomes: &[(Controller, Trajectory<M>)],
-) -> Result<()> {
-    let mut w = TimeseriesWriter::create(file, robot)?;
-    for (c, t) in outcomes {
-        for s in &t.samples {
-            w.push(*c, s)?;
-        }
-    }
-    w.finish()
-}
-
 /// `timeseries.csv` written row by row as the samples come (the header first), so that a
 /// streamed run ([`parafault::sim::simulate_with`]) holds no sample in memory: columns
 /// `controller, t`, the desired and actual task coordinates, `position_error`,

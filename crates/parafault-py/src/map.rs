@@ -249,7 +249,7 @@ impl MapResult {
 
     /// Writes the map files of the CLI into the new directory `out`, staged beside it.
     fn write_files(&self, out: &Path) -> parafault_io::Result<()> {
-        let mut w = Writers::new_with(
+        let mut w = Writers::new(
             out,
             self.grid.clone(),
             self.meta.sets_per_pose,

@@ -360,7 +360,7 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &MapArgs) -> Result<()> {
     let start = std::time::Instant::now();
     let mut held = None;
     let stats = crate::atomic::write_dir(&a.out, |dir| {
-        let w = Writers::new_with(
+        let w = Writers::new(
             dir,
             grid.clone(),
             sweep.sets_per_pose(),

@@ -170,7 +170,7 @@ pub fn run(a: &MapMergeArgs) -> Result<()> {
     ));
     let meta = first.clone();
     let stats = crate::atomic::write_dir(&a.out, |dir| {
-        let mut w = Writers::new_with(
+        let mut w = Writers::new(
             dir,
             grid.clone(),
             sets,

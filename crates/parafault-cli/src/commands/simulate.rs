@@ -230,7 +230,7 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &SimulateArgs) -> Result<()>
     };
     let task_weights = crate::commands::platform::task_weights(&a.weights_task, M)?;
     // The size guard: samples t = 0, dt, ..., duration per controller, and the columns of
-    // `write_timeseries` (controller, t, desired and actual pose, two errors, twist, q and
+    // `TimeseriesWriter` (controller, t, desired and actual pose, two errors, twist, q and
     // qdot of every joint, seven status columns).
     // A bad dt or duration, or more than MAX_STEPS steps, is left to `simulate`'s own
     // messages.
@@ -457,7 +457,6 @@ fn print_table<const M: usize>(robot: &Manipulator<M>, figures: &[(Controller, S
 mod tests {
     use super::*;
     use parafault::sim::simulate;
-    use parafault_io::simulate::write_timeseries;
 
     #[test]
     fn writer_failing_midway_leaves_no_output_dir() {
@@ -470,11 +469,14 @@ mod tests {
             ..SimOptions::default()
         };
         let t = simulate(robot, &path, &[], &opts, &mut |_, _| {}).unwrap();
-        let outcomes = vec![(Controller::Paper, t)];
         let tmp = tempfile::tempdir().unwrap();
         let out = tmp.path().join("run");
         let r: Result<()> = crate::atomic::write_dir(&out, |dir| {
-            write_timeseries(&dir.join("timeseries.csv"), robot, &outcomes)?;
+            let mut csv = TimeseriesWriter::create(&dir.join("timeseries.csv"), robot)?;
+            for s in &t.samples {
+                csv.push(Controller::Paper, s)?;
+            }
+            csv.finish()?;
             assert!(dir.join("timeseries.csv").exists());
             anyhow::bail!("interrupted after the first file")
         });

@@ -39,3 +39,17 @@ pub fn bad(args: &[&str], needle: &str) {
     assert!(err.contains(needle), "{args:?}: {err:?} lacks {needle:?}");
     assert_eq!(err.trim_end().lines().count(), 1, "one line: {err:?}");
 }
+
+/// Runs `parafault map-merge PARTS... --out OUT` and returns its output.
+pub fn map_merge<P: AsRef<std::ffi::OsStr>>(
+    parts: impl IntoIterator<Item = P>,
+    out: &std::path::Path,
+) -> std::process::Output {
+    parafault()
+        .arg("map-merge")
+        .args(parts)
+        .arg("--out")
+        .arg(out)
+        .output()
+        .expect("parafault runs")
+}

@@ -879,11 +879,6 @@ impl<const M: usize> Trajectory<M> {
         }
         b.finish()
     }
-
-    /// The warnings of [`Summary::warnings`].
-    pub fn warnings(&self) -> Vec<String> {
-        self.summary().warnings
-    }
 }
 
 /// The figures of a run ([`Summary`]) accumulated sample by sample, so that a streamed
