@@ -26,7 +26,7 @@ use parafault::map::{Shard, Sweep};
 use serde::{Deserialize, Serialize};
 
 use crate::map::{
-    columns_full, has_zrp, parquet_schema, summary_text, summary_with, MapMeta, ModeColumn, Row,
+    columns_full, has_zrp, parquet_schema, summary, summary_text, MapMeta, ModeColumn, Row,
     RowText, ShardMeta, WrenchColumns, Writers,
 };
 use crate::{Error, Result};
@@ -211,25 +211,18 @@ pub fn read_parts(dir: &Path) -> Result<Vec<PartSummary>> {
     Ok(out)
 }
 
-/// The metadata of the whole map and its merged statistics and `--modes` tallies from
-/// `parts` given in any order: sorted by shard, checked to be the parts `1..=N` of one
-/// map (same metadata but for the shard, contiguous ranges covering every pose).
+/// The metadata of the whole map and its merged statistics, `--modes` tallies and
+/// `--wrench` tallies (`None` without `--wrench`; the per-pose values of the heatmaps are
+/// not in the parts' statistics) from `parts` given in any order: sorted by shard,
+/// checked to be the parts `1..=N` of one map (same metadata but for the shard,
+/// contiguous ranges covering every pose).
 ///
 /// # Errors
 ///
-/// [`Error::Parts`] naming what does not fit.
-pub fn merge_parts(parts: Vec<PartSummary>) -> Result<(MapMeta, MapStats, Vec<ModeColumn>)> {
-    merge_parts_with(parts).map(|(meta, stats, modes, _)| (meta, stats, modes))
-}
-
-/// [`merge_parts`], and the `--wrench` tallies summed over the parts (`None` without
-/// `--wrench`; the per-pose values of the heatmaps are not in the parts' statistics).
-///
-/// # Errors
-///
-/// As [`merge_parts`]; parts with and without wrench tallies.
+/// [`Error::Parts`] naming what does not fit, parts with and without wrench tallies
+/// among them.
 #[allow(clippy::type_complexity)]
-pub fn merge_parts_with(
+pub fn merge_parts(
     mut parts: Vec<PartSummary>,
 ) -> Result<(MapMeta, MapStats, Vec<ModeColumn>, Option<WrenchColumns>)> {
     parts.sort_by_key(|p| p.meta.shard.index);
@@ -334,16 +327,9 @@ pub fn merge_parts_with(
 ///
 /// As [`merge_parts`].
 pub fn merged_summary(parts: Vec<PartSummary>) -> Result<String> {
-    let (meta, stats, modes, wrench) = merge_parts_with(parts)?;
+    let (meta, stats, modes, wrench) = merge_parts(parts)?;
     let poses = stats.poses as usize;
-    summary_text(&summary_with(
-        &meta,
-        0,
-        poses,
-        &stats,
-        &modes,
-        wrench.as_ref(),
-    ))
+    summary_text(&summary(&meta, 0, poses, &stats, &modes, wrench.as_ref()))
 }
 
 /// Writes `summary.json` of the parts in `dir`, merged; returns its text.

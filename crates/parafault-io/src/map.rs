@@ -714,20 +714,9 @@ impl Serialize for ModesSummary<'_> {
 
 /// The summary.json of a map with metadata `meta` and statistics `s` of poses
 /// `first .. end`, with the `--modes` columns `modes` of its rows ([`Writers::modes`];
-/// empty without `--modes`).
-pub fn summary<'a>(
-    meta: &'a MapMeta,
-    first: usize,
-    end: usize,
-    s: &'a MapStats,
-    modes: &'a [ModeColumn],
-) -> MapSummary<'a> {
-    summary_with(meta, first, end, s, modes, None)
-}
-
-/// [`summary`] with the `--wrench` tallies `wrench` of the rows ([`Writers::wrench`];
+/// empty without `--modes`) and the `--wrench` tallies `wrench` ([`Writers::wrench`];
 /// `None` without `--wrench`).
-pub fn summary_with<'a>(
+pub fn summary<'a>(
     meta: &'a MapMeta,
     first: usize,
     end: usize,
@@ -2212,7 +2201,7 @@ mod tests {
                         c.add(r[0].modes[k].filter(|_| r[0].reachable));
                     }
                 }
-                let s = summary(&meta, 0, grid.len(), &stats, &cols);
+                let s = summary(&meta, 0, grid.len(), &stats, &cols, None);
                 let text = summary_text(&s).unwrap();
                 let keys = top_keys(&text);
                 let mut sorted = keys.clone();

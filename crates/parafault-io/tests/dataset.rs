@@ -61,7 +61,7 @@ fn parts_merge_in_any_order_into_a_single_run() {
 
     let parts = read_parts(dir.path()).unwrap();
     assert_eq!(parts.len(), count);
-    let (_, merged, _) = merge_parts(parts.clone()).unwrap();
+    let (_, merged, _, _) = merge_parts(parts.clone()).unwrap();
     assert_eq!(merged.poses, single.0.poses);
     assert_eq!(merged.reachable, single.0.reachable);
     assert_eq!(merged.single_fault_tolerant, single.0.single_fault_tolerant);

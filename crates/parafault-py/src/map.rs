@@ -15,7 +15,7 @@ use parafault::map::{Axis, GridSpec, MapOptions, MapWrench, PoseGrid, Shard, Swe
 use parafault::nalgebra::SVector;
 use parafault::platform::ModeFamily;
 use parafault_io::map::{
-    has_zrp, metadata, summary_text, summary_with, MapMeta, MapSink, ModeColumn, Row, SetsWriter,
+    has_zrp, metadata, summary, summary_text, MapMeta, MapSink, ModeColumn, Row, SetsWriter,
     WrenchColumns, Writers,
 };
 use pyo3::prelude::*;
@@ -205,7 +205,7 @@ pub fn run<const M: usize>(
         return Err(e);
     }
     ran.map_err(io_err)?;
-    let text = summary_text(&summary_with(
+    let text = summary_text(&summary(
         &meta,
         range.start,
         range.end,
@@ -267,7 +267,7 @@ impl MapResult {
             std::fs::write(out.join("sets.csv"), sets)
                 .map_err(parafault_io::Error::file("cannot write sets.csv"))?;
         }
-        let text = summary_text(&summary_with(
+        let text = summary_text(&summary(
             &self.meta,
             self.range.start,
             self.range.end,

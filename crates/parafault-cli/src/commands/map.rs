@@ -12,7 +12,7 @@ use parafault::map::accum::MapStats;
 use parafault::map::{Axis, Grid, GridSpec, MapOptions, MapWrench, PoseGrid, Shard, Sweep};
 use parafault::nalgebra::SVector;
 use parafault_io::map::{
-    metadata, summary_text, summary_with, MapFiles, MapMeta, ModeColumn, SetsWriter, WrenchColumns,
+    metadata, summary, summary_text, MapFiles, MapMeta, ModeColumn, SetsWriter, WrenchColumns,
     Writers,
 };
 
@@ -201,14 +201,7 @@ pub fn finish_dir_with(
     grid: &Grid,
     threads: usize,
 ) -> Result<()> {
-    let text = summary_text(&summary_with(
-        meta,
-        range.start,
-        range.end,
-        stats,
-        modes,
-        wrench,
-    ))?;
+    let text = summary_text(&summary(meta, range.start, range.end, stats, modes, wrench))?;
     let context = plot_context(meta);
     std::fs::write(dir.join("summary.json"), text)
         .map_err(|e| anyhow::Error::new(e).context("cannot write summary.json"))?;
