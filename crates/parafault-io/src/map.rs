@@ -826,7 +826,7 @@ pub struct RowText {
     phi_text: (f64, String),
     limits: bool,
     modes: usize,
-    /// Whether the `z, roll, pitch` columns follow `phi` ([`columns_with`]).
+    /// Whether the `z, roll, pitch` columns follow `phi` ([`columns_full`]).
     zrp: bool,
     /// With `--wrench`: its `--modes` count ([`columns_full`]).
     wrench: Option<usize>,
@@ -1254,7 +1254,7 @@ pub fn wrench_mode_columns(k: usize, mode: &str) -> [Column; 2] {
 /// The columns of a map with (`limits`) or without the `--limits` columns and with the
 /// columns of the `--modes` `modes` (empty without), in file order.
 pub fn columns(limits: bool, modes: &ModesMeta) -> Vec<Column> {
-    columns_with(limits, modes, false)
+    columns_full(limits, modes, false, false)
 }
 
 /// The `z, roll, pitch` columns (m, rad, rad) that follow `phi` in maps of spatial N-D
@@ -1271,13 +1271,8 @@ pub fn has_zrp(grid: &PoseGrid) -> bool {
     grid.dim() == 6 && !grid.is_plane()
 }
 
-/// [`columns`] with (`zrp`) or without the [`ZRP_COLUMNS`] after `phi`.
-pub fn columns_with(limits: bool, modes: &ModesMeta, zrp: bool) -> Vec<Column> {
-    columns_full(limits, modes, zrp, false)
-}
-
-/// [`columns_with`], and with (`wrench`) the [`WRENCH_COLUMNS`] and per mode the
-/// [`wrench_mode_columns`] at the end.
+/// [`columns`] with (`zrp`) or without the [`ZRP_COLUMNS`] after `phi`, and with
+/// (`wrench`) the [`WRENCH_COLUMNS`] and per mode the [`wrench_mode_columns`] at the end.
 pub fn columns_full(limits: bool, modes: &ModesMeta, zrp: bool, wrench: bool) -> Vec<Column> {
     let mut c = COLUMNS[..3].to_vec();
     if zrp {
