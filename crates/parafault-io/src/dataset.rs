@@ -114,11 +114,11 @@ pub fn write_part_rows(
     meta: MapMeta,
     grid: &PoseGrid,
     range: std::ops::Range<usize>,
-    rows: &[Row],
+    rows: impl IntoIterator<Item = Row>,
 ) -> Result<PartSummary> {
     write_part_with(dir, meta, grid, range, |w, range| {
-        for (k, row) in rows.iter().enumerate() {
-            w.push(range.start + k, row)?;
+        for (k, row) in rows.into_iter().enumerate() {
+            w.push(range.start + k, &row)?;
         }
         Ok(())
     })

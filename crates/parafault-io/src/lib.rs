@@ -15,6 +15,7 @@ pub mod merge;
 pub mod outdir;
 pub mod simulate;
 pub mod size;
+pub mod store;
 
 /// What can go wrong while writing the files.
 #[derive(Debug, thiserror::Error)]

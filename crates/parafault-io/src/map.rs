@@ -817,6 +817,21 @@ pub struct Row {
     pub r: PoseResult,
 }
 
+impl Row {
+    /// The row of the pose with task coordinates `c` (3 planar: x, y, phi; 6 spatial:
+    /// x, y, z, roll, pitch, yaw; m and rad) and measures `r`.
+    pub fn at(c: &[f64], r: PoseResult) -> Row {
+        let g = |i: usize| if c.len() == 6 { c[i] } else { 0.0 };
+        Row {
+            x: c[0],
+            y: c[1],
+            phi: c[c.len() - 1],
+            zrp: [g(2), g(3), g(4)],
+            r,
+        }
+    }
+}
+
 /// The CSV text of rows: per row and independent of the others, so the workers of the
 /// pool run it on their own chunks and the writer only appends the bytes in grid order.
 pub struct RowText {
@@ -1857,15 +1872,7 @@ fn fill_chunk<const M: usize>(
         .with_wrench(sweep.options().wrench.as_ref().map(|_| n_modes));
     text.clear();
     for (k, (row, r)) in rows.iter_mut().zip(res.iter()).enumerate() {
-        let c = sweep.coords(start + k);
-        let g = |i: usize| if M == 6 { c[i] } else { 0.0 };
-        *row = Row {
-            x: c[0],
-            y: c[1],
-            phi: c[M - 1],
-            zrp: [g(2), g(3), g(4)],
-            r: *r,
-        };
+        *row = Row::at(sweep.coords(start + k).as_slice(), *r);
         if format {
             fmt.format(row, text);
         }

@@ -11,13 +11,14 @@ use std::path::{Path, PathBuf};
 use numpy::PyArray1;
 use parafault::manipulator::Manipulator;
 use parafault::map::accum::MapStats;
-use parafault::map::{Axis, GridSpec, MapOptions, MapWrench, PoseGrid, Shard, Sweep};
+use parafault::map::{Axis, GridSpec, MapOptions, MapWrench, PoseGrid, PoseResult, Shard, Sweep};
 use parafault::nalgebra::SVector;
 use parafault::platform::ModeFamily;
 use parafault_io::map::{
     has_zrp, metadata, summary, summary_text, MapMeta, MapSink, ModeColumn, Row, SetsWriter,
     WrenchColumns, Writers,
 };
+use parafault_io::store::RowStore;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -58,9 +59,10 @@ pub struct MapRequest {
 /// unreachable poses have null measures), its metadata and its summary.
 #[pyclass(frozen, module = "parafault")]
 pub struct MapResult {
-    rows: Vec<Row>,
+    /// The rows, 24 bytes a pose without limits, modes or wrench (`Vec<Row>` would take
+    /// 204: bench/README.md, the `Robot.map` overhead).
+    rows: RowStore,
     meta: MapMeta,
-    grid: PoseGrid,
     range: std::ops::Range<usize>,
     summary: String,
     /// The text of `sets.csv` (`per_set=True`).
@@ -79,7 +81,7 @@ pub fn axis(arg: &str, t: (f64, f64, usize)) -> PyResult<Axis> {
 /// The sink of the pipeline: keeps the rows and the statistics (no CSV text), and with
 /// `per_set` the text of sets.csv.
 struct Collect {
-    rows: Vec<Row>,
+    rows: RowStore,
     stats: MapStats,
     grid: PoseGrid,
     /// Per `modes` mode: its tallies, as the CLI's writers keep them.
@@ -118,7 +120,7 @@ impl<const M: usize> MapSink<M> for Collect {
                 w.add(&row.r);
             }
         }
-        self.rows.extend_from_slice(rows);
+        self.rows.extend(rows);
         Ok(())
     }
 
@@ -176,7 +178,7 @@ pub fn run<const M: usize>(
         None
     };
     let mut sink = Collect {
-        rows: Vec::with_capacity(range.len()),
+        rows: RowStore::new(grid.clone(), &req.fixed, range.start, range.len()),
         stats: MapStats::with_axes(
             &grid,
             &grid.plane(&[]),
@@ -222,7 +224,6 @@ pub fn run<const M: usize>(
     Ok(MapResult {
         rows: sink.rows,
         meta,
-        grid,
         range,
         summary: text,
         sets,
@@ -241,24 +242,42 @@ fn io_err(e: parafault_io::Error) -> PyErr {
 }
 
 impl MapResult {
-    fn column<T: numpy::Element>(&self, py: Python<'_>, f: impl Fn(&Row) -> T) -> Py<PyAny> {
-        PyArray1::from_iter(py, self.rows.iter().map(f))
+    /// A column of the measures (no coordinates: [`MapResult::coordinates`]).
+    fn column<T: numpy::Element>(&self, py: Python<'_>, f: impl Fn(&PoseResult) -> T) -> Py<PyAny> {
+        PyArray1::from_iter(py, (0..self.rows.len()).map(|k| f(&self.rows.result(k))))
             .into_any()
             .unbind()
+    }
+
+    /// The coordinate columns x, y, phi, z, roll, pitch (m, rad), in one pass.
+    fn coordinates(&self) -> [Vec<f64>; 6] {
+        let mut c: [Vec<f64>; 6] = Default::default();
+        for v in &mut c {
+            v.reserve_exact(self.rows.len());
+        }
+        for r in self.rows.rows() {
+            for (v, x) in c
+                .iter_mut()
+                .zip([r.x, r.y, r.phi, r.zrp[0], r.zrp[1], r.zrp[2]])
+            {
+                v.push(x);
+            }
+        }
+        c
     }
 
     /// Writes the map files of the CLI into the new directory `out`, staged beside it.
     fn write_files(&self, out: &Path) -> parafault_io::Result<()> {
         let mut w = Writers::new(
             out,
-            self.grid.clone(),
+            self.rows.grid().clone(),
             self.meta.sets_per_pose,
             self.meta.limits,
             &self.meta.modes,
             self.meta.wrench.as_ref(),
         )?;
-        for (k, row) in self.rows.iter().enumerate() {
-            w.push(self.range.start + k, row)?;
+        for (k, row) in self.rows.rows().enumerate() {
+            w.push(self.range.start + k, &row)?;
         }
         let w_modes = std::mem::take(&mut w.modes);
         let w_wrench = w.wrench.take();
@@ -312,64 +331,55 @@ impl MapResult {
     fn columns<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
         let all = self.column(py, |_| true);
-        let reach = self.column(py, |r| r.r.reachable);
-        d.set_item("x", (self.column(py, |r| r.x), &all))?;
-        d.set_item("y", (self.column(py, |r| r.y), &all))?;
-        d.set_item("phi", (self.column(py, |r| r.phi), &all))?;
-        if has_zrp(&self.grid) {
-            for (k, name) in ["z", "roll", "pitch"].iter().enumerate() {
-                d.set_item(*name, (self.column(py, |r| r.zrp[k]), &all))?;
-            }
+        let reach = self.column(py, |r| r.reachable);
+        let names = ["x", "y", "phi", "z", "roll", "pitch"];
+        let n = if has_zrp(self.rows.grid()) { 6 } else { 3 };
+        for (name, c) in names.iter().zip(self.coordinates()).take(n) {
+            d.set_item(*name, (PyArray1::from_vec(py, c), &all))?;
         }
         d.set_item("reachable", (&reach, &all))?;
         // unreachable: null measures (the values are placeholders behind the mask)
         d.set_item(
             "worst_sigma_min",
-            (self.column(py, |r| r.r.worst_sigma_min), &reach),
+            (self.column(py, |r| r.worst_sigma_min), &reach),
         )?;
         d.set_item(
             "min_relative_manipulability",
-            (self.column(py, |r| r.r.min_relative_manipulability), &reach),
+            (self.column(py, |r| r.min_relative_manipulability), &reach),
         )?;
-        d.set_item("n_full", (self.column(py, |r| r.r.n_full as i32), &reach))?;
+        d.set_item("n_full", (self.column(py, |r| r.n_full as i32), &reach))?;
         d.set_item(
             "single_fault_tolerant",
-            (self.column(py, |r| r.r.all_single_full), &reach),
+            (self.column(py, |r| r.all_single_full), &reach),
         )?;
         if self.meta.limits {
             let v = self.column(py, |r| {
-                r.r.n_full_limited.is_some() && r.r.all_single_full_limited.is_some()
+                r.n_full_limited.is_some() && r.all_single_full_limited.is_some()
             });
             d.set_item(
                 "n_full_limited",
                 (
-                    self.column(py, |r| r.r.n_full_limited.unwrap_or(0) as i32),
+                    self.column(py, |r| r.n_full_limited.unwrap_or(0) as i32),
                     &v,
                 ),
             )?;
             d.set_item(
                 "min_scale",
                 (
-                    self.column(py, |r| r.r.min_scale.unwrap_or(0.0)),
-                    self.column(py, |r| r.r.min_scale.is_some()),
+                    self.column(py, |r| r.min_scale.unwrap_or(0.0)),
+                    self.column(py, |r| r.min_scale.is_some()),
                 ),
             )?;
             d.set_item(
                 "single_fault_tolerant_limited",
                 (
-                    self.column(py, |r| r.r.all_single_full_limited.unwrap_or(false)),
+                    self.column(py, |r| r.all_single_full_limited.unwrap_or(false)),
                     &v,
                 ),
             )?;
         }
         for (k, mm) in self.meta.modes.0.iter().enumerate() {
-            let get = |r: &Row| {
-                r.r.modes
-                    .get(k)
-                    .copied()
-                    .flatten()
-                    .filter(|_| r.r.reachable)
-            };
+            let get = |r: &PoseResult| r.modes.get(k).copied().flatten().filter(|_| r.reachable);
             let valid = self.column(py, |r| get(r).is_some());
             d.set_item(
                 format!("n_full_{}", mm.name),
@@ -387,7 +397,7 @@ impl MapResult {
             )?;
         }
         if self.meta.wrench.is_some() {
-            let get = |r: &Row| r.r.wrench.filter(|_| r.r.reachable);
+            let get = |r: &PoseResult| r.wrench.filter(|_| r.reachable);
             let valid = self.column(py, |r| get(r).is_some());
             d.set_item(
                 "wrench_feasible",
@@ -405,7 +415,7 @@ impl MapResult {
                 ),
             )?;
             for (k, mm) in self.meta.modes.0.iter().enumerate() {
-                let m = |r: &Row| get(r).and_then(|w| w.modes.get(k).copied().flatten());
+                let m = |r: &PoseResult| get(r).and_then(|w| w.modes.get(k).copied().flatten());
                 let valid = self.column(py, |r| m(r).is_some());
                 d.set_item(
                     format!("n_full_wrench_{}", mm.name),
@@ -442,9 +452,9 @@ impl MapResult {
             parafault_io::dataset::write_part_rows(
                 &dir,
                 self.meta.clone(),
-                &self.grid,
+                self.rows.grid(),
                 self.range.clone(),
-                &self.rows,
+                self.rows.rows(),
             )
             .map(|_| ())
             .map_err(io_err)
