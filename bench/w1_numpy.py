@@ -176,10 +176,12 @@ def main():
     reach = np.empty(P, bool)
     ws, mr, nf = np.empty(P), np.empty(P), np.empty(P, np.int64)
     t0 = time.perf_counter()
+    cpu0 = time.process_time()
     for a in range(0, P, args.chunk):
         b = min(a + args.chunk, P)
         reach[a:b], ws[a:b], mr[a:b], nf[a:b] = evaluate(x[a:b], y[a:b], phi[a:b])
     secs = time.perf_counter() - t0
+    cpu = time.process_time() - cpu0
     evals = P * len(SETS) * 3
     us = secs / evals * 1e6
 
@@ -191,7 +193,7 @@ def main():
         write_csv(args.out, x, y, phi, reach, ws, mr, nf)
         print("csv write %s: %.3f s" % (args.out, time.perf_counter() - t1))
     if args.json:
-        print(json.dumps({"n": args.n, "poses": P, "evals": evals, "seconds": secs,
+        print(json.dumps({"n": args.n, "poses": P, "evals": evals, "seconds": secs, "cpu_seconds": cpu,
                           "us_per_eval": us, "numpy_version": np.__version__}))
     return 0
 
