@@ -77,6 +77,27 @@ def test_dask_map_equals_the_single_machine_run(client, single, tmp_path, cli_ra
     assert frame["n_full"].to_list() == table.column("n_full").to_pylist()
 
 
+def test_dask_map_with_a_wrench_box_equals_the_cli_dataset(client, tmp_path, cli_raw):
+    """wrench, wrench_fail and wrench_box reach every task: the dataset is the CLI's
+    `--format dataset` with the same --wrench flags, byte for byte."""
+    wrench, box = [0, 0, -50, 0, 0, 0], [5, 5, 5, 0.5, 0.5, 0.5]
+    out = tmp_path / "ds"
+    s = pdask.map("redundant-6pups", GRID, client, parts=3, out=out, twist=TWIST,
+                  wrench=wrench, wrench_fail={"1.l": "broken"}, wrench_box=box)
+    assert s["wrench"]["box"] == box
+    cli_out = tmp_path / "cli"
+    r = cli_raw("map", "redundant-6pups", "--grid", GRID, "--twist", ",".join(map(str, TWIST)),
+                "--wrench", ",".join(map(str, wrench)), "--wrench-fail", "1.l=broken",
+                "--wrench-box", ",".join(map(str, box)),
+                "--format", "dataset", "--parts", "3", "--out", str(cli_out))
+    assert r.returncode == 0, r.stderr
+    names = sorted(f for f in os.listdir(cli_out) if f.endswith(".parquet") or f == "summary.json")
+    assert len(names) == 4
+    for f in names:
+        assert (cli_out / f).read_bytes() == (out / f).read_bytes(), f
+    assert "wrench_feasible" in read(out).column_names
+
+
 def test_a_killed_worker_leaves_the_result_complete(client, single, tmp_path):
     marker = tmp_path / "killed"
 

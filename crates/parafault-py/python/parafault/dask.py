@@ -60,6 +60,7 @@ def _part(
     force: bool = False,
     wrench: Optional[Sequence[float]] = None,
     wrench_fail: Optional[Mapping[str, str]] = None,
+    wrench_box: Optional[Sequence[float]] = None,
 ) -> int:
     """One task: part ``index`` of ``parts``, computed and written into ``out``."""
     if hook is not None:
@@ -75,6 +76,7 @@ def _part(
         force=force,
         wrench=wrench,
         wrench_fail=wrench_fail,
+        wrench_box=wrench_box,
     )
     result.write_part(out)
     return index
@@ -95,13 +97,15 @@ def map(
     _hook: Optional[Callable[[int], None]] = None,
     wrench: Optional[Sequence[float]] = None,
     wrench_fail: Optional[Mapping[str, str]] = None,
+    wrench_box: Optional[Sequence[float]] = None,
 ) -> Dict[str, Any]:
     """The map of ``robot`` (a :class:`parafault.Robot` of a built-in model, or a model
     name or file path every worker can open) over ``grid`` (the text of ``--grid`` or a
     dict ``{"x": (min, max, n), "z": value}``, m and degrees) in ``parts`` tasks on the
     cluster of the ``dask.distributed`` ``client``, into the dataset directory ``out``
-    (shared storage). ``twist``, ``failures``, ``modes``, ``wrench``, ``wrench_fail``
-    (the wrench-feasible workspace, ``--wrench`` / ``--wrench-fail``): as :meth:`Robot.map`;
+    (shared storage). ``twist``, ``failures``, ``modes``, ``wrench``, ``wrench_fail``,
+    ``wrench_box`` (the wrench-feasible workspace, ``--wrench`` / ``--wrench-fail`` / ``--wrench-box``): as
+    :meth:`Robot.map`;
     ``threads``: Rust threads per task (1: one task per worker thread); ``retries``: how
     often a failed task is run again; ``force``: run a grid past the limits of
     ``parafault map`` without ``--force`` (more than 10^8 poses or 8 GB of files, about
@@ -123,6 +127,7 @@ def map(
         threads=1,
         wrench=wrench,
         wrench_fail=wrench_fail,
+        wrench_box=wrench_box,
     )
     g = probe.summary["grid"]
     axes = g.get("axes") or [g["x"], g["y"]]
@@ -150,6 +155,7 @@ def map(
         [force] * parts,
         [wrench] * parts,
         [dict(wrench_fail) if wrench_fail else None] * parts,
+        [wrench_box] * parts,
         key=[f"parafault-part-{i}-of-{parts}" for i in range(1, parts + 1)],
         retries=retries,
         pure=False,
@@ -177,6 +183,7 @@ def _main(argv: Optional[Sequence[str]] = None) -> int:
     m.add_argument("--wrench", help="wrench-feasible workspace: W, comma-separated (N, N m)")
     m.add_argument("--wrench-fail", action="append", default=[],
                    help="LEG.JOINT=MODE in force for the wrench columns (repeatable)")
+    m.add_argument("--wrench-box", help="half-widths of a disturbance box around W, comma-separated (N, N m)")
     g = m.add_mutually_exclusive_group(required=True)
     g.add_argument("--scheduler", help="address of a running scheduler, e.g. tcp://host:8786")
     g.add_argument("--workers", type=int, help="start a local cluster of this many worker processes")
@@ -193,6 +200,11 @@ def _main(argv: Optional[Sequence[str]] = None) -> int:
         wrench = [float(v) for v in a.wrench.split(",")] if a.wrench else None
     except ValueError:
         print(f"error: --wrench: not numbers: '{a.wrench}'", file=sys.stderr)
+        return 2
+    try:
+        wrench_box = [float(v) for v in a.wrench_box.split(",")] if a.wrench_box else None
+    except ValueError:
+        print(f"error: --wrench-box: not numbers: '{a.wrench_box}'", file=sys.stderr)
         return 2
     wrench_fail = {}
     for f in a.wrench_fail:
@@ -211,7 +223,7 @@ def _main(argv: Optional[Sequence[str]] = None) -> int:
         with client:
             s = map(a.model, a.grid, client, a.parts, a.out, twist=twist,
                     failures=a.failures, modes=modes, threads=a.threads, force=a.force,
-                    wrench=wrench, wrench_fail=wrench_fail or None)
+                    wrench=wrench, wrench_fail=wrench_fail or None, wrench_box=wrench_box)
     except (parafault.InputError, parafault.ModelError) as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
