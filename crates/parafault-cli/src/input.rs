@@ -93,47 +93,6 @@ fn is_angle(i: usize, dim: usize) -> bool {
     i >= if dim == 3 { 2 } else { 3 }
 }
 
-/// Pose coordinates (m, rad) as `0.000` text, angles in degrees.
-fn pose_cells(c: &[f64], range: std::ops::Range<usize>) -> Vec<String> {
-    range
-        .filter_map(|i| c.get(i).map(|x| (i, *x)))
-        .map(|(i, x)| {
-            let x = if is_angle(i, c.len()) {
-                x.to_degrees()
-            } else {
-                x
-            };
-            format!("{x:.3}")
-        })
-        .collect()
-}
-
-/// A pose (m, rad) as `recover` prints it: `p = (...) m, phi = ... deg` or
-/// `p = (...) m, roll/pitch/yaw = (...) deg`.
-pub fn pose_text(c: &[f64]) -> String {
-    let n = c.len();
-    let k = if n == 3 { 2 } else { 3 };
-    let (p, a) = (
-        pose_cells(c, 0..k).join(", "),
-        pose_cells(c, k..n).join(", "),
-    );
-    if n == 3 {
-        format!("p = ({p}) m, phi = {a} deg")
-    } else {
-        format!("p = ({p}) m, roll/pitch/yaw = ({a}) deg")
-    }
-}
-
-/// A pose (m, rad) as `inspect` prints it: `1.000 m, 0.500 m, -30.000 deg`.
-pub fn pose_list(c: &[f64]) -> String {
-    pose_cells(c, 0..c.len())
-        .into_iter()
-        .enumerate()
-        .map(|(i, x)| format!("{x} {}", if is_angle(i, c.len()) { "deg" } else { "m" }))
-        .collect::<Vec<_>>()
-        .join(", ")
-}
-
 /// Largest magnitude of a twist component (m/s or rad/s): far past any manipulator, and
 /// small enough that the products of eq. 4-16 (twists times Jacobian entries, their
 /// squares in the norms) stay finite and the verdict is not decided on overflowed values.

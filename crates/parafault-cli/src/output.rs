@@ -1,4 +1,5 @@
-//! Shared pieces of the exporters: fixed-width text tables.
+//! Writing to standard output: `outln!` and [`print`]; the tables themselves are
+//! rendered by `parafault_io::report`.
 
 /// `println!` that ends the process quietly when stdout is closed (`parafault ... | head`)
 /// instead of panicking on the broken pipe; any other write error (a full disk,
@@ -25,84 +26,15 @@ pub fn stdout_failed(e: std::io::Error) -> ! {
     std::process::exit(1);
 }
 
-/// Width of a number column in the text tables.
-pub const COL: usize = 10;
-
-/// A number as the tables print it: three decimals, like the paper.
-pub fn num(x: f64) -> String {
-    let x = if x.abs() < 5e-4 { 0.0 } else { x };
-    // Past 10^9 the fixed-point text would run to hundreds of digits: scientific instead,
-    // so the columns keep their width.
-    if x.abs() >= 1e9 && x.is_finite() {
-        return format!("{x:.3e}");
-    }
-    format!("{x:.3}")
-}
-
-/// `text` (a formatted number) without the sign of a value that rounds to zero: `-0.00`
-/// reads as `0.00`.
-pub fn unsigned_zero(text: String) -> String {
-    match text.strip_prefix('-') {
-        Some(rest) if rest.chars().all(|c| c == '0' || c == '.') => rest.to_string(),
-        _ => text,
+/// Writes `text` (whole lines, e.g. a table of [`parafault_io::report`]) to stdout as
+/// [`outln!`] does: a closed pipe ends the process quietly, any other error with code 1.
+pub fn print(text: &str) {
+    use std::io::Write as _;
+    let mut out = std::io::stdout().lock();
+    if let Err(e) = out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+        stdout_failed(e);
     }
 }
 
-/// One table row: a left label then right-aligned cells.
-pub fn row(label: &str, cells: impl IntoIterator<Item = String>) -> String {
-    let mut s = format!("{label:<22}");
-    for c in cells {
-        s.push_str(&format!("{c:>COL$}"));
-    }
-    s.trim_end().to_string()
-}
-
-/// A row of numbers.
-pub fn num_row<'a>(label: &str, xs: impl IntoIterator<Item = &'a f64>) -> String {
-    row(label, xs.into_iter().map(|x| num(*x)))
-}
-
-/// Labels of the twist components for task dimension `m`.
-pub fn twist_labels(m: usize) -> &'static [&'static str] {
-    if m == 3 {
-        &["vx", "vy", "wz"]
-    } else {
-        &["vx", "vy", "vz", "wx", "wy", "wz"]
-    }
-}
-
-/// Units of the twist components, for table headers.
-pub fn twist_units(m: usize) -> &'static str {
-    if m == 3 {
-        "m/s, m/s, rad/s"
-    } else {
-        "m/s and rad/s"
-    }
-}
-
-/// Cells `s1/s2/s3 0.923` for the joint-parameter (gimbal) singularity measures of a leg's
-/// U/S joint groups, `(locked)` where a group is at gimbal lock.
-pub fn joint_parameter_cells(groups: &[parafault::robot::JointGroupReport]) -> Vec<String> {
-    groups
-        .iter()
-        .map(|g| {
-            format!(
-                "{} {:.3}{}",
-                g.joints.join("/"),
-                g.measure,
-                if g.singular { " (locked)" } else { "" }
-            )
-        })
-        .collect()
-}
-
-#[cfg(test)]
-mod tests {
-    #[test]
-    fn huge_numbers_print_in_scientific_notation_not_hundreds_of_digits() {
-        assert_eq!(super::num(1e308), "1.000e308");
-        assert_eq!(super::num(-2.5e9), "-2.500e9");
-        assert_eq!(super::num(123456.0), "123456.000");
-        assert_eq!(super::num(1e-5), "0.000");
-    }
-}
+/// The cell formatting of the library's tables (one copy, in `parafault_io::report`).
+pub use parafault_io::report::cells::unsigned_zero;

@@ -13,6 +13,7 @@ pub mod dataset;
 pub mod map;
 pub mod merge;
 pub mod outdir;
+pub mod report;
 pub mod simulate;
 pub mod size;
 

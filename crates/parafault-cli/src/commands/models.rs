@@ -32,6 +32,6 @@ pub fn run() -> Result<()> {
     for (name, kind, codes, desc) in &rows {
         crate::outln!("{name:<wn$}  {kind:<wk$}  {codes:<wc$}  {desc}");
     }
-    crate::outln!("{}", crate::commands::check::LEG_CODES);
+    crate::outln!("{}", parafault_io::report::check::LEG_CODES);
     Ok(())
 }

@@ -8,10 +8,9 @@ use parafault::failure::{parse_mode, Failure};
 use parafault::joint::JointKind;
 use parafault::leg::Leg;
 use parafault::platform::{ModeFamily, PlatformError};
-use parafault::robot::{PlatformReport, RobotError};
+use parafault::robot::RobotError;
 
 use crate::input::{self, bad};
-use crate::output::{num, row, twist_labels};
 
 /// Unit of a joint's velocity.
 pub fn unit(legs: &[Leg], leg: usize, joint: usize) -> &'static str {
@@ -79,108 +78,6 @@ pub fn task_weights(text: &Option<String>, dim: usize) -> Result<Option<Vec<f64>
     Ok(Some(w))
 }
 
-/// The platform section of the `recover` table.
-pub fn print_platform(legs: &[Leg], dim: usize, failures: &[Failure], a: &PlatformReport) {
-    let labels = twist_labels(dim);
-    let names: Vec<String> = failures
-        .iter()
-        .map(|f| {
-            format!(
-                "{}.{}={}",
-                f.leg + 1,
-                legs[f.leg].joints[f.joint].name,
-                f.mode.label()
-            )
-        })
-        .collect();
-    crate::outln!(
-        "\nplatform (every leg together; failures: {})",
-        if names.is_empty() {
-            "none".to_string()
-        } else {
-            names.join(", ")
-        }
-    );
-    crate::outln!(
-        "  control: rank {} of {} ({} constraint rows){}",
-        a.constraint_rank,
-        dim,
-        a.constraint_rows,
-        if a.controlled {
-            ", controlled".to_string()
-        } else {
-            format!(
-                ", UNCONTROLLED along {}",
-                a.uncontrolled_directions
-                    .iter()
-                    .map(|d| format!(
-                        "[{}]",
-                        d.iter().map(|x| num(*x)).collect::<Vec<_>>().join(", ")
-                    ))
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            )
-        }
-    );
-    let lost: Vec<String> = a.lost_legs.iter().map(|l| l.to_string()).collect();
-    if !lost.is_empty() {
-        crate::outln!("  lost legs: {}", lost.join(", "));
-    }
-    if !a.consistent {
-        crate::outln!(
-            "  reach: the legs' fixed motions admit no common twist (binding residual {:.3e}): the mechanism binds",
-            a.binding_residual
-        );
-    }
-    crate::outln!(
-        "{}",
-        row("  component", labels.iter().map(|s| s.to_string()))
-    );
-    crate::outln!("{}", row("  achievable V*", a.v.iter().map(|x| num(*x))));
-    crate::outln!("{}", row("  dV = V - V*", a.dv.iter().map(|x| num(*x))));
-    crate::outln!(
-        "{}",
-        row(
-            "  recoverable",
-            a.recoverable
-                .iter()
-                .map(|b| if *b { "yes" } else { "no" }.to_string())
-        )
-    );
-    crate::outln!("  commands for V* (joint velocities, m/s for P, rad/s for R):");
-    for c in &a.legs {
-        let leg = &legs[c.leg - 1];
-        let cells: Vec<String> = leg
-            .joints
-            .iter()
-            .zip(c.q_dot.iter())
-            .map(|(j, q)| format!("{}={}", j.name, num(*q)))
-            .collect();
-        crate::outln!("    leg {}: {}", c.leg, cells.join("  "));
-    }
-    crate::outln!(
-        "  redundancy: actuation {} (constraint rows - {dim}), kinematic per leg [{}], legs that can be lost keeping control: {}",
-        a.redundancy.actuation,
-        a.redundancy
-            .kinematic
-            .iter()
-            .map(|k| k.map_or("lost".to_string(), |x| x.to_string()))
-            .collect::<Vec<_>>()
-            .join(", "),
-        if a.redundancy.losable_legs.is_empty() {
-            "none".to_string()
-        } else {
-            a.redundancy
-                .losable_legs
-                .iter()
-                .map(|l| l.to_string())
-                .collect::<Vec<_>>()
-                .join(", ")
-        }
-    );
-    crate::outln!("platform-level verdict: {}", a.verdict.as_str());
-}
-
 /// The `--modes jam,free,broken` flag (each at most once, at least one).
 pub fn modes(text: &str) -> Result<Vec<ModeFamily>> {
     let mut out = Vec::new();
@@ -197,19 +94,4 @@ pub fn modes(text: &str) -> Result<Vec<ModeFamily>> {
         out.push(m);
     }
     Ok(out)
-}
-
-/// `LEG.JOINT` names of a failure set (`leg 2` for a broken leg).
-pub fn set_name(legs: &[Leg], failures: &[Failure]) -> String {
-    failures
-        .iter()
-        .map(|f| {
-            if f.mode == parafault::failure::FailureMode::Broken {
-                format!("leg {}", f.leg + 1)
-            } else {
-                format!("{}.{}", f.leg + 1, legs[f.leg].joints[f.joint].name)
-            }
-        })
-        .collect::<Vec<_>>()
-        .join("+")
 }

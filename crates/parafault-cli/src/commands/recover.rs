@@ -3,16 +3,13 @@
 
 use anyhow::Result;
 use parafault::failure::{validate_set, Failure, FailureMode, JointFailure};
-use parafault::joint::{JointKind, VelocityLimit};
-use parafault::leg::Leg;
+use parafault::joint::VelocityLimit;
 use parafault::limits::LimitsError;
-use parafault::recovery::Verdict;
-use parafault::robot::{LegRecoveryReport, LimitedComparisonReport, RecoverOptions, RobotError};
+use parafault::robot::{RecoverOptions, RobotError};
 
 use crate::cli::RecoverArgs;
 use crate::commands::platform;
 use crate::input::{self, bad};
-use crate::output::{num, num_row, row, twist_labels, twist_units};
 
 /// Jam and vel failures grouped by leg (leg from 0, its failed joints).
 pub type LegFailures = Vec<(usize, Vec<JointFailure>)>;
@@ -200,175 +197,14 @@ pub fn run(a: &RecoverArgs) -> Result<()> {
         crate::outln!("{out}");
         return Ok(());
     }
-    crate::outln!(
-        "{}: pose {}, twist V = [{}] ({})",
-        robot.name(),
-        input::pose_text(&coords),
-        v.iter()
-            .map(|x| format!("{x:.3}"))
-            .collect::<Vec<_>>()
-            .join(", "),
-        twist_units(dim)
-    );
-    for (r, (_, fs)) in result.legs.iter().zip(&fails) {
-        let leg = &robot.legs()[r.leg - 1];
-        print_leg(leg, &v, fs, r);
-        if let (Some(lims), Some(c)) = (&opts.limits, &r.limited) {
-            print_limited(leg, r.leg, &lims[r.leg - 1], c);
-        }
-    }
-    if result.legs.len() > 1 {
-        crate::outln!(
-            "\nplatform verdict: {} (worst over the failed legs)",
-            result.verdict.as_str()
-        );
-    }
-    platform::print_platform(robot.legs(), dim, &all_fails, &plat);
+    crate::output::print(&parafault_io::report::recover::table(
+        &robot,
+        &coords,
+        &v,
+        &all_fails,
+        opts.limits.as_deref(),
+        &result,
+        &plat,
+    ));
     Ok(())
-}
-
-fn print_leg(l: &Leg, v: &[f64], failed: &[JointFailure], r: &LegRecoveryReport) {
-    let m = v.len();
-    crate::outln!(
-        "\nleg {} ({}), joint velocities (m/s for P, rad/s for R)",
-        r.leg,
-        l.layout()
-    );
-    crate::outln!("{}", row("joint", l.joints.iter().map(|j| j.name.clone())));
-    let q: Vec<String> = l
-        .joints
-        .iter()
-        .zip(r.q.iter())
-        .map(|(j, x)| match j.kind {
-            JointKind::Revolute => format!("{:.3}d", x.to_degrees()),
-            JointKind::Prismatic => format!("{x:.3}"),
-        })
-        .collect();
-    crate::outln!("{}", row("q (m, deg)", q));
-    crate::outln!("{}", num_row("q_dot (eq. 24)", r.q_dot.iter()));
-    let fail_cells = (0..l.len()).map(|k| {
-        failed
-            .iter()
-            .find(|f| f.joint == k)
-            .map_or("-".to_string(), |f| {
-                if f.velocity == 0.0 {
-                    "jam".into()
-                } else {
-                    format!("{:.3}", f.velocity)
-                }
-            })
-    });
-    crate::outln!("{}", row("failed: q_dot_ch", fail_cells));
-    crate::outln!("{}", num_row("q_dot_f (eq. 27)", r.q_dot_f.iter()));
-    crate::outln!("{}", num_row("dq_corr (eq. 9/13)", r.dq_corr.iter()));
-    crate::outln!("{}", num_row("q_dot_r (eq. 30)", r.q_dot_r.iter()));
-    crate::outln!(
-        "\nleg Jacobian J (eq. 3), rows {}",
-        twist_labels(m).join(", ")
-    );
-    for jr in &r.jacobian {
-        crate::outln!("{}", num_row("", jr.iter()));
-    }
-    crate::outln!("\ntwists at P, base frame ({})", twist_units(m));
-    crate::outln!("{}", row("", twist_labels(m).iter().map(|s| s.to_string())));
-    crate::outln!("{}", num_row("V", v.iter()));
-    crate::outln!("{}", num_row("V_f (eq. 4)", r.v_f.iter()));
-    crate::outln!("{}", num_row("dV_f (eq. 5)", r.dv_f.iter()));
-    crate::outln!("{}", num_row("V_perp (eq. 14)", r.v_perp.iter()));
-    crate::outln!("{}", num_row("V_r (eq. 6)", r.v_r.iter()));
-    crate::outln!("{}", num_row("dV_r (eq. 11)", r.dv_r.iter()));
-    crate::outln!("{}", num_row("eq. 16 (recoverable)", r.dv_f_held.iter()));
-    crate::outln!(
-        "{}",
-        row(
-            "recovered",
-            r.recoverable.iter().map(|b| if *b {
-                "yes".to_string()
-            } else {
-                "no".to_string()
-            })
-        )
-    );
-    if let Some(g) = &r.joint_parameter_singularity {
-        crate::outln!(
-            "\njoint-parameter singularity (sigma_min of U/S axes, 0 = gimbal lock): {}",
-            crate::output::joint_parameter_cells(&g.groups).join(", ")
-        );
-        crate::outln!(
-            "leg singularity (sigma_min, ideal spherical joints): {:.3}",
-            g.leg_sigma_min
-        );
-    }
-    crate::outln!(
-        "\nverdict: {} recovery (rank J_f = {}; from dV_r{})",
-        r.verdict.as_str(),
-        r.rank_f,
-        if r.verdict == Verdict::Full {
-            " = 0"
-        } else {
-            " != 0"
-        }
-    );
-}
-
-fn print_limited(
-    l: &Leg,
-    leg_no: usize,
-    lims: &[Option<VelocityLimit>],
-    c: &LimitedComparisonReport,
-) {
-    let norm = |x: &[f64]| x.iter().map(|v| v * v).sum::<f64>().sqrt();
-    crate::outln!("\nwithin joint velocity limits (sec. 3.1.3), leg {leg_no}");
-    crate::outln!("{}", row("joint", l.joints.iter().map(|j| j.name.clone())));
-    crate::outln!(
-        "{}",
-        row(
-            "limit",
-            lims.iter().map(|x| match x {
-                None => "-".to_string(),
-                Some(v) if v.min == -v.max => format!("+-{}", num(v.max)),
-                Some(v) => format!("{}:{}", num(v.min), num(v.max)),
-            })
-        )
-    );
-    crate::outln!("{}", num_row("q_dot paper iteration", c.paper.q_dot.iter()));
-    crate::outln!("{}", num_row("q_dot optimum", c.optimal.q_dot.iter()));
-    crate::outln!(
-        "{}",
-        row(
-            "",
-            twist_labels(c.paper.v.len()).iter().map(|s| s.to_string())
-        )
-    );
-    crate::outln!("{}", num_row("V paper iteration", c.paper.v.iter()));
-    crate::outln!("{}", num_row("dV paper iteration", c.paper.dv.iter()));
-    crate::outln!("{}", num_row("V optimum", c.optimal.v.iter()));
-    crate::outln!("{}", num_row("dV optimum", c.optimal.dv.iter()));
-    let names = |ks: &[usize]| {
-        if ks.is_empty() {
-            "none".to_string()
-        } else {
-            ks.iter()
-                .filter_map(|&k| l.joints.get(k - 1).map(|j| j.name.clone()))
-                .collect::<Vec<_>>()
-                .join(", ")
-        }
-    };
-    crate::outln!(
-        "paper iteration: {} recovery, |dV| = {}, held at a limit: {}",
-        c.paper.verdict.as_str(),
-        num(norm(&c.paper.dv)),
-        names(&c.paper.saturated)
-    );
-    crate::outln!(
-        "optimum: {} ({}), scale s = {}, |dV| = {}, at a limit: {}",
-        c.optimal.method.as_str(),
-        c.optimal.verdict.as_str(),
-        c.optimal
-            .scale
-            .map_or("none".to_string(), |s| format!("{s:.6}")),
-        num(norm(&c.optimal.dv)),
-        names(&c.optimal.saturated)
-    );
-    crate::outln!("the two {}", if c.differ { "differ" } else { "agree" });
 }
