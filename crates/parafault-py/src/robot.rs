@@ -82,6 +82,22 @@ pub struct Recovery {
     /// The platform-level analysis after every failure (sec. 2; `recover --json`'s
     /// `platform`).
     platform: PlatformReport,
+    /// What `str()` needs besides the reports: the table of `parafault recover`.
+    table: RecoverTable,
+}
+
+/// The inputs of a recovery that its table prints ([`parafault_io::report::recover`]):
+/// kept so that `str()` renders it only when asked.
+struct RecoverTable {
+    robot: Py<Robot>,
+    /// Task coordinates (m, rad).
+    pose: Vec<f64>,
+    /// The required twist (m/s, rad/s).
+    twist: Vec<f64>,
+    /// Every failure, legs and joints from 0.
+    failures: Vec<Failure>,
+    /// The joint velocity limits the recovery ran with.
+    limits: Option<Vec<Vec<Option<VelocityLimit>>>>,
 }
 
 fn joint_kind(k: JointKind) -> &'static str {
@@ -142,12 +158,24 @@ impl Robot {
         joints: Option<&Bound<'_, PyDict>>,
         degrees: bool,
     ) -> PyResult<Config> {
+        Ok(self.pose_configuration(pose, joints, degrees)?.1)
+    }
+
+    /// The task coordinates of `pose` (m, rad) and the joint values there.
+    pub(crate) fn pose_configuration(
+        &self,
+        pose: &Bound<'_, PyAny>,
+        joints: Option<&Bound<'_, PyDict>>,
+        degrees: bool,
+    ) -> PyResult<(Vec<f64>, Config)> {
         let m = self.robot.dimension();
         let coords = convert::pose_coords(pose, m, degrees)?;
         let fixed = self.fixed(joints)?;
-        self.robot
+        let config = self
+            .robot
             .inverse_kinematics(&coords, &fixed)
-            .map_err(|e| errors::robot_at("pose", e))
+            .map_err(|e| errors::robot_at("pose", e))?;
+        Ok((coords, config))
     }
 
     /// `fail={"1.d": 5.0, "1.beta": "jam", "2.l": "free"}`: every failure with its mode
@@ -402,7 +430,7 @@ impl Robot {
     #[allow(clippy::too_many_arguments)]
     #[pyo3(signature = (pose, twist, fail, *, leg=None, weights=None, lambda_=None, limits=None, joints=None, degrees=false, weights_task=None))]
     fn recover(
-        &self,
+        slf: &Bound<'_, Self>,
         py: Python<'_>,
         pose: &Bound<'_, PyAny>,
         twist: &Bound<'_, PyAny>,
@@ -415,10 +443,11 @@ impl Robot {
         degrees: bool,
         weights_task: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Recovery> {
-        let m = self.robot.dimension();
-        let config = self.configuration(pose, joints, degrees)?;
+        let this = slf.get();
+        let m = this.robot.dimension();
+        let (coords, config) = this.pose_configuration(pose, joints, degrees)?;
         let v = convert::vector("twist", twist, m, convert::twist_what(m))?;
-        let (all_fails, fails) = self.failures(fail, leg)?;
+        let (all_fails, fails) = this.failures(fail, leg)?;
         let task_weights = weights_task
             .map(|w| {
                 convert::vector(
@@ -437,11 +466,11 @@ impl Robot {
                 "weights_task: {x} is not positive; weights must be > 0"
             )));
         }
-        let platform = self
+        let platform = this
             .robot
             .platform(&config, &v, &all_fails, task_weights.as_deref())
             .map_err(errors::robot)?;
-        let legs = self.legs_ref();
+        let legs = this.legs_ref();
         let weights = per_joint("weights", weights, &fails, legs)?;
         if let Some(x) = weights.as_ref().and_then(|w| w.iter().find(|x| **x <= 0.0)) {
             return Err(errors::input(format!(
@@ -460,7 +489,7 @@ impl Robot {
                     return Err(errors::input(format!(
                         "limits: leg {} of model '{}' has no velocity limits; give them as limits={{\"{}.JOINT\": MAX}} (the paper's models have none)",
                         l + 1,
-                        self.robot.name(),
+                        this.robot.name(),
                         l + 1
                     )));
                 }
@@ -471,7 +500,7 @@ impl Robot {
             lambda,
             limits,
         };
-        let report = self
+        let report = this
             .robot
             .recover(&config, &v, &fails, &opts)
             .map_err(errors::robot)?;
@@ -484,6 +513,13 @@ impl Robot {
             legs,
             report,
             platform,
+            table: RecoverTable {
+                robot: slf.clone().unbind(),
+                pose: coords,
+                twist: v,
+                failures: all_fails,
+                limits: opts.limits,
+            },
         })
     }
 
@@ -585,7 +621,7 @@ impl Robot {
     #[pyo3(signature = (pose, twist=None, failures=2, *, modes=None, wrench=None, joints=None, degrees=false, wrench_box=None))]
     #[allow(clippy::too_many_arguments)]
     fn inspect(
-        &self,
+        slf: &Bound<'_, Self>,
         py: Python<'_>,
         pose: &Bound<'_, PyAny>,
         twist: Option<&Bound<'_, PyAny>>,
@@ -596,22 +632,23 @@ impl Robot {
         degrees: bool,
         wrench_box: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<crate::inspect::Inspection> {
+        let this = slf.get();
         let modes = match modes {
             Some(obj) => survey_modes(obj)?,
             None => vec![ModeFamily::Jam],
         };
-        let m = self.robot.dimension();
-        let config = self.configuration(pose, joints, degrees)?;
+        let m = this.robot.dimension();
+        let (coords, config) = this.pose_configuration(pose, joints, degrees)?;
         let v = twist
             .map(|t| convert::vector("twist", t, m, convert::twist_what(m)))
             .transpose()?;
-        let max_l = self.legs_ref().iter().map(|l| l.len()).max().unwrap_or(0);
+        let max_l = this.legs_ref().iter().map(|l| l.len()).max().unwrap_or(0);
         if failures > max_l {
             return Err(errors::input(format!(
                 "failures: {failures} is more joints than a leg has (at most {max_l})"
             )));
         }
-        let report = self
+        let report = this
             .robot
             .inspect_modes(&config, v.as_deref(), failures, &modes)
             .map_err(errors::robot)?;
@@ -625,10 +662,10 @@ impl Robot {
                 let w = convert::vector("wrench", obj, m, what)?;
                 let o = parafault::statics::StaticsOptions::default();
                 let r = match wrench_box {
-                    None => self.robot.wrench_survey(&config, &w, &o),
+                    None => this.robot.wrench_survey(&config, &w, &o),
                     Some(b) => {
                         let b = box_arg(b, m)?;
-                        self.robot.wrench_survey_set(&config, &w, &b, &o)
+                        this.robot.wrench_survey_set(&config, &w, &b, &o)
                     }
                 };
                 Some(r.map_err(errors::robot)?)
@@ -638,7 +675,17 @@ impl Robot {
             }
             None => None,
         };
-        crate::inspect::Inspection::new(py, &report, survey.as_ref())
+        crate::inspect::Inspection::new(
+            py,
+            crate::inspect::InspectTable {
+                robot: slf.clone().unbind(),
+                pose: coords,
+                twist: v,
+                failures,
+                report,
+                survey,
+            },
+        )
     }
 
     /// The fault-tolerance map of the x-y slice `x` x `y` (each `(min, max, n)`, m) at
@@ -1094,6 +1141,23 @@ impl Recovery {
         };
         d.set_item("platform", to_py(py, &self.platform)?)?;
         Ok(d)
+    }
+
+    /// The table of `parafault recover` for the same inputs (its standard output without
+    /// the last newline): every leg laid out like the paper's Table 1, then the
+    /// platform section.
+    fn __str__(&self, py: Python<'_>) -> String {
+        let t = &self.table;
+        let text = parafault_io::report::recover::table(
+            &t.robot.bind(py).get().robot,
+            &t.pose,
+            &t.twist,
+            &t.failures,
+            t.limits.as_deref(),
+            &self.report,
+            &self.platform,
+        );
+        text.strip_suffix('\n').unwrap_or(&text).to_string()
     }
 
     fn __repr__(&self) -> String {

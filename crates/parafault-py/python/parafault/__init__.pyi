@@ -209,6 +209,16 @@ class Recovery:
     def to_dict(self) -> Dict[str, Any]:
         """The object of ``parafault recover --json``: the leg's object with one failed
         leg, ``{"verdict", "legs": [...]}`` with several."""
+    def __str__(self) -> str:
+        """The table ``parafault recover`` prints for the same inputs (its standard
+        output without the last newline, so ``print(r)`` writes exactly the CLI's
+        stdout): per failed leg the joint velocities, the leg Jacobian and the twists
+        of sec. 3.1 laid out like the paper's Table 1 (three decimals, angles in
+        degrees), the sec. 3.1.3 comparison with ``limits``, then the platform
+        section. Rendered on each call by ``parafault_io::report::recover``."""
+    def __repr__(self) -> str:
+        """One line, ``Recovery(verdict='full', legs=[LegRecovery(...)])``: what a
+        notebook shows for a cell ending in a Recovery; ``print(r)`` shows the table."""
 
 class Inspection:
     """The result of :meth:`Robot.inspect`: the object of ``parafault inspect --json``,
@@ -228,6 +238,15 @@ class Inspection:
     """Smallest relative manipulability over every single failure."""
     def to_dict(self) -> Dict[str, Any]:
         """A deep copy of the object of ``parafault inspect --json``."""
+    def __str__(self) -> str:
+        """The table ``parafault inspect`` prints for the same inputs (its standard
+        output without the last newline, so ``print(i)`` writes exactly the CLI's
+        stdout): per leg rank, condition, singular values, V_perp and the measures of
+        every failure set, the stacked constraints and the eq. 1 Jacobian, the
+        platform-level survey and, with ``wrench``, the statics survey."""
+    def __repr__(self) -> str:
+        """One line, ``Inspection(legs=3, worst_single_failure_sigma_min=...)``: what a
+        notebook shows; ``print(i)`` shows the table."""
 
 class MapResult:
     """The result of :meth:`Robot.map`: one row per pose of the grid (x fastest: row =
