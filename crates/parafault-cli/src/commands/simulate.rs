@@ -328,7 +328,11 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &SimulateArgs) -> Result<()>
             eprintln!("warning: controller {}: {w}", c.as_str());
         }
     }
-    print_table(robot, &figures);
+    crate::output::print(&parafault_io::report::simulate::table(
+        robot.name(),
+        robot.description(),
+        &figures,
+    ));
     crate::outln!(
         "wrote {} (timeseries.csv, summary.json, path.svg, path.png, errors.png, joints.png)",
         a.out.display()
@@ -388,67 +392,6 @@ impl<const M: usize> PlotSamples<M> {
             controller: c,
             samples: self.samples,
             events: events.to_vec(),
-        }
-    }
-}
-
-fn print_table<const M: usize>(robot: &Manipulator<M>, figures: &[(Controller, Summary)]) {
-    let line = |cells: [&str; 7]| {
-        let mut s = format!("{:<10}", cells[0]);
-        for c in &cells[1..] {
-            s.push_str(&format!("{c:>13}"));
-        }
-        s
-    };
-    crate::outln!("{}: {}", robot.name(), robot.description());
-    crate::outln!(
-        "{}",
-        line([
-            "controller",
-            "max |dp| m",
-            "rms |dp| m",
-            "max ang deg",
-            "final |dp| m",
-            "saturated s",
-            "binding res",
-        ])
-    );
-    for (c, s) in figures {
-        {
-            {
-                crate::outln!(
-                    "{}",
-                    line([
-                        c.as_str(),
-                        &format!("{:.3e}", s.max_position_error),
-                        &format!("{:.3e}", s.rms_position_error),
-                        &format!("{:.3}", s.max_orientation_error.to_degrees()),
-                        &format!("{:.3e}", s.final_position_error),
-                        &format!("{:.3}", s.saturated_time),
-                        &format!("{:.1e}", s.max_binding_residual),
-                    ])
-                );
-                let spans: Vec<String> = s
-                    .verdicts
-                    .iter()
-                    .map(|v| format!("{} {:.3}-{:.3} s", v.verdict, v.start, v.end))
-                    .collect();
-                crate::outln!("{:<10}verdicts: {}", "", spans.join(", "));
-                if s.uncontrolled_time > 0.0 {
-                    crate::outln!(
-                        "{:<10}uncontrolled platform directions during {:.3} s",
-                        "",
-                        s.uncontrolled_time
-                    );
-                }
-                if let Some(sigma) = s.min_sigma.filter(|x| *x < 1e-3) {
-                    crate::outln!(
-                        "{:<10}warning: the run passes near an actuation singularity (smallest singular value of the stacked constraints {:.1e}); the motion there is ill-defined",
-                        "",
-                        sigma
-                    );
-                }
-            }
         }
     }
 }

@@ -1,5 +1,5 @@
 //! The human-readable tables of parafault, laid out like the paper's Table 1: what
-//! `parafault recover`, `inspect`, `statics` and `check` print, rendered from the
+//! `parafault recover`, `inspect`, `statics`, `check` and `simulate` print, rendered from the
 //! library's result types (the structs their `--json` serialises) to a `String`. Pure
 //! functions, no I/O: the CLI prints the strings, the Python package returns them from
 //! `str()` of its results. Where a table needs what the result does not hold (the
@@ -15,4 +15,5 @@ pub mod check;
 pub mod inspect;
 pub mod platform;
 pub mod recover;
+pub mod simulate;
 pub mod statics;
