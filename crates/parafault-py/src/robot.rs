@@ -328,6 +328,26 @@ fn row_major(rows: &[Vec<f64>]) -> (usize, usize, Vec<f64>) {
     (rows.len(), n, rows.iter().flatten().copied().collect())
 }
 
+/// The class of `Robot.statics`'s result: a `dict` (the object of `parafault statics
+/// --json`) whose `str()` is the table `parafault statics` prints; it pickles and copies
+/// as a plain dict. Defined in Python: under the stable ABI (3.9) a Rust class cannot
+/// subclass `dict`.
+static STATICS: pyo3::sync::PyOnceLock<Py<pyo3::types::PyType>> = pyo3::sync::PyOnceLock::new();
+
+fn statics_type(py: Python<'_>) -> PyResult<&Bound<'_, pyo3::types::PyType>> {
+    STATICS
+        .get_or_try_init(py, || {
+            let m = PyModule::from_code(
+                py,
+                c"class Statics(dict):\n    \"\"\"The dict of `parafault statics --json`; str() is the table `parafault statics` prints.\"\"\"\n    __slots__ = ('_table',)\n    def __str__(self):\n        return self._table\n    def __reduce__(self):\n        return (dict, (dict(self),))\nStatics.__module__ = 'parafault'\n",
+                c"parafault/_statics.py",
+                c"parafault._statics",
+            )?;
+            Ok(m.getattr("Statics")?.cast_into::<pyo3::types::PyType>()?.unbind())
+        })
+        .map(|t| t.bind(py))
+}
+
 /// A report as Python objects: its serde serialisation (the CLI's JSON) read by `json`.
 pub fn to_py<'py, T: serde::Serialize>(py: Python<'py>, x: &T) -> PyResult<Bound<'py, PyAny>> {
     let text = serde_json::to_string(x)
@@ -550,7 +570,7 @@ impl Robot {
             .map(|b| box_arg(b, self.robot.dimension()))
             .transpose()?;
         let m = self.robot.dimension();
-        let config = self.configuration(pose, joints, degrees)?;
+        let (coords, config) = self.pose_configuration(pose, joints, degrees)?;
         let what = if m == 3 {
             "[fx, fy, mz] in N, N, N m"
         } else {
@@ -606,7 +626,13 @@ impl Robot {
             .robot
             .statics_set(&config, &w, wbox.as_deref(), &fails, &opts)
             .map_err(errors::robot)?;
-        to_py(py, &r)
+        let table = parafault_io::report::statics::table(&self.robot, &coords, &w, &fails, &r);
+        let d = statics_type(py)?.call1((to_py(py, &r)?,))?;
+        d.setattr(
+            "_table",
+            table.strip_suffix('\n').unwrap_or(&table).to_string(),
+        )?;
+        Ok(d)
     }
 
     /// Sec. 3.2-3.3 at `pose`: every leg's singular values, rank, condition and (with

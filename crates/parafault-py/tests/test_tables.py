@@ -123,3 +123,30 @@ def test_str_of_inspect_with_a_wrench_is_the_cli_table(cli_raw, model, pose, wre
     got = parafault.load(model).inspect(pose, None, 1, wrench=wrench, degrees=True)
     assert "statics, W = [" in want
     assert str(got) + "\n" == want
+
+
+STATICS = [
+    # (model, pose (deg), wrench, CLI flags, Python kwargs)
+    ("paper-3rpr", [0, 0, -30], [10, -5, 1], ["--fail", "1.l=free"], {"fail": {"1.l": "free"}}),
+    ("paper-3rpr", [0, 0, -30], [10, -5, 1], ["--effort-limit", "2.l=-3:3"], {"effort_limits": {"2.l": (-3.0, 3.0)}}),
+    ("cable-4", [0.2, 0.1, 0], [0, 9.81, 0], [], {}),
+    ("cable-4", [0.2, 0.1, 0], [0, 9.81, 0], ["--fail", "3.l=broken"], {"fail": {"3.l": "broken"}}),
+    ("cable-4", [0.2, 0.1, 0], [0, 9.81, 0], ["--wrench-box", "1,1,0.1"], {"wrench_box": [1, 1, 0.1]}),
+    ("stewart-6ups", [0, 0, 1, 0, 0, 0], [0, 0, 100, 0, 0, 0], ["--fail", "1.l=jam"], {"fail": {"1.l": "jam"}}),
+]
+
+
+@pytest.mark.parametrize("model,pose,wrench,flags,kw", STATICS)
+def test_str_of_statics_is_the_cli_table(cli_raw, model, pose, wrench, flags, kw):
+    want = stdout(cli_raw, "statics", model, "--pose", fmt(pose), "--wrench", fmt(wrench), *flags)
+    got = parafault.load(model).statics(pose, wrench, degrees=True, **kw)
+    assert str(got) + "\n" == want
+    # still the dict of statics --json: repr, equality, pickling and copies as a dict
+    assert isinstance(got, dict)
+    assert repr(got) == repr(dict(got))
+    import copy
+    import pickle
+
+    back = pickle.loads(pickle.dumps(got))
+    assert type(back) is dict and back == got
+    assert copy.deepcopy(got) == got

@@ -371,7 +371,12 @@ class Robot:
         payload L is held by W = -L), static failures ``fail``
         (``{"LEG.JOINT": "free" | "effort:T" | "jam" | "broken"}``), effort limits
         ``effort_limits`` (``{"LEG.JOINT": MAX or (MIN, MAX)}``, N or N m; a cable's
-        tension bounds) and actuator ``weights`` (one per actuator, > 0)."""
+        tension bounds) and actuator ``weights`` (one per actuator, > 0).
+
+        The result is a ``dict`` (a subclass: ``repr``, ``==``, ``json.dumps`` as a
+        dict; it pickles and copies as a plain dict) whose ``str()`` is the table
+        ``parafault statics`` prints for the same inputs (its standard output without
+        the last newline), so ``print(robot.statics(...))`` shows the table."""
     def recover(
         self,
         pose: ArrayLike,
