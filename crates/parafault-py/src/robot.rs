@@ -1102,12 +1102,7 @@ impl LegRecovery {
 
     fn __repr__(&self) -> String {
         // three decimals, as the paper's Table 1 (the attributes hold full precision)
-        let f = |v: &[f64]| {
-            v.iter()
-                .map(|x| format!("{:.3}", if x.abs() < 5e-4 { 0.0 } else { *x }))
-                .collect::<Vec<_>>()
-                .join(", ")
-        };
+        let f = |v: &[f64]| parafault_io::report::cells::num_list(v);
         format!(
             "LegRecovery(leg={}, verdict='{}', v_f=[{}], dq_corr=[{}])",
             self.r.leg,
