@@ -22,6 +22,25 @@ use super::cells::{
 /// `failed: q_dot_ch`). `limits`: the joint velocity limits of every joint of every leg
 /// the recovery ran with (`RecoverOptions::limits`), printed above the sec. 3.1.3
 /// comparison. Every line ends with a newline: this is the CLI's standard output.
+///
+/// Table 1, case 1 of the paper (joint d of leg 1 at 5 m/s instead of 0.914):
+///
+/// ```
+/// use parafault::failure::{Failure, FailureMode, JointFailure};
+/// use parafault::robot::{RecoverOptions, Robot};
+///
+/// let robot = Robot::load("paper-3prpr")?;
+/// let (pose, v) = ([1.0, 0.5, (-30.0f64).to_radians()], [1.0, 2.0, 0.873]);
+/// let config = robot.inverse_kinematics(&pose, &[])?;
+/// let jam_or_vel = [(0, vec![JointFailure { joint: 0, velocity: 5.0 }])];
+/// let r = robot.recover(&config, &v, &jam_or_vel, &RecoverOptions::default())?;
+/// let failures = [Failure { leg: 0, joint: 0, mode: FailureMode::Velocity(5.0) }];
+/// let p = robot.platform(&config, &v, &failures, None)?;
+/// let text = parafault_io::report::recover::table(&robot, &pose, &v, &failures, None, &r, &p);
+/// assert!(text.contains("\nV_f (eq. 4)                5.086     2.000     0.873\n"));
+/// assert!(text.contains("\ndq_corr (eq. 9/13)         0.000     0.707    -3.305    -0.707\n"));
+/// # Ok::<(), parafault::robot::RobotError>(())
+/// ```
 pub fn table(
     robot: &Robot,
     pose: &[f64],
