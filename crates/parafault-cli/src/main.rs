@@ -10,7 +10,6 @@ mod cli;
 mod commands;
 mod input;
 mod output;
-mod plot;
 mod progress;
 
 use std::process::ExitCode;

@@ -2,7 +2,9 @@
 //! parquet: the map outputs of `parafault map` (`map.csv`, `map.parquet`, `sets.csv`,
 //! `summary.json`) and the in-order parallel pipeline that streams them
 //! ([`map::run`]), the reader `parafault map-merge` uses ([`map::parse_row`]), and the
-//! `timeseries.csv` and `summary.json` of `parafault simulate` ([`simulate`]).
+//! `timeseries.csv` and `summary.json` of `parafault simulate` ([`simulate`]), and,
+//! behind the default cargo feature `plot` (plotters), the PNG/SVG plots both commands
+//! draw ([`plot`]).
 //!
 //! Frames, units and equations are the core's: the rows hold the measures of
 //! [`parafault::map::PoseResult`] (eq. 14-15 verdicts, sec. 4 measures) at grid points in
@@ -13,6 +15,8 @@ pub mod dataset;
 pub mod map;
 pub mod merge;
 pub mod outdir;
+#[cfg(feature = "plot")]
+pub mod plot;
 pub mod simulate;
 pub mod size;
 
@@ -70,6 +74,10 @@ pub enum Error {
     /// The writer thread of the pipeline panicked.
     #[error("the writer thread panicked")]
     WriterPanicked,
+    /// A plot could not be drawn.
+    #[cfg(feature = "plot")]
+    #[error(transparent)]
+    Plot(#[from] plot::PlotError),
 }
 
 impl Error {

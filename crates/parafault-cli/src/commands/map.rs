@@ -104,92 +104,9 @@ fn fixed_coords<const M: usize>(a: &MapArgs) -> Result<SVector<f64, M>> {
     Ok(c)
 }
 
-/// The second title line of the heatmaps: the fixed pose coordinates (planar phi; spatial
-/// z, roll, pitch, yaw) in m and degrees, and the required twist or the rank rule.
-fn plot_context(meta: &MapMeta) -> String {
-    let g = |x: f64| {
-        crate::output::unsigned_zero(
-            format!("{x:.4}")
-                .trim_end_matches('0')
-                .trim_end_matches('.')
-                .to_string(),
-        )
-    };
-    let pose = pose_text(meta);
-    let twist = match &meta.twist {
-        Some(v) => format!(
-            "twist V = [{}] (m/s, rad/s)",
-            v.iter().map(|&x| g(x)).collect::<Vec<_>>().join(", ")
-        ),
-        None => "every twist (rank J_f = m)".to_string(),
-    };
-    format!("{pose}, {twist}")
-}
-
-/// The fixed pose coordinates of the heatmaps' titles (planar phi; spatial z, roll,
-/// pitch, yaw) in m and degrees.
-fn pose_text(meta: &MapMeta) -> String {
-    let g = |x: f64| {
-        crate::output::unsigned_zero(
-            format!("{x:.4}")
-                .trim_end_matches('0')
-                .trim_end_matches('.')
-                .to_string(),
-        )
-    };
-    let f = &meta.fixed_coordinates;
-    let pose = if f.len() == 6 {
-        format!(
-            "z = {} m, roll = {} deg, pitch = {} deg, yaw = {} deg",
-            g(f[2]),
-            g(f[3].to_degrees()),
-            g(f[4].to_degrees()),
-            g(f[5].to_degrees())
-        )
-    } else {
-        format!("phi = {} deg", g(meta.phi_rad.to_degrees()))
-    };
-    pose
-}
-
-/// The second title line of the wrench heatmaps: the model, the fixed pose coordinates,
-/// the wrench W (N, N m) and the failures in force.
-fn wrench_context(meta: &MapMeta, w: &parafault_io::map::WrenchMeta) -> String {
-    let g = |x: f64| {
-        crate::output::unsigned_zero(
-            format!("{x:.3}")
-                .trim_end_matches('0')
-                .trim_end_matches('.')
-                .to_string(),
-        )
-    };
-    let pose = pose_text(meta);
-    let units = if w.wrench.len() == 3 {
-        "N, N, N m"
-    } else {
-        "N and N m"
-    };
-    let fail = if w.failures.is_empty() {
-        String::new()
-    } else {
-        format!(", with {}", w.failures.join(", "))
-    };
-    format!(
-        "{}: {pose}, W = [{}] ({units}){fail}",
-        meta.model,
-        w.wrench
-            .iter()
-            .map(|&x| g(x))
-            .collect::<Vec<_>>()
-            .join(", ")
-    )
-}
-
-/// Writes summary.json and the heatmaps next to the finished rows (the heatmaps on two
-/// threads when `threads` is at least 2), with the `--modes` keys and one
-/// `recoverable_<mode>.png` per column of `modes`, and with the `--wrench` tallies
-/// `wrench` (none without) its summary keys and the heatmaps `wrench_feasible.png` and
-/// `tolerant_wrench_<mode>.png`.
+/// Writes summary.json and the plots ([`parafault_io::plot::map::map_plots`]: heatmaps
+/// over `plane`, N-D plots of `grid`) next to the finished rows, with the `--modes` keys
+/// and the `--wrench` tallies `wrench` (none without).
 #[allow(clippy::too_many_arguments)]
 pub fn finish_dir_with(
     dir: &Path,
@@ -198,44 +115,15 @@ pub fn finish_dir_with(
     stats: &MapStats,
     modes: &[ModeColumn],
     wrench: Option<&WrenchColumns>,
-    grid: &Grid,
+    (plane, grid): (&Grid, &PoseGrid),
     threads: usize,
 ) -> Result<()> {
     let text = summary_text(&summary(meta, range.start, range.end, stats, modes, wrench))?;
-    let context = plot_context(meta);
     std::fs::write(dir.join("summary.json"), text)
         .map_err(|e| anyhow::Error::new(e).context("cannot write summary.json"))?;
-    crate::commands::map_plot::heatmaps(
-        dir,
-        stats,
-        grid,
-        &meta.base_points,
-        meta.sets_per_pose,
-        threads,
-        &context,
+    parafault_io::plot::map::map_plots(
+        dir, meta, range, stats, modes, wrench, plane, grid, threads,
     )?;
-    for m in modes {
-        crate::commands::map_plot::mode_heatmap(
-            &dir.join(format!("recoverable_{}.png", m.name)),
-            m,
-            grid,
-            &meta.base_points,
-            range.start,
-            &context,
-        )?;
-    }
-    // Drawn for x-y maps only: the per-pose values of an N-D map are not one plane (the
-    // N-D plots are drawn elsewhere, without the wrench columns so far).
-    if let (Some(wc), Some(wm), None) = (wrench, &meta.wrench, &meta.grid.axes) {
-        crate::commands::map_plot::wrench_heatmaps(
-            dir,
-            wc,
-            grid,
-            &meta.base_points,
-            range.start,
-            &wrench_context(meta, wm),
-        )?;
-    }
     Ok(())
 }
 
@@ -387,13 +275,12 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &MapArgs) -> Result<()> {
             &stats,
             &modes,
             wrench.as_ref(),
-            &plane,
+            (&plane, sweep.pose_grid()),
             threads,
         )?;
         if let Some(wc) = &wrench {
             held = Some(wc.feasible);
         }
-        crate::commands::map_plot_nd::nd_plots(dir, &stats, sweep.pose_grid(), M)?;
         Ok(stats)
     })?;
     let secs = start.elapsed().as_secs_f64();

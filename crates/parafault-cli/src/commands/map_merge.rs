@@ -263,11 +263,9 @@ pub fn run(a: &MapMergeArgs) -> Result<()> {
             &stats,
             &modes,
             wrench.as_ref(),
-            &plane,
+            (&plane, &grid),
             1,
         )?;
-        let dim = meta.fixed_coordinates.len();
-        crate::commands::map_plot_nd::nd_plots(dir, &stats, &grid, dim)?;
         Ok(stats)
     })?;
     outln!(

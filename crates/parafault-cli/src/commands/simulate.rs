@@ -8,10 +8,11 @@ use parafault::nalgebra::SVector;
 use parafault::recovery::RecoveryOptions;
 use parafault::sim::path::Spline;
 use parafault::sim::{
-    check, failure_mode, simulate_with, Controller, FailureEvent, Path, Sample, SimError,
-    SimOptions, StepProblem, Summary, Trajectory, TIME_SLACK,
+    check, failure_mode, simulate_with, Controller, FailureEvent, Path, SimError, SimOptions,
+    StepProblem, Summary, Trajectory,
 };
 
+use parafault_io::plot::simulate::{plot_stride, simulate_plots, PlotSamples};
 use parafault_io::simulate::{SimulateSummary, TimeseriesWriter};
 
 use crate::cli::SimulateArgs;
@@ -25,7 +26,8 @@ const MAX_STEPS: usize = 5_000_000;
 const MAX_BYTES_UNFORCED: u64 = 2_000_000_000;
 /// Estimated bytes per cell of `timeseries.csv` (measured: 828 bytes a row of 44 cells on
 /// paper-3prpr with `--compare`, rounded up). The rows are streamed to the file as the run
-/// goes; memory holds at most [`MAX_PLOT_SAMPLES`] samples per controller for the plots.
+/// goes; memory holds at most
+/// [`MAX_PLOT_SAMPLES`](parafault_io::plot::simulate::MAX_PLOT_SAMPLES) samples per controller for the plots.
 const BYTES_PER_CELL: u64 = 20;
 
 /// Refuses, unless `force`, a run whose `timeseries.csv` (`steps` samples per controller,
@@ -257,7 +259,7 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &SimulateArgs) -> Result<()>
     };
     // bad input is refused before the output directory is touched
     check(robot, &path, &events, &opts_of(controllers[0])).map_err(sim_error)?;
-    let stride = (steps as usize + 1).div_ceil(MAX_PLOT_SAMPLES).max(1);
+    let stride = plot_stride(steps as usize + 1);
     // the length of the bar is known at the first step (steps per controller)
     let mut progress = Progress::new(0, "simulate");
     let runs = controllers.len() as u64;
@@ -311,15 +313,7 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &SimulateArgs) -> Result<()>
         let text = serde_json::to_string_pretty(&summary)?;
         std::fs::write(dir.join("summary.json"), text + "\n")
             .context("cannot write summary.json")?;
-        super::simulate_plots::path_plots(
-            &dir.join("path.svg"),
-            &dir.join("path.png"),
-            robot,
-            &path,
-            &kept,
-        )?;
-        super::simulate_plots::errors_png(&dir.join("errors.png"), robot, &kept)?;
-        super::simulate_plots::joints_png(&dir.join("joints.png"), robot, &kept)?;
+        simulate_plots(dir, robot, &path, &kept)?;
         Ok(figures)
     });
     let figures = result?;
@@ -334,62 +328,6 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &SimulateArgs) -> Result<()>
         a.out.display()
     );
     Ok(())
-}
-
-/// Most samples per controller kept in memory for the plots; `timeseries.csv` and
-/// `summary.json` are written from every sample as the run goes.
-const MAX_PLOT_SAMPLES: usize = 20_000;
-
-/// The samples a plot draws: every `stride`-th sample of a run, the first sample at or
-/// after each failure time (the failure markers) and the last one, so that memory stays
-/// bounded however many steps the run takes.
-struct PlotSamples<const M: usize> {
-    stride: usize,
-    n: usize,
-    slack: f64,
-    fail_times: Vec<f64>,
-    prev_t: f64,
-    samples: Vec<Sample<M>>,
-    last: Option<Sample<M>>,
-}
-
-impl<const M: usize> PlotSamples<M> {
-    fn new(stride: usize, dt: f64, events: &[FailureEvent]) -> Self {
-        PlotSamples {
-            stride,
-            n: 0,
-            slack: TIME_SLACK * dt,
-            fail_times: events.iter().map(|e| e.time).collect(),
-            prev_t: f64::NEG_INFINITY,
-            samples: Vec::new(),
-            last: None,
-        }
-    }
-
-    fn offer(&mut self, s: Sample<M>) {
-        let first_after_failure = self
-            .fail_times
-            .iter()
-            .any(|&f| self.prev_t < f - self.slack && f - self.slack <= s.t);
-        self.prev_t = s.t;
-        let keep = self.n.is_multiple_of(self.stride) || first_after_failure;
-        self.n += 1;
-        if keep {
-            self.samples.push(s);
-            self.last = None;
-        } else {
-            self.last = Some(s);
-        }
-    }
-
-    fn into_trajectory(mut self, c: Controller, events: &[FailureEvent]) -> Trajectory<M> {
-        self.samples.extend(self.last);
-        Trajectory {
-            controller: c,
-            samples: self.samples,
-            events: events.to_vec(),
-        }
-    }
 }
 
 fn print_table<const M: usize>(robot: &Manipulator<M>, figures: &[(Controller, Summary)]) {

@@ -10,13 +10,16 @@
 
 use std::path::Path;
 
-use anyhow::{anyhow, Result};
 use parafault::map::accum::{MapStats, Panels};
 use parafault::map::grid::{coordinate_names, is_angle};
 use parafault::map::PoseGrid;
 use plotters::prelude::*;
 
-use crate::plot::init_fonts;
+use super::fonts::init_fonts;
+use super::map::colour;
+use super::PlotError;
+
+type Result<T, E = PlotError> = std::result::Result<T, E>;
 
 /// Most panels of `fault_tolerant_by_axis.png` (a grid has at most 6 axes).
 pub const MAX_PANELS: usize = 6;
@@ -26,7 +29,7 @@ pub const MAX_PANELS: usize = 6;
 ///
 /// # Errors
 ///
-/// A file that cannot be drawn.
+/// A file that cannot be drawn or written ([`PlotError::Draw`]).
 pub fn nd_plots(dir: &Path, s: &MapStats, grid: &PoseGrid, dim: usize) -> Result<()> {
     marginal_plot(dir, s, grid, dim)?;
     if let Some(p) = &s.panels {
@@ -63,7 +66,7 @@ pub fn small_multiples_name(name: &str) -> String {
 ///
 /// # Errors
 ///
-/// A file that cannot be drawn.
+/// A file that cannot be drawn or written ([`PlotError::Draw`]).
 pub fn small_multiples(dir: &Path, p: &Panels, grid: &PoseGrid, dim: usize) -> Result<()> {
     let (Some(ax), Some(gx), Some(gy)) =
         (grid.axes().get(p.axis), grid.axis_of(0), grid.axis_of(1))
@@ -74,7 +77,7 @@ pub fn small_multiples(dir: &Path, p: &Panels, grid: &PoseGrid, dim: usize) -> R
     let name = names.get(ax.coord).copied().unwrap_or("axis");
     init_fonts();
     let path = dir.join(small_multiples_name(name));
-    let err = |e: &dyn std::fmt::Display| anyhow!("cannot draw {}: {e}", path.display());
+    let err = PlotError::draw(&path);
     let n = p.points.len();
     let cols = n.clamp(1, PANEL_COLUMNS);
     let rows = n.div_ceil(cols);
@@ -133,7 +136,7 @@ pub fn small_multiples(dir: &Path, p: &Panels, grid: &PoseGrid, dim: usize) -> R
                     grey
                 } else {
                     let [poses, _, _] = p.get(k, c, j);
-                    crate::commands::map_plot::colour(sft as f64 / poses as f64)
+                    colour(sft as f64 / poses as f64)
                 };
                 let (a, b) = (x0 + c as f64 * dx, y0 + j as f64 * dy);
                 Rectangle::new([(a, b), (a + dx, b + dy)], colour.filled())
@@ -159,10 +162,7 @@ pub fn small_multiples(dir: &Path, p: &Panels, grid: &PoseGrid, dim: usize) -> R
     cb.draw_series((0..steps).map(|k| {
         let a = k as f64 / steps as f64;
         let b = (k + 1) as f64 / steps as f64;
-        Rectangle::new(
-            [(0.0, a), (1.0, b)],
-            crate::commands::map_plot::colour(a).filled(),
-        )
+        Rectangle::new([(0.0, a), (1.0, b)], colour(a).filled())
     }))
     .map_err(|e| err(&e))?;
     root.present().map_err(|e| err(&e))?;
@@ -174,7 +174,7 @@ pub fn small_multiples(dir: &Path, p: &Panels, grid: &PoseGrid, dim: usize) -> R
 ///
 /// # Errors
 ///
-/// A file that cannot be drawn.
+/// A file that cannot be drawn or written ([`PlotError::Draw`]).
 pub fn marginal_plot(dir: &Path, s: &MapStats, grid: &PoseGrid, dim: usize) -> Result<()> {
     let varying: Vec<usize> = (0..grid.axes().len())
         .filter(|&k| grid.axes()[k].axis.n > 1)
@@ -185,7 +185,7 @@ pub fn marginal_plot(dir: &Path, s: &MapStats, grid: &PoseGrid, dim: usize) -> R
     }
     init_fonts();
     let path = dir.join("fault_tolerant_by_axis.png");
-    let err = |e: &dyn std::fmt::Display| anyhow!("cannot draw {}: {e}", path.display());
+    let err = PlotError::draw(&path);
     let cols = varying.len().min(3);
     let rows = varying.len().div_ceil(cols);
     let root =

@@ -1,15 +1,22 @@
-//! Plots of `parafault simulate` (plotters): `path.svg` (desired and actual paths, the
-//! manipulator at the failure and at the end), `errors.png` (tracking error over time),
-//! `joints.png` (joint velocities against their limits).
+//! Plots of `parafault simulate` (plotters): `path.svg` and `path.png` (desired and
+//! actual paths of the platform point P in the base X-Y plane, m, the manipulator at the
+//! failure and at the end), `errors.png` (position error in mm and orientation error in
+//! deg over time in s, log scale), `joints.png` (joint velocities in m/s or rad/s over
+//! time against their limits). [`simulate_plots`] draws all four from the runs kept by
+//! [`PlotSamples`].
 
 use std::path::Path as FsPath;
 
-use anyhow::{anyhow, Result};
 use parafault::joint::JointKind;
 use parafault::manipulator::Manipulator;
 use parafault::nalgebra::DVector;
-use parafault::sim::{Controller, Path, Sample, Trajectory};
+use parafault::sim::{Controller, FailureEvent, Path, Sample, Trajectory, TIME_SLACK};
 use plotters::prelude::*;
+
+use super::fonts::init_fonts;
+use super::PlotError;
+
+type Result<T, E = PlotError> = std::result::Result<T, E>;
 
 /// The legend box every plot here uses: white, framed, at `position`, text of `size` px.
 fn legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
@@ -27,8 +34,8 @@ fn legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
         .map_err(pe)
 }
 
-fn pe<E: std::fmt::Display>(e: E) -> anyhow::Error {
-    anyhow!("plotting failed: {e}")
+fn pe<E: std::fmt::Display>(e: E) -> PlotError {
+    PlotError::Simulate(e.to_string())
 }
 
 /// Colour of a controller's curves.
@@ -122,8 +129,15 @@ fn square(xs: &[f64], ys: &[f64], margin: f64) -> (f64, f64, f64, f64) {
     )
 }
 
-/// `path.svg` and the same drawing as `path.png`: X-Y plane (spatial models: the
-/// projection on it), equal axis scales; left the whole manipulator, right a close-up.
+/// `path.svg` and the same drawing as `path.png` (1600 x 850 px): the base X-Y plane in m
+/// (spatial models: the projection on it), equal axis scales; left the whole manipulator
+/// (at the failure and at the end of each run), right a close-up of the path; the desired
+/// path dashed, each controller's actual path in its colour.
+///
+/// # Errors
+///
+/// No run in `outcomes`, a run without samples, or a file that cannot be drawn or
+/// written.
 pub fn path_plots<const M: usize>(
     svg: &FsPath,
     png: &FsPath,
@@ -131,7 +145,7 @@ pub fn path_plots<const M: usize>(
     path: &Path<M>,
     outcomes: &[(Controller, Trajectory<M>)],
 ) -> Result<()> {
-    crate::plot::init_fonts();
+    init_fonts();
     draw_path(
         SVGBackend::new(svg, (1600, 850)).into_drawing_area(),
         robot,
@@ -154,7 +168,7 @@ fn draw_path<DB: DrawingBackend, const M: usize>(
 ) -> Result<()> {
     let runs = ran(outcomes);
     let Some((_, first)) = runs.first() else {
-        return Err(anyhow!("no controller ran: nothing to plot"));
+        return Err(PlotError::NoRuns);
     };
     let duration = first.samples.last().map_or(0.0, |s| s.t);
     // Desired path, finely sampled from the path itself.
@@ -170,7 +184,7 @@ fn draw_path<DB: DrawingBackend, const M: usize>(
         Some(s) => (s, format!("at the failure (t = {:.2} s)", s.t)),
         None => match first.samples.first() {
             Some(s) => (s, "at the start".to_string()),
-            None => return Err(anyhow!("empty run: nothing to plot")),
+            None => return Err(PlotError::EmptyRun),
         },
     };
     let end_name = |c: Controller| match c {
@@ -323,16 +337,22 @@ fn draw_path<DB: DrawingBackend, const M: usize>(
     Ok(())
 }
 
-/// `errors.png`: position error (mm) and orientation error (deg) over time.
+/// `errors.png` (1100 x 800 px): position error |p_d - p| (mm, top) and orientation error
+/// (deg, bottom) of each controller over time (s), on log scales (zeros drawn at the
+/// floor), the failure time dashed.
+///
+/// # Errors
+///
+/// No run in `outcomes`, or a file that cannot be drawn or written.
 pub fn errors_png<const M: usize>(
     file: &FsPath,
     robot: &Manipulator<M>,
     outcomes: &[(Controller, Trajectory<M>)],
 ) -> Result<()> {
-    crate::plot::init_fonts();
+    init_fonts();
     let runs = ran(outcomes);
     let Some((_, first)) = runs.first() else {
-        return Err(anyhow!("no controller ran: nothing to plot"));
+        return Err(PlotError::NoRuns);
     };
     let t1 = first.samples.last().map_or(1.0, |s| s.t).max(1e-9);
     let ft = first.fail_time();
@@ -434,16 +454,21 @@ const JOINT_COLORS: [RGBColor; 6] = [
 ];
 
 /// `joints.png`: one panel per leg (rows) and controller (columns): every joint's velocity
-/// over time, velocity limits dashed in the joint's colour.
+/// (m/s for prismatic, rad/s for revolute joints, one sub-panel per kind) over time (s),
+/// velocity limits dashed in the joint's colour, the failed joints marked in the key.
+///
+/// # Errors
+///
+/// No run in `outcomes`, or a file that cannot be drawn or written.
 pub fn joints_png<const M: usize>(
     file: &FsPath,
     robot: &Manipulator<M>,
     outcomes: &[(Controller, Trajectory<M>)],
 ) -> Result<()> {
-    crate::plot::init_fonts();
+    init_fonts();
     let runs = ran(outcomes);
     if runs.is_empty() {
-        return Err(anyhow!("no controller ran: nothing to plot"));
+        return Err(PlotError::NoRuns);
     }
     let legs = robot.legs();
     let (cols, rows) = (runs.len(), legs.len());
@@ -555,7 +580,7 @@ where
         .y_desc(format!("{what} joints ({unit})"))
         .y_label_formatter(&|v| {
             let s = format!("{v:.2}");
-            crate::output::unsigned_zero(s)
+            super::unsigned_zero(s)
         })
         .label_style(("sans-serif", 13))
         .axis_desc_style(("sans-serif", 14))
@@ -608,4 +633,98 @@ where
         .map_err(pe)?;
     }
     Ok(())
+}
+
+/// Draws the plots of `parafault simulate --out DIR` into `dir`: [`path_plots`]
+/// (`path.svg`, `path.png`), [`errors_png`] (`errors.png`) and [`joints_png`]
+/// (`joints.png`) of the runs `kept` (one per controller, in the order run; their samples
+/// those of [`PlotSamples`]) of `robot` along `path`.
+///
+/// # Errors
+///
+/// No run in `kept`, a run without samples, or a file that cannot be drawn or written.
+pub fn simulate_plots<const M: usize>(
+    dir: &FsPath,
+    robot: &Manipulator<M>,
+    path: &Path<M>,
+    kept: &[(Controller, Trajectory<M>)],
+) -> Result<()> {
+    path_plots(
+        &dir.join("path.svg"),
+        &dir.join("path.png"),
+        robot,
+        path,
+        kept,
+    )?;
+    errors_png(&dir.join("errors.png"), robot, kept)?;
+    joints_png(&dir.join("joints.png"), robot, kept)
+}
+
+/// Most samples per controller kept in memory for the plots; `timeseries.csv` and
+/// `summary.json` are written from every sample as the run goes.
+pub const MAX_PLOT_SAMPLES: usize = 20_000;
+
+/// The stride of [`PlotSamples`] for a run of `samples` samples (t = 0, dt, ...,
+/// duration): 1 up to [`MAX_PLOT_SAMPLES`], so that at most about that many are kept.
+pub fn plot_stride(samples: usize) -> usize {
+    samples.div_ceil(MAX_PLOT_SAMPLES).max(1)
+}
+
+/// The samples a plot draws: every `stride`-th sample of a run, the first sample at or
+/// after each failure time (the failure markers) and the last one, so that memory stays
+/// bounded however many steps the run takes. Offer every sample of a run in order
+/// ([`PlotSamples::offer`]), then take the [`Trajectory`] to draw
+/// ([`PlotSamples::into_trajectory`]).
+pub struct PlotSamples<const M: usize> {
+    stride: usize,
+    n: usize,
+    slack: f64,
+    fail_times: Vec<f64>,
+    prev_t: f64,
+    samples: Vec<Sample<M>>,
+    last: Option<Sample<M>>,
+}
+
+impl<const M: usize> PlotSamples<M> {
+    /// Keeps every `stride`-th sample (and the failure and last samples) of a run with time
+    /// step `dt` (s) and failures `events`.
+    pub fn new(stride: usize, dt: f64, events: &[FailureEvent]) -> Self {
+        PlotSamples {
+            stride: stride.max(1),
+            n: 0,
+            slack: TIME_SLACK * dt,
+            fail_times: events.iter().map(|e| e.time).collect(),
+            prev_t: f64::NEG_INFINITY,
+            samples: Vec::new(),
+            last: None,
+        }
+    }
+
+    /// Offers the next sample of the run.
+    pub fn offer(&mut self, s: Sample<M>) {
+        let first_after_failure = self
+            .fail_times
+            .iter()
+            .any(|&f| self.prev_t < f - self.slack && f - self.slack <= s.t);
+        self.prev_t = s.t;
+        let keep = self.n.is_multiple_of(self.stride) || first_after_failure;
+        self.n += 1;
+        if keep {
+            self.samples.push(s);
+            self.last = None;
+        } else {
+            self.last = Some(s);
+        }
+    }
+
+    /// The kept samples (the last one included) as the trajectory of controller `c` with
+    /// failures `events`.
+    pub fn into_trajectory(mut self, c: Controller, events: &[FailureEvent]) -> Trajectory<M> {
+        self.samples.extend(self.last);
+        Trajectory {
+            controller: c,
+            samples: self.samples,
+            events: events.to_vec(),
+        }
+    }
 }

@@ -7,15 +7,149 @@
 
 use std::path::Path;
 
-use anyhow::{anyhow, Result};
 use parafault::map::accum::{MapStats, Raster};
 use parafault::map::Grid;
 use plotters::prelude::*;
 
-use crate::plot::init_fonts;
+use super::fonts::init_fonts;
+use super::PlotError;
+use crate::map::{MapMeta, ModeColumn, WrenchColumns, WrenchMeta};
 
-/// A viridis-like colour for `t` in [0, 1].
-pub(crate) fn colour(t: f64) -> RGBColor {
+type Result<T, E = PlotError> = std::result::Result<T, E>;
+
+/// Draws every PNG of a finished map into `dir`, the files `parafault map --out` and
+/// `map-merge --out` write beside `summary.json`: [`heatmaps`] (`sigma_min.png`,
+/// `recoverable.png`, on two threads when `threads` is at least 2), per `--modes` column
+/// of `modes` [`mode_heatmap`] (`recoverable_<mode>.png`), with the `--wrench` tallies
+/// `wrench` of an x-y map (`meta.grid.axes` none) [`wrench_heatmaps`], and the N-D plots
+/// of `grid` ([`super::map_nd::nd_plots`], only when more than two axes vary). `meta`:
+/// the map's metadata (titles, base points A_i, sets per pose); `range`: the pose
+/// indices the map holds (a shard's part); `plane`: the x-y grid of the heatmaps (m);
+/// `stats`, `modes` and `wrench`: the accumulators of the map's rows.
+///
+/// # Errors
+///
+/// A file that cannot be drawn or written ([`PlotError`]).
+#[allow(clippy::too_many_arguments)]
+pub fn map_plots(
+    dir: &Path,
+    meta: &MapMeta,
+    range: std::ops::Range<usize>,
+    stats: &MapStats,
+    modes: &[ModeColumn],
+    wrench: Option<&WrenchColumns>,
+    plane: &Grid,
+    grid: &parafault::map::PoseGrid,
+    threads: usize,
+) -> Result<()> {
+    let context = plot_context(meta);
+    heatmaps(
+        dir,
+        stats,
+        plane,
+        &meta.base_points,
+        meta.sets_per_pose,
+        threads,
+        &context,
+    )?;
+    for m in modes {
+        mode_heatmap(
+            &dir.join(format!("recoverable_{}.png", m.name)),
+            m,
+            plane,
+            &meta.base_points,
+            range.start,
+            &context,
+        )?;
+    }
+    // Drawn for x-y maps only: the per-pose values of an N-D map are not one plane (the
+    // N-D plots have no wrench panels so far).
+    if let (Some(wc), Some(wm), None) = (wrench, &meta.wrench, &meta.grid.axes) {
+        wrench_heatmaps(
+            dir,
+            wc,
+            plane,
+            &meta.base_points,
+            range.start,
+            &wrench_context(meta, wm),
+        )?;
+    }
+    super::map_nd::nd_plots(dir, stats, grid, meta.fixed_coordinates.len())
+}
+
+/// `x` with at most `decimals` decimals, trailing zeros dropped, no sign on a zero.
+fn short(x: f64, decimals: usize) -> String {
+    super::unsigned_zero(
+        format!("{x:.decimals$}")
+            .trim_end_matches('0')
+            .trim_end_matches('.')
+            .to_string(),
+    )
+}
+
+/// The second title line of the heatmaps: the fixed pose coordinates (planar phi; spatial
+/// z, roll, pitch, yaw) in m and degrees, and the required twist or the rank rule.
+pub fn plot_context(meta: &MapMeta) -> String {
+    let pose = pose_text(meta);
+    let twist = match &meta.twist {
+        Some(v) => format!(
+            "twist V = [{}] (m/s, rad/s)",
+            v.iter()
+                .map(|&x| short(x, 4))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+        None => "every twist (rank J_f = m)".to_string(),
+    };
+    format!("{pose}, {twist}")
+}
+
+/// The fixed pose coordinates of the heatmaps' titles (planar phi; spatial z, roll,
+/// pitch, yaw) in m and degrees.
+fn pose_text(meta: &MapMeta) -> String {
+    let g = |x: f64| short(x, 4);
+    let f = &meta.fixed_coordinates;
+    if f.len() == 6 {
+        format!(
+            "z = {} m, roll = {} deg, pitch = {} deg, yaw = {} deg",
+            g(f[2]),
+            g(f[3].to_degrees()),
+            g(f[4].to_degrees()),
+            g(f[5].to_degrees())
+        )
+    } else {
+        format!("phi = {} deg", g(meta.phi_rad.to_degrees()))
+    }
+}
+
+/// The second title line of the wrench heatmaps: the model, the fixed pose coordinates,
+/// the wrench W (N, N m) and the failures in force.
+pub fn wrench_context(meta: &MapMeta, w: &WrenchMeta) -> String {
+    let pose = pose_text(meta);
+    let units = if w.wrench.len() == 3 {
+        "N, N, N m"
+    } else {
+        "N and N m"
+    };
+    let fail = if w.failures.is_empty() {
+        String::new()
+    } else {
+        format!(", with {}", w.failures.join(", "))
+    };
+    format!(
+        "{}: {pose}, W = [{}] ({units}){fail}",
+        meta.model,
+        w.wrench
+            .iter()
+            .map(|&x| short(x, 3))
+            .collect::<Vec<_>>()
+            .join(", ")
+    )
+}
+
+/// A viridis-like colour for `t` in [0, 1] (non-finite `t`: the colour of 0), the
+/// scale of every heatmap here.
+pub fn colour(t: f64) -> RGBColor {
     const STOPS: [(f64, f64, f64); 5] = [
         (68.0, 1.0, 84.0),
         (59.0, 82.0, 139.0),
@@ -88,10 +222,7 @@ pub fn heatmaps(
     std::thread::scope(|scope| {
         let other = scope.spawn(sigma);
         let r = recoverable();
-        other
-            .join()
-            .map_err(|_| anyhow!("the drawing thread panicked"))?
-            .and(r)
+        other.join().map_err(|_| PlotError::Panicked)?.and(r)
     })
 }
 
@@ -101,7 +232,7 @@ pub fn heatmaps(
 /// pose index).
 pub fn mode_heatmap(
     path: &Path,
-    m: &parafault_io::map::ModeColumn,
+    m: &ModeColumn,
     grid: &Grid,
     base: &[[f64; 2]],
     start: usize,
@@ -133,7 +264,7 @@ pub fn mode_heatmap(
 fn tick(v: &f64) -> String {
     let t = format!("{v:.3}");
     let t = t.trim_end_matches('0').trim_end_matches('.').to_string();
-    crate::output::unsigned_zero(t)
+    super::unsigned_zero(t)
 }
 
 /// The convex hull of `pts` (Andrew's monotone chain), counter-clockwise, closed (the
@@ -174,6 +305,7 @@ fn hull(pts: &[(f64, f64)]) -> Vec<(f64, f64)> {
 /// and the base points with a margin), one pixel colour per grid point from `colour_at`
 /// (`None`: grey), the convex hull of the base points and the points A_i.
 fn plane<DB: DrawingBackend>(
+    path: &Path,
     root: &DrawingArea<DB, plotters::coord::Shift>,
     grid: &Grid,
     base: &[[f64; 2]],
@@ -183,7 +315,7 @@ fn plane<DB: DrawingBackend>(
 where
     DB::ErrorType: 'static,
 {
-    let err = |e: &dyn std::fmt::Display| anyhow!("cannot draw the heatmap: {e}");
+    let err = PlotError::draw(path);
     let mut xs = vec![grid.x.min, grid.x.max];
     let mut ys = vec![grid.y.min, grid.y.max];
     for b in base {
@@ -279,7 +411,7 @@ fn heatmap(
     (lo, hi): (f64, f64),
 ) -> Result<()> {
     init_fonts();
-    let err = |e: &dyn std::fmt::Display| anyhow!("cannot draw {}: {e}", path.display());
+    let err = PlotError::draw(path);
     let root = BitMapBackend::new(path, (960, 760)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(&e))?;
     let (left, right) = root.split_horizontally(820);
@@ -291,7 +423,7 @@ fn heatmap(
         let t = if v > 0.0 { v.log10() } else { lo };
         Some(colour(if hi > lo { (t - lo) / (hi - lo) } else { 0.5 }))
     };
-    plane(&left, grid, base, title, &at).map_err(|e| err(&e))?;
+    plane(path, &left, grid, base, title, &at)?;
     let (blo, bhi) = if hi > lo {
         (lo, hi)
     } else {
@@ -349,7 +481,7 @@ pub fn count_heatmap(
 /// the second title line (model, pose, W).
 pub fn wrench_heatmaps(
     dir: &Path,
-    w: &parafault_io::map::WrenchColumns,
+    w: &WrenchColumns,
     grid: &Grid,
     base: &[[f64; 2]],
     start: usize,
@@ -359,7 +491,7 @@ pub fn wrench_heatmaps(
     let held = |ix: usize, iy: usize| {
         at_pose(ix, iy)
             .and_then(|k| w.held.get(k))
-            .filter(|&&v| v != parafault_io::map::WrenchColumns::NONE)
+            .filter(|&&v| v != WrenchColumns::NONE)
             .map(|&v| u32::from(v))
     };
     let yes_no: &[&str] = &["no", "yes"];
@@ -413,14 +545,14 @@ fn labelled_heatmap(
     labels: Option<&[&str]>,
 ) -> Result<()> {
     init_fonts();
-    let err = |e: &dyn std::fmt::Display| anyhow!("cannot draw {}: {e}", path.display());
+    let err = PlotError::draw(path);
     let root = BitMapBackend::new(path, (960, 760)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(&e))?;
     let (left, right) = root.split_horizontally(820);
     let n = max.max(1) as f64;
     let discrete = |k: u32| colour(k as f64 / n);
     let at = |ix: usize, iy: usize| count_at(ix, iy).map(discrete);
-    plane(&left, grid, base, title, &at).map_err(|e| err(&e))?;
+    plane(path, &left, grid, base, title, &at)?;
     let top = max as f64 + 0.5;
     let every = (max / 20).max(1);
     let mut cb = ChartBuilder::on(&right)

@@ -1,0 +1,66 @@
+//! The PNG (and SVG) plots of parafault, behind the cargo feature `plot` (default on;
+//! it pulls in plotters, which the core crate `parafault` never depends on). The CLI and
+//! the Python package draw the same files from the same accumulators, byte for byte:
+//!
+//! - [`map`]: the x-y heatmaps of `parafault map` / `map-merge` (`sigma_min.png`,
+//!   `recoverable.png`, `recoverable_<mode>.png`, `wrench_feasible.png`,
+//!   `tolerant_wrench_<mode>.png`), axes x and y in m, drawn from
+//!   [`MapStats`](parafault::map::accum::MapStats) and the `--modes` / `--wrench`
+//!   tallies; [`map::map_plots`] draws every one of them (and the N-D plots) for a map.
+//! - [`map_nd`]: the plots of maps over N-D grids (`fault_tolerant_by_axis.png`,
+//!   `heatmaps_by_<axis>.png`).
+//! - [`simulate`]: the plots of `parafault simulate` (`path.svg`, `path.png`,
+//!   `errors.png`, `joints.png`) and [`simulate::PlotSamples`], the bounded subset of
+//!   samples they draw.
+//!
+//! Text is drawn with the DejaVu Sans font shipped in the crate ([`fonts`]).
+
+pub mod fonts;
+pub mod map;
+pub mod map_nd;
+pub mod simulate;
+
+use std::path::{Path, PathBuf};
+
+/// What can go wrong while drawing a plot.
+#[derive(Debug, thiserror::Error)]
+pub enum PlotError {
+    /// A map plot could not be drawn or written (plotters' message).
+    #[error("cannot draw {}: {message}", path.display())]
+    Draw {
+        /// The file being drawn.
+        path: PathBuf,
+        /// The cause, as plotters gives it.
+        message: String,
+    },
+    /// A simulate plot could not be drawn or written (plotters' message).
+    #[error("plotting failed: {0}")]
+    Simulate(String),
+    /// A simulate plot was asked for without any run.
+    #[error("no controller ran: nothing to plot")]
+    NoRuns,
+    /// A simulate plot was asked for a run without samples.
+    #[error("empty run: nothing to plot")]
+    EmptyRun,
+    /// The second drawing thread of [`map::heatmaps`] panicked.
+    #[error("the drawing thread panicked")]
+    Panicked,
+}
+
+impl PlotError {
+    /// The [`PlotError::Draw`] of file `path`, as a closure over plotters' error.
+    pub(crate) fn draw(path: &Path) -> impl Fn(&dyn std::fmt::Display) -> PlotError + '_ {
+        move |e| PlotError::Draw {
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        }
+    }
+}
+
+/// `text` without a minus sign when it is a zero (`-0.00` reads `0.00`).
+pub(crate) fn unsigned_zero(text: String) -> String {
+    match text.strip_prefix('-') {
+        Some(rest) if rest.chars().all(|c| c == '0' || c == '.') => rest.to_string(),
+        _ => text,
+    }
+}
