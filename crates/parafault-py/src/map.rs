@@ -4,7 +4,8 @@
 //! pool in batches with the GIL released; Ctrl-C (a pending signal) stops it between
 //! batches. The rows come back as the columns of `map.parquet` and the statistics as the
 //! object of `summary.json`. The pipeline (`parafault_io::map::run`), the summary
-//! (`parafault_io::map::summary`) and the files of `MapResult.write` are the CLI's.
+//! (`parafault_io::map::summary`) and the files of `MapResult.write`, the PNG plots of
+//! `parafault_io::plot` included, are the CLI's.
 
 use std::path::{Path, PathBuf};
 
@@ -276,7 +277,22 @@ impl MapResult {
             w_wrench.as_ref(),
         ))?;
         std::fs::write(out.join("summary.json"), text)
-            .map_err(parafault_io::Error::file("cannot write summary.json"))
+            .map_err(parafault_io::Error::file("cannot write summary.json"))?;
+        // the PNGs of `parafault map --out`, from the same accumulators (the two
+        // heatmaps on two threads: the bytes do not depend on it)
+        let plane = self.grid.plane(&self.meta.fixed_coordinates);
+        parafault_io::plot::map::map_plots(
+            out,
+            &self.meta,
+            self.range.clone(),
+            &stats,
+            &w_modes,
+            w_wrench.as_ref(),
+            &plane,
+            &self.grid,
+            2,
+        )?;
+        Ok(())
     }
 }
 
@@ -452,9 +468,10 @@ impl MapResult {
     }
 
     /// Writes the files of `parafault map --out DIR` into directory `dir` (same bytes for
-    /// the same map): `map.csv`, `map.parquet`, `summary.json` and, for a map made with
-    /// `per_set=True`, `sets.csv`; not the heatmap PNGs. Whole or not at all: staged in a
-    /// temporary directory beside `dir`, which then replaces `dir`.
+    /// the same map): `map.csv`, `map.parquet`, `summary.json`, for a map made with
+    /// `per_set=True` `sets.csv`, and the PNG plots (`sigma_min.png`, `recoverable.png`,
+    /// `recoverable_<mode>.png`, the `--wrench` heatmaps, the N-D plots). Whole or not at
+    /// all: staged in a temporary directory beside `dir`, which then replaces `dir`.
     fn write(&self, py: Python<'_>, dir: PathBuf) -> PyResult<()> {
         py.detach(|| write_dir(&dir, |tmp| self.write_files(tmp).map_err(io_err)))
     }

@@ -1,8 +1,11 @@
 //! `Robot.simulate`: a task path followed over time with joint failures
 //! (`parafault::sim::simulate`, sec. 3.3 run over time) under one or several controllers,
 //! the GIL released while it runs. Results: per-controller time series as numpy arrays
-//! (the columns of the CLI's `timeseries.csv`), `.to_arrow()`, and the object of its
-//! `summary.json`.
+//! (the columns of the CLI's `timeseries.csv`), `.to_arrow()`, the object of its
+//! `summary.json`, and `.write(dir)`: the files of `parafault simulate --out DIR`
+//! (`timeseries.csv`, `summary.json` and the plots of `parafault_io::plot::simulate`).
+
+use std::path::{Path as FsPath, PathBuf};
 
 use numpy::PyArray1;
 use parafault::manipulator::{JointValue, Manipulator};
@@ -12,6 +15,8 @@ use parafault::sim::path::Spline;
 use parafault::sim::{
     failure_mode, simulate, Controller, FailureEvent, Path, SimError, SimOptions, Trajectory,
 };
+use parafault_io::plot::simulate::{plot_stride, simulate_plots, PlotSamples};
+use parafault_io::simulate::TimeseriesWriter;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyString, PyTuple};
 
@@ -272,8 +277,86 @@ enum Column {
 /// The result of `Robot.simulate`.
 #[pyclass(frozen, module = "parafault")]
 pub struct Simulation {
-    series: Vec<Series>,
+    /// The controllers run, in order.
+    controllers: Vec<Controller>,
+    /// The runs, kept to give their columns and to write their files.
+    runs: Box<dyn Runs>,
+    /// The text of summary.json (pretty, with its final newline, as the CLI writes it).
     summary: String,
+}
+
+/// The runs of a simulation over the task dimension (type-erased).
+trait Runs: Send + Sync {
+    /// The columns of run `k` (in the order run).
+    fn series(&self, k: usize) -> Series;
+    /// Writes the files of `parafault simulate --out` into the new directory `dir`.
+    fn write(&self, dir: &FsPath, summary: &str) -> parafault_io::Result<()>;
+}
+
+/// What the runs of `Robot.simulate` on a manipulator of task dimension `M` keep.
+struct RunsOf<const M: usize> {
+    robot: Manipulator<M>,
+    path: Path<M>,
+    dt: f64,
+    duration: f64,
+    events: Vec<FailureEvent>,
+    outcomes: Vec<(Controller, Trajectory<M>)>,
+}
+
+impl<const M: usize> Runs for RunsOf<M> {
+    fn series(&self, k: usize) -> Series {
+        let (c, t) = &self.outcomes[k];
+        series(&self.robot, *c, t)
+    }
+
+    fn write(&self, dir: &FsPath, summary: &str) -> parafault_io::Result<()> {
+        let mut csv = TimeseriesWriter::create(&dir.join("timeseries.csv"), &self.robot)?;
+        for (c, t) in &self.outcomes {
+            for s in &t.samples {
+                csv.push(*c, s)?;
+            }
+        }
+        csv.finish()?;
+        std::fs::write(dir.join("summary.json"), summary)
+            .map_err(parafault_io::Error::file("cannot write summary.json"))?;
+        // the samples the CLI's plots draw: every one up to MAX_PLOT_SAMPLES per run
+        // (steps counted as `parafault simulate` counts them)
+        let steps = (self.duration / self.dt).ceil();
+        let stride = if steps.is_finite() && steps >= 0.0 {
+            plot_stride(steps as usize + 1)
+        } else {
+            1
+        };
+        if stride == 1 {
+            simulate_plots(dir, &self.robot, &self.path, &self.outcomes)?;
+        } else {
+            let kept: Vec<(Controller, Trajectory<M>)> = self
+                .outcomes
+                .iter()
+                .map(|(c, t)| {
+                    let mut p = PlotSamples::new(stride, self.dt, &self.events);
+                    for s in &t.samples {
+                        p.offer(s.clone());
+                    }
+                    (*c, p.into_trajectory(*c, &self.events))
+                })
+                .collect();
+            simulate_plots(dir, &self.robot, &self.path, &kept)?;
+        }
+        Ok(())
+    }
+}
+
+/// An error of [`parafault_io::outdir::write_dir`] or of the files written into it.
+enum WriteError {
+    Dir(parafault_io::outdir::OutDirError),
+    File(parafault_io::Error),
+}
+
+impl From<parafault_io::outdir::OutDirError> for WriteError {
+    fn from(e: parafault_io::outdir::OutDirError) -> Self {
+        WriteError::Dir(e)
+    }
 }
 
 fn coord_names(m: usize) -> &'static [&'static str] {
@@ -454,7 +537,7 @@ pub fn run<const M: usize>(
         Ok::<_, SimError>(out)
     });
     let outcomes = outcomes.map_err(sim_error)?;
-    let top = parafault_io::simulate::SimulateSummary::new(
+    let summary = parafault_io::simulate::SimulateSummary::new(
         robot,
         &req.path_text,
         req.dt,
@@ -465,10 +548,19 @@ pub fn run<const M: usize>(
         &outcomes,
     )
     .to_value()
+    .and_then(|v| Ok(serde_json::to_string_pretty(&v)? + "\n"))
     .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))?;
     Ok(Simulation {
-        series: outcomes.iter().map(|(c, t)| series(robot, *c, t)).collect(),
-        summary: top.to_string(),
+        controllers: outcomes.iter().map(|(c, _)| *c).collect(),
+        runs: Box::new(RunsOf {
+            robot: robot.clone(),
+            path,
+            dt: req.dt,
+            duration,
+            events: req.fail,
+            outcomes,
+        }),
+        summary,
     })
 }
 
@@ -489,7 +581,7 @@ impl Simulation {
     /// The controllers run, in order (`"none"`, `"paper"`, `"optimal"`).
     #[getter]
     fn controllers(&self) -> Vec<&'static str> {
-        self.series.iter().map(|s| s.controller.as_str()).collect()
+        self.controllers.iter().map(|c| c.as_str()).collect()
     }
 
     /// The time series of `controller`: a dict of the columns of timeseries.csv (without
@@ -501,9 +593,10 @@ impl Simulation {
     fn series<'py>(&self, py: Python<'py>, controller: &str) -> PyResult<Bound<'py, PyDict>> {
         let c = crate::sim::controller(controller)?;
         let s = self
-            .series
+            .controllers
             .iter()
-            .find(|s| s.controller == c)
+            .position(|&k| k == c)
+            .map(|k| self.runs.series(k))
             .ok_or_else(|| {
                 errors::input(format!(
                     "controller: '{controller}' was not run (run: {})",
@@ -527,15 +620,17 @@ impl Simulation {
     /// (`controller` first; `task_scale` null where the CSV is empty).
     fn to_arrow<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let pa = py.import("pyarrow")?;
-        let Some(first) = self.series.first() else {
+        let all: Vec<Series> = (0..self.controllers.len())
+            .map(|k| self.runs.series(k))
+            .collect();
+        let Some(first) = all.first() else {
             return pa.getattr("table")?.call1((PyDict::new(py),));
         };
         let names: Vec<&str> = std::iter::once("controller")
             .chain(first.columns.iter().map(|(n, _)| n.as_str()))
             .collect();
         let arrays = PyList::empty(py);
-        let ctrl: Vec<&str> = self
-            .series
+        let ctrl: Vec<&str> = all
             .iter()
             .flat_map(|s| {
                 let n = match s.columns.first() {
@@ -548,7 +643,7 @@ impl Simulation {
         arrays.append(pa.call_method1("array", (ctrl,))?)?;
         for k in 0..first.columns.len() {
             let parts = PyList::empty(py);
-            for s in &self.series {
+            for s in &all {
                 let c = &s.columns[k].1;
                 let a = match c {
                     Column::OptF64(v) => {
@@ -566,6 +661,24 @@ impl Simulation {
         kw.set_item("names", names)?;
         pa.getattr("Table")?
             .call_method("from_arrays", (arrays,), Some(&kw))
+    }
+
+    /// Writes the files of `parafault simulate --out DIR` into directory `dir` (same
+    /// bytes for the same run): `timeseries.csv`, `summary.json`, `path.svg`, `path.png`,
+    /// `errors.png` and `joints.png`. Whole or not at all: staged in a temporary directory
+    /// beside `dir`, which then replaces `dir`. The GIL is released.
+    fn write(&self, py: Python<'_>, dir: PathBuf) -> PyResult<()> {
+        py.detach(|| {
+            parafault_io::outdir::write_dir(&dir, "dir", |tmp| {
+                self.runs
+                    .write(tmp, &self.summary)
+                    .map_err(WriteError::File)
+            })
+        })
+        .map_err(|e| match e {
+            WriteError::Dir(d) => errors::input(d.to_string()),
+            WriteError::File(f) => errors::other(f),
+        })
     }
 
     fn __repr__(&self) -> String {

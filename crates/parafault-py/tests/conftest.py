@@ -59,3 +59,14 @@ def cli_raw(cli_bin):
         )
 
     return run
+
+
+def assert_same_files(mine, cli_out):
+    """The directory `mine` holds the files of the CLI's `cli_out`, no more and no less,
+    each byte for byte (the PNG plots included); returns the file names."""
+    mine, cli_out = pathlib.Path(mine), pathlib.Path(cli_out)
+    files = sorted(os.listdir(cli_out))
+    assert sorted(os.listdir(mine)) == files
+    for f in files:
+        assert (mine / f).read_bytes() == (cli_out / f).read_bytes(), f"{f} differs"
+    return files

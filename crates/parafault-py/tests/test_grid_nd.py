@@ -7,6 +7,7 @@ import pyarrow.parquet as pq
 import pytest
 
 import parafault
+from conftest import assert_same_files
 
 GRID = "x=-0.1:0.1:3,y=-0.05:0.05:2,z=0.9:1.1:2,yaw=-10:10:2"
 DICT = {"x": (-0.1, 0.1, 3), "y": (-0.05, 0.05, 2), "z": (0.9, 1.1, 2), "yaw": (-10, 10, 2)}
@@ -44,8 +45,8 @@ def test_modes_equal_cli(cli_raw, tmp_path):
     assert got.summary == summary
     assert "fraction_tolerant_jam" in got.summary
     got.write(tmp_path / "w")
-    for f in ["map.csv", "map.parquet", "summary.json"]:
-        assert (tmp_path / "w" / f).read_bytes() == (tmp_path / "m" / f).read_bytes(), f
+    files = assert_same_files(tmp_path / "w", tmp_path / "m")
+    assert {"recoverable_jam.png", "recoverable_free.png"} <= set(files)
 
 
 def test_grid_equals_the_shorthand():

@@ -11,6 +11,7 @@ import pyarrow.parquet as pq
 import pytest
 
 import parafault
+from conftest import assert_same_files
 
 CASES = [
     # (model, CLI flags, Python kwargs)
@@ -147,15 +148,16 @@ WRITE_CASES = [CASES[0], CASES[2], CASES[3]]
 
 @pytest.mark.parametrize("model,flags,kw", WRITE_CASES)
 def test_write_equals_cli_files(cli_raw, tmp_path, model, flags, kw):
-    """MapResult.write(dir) writes map.csv, map.parquet and summary.json byte for byte as
-    `parafault map --out DIR` for the same grid (planar with twist, a shard, spatial)."""
+    """MapResult.write(dir) writes the files of `parafault map --out DIR` byte for byte
+    for the same grid (planar with twist, a shard, spatial): map.csv, map.parquet,
+    summary.json and the heatmaps sigma_min.png and recoverable.png."""
     out = tmp_path / "cli"
     run = cli_raw("map", model, *flags, "--out", str(out))
     assert run.returncode == 0, run.stderr
     got = tmp_path / "py"
     parafault.load(model).map(**kw).write(str(got))
-    for f in ["map.csv", "map.parquet", "summary.json"]:
-        assert (got / f).read_bytes() == (out / f).read_bytes(), f"{f} differs"
+    files = assert_same_files(got, out)
+    assert {"sigma_min.png", "recoverable.png"} <= set(files)
     # no staging directory is left beside the output
     assert sorted(p.name for p in tmp_path.iterdir()) == ["cli", "py"]
 
@@ -174,8 +176,7 @@ def test_write_limits_equals_cli_files(cli_raw, tmp_path):
     parafault.load(model).map(
         (-1, 1, 5), (-1, 1, 4), -30, [1, 2, 0.873], limits=True, degrees=True
     ).write(got)
-    for f in ["map.csv", "map.parquet", "summary.json"]:
-        assert (got / f).read_bytes() == (out / f).read_bytes(), f"{f} differs"
+    assert_same_files(got, out)
 
 
 def test_write_replaces_a_directory_and_refuses_a_file(tmp_path):
@@ -184,7 +185,9 @@ def test_write_replaces_a_directory_and_refuses_a_file(tmp_path):
     d.mkdir()
     (d / "old.txt").write_text("old")
     m.write(str(d))
-    assert sorted(p.name for p in d.iterdir()) == ["map.csv", "map.parquet", "summary.json"]
+    assert sorted(p.name for p in d.iterdir()) == [
+        "map.csv", "map.parquet", "recoverable.png", "sigma_min.png", "summary.json"
+    ]
     f = tmp_path / "file"
     f.write_text("x")
     with pytest.raises(parafault.InputError, match="not a directory"):

@@ -1,5 +1,5 @@
 """Robot.map(per_set=True).write(dir) writes the files of `parafault map --per-set --out`
-byte for byte (sets.csv included; the heatmap PNGs are the CLI's alone); Robot.map and
+byte for byte (sets.csv and the PNG plots included, the N-D plots of a 4-axis grid too); Robot.map and
 parafault.dask.map refuse the grids the CLI refuses without --force, naming force=True,
 before allocating anything; a --format dataset directory reads in DuckDB as in pyarrow."""
 
@@ -9,6 +9,7 @@ import pytest
 
 import parafault
 import parafault.dask as pdask
+from conftest import assert_same_files
 
 PER_SET_CASES = [
     # (model, CLI flags, Python kwargs)
@@ -39,11 +40,12 @@ def test_per_set_write_equals_cli_files(cli_raw, tmp_path, model, flags, kw):
     m = parafault.load(model).map(**kw, per_set=True, threads=2)
     assert m.summary["per_set"] is True
     m.write(got)
-    files = sorted(f for f in os.listdir(out) if not f.endswith(".png"))
-    assert files == ["map.csv", "map.parquet", "sets.csv", "summary.json"]
-    assert sorted(os.listdir(got)) == files
-    for f in files:
-        assert (got / f).read_bytes() == (out / f).read_bytes(), f"{f} differs"
+    files = assert_same_files(got, out)
+    data = [f for f in files if not f.endswith(".png")]
+    assert data == ["map.csv", "map.parquet", "sets.csv", "summary.json"]
+    assert {"sigma_min.png", "recoverable.png"} <= set(files)
+    if "grid" in kw:
+        assert {"fault_tolerant_by_axis.png", "heatmaps_by_yaw.png"} <= set(files)
     # without per_set: no sets.csv, and the summary says so
     plain = parafault.load(model).map(**kw)
     plain.write(tmp_path / "plain")

@@ -11,6 +11,7 @@ import pyarrow.parquet as pq
 import pytest
 
 import parafault
+from conftest import assert_same_files
 
 GRID = dict(x=(-1.0, 1.0, 9), y=(-0.9, 0.9, 7), failures=1)
 FLAGS = ["--x", "-1:1:9", "--y", "-0.9:0.9:7", "--failures", "1"]
@@ -40,8 +41,8 @@ def test_map_wrench_table_equals_cli_parquet(cli_raw, tmp_path, flags, kw):
     # MapResult.write: the CLI's files byte for byte
     mine = tmp_path / "mine"
     got.write(mine)
-    for f in ["map.csv", "map.parquet", "summary.json"]:
-        assert (mine / f).read_bytes() == (out / f).read_bytes(), f
+    files = assert_same_files(mine, out)
+    assert "wrench_feasible.png" in files
 
 
 def test_map_wrench_columns_equal_inspect_wrench():

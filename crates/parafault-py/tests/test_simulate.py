@@ -1,5 +1,7 @@
-"""Robot.simulate: per-controller time series equal to the CLI's timeseries.csv and the
-summary equal to its summary.json (planar, spatial, one controller and all three)."""
+"""Robot.simulate: per-controller time series equal to the CLI's timeseries.csv, the
+summary equal to its summary.json, and Simulation.write(dir) the files of `parafault
+simulate --out` byte for byte, plots included (planar, spatial, one controller and all
+three)."""
 
 import csv
 import json
@@ -9,6 +11,7 @@ import numpy as np
 import pytest
 
 import parafault
+from conftest import assert_same_files
 
 CASES = [
     # (model, CLI flags, Python args, kwargs)
@@ -67,6 +70,13 @@ def test_simulate_equals_cli(cli_raw, tmp_path, model, flags, args, kw):
     ts = table.column("task_scale").to_pylist()
     assert ts == [float(r["task_scale"]) if r["task_scale"] else None for r in rows]
     assert table.column("t").to_pylist() == [float(r["t"]) for r in rows]
+    # Simulation.write: the CLI's files byte for byte, the plots included
+    mine = tmp_path / "py"
+    sim.write(mine)
+    files = assert_same_files(mine, out)
+    assert files == sorted(
+        ["timeseries.csv", "summary.json", "path.svg", "path.png", "errors.png", "joints.png"]
+    )
 
 
 def test_simulate_structured_path_equals_string():

@@ -254,8 +254,16 @@ class MapResult:
         where the table has a null."""
     def write(self, dir: Union[str, "os.PathLike[str]"]) -> None:
         """Write the files of ``parafault map --out DIR`` into ``dir`` (same bytes):
-        map.csv, map.parquet, summary.json and, for a map made with ``per_set=True``,
-        sets.csv (``--per-set``); not the heatmap PNGs. Whole or not at all."""
+        map.csv, map.parquet, summary.json, for a map made with ``per_set=True``
+        sets.csv (``--per-set``), and the CLI's PNG plots, byte for byte:
+        ``sigma_min.png`` (log10 of the worst sigma_min of J_f over single joint
+        failures) and ``recoverable.png`` (failure sets fully recovered per pose) over
+        the x-y plane (m) with the base points A_i; ``recoverable_<mode>.png`` per
+        ``modes`` mode; with ``wrench`` (x-y maps) ``wrench_feasible.png`` and
+        ``tolerant_wrench_<mode>.png``; with more than two varying ``grid`` axes
+        ``fault_tolerant_by_axis.png`` and the small multiples
+        ``heatmaps_by_<axis>.png``. Whole or not at all (staged beside ``dir``, which
+        it then replaces). The GIL is released."""
     def write_part(self, dir: Union[str, "os.PathLike[str]"]) -> None:
         """Write the rows as part i of n (the ``shard=(i, n)`` of the map) of the
         ``--format dataset`` directory ``dir`` (created if needed):
@@ -289,6 +297,15 @@ class Simulation:
         """Every controller's rows as one ``pyarrow.Table`` with the columns of
         timeseries.csv (``controller`` first; ``task_scale`` null where the CSV is
         empty). Needs pyarrow."""
+    def write(self, dir: Union[str, "os.PathLike[str]"]) -> None:
+        """Write the files of ``parafault simulate --out DIR`` into ``dir`` (same bytes
+        for the same run): timeseries.csv, summary.json and the CLI's plots:
+        ``path.svg`` and ``path.png`` (desired and actual paths of P in the base X-Y
+        plane, m, the manipulator at the failure and at the end), ``errors.png``
+        (position error in mm and orientation error in deg over time, log scales) and
+        ``joints.png`` (joint velocities, m/s or rad/s, against their limits). Whole or
+        not at all (staged beside ``dir``, which it then replaces). The GIL is
+        released."""
 
 class Robot:
     """A validated manipulator model, planar (dimension 3) or spatial (6). Get one with
