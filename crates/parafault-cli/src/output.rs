@@ -35,6 +35,3 @@ pub fn print(text: &str) {
         stdout_failed(e);
     }
 }
-
-/// The cell formatting of the library's tables (one copy, in `parafault_io::report`).
-pub use parafault_io::report::cells::unsigned_zero;

@@ -355,6 +355,24 @@ pub fn to_py<'py, T: serde::Serialize>(py: Python<'py>, x: &T) -> PyResult<Bound
     py.import("json")?.call_method1("loads", (text,))
 }
 
+/// The `weights_task=` argument (`--weights-task`): one positive weight per twist
+/// component of a model of dimension `m`.
+fn task_weights(w: Option<&Bound<'_, PyAny>>, m: usize) -> PyResult<Option<Vec<f64>>> {
+    let Some(w) = w else { return Ok(None) };
+    let w = convert::vector(
+        "weights_task",
+        w,
+        m,
+        "one positive weight per twist component",
+    )?;
+    if let Some(x) = w.iter().find(|x| x.is_nan() || **x <= 0.0) {
+        return Err(errors::input(format!(
+            "weights_task: {x} is not positive; weights must be > 0"
+        )));
+    }
+    Ok(Some(w))
+}
+
 #[pymethods]
 impl Robot {
     /// Model name.
@@ -468,24 +486,7 @@ impl Robot {
         let (coords, config) = this.pose_configuration(pose, joints, degrees)?;
         let v = convert::vector("twist", twist, m, convert::twist_what(m))?;
         let (all_fails, fails) = this.failures(fail, leg)?;
-        let task_weights = weights_task
-            .map(|w| {
-                convert::vector(
-                    "weights_task",
-                    w,
-                    m,
-                    "one positive weight per twist component",
-                )
-            })
-            .transpose()?;
-        if let Some(x) = task_weights
-            .as_ref()
-            .and_then(|w| w.iter().find(|x| x.is_nan() || **x <= 0.0))
-        {
-            return Err(errors::input(format!(
-                "weights_task: {x} is not positive; weights must be > 0"
-            )));
-        }
+        let task_weights = task_weights(weights_task, m)?;
         let platform = this
             .robot
             .platform(&config, &v, &all_fails, task_weights.as_deref())
@@ -866,7 +867,10 @@ impl Robot {
     /// controller ("none", "paper", "optimal"), with a 4th-order Runge-Kutta step `dt`
     /// (s) over `duration` (s) and closed-loop gain `gain` (1/s). The GIL is released.
     #[allow(clippy::too_many_arguments)]
-    #[pyo3(signature = (path, duration=None, dt=0.01, fail=None, controllers=None, *, fail_at=None, gain=0.0, joints=None, degrees=false))]
+    /// `weights_task` (one positive weight per twist component, `--weights-task`): the
+    /// controllers drive every leg for the achievable twist V* minimising
+    /// sum W_k (V*_k - V_c,k)^2 after a failure.
+    #[pyo3(signature = (path, duration=None, dt=0.01, fail=None, controllers=None, *, fail_at=None, gain=0.0, joints=None, degrees=false, weights_task=None))]
     fn simulate(
         &self,
         py: Python<'_>,
@@ -879,8 +883,10 @@ impl Robot {
         gain: f64,
         joints: Option<&Bound<'_, PyDict>>,
         degrees: bool,
+        weights_task: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<crate::sim::Simulation> {
         let m = self.robot.dimension();
+        let task_weights = task_weights(weights_task, m)?;
         let (spec, text) = crate::sim::path_spec(m, path, degrees)?;
         let names: Vec<String> = match controllers {
             None => vec!["none".into(), "paper".into()],
@@ -901,6 +907,7 @@ impl Robot {
             cs.push(c);
         }
         let req = crate::sim::SimRequest {
+            task_weights,
             path: spec,
             path_text: text,
             duration,

@@ -1,5 +1,7 @@
-"""Robot.simulate: per-controller time series equal to the CLI's timeseries.csv and the
-summary equal to its summary.json (planar, spatial, one controller and all three)."""
+"""Robot.simulate: per-controller time series equal to the CLI's timeseries.csv, the
+summary equal to its summary.json, and Simulation.write(dir) the files of `parafault
+simulate --out` byte for byte, plots included (planar, spatial, one controller and all
+three)."""
 
 import csv
 import json
@@ -9,6 +11,7 @@ import numpy as np
 import pytest
 
 import parafault
+from conftest import assert_same_files
 
 CASES = [
     # (model, CLI flags, Python args, kwargs)
@@ -29,6 +32,12 @@ CASES = [
         ["--path", "line:0,0,1,0,0,0,0.1,0.05,1.1,5,-5,10", "--duration", "1", "--dt", "0.05", "--fail", "1.l=jam", "--fail-at", "0.5", "--recover", "none", "--gain", "2"],
         ("line:0,0,1,0,0,0,0.1,0.05,1.1,5,-5,10",),
         dict(duration=1, dt=0.05, fail={"1.l": "jam"}, fail_at=0.5, controllers="none", gain=2.0),
+    ),
+    (
+        "paper-fig2c",
+        ["--path", "circle:0,0,0.25,-30", "--duration", "1", "--dt", "0.02", "--fail", "1.beta=jam@0.5", "--weights-task", "1,1,100"],
+        ("circle:0,0,0.25,-30",),
+        dict(duration=1, dt=0.02, fail={"1.beta": "jam@0.5"}, controllers=["paper"], weights_task=[1, 1, 100]),
     ),
 ]
 
@@ -67,6 +76,13 @@ def test_simulate_equals_cli(cli_raw, tmp_path, model, flags, args, kw):
     ts = table.column("task_scale").to_pylist()
     assert ts == [float(r["task_scale"]) if r["task_scale"] else None for r in rows]
     assert table.column("t").to_pylist() == [float(r["t"]) for r in rows]
+    # Simulation.write: the CLI's files byte for byte, the plots included
+    mine = tmp_path / "py"
+    sim.write(mine)
+    files = assert_same_files(mine, out)
+    assert files == sorted(
+        ["timeseries.csv", "summary.json", "path.svg", "path.png", "errors.png", "joints.png"]
+    )
 
 
 def test_simulate_structured_path_equals_string():
@@ -109,3 +125,17 @@ def test_simulate_bad_input():
         r.simulate("spiral:1,2", 1)
     with pytest.raises(parafault.KinematicsError, match="start pose"):
         parafault.load("3rrr").simulate("line:5,5,0,5.1,5,0", 1, 0.1)
+
+
+def test_simulate_weights_task_is_applied_and_checked():
+    """weights_task re-plans after the failure as --weights-task does: a heavy
+    orientation weight keeps the orientation error far below the unweighted run's."""
+    r = parafault.load("paper-fig2c")
+    args = ("circle:0,0,0.25,-30",)
+    kw = dict(duration=1, dt=0.02, fail={"1.beta": "jam@0.5"}, controllers=["paper"])
+    plain = r.simulate(*args, **kw).summary["max_orientation_error"]
+    heavy = r.simulate(*args, weights_task=[1, 1, 100], **kw).summary["max_orientation_error"]
+    assert heavy < 0.2 * plain
+    for bad in ([1, 0, 1], [1, 1], [1, float("nan"), 1]):
+        with pytest.raises(parafault.InputError, match="weights_task"):
+            r.simulate(*args, weights_task=bad, **kw)
