@@ -362,22 +362,41 @@ where
     };
     let (dx, dy) = (span(&grid.x), span(&grid.y));
     let grey = RGBColor(200, 200, 200);
-    for i in xr.start..xr.end {
+    // The Cartesian coordinates unmap x and y apart, so the grid column of each pixel
+    // column and the grid row of each pixel row are found once (not once per pixel);
+    // `None`: outside the plotting area or the grid.
+    let rt =
+        |i: i32, j: i32| plotters::coord::ReverseCoordTranslate::reverse_translate(&spec, (i, j));
+    let cell = |f: f64, n: usize| {
+        (f >= -0.5 && f <= n as f64 - 0.5).then(|| (f.round().max(0.0) as usize).min(n - 1))
+    };
+    let valid_row = (yr.start..yr.end).find(|&j| (xr.start..xr.end).any(|i| rt(i, j).is_some()));
+    if let Some(j0) = valid_row {
+        let i0 = (xr.start..xr.end)
+            .find(|&i| rt(i, j0).is_some())
+            .unwrap_or(xr.start);
+        let cols: Vec<Option<usize>> = (xr.start..xr.end)
+            .map(|i| rt(i, j0).and_then(|(x, _)| cell((x - grid.x.min) / dx, grid.x.n)))
+            .collect();
         for j in yr.start..yr.end {
-            let Some((x, y)) =
-                plotters::coord::ReverseCoordTranslate::reverse_translate(&spec, (i, j))
+            let Some(iy) = rt(i0, j).and_then(|(_, y)| cell((y - grid.y.min) / dy, grid.y.n))
             else {
                 continue;
             };
-            let fx = (x - grid.x.min) / dx;
-            let fy = (y - grid.y.min) / dy;
-            if fx < -0.5 || fy < -0.5 || fx > grid.x.n as f64 - 0.5 || fy > grid.y.n as f64 - 0.5 {
-                continue;
+            // neighbouring pixels mostly share a grid point: its colour is asked once
+            let mut last: Option<(usize, RGBColor)> = None;
+            for (i, ix) in (xr.start..xr.end).zip(&cols) {
+                let Some(ix) = *ix else { continue };
+                let c = match last {
+                    Some((k, c)) if k == ix => c,
+                    _ => {
+                        let c = colour_at(ix, iy).unwrap_or(grey);
+                        last = Some((ix, c));
+                        c
+                    }
+                };
+                root.draw_pixel((i, j), &c).map_err(|e| err(&e))?;
             }
-            let ix = (fx.round().max(0.0) as usize).min(grid.x.n - 1);
-            let iy = (fy.round().max(0.0) as usize).min(grid.y.n - 1);
-            let c = colour_at(ix, iy).unwrap_or(grey);
-            root.draw_pixel((i, j), &c).map_err(|e| err(&e))?;
         }
     }
     // The base: the convex hull of the attachment points A_i (their leg order need not go
