@@ -783,6 +783,37 @@ pub fn summary_text(s: &MapSummary<'_>) -> Result<String> {
     Ok(serde_json::to_string_pretty(&serde_json::to_value(s)?)? + "\n")
 }
 
+/// Finishes the output directory `dir` of a map whose rows are written: its
+/// `summary.json` (poses `range` of the map with metadata `meta`, the accumulators
+/// `stats`, `modes` and `wrench` of its rows) and, with the cargo feature `plot`, its
+/// PNGs ([`crate::plot::map::map_plots`]: heatmaps over `plane`, N-D plots of `grid`,
+/// drawn on up to `threads` threads; the bytes do not depend on it). What `parafault
+/// map`, `map-merge` and Python's `MapResult.write` end with.
+///
+/// # Errors
+///
+/// [`Error::File`], [`Error::Json`], and [`Error::Plot`] for a plot that cannot be drawn.
+#[allow(clippy::too_many_arguments)]
+pub fn finish_dir(
+    dir: &Path,
+    meta: &MapMeta,
+    range: std::ops::Range<usize>,
+    stats: &MapStats,
+    modes: &[ModeColumn],
+    wrench: Option<&WrenchColumns>,
+    (plane, grid): (&Grid, &PoseGrid),
+    threads: usize,
+) -> Result<()> {
+    let text = summary_text(&summary(meta, range.start, range.end, stats, modes, wrench))?;
+    std::fs::write(dir.join("summary.json"), text)
+        .map_err(Error::file("cannot write summary.json"))?;
+    #[cfg(feature = "plot")]
+    crate::plot::map::map_plots(dir, meta, range, stats, modes, wrench, plane, grid, threads)?;
+    #[cfg(not(feature = "plot"))]
+    let _ = (plane, grid, threads);
+    Ok(())
+}
+
 /// Reads the metadata of the map in `dir` (its `summary.json`), as `map-merge` does.
 ///
 /// # Errors

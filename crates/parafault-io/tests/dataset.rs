@@ -2,32 +2,14 @@
 //! a single run (to the last bit of the histogram means); a part written again has the
 //! same bytes; the statistics encode exactly.
 
+mod common;
+use common::Stats;
 use parafault::map::accum::MapStats;
 use parafault::map::{GridSpec, MapOptions, Shard, Sweep};
 use parafault::nalgebra::SVector;
 use parafault::robot::Robot;
 use parafault_io::dataset::{merge_parts, merged_summary, part_name, read_parts, write_part};
-use parafault_io::map::{MapSink, Row, RASTER_CELLS};
-
-struct Stats(MapStats, parafault::map::PoseGrid);
-
-impl<const M: usize> MapSink<M> for Stats {
-    fn append(
-        &mut self,
-        _: &Sweep<M>,
-        start: usize,
-        rows: &[Row],
-        _: &[u8],
-    ) -> parafault_io::Result<()> {
-        for (k, r) in rows.iter().enumerate() {
-            self.0.add_pose(&self.1, start + k, &r.r);
-        }
-        Ok(())
-    }
-    fn wants_text(&self) -> bool {
-        false
-    }
-}
+use parafault_io::map::RASTER_CELLS;
 
 #[test]
 fn parts_merge_in_any_order_into_a_single_run() {

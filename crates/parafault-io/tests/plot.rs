@@ -4,12 +4,14 @@
 //! typed error naming the file.
 #![cfg(feature = "plot")]
 
+mod common;
+use common::Stats;
 use parafault::map::accum::MapStats;
 use parafault::map::{Axis, Grid, GridSpec, MapOptions, Sweep};
 use parafault::nalgebra::SVector;
 use parafault::robot::Robot;
 use parafault::sim::{failure_mode, simulate, Controller, FailureEvent, Path, SimOptions};
-use parafault_io::map::{metadata, MapSink, Row, RASTER_CELLS};
+use parafault_io::map::{metadata, RASTER_CELLS};
 use parafault_io::plot::simulate::{plot_stride, simulate_plots, PlotSamples, MAX_PLOT_SAMPLES};
 use parafault_io::plot::PlotError;
 
@@ -96,26 +98,6 @@ fn simulate_plots_are_written_and_errors_name_the_file() {
     let e = parafault_io::plot::simulate::errors_png(&missing.join("errors.png"), m, &runs)
         .unwrap_err();
     assert!(matches!(e, PlotError::Simulate(_)), "{e:?}");
-}
-
-struct Stats(MapStats, parafault::map::PoseGrid);
-
-impl<const M: usize> MapSink<M> for Stats {
-    fn append(
-        &mut self,
-        _: &Sweep<M>,
-        start: usize,
-        rows: &[Row],
-        _: &[u8],
-    ) -> parafault_io::Result<()> {
-        for (k, r) in rows.iter().enumerate() {
-            self.0.add_pose(&self.1, start + k, &r.r);
-        }
-        Ok(())
-    }
-    fn wants_text(&self) -> bool {
-        false
-    }
 }
 
 #[test]

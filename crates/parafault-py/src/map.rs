@@ -287,31 +287,19 @@ impl MapResult {
             std::fs::write(out.join("sets.csv"), sets)
                 .map_err(parafault_io::Error::file("cannot write sets.csv"))?;
         }
-        let text = summary_text(&summary(
-            &self.meta,
-            self.range.start,
-            self.range.end,
-            &stats,
-            &w_modes,
-            w_wrench.as_ref(),
-        ))?;
-        std::fs::write(out.join("summary.json"), text)
-            .map_err(parafault_io::Error::file("cannot write summary.json"))?;
-        // the PNGs of `parafault map --out`, from the same accumulators (the two
-        // heatmaps on two threads: the bytes do not depend on it)
+        // summary.json and the PNGs of `parafault map --out`, from the same accumulators
+        // (the heatmaps on two threads: the bytes do not depend on it)
         let plane = self.rows.grid().plane(&self.meta.fixed_coordinates);
-        parafault_io::plot::map::map_plots(
+        parafault_io::map::finish_dir(
             out,
             &self.meta,
             self.range.clone(),
             &stats,
             &w_modes,
             w_wrench.as_ref(),
-            &plane,
-            self.rows.grid(),
+            (&plane, self.rows.grid()),
             2,
-        )?;
-        Ok(())
+        )
     }
 }
 

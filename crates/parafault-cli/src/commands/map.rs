@@ -4,17 +4,11 @@
 //! raster, so memory stays flat as the grid grows; the directory is written whole or not
 //! at all.
 
-use std::path::Path;
-
 use anyhow::Result;
 use parafault::manipulator::Manipulator;
-use parafault::map::accum::MapStats;
 use parafault::map::{Axis, Grid, GridSpec, MapOptions, MapWrench, PoseGrid, Shard, Sweep};
 use parafault::nalgebra::SVector;
-use parafault_io::map::{
-    metadata, summary, summary_text, MapFiles, MapMeta, ModeColumn, SetsWriter, WrenchColumns,
-    Writers,
-};
+use parafault_io::map::{metadata, MapFiles, SetsWriter, Writers};
 
 use crate::cli::MapArgs;
 use crate::input::{self, bad};
@@ -102,29 +96,6 @@ fn fixed_coords<const M: usize>(a: &MapArgs) -> Result<SVector<f64, M>> {
         }
     }
     Ok(c)
-}
-
-/// Writes summary.json and the plots ([`parafault_io::plot::map::map_plots`]: heatmaps
-/// over `plane`, N-D plots of `grid`) next to the finished rows, with the `--modes` keys
-/// and the `--wrench` tallies `wrench` (none without).
-#[allow(clippy::too_many_arguments)]
-pub fn finish_dir_with(
-    dir: &Path,
-    meta: &MapMeta,
-    range: std::ops::Range<usize>,
-    stats: &MapStats,
-    modes: &[ModeColumn],
-    wrench: Option<&WrenchColumns>,
-    (plane, grid): (&Grid, &PoseGrid),
-    threads: usize,
-) -> Result<()> {
-    let text = summary_text(&summary(meta, range.start, range.end, stats, modes, wrench))?;
-    std::fs::write(dir.join("summary.json"), text)
-        .map_err(|e| anyhow::Error::new(e).context("cannot write summary.json"))?;
-    parafault_io::plot::map::map_plots(
-        dir, meta, range, stats, modes, wrench, plane, grid, threads,
-    )?;
-    Ok(())
 }
 
 /// Refuses, unless `force`, a map past the limits of [`parafault_io::size`].
@@ -268,7 +239,7 @@ fn run_m<const M: usize>(robot: &Manipulator<M>, a: &MapArgs) -> Result<()> {
         let modes = std::mem::take(&mut w.modes);
         let wrench = w.wrench.take();
         let stats = w.finish()?;
-        finish_dir_with(
+        parafault_io::map::finish_dir(
             dir,
             &meta,
             range.clone(),

@@ -23,7 +23,6 @@ use parafault_io::map::{
 use parafault_io::merge::{checked_grid, read_row, read_set_row};
 
 use crate::cli::MapMergeArgs;
-use crate::commands::map::finish_dir_with;
 use crate::input::bad;
 use crate::outln;
 
@@ -256,7 +255,7 @@ pub fn run(a: &MapMergeArgs) -> Result<()> {
         let modes = std::mem::take(&mut w.modes);
         let wrench = w.wrench.take();
         let stats = w.finish()?;
-        finish_dir_with(
+        parafault_io::map::finish_dir(
             dir,
             &meta,
             0..grid.len(),
