@@ -12,7 +12,7 @@ use parafault::map::Grid;
 use plotters::prelude::*;
 
 use super::fonts::init_fonts;
-use super::PlotError;
+use super::{png_file, PlotError};
 use crate::map::{MapMeta, ModeColumn, WrenchColumns, WrenchMeta};
 
 type Result<T, E = PlotError> = std::result::Result<T, E>;
@@ -431,50 +431,50 @@ fn heatmap(
 ) -> Result<()> {
     init_fonts();
     let err = PlotError::draw(path);
-    let root = BitMapBackend::new(path, (960, 760)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| err(&e))?;
-    let (left, right) = root.split_horizontally(820);
-    let at = |ix: usize, iy: usize| {
-        let v = raster.get(ix * raster.cx / grid.x.n, iy * raster.cy / grid.y.n) as f64;
-        if v.is_nan() {
-            return None;
-        }
-        let t = if v > 0.0 { v.log10() } else { lo };
-        Some(colour(if hi > lo { (t - lo) / (hi - lo) } else { 0.5 }))
-    };
-    plane(path, &left, grid, base, title, &at)?;
-    let (blo, bhi) = if hi > lo {
-        (lo, hi)
-    } else {
-        (lo - 0.5, lo + 0.5)
-    };
-    let mut cb = ChartBuilder::on(&right)
-        .margin_top(84)
-        .margin_bottom(57)
-        .margin_right(8)
-        .y_label_area_size(70)
-        .build_cartesian_2d(0.0..1.0, blo..bhi)
+    png_file(path, (960, 760), |root| {
+        root.fill(&WHITE).map_err(|e| err(&e))?;
+        let (left, right) = root.split_horizontally(820);
+        let at = |ix: usize, iy: usize| {
+            let v = raster.get(ix * raster.cx / grid.x.n, iy * raster.cy / grid.y.n) as f64;
+            if v.is_nan() {
+                return None;
+            }
+            let t = if v > 0.0 { v.log10() } else { lo };
+            Some(colour(if hi > lo { (t - lo) / (hi - lo) } else { 0.5 }))
+        };
+        plane(path, &left, grid, base, title, &at)?;
+        let (blo, bhi) = if hi > lo {
+            (lo, hi)
+        } else {
+            (lo - 0.5, lo + 0.5)
+        };
+        let mut cb = ChartBuilder::on(&right)
+            .margin_top(84)
+            .margin_bottom(57)
+            .margin_right(8)
+            .y_label_area_size(70)
+            .build_cartesian_2d(0.0..1.0, blo..bhi)
+            .map_err(|e| err(&e))?;
+        cb.configure_mesh()
+            .disable_mesh()
+            .disable_x_axis()
+            .y_desc(bar)
+            .y_label_formatter(&tick)
+            .label_style(("sans-serif", 13))
+            .draw()
+            .map_err(|e| err(&e))?;
+        let steps = 200;
+        cb.draw_series((0..steps).map(|k| {
+            let a = blo + (bhi - blo) * k as f64 / steps as f64;
+            let b = blo + (bhi - blo) * (k + 1) as f64 / steps as f64;
+            Rectangle::new(
+                [(0.0, a), (1.0, b)],
+                colour((a - blo) / (bhi - blo)).filled(),
+            )
+        }))
         .map_err(|e| err(&e))?;
-    cb.configure_mesh()
-        .disable_mesh()
-        .disable_x_axis()
-        .y_desc(bar)
-        .y_label_formatter(&tick)
-        .label_style(("sans-serif", 13))
-        .draw()
-        .map_err(|e| err(&e))?;
-    let steps = 200;
-    cb.draw_series((0..steps).map(|k| {
-        let a = blo + (bhi - blo) * k as f64 / steps as f64;
-        let b = blo + (bhi - blo) * (k + 1) as f64 / steps as f64;
-        Rectangle::new(
-            [(0.0, a), (1.0, b)],
-            colour((a - blo) / (bhi - blo)).filled(),
-        )
-    }))
-    .map_err(|e| err(&e))?;
-    root.present().map_err(|e| err(&e))?;
-    Ok(())
+        Ok(())
+    })
 }
 
 /// A heatmap of a count from 0 to `max`: one colour per integer (`count_at`; `None`
@@ -565,56 +565,56 @@ fn labelled_heatmap(
 ) -> Result<()> {
     init_fonts();
     let err = PlotError::draw(path);
-    let root = BitMapBackend::new(path, (960, 760)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| err(&e))?;
-    let (left, right) = root.split_horizontally(820);
-    let n = max.max(1) as f64;
-    let discrete = |k: u32| colour(k as f64 / n);
-    let at = |ix: usize, iy: usize| count_at(ix, iy).map(discrete);
-    plane(path, &left, grid, base, title, &at)?;
-    let top = max as f64 + 0.5;
-    let every = (max / 20).max(1);
-    let mut cb = ChartBuilder::on(&right)
-        .margin_top(84)
-        .margin_bottom(57)
-        .margin_right(8)
-        .y_label_area_size(70)
-        .build_cartesian_2d(0.0..1.0, -0.5..top)
-        .map_err(|e| err(&e))?;
-    cb.configure_mesh()
-        .disable_mesh()
-        .disable_x_axis()
-        .y_labels((max / every) as usize + 2)
-        .y_label_formatter(&|v| {
-            let k = v.round();
-            if (v - k).abs() < 1e-9 && k >= 0.0 && (k as u32).is_multiple_of(every) {
-                match labels.and_then(|l| l.get(k as usize)) {
-                    Some(t) => t.to_string(),
-                    None => format!("{}", k as u64),
+    png_file(path, (960, 760), |root| {
+        root.fill(&WHITE).map_err(|e| err(&e))?;
+        let (left, right) = root.split_horizontally(820);
+        let n = max.max(1) as f64;
+        let discrete = |k: u32| colour(k as f64 / n);
+        let at = |ix: usize, iy: usize| count_at(ix, iy).map(discrete);
+        plane(path, &left, grid, base, title, &at)?;
+        let top = max as f64 + 0.5;
+        let every = (max / 20).max(1);
+        let mut cb = ChartBuilder::on(&right)
+            .margin_top(84)
+            .margin_bottom(57)
+            .margin_right(8)
+            .y_label_area_size(70)
+            .build_cartesian_2d(0.0..1.0, -0.5..top)
+            .map_err(|e| err(&e))?;
+        cb.configure_mesh()
+            .disable_mesh()
+            .disable_x_axis()
+            .y_labels((max / every) as usize + 2)
+            .y_label_formatter(&|v| {
+                let k = v.round();
+                if (v - k).abs() < 1e-9 && k >= 0.0 && (k as u32).is_multiple_of(every) {
+                    match labels.and_then(|l| l.get(k as usize)) {
+                        Some(t) => t.to_string(),
+                        None => format!("{}", k as u64),
+                    }
+                } else {
+                    String::new()
                 }
-            } else {
-                String::new()
-            }
-        })
-        .y_desc(bar)
-        .label_style(("sans-serif", 13))
-        .draw()
+            })
+            .y_desc(bar)
+            .label_style(("sans-serif", 13))
+            .draw()
+            .map_err(|e| err(&e))?;
+        let blocks = max.min(4096);
+        let step = if max > blocks {
+            max as f64 / blocks as f64
+        } else {
+            1.0
+        };
+        cb.draw_series((0..=blocks).map(|b| {
+            let at = b as f64 * step;
+            let k = (at.round() as u32).min(max);
+            Rectangle::new(
+                [(0.0, at - 0.5), (1.0, (at - 0.5 + step).min(top))],
+                discrete(k).filled(),
+            )
+        }))
         .map_err(|e| err(&e))?;
-    let blocks = max.min(4096);
-    let step = if max > blocks {
-        max as f64 / blocks as f64
-    } else {
-        1.0
-    };
-    cb.draw_series((0..=blocks).map(|b| {
-        let at = b as f64 * step;
-        let k = (at.round() as u32).min(max);
-        Rectangle::new(
-            [(0.0, at - 0.5), (1.0, (at - 0.5 + step).min(top))],
-            discrete(k).filled(),
-        )
-    }))
-    .map_err(|e| err(&e))?;
-    root.present().map_err(|e| err(&e))?;
-    Ok(())
+        Ok(())
+    })
 }

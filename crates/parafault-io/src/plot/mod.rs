@@ -47,6 +47,46 @@ pub enum PlotError {
     Panicked,
 }
 
+/// Draws a `w` x `h` picture with `draw` on a white-initialised RGB buffer and writes it
+/// to `path` as an 8-bit RGB PNG with one fixed row filter (Sub) and fast deflate. The
+/// encoder `BitMapBackend::new` uses tries all five filters on every row (adaptive), which
+/// was four fifths of the time a map spends on its heatmaps; plots are long runs of one
+/// colour, which Sub turns into zeros as well. The pixels are plotters' either way.
+///
+/// # Errors
+///
+/// [`PlotError::Draw`] naming `path` when `draw` fails or the file cannot be written.
+pub(crate) fn png_file(
+    path: &Path,
+    (w, h): (u32, u32),
+    draw: impl FnOnce(
+        &plotters::drawing::DrawingArea<
+            plotters::backend::BitMapBackend<'_>,
+            plotters::coord::Shift,
+        >,
+    ) -> Result<(), PlotError>,
+) -> Result<(), PlotError> {
+    let err = PlotError::draw(path);
+    let mut pixels = vec![0u8; w as usize * h as usize * 3];
+    {
+        let root = plotters::drawing::IntoDrawingArea::into_drawing_area(
+            plotters::backend::BitMapBackend::with_buffer(&mut pixels, (w, h)),
+        );
+        draw(&root)?;
+        root.present().map_err(|e| err(&e))?;
+    }
+    let file = std::fs::File::create(path).map_err(|e| err(&e))?;
+    let mut enc = png::Encoder::new(std::io::BufWriter::new(file), w, h);
+    enc.set_color(png::ColorType::Rgb);
+    enc.set_depth(png::BitDepth::Eight);
+    enc.set_compression(png::Compression::Fast);
+    enc.set_filter(png::FilterType::Sub);
+    enc.set_adaptive_filter(png::AdaptiveFilterType::NonAdaptive);
+    let mut out = enc.write_header().map_err(|e| err(&e))?;
+    out.write_image_data(&pixels).map_err(|e| err(&e))?;
+    out.finish().map_err(|e| err(&e))
+}
+
 impl PlotError {
     /// The [`PlotError::Draw`] of file `path`, as a closure over plotters' error.
     pub(crate) fn draw(path: &Path) -> impl Fn(&dyn std::fmt::Display) -> PlotError + '_ {
