@@ -93,11 +93,14 @@ fn simulate_plots_are_written_and_errors_name_the_file() {
         simulate_plots(dir.path(), m, &path, &[]),
         Err(PlotError::NoRuns)
     ));
-    // into a directory that does not exist: plotters' error, typed
-    let missing = dir.path().join("missing");
-    let e = parafault_io::plot::simulate::errors_png(&missing.join("errors.png"), m, &runs)
-        .unwrap_err();
-    assert!(matches!(e, PlotError::Simulate(_)), "{e:?}");
+    // into a directory that does not exist: a typed error naming the file
+    let missing = dir.path().join("missing").join("errors.png");
+    let e = parafault_io::plot::simulate::errors_png(&missing, m, &runs).unwrap_err();
+    assert!(
+        matches!(&e, PlotError::Draw { path, .. } if *path == missing),
+        "{e:?}"
+    );
+    assert!(e.to_string().contains("errors.png"), "{e}");
 }
 
 #[test]

@@ -14,7 +14,7 @@ use parafault::sim::{Controller, FailureEvent, Path, Sample, Trajectory, TIME_SL
 use plotters::prelude::*;
 
 use super::fonts::init_fonts;
-use super::PlotError;
+use super::{png_file, PlotError};
 
 type Result<T, E = PlotError> = std::result::Result<T, E>;
 
@@ -152,12 +152,9 @@ pub fn path_plots<const M: usize>(
         path,
         outcomes,
     )?;
-    draw_path(
-        BitMapBackend::new(png, (1600, 850)).into_drawing_area(),
-        robot,
-        path,
-        outcomes,
-    )
+    png_file(png, (1600, 850), |root| {
+        draw_path(root.clone(), robot, path, outcomes)
+    })
 }
 
 fn draw_path<DB: DrawingBackend, const M: usize>(
@@ -356,92 +353,92 @@ pub fn errors_png<const M: usize>(
     };
     let t1 = first.samples.last().map_or(1.0, |s| s.t).max(1e-9);
     let ft = first.fail_time();
-    let root = BitMapBackend::new(file, (1100, 800)).into_drawing_area();
-    root.fill(&WHITE).map_err(pe)?;
-    let (top, bottom) = root.split_vertically(400);
-    let position_title = format!("{}: tracking error of the platform point P", robot.name());
-    type Get<const M: usize> = fn(&Sample<M>) -> f64;
-    let panels: [(&_, &str, &str, Get<M>); 2] = [
-        (
-            &top,
-            &position_title,
-            "position error |p_d - p| (mm)",
-            |s| s.position_error * 1e3,
-        ),
-        (
-            &bottom,
-            "Orientation error",
-            "orientation error (deg)",
-            |s| s.orientation_error.to_degrees(),
-        ),
-    ];
-    for (area, title, ydesc, get) in panels {
-        // A log axis: the recovered errors (about 1e-9 m) would sit flat at zero on a
-        // linear one. Values below the floor (exact zeros among them) are drawn on it.
-        let values = || runs.iter().flat_map(|(_, t)| t.samples.iter().map(get));
-        let ymax = values().fold(0.0, f64::max);
-        let ymax = if ymax > 0.0 { ymax * 2.0 } else { 1.0 };
-        let ymin = values().filter(|v| *v > 0.0).fold(f64::INFINITY, f64::min);
-        let floor = if ymin.is_finite() {
-            ymin * 0.5
-        } else {
-            ymax * 1e-12
-        }
-        .max(ymax * 1e-15);
-        let at = |v: f64| v.max(floor);
-        let mut chart = ChartBuilder::on(area)
-            .caption(title, ("sans-serif", 22))
-            .margin(15)
-            .x_label_area_size(45)
-            .y_label_area_size(80)
-            .build_cartesian_2d(0.0..t1, (floor..ymax).log_scale())
-            .map_err(pe)?;
-        chart
-            .configure_mesh()
-            .x_desc("time (s)")
-            .y_desc(format!("{ydesc}, log scale (0 at the bottom)"))
-            .y_label_formatter(&|v| format!("{v:.0e}"))
-            .label_style(("sans-serif", 15))
-            .axis_desc_style(("sans-serif", 17))
-            .draw()
-            .map_err(pe)?;
-        if let Some(ft) = ft {
-            chart
-                .draw_series(DashedLineSeries::new(
-                    [(ft, floor), (ft, ymax)],
-                    6,
-                    4,
-                    BLACK.stroke_width(1),
-                ))
-                .map_err(pe)?
-                .label(format!("failure at t = {ft:.2} s"))
-                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK));
-        }
-        let mut order: Vec<_> = runs.iter().collect();
-        order.sort_by_key(|(c, _)| *c == Controller::Paper);
-        for (c, t) in order {
-            let col = color(*c);
-            let name = match c {
-                Controller::None => "no recovery",
-                Controller::Paper => "paper's recovery (sec. 3), dashed",
-                Controller::Optimal => "optimal recovery",
-            };
-            let points = t.samples.iter().map(|s| (s.t, at(get(s))));
-            // The paper's line is dashed and drawn last: where it equals the optimum it
-            // still shows through.
-            let series = if *c == Controller::Paper {
-                chart.draw_series(DashedLineSeries::new(points, 10, 6, col.stroke_width(3)))
+    png_file(file, (1100, 800), |root| {
+        root.fill(&WHITE).map_err(pe)?;
+        let (top, bottom) = root.split_vertically(400);
+        let position_title = format!("{}: tracking error of the platform point P", robot.name());
+        type Get<const M: usize> = fn(&Sample<M>) -> f64;
+        let panels: [(&_, &str, &str, Get<M>); 2] = [
+            (
+                &top,
+                &position_title,
+                "position error |p_d - p| (mm)",
+                |s| s.position_error * 1e3,
+            ),
+            (
+                &bottom,
+                "Orientation error",
+                "orientation error (deg)",
+                |s| s.orientation_error.to_degrees(),
+            ),
+        ];
+        for (area, title, ydesc, get) in panels {
+            // A log axis: the recovered errors (about 1e-9 m) would sit flat at zero on a
+            // linear one. Values below the floor (exact zeros among them) are drawn on it.
+            let values = || runs.iter().flat_map(|(_, t)| t.samples.iter().map(get));
+            let ymax = values().fold(0.0, f64::max);
+            let ymax = if ymax > 0.0 { ymax * 2.0 } else { 1.0 };
+            let ymin = values().filter(|v| *v > 0.0).fold(f64::INFINITY, f64::min);
+            let floor = if ymin.is_finite() {
+                ymin * 0.5
             } else {
-                chart.draw_series(LineSeries::new(points, col.stroke_width(3)))
-            };
-            series.map_err(pe)?.label(name).legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 20, y)], col.stroke_width(3))
-            });
+                ymax * 1e-12
+            }
+            .max(ymax * 1e-15);
+            let at = |v: f64| v.max(floor);
+            let mut chart = ChartBuilder::on(area)
+                .caption(title, ("sans-serif", 22))
+                .margin(15)
+                .x_label_area_size(45)
+                .y_label_area_size(80)
+                .build_cartesian_2d(0.0..t1, (floor..ymax).log_scale())
+                .map_err(pe)?;
+            chart
+                .configure_mesh()
+                .x_desc("time (s)")
+                .y_desc(format!("{ydesc}, log scale (0 at the bottom)"))
+                .y_label_formatter(&|v| format!("{v:.0e}"))
+                .label_style(("sans-serif", 15))
+                .axis_desc_style(("sans-serif", 17))
+                .draw()
+                .map_err(pe)?;
+            if let Some(ft) = ft {
+                chart
+                    .draw_series(DashedLineSeries::new(
+                        [(ft, floor), (ft, ymax)],
+                        6,
+                        4,
+                        BLACK.stroke_width(1),
+                    ))
+                    .map_err(pe)?
+                    .label(format!("failure at t = {ft:.2} s"))
+                    .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK));
+            }
+            let mut order: Vec<_> = runs.iter().collect();
+            order.sort_by_key(|(c, _)| *c == Controller::Paper);
+            for (c, t) in order {
+                let col = color(*c);
+                let name = match c {
+                    Controller::None => "no recovery",
+                    Controller::Paper => "paper's recovery (sec. 3), dashed",
+                    Controller::Optimal => "optimal recovery",
+                };
+                let points = t.samples.iter().map(|s| (s.t, at(get(s))));
+                // The paper's line is dashed and drawn last: where it equals the optimum it
+                // still shows through.
+                let series = if *c == Controller::Paper {
+                    chart.draw_series(DashedLineSeries::new(points, 10, 6, col.stroke_width(3)))
+                } else {
+                    chart.draw_series(LineSeries::new(points, col.stroke_width(3)))
+                };
+                series.map_err(pe)?.label(name).legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], col.stroke_width(3))
+                });
+            }
+            legend(&mut chart, SeriesLabelPosition::UpperLeft, 15)?;
         }
-        legend(&mut chart, SeriesLabelPosition::UpperLeft, 15)?;
-    }
-    root.present().map_err(pe)?;
-    Ok(())
+        Ok(())
+    })
 }
 
 const JOINT_COLORS: [RGBColor; 6] = [
@@ -472,52 +469,51 @@ pub fn joints_png<const M: usize>(
     }
     let legs = robot.legs();
     let (cols, rows) = (runs.len(), legs.len());
-    let root =
-        BitMapBackend::new(file, (780 * cols as u32, 420 * rows as u32 + 50)).into_drawing_area();
-    root.fill(&WHITE).map_err(pe)?;
-    let root = root
-        .titled(
-            &format!(
-                "{}: joint velocities ({})",
-                robot.name(),
-                if legs
-                    .iter()
-                    .flat_map(|l| &l.joints)
-                    .any(|j| j.velocity_limit.is_some())
-                {
-                    "dashed: velocity limits"
-                } else {
-                    "the model gives no velocity limits"
+    png_file(file, (780 * cols as u32, 420 * rows as u32 + 50), |root| {
+        root.fill(&WHITE).map_err(pe)?;
+        let root = root
+            .titled(
+                &format!(
+                    "{}: joint velocities ({})",
+                    robot.name(),
+                    if legs
+                        .iter()
+                        .flat_map(|l| &l.joints)
+                        .any(|j| j.velocity_limit.is_some())
+                    {
+                        "dashed: velocity limits"
+                    } else {
+                        "the model gives no velocity limits"
+                    }
+                ),
+                ("sans-serif", 24),
+            )
+            .map_err(pe)?;
+        let areas = root.split_evenly((rows, cols));
+        for (li, leg) in legs.iter().enumerate() {
+            for (ci, (c, t)) in runs.iter().enumerate() {
+                let area = &areas[li * cols + ci];
+                let ctrl = match c {
+                    Controller::None => "no recovery",
+                    Controller::Paper => "paper's recovery",
+                    Controller::Optimal => "optimal recovery",
+                };
+                // m/s and rad/s never share an axis: one panel per joint kind the leg has.
+                let kinds: Vec<JointKind> = [JointKind::Prismatic, JointKind::Revolute]
+                    .into_iter()
+                    .filter(|k| leg.joints.iter().any(|j| j.kind == *k))
+                    .collect();
+                let title = format!("leg {} ({}), {ctrl}", li + 1, leg.layout());
+                let (head, body) = area.split_vertically(26);
+                head.titled(&title, ("sans-serif", 18)).map_err(pe)?;
+                let panels = body.split_evenly((kinds.len().max(1), 1));
+                for (kind, panel) in kinds.iter().zip(panels.iter()) {
+                    joint_panel(panel, leg, li, t, *kind)?;
                 }
-            ),
-            ("sans-serif", 24),
-        )
-        .map_err(pe)?;
-    let areas = root.split_evenly((rows, cols));
-    for (li, leg) in legs.iter().enumerate() {
-        for (ci, (c, t)) in runs.iter().enumerate() {
-            let area = &areas[li * cols + ci];
-            let ctrl = match c {
-                Controller::None => "no recovery",
-                Controller::Paper => "paper's recovery",
-                Controller::Optimal => "optimal recovery",
-            };
-            // m/s and rad/s never share an axis: one panel per joint kind the leg has.
-            let kinds: Vec<JointKind> = [JointKind::Prismatic, JointKind::Revolute]
-                .into_iter()
-                .filter(|k| leg.joints.iter().any(|j| j.kind == *k))
-                .collect();
-            let title = format!("leg {} ({}), {ctrl}", li + 1, leg.layout());
-            let (head, body) = area.split_vertically(26);
-            head.titled(&title, ("sans-serif", 18)).map_err(pe)?;
-            let panels = body.split_evenly((kinds.len().max(1), 1));
-            for (kind, panel) in kinds.iter().zip(panels.iter()) {
-                joint_panel(panel, leg, li, t, *kind)?;
             }
         }
-    }
-    root.present().map_err(pe)?;
-    Ok(())
+        Ok(())
+    })
 }
 
 /// One panel of `joints.png`: the velocities of the joints of `leg` (index `li`) of kind
