@@ -12,7 +12,7 @@ use std::sync::Arc;
 
 use parafault::manipulator::Manipulator;
 use parafault::map::accum::{Histogram, MapStats};
-use parafault::map::{Grid, GridAxis, ModeResult, PoseGrid, PoseResult, Shard, Sweep};
+use parafault::map::{Grid, GridAxis, ModeResult, PoseCursor, PoseGrid, PoseResult, Shard, Sweep};
 use parquet::data_type::{BoolType, DoubleType, Int32Type};
 use parquet::file::properties::WriterProperties;
 use parquet::file::writer::SerializedFileWriter;
@@ -817,13 +817,105 @@ pub struct Row {
     pub r: PoseResult,
 }
 
+/// Bits of no float a row holds (a NaN payload no arithmetic produces): an empty slot of
+/// the [`RowText`] caches.
+const NO_BITS: u64 = 0x7ff8_dead_beef_0001;
+
+/// Grid indices along the first axis whose x text [`RowText::format_at`] keeps.
+const X_CACHE: usize = 4096;
+
+/// Up to `N` bytes of cached text and their length, appended by fixed-size copies (no
+/// call of `memcpy` per cell).
+#[derive(Clone, Copy)]
+struct Cell<const N: usize> {
+    bytes: [u8; N],
+    len: u8,
+}
+
+impl<const N: usize> Default for Cell<N> {
+    fn default() -> Self {
+        Cell {
+            bytes: [0; N],
+            len: 0,
+        }
+    }
+}
+
+impl<const N: usize> Cell<N> {
+    /// The first `N` bytes of `s` (shortest float texts have at most 24, `,y,phi` 50).
+    fn new(s: &[u8]) -> Self {
+        let mut c = Cell::default();
+        let n = s.len().min(N);
+        c.bytes[..n].copy_from_slice(&s[..n]);
+        c.len = n as u8;
+        c
+    }
+
+    /// Appends the text to `l`: `N` bytes copied, then the tail cut.
+    #[inline]
+    fn append_to(&self, l: &mut Vec<u8>) {
+        let at = l.len();
+        l.extend_from_slice(&self.bytes);
+        l.truncate(at + self.len as usize);
+    }
+}
+
+/// Appends `s` to `l`; a text of 8 to 32 bytes (a float's shortest text) by two
+/// overlapping fixed-size copies instead of a call of `memcpy` for a variable length.
+#[inline]
+fn append_short(l: &mut Vec<u8>, s: &[u8]) {
+    let n = s.len();
+    let at = l.len();
+    if !(8..=32).contains(&n) {
+        l.extend_from_slice(s);
+        return;
+    }
+    l.resize(at + 32, 0);
+    if let Some(d) = l.get_mut(at..at + 32) {
+        if n <= 16 {
+            copy_fixed::<8>(d, s, 0);
+            copy_fixed::<8>(d, s, n - 8);
+        } else {
+            copy_fixed::<16>(d, s, 0);
+            copy_fixed::<16>(d, s, n - 16);
+        }
+    }
+    l.truncate(at + n);
+}
+
+/// Copies `s[from .. from + K]` to `d[from .. from + K]` (`K` constant: no `memcpy`
+/// call); nothing when either is too short.
+#[inline(always)]
+fn copy_fixed<const K: usize>(d: &mut [u8], s: &[u8], from: usize) {
+    if let (Some(d), Some(s)) = (d.get_mut(from..from + K), s.get(from..from + K)) {
+        if let (Ok(d), Ok(s)) = (<&mut [u8; K]>::try_from(d), <&[u8; K]>::try_from(s)) {
+            *d = *s;
+        }
+    }
+}
+
+/// Appends the decimal text of `n` to `l` (as `itoa`), one or two digits directly.
+#[inline]
+fn append_count(l: &mut Vec<u8>, n: u32) {
+    if n < 10 {
+        l.push(b'0' + n as u8);
+    } else if n < 100 {
+        l.extend_from_slice(&[b'0' + (n / 10) as u8, b'0' + (n % 10) as u8]);
+    } else {
+        l.extend_from_slice(itoa::Buffer::new().format(n).as_bytes());
+    }
+}
+
 /// The CSV text of rows: per row and independent of the others, so the workers of the
 /// pool run it on their own chunks and the writer only appends the bytes in grid order.
 pub struct RowText {
     num: zmij::Buffer,
-    /// y and phi change once per grid row or never: their text is kept.
-    y_text: (f64, String),
-    phi_text: (f64, String),
+    /// y and phi change once per grid row or never: the bits of the two and the text
+    /// `,<y>,<phi>` are kept.
+    yphi: (u64, u64, Cell<64>),
+    /// [`RowText::format_at`]: per index along the grid's first axis (below
+    /// [`X_CACHE`]), the bits of x and its text, formatted once per value.
+    x_cache: Vec<(u64, Cell<32>)>,
     limits: bool,
     modes: usize,
     /// Whether the `z, roll, pitch` columns follow `phi` ([`columns_full`]).
@@ -838,8 +930,9 @@ impl RowText {
     pub fn new(limits: bool, modes: usize) -> Self {
         RowText {
             num: zmij::Buffer::new(),
-            y_text: (f64::NAN, String::new()),
-            phi_text: (f64::NAN, String::new()),
+            // no text yet: the bits of no float of a row (a NaN payload)
+            yphi: (NO_BITS, NO_BITS, Cell::default()),
+            x_cache: Vec::new(),
             limits,
             modes,
             zrp: false,
@@ -894,19 +987,53 @@ impl RowText {
 
     /// Appends the CSV line of `row` (with its newline) to `l`.
     pub fn format(&mut self, row: &Row, l: &mut Vec<u8>) {
+        l.extend_from_slice(self.num.format(row.x).as_bytes());
+        self.format_rest(row, l);
+    }
+
+    /// [`RowText::format`] of a row at index `ix` along the grid's first axis: the text
+    /// of x is kept per index (checked against the bits of x), so a grid row's x values
+    /// are formatted once, not once per row. The same bytes as [`RowText::format`].
+    pub fn format_at(&mut self, ix: usize, row: &Row, l: &mut Vec<u8>) {
+        let bits = row.x.to_bits();
+        if ix < X_CACHE {
+            if self.x_cache.len() <= ix {
+                self.x_cache.resize(ix + 1, (NO_BITS, Cell::default()));
+            }
+            if let Some(slot) = self.x_cache.get_mut(ix) {
+                if slot.0 != bits {
+                    *slot = (bits, Cell::new(self.num.format(row.x).as_bytes()));
+                }
+                slot.1.append_to(l);
+                self.format_rest(row, l);
+                return;
+            }
+        }
+        self.format(row, l);
+    }
+
+    /// The cells after x, with the newline.
+    fn format_rest(&mut self, row: &Row, l: &mut Vec<u8>) {
         let r = &row.r;
         // Shortest round-trip decimal text of each float (zmij; parses back exactly).
-        if self.y_text.0.to_bits() != row.y.to_bits() {
-            self.y_text = (row.y, self.num.format(row.y).to_string());
+        if (self.yphi.0, self.yphi.1) != (row.y.to_bits(), row.phi.to_bits()) {
+            let mut t = [0u8; 64];
+            let mut n = 0;
+            for v in [row.y, row.phi] {
+                let s = self.num.format(v).as_bytes();
+                if let Some(d) = t.get_mut(n..n + 1 + s.len()) {
+                    d[0] = b',';
+                    d[1..].copy_from_slice(s);
+                }
+                n += 1 + s.len();
+            }
+            self.yphi = (
+                row.y.to_bits(),
+                row.phi.to_bits(),
+                Cell::new(&t[..n.min(64)]),
+            );
         }
-        if self.phi_text.0.to_bits() != row.phi.to_bits() {
-            self.phi_text = (row.phi, self.num.format(row.phi).to_string());
-        }
-        l.extend_from_slice(self.num.format(row.x).as_bytes());
-        l.push(b',');
-        l.extend_from_slice(self.y_text.1.as_bytes());
-        l.push(b',');
-        l.extend_from_slice(self.phi_text.1.as_bytes());
+        self.yphi.2.append_to(l);
         if self.zrp {
             for v in row.zrp {
                 l.push(b',');
@@ -915,11 +1042,11 @@ impl RowText {
         }
         if r.reachable {
             l.extend_from_slice(b",true,");
-            l.extend_from_slice(self.num.format(r.worst_sigma_min).as_bytes());
+            append_short(l, self.num.format(r.worst_sigma_min).as_bytes());
             l.push(b',');
-            l.extend_from_slice(self.num.format(r.min_relative_manipulability).as_bytes());
+            append_short(l, self.num.format(r.min_relative_manipulability).as_bytes());
             l.push(b',');
-            l.extend_from_slice(itoa::Buffer::new().format(r.n_full).as_bytes());
+            append_count(l, r.n_full);
             l.extend_from_slice(if r.all_single_full {
                 b",true"
             } else {
@@ -978,6 +1105,9 @@ pub struct Writers {
     /// Statistics and rasters.
     pub stats: MapStats,
     grid: PoseGrid,
+    /// At the pose index of the next row expected (rows come in grid order): its indices
+    /// for the statistics without a division per row.
+    at: PoseCursor,
     limits: bool,
     zrp: bool,
     /// Per `--modes` mode (column order): its tallies and per-pose counts.
@@ -1416,6 +1546,7 @@ impl Writers {
             },
             columns: cols,
             stats: MapStats::with_axes(&grid, &grid.plane(&[]), sets, RASTER_CELLS),
+            at: grid.cursor(0),
             grid,
             limits,
             zrp,
@@ -1448,7 +1579,11 @@ impl Writers {
 
     /// The statistics and the parquet columns of one row.
     fn record(&mut self, p: usize, row: &Row) -> Result<()> {
-        self.stats.add_pose(&self.grid, p, &row.r);
+        if self.at.pose() != p {
+            self.at = self.grid.cursor(p);
+        }
+        self.stats.add_pose_at(&self.at, &row.r);
+        self.at.advance();
         let r = &row.r;
         let c = &mut self.cols;
         c.x.push(row.x);
@@ -1838,26 +1973,35 @@ impl Batch {
     }
 }
 
+/// The CSV formatter of the rows of `sweep`.
+fn row_text<const M: usize>(sweep: &Sweep<M>) -> RowText {
+    let n_modes = sweep.options().modes.len();
+    RowText::with_zrp(sweep.options().limits, n_modes, has_zrp(sweep.pose_grid()))
+        .with_wrench(sweep.options().wrench.as_ref().map(|_| n_modes))
+}
+
 /// Computes the chunk of poses `start .. start + rows.len()` (at most [`CHUNK`]) into
-/// `rows` and their CSV lines into `text`.
+/// `rows` and, with `format` (from [`row_text`], kept across the chunks of a thread),
+/// their CSV lines into `text`.
 fn fill_chunk<const M: usize>(
     sweep: &Sweep<M>,
     start: usize,
     rows: &mut [Row],
     text: &mut Vec<u8>,
-    limits: bool,
-    format: bool,
+    format: Option<&mut RowText>,
 ) -> Result<(), parafault::map::MapError> {
     let mut res = [PoseResult::default(); CHUNK];
     let res = &mut res[..rows.len()];
     sweep.evaluate_into(start, res)?;
-    let zrp = has_zrp(sweep.pose_grid());
-    let n_modes = sweep.options().modes.len();
-    let mut fmt = RowText::with_zrp(limits, n_modes, zrp)
-        .with_wrench(sweep.options().wrench.as_ref().map(|_| n_modes));
     text.clear();
-    for (k, (row, r)) in rows.iter_mut().zip(res.iter()).enumerate() {
-        let c = sweep.coords(start + k);
+    let mut format = format;
+    // consecutive poses: their coordinates by a cursor (no division per pose)
+    let mut at = sweep.pose_grid().cursor(start);
+    for (row, r) in rows.iter_mut().zip(res.iter()) {
+        let mut c = sweep.options().fixed;
+        at.fill(c.as_mut_slice());
+        let ix = at.index(0);
+        at.advance();
         let g = |i: usize| if M == 6 { c[i] } else { 0.0 };
         *row = Row {
             x: c[0],
@@ -1866,8 +2010,8 @@ fn fill_chunk<const M: usize>(
             zrp: [g(2), g(3), g(4)],
             r: *r,
         };
-        if format {
-            fmt.format(row, text);
+        if let Some(fmt) = format.as_deref_mut() {
+            fmt.format_at(ix, row, text);
         }
     }
     Ok(())
@@ -1892,16 +2036,17 @@ pub fn run<const M: usize>(
     let batch = BATCH_PER_THREAD
         .checked_mul(threads.max(1))
         .ok_or(Error::TooManyThreads(threads))?;
-    let limits = sweep.options().limits;
     let format = sink.wants_text();
     if threads <= 1 {
+        let mut fmt = row_text(sweep);
         let mut b = Batch::default();
         let mut s = range.start;
         while s < range.end {
             let n = batch.min(range.end - s);
             b.reset(s, n);
             for (c, (rows, text)) in b.rows.chunks_mut(CHUNK).zip(&mut b.text).enumerate() {
-                fill_chunk(sweep, s + c * CHUNK, rows, text, limits, format)?;
+                let f = format.then_some(&mut fmt);
+                fill_chunk(sweep, s + c * CHUNK, rows, text, f)?;
             }
             b.write(sweep, sink)?;
             progress(n as u64)?;
@@ -1936,9 +2081,13 @@ pub fn run<const M: usize>(
                     .par_chunks_mut(CHUNK)
                     .zip(b.text.par_iter_mut())
                     .enumerate()
-                    .try_for_each(|(c, (rows, text))| {
-                        fill_chunk(sweep, s + c * CHUNK, rows, text, limits, format)
-                    })
+                    .try_for_each_init(
+                        || row_text(sweep),
+                        |fmt, (c, (rows, text))| {
+                            let f = format.then_some(fmt);
+                            fill_chunk(sweep, s + c * CHUNK, rows, text, f)
+                        },
+                    )
             });
             if let Err(e) = filled {
                 result = Err(Error::from(e));
@@ -2130,6 +2279,83 @@ mod tests {
                     );
                     // a line read with the wrong number of modes is not a row
                     assert!(parse_row(line.trim_end(), n + 1).is_none(), "{line}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn short_appends_and_counts_give_the_bytes_of_extend_and_itoa() {
+        let text: Vec<u8> = (0..40u8).map(|k| b'a' + k % 26).collect();
+        for pre in [0, 1, 7, 30] {
+            for n in 0..=40 {
+                let mut want = text[..pre].to_vec();
+                want.extend_from_slice(&text[pre..pre + n.min(40 - pre)]);
+                let mut got = text[..pre].to_vec();
+                append_short(&mut got, &text[pre..pre + n.min(40 - pre)]);
+                assert_eq!(got, want, "pre {pre} n {n}");
+            }
+        }
+        for n in (0..300).chain([999, 1000, u32::MAX]) {
+            let mut got = b"x".to_vec();
+            append_count(&mut got, n);
+            assert_eq!(got, format!("x{n}").into_bytes());
+        }
+    }
+
+    #[test]
+    fn cached_x_and_y_phi_texts_give_the_bytes_of_a_fresh_formatter() {
+        // rows whose x, y, phi change, repeat and come back at the same and other
+        // indices (cache hits, misses, stale slots, an index past the cache), of every
+        // length of shortest text up to the 24 of -2.2250738585072014e-308
+        let xs = [
+            -1.5,
+            0.1 + 0.2,
+            -2.2250738585072014e-308,
+            1e300,
+            -0.0,
+            0.0,
+            1.0 / 3.0,
+            -1.2e-7,
+        ];
+        let ys = [0.1, -1.2, 1.7976931348623157e308, -0.0];
+        let phis = [(-30.0f64).to_radians(), 0.0, -5e-324];
+        for modes in mode_sets() {
+            let n = modes.0.len();
+            for limits in [false, true] {
+                for zrp in [false, true] {
+                    let mut cached = RowText::with_zrp(limits, n, zrp);
+                    let mut k = 0usize;
+                    for (b, base) in rows().into_iter().enumerate() {
+                        for (iy, &y) in ys.iter().enumerate() {
+                            for (ip, &phi) in phis.iter().enumerate() {
+                                for (ix, &x) in xs.iter().enumerate() {
+                                    k += 1;
+                                    let row = Row {
+                                        x,
+                                        y,
+                                        phi,
+                                        zrp: [y, x, phi],
+                                        ..base
+                                    };
+                                    let mut want = Vec::new();
+                                    RowText::with_zrp(limits, n, zrp).format(&row, &mut want);
+                                    // same index for several x values: a stale slot
+                                    let key =
+                                        [ix, ix / 3, X_CACHE + ix, (ix + iy + ip + b) % 5][k % 4];
+                                    let mut got = b"prefix".to_vec();
+                                    cached.format_at(key, &row, &mut got);
+                                    assert_eq!(
+                                        String::from_utf8_lossy(&got[6..]),
+                                        String::from_utf8_lossy(&want)
+                                    );
+                                    let mut plain = Vec::new();
+                                    cached.format(&row, &mut plain);
+                                    assert_eq!(plain, want);
+                                }
+                            }
+                        }
+                    }
                 }
             }
         }

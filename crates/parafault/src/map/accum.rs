@@ -9,7 +9,7 @@
 
 use serde::Serialize;
 
-use super::{Grid, PoseGrid, PoseResult};
+use super::{grid::PoseCursor, Grid, PoseGrid, PoseResult};
 
 /// A fixed-bin histogram over `[lo, hi)`, linear or in log10, with under- and overflow
 /// counts and the exact count, sum, minimum and maximum of what was added.
@@ -341,7 +341,34 @@ impl Raster {
 
     /// Keeps `v` in the cell of grid point (ix, iy) when it is below what is there.
     pub fn add(&mut self, ix: usize, iy: usize, v: f64) {
-        let i = (iy * self.cy / self.ny) * self.cx + ix * self.cx / self.nx;
+        self.add_cell(self.cell(ix, iy), v);
+    }
+
+    /// The index in [`Raster::values`] of the cell of grid point (ix, iy) (no division
+    /// along an axis with one cell per grid point).
+    #[inline]
+    fn cell(&self, ix: usize, iy: usize) -> usize {
+        let row = if self.cy == self.ny {
+            iy
+        } else {
+            iy * self.cy / self.ny
+        };
+        let col = if self.cx == self.nx {
+            ix
+        } else {
+            ix * self.cx / self.nx
+        };
+        row * self.cx + col
+    }
+
+    /// Whether `o` has the cells of this raster (then [`Raster::cell`] is the same).
+    fn same_cells(&self, o: &Raster) -> bool {
+        (self.cx, self.cy, self.nx, self.ny) == (o.cx, o.cy, o.nx, o.ny)
+    }
+
+    /// [`Raster::add`] into the cell of index `i`.
+    #[inline]
+    fn add_cell(&mut self, i: usize, v: f64) {
         if let Some(c) = self.values.get_mut(i) {
             let v = v as f32;
             if c.is_nan() || v < *c || (v == *c && v.is_sign_negative()) {
@@ -583,6 +610,23 @@ impl MapStats {
         }
     }
 
+    /// [`MapStats::add_pose`] of the pose the cursor `at` is at (its indices, no
+    /// division per pose; the same statistics to the last bit).
+    pub fn add_pose_at(&mut self, at: &PoseCursor, r: &PoseResult) {
+        let (ix, iy) = at.plane_indices();
+        self.add(ix, iy, r);
+        for (k, m) in self.marginals.iter_mut().enumerate() {
+            if let Some(c) = m.get_mut(at.index(k)) {
+                c[0] += 1;
+                c[1] += r.reachable as u64;
+                c[2] += (r.reachable && r.all_single_full) as u64;
+            }
+        }
+        if let Some(pn) = self.panels.as_mut() {
+            pn.add(ix, iy, at.index(pn.axis), r);
+        }
+    }
+
     /// Adds the result of grid point (ix, iy).
     pub fn add(&mut self, ix: usize, iy: usize, r: &PoseResult) {
         self.poses += 1;
@@ -602,8 +646,15 @@ impl MapStats {
             self.min_scale.add(x);
         }
         self.single_fault_tolerant_limited += (r.all_single_full_limited == Some(true)) as u64;
-        self.sigma_raster.add(ix, iy, r.worst_sigma_min);
-        self.n_full_raster.add(ix, iy, r.n_full as f64);
+        // the two rasters have the same cells (both from `MapStats::new`): one index
+        let i = self.sigma_raster.cell(ix, iy);
+        let j = if self.n_full_raster.same_cells(&self.sigma_raster) {
+            i
+        } else {
+            self.n_full_raster.cell(ix, iy)
+        };
+        self.sigma_raster.add_cell(i, r.worst_sigma_min);
+        self.n_full_raster.add_cell(j, r.n_full as f64);
     }
 
     /// Adds the statistics of disjoint poses of the same grid.
@@ -943,6 +994,48 @@ mod tests {
         let mut other = want.clone();
         other[0] = 1; // another layout version
         assert_eq!(MapStats::decode(&other), None);
+    }
+
+    #[test]
+    fn statistics_by_cursor_equal_those_by_pose_index() {
+        let ax = |coord, n| super::super::GridAxis {
+            coord,
+            axis: super::super::Axis::new(-1.0, 1.0, n).unwrap(),
+        };
+        // x-y grids with fewer and more points than raster cells, and an N-D grid with
+        // marginals and small multiples
+        let grids = [
+            PoseGrid::new(vec![ax(0, 7), ax(1, 5)], 3).unwrap(),
+            PoseGrid::new(vec![ax(0, 13), ax(1, 9)], 3).unwrap(),
+            PoseGrid::new(vec![ax(0, 5), ax(2, 3), ax(1, 4), ax(3, 2)], 6).unwrap(),
+        ];
+        for g in &grids {
+            let xs = values(g.len(), 11);
+            let fresh = || {
+                let mut s = MapStats::with_axes(g, &g.plane(&[]), 9, 6);
+                s.keep_panels(g);
+                s
+            };
+            let (mut by_index, mut by_cursor) = (fresh(), fresh());
+            let mut at = g.cursor(0);
+            for (p, &x) in xs.iter().enumerate() {
+                let r = PoseResult {
+                    reachable: p % 7 != 3,
+                    worst_sigma_min: x.abs(),
+                    min_relative_manipulability: (x.abs() / 1e9).min(1.0),
+                    n_full: (p % 10) as u32,
+                    all_single_full: p % 3 == 0,
+                    ..PoseResult::default()
+                };
+                by_index.add_pose(g, p, &r);
+                by_cursor.add_pose_at(&at, &r);
+                at.advance();
+            }
+            // the words hold every count, sum and raster cell by its bits (NaN cells
+            // included, which `==` on the struct would not call equal)
+            assert_eq!(by_cursor.encode(), by_index.encode());
+            assert_eq!(by_cursor.poses, g.len() as u64);
+        }
     }
 
     #[test]

@@ -258,6 +258,11 @@ impl PoseGrid {
             })
     }
 
+    /// A [`PoseCursor`] at pose index `p`.
+    pub fn cursor(&self, p: usize) -> PoseCursor {
+        PoseCursor::new(self, p)
+    }
+
     /// Writes the coordinates of pose index `p` into `c` (the axes' coordinates only; the
     /// others are left as they are). No allocation.
     pub fn fill(&self, p: usize, c: &mut [f64]) {
@@ -450,9 +455,138 @@ impl Shard {
     }
 }
 
+/// Walks consecutive pose indices of a [`PoseGrid`] without dividing per pose: the index
+/// along each axis is kept as an odometer (the first axis fastest, every axis wrapping as
+/// `p % n` does) and the coordinate of each axis is recomputed only when its index
+/// changes. At every position it gives what [`PoseGrid::fill`], [`PoseGrid::index`] and
+/// [`PoseGrid::plane_indices`] give for its pose index, bit for bit (the same
+/// [`Axis::value`]); the map pipeline uses it for runs of consecutive poses.
+#[derive(Clone, Debug)]
+pub struct PoseCursor {
+    /// The axes of the grid walked.
+    axes: Vec<GridAxis>,
+    p: usize,
+    /// Per axis: its index at `p`.
+    idx: Vec<usize>,
+    /// Per axis: its coordinate value at `p` (m or rad).
+    val: Vec<f64>,
+}
+
+impl PoseCursor {
+    /// The cursor at pose index `p` (one division per axis here, none per step).
+    pub fn new(grid: &PoseGrid, p: usize) -> Self {
+        let mut q = p;
+        let mut idx = Vec::with_capacity(grid.axes.len());
+        let mut val = Vec::with_capacity(grid.axes.len());
+        for a in &grid.axes {
+            let i = q % a.axis.n;
+            q /= a.axis.n;
+            idx.push(i);
+            val.push(a.axis.value(i));
+        }
+        PoseCursor {
+            axes: grid.axes.clone(),
+            p,
+            idx,
+            val,
+        }
+    }
+
+    /// The pose index the cursor is at.
+    pub fn pose(&self) -> usize {
+        self.p
+    }
+
+    /// Moves to pose index `pose() + 1`.
+    #[inline]
+    pub fn advance(&mut self) {
+        self.p = self.p.wrapping_add(1);
+        for ((a, i), v) in self.axes.iter().zip(&mut self.idx).zip(&mut self.val) {
+            *i += 1;
+            if *i < a.axis.n {
+                *v = a.axis.value(*i);
+                return;
+            }
+            *i = 0;
+            *v = a.axis.value(0);
+        }
+    }
+
+    /// [`PoseGrid::fill`] at the cursor's pose index.
+    #[inline]
+    pub fn fill(&self, c: &mut [f64]) {
+        for (a, &v) in self.axes.iter().zip(&self.val) {
+            if let Some(slot) = c.get_mut(a.coord) {
+                *slot = v;
+            }
+        }
+    }
+
+    /// [`PoseGrid::index`] at the cursor's pose index: the index along axis `k`.
+    #[inline]
+    pub fn index(&self, k: usize) -> usize {
+        self.idx.get(k).copied().unwrap_or(0)
+    }
+
+    /// [`PoseGrid::plane_indices`] at the cursor's pose index.
+    #[inline]
+    pub fn plane_indices(&self) -> (usize, usize) {
+        let (mut ix, mut iy) = (0, 0);
+        for (a, &i) in self.axes.iter().zip(&self.idx) {
+            match a.coord {
+                0 => ix = i,
+                1 => iy = i,
+                _ => {}
+            }
+        }
+        (ix, iy)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn cursor_walks_as_fill_index_and_plane_indices() {
+        let ax = |coord, min, max, n| GridAxis {
+            coord,
+            axis: Axis::new(min, max, n).unwrap(),
+        };
+        let grids = [
+            PoseGrid::new(vec![ax(0, -1.5, 1.5, 7), ax(1, -1.2, 1.2, 5)], 3).unwrap(),
+            PoseGrid::new(
+                vec![
+                    ax(2, 0.9, 1.1, 3),
+                    ax(0, -0.2, 0.3, 4),
+                    ax(5, -0.4, 0.4, 1),
+                    ax(1, 0.0, 1.0, 6),
+                ],
+                6,
+            )
+            .unwrap(),
+        ];
+        for g in &grids {
+            let n = g.len();
+            for start in [0, 1, 5, n - 1] {
+                let mut cur = g.cursor(start);
+                // past the end too: every axis wraps as p % n does
+                for p in start..start + 2 * n + 3 {
+                    assert_eq!(cur.pose(), p);
+                    let mut a = [7.0; 6];
+                    let mut b = [7.0; 6];
+                    g.fill(p, &mut a);
+                    cur.fill(&mut b);
+                    assert_eq!(a.map(f64::to_bits), b.map(f64::to_bits), "pose {p}");
+                    assert_eq!(cur.plane_indices(), g.plane_indices(p));
+                    for k in 0..=g.axes().len() {
+                        assert_eq!(cur.index(k), g.index(p, k), "pose {p} axis {k}");
+                    }
+                    cur.advance();
+                }
+            }
+        }
+    }
 
     #[test]
     fn linspace_ends_are_exact() {

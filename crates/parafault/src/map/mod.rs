@@ -49,7 +49,7 @@ use crate::recovery::Verdict;
 use crate::screw::{pose_from_coords, Twist};
 use crate::singularity::{failure_measure, failure_measures, FailureMeasure, SingularityError};
 
-pub use grid::{Axis, Grid, GridAxis, GridSpec, PoseGrid, Shard, MAX_POSES};
+pub use grid::{Axis, Grid, GridAxis, GridSpec, PoseCursor, PoseGrid, Shard, MAX_POSES};
 pub use wrench::{MapWrench, WrenchResult};
 
 /// Errors of a map.
@@ -858,20 +858,40 @@ impl<'a, const M: usize> Sweep<'a, M> {
     /// the path of [`kernel_simd::KernelPath::detect`] (AVX2 when the CPU has it, unless
     /// `PARAFAULT_SIMD=off`): the same results as [`Sweep::evaluate`], bit for bit.
     pub fn evaluate_into(&self, start: usize, out: &mut [PoseResult]) -> Result<(), MapError> {
+        let path = kernel_simd::KernelPath::detect();
         let batch = self.opts.twist.is_some()
             && !self.opts.limits
             && self.opts.modes.is_empty()
             && self.opts.wrench.is_none()
-            && self.paths.len() <= 8
             && self.paths.iter().all(|p| matches!(p, LegPath::Fast(_)))
-            && kernel_simd::KernelPath::detect() == kernel_simd::KernelPath::Avx2;
+            && path == kernel_simd::KernelPath::Avx2;
         let mut k = 0;
         if batch {
+            // consecutive poses: their coordinates by a cursor (no division per pose)
+            let mut at = self.grid.cursor(start);
             while let Some(part) = out.get_mut(k..k + kernel_simd::LANES) {
                 let Ok(part) = <&mut [PoseResult; kernel_simd::LANES]>::try_from(part) else {
                     break;
                 };
-                if !self.evaluate_batch(start + k, part)? {
+                let xy: [(f64, f64); kernel_simd::LANES] = std::array::from_fn(|_| {
+                    let mut c = self.opts.fixed;
+                    at.fill(c.as_mut_slice());
+                    at.advance();
+                    (c[0], c[1])
+                });
+                // one instance per number of legs: the leg states on the stack, no more
+                let done = match self.paths.len() {
+                    1 => self.evaluate_batch::<1>(start + k, &xy, path, part)?,
+                    2 => self.evaluate_batch::<2>(start + k, &xy, path, part)?,
+                    3 => self.evaluate_batch::<3>(start + k, &xy, path, part)?,
+                    4 => self.evaluate_batch::<4>(start + k, &xy, path, part)?,
+                    5 => self.evaluate_batch::<5>(start + k, &xy, path, part)?,
+                    6 => self.evaluate_batch::<6>(start + k, &xy, path, part)?,
+                    7 => self.evaluate_batch::<7>(start + k, &xy, path, part)?,
+                    8 => self.evaluate_batch::<8>(start + k, &xy, path, part)?,
+                    _ => false,
+                };
+                if !done {
                     for (j, o) in part.iter_mut().enumerate() {
                         *o = self.evaluate(start + k + j)?;
                     }
@@ -885,29 +905,32 @@ impl<'a, const M: usize> Sweep<'a, M> {
         Ok(())
     }
 
-    /// [`Sweep::evaluate`] of the poses `start .. start + LANES` through the batch kernel
-    /// (every leg on [`kernel`], a twist, no limits: checked by the caller); false,
-    /// having written nothing, when some leg does not reach one of the poses (the caller
-    /// then evaluates them one by one).
-    fn evaluate_batch(
+    /// [`Sweep::evaluate`] of the poses `start .. start + LANES` at the platform positions
+    /// `xy` through the batch kernel (`N` legs, every one on [`kernel`], a twist, no
+    /// limits: checked by the caller); false, having written nothing, when there are not
+    /// `N` legs on the kernel or some leg does not reach one of the poses (the caller then
+    /// evaluates them one by one).
+    fn evaluate_batch<const N: usize>(
         &self,
         start: usize,
+        xy: &[(f64, f64); kernel_simd::LANES],
+        path: kernel_simd::KernelPath,
         out: &mut [PoseResult; kernel_simd::LANES],
     ) -> Result<bool, MapError> {
         const L: usize = kernel_simd::LANES;
-        let xy: [(f64, f64); L] = std::array::from_fn(|l| {
-            let c = self.coords(start + l);
-            (c[0], c[1])
-        });
-        let mut states: [[Option<kernel::LegState>; L]; 8] = [[None; L]; 8];
-        for (i, path) in self.paths.iter().enumerate() {
+        if self.paths.len() != N {
+            return Ok(false);
+        }
+        // Every leg at every pose first (nothing is evaluated when one misses a pose).
+        let mut states = [[kernel::LegState::from_columns([[0.0; 3]; 4]); L]; N];
+        for (path, st) in self.paths.iter().zip(states.iter_mut()) {
             let LegPath::Fast(k) = path else {
                 return Ok(false);
             };
-            for l in 0..L {
-                match (k.solve(xy[l].0, xy[l].1), states.get_mut(i)) {
-                    (Some(s), Some(slot)) => slot[l] = Some(s),
-                    _ => return Ok(false),
+            for (slot, &(x, y)) in st.iter_mut().zip(xy) {
+                match k.solve(x, y) {
+                    Some(s) => *slot = s,
+                    None => return Ok(false),
                 }
             }
         }
@@ -918,9 +941,8 @@ impl<'a, const M: usize> Sweep<'a, M> {
         let mut min_rel = [f64::INFINITY; L];
         let mut n_full = [0u32; L];
         let mut all_single = [true; L];
-        let path = kernel_simd::KernelPath::detect();
         for (i, (p, st)) in self.paths.iter().zip(&states).enumerate() {
-            let (LegPath::Fast(k), [Some(s0), Some(s1), Some(s2), Some(s3)]) = (p, st) else {
+            let LegPath::Fast(k) = p else {
                 return Ok(false);
             };
             let mut pending = [[0u16; 16]; L];
@@ -929,7 +951,7 @@ impl<'a, const M: usize> Sweep<'a, M> {
             // that need the SVD.
             let agg = kernel_simd::eval_aggregates_batch(
                 path,
-                &[*s0, *s1, *s2, *s3],
+                st,
                 &v,
                 &self.plans[i],
                 tol,
