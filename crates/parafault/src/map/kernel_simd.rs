@@ -203,11 +203,15 @@ fn prepare<const PER_SET: bool>(
     });
     let d1: [Lanes; 4] = std::array::from_fn(|h| lanes(|l| det[h][l] * det[h][l]));
     let mut lam: [Lanes; 4] = std::array::from_fn(|h| lanes(|l| d1[h][l] / c1[h][l]));
-    let ok1_start: [[bool; LANES]; 4] =
-        std::array::from_fn(|h| std::array::from_fn(|l| lam[h][l] > sw2 * t1[h][l]));
-    let mut converged = [[false; LANES]; 4];
+    // Lane masks as u64 (all ones or zero), so that the freeze blends, the convergence
+    // test and the done test are vector compares, ands and one or-reduction (`bool`
+    // arrays made the compiler pack and unpack bytes lane by lane).
+    let mask = |b: bool| (b as u64).wrapping_neg();
+    let ok1_start: [[u64; LANES]; 4] =
+        std::array::from_fn(|h| std::array::from_fn(|l| mask(lam[h][l] > sw2 * t1[h][l])));
+    let mut converged = [[0u64; LANES]; 4];
     // A pose leaves the loop where the scalar kernel would: its lam then stays as is.
-    let mut active = ok_j;
+    let mut active: [u64; LANES] = std::array::from_fn(|l| mask(ok_j[l]));
     for _ in 0..60 {
         for h in 0..4 {
             let (t, cc, dd) = (&t1[h], &c1[h], &d1[h]);
@@ -222,25 +226,21 @@ fn prepare<const PER_SET: bool>(
             // Branch-free per-pose freeze (blends, not jumps).
             let nl = lanes(|l| lh[l] - step[l]);
             let ch = converged[h];
-            lam[h] = lanes(|l| if active[l] { nl[l] } else { lh[l] });
+            lam[h] = lanes(|l| {
+                f64::from_bits((nl[l].to_bits() & active[l]) | (lh[l].to_bits() & !active[l]))
+            });
             converged[h] = std::array::from_fn(|l| {
-                if active[l] {
-                    step[l].abs() <= 1e-6 * nl[l]
-                } else {
-                    ch[l]
-                }
+                (mask(step[l].abs() <= 1e-6 * nl[l]) & active[l]) | (ch[l] & !active[l])
             });
         }
-        let mut any = false;
-        for l in 0..LANES {
-            let done = (converged[0][l] | !ok1_start[0][l])
+        let done: [u64; LANES] = std::array::from_fn(|l| {
+            (converged[0][l] | !ok1_start[0][l])
                 & (converged[1][l] | !ok1_start[1][l])
                 & (converged[2][l] | !ok1_start[2][l])
-                & (converged[3][l] | !ok1_start[3][l]);
-            active[l] &= !done;
-            any |= active[l];
-        }
-        if !any {
+                & (converged[3][l] | !ok1_start[3][l])
+        });
+        active = std::array::from_fn(|l| active[l] & !done[l]);
+        if active.iter().fold(0, |a, &m| a | m) == 0 {
             break;
         }
     }
@@ -248,7 +248,9 @@ fn prepare<const PER_SET: bool>(
         lanes(|l| det[h][l].abs() / (c1[h][l] - lam[h][l] * (t1[h][l] - lam[h][l])).sqrt())
     });
     let ok1: [[bool; LANES]; 4] = std::array::from_fn(|h| {
-        std::array::from_fn(|l| ok1_start[h][l] && converged[h][l] && sigma1[h][l] > tol.rank_atol)
+        std::array::from_fn(|l| {
+            ok1_start[h][l] != 0 && converged[h][l] != 0 && sigma1[h][l] > tol.rank_atol
+        })
     });
     // Every pair and every single column left, for all lanes at once with constant
     // indices (vectorised), before the loop over the requested sets picks from them:
