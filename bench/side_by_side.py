@@ -94,8 +94,8 @@ def main():
     for model, ext in (("stewart-6ups", "0.2"), ("redundant-6pups", "0.1")):
         for k in (2, 3):
             xy = f"-{ext}:{ext}"
-            npv = min(numpy_cpu_ns("w2_numpy.py", ["--model", model, "--x", f"{xy}:{nn2}",
-                                                    "--y", f"{xy}:{nn2}", "--failures", str(k)])
+            npv = min(numpy_cpu_ns("w2_numpy.py", ["--model", model, f"--x={xy}:{nn2}",
+                                                    f"--y={xy}:{nn2}", "--failures", str(k)])
                       for _ in range(a.runs))
             for n in ((100, n2) if not a.quick else (n2,)):
                 args = [model, "--x", f"{xy}:{n}", "--y", f"{xy}:{n}", "--fix", "z=1"] + tw2 \
