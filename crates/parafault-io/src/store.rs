@@ -50,6 +50,35 @@ impl Measures {
     }
 }
 
+/// Asks Linux for transparent huge pages (2 MB) for the buffer of `v` while it is still
+/// untouched, as numpy does for its large arrays: the kept rows of a million-pose map are
+/// 24 MB, whose ~6,000 first-touch faults of 4 KB pages cost more than 5% of the map's
+/// time on the benchmark machine; with `madvise` mode (the usual default) they become a
+/// dozen. Only the 2 MB-aligned part of a buffer of at least 4 MB is advised; the advice
+/// is a hint (an error, or another OS, leaves the ordinary pages).
+fn advise_huge_pages<T>(v: &Vec<T>) {
+    #[cfg(target_os = "linux")]
+    {
+        const HUGE: usize = 2 << 20;
+        let bytes = v.capacity().saturating_mul(std::mem::size_of::<T>());
+        if bytes < 2 * HUGE {
+            return;
+        }
+        let p = v.as_ptr() as usize;
+        let start = p.div_ceil(HUGE).saturating_mul(HUGE);
+        let end = p.saturating_add(bytes) / HUGE * HUGE;
+        if end > start {
+            // SAFETY: [start, end) lies inside the allocation of `v`; MADV_HUGEPAGE only
+            // changes how its pages are backed, never their contents.
+            unsafe {
+                libc::madvise(start as *mut libc::c_void, end - start, libc::MADV_HUGEPAGE);
+            }
+        }
+    }
+    #[cfg(not(target_os = "linux"))]
+    let _ = v;
+}
+
 #[derive(Clone, Debug)]
 enum Kept {
     Measures(Vec<Measures>),
@@ -72,11 +101,13 @@ impl RowStore {
     /// coordinates `fixed` (the [`parafault::map::MapOptions::fixed`] of the sweep, 3 or
     /// 6 entries, m and rad), with room for `capacity` rows.
     pub fn new(grid: PoseGrid, fixed: &[f64], start: usize, capacity: usize) -> Self {
+        let v = Vec::with_capacity(capacity);
+        advise_huge_pages(&v);
         RowStore {
             grid,
             fixed: fixed.to_vec(),
             start,
-            kept: Kept::Measures(Vec::with_capacity(capacity)),
+            kept: Kept::Measures(v),
         }
     }
 
@@ -189,6 +220,25 @@ mod tests {
         assert!((got.x - 0.5).abs() < 1e-15 && (got.y - 1.0).abs() < 1e-15);
         assert_eq!(got.zrp, [1.0, rows[23].zrp[1], 0.1]);
         assert!((got.zrp[1] - 0.2).abs() < 1e-15);
+    }
+
+    #[test]
+    fn a_store_of_a_million_poses_is_advised_and_reads_back() {
+        // 24 MB of capacity: the huge-page advice applies (a hint; the rows are the same)
+        let mut s = RowStore::new(grid(3), &[0.0, 0.0, -0.5], 0, 1_000_000);
+        let rows: Vec<Row> = (0..15)
+            .map(|p| {
+                let r = PoseResult {
+                    reachable: true,
+                    n_full: p as u32,
+                    ..PoseResult::default()
+                };
+                row(&s, p, r)
+            })
+            .collect();
+        s.extend(&rows);
+        assert_eq!(s.len(), 15);
+        assert!((0..15).all(|k| s.result(k).n_full == k as u32));
     }
 
     #[test]
