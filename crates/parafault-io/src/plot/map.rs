@@ -378,24 +378,35 @@ where
         let cols: Vec<Option<usize>> = (xr.start..xr.end)
             .map(|i| rt(i, j0).and_then(|(x, _)| cell((x - grid.x.min) / dx, grid.x.n)))
             .collect();
+        // the colours of the pixel row of grid row `iy`: neighbouring pixels, and
+        // neighbouring pixel rows, mostly show the same grid point, whose colour is then
+        // asked once
+        let mut row: Vec<RGBColor> = vec![grey; cols.len()];
+        let mut row_of: Option<usize> = None;
         for j in yr.start..yr.end {
             let Some(iy) = rt(i0, j).and_then(|(_, y)| cell((y - grid.y.min) / dy, grid.y.n))
             else {
                 continue;
             };
-            // neighbouring pixels mostly share a grid point: its colour is asked once
-            let mut last: Option<(usize, RGBColor)> = None;
-            for (i, ix) in (xr.start..xr.end).zip(&cols) {
-                let Some(ix) = *ix else { continue };
-                let c = match last {
-                    Some((k, c)) if k == ix => c,
-                    _ => {
-                        let c = colour_at(ix, iy).unwrap_or(grey);
-                        last = Some((ix, c));
-                        c
-                    }
-                };
-                root.draw_pixel((i, j), &c).map_err(|e| err(&e))?;
+            if row_of != Some(iy) {
+                let mut last: Option<(usize, RGBColor)> = None;
+                for (c, ix) in row.iter_mut().zip(&cols) {
+                    let Some(ix) = *ix else { continue };
+                    *c = match last {
+                        Some((k, c)) if k == ix => c,
+                        _ => {
+                            let c = colour_at(ix, iy).unwrap_or(grey);
+                            last = Some((ix, c));
+                            c
+                        }
+                    };
+                }
+                row_of = Some(iy);
+            }
+            for ((i, ix), c) in (xr.start..xr.end).zip(&cols).zip(&row) {
+                if ix.is_some() {
+                    root.draw_pixel((i, j), c).map_err(|e| err(&e))?;
+                }
             }
         }
     }
