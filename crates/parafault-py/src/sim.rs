@@ -284,6 +284,9 @@ pub struct Simulation {
     runs: Box<dyn Runs>,
     /// The text of summary.json (pretty, with its final newline, as the CLI writes it).
     summary: String,
+    /// The per-controller table `parafault simulate` prints
+    /// ([`parafault_io::report::simulate::table`]), without its last newline.
+    table: String,
 }
 
 /// The runs of a simulation over the task dimension (type-erased).
@@ -532,7 +535,10 @@ pub fn run<const M: usize>(
     .to_value()
     .and_then(|v| Ok(serde_json::to_string_pretty(&v)? + "\n"))
     .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))?;
+    let figures: Vec<_> = outcomes.iter().map(|(c, t)| (*c, t.summary())).collect();
+    let table = parafault_io::report::simulate::table(robot.name(), robot.description(), &figures);
     Ok(Simulation {
+        table: table.strip_suffix('\n').unwrap_or(&table).to_string(),
         controllers: outcomes.iter().map(|(c, _)| *c).collect(),
         runs: Box::new(RunsOf {
             robot: robot.clone(),
@@ -661,6 +667,13 @@ impl Simulation {
             WriteError::Dir(d) => errors::input(d.to_string()),
             WriteError::File(f) => errors::other(f),
         })
+    }
+
+    /// The table `parafault simulate` prints for the same run (its standard output but
+    /// the closing `wrote DIR` line): per controller the tracking errors, saturated time,
+    /// binding residual and verdict spans.
+    fn __str__(&self) -> String {
+        self.table.clone()
     }
 
     fn __repr__(&self) -> String {

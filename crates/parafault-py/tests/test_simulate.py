@@ -76,6 +76,10 @@ def test_simulate_equals_cli(cli_raw, tmp_path, model, flags, args, kw):
     ts = table.column("task_scale").to_pylist()
     assert ts == [float(r["task_scale"]) if r["task_scale"] else None for r in rows]
     assert table.column("t").to_pylist() == [float(r["t"]) for r in rows]
+    # str(): the CLI's table (its stdout but the closing "wrote DIR" line)
+    printed = run.stdout.splitlines(keepends=True)
+    assert printed[-1].startswith("wrote ")
+    assert str(sim) + "\n" == "".join(printed[:-1])
     # Simulation.write: the CLI's files byte for byte, the plots included
     mine = tmp_path / "py"
     sim.write(mine)

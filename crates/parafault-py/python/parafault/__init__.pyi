@@ -293,6 +293,12 @@ class MapResult:
 class Simulation:
     """The result of :meth:`Robot.simulate`: one run per controller."""
 
+    def __str__(self) -> str:
+        """The table ``parafault simulate`` prints for the same run (its standard output
+        without the closing ``wrote DIR`` line and the last newline): per controller the
+        position errors (m), the largest orientation error (deg), the saturated time (s),
+        the largest binding residual and the verdict spans."""
+
     @property
     def controllers(self) -> List[str]:
         """The controllers run, in the order given."""
