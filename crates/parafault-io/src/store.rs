@@ -1,12 +1,12 @@
 //! The rows of a map kept in memory by a front end that hands them out later (Python's
-//! `MapResult`: its `.table`, `.write`, `.write_part`), in a fifth of the space of
+//! `MapResult`: its `.table`, `.write`, `.write_part`), in an eighth of the space of
 //! [`Row`]s.
 //!
 //! A [`Row`] is 204 bytes: the grid coordinates, which the grid gives again from the pose
 //! index, and a [`PoseResult`] whose `--limits`, `--modes` and `--wrench` fields are empty
 //! in most maps. Keeping a million of them touches 200 MB page by page, which cost the
-//! Python map a third more wall-clock time than the CLI (bench/README.md). A
-//! [`RowStore`] keeps only the measures of the default columns (24 bytes a pose) as long
+//! Python map a third more wall-clock time than the CLI (README.md, "Python",
+//! "Overhead"). A [`RowStore`] keeps only the measures of the default columns (24 bytes a pose) as long
 //! as every pose fits them, and the whole [`PoseResult`] otherwise; [`RowStore::row`]
 //! gives back the [`Row`] the pipeline made, bit for bit.
 

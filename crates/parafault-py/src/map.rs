@@ -61,7 +61,7 @@ pub struct MapRequest {
 #[pyclass(frozen, module = "parafault")]
 pub struct MapResult {
     /// The rows, 24 bytes a pose without limits, modes or wrench (`Vec<Row>` would take
-    /// 204: bench/README.md, the `Robot.map` overhead).
+    /// 204: README.md, "Python", "Overhead").
     rows: RowStore,
     meta: MapMeta,
     range: std::ops::Range<usize>,
