@@ -6,9 +6,9 @@
 //! index, and a [`PoseResult`] whose `--limits`, `--modes` and `--wrench` fields are empty
 //! in most maps. Keeping a million of them touches 200 MB page by page, which cost the
 //! Python map a third more wall-clock time than the CLI (README.md, "Python",
-//! "Overhead"). A [`RowStore`] keeps only the measures of the default columns (24 bytes a pose) as long
-//! as every pose fits them, and the whole [`PoseResult`] otherwise; [`RowStore::row`]
-//! gives back the [`Row`] the pipeline made, bit for bit.
+//! "Overhead"). A [`RowStore`] keeps only the measures of the default columns (24 bytes
+//! a pose) as long as every pose fits them, and the whole [`PoseResult`] otherwise;
+//! [`RowStore::row`] gives back the [`Row`] the pipeline made, bit for bit.
 
 use parafault::map::{PoseGrid, PoseResult};
 
