@@ -522,7 +522,10 @@ pub fn run<const M: usize>(
         Ok::<_, SimError>(out)
     });
     let outcomes = outcomes.map_err(sim_error)?;
-    let summary = parafault_io::simulate::SimulateSummary::new(
+    // each run's figures once, for summary.json and for the table
+    let figures: Vec<_> = outcomes.iter().map(|(c, t)| (*c, t.summary())).collect();
+    let table = parafault_io::report::simulate::table(robot.name(), robot.description(), &figures);
+    let summary = parafault_io::simulate::SimulateSummary::from_summaries(
         robot,
         &req.path_text,
         req.dt,
@@ -530,13 +533,11 @@ pub fn run<const M: usize>(
         outcomes.len() != 1,
         duration,
         &req.fail,
-        &outcomes,
+        figures,
     )
     .to_value()
     .and_then(|v| Ok(serde_json::to_string_pretty(&v)? + "\n"))
     .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))?;
-    let figures: Vec<_> = outcomes.iter().map(|(c, t)| (*c, t.summary())).collect();
-    let table = parafault_io::report::simulate::table(robot.name(), robot.description(), &figures);
     Ok(Simulation {
         table: table.strip_suffix('\n').unwrap_or(&table).to_string(),
         controllers: outcomes.iter().map(|(c, _)| *c).collect(),
