@@ -465,9 +465,7 @@ impl Panels {
         };
         let cell = (iy * self.cy / self.ny) * self.cx + ix * self.cx / self.nx;
         if let Some(c) = self.counts.get_mut(k * self.cx * self.cy + cell) {
-            c[0] += 1;
-            c[1] += r.reachable as u64;
-            c[2] += (r.reachable && r.all_single_full) as u64;
+            tally(c, r);
         }
     }
 
@@ -512,6 +510,14 @@ impl Panels {
             counts,
         })
     }
+}
+
+/// Counts pose result `r` into `[poses, reachable, reachable and single fault tolerant]`
+/// (the marginals and the small multiples).
+fn tally(c: &mut [u64; 3], r: &PoseResult) {
+    c[0] += 1;
+    c[1] += r.reachable as u64;
+    c[2] += (r.reachable && r.all_single_full) as u64;
 }
 
 /// Everything a map keeps besides its rows.
@@ -591,9 +597,7 @@ impl MapStats {
             let i = q % a.axis.n;
             q /= a.axis.n;
             if let Some(c) = m.get_mut(i) {
-                c[0] += 1;
-                c[1] += r.reachable as u64;
-                c[2] += (r.reachable && r.all_single_full) as u64;
+                tally(c, r);
             }
         }
     }
@@ -617,9 +621,7 @@ impl MapStats {
         self.add(ix, iy, r);
         for (k, m) in self.marginals.iter_mut().enumerate() {
             if let Some(c) = m.get_mut(at.index(k)) {
-                c[0] += 1;
-                c[1] += r.reachable as u64;
-                c[2] += (r.reachable && r.all_single_full) as u64;
+                tally(c, r);
             }
         }
         if let Some(pn) = self.panels.as_mut() {
