@@ -34,8 +34,11 @@ impl MapSink<3> for Stats {
         rows: &[Row],
         _: &[u8],
     ) -> parafault_io::Result<()> {
-        for (k, row) in rows.iter().enumerate() {
-            self.stats.add_pose(&self.grid, start + k, &row.r);
+        // as the CLI's writers: consecutive poses by a cursor
+        let mut at = self.grid.cursor(start);
+        for row in rows {
+            self.stats.add_pose_at(&at, &row.r);
+            at.advance();
         }
         Ok(())
     }

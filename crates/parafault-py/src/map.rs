@@ -84,7 +84,6 @@ pub fn axis(arg: &str, t: (f64, f64, usize)) -> PyResult<Axis> {
 struct Collect {
     rows: RowStore,
     stats: MapStats,
-    grid: PoseGrid,
     /// Per `modes` mode: its tallies, as the CLI's writers keep them.
     modes: Vec<ModeColumn>,
     /// With a wrench: its tallies.
@@ -105,8 +104,11 @@ impl<const M: usize> MapSink<M> for Collect {
                 sw.write(sweep, p)?;
             }
         }
-        for (k, row) in rows.iter().enumerate() {
-            self.stats.add_pose(&self.grid, start + k, &row.r);
+        // consecutive poses: their grid indices by a cursor, as the CLI's writers
+        let mut at = self.rows.grid().cursor(start);
+        for row in rows {
+            self.stats.add_pose_at(&at, &row.r);
+            at.advance();
             for (j, mc) in self.modes.iter_mut().enumerate() {
                 mc.add(
                     row.r
@@ -186,7 +188,6 @@ pub fn run<const M: usize>(
             sweep.sets_per_pose(),
             parafault_io::map::RASTER_CELLS,
         ),
-        grid: grid.clone(),
         modes: meta.modes.0.iter().map(ModeColumn::new).collect(),
         wrench: meta
             .wrench
