@@ -335,3 +335,120 @@ fn sweep_with_the_batch_kernel_equals_the_scalar_sweep_and_the_library() {
         assert!(reachable > 100, "{reachable} reachable");
     }
 }
+
+/// Columns whose single jams of joints 0 and 1 have nearly equal `sigma_min`: `c1` is the
+/// mirror image of `c0` in the plane of `c2` and `c3` (then `[c1 c2 c3] = R [c0 c2 c3]`
+/// with `R` a reflection: the same singular values), moved by `e` along `r`; `c3 = c2 +
+/// s q` makes those two the smallest (near singular for small `s`); all scaled by `scale`.
+fn mirrored(e: f64, s: f64, scale: f64) -> LegState {
+    let (c0, c2, q, r) = (
+        [0.9, -0.4, 1.3],
+        [0.2, 1.1, -0.5],
+        [0.7, 0.3, 0.8],
+        [-0.3, 0.5, 0.6],
+    );
+    let c3: [f64; 3] = std::array::from_fn(|i| c2[i] + s * q[i]);
+    let n = [
+        c2[1] * c3[2] - c2[2] * c3[1],
+        c2[2] * c3[0] - c2[0] * c3[2],
+        c2[0] * c3[1] - c2[1] * c3[0],
+    ];
+    let dot = |a: &[f64; 3], b: &[f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    let k = 2.0 * dot(&n, &c0) / dot(&n, &n);
+    let c1: [f64; 3] = std::array::from_fn(|i| c0[i] - k * n[i] + e * r[i]);
+    let cols = [c0, c1, c2, c3].map(|c| c.map(|x| x * scale));
+    LegState::from_columns(cols)
+}
+
+/// sigma_min of the single jams of joints 0 and 1 (masks 1 and 2) by the scalar kernel,
+/// `None` for one handed to the SVD.
+fn jams_01(s: &LegState, tol: &Tolerances, v: &Vector3<f64>) -> [Option<f64>; 2] {
+    let (out, _) = outcomes_scalar(s, v, &[1, 2], tol, 1e-6);
+    let mut r = [None; 2];
+    for o in out {
+        if let Outcome::Done(x) = o {
+            r[usize::from(x.joints == 2)] = Some(x.sigma_min);
+        }
+    }
+    r
+}
+
+#[test]
+fn aggregates_where_two_single_jams_are_nearly_equal() {
+    // The aggregate path iterates, per lane, only the cubic that can be the minimum and
+    // prunes the others by a relative margin (1e-9): here the two smallest single jams
+    // are equal up to e, so some lanes are within the margin (both iterated) and some
+    // outside (pruned); the aggregates must equal those of the per-set outcomes.
+    let (_, tol, v, sets) = w1();
+    let (mut within, mut outside) = (0, 0);
+    let es = [
+        0.0, 1e-16, 3e-16, 1e-15, 1e-14, 1e-13, 1e-12, 1e-11, 1e-10, 3e-10, 1e-9, 3e-9, 1e-8, 1e-6,
+        1e-4, 1e-2,
+    ];
+    for s in [1e-3, 0.1, 1.0] {
+        for scale in [1.0, 1e-5] {
+            let states: Vec<LegState> = es.iter().map(|&e| mirrored(e, s, scale)).collect();
+            for st in &states {
+                if let [Some(a), Some(b)] = jams_01(st, &tol, &v) {
+                    let gap = (a - b).abs() / a.min(b);
+                    within += usize::from(gap <= 1e-9);
+                    outside += usize::from(gap > 1e-9);
+                }
+            }
+            for win in states.windows(LANES) {
+                let st: [LegState; LANES] = win.try_into().unwrap();
+                for path in [KernelPath::Avx2, KernelPath::Scalar] {
+                    compare(path, &st, &v, &sets, &tol, 1e-6)
+                        .unwrap_or_else(|e| panic!("s = {s}, scale = {scale}: {e}"));
+                }
+            }
+        }
+    }
+    assert!(within >= 10, "{within} lanes within the margin");
+    assert!(outside >= 10, "{outside} lanes outside the margin");
+}
+
+#[test]
+fn aggregates_where_the_smallest_single_jam_is_at_a_switch() {
+    // The smallest single jam at its SVD switch (its start `d / c` against
+    // `svd_switch^2 t`, bisected in `s`) and at the rank switch (`sigma_min` against
+    // `rank_atol`, bisected in the scale), with its near-equal twin and ordinary lanes
+    // in the same batch: the candidate of the aggregate path may be untrusted there.
+    let (_, tol, v, sets) = w1();
+    let needs_svd = |st: &LegState| jams_01(st, &tol, &v)[0].is_none();
+    let mut n_svd = 0;
+    let mut bisect = |f: &dyn Fn(f64) -> LegState, mut lo: f64, mut hi: f64| {
+        assert!(
+            needs_svd(&f(lo)) && !needs_svd(&f(hi)),
+            "no switch in [{lo}, {hi}]"
+        );
+        for _ in 0..200 {
+            let m = (lo * hi).sqrt();
+            if m <= lo || m >= hi {
+                break;
+            }
+            if needs_svd(&f(m)) {
+                lo = m;
+            } else {
+                hi = m;
+            }
+        }
+        let ds = [
+            0.0, 1e-16, -1e-16, 1e-15, -1e-14, 1e-12, -1e-10, 1e-9, -1e-8, 1e-6, 0.1, -0.5,
+        ];
+        let states: Vec<LegState> = ds.iter().map(|d| f(hi * (1.0 + d))).collect();
+        for win in states.windows(LANES) {
+            let st: [LegState; LANES] = win.try_into().unwrap();
+            for path in [KernelPath::Avx2, KernelPath::Scalar] {
+                let (s, _) = compare(path, &st, &v, &sets, &tol, 1e-6)
+                    .unwrap_or_else(|e| panic!("at {hi}: {e}"));
+                n_svd += s;
+            }
+        }
+    };
+    for e in [0.0, 1e-12, 1e-3] {
+        bisect(&|s| mirrored(e, s, 1.0), 1e-9, 1e-2);
+        bisect(&|scale| mirrored(e, 1e-2, scale), 1e-14, 1.0);
+    }
+    assert!(n_svd > 0, "no set at the switches was handed to the SVD");
+}

@@ -17,7 +17,8 @@
 //!   Cauchy-Binet `prod sigma(J) = sqrt(sum_h det(A_h)^2)`; `sigma_min^2` is the smallest
 //!   root of `det(lambda I - A^T A) = lambda^3 - t lambda^2 + c lambda - det(A)^2`, with
 //!   `t = sum |c_k|^2` and `c = sum |c_j x c_k|^2` (sums of squared 1x1 and 2x2 minors,
-//!   accurate without forming `A^T A`), found by Halley steps from below;
+//!   accurate without forming `A^T A`), found by Halley steps from below, each cubic
+//!   until its own step is below `1e-6 lambda` (at most 60 steps);
 //!   `sigma_min = |det A| / sqrt(c - lambda (t - lambda))`; rank 3, so `V_perp = 0`;
 //!   the four single failures of a leg are iterated together (Halley steps from
 //!   `det^2 / c`, the first Newton step from 0), so that their divisions overlap;
@@ -519,9 +520,17 @@ pub fn eval_sets(
         lam[h] = d1[h] / c1[h];
         ok1[h] = lam[h] > sw2 * t1[h];
     }
+    // Each cubic stops at its own convergence (the first Halley step below 1e-6 of
+    // lambda, at most 60 steps): its lambda does not depend on how many steps the other
+    // three need, so that the batch kernel's aggregates may iterate only the cubic that
+    // can be the leg's minimum (`kernel_simd`). A cubic whose start is ill conditioned
+    // (`ok1` false) goes to the SVD whatever its iterate; it is not iterated.
     let mut converged = [false; 4];
     for _ in 0..60 {
         for h in 0..4 {
+            if converged[h] || !ok1[h] {
+                continue;
+            }
             let (t, cc, l) = (t1[h], c1[h], lam[h]);
             let p = ((l - t) * l + cc) * l - d1[h];
             let dp = (3.0 * l - 2.0 * t) * l + cc;

@@ -8,16 +8,18 @@
 //! the same order of operations per lane: Rust never contracts `a * b + c` into a fused
 //! multiply-add, so enabling `fma` changes no result, and the lanes give the scalar
 //! kernel's numbers bit for bit. The one place where lanes interact, the Halley loop of
-//! the single failures, stops updating a pose as soon as the scalar kernel would have
-//! left its loop for that pose (a per-pose mask), so the iteration counts are the
-//! scalar ones too. Every lane decides the SVD switch (`svd_switch`, the healthy `J`)
+//! the single failures, stops updating a cubic of a pose as soon as its own step is
+//! converged, as the scalar kernel does (a per-cubic, per-pose mask), so the iteration
+//! counts are the scalar ones too. Every lane decides the SVD switch (`svd_switch`, the healthy `J`)
 //! exactly as the scalar kernel does: a lane whose `J` may be near rank loss reports
 //! nothing and returns false, a set that may be ill conditioned comes back as
 //! [`Outcome::NeedsSvd`] for the caller's library path.
 //!
 //! Maps take [`eval_aggregates_batch`]: the same numbers reduced per pose to what a map
 //! row needs ([`LegAggregates`]: vector `min`s and counts over the sets, counted by kind
-//! once per sweep in a [`SetPlan`]), a callback only for the sets that need the SVD;
+//! once per sweep in a [`SetPlan`]), a callback only for the sets that need the SVD; of
+//! the four single-jam cubics per pose it iterates only the one that can be the minimum
+//! (the others are pruned by a lower bound, see `smallest_single`);
 //! [`eval_sets_batch`] gives one [`Outcome`] per (pose, set) (tests, per-set output).
 //!
 //! Units and frames as in [`super::kernel`]: planar twists `[vx, vy, wz]` (m/s, rad/s)
@@ -159,6 +161,182 @@ struct Prepared {
     atol2: f64,
 }
 
+/// A lane mask: all ones for true, zero for false.
+#[inline(always)]
+fn mask(b: bool) -> u64 {
+    (b as u64).wrapping_neg()
+}
+
+/// Per lane `a` where `m` is set, else `b` (a blend, not a jump).
+#[inline(always)]
+fn blend(m: &[u64; LANES], a: &Lanes, b: &Lanes) -> Lanes {
+    lanes(|l| f64::from_bits((a[l].to_bits() & m[l]) | (b[l].to_bits() & !m[l])))
+}
+
+/// Whether any lane of any of the masks is set (one or-reduction).
+#[inline(always)]
+fn any<const H: usize>(m: &[[u64; LANES]; H]) -> bool {
+    m.iter().flatten().fold(0, |a, &x| a | x) != 0
+}
+
+/// The scalar kernel's Halley step for the cubic `lambda^3 - t lambda^2 + c lambda - d`
+/// at `lambda = lv` (the same operations in the same order, per lane).
+#[inline(always)]
+fn halley_step(t: &Lanes, cc: &Lanes, dd: &Lanes, lv: &Lanes) -> Lanes {
+    lanes(|l| {
+        let lv = lv[l];
+        let p = ((lv - t[l]) * lv + cc[l]) * lv - dd[l];
+        let dp = (3.0 * lv - 2.0 * t[l]) * lv + cc[l];
+        let ddp = 6.0 * lv - 2.0 * t[l];
+        2.0 * p * dp / (2.0 * dp * dp - p * ddp)
+    })
+}
+
+/// The scalar kernel's Halley iteration of the single-jam cubics (`H` of them per lane,
+/// coefficients `t`, `c`, `d`, iterates `lam` updated in place) where `active` is set:
+/// each (cubic, lane) stops at its own convergence (`|step| <= 1e-6 lambda`, at most 60
+/// steps), as in [`super::kernel::eval_sets`], so that its result does not depend on
+/// which other cubics or lanes are iterated with it. Returns the converged masks.
+#[inline(always)]
+fn halley<const H: usize>(
+    t: &[Lanes; H],
+    cc: &[Lanes; H],
+    dd: &[Lanes; H],
+    lam: &mut [Lanes; H],
+    mut active: [[u64; LANES]; H],
+) -> [[u64; LANES]; H] {
+    let mut converged = [[0u64; LANES]; H];
+    for _ in 0..60 {
+        if !any(&active) {
+            break;
+        }
+        for h in 0..H {
+            let lh = lam[h];
+            let step = halley_step(&t[h], &cc[h], &dd[h], &lh);
+            let nl = lanes(|l| lh[l] - step[l]);
+            let act = active[h];
+            lam[h] = blend(&act, &nl, &lh);
+            let now: [u64; LANES] =
+                std::array::from_fn(|l| mask(step[l].abs() <= 1e-6 * nl[l]) & act[l]);
+            converged[h] = std::array::from_fn(|l| converged[h][l] | now[l]);
+            active[h] = std::array::from_fn(|l| act[l] & !now[l]);
+        }
+    }
+    converged
+}
+
+/// `sigma_min = |det A| / sqrt(c - lambda (t - lambda))` (see [`super::kernel`]).
+#[inline(always)]
+fn sigma_of(det: &Lanes, cc: &Lanes, t: &Lanes, lam: &Lanes) -> Lanes {
+    lanes(|l| det[l].abs() / (cc[l] - lam[l] * (t[l] - lam[l])).sqrt())
+}
+
+/// Relative margin of the pruning test of [`smallest_single`] (covers the few roundings
+/// between the test and the values it bounds, each `2^-53` relative).
+const PRUNE_MARGIN: f64 = 1e-9;
+
+/// The single jams of the aggregate path: per lane, only the cubic that can be the leg's
+/// smallest `sigma_min` is iterated; returns `(sigma1, ok1)` as the per-set path's, except
+/// that a cubic shown not to be the minimum (pruned) has `sigma1 = +inf` and `ok1` true.
+///
+/// Per lane the candidate is the cubic with the smallest start `d / c` among those with
+/// a well-conditioned start (`ok1_start`); it is iterated alone (one vector for the four
+/// lanes, the same steps as on the per-set path: each cubic stops at its own
+/// convergence, so its `lambda` is the per-set path's bit for bit), giving `sigma*`.
+/// Another cubic h is pruned when `d_h > sigma*^2 c_h (1 + PRUNE_MARGIN)`, and only when
+/// the candidate is itself trusted (converged, `sigma* > rank_atol`). Why that is exact:
+/// - its `sigma1` would not be below `sigma*`: for any iterate `0 <= lambda <= t`,
+///   `c - lambda (t - lambda) <= c` and every rounded operation is monotone, so the
+///   per-set path's `sigma1_h = |det_h| / sqrt(c_h - lambda (t_h - lambda))` is at least
+///   `fl(|det_h| / fl(sqrt(c_h)))`, which is `sqrt(d_h / c_h)` within 3 roundings, above
+///   `sigma*` by the test and its margin; the converged iterate is the smallest root,
+///   below `t_h / 3`. So `min` over the trusted cubics is the candidate's or another
+///   unpruned one's, and `sigma1_h > sigma* > rank_atol`: the per-set path trusts h;
+/// - the per-set path's `converged` flag of h is true: its start is well conditioned
+///   (`lambda_0 = d / c > svd_switch^2 t`, the `ok1_start` test), `A^T A` is symmetric
+///   positive definite so the cubic's roots are real and positive, and the start lies
+///   within a factor 3 below the smallest root (`lambda_2 lambda_3 >= c / 3`); from
+///   there Halley's steps increase to the root, cubically (linearly with ratio 1/3 at
+///   a double root, still below `1e-6 lambda` within ~15 steps), far inside the 60
+///   steps. (A cubic whose start is not finite fails `ok1_start` or the pruning test.)
+///
+/// The lanes' cubics that are neither the candidate nor pruned (another single jam with
+/// a nearly equal `sigma_min`, or an untrusted candidate) are iterated as on the per-set
+/// path, in a second pass, only when some lane has one.
+#[inline(always)]
+fn smallest_single(
+    t1: &[Lanes; 4],
+    c1: &[Lanes; 4],
+    d1: &[Lanes; 4],
+    det: &[Lanes; 4],
+    lam0: &[Lanes; 4],
+    ok1_start: [[u64; LANES]; 4],
+    rank_atol: f64,
+) -> ([Lanes; 4], [[bool; LANES]; 4]) {
+    let inf = [f64::INFINITY; LANES];
+    // The candidate: smallest start among the trusted starts, the first one on ties.
+    let key: [Lanes; 4] = std::array::from_fn(|h| blend(&ok1_start[h], &lam0[h], &inf));
+    let mut best = key[0];
+    let mut idx = [0.0f64; LANES];
+    for (h, kh) in key.iter().enumerate().skip(1) {
+        let lt: [u64; LANES] = std::array::from_fn(|l| mask(kh[l] < best[l]));
+        best = blend(&lt, kh, &best);
+        idx = blend(&lt, &[h as f64; LANES], &idx);
+    }
+    let has: [u64; LANES] = std::array::from_fn(|l| mask(best[l] < f64::INFINITY));
+    let sel: [[u64; LANES]; 4] =
+        std::array::from_fn(|h| std::array::from_fn(|l| mask(idx[l] == h as f64)));
+    let gather = |q: &[Lanes; 4]| {
+        lanes(|l| {
+            f64::from_bits(
+                (q[0][l].to_bits() & sel[0][l])
+                    | (q[1][l].to_bits() & sel[1][l])
+                    | (q[2][l].to_bits() & sel[2][l])
+                    | (q[3][l].to_bits() & sel[3][l]),
+            )
+        })
+    };
+    let (tc, cc, dc, detc) = ([gather(t1)], [gather(c1)], [gather(d1)], gather(det));
+    let mut lc = [best];
+    let conv = halley(&tc, &cc, &dc, &mut lc, [has]);
+    let sc = sigma_of(&detc, &cc[0], &tc[0], &lc[0]);
+    let okc: [u64; LANES] = std::array::from_fn(|l| has[l] & conv[0][l] & mask(sc[l] > rank_atol));
+    let s2 = lanes(|l| sc[l] * sc[l]);
+    let is_cand: [[u64; LANES]; 4] =
+        std::array::from_fn(|h| std::array::from_fn(|l| sel[h][l] & has[l]));
+    let pruned: [[u64; LANES]; 4] = std::array::from_fn(|h| {
+        std::array::from_fn(|l| {
+            okc[l]
+                & !is_cand[h][l]
+                & ok1_start[h][l]
+                & mask(lam0[h][l] < f64::INFINITY)
+                & mask(d1[h][l] > s2[l] * c1[h][l] * (1.0 + PRUNE_MARGIN))
+        })
+    });
+    let need: [[u64; LANES]; 4] = std::array::from_fn(|h| {
+        std::array::from_fn(|l| ok1_start[h][l] & !is_cand[h][l] & !pruned[h][l])
+    });
+    let mut sigma1: [Lanes; 4] = std::array::from_fn(|h| {
+        let s = blend(&is_cand[h], &sc, &inf);
+        blend(&pruned[h], &inf, &s)
+    });
+    let mut ok1: [[u64; LANES]; 4] =
+        std::array::from_fn(|h| std::array::from_fn(|l| (is_cand[h][l] & okc[l]) | pruned[h][l]));
+    // Rare: the cubics that may be the minimum too, as on the per-set path.
+    if any(&need) {
+        let mut lam = *lam0;
+        let converged = halley(t1, c1, d1, &mut lam, need);
+        for h in 0..4 {
+            let s = sigma_of(&det[h], &c1[h], &t1[h], &lam[h]);
+            sigma1[h] = blend(&need[h], &s, &sigma1[h]);
+            ok1[h] = std::array::from_fn(|l| {
+                ok1[h][l] | (need[h][l] & converged[h][l] & mask(s[l] > rank_atol))
+            });
+        }
+    }
+    (sigma1, ok1.map(|o| o.map(|m| m != 0)))
+}
+
 /// The batch kernel up to the set loop: portable code over arrays of lanes, vectorised
 /// by the compiler in the `#[target_feature]` function that inlines it. `None` when no
 /// lane has a well-conditioned `J`. With `PER_SET` false the pair and single-column
@@ -202,56 +380,29 @@ fn prepare<const PER_SET: bool>(
         lanes(|l| x2[o[0]][l] + x2[o[1]][l] + x2[o[2]][l])
     });
     let d1: [Lanes; 4] = std::array::from_fn(|h| lanes(|l| det[h][l] * det[h][l]));
-    let mut lam: [Lanes; 4] = std::array::from_fn(|h| lanes(|l| d1[h][l] / c1[h][l]));
+    let lam0: [Lanes; 4] = std::array::from_fn(|h| lanes(|l| d1[h][l] / c1[h][l]));
     // Lane masks as u64 (all ones or zero), so that the freeze blends, the convergence
     // test and the done test are vector compares, ands and one or-reduction (`bool`
     // arrays made the compiler pack and unpack bytes lane by lane).
-    let mask = |b: bool| (b as u64).wrapping_neg();
-    let ok1_start: [[u64; LANES]; 4] =
-        std::array::from_fn(|h| std::array::from_fn(|l| mask(lam[h][l] > sw2 * t1[h][l])));
-    let mut converged = [[0u64; LANES]; 4];
-    // A pose leaves the loop where the scalar kernel would: its lam then stays as is.
-    let mut active: [u64; LANES] = std::array::from_fn(|l| mask(ok_j[l]));
-    for _ in 0..60 {
-        for h in 0..4 {
-            let (t, cc, dd) = (&t1[h], &c1[h], &d1[h]);
-            let lh = lam[h];
-            let step = lanes(|l| {
-                let lv = lh[l];
-                let p = ((lv - t[l]) * lv + cc[l]) * lv - dd[l];
-                let dp = (3.0 * lv - 2.0 * t[l]) * lv + cc[l];
-                let ddp = 6.0 * lv - 2.0 * t[l];
-                2.0 * p * dp / (2.0 * dp * dp - p * ddp)
-            });
-            // Branch-free per-pose freeze (blends, not jumps).
-            let nl = lanes(|l| lh[l] - step[l]);
-            let ch = converged[h];
-            lam[h] = lanes(|l| {
-                f64::from_bits((nl[l].to_bits() & active[l]) | (lh[l].to_bits() & !active[l]))
-            });
-            converged[h] = std::array::from_fn(|l| {
-                (mask(step[l].abs() <= 1e-6 * nl[l]) & active[l]) | (ch[l] & !active[l])
-            });
-        }
-        let done: [u64; LANES] = std::array::from_fn(|l| {
-            (converged[0][l] | !ok1_start[0][l])
-                & (converged[1][l] | !ok1_start[1][l])
-                & (converged[2][l] | !ok1_start[2][l])
-                & (converged[3][l] | !ok1_start[3][l])
+    let okj_m: [u64; LANES] = std::array::from_fn(|l| mask(ok_j[l]));
+    let ok1_start: [[u64; LANES]; 4] = std::array::from_fn(|h| {
+        std::array::from_fn(|l| mask(lam0[h][l] > sw2 * t1[h][l]) & okj_m[l])
+    });
+    let rank_atol = tol.rank_atol;
+    let (sigma1, ok1) = if PER_SET {
+        // Every cubic of every lane, each to its own convergence (see `halley`).
+        let mut lam = lam0;
+        let converged = halley(&t1, &c1, &d1, &mut lam, ok1_start);
+        let sigma1 = std::array::from_fn(|h| sigma_of(&det[h], &c1[h], &t1[h], &lam[h]));
+        let ok1 = std::array::from_fn(|h| {
+            std::array::from_fn(|l| {
+                ok1_start[h][l] != 0 && converged[h][l] != 0 && sigma1[h][l] > rank_atol
+            })
         });
-        active = std::array::from_fn(|l| active[l] & !done[l]);
-        if active.iter().fold(0, |a, &m| a | m) == 0 {
-            break;
-        }
-    }
-    let sigma1: [Lanes; 4] = std::array::from_fn(|h| {
-        lanes(|l| det[h][l].abs() / (c1[h][l] - lam[h][l] * (t1[h][l] - lam[h][l])).sqrt())
-    });
-    let ok1: [[bool; LANES]; 4] = std::array::from_fn(|h| {
-        std::array::from_fn(|l| {
-            ok1_start[h][l] != 0 && converged[h][l] != 0 && sigma1[h][l] > tol.rank_atol
-        })
-    });
+        (sigma1, ok1)
+    } else {
+        smallest_single(&t1, &c1, &d1, &det, &lam0, ok1_start, rank_atol)
+    };
     // Every pair and every single column left, for all lanes at once with constant
     // indices (vectorised), before the loop over the requested sets picks from them:
     // the scalar kernel's conditioning tests and verdicts (see there).
