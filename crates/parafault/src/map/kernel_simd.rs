@@ -286,17 +286,8 @@ fn smallest_single(
     let has: [u64; LANES] = std::array::from_fn(|l| mask(best[l] < f64::INFINITY));
     let sel: [[u64; LANES]; 4] =
         std::array::from_fn(|h| std::array::from_fn(|l| mask(idx[l] == h as f64)));
-    let gather = |q: &[Lanes; 4]| {
-        lanes(|l| {
-            f64::from_bits(
-                (q[0][l].to_bits() & sel[0][l])
-                    | (q[1][l].to_bits() & sel[1][l])
-                    | (q[2][l].to_bits() & sel[2][l])
-                    | (q[3][l].to_bits() & sel[3][l]),
-            )
-        })
-    };
-    let (tc, cc, dc, detc) = ([gather(t1)], [gather(c1)], [gather(d1)], gather(det));
+    let (tc, cc, dc) = ([gather(&sel, t1)], [gather(&sel, c1)], [gather(&sel, d1)]);
+    let detc = gather(&sel, det);
     let mut lc = [best];
     let conv = halley(&tc, &cc, &dc, &mut lc, [has]);
     let sc = sigma_of(&detc, &cc[0], &tc[0], &lc[0]);
@@ -304,15 +295,15 @@ fn smallest_single(
     let s2 = lanes(|l| sc[l] * sc[l]);
     let is_cand: [[u64; LANES]; 4] =
         std::array::from_fn(|h| std::array::from_fn(|l| sel[h][l] & has[l]));
-    let pruned: [[u64; LANES]; 4] = std::array::from_fn(|h| {
-        std::array::from_fn(|l| {
-            okc[l]
-                & !is_cand[h][l]
-                & ok1_start[h][l]
-                & mask(lam0[h][l] < f64::INFINITY)
-                & mask(d1[h][l] > s2[l] * c1[h][l] * (1.0 + PRUNE_MARGIN))
-        })
-    });
+    // Not a closure over h: that one was not inlined (and so not compiled for AVX2).
+    let thr = lanes(|l| s2[l] * (1.0 + PRUNE_MARGIN));
+    let pr = |h: usize| (&is_cand[h], &ok1_start[h], &lam0[h], &d1[h], &c1[h]);
+    let pruned: [[u64; LANES]; 4] = [
+        prune_test(&okc, pr(0), &thr),
+        prune_test(&okc, pr(1), &thr),
+        prune_test(&okc, pr(2), &thr),
+        prune_test(&okc, pr(3), &thr),
+    ];
     let need: [[u64; LANES]; 4] = std::array::from_fn(|h| {
         std::array::from_fn(|l| ok1_start[h][l] & !is_cand[h][l] & !pruned[h][l])
     });
@@ -335,6 +326,33 @@ fn smallest_single(
         }
     }
     (sigma1, ok1.map(|o| o.map(|m| m != 0)))
+}
+
+/// The pruning test of [`smallest_single`] for one cubic (`okc`: the candidate is
+/// trusted; `thr = sigma*^2 (1 + PRUNE_MARGIN)`): its mask of lanes where it is
+/// pruned. (The threshold is `sigma*^2 (1 + margin)` times `c_h`: the same bound.)
+#[inline(always)]
+fn prune_test(
+    okc: &[u64; LANES],
+    (is_cand, start, lam0, d, c): (&[u64; LANES], &[u64; LANES], &Lanes, &Lanes, &Lanes),
+    thr: &Lanes,
+) -> [u64; LANES] {
+    std::array::from_fn(|l| {
+        okc[l] & !is_cand[l] & start[l] & mask(lam0[l] < f64::INFINITY) & mask(d[l] > thr[l] * c[l])
+    })
+}
+
+/// Per lane, `q[h]` of the one cubic h whose mask `sel[h]` is set.
+#[inline(always)]
+fn gather(sel: &[[u64; LANES]; 4], q: &[Lanes; 4]) -> Lanes {
+    lanes(|l| {
+        f64::from_bits(
+            (q[0][l].to_bits() & sel[0][l])
+                | (q[1][l].to_bits() & sel[1][l])
+                | (q[2][l].to_bits() & sel[2][l])
+                | (q[3][l].to_bits() & sel[3][l]),
+        )
+    })
 }
 
 /// The batch kernel up to the set loop: portable code over arrays of lanes, vectorised
