@@ -528,9 +528,9 @@ pub fn eval_sets(
     let mut converged = [false; 4];
     for _ in 0..60 {
         for h in 0..4 {
-            if converged[h] || !ok1[h] {
-                continue;
-            }
+            // Every cubic steps, a frozen one keeps its lambda (selects, not branches:
+            // the four chains stay paired in vector registers).
+            let active = !converged[h] & ok1[h];
             let (t, cc, l) = (t1[h], c1[h], lam[h]);
             let p = ((l - t) * l + cc) * l - d1[h];
             let dp = (3.0 * l - 2.0 * t) * l + cc;
@@ -538,8 +538,9 @@ pub fn eval_sets(
             // Halley's step (cubic convergence): once it is 1e-6 of lambda, what is left
             // is of order 1e-18 of it.
             let step = 2.0 * p * dp / (2.0 * dp * dp - p * ddp);
-            lam[h] = l - step;
-            converged[h] = step.abs() <= 1e-6 * lam[h];
+            let nl = l - step;
+            lam[h] = if active { nl } else { l };
+            converged[h] |= active & (step.abs() <= 1e-6 * nl);
         }
         if converged.iter().zip(&ok1).all(|(c, o)| *c || !*o) {
             break;
