@@ -139,7 +139,9 @@ struct Prepared {
     v: [f64; 3],
     /// The zero limit of the verdicts (`zero_atol + zero_rtol |V|_inf`).
     lim: f64,
-    /// Single jam of joint h: sigma_min (eq. 22-23) and whether it is trusted.
+    /// Single jam of joint h: sigma_min (eq. 22-23) and whether it is trusted. On the
+    /// aggregate path (`PER_SET` false) a cubic pruned as not the minimum has
+    /// `sigma1 = +inf` and is trusted (see [`smallest_single`]).
     sigma1: [Lanes; 4],
     ok1: [[bool; LANES]; 4],
     /// Single jam of joint h: relative manipulability `|det J_f| / prod |J|` (eq. 27).
