@@ -35,6 +35,99 @@ pub struct Histogram {
     pub min: f64,
     /// Largest value (`-inf` when empty).
     pub max: f64,
+    /// For log bins: the bin edges as values, to find the bin of most values without a
+    /// `log10` ([`LogEdges`]; `None` for linear bins or edges out of the normal range).
+    #[serde(skip)]
+    edges: Option<Box<LogEdges>>,
+}
+
+/// Relative margin about a log bin edge within which [`Histogram::add`] takes `log10`:
+/// `log10(1 + 1e-9)` = 4.3e-10 decades, some 10^5 times the rounding of
+/// `(log10(x) - lo) / (hi - lo) * bins` (a few units of 1e-16 relative, on values of
+/// at most 300 in magnitude).
+const EDGE_MARGIN: f64 = 1e-9;
+
+/// The edges of the log bins of a [`Histogram`] as values, for the bins it was made with
+/// (`lo`, `hi` and the number of bins, checked at every add): edge k is
+/// `10^(lo + k (hi - lo) / bins)`, `k = 0 ..= bins`, all normal floats. A value at least
+/// `1 + EDGE_MARGIN` times edge k and below `1 - EDGE_MARGIN` times edge k + 1 has the
+/// bin k of the `log10` formula (under the first edge: under; over the last: over): the
+/// `log10` of the value and the formula's three roundings move it by less than a
+/// hundred-thousandth of the margin. Values nearer an edge take the formula.
+#[derive(Clone, Debug, PartialEq)]
+struct LogEdges {
+    /// `(lo, hi, bins)` the edges are of (bits of `lo` and `hi`).
+    of: (u64, u64, usize),
+    /// Per edge: `edge (1 + EDGE_MARGIN)`, below which the bin above may not hold.
+    above: Vec<f64>,
+    /// Per edge: `edge (1 - EDGE_MARGIN)`, at or past which the bin below may not hold.
+    below: Vec<f64>,
+    /// `bins / (hi - lo)`: bins per decade, for the first guess of the bin.
+    per_decade: f64,
+}
+
+/// The bin of `t` (`log10` of the value for log bins) in bins `[lo, hi)` of `n` bins:
+/// `Err(false)` under (or NaN), `Err(true)` at or over `hi`.
+#[inline]
+fn bin_of(t: f64, lo: f64, hi: f64, n: usize) -> Result<usize, bool> {
+    if t < lo || t.is_nan() {
+        Err(false)
+    } else if t >= hi {
+        Err(true)
+    } else {
+        let b = ((t - lo) / (hi - lo) * n as f64) as usize;
+        Ok(b.min(n.saturating_sub(1)))
+    }
+}
+
+impl LogEdges {
+    /// The edges of log bins `[lo, hi)` of `n` bins; `None` when they are not all normal
+    /// floats well within range (|lo|, |hi| <= 300, lo < hi).
+    fn new(lo: f64, hi: f64, n: usize) -> Option<Box<LogEdges>> {
+        if !(lo < hi && lo >= -300.0 && hi <= 300.0) || n == 0 {
+            return None;
+        }
+        let edge = |k: usize| 10f64.powf(lo + k as f64 * (hi - lo) / n as f64);
+        let edges: Vec<f64> = (0..=n).map(edge).collect();
+        if !edges.iter().all(|e| e.is_normal()) || !edges.windows(2).all(|w| w[0] < w[1]) {
+            return None;
+        }
+        Some(Box::new(LogEdges {
+            of: (lo.to_bits(), hi.to_bits(), n),
+            above: edges.iter().map(|e| e * (1.0 + EDGE_MARGIN)).collect(),
+            below: edges.iter().map(|e| e * (1.0 - EDGE_MARGIN)).collect(),
+            per_decade: n as f64 / (hi - lo),
+        }))
+    }
+
+    /// The bin of `x > 0` (finite) as [`bin_of`] of its `log10`, or `None` when `x` is
+    /// within the margin of an edge (then the caller takes the `log10`).
+    #[inline]
+    fn bin(&self, x: f64, lo: f64) -> Option<Result<usize, bool>> {
+        let n = self.above.len() - 1;
+        // log2(x) to within 0.09 from its bits (exponent and mantissa read as one fixed
+        // point number), then log10: a first guess, then moved to the edges around x
+        let log2 = x.to_bits() as f64 * (1.0 / (1u64 << 52) as f64) - 1023.0;
+        let guess = (log2 * std::f64::consts::LOG10_2 - lo) * self.per_decade;
+        // k: the edges k and k + 1 around x (k = -1: under the first; n: past the last)
+        let mut k = guess.clamp(-1.0, n as f64).floor() as isize;
+        while k >= 0 && x < self.above[k as usize] {
+            k -= 1;
+        }
+        while k < n as isize && x >= self.below[(k + 1) as usize] {
+            k += 1;
+        }
+        // now above[k] <= x < below[k + 1] (where those edges exist) unless x is near an
+        // edge: near the lower edge the second loop stops with x < above[k]
+        if k >= 0 && x < self.above[k as usize] {
+            return None;
+        }
+        Some(match k {
+            -1 => Err(false),
+            k if k as usize == n => Err(true),
+            k => Ok(k as usize),
+        })
+    }
 }
 
 impl Histogram {
@@ -51,6 +144,11 @@ impl Histogram {
             sum: ExactSum::default(),
             min: f64::INFINITY,
             max: f64::NEG_INFINITY,
+            edges: if log {
+                LogEdges::new(lo, hi, bins.max(1))
+            } else {
+                None
+            },
         }
     }
 
@@ -60,24 +158,44 @@ impl Histogram {
         self.sum.add(x);
         self.min = lower(self.min, x);
         self.max = higher(self.max, x);
-        let t = if self.log {
-            if x > 0.0 {
-                x.log10()
-            } else {
-                f64::NEG_INFINITY
+        let n = self.counts.len();
+        let bin = if self.log {
+            // the edges as values where they are those of these bins and x is not near one
+            let fast = match &self.edges {
+                Some(e) if x > 0.0 && x < f64::INFINITY && e.of == self.of() => e.bin(x, self.lo),
+                _ => None,
+            };
+            match fast {
+                Some(b) => b,
+                None => self.log_bin(x),
             }
         } else {
-            x
+            bin_of(x, self.lo, self.hi, n)
         };
-        if t < self.lo || t.is_nan() {
-            self.under += 1;
-        } else if t >= self.hi {
-            self.over += 1;
-        } else {
-            let b = ((t - self.lo) / (self.hi - self.lo) * self.counts.len() as f64) as usize;
-            let b = b.min(self.counts.len() - 1);
-            self.counts[b] += 1;
+        match bin {
+            Err(false) => self.under += 1,
+            Err(true) => self.over += 1,
+            Ok(b) => {
+                if let Some(c) = self.counts.get_mut(b) {
+                    *c += 1;
+                }
+            }
         }
+    }
+
+    /// `(lo, hi, bins)` of [`LogEdges::of`].
+    fn of(&self) -> (u64, u64, usize) {
+        (self.lo.to_bits(), self.hi.to_bits(), self.counts.len())
+    }
+
+    /// The log bin of `x` by its `log10` (zero and negative values under).
+    fn log_bin(&self, x: f64) -> Result<usize, bool> {
+        let t = if x > 0.0 {
+            x.log10()
+        } else {
+            f64::NEG_INFINITY
+        };
+        bin_of(t, self.lo, self.hi, self.counts.len())
     }
 
     /// Adds the counts of another histogram with the same bins.
@@ -105,17 +223,38 @@ impl Histogram {
 /// 34 x 64 = 2176 bits.
 const LIMBS: usize = 34;
 
+/// Limb positions a finite `f64` can start at in an [`ExactSum`]: its lowest bit is at
+/// most bit 2045 (`(max(exp, 1) - 1)`), i.e. limb 2045 / 64 = 31.
+const STARTS: usize = 32;
+
+/// Adds an [`ExactSum`] holds in [`ExactSum::pending`] before it carries them into its
+/// limbs: each added value is below 2^117 in magnitude at its start limb (a 53-bit
+/// mantissa shifted by less than 64 bits), so 2^10 of them sum to below 2^127 in an
+/// `i128`, without overflow.
+const PENDING: u32 = 1 << 10;
+
 /// The exact sum of `f64` values: a fixed-point integer in units of 2^-1074 (the smallest
 /// subnormal), in two's complement over 34 64-bit limbs, so that adding is
 /// associative and commutative: the sum of the same values in any order, and any merge
 /// of partial sums, is the same integer to the last bit. Non-finite values (never added
 /// by a map: its measures are finite) are kept apart, in an `f64` whose IEEE sum of
 /// infinities and NaNs is itself order independent.
-#[derive(Clone, Debug, PartialEq, Eq, Hash)]
+///
+/// [`ExactSum::add`] does not carry through the limbs at every value: it adds the signed,
+/// shifted mantissa into one `i128` per start limb (exact: at most [`PENDING`] values
+/// between two carries cannot overflow it) and carries those into the limbs every
+/// [`PENDING`] adds. Every reading (value, words, equality, hash, merge) sees the
+/// carried sum, the same integer as a carry per add.
+#[derive(Clone)]
 pub struct ExactSum {
     limbs: [u64; LIMBS],
     /// The sum of the non-finite values added (bits; 0.0 when none).
     special: u64,
+    /// Per start limb, the sum of the values added since the last carry (each `m 2^off`,
+    /// `|m| < 2^53`, `off < 64`, in units of 2^(-1074 + 64 limb)).
+    pending: [i128; STARTS],
+    /// Values added to `pending` since the last carry (below [`PENDING`]).
+    n_pending: u32,
 }
 
 impl Default for ExactSum {
@@ -123,49 +262,86 @@ impl Default for ExactSum {
         ExactSum {
             limbs: [0; LIMBS],
             special: 0f64.to_bits(),
+            pending: [0; STARTS],
+            n_pending: 0,
         }
+    }
+}
+
+impl PartialEq for ExactSum {
+    fn eq(&self, o: &ExactSum) -> bool {
+        self.special == o.special && self.carried() == o.carried()
+    }
+}
+
+impl Eq for ExactSum {}
+
+impl std::hash::Hash for ExactSum {
+    fn hash<H: std::hash::Hasher>(&self, h: &mut H) {
+        self.carried().hash(h);
+        self.special.hash(h);
+    }
+}
+
+impl std::fmt::Debug for ExactSum {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ExactSum")
+            .field("value", &self.value())
+            .field("limbs", &self.carried())
+            .field("special", &f64::from_bits(self.special))
+            .finish()
     }
 }
 
 impl ExactSum {
     /// Adds `x` exactly.
+    #[inline]
     pub fn add(&mut self, x: f64) {
-        if !x.is_finite() {
+        let bits = x.to_bits();
+        let exp = ((bits >> 52) & 0x7ff) as u32;
+        if exp == 0x7ff {
             self.special = (f64::from_bits(self.special) + x).to_bits();
             return;
         }
-        let bits = x.to_bits();
-        let exp = ((bits >> 52) & 0x7ff) as usize;
         let frac = bits & ((1u64 << 52) - 1);
-        // x = m 2^(max(exp, 1) - 1075) = (m << shift) 2^-1074
-        let (m, shift) = if exp == 0 {
-            (frac, 0)
-        } else {
-            (frac | (1u64 << 52), exp - 1)
-        };
-        if m == 0 {
-            return;
+        // x = m 2^(max(exp, 1) - 1075) = (m << shift) 2^-1074, shift <= 2045
+        let m = if exp == 0 { frac } else { frac | (1u64 << 52) };
+        let shift = exp.max(1) - 1;
+        let wide = (u128::from(m) << (shift % 64)) as i128;
+        let v = if x.is_sign_negative() { -wide } else { wide };
+        if let Some(slot) = self.pending.get_mut((shift / 64) as usize) {
+            *slot += v;
         }
-        let (limb, off) = (shift / 64, shift % 64);
-        let wide = u128::from(m) << off;
-        let words = [wide as u64, (wide >> 64) as u64];
-        if x.is_sign_negative() {
-            self.sub_at(limb, words);
-        } else {
-            self.add_at(limb, words);
+        self.n_pending += 1;
+        if self.n_pending >= PENDING {
+            self.carry();
         }
+    }
+
+    /// Carries the pending sums into the limbs.
+    fn carry(&mut self) {
+        let pending = std::mem::replace(&mut self.pending, [0; STARTS]);
+        self.n_pending = 0;
+        carry_into(&mut self.limbs, &pending);
+    }
+
+    /// The limbs with the pending sums carried in.
+    fn carried(&self) -> [u64; LIMBS] {
+        let mut limbs = self.limbs;
+        carry_into(&mut limbs, &self.pending);
+        limbs
     }
 
     /// Adds the two words `w` at limbs `limb`, `limb + 1`, carrying upwards (modulo
     /// 2^2176: two's complement). `limb` is at most 2045 / 64 = 31, so both are limbs.
-    fn add_at(&mut self, limb: usize, w: [u64; 2]) {
-        let (s0, c0) = self.limbs[limb].overflowing_add(w[0]);
-        self.limbs[limb] = s0;
-        let (s1, c1) = self.limbs[limb + 1].overflowing_add(w[1]);
+    fn add_at(limbs: &mut [u64; LIMBS], limb: usize, w: [u64; 2]) {
+        let (s0, c0) = limbs[limb].overflowing_add(w[0]);
+        limbs[limb] = s0;
+        let (s1, c1) = limbs[limb + 1].overflowing_add(w[1]);
         let (s1, c2) = s1.overflowing_add(u64::from(c0));
-        self.limbs[limb + 1] = s1;
+        limbs[limb + 1] = s1;
         let mut carry = c1 || c2;
-        for slot in self.limbs.iter_mut().skip(limb + 2) {
+        for slot in limbs.iter_mut().skip(limb + 2) {
             if !carry {
                 break;
             }
@@ -174,14 +350,14 @@ impl ExactSum {
     }
 
     /// Subtracts the two words `w` at limbs `limb`, `limb + 1`, borrowing upwards.
-    fn sub_at(&mut self, limb: usize, w: [u64; 2]) {
-        let (s0, b0) = self.limbs[limb].overflowing_sub(w[0]);
-        self.limbs[limb] = s0;
-        let (s1, b1) = self.limbs[limb + 1].overflowing_sub(w[1]);
+    fn sub_at(limbs: &mut [u64; LIMBS], limb: usize, w: [u64; 2]) {
+        let (s0, b0) = limbs[limb].overflowing_sub(w[0]);
+        limbs[limb] = s0;
+        let (s1, b1) = limbs[limb + 1].overflowing_sub(w[1]);
         let (s1, b2) = s1.overflowing_sub(u64::from(b0));
-        self.limbs[limb + 1] = s1;
+        limbs[limb + 1] = s1;
         let mut borrow = b1 || b2;
-        for slot in self.limbs.iter_mut().skip(limb + 2) {
+        for slot in limbs.iter_mut().skip(limb + 2) {
             if !borrow {
                 break;
             }
@@ -192,7 +368,7 @@ impl ExactSum {
     /// Adds another exact sum (exactly).
     pub fn merge(&mut self, o: &ExactSum) {
         let mut carry = 0u64;
-        for (a, &b) in self.limbs.iter_mut().zip(&o.limbs) {
+        for (a, &b) in self.limbs.iter_mut().zip(&o.carried()) {
             let (s1, c1) = a.overflowing_add(b);
             let (s2, c2) = s1.overflowing_add(carry);
             *a = s2;
@@ -212,8 +388,8 @@ impl ExactSum {
         if special != 0.0 {
             return special;
         }
-        let negative = self.limbs[LIMBS - 1] >> 63 == 1;
-        let mut mag = self.limbs;
+        let mut mag = self.carried();
+        let negative = mag[LIMBS - 1] >> 63 == 1;
         if negative {
             // two's complement: invert and add one
             let mut carry = 1u64;
@@ -252,7 +428,7 @@ impl ExactSum {
     /// The sum as words (limbs, then the bits of the non-finite sum), for
     /// [`MapStats::encode`].
     fn encode(&self, w: &mut Vec<u64>) {
-        w.extend_from_slice(&self.limbs);
+        w.extend_from_slice(&self.carried());
         w.push(self.special);
     }
 
@@ -263,6 +439,20 @@ impl ExactSum {
         }
         s.special = w.next()?;
         Some(s)
+    }
+}
+
+/// Adds the pending sums `pending` of an [`ExactSum`] (one signed `i128` per start limb)
+/// into `limbs`, exactly (two's complement, as [`ExactSum::add`] of each value would).
+fn carry_into(limbs: &mut [u64; LIMBS], pending: &[i128; STARTS]) {
+    for (l, &v) in pending.iter().enumerate() {
+        let a = v.unsigned_abs();
+        let w = [a as u64, (a >> 64) as u64];
+        if v > 0 {
+            ExactSum::add_at(limbs, l, w);
+        } else if v < 0 {
+            ExactSum::sub_at(limbs, l, w);
+        }
     }
 }
 
@@ -739,6 +929,11 @@ impl Histogram {
         let counts = (0..n).map(|_| w.next()).collect::<Option<Vec<_>>>()?;
         let (under, over, n, min, max) = (w.next()?, w.next()?, w.next()?, w.f()?, w.f()?);
         Some(Histogram {
+            edges: if log {
+                LogEdges::new(lo, hi, counts.len())
+            } else {
+                None
+            },
             lo,
             hi,
             log,
@@ -890,6 +1085,195 @@ mod tests {
             e.add(x);
         }
         e
+    }
+
+    /// The sum as a carry through the limbs at every value (the accumulation before the
+    /// pending per-limb sums): the reference of the pending one.
+    fn carried_per_add(xs: &[f64]) -> ([u64; LIMBS], u64) {
+        let mut limbs = [0u64; LIMBS];
+        let mut special = 0f64;
+        for &x in xs {
+            if !x.is_finite() {
+                special += x;
+                continue;
+            }
+            let bits = x.to_bits();
+            let exp = ((bits >> 52) & 0x7ff) as usize;
+            let frac = bits & ((1u64 << 52) - 1);
+            let (m, shift) = if exp == 0 {
+                (frac, 0)
+            } else {
+                (frac | (1u64 << 52), exp - 1)
+            };
+            let wide = u128::from(m) << (shift % 64);
+            let w = [wide as u64, (wide >> 64) as u64];
+            if x.is_sign_negative() {
+                ExactSum::sub_at(&mut limbs, shift / 64, w);
+            } else {
+                ExactSum::add_at(&mut limbs, shift / 64, w);
+            }
+        }
+        (limbs, special.to_bits())
+    }
+
+    /// Values of every kind: subnormals, the largest finite, the largest mantissa at each
+    /// shift of a limb, signed zeros, cancelling pairs.
+    fn adversarial(n: usize, seed: u64) -> Vec<f64> {
+        let mut s = seed;
+        let mut out = Vec::with_capacity(n);
+        while out.len() < n {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            let sign = if s >> 63 == 1 { -1.0 } else { 1.0 };
+            let x = match s % 8 {
+                // any bits: every exponent, subnormals included
+                0 | 1 => f64::from_bits(s & !(0x7ffu64 << 52) | (((s >> 20) % 2047) << 52)),
+                2 => sign * f64::from_bits(s & ((1u64 << 52) - 1)), // subnormal
+                3 => sign * f64::MAX,
+                4 => sign * f64::from_bits(((s >> 12) % 2046 + 1) << 52 | ((1u64 << 52) - 1)),
+                5 => sign * 0.0,
+                _ => {
+                    let v = f64::from_bits(s >> 2);
+                    if v.is_finite() {
+                        out.push(-v);
+                    }
+                    v
+                }
+            };
+            if x.is_finite() {
+                out.push(x);
+            }
+        }
+        out.truncate(n);
+        out
+    }
+
+    #[test]
+    fn pending_sums_carry_to_the_limbs_of_a_carry_per_add() {
+        // several carries of the pending sums (PENDING adds each) and a part pending
+        for (n, seed) in [(0, 1), (1, 2), (1023, 3), (1024, 4), (1025, 5), (5000, 6)] {
+            for xs in [values(n, seed), adversarial(n, seed)] {
+                let e = exact(&xs);
+                let (limbs, special) = carried_per_add(&xs);
+                assert_eq!((e.carried(), e.special), (limbs, special), "{n} {seed}");
+                let r = ExactSum {
+                    limbs,
+                    ..ExactSum::default()
+                };
+                assert_eq!(e.value().to_bits(), r.value().to_bits());
+                assert_eq!(e, r);
+                let (mut we, mut wr) = (Vec::new(), Vec::new());
+                e.encode(&mut we);
+                r.encode(&mut wr);
+                assert_eq!(we, wr);
+                // merges of parts with pending sums, and of a carried sum
+                let cut = n / 3;
+                let mut a = exact(&xs[..cut]);
+                a.merge(&exact(&xs[cut..]));
+                assert_eq!(a, e);
+                let mut b = exact(&xs[cut..]);
+                b.merge(&r);
+                b.merge(&exact(&xs[..cut]));
+                let mut twice = e.clone();
+                twice.merge(&e);
+                assert_eq!(b, twice);
+            }
+        }
+    }
+
+    #[test]
+    fn pending_sums_of_the_largest_values_at_one_limb_do_not_overflow() {
+        // the largest mantissa at the highest shift within a limb (2^116 and a bit at its
+        // start limb), many times one sign, then the other: each pending i128 at its bound
+        for exp in [64u64, 1024, 1984] {
+            let big = f64::from_bits(exp << 52 | ((1u64 << 52) - 1));
+            for sign in [1.0, -1.0] {
+                let xs: Vec<f64> = std::iter::repeat_n(sign * big, 3 * PENDING as usize + 7)
+                    .chain(std::iter::repeat_n(-sign * big, PENDING as usize - 1))
+                    .collect();
+                let e = exact(&xs);
+                assert_eq!(e.carried(), carried_per_add(&xs).0);
+                // 2 PENDING + 8 of them is exact (a power of two times big)
+                assert_eq!(e.value(), sign * big * (2 * PENDING + 8) as f64);
+            }
+        }
+    }
+
+    #[test]
+    fn log_bins_by_the_edges_are_the_bins_of_log10() {
+        let step = |x: f64, k: i64| f64::from_bits((x.to_bits() as i64 + k) as u64);
+        for (lo, hi, bins) in [
+            (-6.0, 2.0, 80),
+            (-3.0, 0.0, 7),
+            (0.5, 1.7, 1000),
+            (-300.0, 300.0, 13),
+            (-20.0, 20.0, 3),
+            (-1.0, 1.0, 1),
+        ] {
+            let h = Histogram::new(lo, hi, bins, true);
+            let e = h.edges.as_deref().expect("edges of normal range");
+            let mut xs = vec![0.0, -0.0, -1.0, 5e-324, 1e-310, f64::MIN_POSITIVE, f64::MAX];
+            // every edge (as powf and as the decimal text of the power of ten) and the
+            // floats around it and around the margins
+            for k in 0..=bins {
+                let p = lo + k as f64 * (hi - lo) / bins as f64;
+                let decimal: f64 = format!("1e{p}").parse().unwrap_or(1.0);
+                for c in [
+                    10f64.powf(p),
+                    decimal,
+                    e.above[k],
+                    e.below[k],
+                    10f64.powf(p) * (1.0 + EDGE_MARGIN),
+                ] {
+                    for d in -70..=70 {
+                        xs.push(step(c, d));
+                    }
+                }
+            }
+            // values uniform in log over the bins and a decade beyond
+            let mut s = 0x2545f4914f6cdd1du64;
+            for _ in 0..20_000 {
+                s ^= s << 13;
+                s ^= s >> 7;
+                s ^= s << 17;
+                let u = (s >> 11) as f64 / (1u64 << 53) as f64;
+                xs.push(10f64.powf(lo - 1.0 + u * (hi - lo + 2.0)));
+            }
+            let mut fast = 0;
+            let mut a = Histogram::new(lo, hi, bins, true);
+            let mut r = Histogram::new(lo, hi, bins, true);
+            r.edges = None;
+            for &x in &xs {
+                let want = h.log_bin(x);
+                if x > 0.0 && x.is_finite() {
+                    if let Some(b) = e.bin(x, lo) {
+                        assert_eq!(b, want, "{x:e} in ({lo}, {hi}, {bins})");
+                        fast += 1;
+                    }
+                }
+                // and through add: the same counts as the formula
+                a.add(x);
+                r.add(x);
+            }
+            assert_eq!(
+                a,
+                Histogram {
+                    edges: a.edges.clone(),
+                    ..r
+                }
+            );
+            // most values take the edges, not log10 (only those near an edge do not)
+            assert!(fast > 20_000 - 20_000 / 100, "{fast} of {}", xs.len());
+        }
+        // bins changed after the histogram was made: the edges are not used
+        let mut h = Histogram::new(-6.0, 2.0, 80, true);
+        h.lo = -5.0;
+        h.add(2e-6);
+        assert_eq!((h.under, h.counts.iter().sum::<u64>()), (1, 0));
+        // out of the normal range: no edges
+        assert!(Histogram::new(-400.0, 2.0, 8, true).edges.is_none());
+        assert!(Histogram::new(0.0, 1.0, 8, false).edges.is_none());
     }
 
     #[test]
