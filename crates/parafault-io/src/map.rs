@@ -27,6 +27,11 @@ pub const RASTER_CELLS: usize = 800;
 const ROW_GROUP: usize = 65_536;
 /// Poses per batch and thread.
 const BATCH_PER_THREAD: usize = 8_192;
+/// CSV text of at least this many bytes goes to map.csv by one write, not through the
+/// writer's buffer (a chunk of 512 rows is some 20 to 60 kB).
+const DIRECT_TEXT: usize = 16 << 10;
+/// Buffer of the Parquet file: the writes larger than it (the pages) skip it.
+const PARQUET_BUFFER: usize = 64 << 10;
 
 /// One grid axis in `summary.json` (m): `min`, `max` and the number of points `n`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -1570,8 +1575,10 @@ impl Writers {
                 .set_dictionary_enabled(false)
                 .build(),
         );
+        // pages (about 1 MB) larger than the buffer go to the file by one write each, not
+        // copied into the buffer first; headers and the footer are buffered
         let file = BufWriter::with_capacity(
-            1 << 20,
+            PARQUET_BUFFER,
             File::create(parquet).map_err(Error::file(format!("cannot create {name}")))?,
         );
         let pq = SerializedFileWriter::new(file, schema, props)?;
@@ -1608,46 +1615,88 @@ impl Writers {
             self.text.format(row, &mut self.line);
             csv.write_all(&self.line).map_err(Error::file("map.csv"))?;
         }
-        self.record(p, row)
+        self.record(p, std::slice::from_ref(row))
     }
 
     /// Appends `text`, the CSV lines (by [`RowText`]) of `rows`, the rows of pose
     /// indices `start ..`.
     pub fn push_formatted(&mut self, start: usize, rows: &[Row], text: &[u8]) -> Result<()> {
         if let Some(csv) = self.csv.as_mut() {
-            csv.write_all(text).map_err(Error::file("map.csv"))?;
+            if text.len() >= DIRECT_TEXT {
+                // a chunk's text straight to the file (the buffer emptied first, to keep
+                // the order), not copied into the buffer
+                csv.flush().map_err(Error::file("map.csv"))?;
+                csv.get_mut()
+                    .write_all(text)
+                    .map_err(Error::file("map.csv"))?;
+            } else {
+                csv.write_all(text).map_err(Error::file("map.csv"))?;
+            }
         }
-        for (k, row) in rows.iter().enumerate() {
-            self.record(start + k, row)?;
+        self.record(start, rows)
+    }
+
+    /// The statistics and the parquet columns of the rows of pose indices `start ..`, in
+    /// row groups of [`ROW_GROUP`] rows.
+    fn record(&mut self, start: usize, rows: &[Row]) -> Result<()> {
+        let mut p = start;
+        let mut rest = rows;
+        while !rest.is_empty() {
+            let room = ROW_GROUP.saturating_sub(self.cols.x.len()).max(1);
+            let (now, later) = rest.split_at(room.min(rest.len()));
+            self.record_group(p, now);
+            if self.cols.x.len() >= ROW_GROUP {
+                self.flush_group()?;
+            }
+            p += now.len();
+            rest = later;
         }
         Ok(())
     }
 
-    /// The statistics and the parquet columns of one row.
-    fn record(&mut self, p: usize, row: &Row) -> Result<()> {
-        if self.at.pose() != p {
-            self.at = self.grid.cursor(p);
+    /// [`Writers::record`] of rows that fit in the current row group: the statistics row
+    /// by row, the columns column by column.
+    fn record_group(&mut self, start: usize, rows: &[Row]) {
+        if self.at.pose() != start {
+            self.at = self.grid.cursor(start);
         }
-        self.stats.add_pose_at(&self.at, &row.r);
-        self.at.advance();
-        let r = &row.r;
+        for row in rows {
+            self.stats.add_pose_at(&self.at, &row.r);
+            self.at.advance();
+        }
         let c = &mut self.cols;
-        c.x.push(row.x);
-        c.y.push(row.y);
-        c.phi.push(row.phi);
+        c.x.extend(rows.iter().map(|row| row.x));
+        c.y.extend(rows.iter().map(|row| row.y));
+        c.phi.extend(rows.iter().map(|row| row.phi));
         if self.zrp {
-            for (v, x) in c.zrp.iter_mut().zip(row.zrp) {
-                v.push(x);
+            for (k, v) in c.zrp.iter_mut().enumerate() {
+                v.extend(rows.iter().map(|row| row.zrp[k]));
             }
         }
-        c.reachable.push(r.reachable);
-        c.def.push(r.reachable as i16);
-        if r.reachable {
-            c.sigma.push(r.worst_sigma_min);
-            c.rel.push(r.min_relative_manipulability);
-            c.n_full.push(r.n_full as i32);
-            c.sft.push(r.all_single_full);
+        c.reachable.extend(rows.iter().map(|row| row.r.reachable));
+        c.def.extend(rows.iter().map(|row| row.r.reachable as i16));
+        let reachable = rows.iter().filter(|row| row.r.reachable);
+        c.sigma
+            .extend(reachable.clone().map(|row| row.r.worst_sigma_min));
+        c.rel.extend(
+            reachable
+                .clone()
+                .map(|row| row.r.min_relative_manipulability),
+        );
+        c.n_full
+            .extend(reachable.clone().map(|row| row.r.n_full as i32));
+        c.sft.extend(reachable.map(|row| row.r.all_single_full));
+        if self.limits || !self.modes.is_empty() || self.wrench.is_some() {
+            for row in rows {
+                self.record_extras(row);
+            }
         }
+    }
+
+    /// The `--limits`, `--modes` and `--wrench` columns and tallies of one row.
+    fn record_extras(&mut self, row: &Row) {
+        let r = &row.r;
+        let c = &mut self.cols;
         if self.limits {
             c.def_lim.push(r.n_full_limited.is_some() as i16);
             if let (Some(n), Some(b)) = (r.n_full_limited, r.all_single_full_limited) {
@@ -1695,10 +1744,6 @@ impl Writers {
             }
             wc.add(r);
         }
-        if c.x.len() >= ROW_GROUP {
-            self.flush_group()?;
-        }
-        Ok(())
     }
 
     fn flush_group(&mut self) -> Result<()> {
@@ -2026,21 +2071,39 @@ fn row_text<const M: usize>(sweep: &Sweep<M>) -> RowText {
         .with_wrench(sweep.options().wrench.as_ref().map(|_| n_modes))
 }
 
+/// What a thread of the pipeline keeps across its chunks: the CSV formatter (from
+/// [`row_text`]) and the chunk's results before they become rows (made once, not per
+/// chunk).
+struct Worker {
+    fmt: RowText,
+    res: Vec<PoseResult>,
+}
+
+impl Worker {
+    fn new<const M: usize>(sweep: &Sweep<M>) -> Self {
+        Worker {
+            fmt: row_text(sweep),
+            res: vec![PoseResult::default(); CHUNK],
+        }
+    }
+}
+
 /// Computes the chunk of poses `start .. start + rows.len()` (at most [`CHUNK`]) into
-/// `rows` and, with `format` (from [`row_text`], kept across the chunks of a thread),
-/// their CSV lines into `text`.
+/// `rows` and, with `format`, their CSV lines into `text` (by the worker's formatter).
 fn fill_chunk<const M: usize>(
     sweep: &Sweep<M>,
     start: usize,
     rows: &mut [Row],
     text: &mut Vec<u8>,
-    format: Option<&mut RowText>,
+    worker: &mut Worker,
+    format: bool,
 ) -> Result<(), parafault::map::MapError> {
-    let mut res = [PoseResult::default(); CHUNK];
-    let res = &mut res[..rows.len()];
+    if worker.res.len() < rows.len() {
+        worker.res.resize(rows.len(), PoseResult::default());
+    }
+    let res = &mut worker.res[..rows.len()];
     sweep.evaluate_into(start, res)?;
     text.clear();
-    let mut format = format;
     // consecutive poses: their coordinates by a cursor (no division per pose)
     let mut at = sweep.pose_grid().cursor(start);
     for (row, r) in rows.iter_mut().zip(res.iter()) {
@@ -2049,8 +2112,8 @@ fn fill_chunk<const M: usize>(
         let ix = at.index(0);
         at.advance();
         *row = Row::at(c.as_slice(), *r);
-        if let Some(fmt) = format.as_deref_mut() {
-            fmt.format_at(ix, row, text);
+        if format {
+            worker.fmt.format_at(ix, row, text);
         }
     }
     Ok(())
@@ -2077,15 +2140,14 @@ pub fn run<const M: usize>(
         .ok_or(Error::TooManyThreads(threads))?;
     let format = sink.wants_text();
     if threads <= 1 {
-        let mut fmt = row_text(sweep);
+        let mut worker = Worker::new(sweep);
         let mut b = Batch::default();
         let mut s = range.start;
         while s < range.end {
             let n = batch.min(range.end - s);
             b.reset(s, n);
             for (c, (rows, text)) in b.rows.chunks_mut(CHUNK).zip(&mut b.text).enumerate() {
-                let f = format.then_some(&mut fmt);
-                fill_chunk(sweep, s + c * CHUNK, rows, text, f)?;
+                fill_chunk(sweep, s + c * CHUNK, rows, text, &mut worker, format)?;
             }
             b.write(sweep, sink)?;
             progress(n as u64)?;
@@ -2121,10 +2183,9 @@ pub fn run<const M: usize>(
                     .zip(b.text.par_iter_mut())
                     .enumerate()
                     .try_for_each_init(
-                        || row_text(sweep),
-                        |fmt, (c, (rows, text))| {
-                            let f = format.then_some(fmt);
-                            fill_chunk(sweep, s + c * CHUNK, rows, text, f)
+                        || Worker::new(sweep),
+                        |worker, (c, (rows, text))| {
+                            fill_chunk(sweep, s + c * CHUNK, rows, text, worker, format)
                         },
                     )
             });

@@ -64,6 +64,8 @@ struct LogEdges {
     below: Vec<f64>,
     /// `bins / (hi - lo)`: bins per decade, for the first guess of the bin.
     per_decade: f64,
+    /// `bins` as a float (the bound of the first guess).
+    last: f64,
 }
 
 /// The bin of `t` (`log10` of the value for log bins) in bins `[lo, hi)` of `n` bins:
@@ -97,6 +99,7 @@ impl LogEdges {
             above: edges.iter().map(|e| e * (1.0 + EDGE_MARGIN)).collect(),
             below: edges.iter().map(|e| e * (1.0 - EDGE_MARGIN)).collect(),
             per_decade: n as f64 / (hi - lo),
+            last: n as f64,
         }))
     }
 
@@ -107,10 +110,10 @@ impl LogEdges {
         let n = self.above.len() - 1;
         // log2(x) to within 0.09 from its bits (exponent and mantissa read as one fixed
         // point number), then log10: a first guess, then moved to the edges around x
-        let log2 = x.to_bits() as f64 * (1.0 / (1u64 << 52) as f64) - 1023.0;
+        let log2 = x.to_bits() as i64 as f64 * (1.0 / (1u64 << 52) as f64) - 1023.0;
         let guess = (log2 * std::f64::consts::LOG10_2 - lo) * self.per_decade;
         // k: the edges k and k + 1 around x (k = -1: under the first; n: past the last)
-        let mut k = guess.clamp(-1.0, n as f64).floor() as isize;
+        let mut k = (guess.clamp(-1.0, self.last) + 1.0) as isize - 1; // floor
         while k >= 0 && x < self.above[k as usize] {
             k -= 1;
         }
@@ -223,15 +226,13 @@ impl Histogram {
 /// 34 x 64 = 2176 bits.
 const LIMBS: usize = 34;
 
-/// Limb positions a finite `f64` can start at in an [`ExactSum`]: its lowest bit is at
-/// most bit 2045 (`(max(exp, 1) - 1)`), i.e. limb 2045 / 64 = 31.
-const STARTS: usize = 32;
+/// Buckets of the pending sums of an [`ExactSum`]: one per sign and biased exponent of
+/// an `f64` (its top 12 bits).
+const BUCKETS: usize = 1 << 12;
 
-/// Adds an [`ExactSum`] holds in [`ExactSum::pending`] before it carries them into its
-/// limbs: each added value is below 2^117 in magnitude at its start limb (a 53-bit
-/// mantissa shifted by less than 64 bits), so 2^10 of them sum to below 2^127 in an
-/// `i128`, without overflow.
-const PENDING: u32 = 1 << 10;
+/// Adds an [`ExactSum`] holds in its pending buckets before it carries them into its
+/// limbs: each adds a mantissa below 2^53 to one `u64`, so 2^11 of them stay below 2^64.
+const PENDING: u32 = 1 << 11;
 
 /// The exact sum of `f64` values: a fixed-point integer in units of 2^-1074 (the smallest
 /// subnormal), in two's complement over 34 64-bit limbs, so that adding is
@@ -240,19 +241,21 @@ const PENDING: u32 = 1 << 10;
 /// by a map: its measures are finite) are kept apart, in an `f64` whose IEEE sum of
 /// infinities and NaNs is itself order independent.
 ///
-/// [`ExactSum::add`] does not carry through the limbs at every value: it adds the signed,
-/// shifted mantissa into one `i128` per start limb (exact: at most [`PENDING`] values
-/// between two carries cannot overflow it) and carries those into the limbs every
-/// [`PENDING`] adds. Every reading (value, words, equality, hash, merge) sees the
-/// carried sum, the same integer as a carry per add.
+/// [`ExactSum::add`] does not carry through the limbs at every value: it adds the
+/// mantissa into one `u64` per sign and exponent (exact: the [`PENDING`] values between
+/// two carries cannot overflow it) and carries those into the limbs every [`PENDING`]
+/// adds. Every reading (value, words, equality, hash, merge) sees the carried sum, the
+/// same integer as a carry per add.
 #[derive(Clone)]
 pub struct ExactSum {
     limbs: [u64; LIMBS],
     /// The sum of the non-finite values added (bits; 0.0 when none).
     special: u64,
-    /// Per start limb, the sum of the values added since the last carry (each `m 2^off`,
-    /// `|m| < 2^53`, `off < 64`, in units of 2^(-1074 + 64 limb)).
-    pending: [i128; STARTS],
+    /// Per sign and biased exponent (the top 12 bits of the value), the sum of the
+    /// mantissas (with the implicit bit) of the values added since the last carry.
+    pending: Box<[u64; BUCKETS]>,
+    /// Bit g: buckets `64 g .. 64 g + 64` may hold a pending sum.
+    touched: u64,
     /// Values added to `pending` since the last carry (below [`PENDING`]).
     n_pending: u32,
 }
@@ -262,7 +265,8 @@ impl Default for ExactSum {
         ExactSum {
             limbs: [0; LIMBS],
             special: 0f64.to_bits(),
-            pending: [0; STARTS],
+            pending: Box::new([0; BUCKETS]),
+            touched: 0,
             n_pending: 0,
         }
     }
@@ -298,20 +302,19 @@ impl ExactSum {
     #[inline]
     pub fn add(&mut self, x: f64) {
         let bits = x.to_bits();
-        let exp = ((bits >> 52) & 0x7ff) as u32;
+        // sign and biased exponent: the bucket
+        let top = (bits >> 52) as usize;
+        let exp = top & 0x7ff;
         if exp == 0x7ff {
             self.special = (f64::from_bits(self.special) + x).to_bits();
             return;
         }
-        let frac = bits & ((1u64 << 52) - 1);
-        // x = m 2^(max(exp, 1) - 1075) = (m << shift) 2^-1074, shift <= 2045
-        let m = if exp == 0 { frac } else { frac | (1u64 << 52) };
-        let shift = exp.max(1) - 1;
-        let wide = (u128::from(m) << (shift % 64)) as i128;
-        let v = if x.is_sign_negative() { -wide } else { wide };
-        if let Some(slot) = self.pending.get_mut((shift / 64) as usize) {
-            *slot += v;
+        // the mantissa, with the implicit bit of a normal value
+        let m = (bits & ((1u64 << 52) - 1)) | (u64::from(exp != 0) << 52);
+        if let Some(slot) = self.pending.get_mut(top) {
+            *slot += m;
         }
+        self.touched |= 1 << (top / 64);
         self.n_pending += 1;
         if self.n_pending >= PENDING {
             self.carry();
@@ -319,16 +322,23 @@ impl ExactSum {
     }
 
     /// Carries the pending sums into the limbs.
+    #[cold]
+    #[inline(never)]
     fn carry(&mut self) {
-        let pending = std::mem::replace(&mut self.pending, [0; STARTS]);
+        carry_into(&mut self.limbs, &self.pending, self.touched);
+        for g in Groups(self.touched) {
+            if let Some(b) = self.pending.get_mut(64 * g..64 * g + 64) {
+                b.fill(0);
+            }
+        }
+        self.touched = 0;
         self.n_pending = 0;
-        carry_into(&mut self.limbs, &pending);
     }
 
     /// The limbs with the pending sums carried in.
     fn carried(&self) -> [u64; LIMBS] {
         let mut limbs = self.limbs;
-        carry_into(&mut limbs, &self.pending);
+        carry_into(&mut limbs, &self.pending, self.touched);
         limbs
     }
 
@@ -442,16 +452,43 @@ impl ExactSum {
     }
 }
 
-/// Adds the pending sums `pending` of an [`ExactSum`] (one signed `i128` per start limb)
-/// into `limbs`, exactly (two's complement, as [`ExactSum::add`] of each value would).
-fn carry_into(limbs: &mut [u64; LIMBS], pending: &[i128; STARTS]) {
-    for (l, &v) in pending.iter().enumerate() {
-        let a = v.unsigned_abs();
-        let w = [a as u64, (a >> 64) as u64];
-        if v > 0 {
-            ExactSum::add_at(limbs, l, w);
-        } else if v < 0 {
-            ExactSum::sub_at(limbs, l, w);
+/// The set bits of a word, lowest first.
+struct Groups(u64);
+
+impl Iterator for Groups {
+    type Item = usize;
+    fn next(&mut self) -> Option<usize> {
+        if self.0 == 0 {
+            return None;
+        }
+        let g = self.0.trailing_zeros() as usize;
+        self.0 &= self.0 - 1;
+        Some(g)
+    }
+}
+
+/// Adds the pending sums of an [`ExactSum`] (per sign and biased exponent, in the groups
+/// of 64 buckets `touched`) into `limbs`, exactly (two's complement, as a carry per value
+/// would): the sum `s` of the mantissas of exponent `e` is `s 2^(max(e, 1) - 1075)`, i.e.
+/// `s << (max(e, 1) - 1)` in units of 2^-1074, below 2^64 shifted by less than 64 bits
+/// within its first limb.
+fn carry_into(limbs: &mut [u64; LIMBS], pending: &[u64; BUCKETS], touched: u64) {
+    for g in Groups(touched) {
+        for top in 64 * g..64 * g + 64 {
+            let Some(&s) = pending.get(top) else {
+                continue;
+            };
+            if s == 0 {
+                continue;
+            }
+            let shift = (top & 0x7ff).max(1) - 1;
+            let wide = u128::from(s) << (shift % 64);
+            let w = [wide as u64, (wide >> 64) as u64];
+            if top >> 11 == 1 {
+                ExactSum::sub_at(limbs, shift / 64, w);
+            } else {
+                ExactSum::add_at(limbs, shift / 64, w);
+            }
         }
     }
 }
@@ -1152,7 +1189,7 @@ mod tests {
     #[test]
     fn pending_sums_carry_to_the_limbs_of_a_carry_per_add() {
         // several carries of the pending sums (PENDING adds each) and a part pending
-        for (n, seed) in [(0, 1), (1, 2), (1023, 3), (1024, 4), (1025, 5), (5000, 6)] {
+        for (n, seed) in [(0, 1), (1, 2), (2047, 3), (2048, 4), (2049, 5), (9000, 6)] {
             for xs in [values(n, seed), adversarial(n, seed)] {
                 let e = exact(&xs);
                 let (limbs, special) = carried_per_add(&xs);
@@ -1184,8 +1221,9 @@ mod tests {
 
     #[test]
     fn pending_sums_of_the_largest_values_at_one_limb_do_not_overflow() {
-        // the largest mantissa at the highest shift within a limb (2^116 and a bit at its
-        // start limb), many times one sign, then the other: each pending i128 at its bound
+        // the largest mantissa at the highest shift within a limb, many times one sign,
+        // then the other: the pending u64 of its exponent at its bound, and its carry of
+        // 2^64 shifted by 63 bits within its limb
         for exp in [64u64, 1024, 1984] {
             let big = f64::from_bits(exp << 52 | ((1u64 << 52) - 1));
             for sign in [1.0, -1.0] {
