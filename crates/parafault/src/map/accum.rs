@@ -66,7 +66,21 @@ struct LogEdges {
     per_decade: f64,
     /// `bins` as a float (the bound of the first guess).
     last: f64,
+    /// Per range of values with the same exponent and top [`SUB_BITS`] mantissa bits (the
+    /// top bits `first ..` of the value), the bin all of its values have by
+    /// [`LogEdges::bin`]: 1 under, 2 over, `3 + k` bin k; 0 where the range holds values
+    /// near an edge (then [`LogEdges::bin`]). Empty with more than 252 bins.
+    table: Vec<u8>,
+    /// Top bits (`bits >> (52 - SUB_BITS)`) of the first range of `table`.
+    first: u64,
 }
+
+/// Mantissa bits of the ranges of [`LogEdges::table`]: 256 ranges per binade, each
+/// 0.0017 decades wide (a bin of 80 over 8 decades is 0.1).
+const SUB_BITS: u32 = 8;
+
+/// Most ranges of [`LogEdges::table`] (bytes).
+const MAX_TABLE: u64 = 1 << 16;
 
 /// The bin of `t` (`log10` of the value for log bins) in bins `[lo, hi)` of `n` bins:
 /// `Err(false)` under (or NaN), `Err(true)` at or over `hi`.
@@ -94,13 +108,65 @@ impl LogEdges {
         if !edges.iter().all(|e| e.is_normal()) || !edges.windows(2).all(|w| w[0] < w[1]) {
             return None;
         }
-        Some(Box::new(LogEdges {
+        let mut e = LogEdges {
             of: (lo.to_bits(), hi.to_bits(), n),
             above: edges.iter().map(|e| e * (1.0 + EDGE_MARGIN)).collect(),
             below: edges.iter().map(|e| e * (1.0 - EDGE_MARGIN)).collect(),
             per_decade: n as f64 / (hi - lo),
             last: n as f64,
-        }))
+            table: Vec::new(),
+            first: 0,
+        };
+        // The ranges from that of the first edge's margin to that of the last one's. A
+        // range whose smallest and largest values have the same bin by `bin` has it for
+        // every value in it: `bin` gives bin k exactly on [above[k], below[k + 1]), under
+        // on [0, below[0]), over from above[n]: intervals.
+        let top = |x: f64| x.to_bits() >> (52 - SUB_BITS);
+        let (first, last) = (top(e.below[0]), top(e.above[n]));
+        if n <= 252 && last - first < MAX_TABLE {
+            let class = |x: f64| match e.bin(x, lo) {
+                None => 0u8,
+                Some(Err(false)) => 1,
+                Some(Err(true)) => 2,
+                Some(Ok(k)) => 3 + k as u8,
+            };
+            let table = (first..=last)
+                .map(|t| {
+                    let a = f64::from_bits(t << (52 - SUB_BITS));
+                    let b = f64::from_bits(((t + 1) << (52 - SUB_BITS)) - 1);
+                    let c = class(a);
+                    if c == class(b) {
+                        c
+                    } else {
+                        0
+                    }
+                })
+                .collect();
+            e.table = table;
+            e.first = first;
+        }
+        Some(Box::new(e))
+    }
+
+    /// [`LogEdges::bin`] of `x > 0` (finite), by [`LogEdges::table`] where it knows the
+    /// bin: values below its first range are under (below the first edge's margin),
+    /// values past its last range over.
+    #[inline]
+    fn lookup(&self, x: f64, lo: f64) -> Option<Result<usize, bool>> {
+        if self.table.is_empty() {
+            return self.bin(x, lo);
+        }
+        let top = x.to_bits() >> (52 - SUB_BITS);
+        match top.checked_sub(self.first) {
+            None => Some(Err(false)),
+            Some(i) => match usize::try_from(i).ok().and_then(|i| self.table.get(i)) {
+                None => Some(Err(true)),
+                Some(0) => self.bin(x, lo),
+                Some(1) => Some(Err(false)),
+                Some(2) => Some(Err(true)),
+                Some(&c) => Some(Ok(usize::from(c - 3))),
+            },
+        }
     }
 
     /// The bin of `x > 0` (finite) as [`bin_of`] of its `log10`, or `None` when `x` is
@@ -165,7 +231,12 @@ impl Histogram {
         let bin = if self.log {
             // the edges as values where they are those of these bins and x is not near one
             let fast = match &self.edges {
-                Some(e) if x > 0.0 && x < f64::INFINITY && e.of == self.of() => e.bin(x, self.lo),
+                // x > 0 and finite: its bits in 1 ..= the largest finite
+                Some(e)
+                    if x.to_bits().wrapping_sub(1) < f64::MAX.to_bits() && e.of == self.of() =>
+                {
+                    e.lookup(x, self.lo)
+                }
                 _ => None,
             };
             match fast {
@@ -1251,6 +1322,31 @@ mod tests {
         ] {
             let h = Histogram::new(lo, hi, bins, true);
             let e = h.edges.as_deref().expect("edges of normal range");
+            // a table where the bins are few and the range narrow
+            assert_eq!(e.table.is_empty(), bins > 252 || hi - lo > 100.0);
+            if !e.table.is_empty() {
+                // every range of the table at its two ends and its middle
+                for (i, &c) in e.table.iter().enumerate() {
+                    let t = (e.first + i as u64) << (52 - SUB_BITS);
+                    for b in [
+                        t,
+                        t + (1 << (51 - SUB_BITS)),
+                        t + (1 << (52 - SUB_BITS)) - 1,
+                    ] {
+                        let x = f64::from_bits(b);
+                        if c != 0 {
+                            assert_eq!(e.lookup(x, lo), Some(h.log_bin(x)), "{x:e}");
+                        }
+                    }
+                }
+                // most ranges know their bin
+                let known = e.table.iter().filter(|&&c| c != 0).count();
+                assert!(
+                    known * 10 > e.table.len() * 9,
+                    "{known} of {}",
+                    e.table.len()
+                );
+            }
             let mut xs = vec![0.0, -0.0, -1.0, 5e-324, 1e-310, f64::MIN_POSITIVE, f64::MAX];
             // every edge (as powf and as the decimal text of the power of ten) and the
             // floats around it and around the margins
@@ -1288,6 +1384,9 @@ mod tests {
                     if let Some(b) = e.bin(x, lo) {
                         assert_eq!(b, want, "{x:e} in ({lo}, {hi}, {bins})");
                         fast += 1;
+                    }
+                    if let Some(b) = e.lookup(x, lo) {
+                        assert_eq!(b, want, "table: {x:e} in ({lo}, {hi}, {bins})");
                     }
                 }
                 // and through add: the same counts as the formula
