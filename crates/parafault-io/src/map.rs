@@ -27,11 +27,6 @@ pub const RASTER_CELLS: usize = 800;
 const ROW_GROUP: usize = 65_536;
 /// Poses per batch and thread.
 const BATCH_PER_THREAD: usize = 8_192;
-/// CSV text of at least this many bytes goes to map.csv by one write, not through the
-/// writer's buffer (a chunk of 512 rows is some 20 to 60 kB).
-const DIRECT_TEXT: usize = 16 << 10;
-/// Buffer of the Parquet file: the writes larger than it (the pages) skip it.
-const PARQUET_BUFFER: usize = 64 << 10;
 
 /// One grid axis in `summary.json` (m): `min`, `max` and the number of points `n`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -1575,10 +1570,8 @@ impl Writers {
                 .set_dictionary_enabled(false)
                 .build(),
         );
-        // pages (about 1 MB) larger than the buffer go to the file by one write each, not
-        // copied into the buffer first; headers and the footer are buffered
         let file = BufWriter::with_capacity(
-            PARQUET_BUFFER,
+            1 << 20,
             File::create(parquet).map_err(Error::file(format!("cannot create {name}")))?,
         );
         let pq = SerializedFileWriter::new(file, schema, props)?;
@@ -1622,16 +1615,7 @@ impl Writers {
     /// indices `start ..`.
     pub fn push_formatted(&mut self, start: usize, rows: &[Row], text: &[u8]) -> Result<()> {
         if let Some(csv) = self.csv.as_mut() {
-            if text.len() >= DIRECT_TEXT {
-                // a chunk's text straight to the file (the buffer emptied first, to keep
-                // the order), not copied into the buffer
-                csv.flush().map_err(Error::file("map.csv"))?;
-                csv.get_mut()
-                    .write_all(text)
-                    .map_err(Error::file("map.csv"))?;
-            } else {
-                csv.write_all(text).map_err(Error::file("map.csv"))?;
-            }
+            csv.write_all(text).map_err(Error::file("map.csv"))?;
         }
         self.record(start, rows)
     }

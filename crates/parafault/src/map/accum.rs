@@ -313,9 +313,8 @@ const PENDING: u32 = 1 << 11;
 /// infinities and NaNs is itself order independent.
 ///
 /// [`ExactSum::add`] does not carry through the limbs at every value: it adds the
-/// mantissa into one `u64` per sign and exponent (exact: the [`PENDING`] values between
-/// two carries cannot overflow it) and carries those into the limbs every [`PENDING`]
-/// adds. Every reading (value, words, equality, hash, merge) sees the carried sum, the
+/// mantissa into one `u64` per sign and exponent (exact: the 2^11 values between two
+/// carries cannot overflow it) and carries those into the limbs every 2^11 adds. Every reading (value, words, equality, hash, merge) sees the carried sum, the
 /// same integer as a carry per add.
 #[derive(Clone)]
 pub struct ExactSum {
