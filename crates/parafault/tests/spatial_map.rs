@@ -7,8 +7,8 @@ use parafault::leg::LegJacobian;
 use parafault::linalg::Tolerances;
 use parafault::manipulator::Manipulator;
 use parafault::map::kernel::Outcome;
-use parafault::map::spatial_kernel::{eval_sets, SpatialJacobian};
-use parafault::map::{failure_sets, Axis, Grid, MapOptions, SetResult, Sweep};
+use parafault::map::spatial_kernel::{eval_sets, eval_tally, SetTally, SpatialJacobian};
+use parafault::map::{failure_sets, Axis, Grid, MapOptions, PoseResult, SetResult, Sweep};
 use parafault::model::{self, AnyManipulator};
 use parafault::nalgebra::{DMatrix, SVector};
 use parafault::recovery::Verdict;
@@ -91,6 +91,61 @@ fn sweeps<'a>(
     (mk(true), mk(false))
 }
 
+/// Two map rows equal to the last bit.
+fn same_row(a: &PoseResult, b: &PoseResult, what: &str) {
+    assert_eq!(
+        (a.reachable, a.n_full, a.all_single_full),
+        (b.reachable, b.n_full, b.all_single_full),
+        "{what}: {a:?} vs {b:?}"
+    );
+    assert_eq!(
+        (
+            a.worst_sigma_min.to_bits(),
+            a.min_relative_manipulability.to_bits()
+        ),
+        (
+            b.worst_sigma_min.to_bits(),
+            b.min_relative_manipulability.to_bits()
+        ),
+        "{what}: {a:?} vs {b:?}"
+    );
+    assert_eq!(a, b, "{what}");
+}
+
+/// `eval_tally` equals `eval_sets` reduced as `Sweep::visit` reports the sets (the
+/// closed-form ones in order, the ones it hands on after them): the same sets handed on,
+/// the same aggregates to the last bit. Returns the number handed on.
+fn tally_equals_sets(jac: &SpatialJacobian, v: &[f64; 6], sets: &[u16], tol: &Tolerances) -> usize {
+    let (mut a, mut pa) = (SetTally::default(), Vec::new());
+    let done_a = eval_sets(jac, v, sets, tol, 1e-6, &mut |o| match o {
+        Outcome::Done(r) => a.add(&r),
+        Outcome::NeedsSvd(m) => pa.push(m),
+    });
+    let (mut b, mut pb) = (SetTally::default(), Vec::new());
+    let done_b = eval_tally(jac, v, sets, tol, 1e-6, &mut b, &mut |m| pb.push(m));
+    assert_eq!(done_a, done_b, "{jac:?}");
+    if done_a {
+        assert_eq!(pa, pb, "{jac:?}");
+        assert_eq!(
+            (a.n_full, a.all_single_full),
+            (b.n_full, b.all_single_full),
+            "{jac:?}"
+        );
+        assert_eq!(a.worst_sigma_min.to_bits(), b.worst_sigma_min.to_bits());
+        assert_eq!(
+            a.min_relative_manipulability.to_bits(),
+            b.min_relative_manipulability.to_bits()
+        );
+    } else {
+        assert_eq!(
+            b,
+            SetTally::default(),
+            "nothing added when the leg is handed on"
+        );
+    }
+    pa.len()
+}
+
 /// Compares both paths at pose `c`; returns the fast path's sets (None if unreachable).
 fn compare(
     r: &Manipulator<6>,
@@ -115,6 +170,11 @@ fn compare_near(
     let a = fast.evaluate_sets(0).unwrap();
     let b = slow.evaluate_sets(0).unwrap();
     assert_eq!(a.is_some(), b.is_some(), "{what}: reachability");
+    // The map rows' path (per-leg tallies, no SetResult per set) equals the per-set one
+    // to the last bit.
+    let mut rows = [PoseResult::default()];
+    fast.evaluate_into(0, &mut rows).unwrap();
+    same_row(&rows[0], &fast.evaluate(0).unwrap(), what);
     if let (Some(a), Some(b)) = (&a, &b) {
         let noise = same_sets_near(a, b, what, near);
         let (pa, pb) = (fast.evaluate(0).unwrap(), slow.evaluate(0).unwrap());
@@ -352,6 +412,7 @@ fn kernel_sets(j: &LegJacobian<6>, v: &V6, k: usize, tol: &Tolerances) -> Vec<Se
         Outcome::Done(r) => out.push(r),
         Outcome::NeedsSvd(mask) => pending.push(mask),
     });
+    tally_equals_sets(&jac, &vv, &sets, tol);
     if !done {
         return failure_measures(j, k, Some(v), tol)
             .unwrap()
@@ -536,4 +597,110 @@ fn six_joint_sets_with_an_ill_conditioned_gram_matrix_equal_the_svd() {
         }
     }
     assert!(below >= 3, "{below} of 6 below the ratio");
+}
+
+#[test]
+fn map_rows_from_leg_tallies_equal_the_per_set_path() {
+    // `Sweep::evaluate_into` (spatial legs, a twist: the per-leg tallies of
+    // `eval_tally`) against `Sweep::evaluate` (every SetResult through `visit`) pose by
+    // pose, to the last bit: both built-ins, K = 1, 2, 3, grids reaching past the
+    // workspace (unreachable poses), tilted platforms, the W2 twist, a zero twist (every
+    // set recovered) and a twist in the range of some sets.
+    for (name, half) in [("stewart-6ups", 1.0), ("redundant-6pups", 0.8)] {
+        let r = robot(name);
+        let mut rng = Rng(0x5851_f42d_4c95_7f2d);
+        let center = V6::new(0.03, -0.02, 1.0, 0.04, -0.03, 0.05);
+        let twists = [
+            V6::new(0.1, 0.0, 0.05, 0.0, 0.0, 0.2),
+            V6::zeros(),
+            recoverable_twist(&r, &center, &mut rng).unwrap(),
+        ];
+        let (mut reachable, mut unreachable, mut full) = (0, 0, 0);
+        for k in [1, 2, 3] {
+            for (t, v) in twists.iter().enumerate() {
+                let (h, n) = if t == 2 { (0.03, 5) } else { (half, 9) };
+                let grid = Grid {
+                    x: Axis::new(center[0] - h, center[0] + h, n).unwrap(),
+                    y: Axis::new(center[1] - h, center[1] + h, n).unwrap(),
+                };
+                let mut o = MapOptions::new(*v, center);
+                o.max_failures = k;
+                let sweep = Sweep::new(&r, grid, o).unwrap();
+                assert!((0..r.legs().len()).all(|i| sweep.is_fast(i)));
+                let mut rows = vec![PoseResult::default(); grid.len()];
+                sweep.evaluate_into(0, &mut rows).unwrap();
+                for (p, row) in rows.iter().enumerate() {
+                    let what = format!("{name} K = {k} twist {t} pose {p}");
+                    same_row(row, &sweep.evaluate(p).unwrap(), &what);
+                    if row.reachable {
+                        reachable += 1;
+                        full += row.n_full;
+                    } else {
+                        unreachable += 1;
+                    }
+                }
+                // A part of a grid, from an offset.
+                let mut part = vec![PoseResult::default(); 7];
+                sweep.evaluate_into(3, &mut part).unwrap();
+                assert_eq!(part[..], rows[3..10], "{name} K = {k}");
+            }
+        }
+        assert!(
+            reachable > 100 && unreachable > 20 && full > 100,
+            "{name}: {reachable} reachable, {unreachable} unreachable, {full} full"
+        );
+    }
+}
+
+#[test]
+fn leg_tallies_equal_the_sets_near_the_verdict_threshold() {
+    // Twists V = A x + eps r for each set (A its healthy columns, r random): as eps runs
+    // through 1e-13 ... 1e-5 the set's V_perp crosses the verdict tolerance, so the
+    // verdicts of eval_tally (singles and pairs of 6-joint legs in its own loops) and of
+    // eval_sets must agree where they are close to it, on every leg of both built-ins.
+    let mut rng = Rng(0x0123_4567_89ab_cdef);
+    let mut n_full = 0;
+    let mut n_sets = 0;
+    for name in ["stewart-6ups", "redundant-6pups"] {
+        let r = robot(name);
+        let tol = r.tolerances;
+        for c in [
+            V6::new(0.04, -0.03, 1.02, 0.05, -0.04, 0.07),
+            V6::new(-0.08, 0.05, 0.97, -0.1, 0.06, -0.12),
+        ] {
+            for leg in 0..r.legs().len() {
+                let j = leg_jacobian(&r, &c, leg).unwrap();
+                let l = j.ncols();
+                let jac = SpatialJacobian::from_fn(l, |a, b| j[(a, b)]).unwrap();
+                let sets = failure_sets(l, 3);
+                for &mask in sets.iter().step_by(3) {
+                    let x: Vec<f64> = (0..l)
+                        .map(|q| {
+                            if mask & (1 << q) != 0 {
+                                0.0
+                            } else {
+                                rng.next()
+                            }
+                        })
+                        .collect();
+                    let rr: [f64; 6] = std::array::from_fn(|_| rng.next());
+                    for e in 0..=32 {
+                        let eps = 10f64.powf(-13.0 + e as f64 / 4.0);
+                        let v: [f64; 6] = std::array::from_fn(|a| {
+                            (0..l).map(|q| j[(a, q)] * x[q]).sum::<f64>() + eps * rr[a]
+                        });
+                        tally_equals_sets(&jac, &v, &sets, &tol);
+                        let mut t = SetTally::default();
+                        eval_tally(&jac, &v, &sets, &tol, 1e-6, &mut t, &mut |_| {});
+                        n_full += t.n_full;
+                        n_sets += sets.len() as u32;
+                    }
+                }
+            }
+        }
+    }
+    assert!(
+        n_full > n_sets / 20 && n_full < n_sets / 2,
+        "{n_full} of {n_sets} full"
+    );
 }

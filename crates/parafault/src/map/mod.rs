@@ -293,6 +293,14 @@ enum LegPath {
     General,
 }
 
+/// A leg's Jacobian at one pose on [`Sweep::evaluate_tally`]'s path.
+enum TallyLeg<const M: usize> {
+    /// From [`spatial_ik`].
+    Fast(spatial_kernel::SpatialJacobian),
+    /// From the library's inverse kinematics.
+    Library(LegJacobian<M>),
+}
+
 /// A configured sweep of one manipulator over a grid.
 pub struct Sweep<'a, const M: usize> {
     robot: &'a Manipulator<M>,
@@ -865,6 +873,21 @@ impl<'a, const M: usize> Sweep<'a, M> {
             && self.opts.wrench.is_none()
             && self.paths.iter().all(|p| matches!(p, LegPath::Fast(_)))
             && path == kernel_simd::KernelPath::Avx2;
+        // Spatial sweeps whose map rows need only the aggregates: the sets of each leg
+        // reduced in the kernel (spatial_kernel::eval_tally), no SetResult per set.
+        let tally = M == 6
+            && self.opts.twist.is_some()
+            && !self.opts.limits
+            && self.opts.modes.is_empty()
+            && self.opts.wrench.is_none()
+            && self.paths.iter().all(|p| matches!(p, LegPath::Spatial(_)));
+        if tally {
+            let mut legs = Vec::with_capacity(self.paths.len());
+            for (j, o) in out.iter_mut().enumerate() {
+                *o = self.evaluate_tally(start + j, &mut legs)?;
+            }
+            return Ok(());
+        }
         let mut k = 0;
         if batch {
             // consecutive poses: their coordinates by a cursor (no division per pose)
@@ -903,6 +926,113 @@ impl<'a, const M: usize> Sweep<'a, M> {
             *o = self.evaluate(start + k + j)?;
         }
         Ok(())
+    }
+
+    /// [`Sweep::evaluate`] of pose `p` for a sweep of spatial legs only
+    /// ([`LegPath::Spatial`]) with a twist and without limits, platform modes or wrench
+    /// (checked by the caller): the inverse kinematics of [`Sweep::visit`], then per leg
+    /// [`spatial_kernel::eval_tally`] instead of a [`SetResult`] per set, the sets it
+    /// hands on (or the whole leg) on the library path after the leg's other sets, as
+    /// [`Sweep::visit`] reports them: the same aggregates in the same order of
+    /// reduction, so the same results as [`Sweep::evaluate`] bit for bit. `legs`: a
+    /// buffer for the leg Jacobians (reused from pose to pose).
+    fn evaluate_tally(
+        &self,
+        p: usize,
+        legs: &mut Vec<TallyLeg<M>>,
+    ) -> Result<PoseResult, MapError> {
+        let c = self.coords(p);
+        let pose = pose_from_coords(&c);
+        let (rt, pp) = (
+            *pose.rotation.to_rotation_matrix().matrix(),
+            pose.translation.vector,
+        );
+        let tol = &self.robot.tolerances;
+        // Reachability first, as in visit_sets: nothing is evaluated at a pose some leg
+        // cannot reach.
+        legs.clear();
+        for (i, (leg, path)) in self.robot.legs().iter().zip(&self.paths).enumerate() {
+            // (visit_sets keeps the Jacobians of the first 8 legs on the stack: the
+            // others take the library IK there, and here.)
+            let fast = match path {
+                LegPath::Spatial(Some(k)) if i < 8 => k.jacobian_at(&rt, &pp, tol),
+                _ => None,
+            };
+            legs.push(match fast {
+                Some(j) => TallyLeg::Fast(j),
+                None => match self.general_jacobian(leg, i, &c) {
+                    Some(j) => TallyLeg::Library(j),
+                    None => return Ok(PoseResult::default()),
+                },
+            });
+        }
+        let tw = self.twist();
+        let v: [f64; 6] = std::array::from_fn(|r| tw[r]);
+        let mut tally = spatial_kernel::SetTally::default();
+        for (i, leg) in legs.iter().enumerate() {
+            let from_library;
+            let (jac, j) = match leg {
+                TallyLeg::Fast(jac) => (jac, None),
+                TallyLeg::Library(j) => {
+                    match spatial_kernel::SpatialJacobian::from_fn(j.ncols(), |r, c| j[(r, c)]) {
+                        Some(jac) => {
+                            from_library = jac;
+                            (&from_library, Some(j))
+                        }
+                        None => {
+                            self.general_sets(p, i, j, None, &mut |r| tally.add(&r))?;
+                            continue;
+                        }
+                    }
+                }
+            };
+            let mut pending = [0u16; 128];
+            let mut n_pending = 0;
+            let done = spatial_kernel::eval_tally(
+                jac,
+                &v,
+                &self.sets[i],
+                tol,
+                self.opts.svd_switch,
+                &mut tally,
+                &mut |mask| {
+                    // At most 127 sets for 7 joints: the list cannot overflow.
+                    if let Some(slot) = pending.get_mut(n_pending) {
+                        *slot = mask;
+                        n_pending += 1;
+                    }
+                },
+            );
+            if !done || n_pending > 0 {
+                let built;
+                let j = match j {
+                    Some(j) => j,
+                    None => {
+                        built = LegJacobian::<M>::from_fn(jac.l, |r, c| {
+                            jac.cols[c].get(r).copied().unwrap_or(0.0)
+                        });
+                        &built
+                    }
+                };
+                if !done {
+                    self.general_sets(p, i, j, None, &mut |r| tally.add(&r))?;
+                } else {
+                    for &mask in &pending[..n_pending] {
+                        self.general_sets(p, i, j, Some(mask), &mut |r| tally.add(&r))?;
+                    }
+                }
+            }
+        }
+        let worst = tally.worst_sigma_min;
+        let min_rel = tally.min_relative_manipulability;
+        Ok(PoseResult {
+            reachable: true,
+            worst_sigma_min: if worst.is_finite() { worst } else { 0.0 },
+            min_relative_manipulability: if min_rel.is_finite() { min_rel } else { 0.0 },
+            n_full: tally.n_full,
+            all_single_full: tally.all_single_full,
+            ..PoseResult::default()
+        })
     }
 
     /// [`Sweep::evaluate`] of the poses `start .. start + LANES` at the platform positions

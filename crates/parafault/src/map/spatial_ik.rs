@@ -191,11 +191,35 @@ impl UpsLeg {
         if len.is_nan() || len <= 1e-12 {
             return None;
         }
-        let [s1, s2, s3] = &self.s;
         // r_s = (R0 R_U)^T R_last is needed only applied to s3 and to the probe:
         // R_U^T (R0^T R_last s3), vector turns instead of matrix products.
         let w3 = r0.tr_mul(&(rt * self.s3_last));
         let wp = r0.tr_mul(&(rt * self.probe_last));
+        if self.nearest_only {
+            if let Some(found) = self.nearest(rt, p, &d, len, &w3, &wp, tol) {
+                return found;
+            }
+            // Undecided (bounds too close, or not finite): every candidate below.
+        }
+        self.search_all(rt, p, &d, len, &w3, &wp, tol)
+    }
+
+    /// [`UpsLeg::jacobian_at`] by the library's rule on every candidate: generated in
+    /// its order, sorted by their distance to the seed (stable), the first in every
+    /// joint range. `d` is the leg vector in the U frame (`len` its norm), `w3` and `wp`
+    /// the last S axis and the probe of the target in the U joint's frame.
+    #[allow(clippy::too_many_arguments)]
+    fn search_all(
+        &self,
+        rt: &Matrix3<f64>,
+        p: &Vector3<f64>,
+        d: &Vector3<f64>,
+        len: f64,
+        w3: &Vector3<f64>,
+        wp: &Vector3<f64>,
+        tol: &Tolerances,
+    ) -> Option<SpatialJacobian> {
+        let [s1, s2, s3] = &self.s;
         // Candidates in the library's order (their angles computed lazily).
         let mut cand = [Candidate::default(); 8];
         let mut n = 0;
@@ -208,8 +232,8 @@ impl UpsLeg {
             let t = d * (sign / len);
             let (us, nu) = subproblem2_cs(&self.a1, &self.a2, &self.u, &t, 1e-10);
             for &(q1, q2) in &us[..nu] {
-                let target_s3 = q2.turn_back(&self.a2, &q1.turn_back(&self.a1, &w3));
-                let probe_s = q2.turn_back(&self.a2, &q1.turn_back(&self.a1, &wp));
+                let target_s3 = q2.turn_back(&self.a2, &q1.turn_back(&self.a1, w3));
+                let probe_s = q2.turn_back(&self.a2, &q1.turn_back(&self.a1, wp));
                 let (ss, ns) = subproblem2_cs(s1, s2, s3, &target_s3, 1e-10);
                 for &(t1, t2) in &ss[..ns] {
                     let rest_probe = t2.turn_back(s2, &t1.turn_back(s1, &probe_s));
@@ -270,61 +294,231 @@ impl UpsLeg {
             order[..n].sort_by(|&x, &y| dist[x].total_cmp(&dist[y]));
         }
         for &i in &order[..m] {
-            let turns = &cand[i].turns;
             let q = match nearest_q {
                 Some(q) => q,
                 None => self.distance(&cand[i]).0,
             };
-            // Axes and centres of the chain, and the forward kinematics of q.
-            let r1 = r0 * turns[0].rotation(&self.a1);
-            let ru = r1 * turns[1].rotation(&self.a2);
-            let rs1 = ru * turns[2].rotation(s1);
-            let rs2 = rs1 * turns[3].rotation(s2);
-            let rs3 = rs2 * turns[4].rotation(s3);
-            let b_fk = self.c + ru * self.u * q[2];
-            let r_fk = rs3 * self.r_pl_inv.matrix().transpose();
-            let p_fk = b_fk - r_fk * self.b;
-            let res = (p_fk - p).amax().max((r_fk - rt).amax());
-            if res.is_nan() || res > tol.ik_residual {
-                return None; // the library would polish this candidate
+            match self.chain(&cand[i].turns, &q, rt, p, tol) {
+                Ok(j) => return Some(j),
+                Err(Miss::Residual) => return None, // the library would polish it
+                // not expected (unbounded revolutes): the library decides
+                Err(Miss::Range) if self.nearest_only => return None,
+                Err(Miss::Range) => continue,
             }
-            if !self
-                .free
-                .iter()
-                .zip(&q)
-                .all(|(jt, &v)| jt.in_range(v, 1e-12))
-            {
-                if self.nearest_only {
-                    return None; // not expected (unbounded revolutes): the library decides
-                }
-                continue;
-            }
-            let rev = |w: Vector3<f64>, c: &Vector3<f64>| {
-                let v = w.cross(&(p - c));
-                [v.x, v.y, v.z, w.x, w.y, w.z]
-            };
-            let mut cols = [[0.0f64; 6]; 7];
-            let mut k = 0;
-            for (h, _) in self.held.iter().zip(&self.held_q) {
-                cols[k] = [h.x, h.y, h.z, 0.0, 0.0, 0.0];
-                k += 1;
-            }
-            let up = ru * self.u;
-            for col in [
-                rev(r0 * self.a1.into_inner(), &self.c),
-                rev(r1 * self.a2.into_inner(), &self.c),
-                [up.x, up.y, up.z, 0.0, 0.0, 0.0],
-                rev(ru * s1.into_inner(), &b_fk),
-                rev(rs1 * s2.into_inner(), &b_fk),
-                rev(rs2 * s3.into_inner(), &b_fk),
-            ] {
-                cols[k] = col;
-                k += 1;
-            }
-            return Some(SpatialJacobian { cols, l: k });
         }
         None
     }
+
+    /// [`UpsLeg::jacobian_at`] where only the nearest candidate can be returned
+    /// (`nearest_only`), by branch and bound on the bounds of [`turn_bounds`]: the
+    /// branches of the subproblems (sign of the prismatic value, U solution, S solution)
+    /// are expanded nearest first, and a branch whose lower bound of the distance to the
+    /// seed exceeds the upper bound of a candidate found (by a relative margin of 1e-9,
+    /// far above rounding) is not expanded: every candidate under it is strictly farther.
+    /// When the candidate of least upper bound is then strictly nearer than every other
+    /// (its upper bound below their lower bounds, by the same margin) it is the one the
+    /// library returns (no angle, no `atan2`, is computed); its forward kinematics and
+    /// Jacobian are [`UpsLeg::chain`]'s, as on [`UpsLeg::search_all`]. `None` when that
+    /// does not decide (bounds too close or not finite): the caller then runs
+    /// [`UpsLeg::search_all`].
+    #[allow(clippy::too_many_arguments)]
+    fn nearest(
+        &self,
+        rt: &Matrix3<f64>,
+        p: &Vector3<f64>,
+        d: &Vector3<f64>,
+        len: f64,
+        w3: &Vector3<f64>,
+        wp: &Vector3<f64>,
+        tol: &Tolerances,
+    ) -> Option<Option<SpatialJacobian>> {
+        const LO: f64 = 1.0 - 1e-9;
+        const HI: f64 = 1.0 + 1e-9;
+        let [s1, s2, s3] = &self.s;
+        // U branches in the library's order: (prismatic value, U turns, bounds).
+        let mut u_nodes = [(0.0f64, Turn::default(), Turn::default(), 0.0f64, 0.0f64); 4];
+        let mut nu = 0;
+        for sign in [1.0, -1.0] {
+            if !self.free[2].in_range(sign * len, 1e-12) {
+                continue;
+            }
+            let t = d * (sign / len);
+            let (us, n) = subproblem2_cs(&self.a1, &self.a2, &self.u, &t, 1e-10);
+            let dl = sign * len - self.seed[2];
+            for &(q1, q2) in &us[..n] {
+                let (l1, u1) = turn_bounds(&q1);
+                let (l2, u2) = turn_bounds(&q2);
+                u_nodes[nu] = (sign * len, q1, q2, l1 + l2 + dl * dl, u1 + u2 + dl * dl);
+                nu += 1;
+            }
+        }
+        // Candidates found: (turns, prismatic value, lower and upper bound).
+        let mut cand = [([Turn::default(); 5], 0.0f64, 0.0f64, 0.0f64); 8];
+        let mut n = 0;
+        let mut best_ub = f64::INFINITY;
+        let mut done = [false; 4];
+        for _ in 0..nu {
+            // The U branch of least lower bound not yet taken (the first on ties).
+            let mut ui = usize::MAX;
+            for i in 0..nu {
+                let lb = u_nodes[i].3;
+                if lb.is_nan() || u_nodes[i].4.is_nan() {
+                    return None;
+                }
+                if !done[i] && (ui == usize::MAX || lb < u_nodes[ui].3) {
+                    ui = i;
+                }
+            }
+            done[ui] = true;
+            let (plen, q1, q2, lb_u, ubu) = u_nodes[ui];
+            if lb_u * LO > best_ub * HI {
+                continue;
+            }
+            let target_s3 = q2.turn_back(&self.a2, &q1.turn_back(&self.a1, w3));
+            let probe_s = q2.turn_back(&self.a2, &q1.turn_back(&self.a1, wp));
+            let (ss, ns) = subproblem2_cs(s1, s2, s3, &target_s3, 1e-10);
+            let mut sb = [(0.0f64, 0.0f64); 2];
+            for (b, (t1, t2)) in sb.iter_mut().zip(&ss[..ns]) {
+                let (l1, u1) = turn_bounds(t1);
+                let (l2, u2) = turn_bounds(t2);
+                *b = (lb_u + l1 + l2, ubu + u1 + u2);
+                if b.0.is_nan() || b.1.is_nan() {
+                    return None;
+                }
+            }
+            let first = if ns == 2 && sb[1].0 < sb[0].0 { 1 } else { 0 };
+            for si in [first, 1 - first].into_iter().take(ns) {
+                let (t1, t2) = ss[si];
+                let (lb_s, ub_s) = sb[si];
+                if lb_s * LO > best_ub * HI {
+                    continue;
+                }
+                let rest_probe = t2.turn_back(s2, &t1.turn_back(s1, &probe_s));
+                let Some(t3) = subproblem1_cs(s3, &self.probe, &rest_probe) else {
+                    continue;
+                };
+                let (l3, u3) = turn_bounds(&t3);
+                let (lb, ub) = (lb_s + l3, ub_s + u3);
+                if lb.is_nan() || ub.is_nan() {
+                    return None;
+                }
+                // At most 2 x 2 x 2 candidates: the array cannot overflow.
+                if let Some(slot) = cand.get_mut(n) {
+                    *slot = ([q1, q2, t1, t2, t3], plen, lb, ub);
+                    n += 1;
+                }
+                best_ub = best_ub.min(ub);
+            }
+        }
+        if n == 0 {
+            return Some(None); // no candidate: the library decides (unreachable)
+        }
+        let mut b = 0;
+        for i in 1..n {
+            if cand[i].3 < cand[b].3 {
+                b = i;
+            }
+        }
+        let ub_b = cand[b].3 * HI;
+        if !(0..n).all(|i| i == b || cand[i].2 * LO > ub_b) {
+            return None;
+        }
+        let (turns, plen, _, _) = &cand[b];
+        // The revolutes are unbounded (`nearest_only`): their values matter for no range.
+        let q = [0.0, 0.0, *plen, 0.0, 0.0, 0.0];
+        Some(match self.chain(turns, &q, rt, p, tol) {
+            Ok(j) => Some(j),
+            // Residual: the library would polish it; range: not expected, the library
+            // decides.
+            Err(Miss::Residual | Miss::Range) => None,
+        })
+    }
+
+    /// The forward kinematics of the candidate with turns `turns` and joint values `q`
+    /// (the revolutes' only for their ranges) checked against the target (`rt`, `p`) to
+    /// [`Tolerances::ik_residual`], then every joint's range, then the leg Jacobian
+    /// (eq. 3, at P, base frame) from the chain's axes and centres.
+    fn chain(
+        &self,
+        turns: &[Turn; 5],
+        q: &[f64; 6],
+        rt: &Matrix3<f64>,
+        p: &Vector3<f64>,
+        tol: &Tolerances,
+    ) -> Result<SpatialJacobian, Miss> {
+        let r0 = self.r0.matrix();
+        let [s1, s2, s3] = &self.s;
+        // Axes and centres of the chain, and the forward kinematics of q.
+        let r1 = r0 * turns[0].rotation(&self.a1);
+        let ru = r1 * turns[1].rotation(&self.a2);
+        let rs1 = ru * turns[2].rotation(s1);
+        let rs2 = rs1 * turns[3].rotation(s2);
+        let rs3 = rs2 * turns[4].rotation(s3);
+        let b_fk = self.c + ru * self.u * q[2];
+        let r_fk = rs3 * self.r_pl_inv.matrix().transpose();
+        let p_fk = b_fk - r_fk * self.b;
+        let res = (p_fk - p).amax().max((r_fk - rt).amax());
+        if res.is_nan() || res > tol.ik_residual {
+            return Err(Miss::Residual);
+        }
+        if !self
+            .free
+            .iter()
+            .zip(q)
+            .all(|(jt, &v)| jt.in_range(v, 1e-12))
+        {
+            return Err(Miss::Range);
+        }
+        let rev = |w: Vector3<f64>, c: &Vector3<f64>| {
+            let v = w.cross(&(p - c));
+            [v.x, v.y, v.z, w.x, w.y, w.z]
+        };
+        let mut cols = [[0.0f64; 6]; 7];
+        let mut k = 0;
+        for (h, _) in self.held.iter().zip(&self.held_q) {
+            cols[k] = [h.x, h.y, h.z, 0.0, 0.0, 0.0];
+            k += 1;
+        }
+        let up = ru * self.u;
+        for col in [
+            rev(r0 * self.a1.into_inner(), &self.c),
+            rev(r1 * self.a2.into_inner(), &self.c),
+            [up.x, up.y, up.z, 0.0, 0.0, 0.0],
+            rev(ru * s1.into_inner(), &b_fk),
+            rev(rs1 * s2.into_inner(), &b_fk),
+            rev(rs2 * s3.into_inner(), &b_fk),
+        ] {
+            cols[k] = col;
+            k += 1;
+        }
+        Ok(SpatialJacobian { cols, l: k })
+    }
+}
+
+/// Why a candidate is not returned by [`UpsLeg::chain`].
+#[derive(Clone, Copy, Debug)]
+enum Miss {
+    /// Its forward kinematics misses the target by more than the residual.
+    Residual,
+    /// A joint value is out of its range.
+    Range,
+}
+
+/// Lower and upper bounds of `theta^2` for the angle `theta = atan2(sin, cos)` in
+/// `(-pi, pi]` of a turn (rad^2), up to rounding: where `cos >= 0`, `|sin| <= |theta| <=
+/// |sin| min(pi / 2, 1 / cos)` (`sin x >= 2 x / pi` on `[0, pi / 2]`, and `tan x >= x`);
+/// where `cos < 0`, `pi - (pi / 2) |sin| <= |theta| <= pi - |sin|`. The lower bound is
+/// that of [`Candidate::distance_lower_bound`].
+#[inline]
+fn turn_bounds(t: &Turn) -> (f64, f64) {
+    use std::f64::consts::{FRAC_PI_2, PI};
+    let s = t.sin.abs();
+    let (lo, hi) = if t.cos >= 0.0 {
+        (s, s * FRAC_PI_2.min(1.0 / t.cos.abs()))
+    } else {
+        (PI - FRAC_PI_2 * s, PI - s)
+    };
+    (lo * lo, hi * hi)
 }
 
 /// A turn about a unit axis: `(x, y)` the arguments of its angle `atan2(y, x)` (rad, as
@@ -467,4 +661,90 @@ fn subproblem2_cs(
         *slot = (t1, t2);
     }
     (out, n)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::{self, AnyManipulator};
+    use crate::screw::pose_from_coords;
+    use nalgebra::SVector;
+
+    /// A small deterministic generator (xorshift), uniform in [-1, 1).
+    fn rng(state: &mut u64) -> f64 {
+        *state ^= *state << 13;
+        *state ^= *state >> 7;
+        *state ^= *state << 17;
+        (*state >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+    }
+
+    #[test]
+    fn branch_and_bound_returns_the_candidate_of_the_full_search_bit_for_bit() {
+        // Random poses of both spatial built-ins, from near home to large rotations (where
+        // the bounds may not separate the candidates and the full search decides): the
+        // Jacobian of `jacobian_at` is that of `search_all` (every candidate's distance by
+        // atan2, the library's order) to the last bit, or both hand the pose on.
+        let mut st = 0x2545_f491_4f6c_dd1du64;
+        for (name, xy, dz) in [("stewart-6ups", 0.4, 0.3), ("redundant-6pups", 0.2, 0.15)] {
+            let AnyManipulator::Spatial(robot) = model::load(name).unwrap().manipulator else {
+                panic!("spatial model expected");
+            };
+            let tol = &robot.tolerances;
+            let legs: Vec<UpsLeg> = robot
+                .legs()
+                .iter()
+                .enumerate()
+                .map(|(i, l)| UpsLeg::detect(l, i, tol).unwrap())
+                .collect();
+            assert!(legs.iter().all(|l| l.nearest_only), "{name}");
+            let (mut decided, mut undecided, mut some) = (0, 0, 0);
+            for c in 0..600 {
+                let ang = [5.0f64, 30.0, 90.0, 175.0][c % 4].to_radians();
+                let x = SVector::<f64, 6>::new(
+                    xy * rng(&mut st),
+                    xy * rng(&mut st),
+                    1.0 + dz * rng(&mut st),
+                    ang * rng(&mut st),
+                    ang * rng(&mut st),
+                    ang * rng(&mut st),
+                );
+                let pose = pose_from_coords(&x);
+                let rt = *pose.rotation.to_rotation_matrix().matrix();
+                let p = pose.translation.vector;
+                for k in &legs {
+                    let bpt = p + rt * k.b;
+                    let r0 = k.r0.matrix();
+                    let d = r0.transpose() * (bpt - k.c);
+                    let len = d.norm();
+                    let w3 = r0.tr_mul(&(rt * k.s3_last));
+                    let wp = r0.tr_mul(&(rt * k.probe_last));
+                    let fast = k.jacobian_at(&rt, &p, tol);
+                    let full = k.search_all(&rt, &p, &d, len, &w3, &wp, tol);
+                    match k.nearest(&rt, &p, &d, len, &w3, &wp, tol) {
+                        Some(_) => decided += 1,
+                        None => undecided += 1,
+                    }
+                    match (fast, full) {
+                        (None, None) => {}
+                        (Some(a), Some(b)) => {
+                            some += 1;
+                            assert_eq!(a.l, b.l);
+                            for (ca, cb) in a.cols.iter().zip(&b.cols) {
+                                for (u, v) in ca.iter().zip(cb) {
+                                    assert_eq!(u.to_bits(), v.to_bits(), "{name} {x:?}");
+                                }
+                            }
+                        }
+                        (a, b) => panic!("{name} {x:?}: {a:?} vs {b:?}"),
+                    }
+                }
+            }
+            // Both outcomes taken: most poses decided by the bounds, some by the full search.
+            assert!(
+                decided > 1500 && undecided > 10,
+                "{name}: {decided} / {undecided}"
+            );
+            assert!(some > 1000, "{name}: {some} Jacobians");
+        }
+    }
 }

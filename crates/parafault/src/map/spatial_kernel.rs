@@ -473,22 +473,56 @@ fn secular_max(d: &[f64; 6], u: &[f64; 6]) -> Option<f64> {
     None
 }
 
-/// Evaluates the failure sets `sets` (bit masks of jammed joints) of one leg with
-/// Jacobian `jac` (6 or 7 joints) for the twist `v` (at P, base frame). Returns false,
-/// having reported nothing, when `J` itself may be near rank loss (the whole leg then
-/// needs the SVD); otherwise every set is reported, as [`Outcome::NeedsSvd`] where it is
-/// ill conditioned.
-pub fn eval_sets(
+/// The factorization of one leg's Jacobian at one pose that its failure sets share (see
+/// the module docs): `P = J^+` from `J^T = Q R`, the bounds, and for `l = 7` the null
+/// vector and `|B_k^-1|_F^2`.
+struct Factor {
+    /// Number of joints (6 or 7).
+    l: usize,
+    /// `max(svd_switch, rank_rtol)^2`.
+    sw2: f64,
+    /// `rank_atol^2`.
+    atol2: f64,
+    /// `|J|_F^2`.
+    jf2: f64,
+    /// `X = R^-1` (upper triangular; `H = P^T P = X X^T`).
+    x: [[f64; 6]; 6],
+    /// Rows `p_k` of `P = J^+ = Q R^-T` (`k < l`).
+    p: [[f64; 6]; MAX_JOINTS],
+    /// `|p_k|^2`.
+    pk2: [f64; MAX_JOINTS],
+    /// `l = 6`: `P V` (entries `p_k . V`).
+    pv: [f64; 6],
+    /// `l = 7`: the unit null vector of `J`.
+    z: [f64; 8],
+    /// `l = 7`: `|B_k^-1|_F^2 = |P|_F^2 + |p_k|^2 / z_k^2`.
+    inv2: [f64; MAX_JOINTS],
+    /// An entry of `V_perp` at most this (in absolute value) is zero (the verdict's
+    /// tolerance, `zero_atol + zero_rtol |V|_inf`).
+    lim: f64,
+}
+
+/// What the sets of a leg compute once, on the first set that needs it.
+#[derive(Default)]
+struct Lazy {
+    /// `l = 7`, single jams: the eigendecomposition of `H = P^T P`.
+    eig: Option<Option<Eigen6>>,
+    /// `l = 6`, pairs and triples: the Gram matrix `P P^T` of the rows of `J^-1`.
+    gp: Option<[[f64; 6]; 6]>,
+}
+
+/// The [`Factor`] of the leg with Jacobian `jac` for the twist `v`; `None` when `J`
+/// itself may be near rank loss (or `l` is not 6 or 7).
+#[inline(always)]
+fn factor(
     jac: &SpatialJacobian,
     v: &[f64; 6],
-    sets: &[u16],
     tol: &Tolerances,
     svd_switch: f64,
-    f: &mut impl FnMut(Outcome),
-) -> bool {
+) -> Option<Factor> {
     let l = jac.l;
     if !(MIN_JOINTS..=MAX_JOINTS).contains(&l) {
-        return false;
+        return None;
     }
     let c = &jac.cols;
     let sw = svd_switch.max(tol.rank_rtol);
@@ -520,7 +554,7 @@ pub fn eval_sets(
         }
         let nn = dot(&q[i], &q[i]).sqrt();
         if !(nn > 0.0) || !nn.is_finite() {
-            return false;
+            return None;
         }
         rr[i][i] = nn;
         let inv_nn = 1.0 / nn;
@@ -557,7 +591,7 @@ pub fn eval_sets(
     }
     // sigma_1(J) <= |J|_F and sigma_6(J) >= 1 / |P|_F.
     if !(jf2 * pf2 * sw2 < 1.0 && pf2 * atol2 < 1.0) {
-        return false;
+        return None;
     }
     // The null vector of J (l = 7): the coordinate direction least covered by Q,
     // orthogonalised twice against it.
@@ -584,7 +618,7 @@ pub fn eval_sets(
         }
         let nz = dot(&z, &z).sqrt();
         if !(nz > 0.1) {
-            return false;
+            return None;
         }
         for zk in z.iter_mut() {
             *zk /= nz;
@@ -594,41 +628,80 @@ pub fn eval_sets(
         }
     }
     let lim = tol.zero_atol + tol.zero_rtol * v.iter().fold(0.0f64, |a, x| a.max(x.abs()));
-    let full_if = |dv: &[f64; 6]| {
-        if dv.iter().all(|x| x.abs() <= lim) {
+    let mut pv = [0.0f64; 6];
+    if l == 6 {
+        pv = std::array::from_fn(|a| dot(&p[a], v));
+    }
+    Some(Factor {
+        l,
+        sw2,
+        atol2,
+        jf2,
+        x,
+        p,
+        pk2,
+        pv,
+        z,
+        inv2,
+        lim,
+    })
+}
+
+impl Factor {
+    /// Full when every entry of `V_perp` is zero to the tolerance.
+    #[inline(always)]
+    fn full_if(&self, dv: &[f64; 6]) -> Verdict {
+        if dv.iter().all(|x| x.abs() <= self.lim) {
             Verdict::Full
         } else {
             Verdict::Partial
         }
-    };
-    // H = P^T P = X X^T and its eigendecomposition, for single jams of 7-joint legs.
-    let mut eig: Option<Option<Eigen6>> = None;
-    // l = 6: the Gram matrix P P^T of the rows of J^-1 and P V, for pairs and triples.
-    let mut gp: Option<([[f64; 6]; 6], [f64; 6])> = None;
-    for &mask in sets {
+    }
+
+    /// `l = 6`: the Gram matrix `P P^T` (computed on the first call; its diagonal is
+    /// `pk2`, the same dot products).
+    #[inline]
+    fn gram<'a>(&self, lazy: &'a mut Lazy) -> &'a [[f64; 6]; 6] {
+        let (p, pk2) = (&self.p, &self.pk2);
+        lazy.gp.get_or_insert_with(|| {
+            let mut g = [[0.0f64; 6]; 6];
+            for a in 0..6 {
+                g[a][a] = pk2[a];
+                for b in a + 1..6 {
+                    g[a][b] = dot(&p[a], &p[b]);
+                    g[b][a] = g[a][b];
+                }
+            }
+            g
+        })
+    }
+
+    /// The outcome of the set `mask` (bit `k` = joint `k` jammed) for the twist `v`.
+    #[inline]
+    fn set_outcome(&self, mask: u16, v: &[f64; 6], tol: &Tolerances, lazy: &mut Lazy) -> Outcome {
+        let l = self.l;
+        let (p, x, z) = (&self.p, &self.x, &self.z);
         let h = match SET_SIZE.get(mask as usize) {
             Some(&h) => h as usize,
             None => mask.count_ones() as usize,
         };
         let n = l.saturating_sub(h);
         if mask >> l != 0 || h == 0 {
-            f(Outcome::NeedsSvd(mask));
-            continue;
+            return Outcome::NeedsSvd(mask);
         }
         if n == 0 {
-            f(Outcome::Done(SetResult {
+            return Outcome::Done(SetResult {
                 leg: 0,
                 joints: mask,
                 rank: 0,
                 sigma_min: 0.0,
                 relative_manipulability: 0.0,
-                verdict: full_if(v),
-            }));
-            continue;
+                verdict: self.full_if(v),
+            });
         }
         if l == 7 && h == 1 {
             let k = mask.trailing_zeros() as usize;
-            let e = eig.get_or_insert_with(|| {
+            let e = lazy.eig.get_or_insert_with(|| {
                 let mut hm = [[0.0f64; 6]; 6];
                 for a in 0..6 {
                     for b in a..6 {
@@ -651,35 +724,25 @@ pub fn eval_sets(
                 let uw: [f64; 6] = std::array::from_fn(|i| (0..6).map(|r| u[r][i] * w[r]).sum());
                 secular_max(d, &uw).map(|lam| 1.0 / lam.sqrt())
             });
-            match sigma {
+            return match sigma {
                 // sigma_1(B_k) <= |J|_F.
-                Some(s) if s * s > sw2 * jf2 && s > tol.rank_atol => f(Outcome::Done(SetResult {
-                    leg: 0,
-                    joints: mask,
-                    rank: 6,
-                    sigma_min: s,
-                    relative_manipulability: z[k].abs(),
-                    verdict: Verdict::Full,
-                })),
-                _ => f(Outcome::NeedsSvd(mask)),
-            }
-            continue;
+                Some(s) if s * s > self.sw2 * self.jf2 && s > tol.rank_atol => {
+                    Outcome::Done(SetResult {
+                        leg: 0,
+                        joints: mask,
+                        rank: 6,
+                        sigma_min: s,
+                        relative_manipulability: z[k].abs(),
+                        verdict: Verdict::Full,
+                    })
+                }
+                _ => Outcome::NeedsSvd(mask),
+            };
         }
         // l = 6, pairs and triples: the closed form on the Gram matrix of rows F of J^-1
         // (from `gp`, computed once per leg) where it is well conditioned.
         if l == 6 && (h == 2 || h == 3) {
-            let gp = gp.get_or_insert_with(|| {
-                let mut g = [[0.0f64; 6]; 6];
-                for a in 0..6 {
-                    for b in a..6 {
-                        g[a][b] = dot(&p[a], &p[b]);
-                        g[b][a] = g[a][b];
-                    }
-                }
-                let pv: [f64; 6] = std::array::from_fn(|a| dot(&p[a], v));
-                (g, pv)
-            });
-            let (g6, pv) = (&gp.0, &gp.1);
+            let (g6, pv) = (self.gram(lazy), &self.pv);
             let j0 = mask.trailing_zeros() as usize;
             let m1 = mask & (mask - 1);
             let j1 = m1.trailing_zeros() as usize;
@@ -711,15 +774,14 @@ pub fn eval_sets(
                 })
             };
             if solved.is_some() {
-                f(Outcome::Done(SetResult {
+                return Outcome::Done(SetResult {
                     leg: 0,
                     joints: mask,
                     rank: n as u8,
                     sigma_min: 0.0,
                     relative_manipulability: 0.0,
-                    verdict: full_if(&dv),
-                }));
-                continue;
+                    verdict: self.full_if(&dv),
+                });
             }
         }
         // Complement of range(A): rows F of J^-1 (l = 6), or rows F \ {k} of B_k^-1.
@@ -733,15 +795,15 @@ pub fn eval_sets(
                 }
             }
         } else {
+            let inv2 = &self.inv2;
             let mut k = 7;
             for j in 0..7 {
                 if mask & (1 << j) != 0 && (k == 7 || inv2[j] < inv2[k]) {
                     k = j;
                 }
             }
-            if !(k < 7 && jf2 * inv2[k] * sw2 < 1.0 && inv2[k] * atol2 < 1.0) {
-                f(Outcome::NeedsSvd(mask));
-                continue;
+            if !(k < 7 && self.jf2 * inv2[k] * self.sw2 < 1.0 && inv2[k] * self.atol2 < 1.0) {
+                return Outcome::NeedsSvd(mask);
             }
             let zk = z[k];
             for j in 0..7 {
@@ -758,11 +820,10 @@ pub fn eval_sets(
             let bb = dot(b, b);
             let bv = dot(b, v).abs();
             if !(bb > 0.0) {
-                f(Outcome::NeedsSvd(mask));
-                continue;
+                return Outcome::NeedsSvd(mask);
             }
-            let full = b.iter().all(|x| x.abs() * bv <= lim * bb);
-            f(Outcome::Done(SetResult {
+            let full = b.iter().all(|x| x.abs() * bv <= self.lim * bb);
+            return Outcome::Done(SetResult {
                 leg: 0,
                 joints: mask,
                 rank: n as u8,
@@ -773,16 +834,14 @@ pub fn eval_sets(
                 } else {
                     Verdict::Partial
                 },
-            }));
-            continue;
+            });
         }
         let mut dv = [0.0f64; 6];
         // Two or three vectors: the closed form on their Gram matrix where it is well
         // conditioned, re-orthogonalised Gram-Schmidt otherwise.
         if !gram_projection(&basis, nb, v, &mut dv) {
             if !orthonormalise(&mut basis, nb) {
-                f(Outcome::NeedsSvd(mask));
-                continue;
+                return Outcome::NeedsSvd(mask);
             }
             dv = [0.0; 6];
             for b in &basis[..nb] {
@@ -792,14 +851,203 @@ pub fn eval_sets(
                 }
             }
         }
-        f(Outcome::Done(SetResult {
+        Outcome::Done(SetResult {
             leg: 0,
             joints: mask,
             rank: n as u8,
             sigma_min: 0.0,
             relative_manipulability: 0.0,
-            verdict: full_if(&dv),
-        }));
+            verdict: self.full_if(&dv),
+        })
+    }
+}
+
+/// Evaluates the failure sets `sets` (bit masks of jammed joints) of one leg with
+/// Jacobian `jac` (6 or 7 joints) for the twist `v` (at P, base frame). Returns false,
+/// having reported nothing, when `J` itself may be near rank loss (the whole leg then
+/// needs the SVD); otherwise every set is reported, as [`Outcome::NeedsSvd`] where it is
+/// ill conditioned.
+pub fn eval_sets(
+    jac: &SpatialJacobian,
+    v: &[f64; 6],
+    sets: &[u16],
+    tol: &Tolerances,
+    svd_switch: f64,
+    f: &mut impl FnMut(Outcome),
+) -> bool {
+    let Some(fa) = factor(jac, v, tol, svd_switch) else {
+        return false;
+    };
+    let mut lazy = Lazy::default();
+    for &mask in sets {
+        f(fa.set_outcome(mask, v, tol, &mut lazy));
+    }
+    true
+}
+
+/// The per-pose aggregates of a map row over failure sets, reduced as
+/// [`super::Sweep::evaluate`] reduces them (in the order the sets are added): the number
+/// of sets fully recovered, and over the single jams the smallest `sigma_min`, the
+/// smallest relative manipulability and whether every one is fully recovered.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SetTally {
+    /// Sets fully recovered.
+    pub n_full: u32,
+    /// Smallest `sigma_min` over the single jams (`+inf` before any).
+    pub worst_sigma_min: f64,
+    /// Smallest relative manipulability over the single jams (`+inf` before any).
+    pub min_relative_manipulability: f64,
+    /// Every single jam fully recovered.
+    pub all_single_full: bool,
+}
+
+impl Default for SetTally {
+    fn default() -> Self {
+        SetTally {
+            n_full: 0,
+            worst_sigma_min: f64::INFINITY,
+            min_relative_manipulability: f64::INFINITY,
+            all_single_full: true,
+        }
+    }
+}
+
+impl SetTally {
+    /// Adds one set.
+    #[inline(always)]
+    pub fn add(&mut self, r: &SetResult) {
+        self.add_parts(
+            r.joints,
+            r.verdict == Verdict::Full,
+            r.sigma_min,
+            r.relative_manipulability,
+        );
+    }
+
+    /// Adds the set `joints` with its verdict (`full`), `sigma_min` and relative
+    /// manipulability.
+    #[inline(always)]
+    fn add_parts(&mut self, joints: u16, full: bool, sigma_min: f64, rel: f64) {
+        // a single jam (is_power_of_two: count_ones has no popcnt on baseline x86-64)
+        if joints.is_power_of_two() {
+            self.add_single(full, sigma_min, rel);
+        } else {
+            self.add_multiple(full);
+        }
+    }
+
+    /// Adds a single jam.
+    #[inline(always)]
+    fn add_single(&mut self, full: bool, sigma_min: f64, rel: f64) {
+        self.n_full += full as u32;
+        self.worst_sigma_min = self.worst_sigma_min.min(sigma_min);
+        self.min_relative_manipulability = self.min_relative_manipulability.min(rel);
+        self.all_single_full &= full;
+    }
+
+    /// Adds a set of two or more jammed joints (or none).
+    #[inline(always)]
+    fn add_multiple(&mut self, full: bool) {
+        self.n_full += full as u32;
+    }
+}
+
+/// [`eval_sets`] reduced into `tally` (the sets in the order of `sets`) instead of
+/// reported one by one; the sets that need the SVD go to `pending` (in the order of
+/// `sets`), for the caller to add after the leg's other sets as [`super::Sweep::visit`]
+/// reports them. Returns false, having added nothing, when the whole leg needs the SVD.
+///
+/// The same results as [`eval_sets`], to the last bit (the same operations on the same
+/// values): for 6-joint legs the single jams take `|p_j|^2` and `p_j . V` from the
+/// factorization instead of recomputing them, pairs the closed form on the Gram matrix
+/// with `(p_j . V) / |p_j|^2` computed once per row; no [`SetResult`] is built for them.
+pub fn eval_tally(
+    jac: &SpatialJacobian,
+    v: &[f64; 6],
+    sets: &[u16],
+    tol: &Tolerances,
+    svd_switch: f64,
+    tally: &mut SetTally,
+    pending: &mut impl FnMut(u16),
+) -> bool {
+    let Some(fa) = factor(jac, v, tol, svd_switch) else {
+        return false;
+    };
+    let mut lazy = Lazy::default();
+    // A set on the path of eval_sets.
+    let general =
+        |mask: u16, lazy: &mut Lazy, tally: &mut SetTally, pending: &mut dyn FnMut(u16)| match fa
+            .set_outcome(mask, v, tol, lazy)
+        {
+            Outcome::Done(r) => tally.add(&r),
+            Outcome::NeedsSvd(m) => pending(m),
+        };
+    if fa.l != 6 {
+        for &mask in sets {
+            general(mask, &mut lazy, tally, pending);
+        }
+        return true;
+    }
+    let (p, pk2, pv) = (&fa.p, &fa.pk2, &fa.pv);
+    // Per row (p_j . V) / |p_j|^2: the first term of the pairs' coefficient c_0
+    // (gram_solve's r_0 / d_0).
+    let mut pvg = [0.0f64; 6];
+    let mut have_gram = false;
+    for &mask in sets {
+        if mask == 0 || mask >> 6 != 0 {
+            general(mask, &mut lazy, tally, pending);
+            continue;
+        }
+        let j0 = mask.trailing_zeros() as usize;
+        let m1 = mask & mask.wrapping_sub(1);
+        if m1 == 0 {
+            // A single jam j0 (mask != 0): the one-vector projection of set_outcome, with
+            // |b|^2 and b . V from the factorization (the same dot products).
+            let b = &p[j0 % 6];
+            let bb = pk2[j0 % 6];
+            let bv = pv[j0 % 6].abs();
+            if !(bb > 0.0) {
+                pending(mask);
+                continue;
+            }
+            let full = b.iter().all(|x| x.abs() * bv <= fa.lim * bb);
+            tally.add_single(full, 0.0, 0.0);
+            continue;
+        }
+        if m1 & m1.wrapping_sub(1) != 0 {
+            general(mask, &mut lazy, tally, pending); // three jams or more
+            continue;
+        }
+        // A pair j0 < j1: gram_solve::<2> on rows j0, j1 of the Gram matrix, the same
+        // operations in the same order.
+        let j1 = (m1.trailing_zeros() as usize) % 6;
+        if !have_gram {
+            fa.gram(&mut lazy);
+            for j in 0..6 {
+                pvg[j] = pv[j] / pk2[j];
+            }
+            have_gram = true;
+        }
+        let Some(g6) = &lazy.gp else {
+            general(mask, &mut lazy, tally, pending);
+            continue;
+        };
+        let (d0, g01, g11) = (g6[j0][j0], g6[j0][j1], g6[j1][j1]);
+        let l10 = g01 / d0;
+        let d1 = g11 - l10 * g01;
+        if !(d0 > 0.0 && d1 > 0.0 && d0 * d1 >= GRAM_MIN_RATIO * d0 * g11) {
+            general(mask, &mut lazy, tally, pending); // ill conditioned: Gram-Schmidt (or the SVD)
+            continue;
+        }
+        let y1 = pv[j1] - l10 * pv[j0];
+        let c1 = y1 / d1;
+        let c0 = pvg[j0] - l10 * c1;
+        if !(c0.is_finite() && c1.is_finite()) {
+            general(mask, &mut lazy, tally, pending);
+            continue;
+        }
+        let full = (0..6).all(|i| (c0 * p[j0][i] + c1 * p[j1][i]).abs() <= fa.lim);
+        tally.add_multiple(full);
     }
     true
 }
