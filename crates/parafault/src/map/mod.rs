@@ -293,12 +293,12 @@ enum LegPath {
     General,
 }
 
-/// A leg's Jacobian at one pose on [`Sweep::evaluate_tally`]'s path.
-enum TallyLeg<const M: usize> {
-    /// From [`spatial_ik`].
-    Fast(spatial_kernel::SpatialJacobian),
+/// The leg Jacobians at one pose on [`Sweep::evaluate_tally`]'s path, one per leg.
+struct TallyScratch<const M: usize> {
+    /// From [`spatial_ik`] (where `library` is `None`).
+    fast: Vec<spatial_kernel::SpatialJacobian>,
     /// From the library's inverse kinematics.
-    Library(LegJacobian<M>),
+    library: Vec<Option<LegJacobian<M>>>,
 }
 
 /// A configured sweep of one manipulator over a grid.
@@ -882,7 +882,16 @@ impl<'a, const M: usize> Sweep<'a, M> {
             && self.opts.wrench.is_none()
             && self.paths.iter().all(|p| matches!(p, LegPath::Spatial(_)));
         if tally {
-            let mut legs = Vec::with_capacity(self.paths.len());
+            let mut legs = TallyScratch {
+                fast: vec![
+                    spatial_kernel::SpatialJacobian {
+                        cols: [[0.0; 6]; spatial_kernel::MAX_JOINTS],
+                        l: 0,
+                    };
+                    self.paths.len()
+                ],
+                library: (0..self.paths.len()).map(|_| None).collect(),
+            };
             for (j, o) in out.iter_mut().enumerate() {
                 *o = self.evaluate_tally(start + j, &mut legs)?;
             }
@@ -934,13 +943,9 @@ impl<'a, const M: usize> Sweep<'a, M> {
     /// [`spatial_kernel::eval_tally`] instead of a [`SetResult`] per set, the sets it
     /// hands on (or the whole leg) on the library path after the leg's other sets, as
     /// [`Sweep::visit`] reports them: the same aggregates in the same order of
-    /// reduction, so the same results as [`Sweep::evaluate`] bit for bit. `legs`: a
-    /// buffer for the leg Jacobians (reused from pose to pose).
-    fn evaluate_tally(
-        &self,
-        p: usize,
-        legs: &mut Vec<TallyLeg<M>>,
-    ) -> Result<PoseResult, MapError> {
+    /// reduction, so the same results as [`Sweep::evaluate`] bit for bit. `legs`: the
+    /// leg Jacobians (reused from pose to pose), one per leg.
+    fn evaluate_tally(&self, p: usize, legs: &mut TallyScratch<M>) -> Result<PoseResult, MapError> {
         let c = self.coords(p);
         let pose = pose_from_coords(&c);
         let (rt, pp) = (
@@ -950,30 +955,33 @@ impl<'a, const M: usize> Sweep<'a, M> {
         let tol = &self.robot.tolerances;
         // Reachability first, as in visit_sets: nothing is evaluated at a pose some leg
         // cannot reach.
-        legs.clear();
-        for (i, (leg, path)) in self.robot.legs().iter().zip(&self.paths).enumerate() {
+        let legs_it = self.robot.legs().iter().zip(&self.paths);
+        for (i, ((leg, path), (fast, library))) in legs_it
+            .zip(legs.fast.iter_mut().zip(legs.library.iter_mut()))
+            .enumerate()
+        {
             // (visit_sets keeps the Jacobians of the first 8 legs on the stack: the
             // others take the library IK there, and here.)
-            let fast = match path {
-                LegPath::Spatial(Some(k)) if i < 8 => k.jacobian_at(&rt, &pp, tol),
-                _ => None,
+            let found = match path {
+                LegPath::Spatial(Some(k)) if i < 8 => k.jacobian_into(&rt, &pp, tol, fast),
+                _ => false,
             };
-            legs.push(match fast {
-                Some(j) => TallyLeg::Fast(j),
-                None => match self.general_jacobian(leg, i, &c) {
-                    Some(j) => TallyLeg::Library(j),
+            *library = None;
+            if !found {
+                match self.general_jacobian(leg, i, &c) {
+                    Some(j) => *library = Some(j),
                     None => return Ok(PoseResult::default()),
-                },
-            });
+                }
+            }
         }
         let tw = self.twist();
         let v: [f64; 6] = std::array::from_fn(|r| tw[r]);
         let mut tally = spatial_kernel::SetTally::default();
-        for (i, leg) in legs.iter().enumerate() {
+        for (i, (fast, library)) in legs.fast.iter().zip(&legs.library).enumerate() {
             let from_library;
-            let (jac, j) = match leg {
-                TallyLeg::Fast(jac) => (jac, None),
-                TallyLeg::Library(j) => {
+            let (jac, j) = match library {
+                None => (fast, None),
+                Some(j) => {
                     match spatial_kernel::SpatialJacobian::from_fn(j.ncols(), |r, c| j[(r, c)]) {
                         Some(jac) => {
                             from_library = jac;

@@ -184,24 +184,40 @@ impl UpsLeg {
         p: &Vector3<f64>,
         tol: &Tolerances,
     ) -> Option<SpatialJacobian> {
+        let mut j = SpatialJacobian {
+            cols: [[0.0; 6]; 7],
+            l: 0,
+        };
+        self.jacobian_into(rt, p, tol, &mut j).then_some(j)
+    }
+
+    /// [`UpsLeg::jacobian_at`] into `out` (no copy of the Jacobian on the way): true
+    /// when found, false (with `out` unspecified) when the caller must ask the library.
+    pub fn jacobian_into(
+        &self,
+        rt: &Matrix3<f64>,
+        p: &Vector3<f64>,
+        tol: &Tolerances,
+        out: &mut SpatialJacobian,
+    ) -> bool {
         let bpt = p + rt * self.b;
         let r0 = self.r0.matrix();
         let d = r0.transpose() * (bpt - self.c);
         let len = d.norm();
         if len.is_nan() || len <= 1e-12 {
-            return None;
+            return false;
         }
         // r_s = (R0 R_U)^T R_last is needed only applied to s3 and to the probe:
         // R_U^T (R0^T R_last s3), vector turns instead of matrix products.
         let w3 = r0.tr_mul(&(rt * self.s3_last));
         let wp = r0.tr_mul(&(rt * self.probe_last));
         if self.nearest_only {
-            if let Some(found) = self.nearest(rt, p, &d, len, &w3, &wp, tol) {
+            if let Some(found) = self.nearest(rt, p, &d, len, &w3, &wp, tol, out) {
                 return found;
             }
             // Undecided (bounds too close, or not finite): every candidate below.
         }
-        self.search_all(rt, p, &d, len, &w3, &wp, tol)
+        self.search_all(rt, p, &d, len, &w3, &wp, tol, out)
     }
 
     /// [`UpsLeg::jacobian_at`] by the library's rule on every candidate: generated in
@@ -218,7 +234,8 @@ impl UpsLeg {
         w3: &Vector3<f64>,
         wp: &Vector3<f64>,
         tol: &Tolerances,
-    ) -> Option<SpatialJacobian> {
+        out: &mut SpatialJacobian,
+    ) -> bool {
         let [s1, s2, s3] = &self.s;
         // Candidates in the library's order (their angles computed lazily).
         let mut cand = [Candidate::default(); 8];
@@ -298,15 +315,15 @@ impl UpsLeg {
                 Some(q) => q,
                 None => self.distance(&cand[i]).0,
             };
-            match self.chain(&cand[i].turns, &q, rt, p, tol) {
-                Ok(j) => return Some(j),
-                Err(Miss::Residual) => return None, // the library would polish it
+            match self.chain(&cand[i].turns, &q, rt, p, tol, out) {
+                Ok(()) => return true,
+                Err(Miss::Residual) => return false, // the library would polish it
                 // not expected (unbounded revolutes): the library decides
-                Err(Miss::Range) if self.nearest_only => return None,
+                Err(Miss::Range) if self.nearest_only => return false,
                 Err(Miss::Range) => continue,
             }
         }
-        None
+        false
     }
 
     /// [`UpsLeg::jacobian_at`] where only the nearest candidate can be returned
@@ -331,7 +348,8 @@ impl UpsLeg {
         w3: &Vector3<f64>,
         wp: &Vector3<f64>,
         tol: &Tolerances,
-    ) -> Option<Option<SpatialJacobian>> {
+        out: &mut SpatialJacobian,
+    ) -> Option<bool> {
         const LO: f64 = 1.0 - 1e-9;
         const HI: f64 = 1.0 + 1e-9;
         let [s1, s2, s3] = &self.s;
@@ -411,7 +429,7 @@ impl UpsLeg {
             }
         }
         if n == 0 {
-            return Some(None); // no candidate: the library decides (unreachable)
+            return Some(false); // no candidate: the library decides (unreachable)
         }
         let mut b = 0;
         for i in 1..n {
@@ -426,18 +444,15 @@ impl UpsLeg {
         let (turns, plen, _, _) = &cand[b];
         // The revolutes are unbounded (`nearest_only`): their values matter for no range.
         let q = [0.0, 0.0, *plen, 0.0, 0.0, 0.0];
-        Some(match self.chain(turns, &q, rt, p, tol) {
-            Ok(j) => Some(j),
-            // Residual: the library would polish it; range: not expected, the library
-            // decides.
-            Err(Miss::Residual | Miss::Range) => None,
-        })
+        // Residual: the library would polish it; range: not expected, the library decides.
+        Some(self.chain(turns, &q, rt, p, tol, out).is_ok())
     }
 
     /// The forward kinematics of the candidate with turns `turns` and joint values `q`
     /// (the revolutes' only for their ranges) checked against the target (`rt`, `p`) to
     /// [`Tolerances::ik_residual`], then every joint's range, then the leg Jacobian
-    /// (eq. 3, at P, base frame) from the chain's axes and centres.
+    /// (eq. 3, at P, base frame) from the chain's axes and centres into `out` (its unused
+    /// columns zero).
     fn chain(
         &self,
         turns: &[Turn; 5],
@@ -445,7 +460,8 @@ impl UpsLeg {
         rt: &Matrix3<f64>,
         p: &Vector3<f64>,
         tol: &Tolerances,
-    ) -> Result<SpatialJacobian, Miss> {
+        out: &mut SpatialJacobian,
+    ) -> Result<(), Miss> {
         let r0 = self.r0.matrix();
         let [s1, s2, s3] = &self.s;
         // Axes and centres of the chain, and the forward kinematics of q.
@@ -473,7 +489,7 @@ impl UpsLeg {
             let v = w.cross(&(p - c));
             [v.x, v.y, v.z, w.x, w.y, w.z]
         };
-        let mut cols = [[0.0f64; 6]; 7];
+        let cols = &mut out.cols;
         let mut k = 0;
         for (h, _) in self.held.iter().zip(&self.held_q) {
             cols[k] = [h.x, h.y, h.z, 0.0, 0.0, 0.0];
@@ -491,7 +507,11 @@ impl UpsLeg {
             cols[k] = col;
             k += 1;
         }
-        Ok(SpatialJacobian { cols, l: k })
+        for c in cols.iter_mut().skip(k) {
+            *c = [0.0; 6];
+        }
+        out.l = k;
+        Ok(())
     }
 }
 
@@ -719,8 +739,18 @@ mod tests {
                     let w3 = r0.tr_mul(&(rt * k.s3_last));
                     let wp = r0.tr_mul(&(rt * k.probe_last));
                     let fast = k.jacobian_at(&rt, &p, tol);
-                    let full = k.search_all(&rt, &p, &d, len, &w3, &wp, tol);
-                    match k.nearest(&rt, &p, &d, len, &w3, &wp, tol) {
+                    let mut j = SpatialJacobian {
+                        cols: [[0.0; 6]; 7],
+                        l: 0,
+                    };
+                    let full = k
+                        .search_all(&rt, &p, &d, len, &w3, &wp, tol, &mut j)
+                        .then_some(j);
+                    let mut out = SpatialJacobian {
+                        cols: [[0.0; 6]; 7],
+                        l: 0,
+                    };
+                    match k.nearest(&rt, &p, &d, len, &w3, &wp, tol, &mut out) {
                         Some(_) => decided += 1,
                         None => undecided += 1,
                     }
