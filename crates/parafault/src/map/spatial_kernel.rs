@@ -676,8 +676,10 @@ impl Factor {
         })
     }
 
-    /// The outcome of the set `mask` (bit `k` = joint `k` jammed) for the twist `v`.
-    #[inline]
+    /// The outcome of the set `mask` (bit `k` = joint `k` jammed) for the twist `v`
+    /// (inlined into the loops over sets: a call per set, with its `SetResult` returned
+    /// through memory, cost ~3% of the 7-joint legs' instructions).
+    #[inline(always)]
     fn set_outcome(&self, mask: u16, v: &[f64; 6], tol: &Tolerances, lazy: &mut Lazy) -> Outcome {
         let l = self.l;
         let (p, x, z) = (&self.p, &self.x, &self.z);
@@ -952,6 +954,24 @@ impl SetTally {
     }
 }
 
+/// One set on the path of [`eval_sets`], added to `tally` (or handed to `pending`); out
+/// of line (the sets of 6-joint legs that [`eval_tally`] does not do itself).
+#[inline(never)]
+fn general_set(
+    fa: &Factor,
+    mask: u16,
+    v: &[f64; 6],
+    tol: &Tolerances,
+    lazy: &mut Lazy,
+    tally: &mut SetTally,
+    pending: &mut dyn FnMut(u16),
+) {
+    match fa.set_outcome(mask, v, tol, lazy) {
+        Outcome::Done(r) => tally.add(&r),
+        Outcome::NeedsSvd(m) => pending(m),
+    }
+}
+
 /// [`eval_sets`] reduced into `tally` (the sets in the order of `sets`) instead of
 /// reported one by one; the sets that need the SVD go to `pending` (in the order of
 /// `sets`), for the caller to add after the leg's other sets as [`super::Sweep::visit`]
@@ -974,20 +994,20 @@ pub fn eval_tally(
         return false;
     };
     let mut lazy = Lazy::default();
-    // A set on the path of eval_sets.
-    let general =
-        |mask: u16, lazy: &mut Lazy, tally: &mut SetTally, pending: &mut dyn FnMut(u16)| match fa
-            .set_outcome(mask, v, tol, lazy)
-        {
-            Outcome::Done(r) => tally.add(&r),
-            Outcome::NeedsSvd(m) => pending(m),
-        };
     if fa.l != 6 {
         for &mask in sets {
-            general(mask, &mut lazy, tally, pending);
+            match fa.set_outcome(mask, v, tol, &mut lazy) {
+                Outcome::Done(r) => tally.add(&r),
+                Outcome::NeedsSvd(m) => pending(m),
+            }
         }
         return true;
     }
+    // A set of a 6-joint leg on the path of eval_sets (triples, ill-conditioned pairs).
+    let general =
+        |mask: u16, lazy: &mut Lazy, tally: &mut SetTally, pending: &mut dyn FnMut(u16)| {
+            general_set(&fa, mask, v, tol, lazy, tally, pending)
+        };
     let (p, pk2, pv) = (&fa.p, &fa.pk2, &fa.pv);
     // Per row (p_j . V) / |p_j|^2: the first term of the pairs' coefficient c_0
     // (gram_solve's r_0 / d_0).
