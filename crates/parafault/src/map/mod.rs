@@ -617,9 +617,7 @@ impl<'a, const M: usize> Sweep<'a, M> {
             let j = match j {
                 Some(j) => j,
                 None => {
-                    built = LegJacobian::<M>::from_fn(jac.l, |r, c| {
-                        jac.cols[c].get(r).copied().unwrap_or(0.0)
-                    });
+                    built = jac.to_leg_jacobian::<M>();
                     &built
                 }
             };
@@ -1016,9 +1014,7 @@ impl<'a, const M: usize> Sweep<'a, M> {
                 let j = match j {
                     Some(j) => j,
                     None => {
-                        built = LegJacobian::<M>::from_fn(jac.l, |r, c| {
-                            jac.cols[c].get(r).copied().unwrap_or(0.0)
-                        });
+                        built = jac.to_leg_jacobian::<M>();
                         &built
                     }
                 };

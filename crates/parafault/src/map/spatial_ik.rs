@@ -200,42 +200,45 @@ impl UpsLeg {
         tol: &Tolerances,
         out: &mut SpatialJacobian,
     ) -> bool {
+        let Some(t) = self.target(rt, p) else {
+            return false;
+        };
+        if self.nearest_only {
+            if let Some(found) = self.nearest(&t, tol, out) {
+                return found;
+            }
+            // Undecided (bounds too close, or not finite): every candidate below.
+        }
+        self.search_all(&t, tol, out)
+    }
+
+    /// The target of this leg at the platform pose (`rt`, `p`) in the frames the
+    /// subproblems work in; `None` when the leg vector is not finite or of zero length.
+    fn target<'a>(&self, rt: &'a Matrix3<f64>, p: &'a Vector3<f64>) -> Option<Target<'a>> {
         let bpt = p + rt * self.b;
         let r0 = self.r0.matrix();
         let d = r0.transpose() * (bpt - self.c);
         let len = d.norm();
         if len.is_nan() || len <= 1e-12 {
-            return false;
+            return None;
         }
         // r_s = (R0 R_U)^T R_last is needed only applied to s3 and to the probe:
         // R_U^T (R0^T R_last s3), vector turns instead of matrix products.
-        let w3 = r0.tr_mul(&(rt * self.s3_last));
-        let wp = r0.tr_mul(&(rt * self.probe_last));
-        if self.nearest_only {
-            if let Some(found) = self.nearest(rt, p, &d, len, &w3, &wp, tol, out) {
-                return found;
-            }
-            // Undecided (bounds too close, or not finite): every candidate below.
-        }
-        self.search_all(rt, p, &d, len, &w3, &wp, tol, out)
+        Some(Target {
+            rt,
+            p,
+            d,
+            len,
+            w3: r0.tr_mul(&(rt * self.s3_last)),
+            wp: r0.tr_mul(&(rt * self.probe_last)),
+        })
     }
 
     /// [`UpsLeg::jacobian_at`] by the library's rule on every candidate: generated in
     /// its order, sorted by their distance to the seed (stable), the first in every
-    /// joint range. `d` is the leg vector in the U frame (`len` its norm), `w3` and `wp`
-    /// the last S axis and the probe of the target in the U joint's frame.
-    #[allow(clippy::too_many_arguments)]
-    fn search_all(
-        &self,
-        rt: &Matrix3<f64>,
-        p: &Vector3<f64>,
-        d: &Vector3<f64>,
-        len: f64,
-        w3: &Vector3<f64>,
-        wp: &Vector3<f64>,
-        tol: &Tolerances,
-        out: &mut SpatialJacobian,
-    ) -> bool {
+    /// joint range.
+    fn search_all(&self, t: &Target, tol: &Tolerances, out: &mut SpatialJacobian) -> bool {
+        let (rt, p, d, len, w3, wp) = (t.rt, t.p, &t.d, t.len, &t.w3, &t.wp);
         let [s1, s2, s3] = &self.s;
         // Candidates in the library's order (their angles computed lazily).
         let mut cand = [Candidate::default(); 8];
@@ -338,18 +341,8 @@ impl UpsLeg {
     /// Jacobian are [`UpsLeg::chain`]'s, as on [`UpsLeg::search_all`]. `None` when that
     /// does not decide (bounds too close or not finite): the caller then runs
     /// [`UpsLeg::search_all`].
-    #[allow(clippy::too_many_arguments)]
-    fn nearest(
-        &self,
-        rt: &Matrix3<f64>,
-        p: &Vector3<f64>,
-        d: &Vector3<f64>,
-        len: f64,
-        w3: &Vector3<f64>,
-        wp: &Vector3<f64>,
-        tol: &Tolerances,
-        out: &mut SpatialJacobian,
-    ) -> Option<bool> {
+    fn nearest(&self, t: &Target, tol: &Tolerances, out: &mut SpatialJacobian) -> Option<bool> {
+        let (rt, p, d, len, w3, wp) = (t.rt, t.p, &t.d, t.len, &t.w3, &t.wp);
         const LO: f64 = 1.0 - 1e-9;
         const HI: f64 = 1.0 + 1e-9;
         let [s1, s2, s3] = &self.s;
@@ -522,6 +515,23 @@ enum Miss {
     Residual,
     /// A joint value is out of its range.
     Range,
+}
+
+/// One leg's target at one platform pose, in the frames the subproblems work in
+/// ([`UpsLeg::target`]).
+struct Target<'a> {
+    /// Rotation of the platform (base frame).
+    rt: &'a Matrix3<f64>,
+    /// Position of P (m, base frame).
+    p: &'a Vector3<f64>,
+    /// The leg vector from the U joint's centre to B_i, in the U joint's base frame (m).
+    d: Vector3<f64>,
+    /// Its norm (m).
+    len: f64,
+    /// The last S axis in the U joint's base frame.
+    w3: Vector3<f64>,
+    /// The probe of the target in the U joint's base frame.
+    wp: Vector3<f64>,
 }
 
 /// Lower and upper bounds of `theta^2` for the angle `theta = atan2(sin, cos)` in
@@ -732,25 +742,18 @@ mod tests {
                 let rt = *pose.rotation.to_rotation_matrix().matrix();
                 let p = pose.translation.vector;
                 for k in &legs {
-                    let bpt = p + rt * k.b;
-                    let r0 = k.r0.matrix();
-                    let d = r0.transpose() * (bpt - k.c);
-                    let len = d.norm();
-                    let w3 = r0.tr_mul(&(rt * k.s3_last));
-                    let wp = r0.tr_mul(&(rt * k.probe_last));
+                    let t = k.target(&rt, &p).expect("a leg of non-zero length");
                     let fast = k.jacobian_at(&rt, &p, tol);
                     let mut j = SpatialJacobian {
                         cols: [[0.0; 6]; 7],
                         l: 0,
                     };
-                    let full = k
-                        .search_all(&rt, &p, &d, len, &w3, &wp, tol, &mut j)
-                        .then_some(j);
+                    let full = k.search_all(&t, tol, &mut j).then_some(j);
                     let mut out = SpatialJacobian {
                         cols: [[0.0; 6]; 7],
                         l: 0,
                     };
-                    match k.nearest(&rt, &p, &d, len, &w3, &wp, tol, &mut out) {
+                    match k.nearest(&t, tol, &mut out) {
                         Some(_) => decided += 1,
                         None => undecided += 1,
                     }

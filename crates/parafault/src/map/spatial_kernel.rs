@@ -84,6 +84,14 @@ impl SpatialJacobian {
         }
         Some(SpatialJacobian { cols, l })
     }
+
+    /// The same `M x l` leg Jacobian as a library matrix (eq. 3; rows past 6 zero), for
+    /// the general path of the sets this kernel hands on.
+    pub fn to_leg_jacobian<const M: usize>(&self) -> crate::leg::LegJacobian<M> {
+        crate::leg::LegJacobian::<M>::from_fn(self.l, |r, c| {
+            self.cols[c].get(r).copied().unwrap_or(0.0)
+        })
+    }
 }
 
 /// Eigenvalues and eigenvectors (columns) of a symmetric 6 x 6 matrix.
