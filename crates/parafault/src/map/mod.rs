@@ -612,24 +612,42 @@ impl<'a, const M: usize> Sweep<'a, M> {
                 },
             },
         );
-        if !done || n_pending > 0 {
-            let built;
-            let j = match j {
-                Some(j) => j,
-                None => {
-                    built = jac.to_leg_jacobian::<M>();
-                    &built
-                }
-            };
-            if !done {
-                return self.general_sets(p, i, j, None, f);
-            }
-            for &mask in &pending[..n_pending] {
-                self.general_sets(p, i, j, Some(mask), f)?;
-            }
-        }
         // At most 127 sets for 7 joints: the pending list cannot overflow.
         debug_assert!(!overflow);
+        self.spatial_hand_on(p, i, jac, j, done, &pending[..n_pending], f)
+    }
+
+    /// The sets [`spatial_kernel`] handed on for leg `i` at pose `p` (`pending`; the
+    /// whole leg when not `done`) on the library path, with `j`, or the library matrix
+    /// of `jac` built here when `j` is `None` (only if some set needs it).
+    #[allow(clippy::too_many_arguments)]
+    fn spatial_hand_on(
+        &self,
+        p: usize,
+        i: usize,
+        jac: &spatial_kernel::SpatialJacobian,
+        j: Option<&LegJacobian<M>>,
+        done: bool,
+        pending: &[u16],
+        f: &mut impl FnMut(SetResult),
+    ) -> Result<(), MapError> {
+        if done && pending.is_empty() {
+            return Ok(());
+        }
+        let built;
+        let j = match j {
+            Some(j) => j,
+            None => {
+                built = jac.to_leg_jacobian::<M>();
+                &built
+            }
+        };
+        if !done {
+            return self.general_sets(p, i, j, None, f);
+        }
+        for &mask in pending {
+            self.general_sets(p, i, j, Some(mask), f)?;
+        }
         Ok(())
     }
 
@@ -1009,23 +1027,9 @@ impl<'a, const M: usize> Sweep<'a, M> {
                     }
                 },
             );
-            if !done || n_pending > 0 {
-                let built;
-                let j = match j {
-                    Some(j) => j,
-                    None => {
-                        built = jac.to_leg_jacobian::<M>();
-                        &built
-                    }
-                };
-                if !done {
-                    self.general_sets(p, i, j, None, &mut |r| tally.add(&r))?;
-                } else {
-                    for &mask in &pending[..n_pending] {
-                        self.general_sets(p, i, j, Some(mask), &mut |r| tally.add(&r))?;
-                    }
-                }
-            }
+            self.spatial_hand_on(p, i, jac, j, done, &pending[..n_pending], &mut |r| {
+                tally.add(&r)
+            })?;
         }
         let worst = tally.worst_sigma_min;
         let min_rel = tally.min_relative_manipulability;
