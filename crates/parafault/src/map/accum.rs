@@ -97,10 +97,11 @@ fn bin_of(t: f64, lo: f64, hi: f64, n: usize) -> Result<usize, bool> {
 }
 
 impl LogEdges {
-    /// The edges of log bins `[lo, hi)` of `n` bins; `None` when they are not all normal
-    /// floats well within range (|lo|, |hi| <= 300, lo < hi).
-    fn new(lo: f64, hi: f64, n: usize) -> Option<Box<LogEdges>> {
-        if !(lo < hi && lo >= -300.0 && hi <= 300.0) || n == 0 {
+    /// The edges of the bins `[lo, hi)` of `n` bins when they are log bins (`log`);
+    /// `None` for linear bins or when the edges are not all normal floats well within
+    /// range (|lo|, |hi| <= 300, lo < hi).
+    fn new(log: bool, lo: f64, hi: f64, n: usize) -> Option<Box<LogEdges>> {
+        if !(log && lo < hi && lo >= -300.0 && hi <= 300.0) || n == 0 {
             return None;
         }
         let edge = |k: usize| 10f64.powf(lo + k as f64 * (hi - lo) / n as f64);
@@ -213,11 +214,7 @@ impl Histogram {
             sum: ExactSum::default(),
             min: f64::INFINITY,
             max: f64::NEG_INFINITY,
-            edges: if log {
-                LogEdges::new(lo, hi, bins.max(1))
-            } else {
-                None
-            },
+            edges: LogEdges::new(log, lo, hi, bins.max(1)),
         }
     }
 
@@ -1036,11 +1033,7 @@ impl Histogram {
         let counts = (0..n).map(|_| w.next()).collect::<Option<Vec<_>>>()?;
         let (under, over, n, min, max) = (w.next()?, w.next()?, w.next()?, w.f()?, w.f()?);
         Some(Histogram {
-            edges: if log {
-                LogEdges::new(lo, hi, counts.len())
-            } else {
-                None
-            },
+            edges: LogEdges::new(log, lo, hi, counts.len()),
             lo,
             hi,
             log,
