@@ -219,6 +219,98 @@ impl<const M: usize> MapOptions<M> {
     }
 }
 
+/// The per-pose aggregates of a map row over failure sets, reduced as
+/// [`Sweep::evaluate`] reduces them (in the order the sets are added): the number
+/// of sets fully recovered, and over the single jams the smallest `sigma_min`, the
+/// smallest relative manipulability and whether every one is fully recovered.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SetTally {
+    /// Sets fully recovered.
+    pub n_full: u32,
+    /// Smallest `sigma_min` over the single jams (`+inf` before any).
+    pub worst_sigma_min: f64,
+    /// Smallest relative manipulability over the single jams (`+inf` before any).
+    pub min_relative_manipulability: f64,
+    /// Every single jam fully recovered.
+    pub all_single_full: bool,
+}
+
+impl Default for SetTally {
+    fn default() -> Self {
+        SetTally {
+            n_full: 0,
+            worst_sigma_min: f64::INFINITY,
+            min_relative_manipulability: f64::INFINITY,
+            all_single_full: true,
+        }
+    }
+}
+
+impl SetTally {
+    /// Adds one set.
+    #[inline(always)]
+    pub fn add(&mut self, r: &SetResult) {
+        self.add_parts(
+            r.joints,
+            r.verdict == Verdict::Full,
+            r.sigma_min,
+            r.relative_manipulability,
+        );
+    }
+
+    /// Adds the set `joints` with its verdict (`full`), `sigma_min` and relative
+    /// manipulability.
+    #[inline(always)]
+    fn add_parts(&mut self, joints: u16, full: bool, sigma_min: f64, rel: f64) {
+        // a single jam (is_power_of_two: count_ones has no popcnt on baseline x86-64)
+        if joints.is_power_of_two() {
+            self.add_single(full, sigma_min, rel);
+        } else {
+            self.add_multiple(full);
+        }
+    }
+
+    /// Adds a single jam.
+    #[inline(always)]
+    pub(super) fn add_single(&mut self, full: bool, sigma_min: f64, rel: f64) {
+        self.n_full += full as u32;
+        self.worst_sigma_min = self.worst_sigma_min.min(sigma_min);
+        self.min_relative_manipulability = self.min_relative_manipulability.min(rel);
+        self.all_single_full &= full;
+    }
+
+    /// Adds `n_full` sets fully recovered of which the single jams (all fully recovered)
+    /// have the smallest `sigma_min` `worst` and relative manipulability `min_rel`: what
+    /// [`kernel_simd::LegAggregates`] holds for one pose.
+    #[inline(always)]
+    pub(super) fn add_counted(&mut self, n_full: u32, worst: f64, min_rel: f64) {
+        self.n_full += n_full;
+        self.worst_sigma_min = self.worst_sigma_min.min(worst);
+        self.min_relative_manipulability = self.min_relative_manipulability.min(min_rel);
+    }
+
+    /// Adds a set of two or more jammed joints (or none).
+    #[inline(always)]
+    pub(super) fn add_multiple(&mut self, full: bool) {
+        self.n_full += full as u32;
+    }
+
+    /// The row of a reachable pose whose sets were all added: the minima over the single
+    /// jams, 0 where there was none.
+    #[inline]
+    pub fn pose_result(&self) -> PoseResult {
+        let finite = |x: f64| if x.is_finite() { x } else { 0.0 };
+        PoseResult {
+            reachable: true,
+            worst_sigma_min: finite(self.worst_sigma_min),
+            min_relative_manipulability: finite(self.min_relative_manipulability),
+            n_full: self.n_full,
+            all_single_full: self.all_single_full,
+            ..PoseResult::default()
+        }
+    }
+}
+
 /// One failure set of one leg at one pose.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SetResult {
@@ -818,31 +910,11 @@ impl<'a, const M: usize> Sweep<'a, M> {
     /// [`MapError::Measure`], [`MapError::Limits`] or [`MapError::Platform`] when a
     /// measure, a limited recovery or a platform analysis fails at a reachable pose.
     pub fn evaluate(&self, p: usize) -> Result<PoseResult, MapError> {
-        let mut worst = f64::INFINITY;
-        let mut min_rel = f64::INFINITY;
-        let mut n_full = 0u32;
-        let mut all_single = true;
-        let reachable = self.visit(p, &mut |r: SetResult| {
-            let full = r.verdict == Verdict::Full;
-            n_full += full as u32;
-            // a single jam (is_power_of_two: count_ones has no popcnt on baseline x86-64)
-            if r.joints.is_power_of_two() {
-                worst = worst.min(r.sigma_min);
-                min_rel = min_rel.min(r.relative_manipulability);
-                all_single &= full;
-            }
-        })?;
-        if !reachable {
+        let mut tally = SetTally::default();
+        if !self.visit(p, &mut |r: SetResult| tally.add(&r))? {
             return Ok(PoseResult::default());
         }
-        let mut r = PoseResult {
-            reachable,
-            worst_sigma_min: if worst.is_finite() { worst } else { 0.0 },
-            min_relative_manipulability: if min_rel.is_finite() { min_rel } else { 0.0 },
-            n_full,
-            all_single_full: all_single,
-            ..PoseResult::default()
-        };
+        let mut r = tally.pose_result();
         if !self.opts.modes.is_empty() {
             r.modes = self.evaluate_modes(p)?.unwrap_or_default();
         }
@@ -992,7 +1064,7 @@ impl<'a, const M: usize> Sweep<'a, M> {
         }
         let tw = self.twist();
         let v: [f64; 6] = std::array::from_fn(|r| tw[r]);
-        let mut tally = spatial_kernel::SetTally::default();
+        let mut tally = SetTally::default();
         for (i, (fast, library)) in legs.fast.iter().zip(&legs.library).enumerate() {
             let from_library;
             let (jac, j) = match library {
@@ -1031,16 +1103,7 @@ impl<'a, const M: usize> Sweep<'a, M> {
                 tally.add(&r)
             })?;
         }
-        let worst = tally.worst_sigma_min;
-        let min_rel = tally.min_relative_manipulability;
-        Ok(PoseResult {
-            reachable: true,
-            worst_sigma_min: if worst.is_finite() { worst } else { 0.0 },
-            min_relative_manipulability: if min_rel.is_finite() { min_rel } else { 0.0 },
-            n_full: tally.n_full,
-            all_single_full: tally.all_single_full,
-            ..PoseResult::default()
-        })
+        Ok(tally.pose_result())
     }
 
     /// [`Sweep::evaluate`] of the poses `start .. start + LANES` at the platform positions
@@ -1075,10 +1138,7 @@ impl<'a, const M: usize> Sweep<'a, M> {
         let tw = self.twist();
         let v = Twist::<3>::from_fn(|r, _| tw[r]);
         let tol = &self.robot.tolerances;
-        let mut worst = [f64::INFINITY; L];
-        let mut min_rel = [f64::INFINITY; L];
-        let mut n_full = [0u32; L];
-        let mut all_single = [true; L];
+        let mut tally = [SetTally::default(); L];
         for (i, (p, st)) in self.paths.iter().zip(&states).enumerate() {
             let LegPath::Fast(k) = p else {
                 return Ok(false);
@@ -1102,10 +1162,12 @@ impl<'a, const M: usize> Sweep<'a, M> {
                 },
             );
             let done = agg.ok_j;
-            for l in 0..L {
-                worst[l] = worst[l].min(agg.worst_sigma_min[l]);
-                min_rel[l] = min_rel[l].min(agg.min_relative_manipulability[l]);
-                n_full[l] += agg.n_full[l];
+            for (l, t) in tally.iter_mut().enumerate() {
+                t.add_counted(
+                    agg.n_full[l],
+                    agg.worst_sigma_min[l],
+                    agg.min_relative_manipulability[l],
+                );
             }
             // The library path, as in Sweep::visit, for the sets (or legs) the kernel
             // hands on.
@@ -1114,16 +1176,8 @@ impl<'a, const M: usize> Sweep<'a, M> {
                     continue;
                 }
                 let j = k.jacobian::<M>(xy[l].0, xy[l].1);
-                let mut g = |r: SetResult| {
-                    let full = r.verdict == Verdict::Full;
-                    n_full[l] += full as u32;
-                    // a single jam (is_power_of_two: no popcnt on baseline x86-64)
-                    if r.joints.is_power_of_two() {
-                        worst[l] = worst[l].min(r.sigma_min);
-                        min_rel[l] = min_rel[l].min(r.relative_manipulability);
-                        all_single[l] &= full;
-                    }
-                };
+                let t = &mut tally[l];
+                let mut g = |r: SetResult| t.add(&r);
                 for &mask in &pending[l][..n_pending[l]] {
                     self.general_sets(start + l, i, &j, Some(mask), &mut g)?;
                 }
@@ -1132,19 +1186,8 @@ impl<'a, const M: usize> Sweep<'a, M> {
                 }
             }
         }
-        for (l, o) in out.iter_mut().enumerate() {
-            *o = PoseResult {
-                reachable: true,
-                worst_sigma_min: if worst[l].is_finite() { worst[l] } else { 0.0 },
-                min_relative_manipulability: if min_rel[l].is_finite() {
-                    min_rel[l]
-                } else {
-                    0.0
-                },
-                n_full: n_full[l],
-                all_single_full: all_single[l],
-                ..PoseResult::default()
-            };
+        for (o, t) in out.iter_mut().zip(&tally) {
+            *o = t.pose_result();
         }
         Ok(true)
     }

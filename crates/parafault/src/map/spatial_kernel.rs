@@ -53,7 +53,7 @@ use crate::linalg::Tolerances;
 use crate::recovery::Verdict;
 
 use super::kernel::Outcome;
-use super::SetResult;
+use super::{SetResult, SetTally};
 
 /// Largest number of joints of a leg on this path.
 pub const MAX_JOINTS: usize = 7;
@@ -893,73 +893,6 @@ pub fn eval_sets(
         f(fa.set_outcome(mask, v, tol, &mut lazy));
     }
     true
-}
-
-/// The per-pose aggregates of a map row over failure sets, reduced as
-/// [`super::Sweep::evaluate`] reduces them (in the order the sets are added): the number
-/// of sets fully recovered, and over the single jams the smallest `sigma_min`, the
-/// smallest relative manipulability and whether every one is fully recovered.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct SetTally {
-    /// Sets fully recovered.
-    pub n_full: u32,
-    /// Smallest `sigma_min` over the single jams (`+inf` before any).
-    pub worst_sigma_min: f64,
-    /// Smallest relative manipulability over the single jams (`+inf` before any).
-    pub min_relative_manipulability: f64,
-    /// Every single jam fully recovered.
-    pub all_single_full: bool,
-}
-
-impl Default for SetTally {
-    fn default() -> Self {
-        SetTally {
-            n_full: 0,
-            worst_sigma_min: f64::INFINITY,
-            min_relative_manipulability: f64::INFINITY,
-            all_single_full: true,
-        }
-    }
-}
-
-impl SetTally {
-    /// Adds one set.
-    #[inline(always)]
-    pub fn add(&mut self, r: &SetResult) {
-        self.add_parts(
-            r.joints,
-            r.verdict == Verdict::Full,
-            r.sigma_min,
-            r.relative_manipulability,
-        );
-    }
-
-    /// Adds the set `joints` with its verdict (`full`), `sigma_min` and relative
-    /// manipulability.
-    #[inline(always)]
-    fn add_parts(&mut self, joints: u16, full: bool, sigma_min: f64, rel: f64) {
-        // a single jam (is_power_of_two: count_ones has no popcnt on baseline x86-64)
-        if joints.is_power_of_two() {
-            self.add_single(full, sigma_min, rel);
-        } else {
-            self.add_multiple(full);
-        }
-    }
-
-    /// Adds a single jam.
-    #[inline(always)]
-    fn add_single(&mut self, full: bool, sigma_min: f64, rel: f64) {
-        self.n_full += full as u32;
-        self.worst_sigma_min = self.worst_sigma_min.min(sigma_min);
-        self.min_relative_manipulability = self.min_relative_manipulability.min(rel);
-        self.all_single_full &= full;
-    }
-
-    /// Adds a set of two or more jammed joints (or none).
-    #[inline(always)]
-    fn add_multiple(&mut self, full: bool) {
-        self.n_full += full as u32;
-    }
 }
 
 /// One set on the path of [`eval_sets`], added to `tally` (or handed to `pending`); out
