@@ -955,19 +955,18 @@ impl<'a, const M: usize> Sweep<'a, M> {
     /// `PARAFAULT_SIMD=off`): the same results as [`Sweep::evaluate`], bit for bit.
     pub fn evaluate_into(&self, start: usize, out: &mut [PoseResult]) -> Result<(), MapError> {
         let path = kernel_simd::KernelPath::detect();
-        let batch = self.opts.twist.is_some()
+        // Rows that need only the jam sets' aggregates (no limits, modes or wrench).
+        let jams_only = self.opts.twist.is_some()
             && !self.opts.limits
             && self.opts.modes.is_empty()
-            && self.opts.wrench.is_none()
+            && self.opts.wrench.is_none();
+        let batch = jams_only
             && self.paths.iter().all(|p| matches!(p, LegPath::Fast(_)))
             && path == kernel_simd::KernelPath::Avx2;
-        // Spatial sweeps whose map rows need only the aggregates: the sets of each leg
-        // reduced in the kernel (spatial_kernel::eval_tally), no SetResult per set.
+        // Spatial sweeps of such rows: the sets of each leg reduced in the kernel
+        // (spatial_kernel::eval_tally), no SetResult per set.
         let tally = M == 6
-            && self.opts.twist.is_some()
-            && !self.opts.limits
-            && self.opts.modes.is_empty()
-            && self.opts.wrench.is_none()
+            && jams_only
             && self.paths.iter().all(|p| matches!(p, LegPath::Spatial(_)));
         if tally {
             let mut legs = TallyScratch {
