@@ -965,18 +965,11 @@ impl<'a, const M: usize> Sweep<'a, M> {
             && path == kernel_simd::KernelPath::Avx2;
         // Spatial sweeps of such rows: the sets of each leg reduced in the kernel
         // (spatial_kernel::eval_tally), no SetResult per set.
-        let tally = M == 6
-            && jams_only
-            && self.paths.iter().all(|p| matches!(p, LegPath::Spatial(_)));
+        let tally =
+            M == 6 && jams_only && self.paths.iter().all(|p| matches!(p, LegPath::Spatial(_)));
         if tally {
             let mut legs = TallyScratch {
-                fast: vec![
-                    spatial_kernel::SpatialJacobian {
-                        cols: [[0.0; 6]; spatial_kernel::MAX_JOINTS],
-                        l: 0,
-                    };
-                    self.paths.len()
-                ],
+                fast: vec![spatial_kernel::SpatialJacobian::default(); self.paths.len()],
                 library: (0..self.paths.len()).map(|_| None).collect(),
             };
             for (j, o) in out.iter_mut().enumerate() {

@@ -184,10 +184,7 @@ impl UpsLeg {
         p: &Vector3<f64>,
         tol: &Tolerances,
     ) -> Option<SpatialJacobian> {
-        let mut j = SpatialJacobian {
-            cols: [[0.0; 6]; 7],
-            l: 0,
-        };
+        let mut j = SpatialJacobian::default();
         self.jacobian_into(rt, p, tol, &mut j).then_some(j)
     }
 
@@ -744,15 +741,9 @@ mod tests {
                 for k in &legs {
                     let t = k.target(&rt, &p).expect("a leg of non-zero length");
                     let fast = k.jacobian_at(&rt, &p, tol);
-                    let mut j = SpatialJacobian {
-                        cols: [[0.0; 6]; 7],
-                        l: 0,
-                    };
+                    let mut j = SpatialJacobian::default();
                     let full = k.search_all(&t, tol, &mut j).then_some(j);
-                    let mut out = SpatialJacobian {
-                        cols: [[0.0; 6]; 7],
-                        l: 0,
-                    };
+                    let mut out = SpatialJacobian::default();
                     match k.nearest(&t, tol, &mut out) {
                         Some(_) => decided += 1,
                         None => undecided += 1,

@@ -62,7 +62,8 @@ pub const MIN_JOINTS: usize = 6;
 
 /// Jacobian columns of one leg at one pose: `cols[k]` is the screw of joint `k` (eq. 3,
 /// `[v; w]` at P in the base frame, m/s and rad/s per unit joint rate); `l` of them used.
-#[derive(Clone, Copy, Debug)]
+/// The default has no column (`l` 0, every entry 0), to be filled in place.
+#[derive(Clone, Copy, Debug, Default)]
 pub struct SpatialJacobian {
     /// Columns, `cols[k][r]` = row `r` of column `k`.
     pub cols: [[f64; 6]; MAX_JOINTS],
