@@ -39,6 +39,9 @@ use super::kernel::{
 };
 use super::SetResult;
 
+#[cfg(target_arch = "x86_64")]
+mod avx2;
+
 /// The two columns left by each pair of jams, in the order of [`PAIR`].
 const PAIR_COLS: [(usize, usize); 6] = [(0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3)];
 
@@ -139,9 +142,7 @@ struct Prepared {
     v: [f64; 3],
     /// The zero limit of the verdicts (`zero_atol + zero_rtol |V|_inf`).
     lim: f64,
-    /// Single jam of joint h: sigma_min (eq. 22-23) and whether it is trusted. On the
-    /// aggregate path (`PER_SET` false) a cubic pruned as not the minimum has
-    /// `sigma1 = +inf` and is trusted (see [`smallest_single`]).
+    /// Single jam of joint h: sigma_min (eq. 22-23) and whether it is trusted.
     sigma1: [Lanes; 4],
     ok1: [[bool; LANES]; 4],
     /// Single jam of joint h: relative manipulability `|det J_f| / prod |J|` (eq. 27).
@@ -152,15 +153,6 @@ struct Prepared {
     /// Single column `a` left: well conditioned, and full.
     one_well: [[bool; LANES]; 4],
     one_full: [[bool; LANES]; 4],
-    /// The columns, their squared norms and cross products ([`Invariants`]), for the
-    /// aggregate path's own pair and single-column tests.
-    c: [[Lanes; 3]; 4],
-    n2: [Lanes; 4],
-    x: [[Lanes; 3]; 6],
-    x2: [Lanes; 6],
-    /// `svd_switch^2` and `rank_atol^2`.
-    sw2: f64,
-    atol2: f64,
 }
 
 /// A lane mask: all ones for true, zero for false.
@@ -233,136 +225,15 @@ fn sigma_of(det: &Lanes, cc: &Lanes, t: &Lanes, lam: &Lanes) -> Lanes {
     lanes(|l| det[l].abs() / (cc[l] - lam[l] * (t[l] - lam[l])).sqrt())
 }
 
-/// Relative margin of the pruning test of [`smallest_single`] (covers the few roundings
+/// Relative margin of the pruning test of the AVX2 aggregates (`avx2::aggregates`; covers the few roundings
 /// between the test and the values it bounds, each `2^-53` relative).
 const PRUNE_MARGIN: f64 = 1e-9;
 
-/// The single jams of the aggregate path: per lane, only the cubic that can be the leg's
-/// smallest `sigma_min` is iterated; returns `(sigma1, ok1)` as the per-set path's, except
-/// that a cubic shown not to be the minimum (pruned) has `sigma1 = +inf` and `ok1` true.
-///
-/// Per lane the candidate is the cubic with the smallest start `d / c` among those with
-/// a well-conditioned start (`ok1_start`); it is iterated alone (one vector for the four
-/// lanes, the same steps as on the per-set path: each cubic stops at its own
-/// convergence, so its `lambda` is the per-set path's bit for bit), giving `sigma*`.
-/// Another cubic h is pruned when `d_h > sigma*^2 c_h (1 + PRUNE_MARGIN)`, and only when
-/// the candidate is itself trusted (converged, `sigma* > rank_atol`). Why that is exact:
-/// - its `sigma1` would not be below `sigma*`: for any iterate `0 <= lambda <= t`,
-///   `c - lambda (t - lambda) <= c` and every rounded operation is monotone, so the
-///   per-set path's `sigma1_h = |det_h| / sqrt(c_h - lambda (t_h - lambda))` is at least
-///   `fl(|det_h| / fl(sqrt(c_h)))`, which is `sqrt(d_h / c_h)` within 3 roundings, above
-///   `sigma*` by the test and its margin; the converged iterate is the smallest root,
-///   below `t_h / 3`. So `min` over the trusted cubics is the candidate's or another
-///   unpruned one's, and `sigma1_h > sigma* > rank_atol`: the per-set path trusts h;
-/// - the per-set path's `converged` flag of h is true: its start is well conditioned
-///   (`lambda_0 = d / c > svd_switch^2 t`, the `ok1_start` test), `A^T A` is symmetric
-///   positive definite so the cubic's roots are real and positive, and the start lies
-///   within a factor 3 below the smallest root (`lambda_2 lambda_3 >= c / 3`); from
-///   there Halley's steps increase to the root, cubically (linearly with ratio 1/3 at
-///   a double root, still below `1e-6 lambda` within ~15 steps), far inside the 60
-///   steps. (A cubic whose start is not finite fails `ok1_start` or the pruning test.)
-///
-/// The lanes' cubics that are neither the candidate nor pruned (another single jam with
-/// a nearly equal `sigma_min`, or an untrusted candidate) are iterated as on the per-set
-/// path, in a second pass, only when some lane has one.
-#[inline(always)]
-fn smallest_single(
-    t1: &[Lanes; 4],
-    c1: &[Lanes; 4],
-    d1: &[Lanes; 4],
-    det: &[Lanes; 4],
-    lam0: &[Lanes; 4],
-    ok1_start: [[u64; LANES]; 4],
-    rank_atol: f64,
-) -> ([Lanes; 4], [[bool; LANES]; 4]) {
-    let inf = [f64::INFINITY; LANES];
-    // The candidate: smallest start among the trusted starts, the first one on ties.
-    let key: [Lanes; 4] = std::array::from_fn(|h| blend(&ok1_start[h], &lam0[h], &inf));
-    let mut best = key[0];
-    let mut idx = [0.0f64; LANES];
-    for (h, kh) in key.iter().enumerate().skip(1) {
-        let lt: [u64; LANES] = std::array::from_fn(|l| mask(kh[l] < best[l]));
-        best = blend(&lt, kh, &best);
-        idx = blend(&lt, &[h as f64; LANES], &idx);
-    }
-    let has: [u64; LANES] = std::array::from_fn(|l| mask(best[l] < f64::INFINITY));
-    let sel: [[u64; LANES]; 4] =
-        std::array::from_fn(|h| std::array::from_fn(|l| mask(idx[l] == h as f64)));
-    let (tc, cc, dc) = ([gather(&sel, t1)], [gather(&sel, c1)], [gather(&sel, d1)]);
-    let detc = gather(&sel, det);
-    let mut lc = [best];
-    let conv = halley(&tc, &cc, &dc, &mut lc, [has]);
-    let sc = sigma_of(&detc, &cc[0], &tc[0], &lc[0]);
-    let okc: [u64; LANES] = std::array::from_fn(|l| has[l] & conv[0][l] & mask(sc[l] > rank_atol));
-    let s2 = lanes(|l| sc[l] * sc[l]);
-    let is_cand: [[u64; LANES]; 4] =
-        std::array::from_fn(|h| std::array::from_fn(|l| sel[h][l] & has[l]));
-    // Not a closure over h: that one was not inlined (and so not compiled for AVX2).
-    let thr = lanes(|l| s2[l] * (1.0 + PRUNE_MARGIN));
-    let pr = |h: usize| (&is_cand[h], &ok1_start[h], &lam0[h], &d1[h], &c1[h]);
-    let pruned: [[u64; LANES]; 4] = [
-        prune_test(&okc, pr(0), &thr),
-        prune_test(&okc, pr(1), &thr),
-        prune_test(&okc, pr(2), &thr),
-        prune_test(&okc, pr(3), &thr),
-    ];
-    let need: [[u64; LANES]; 4] = std::array::from_fn(|h| {
-        std::array::from_fn(|l| ok1_start[h][l] & !is_cand[h][l] & !pruned[h][l])
-    });
-    let mut sigma1: [Lanes; 4] = std::array::from_fn(|h| {
-        let s = blend(&is_cand[h], &sc, &inf);
-        blend(&pruned[h], &inf, &s)
-    });
-    let mut ok1: [[u64; LANES]; 4] =
-        std::array::from_fn(|h| std::array::from_fn(|l| (is_cand[h][l] & okc[l]) | pruned[h][l]));
-    // Rare: the cubics that may be the minimum too, as on the per-set path.
-    if any(&need) {
-        let mut lam = *lam0;
-        let converged = halley(t1, c1, d1, &mut lam, need);
-        for h in 0..4 {
-            let s = sigma_of(&det[h], &c1[h], &t1[h], &lam[h]);
-            sigma1[h] = blend(&need[h], &s, &sigma1[h]);
-            ok1[h] = std::array::from_fn(|l| {
-                ok1[h][l] | (need[h][l] & converged[h][l] & mask(s[l] > rank_atol))
-            });
-        }
-    }
-    (sigma1, ok1.map(|o| o.map(|m| m != 0)))
-}
-
-/// The pruning test of [`smallest_single`] for one cubic (`okc`: the candidate is
-/// trusted; `thr = sigma*^2 (1 + PRUNE_MARGIN)`): its mask of lanes where it is
-/// pruned. (The threshold is `sigma*^2 (1 + margin)` times `c_h`: the same bound.)
-#[inline(always)]
-fn prune_test(
-    okc: &[u64; LANES],
-    (is_cand, start, lam0, d, c): (&[u64; LANES], &[u64; LANES], &Lanes, &Lanes, &Lanes),
-    thr: &Lanes,
-) -> [u64; LANES] {
-    std::array::from_fn(|l| {
-        okc[l] & !is_cand[l] & start[l] & mask(lam0[l] < f64::INFINITY) & mask(d[l] > thr[l] * c[l])
-    })
-}
-
-/// Per lane, `q[h]` of the one cubic h whose mask `sel[h]` is set.
-#[inline(always)]
-fn gather(sel: &[[u64; LANES]; 4], q: &[Lanes; 4]) -> Lanes {
-    lanes(|l| {
-        f64::from_bits(
-            (q[0][l].to_bits() & sel[0][l])
-                | (q[1][l].to_bits() & sel[1][l])
-                | (q[2][l].to_bits() & sel[2][l])
-                | (q[3][l].to_bits() & sel[3][l]),
-        )
-    })
-}
-
 /// The batch kernel up to the set loop: portable code over arrays of lanes, vectorised
 /// by the compiler in the `#[target_feature]` function that inlines it. `None` when no
-/// lane has a well-conditioned `J`. With `PER_SET` false the pair and single-column
-/// booleans are left false (the aggregate path computes them as vector masks itself).
+/// lane has a well-conditioned `J`.
 #[inline(always)]
-fn prepare<const PER_SET: bool>(
+fn prepare(
     states: &[LegState; LANES],
     v: &nalgebra::Vector3<f64>,
     sets: &[u16],
@@ -409,20 +280,15 @@ fn prepare<const PER_SET: bool>(
         std::array::from_fn(|l| mask(lam0[h][l] > sw2 * t1[h][l]) & okj_m[l])
     });
     let rank_atol = tol.rank_atol;
-    let (sigma1, ok1) = if PER_SET {
-        // Every cubic of every lane, each to its own convergence (see `halley`).
-        let mut lam = lam0;
-        let converged = halley(&t1, &c1, &d1, &mut lam, ok1_start);
-        let sigma1 = std::array::from_fn(|h| sigma_of(&det[h], &c1[h], &t1[h], &lam[h]));
-        let ok1 = std::array::from_fn(|h| {
-            std::array::from_fn(|l| {
-                ok1_start[h][l] != 0 && converged[h][l] != 0 && sigma1[h][l] > rank_atol
-            })
-        });
-        (sigma1, ok1)
-    } else {
-        smallest_single(&t1, &c1, &d1, &det, &lam0, ok1_start, rank_atol)
-    };
+    // Every cubic of every lane, each to its own convergence (see `halley`).
+    let mut lam = lam0;
+    let converged = halley(&t1, &c1, &d1, &mut lam, ok1_start);
+    let sigma1 = std::array::from_fn(|h| sigma_of(&det[h], &c1[h], &t1[h], &lam[h]));
+    let ok1 = std::array::from_fn(|h| {
+        std::array::from_fn(|l| {
+            ok1_start[h][l] != 0 && converged[h][l] != 0 && sigma1[h][l] > rank_atol
+        })
+    });
     // Every pair and every single column left, for all lanes at once with constant
     // indices (vectorised), before the loop over the requested sets picks from them:
     // the scalar kernel's conditioning tests and verdicts (see there).
@@ -430,7 +296,6 @@ fn prepare<const PER_SET: bool>(
     let (has_pairs, has_triples) = sets.iter().fold((false, false), |(p, t), m| {
         (p | (m.count_ones() == 2), t | (m.count_ones() == 3))
     });
-    let (has_pairs, has_triples) = (has_pairs & PER_SET, has_triples & PER_SET);
     let mut pair_well = [[false; LANES]; 6];
     let mut pair_is_full = [[false; LANES]; 6];
     for (pi, &(a, bb)) in PAIR_COLS.iter().enumerate().filter(|_| has_pairs) {
@@ -465,12 +330,6 @@ fn prepare<const PER_SET: bool>(
         pair_is_full,
         one_well,
         one_full,
-        c,
-        n2,
-        x,
-        x2,
-        sw2,
-        atol2,
     })
 }
 
@@ -496,7 +355,7 @@ fn batch_body(
         one_well,
         one_full,
         ..
-    }) = prepare::<true>(states, v, sets, tol, svd_switch)
+    }) = prepare(states, v, sets, tol, svd_switch)
     else {
         return [false; LANES];
     };
@@ -635,9 +494,9 @@ pub fn eval_aggregates_batch(
 ) -> LegAggregates {
     #[cfg(target_arch = "x86_64")]
     if path == KernelPath::Avx2 && KernelPath::avx2_available() {
-        // SAFETY: `aggregates_avx2` only needs the CPU features of its `target_feature`
+        // SAFETY: `avx2::aggregates` only needs the CPU features of its `target_feature`
         // attribute, detected at run time on the line above.
-        return unsafe { aggregates_avx2(states, v, plan, tol, svd_switch, svd) };
+        return unsafe { avx2::aggregates(states, v, plan, tol, svd_switch, svd) };
     }
     let _ = path;
     let mut a = LegAggregates {
@@ -663,19 +522,6 @@ pub fn eval_aggregates_batch(
         a.n_full[l] = n_full;
     }
     a
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-fn aggregates_avx2(
-    states: &[LegState; LANES],
-    v: &nalgebra::Vector3<f64>,
-    plan: &SetPlan,
-    tol: &Tolerances,
-    svd_switch: f64,
-    svd: &mut impl FnMut(usize, u16),
-) -> LegAggregates {
-    aggregates_body(states, v, plan, tol, svd_switch, svd)
 }
 
 /// The failure sets of one leg (bit masks of jammed joints, the same at every pose) and
@@ -722,145 +568,5 @@ impl SetPlan {
     /// The sets, in the order given.
     pub fn sets(&self) -> &[u16] {
         &self.sets
-    }
-}
-
-/// [`eval_aggregates_batch`] on lanes: the loop over sets becomes a loop over the 14 kinds
-/// of set with constant indices (vector blends, `min`s and counts), the per-set work only
-/// where some lane needs the SVD.
-#[inline(always)]
-fn aggregates_body(
-    states: &[LegState; LANES],
-    v: &nalgebra::Vector3<f64>,
-    plan: &SetPlan,
-    tol: &Tolerances,
-    svd_switch: f64,
-    svd: &mut impl FnMut(usize, u16),
-) -> LegAggregates {
-    let inf = [f64::INFINITY; LANES];
-    let Some(p) = prepare::<false>(states, v, plan.sets(), tol, svd_switch) else {
-        return LegAggregates {
-            ok_j: [false; LANES],
-            worst_sigma_min: inf,
-            min_relative_manipulability: inf,
-            n_full: [0; LANES],
-        };
-    };
-    let ok_j = p.ok_j;
-    let counts = plan;
-    let sets = plan.sets();
-    let mut worst = inf;
-    let mut min_rel = inf;
-    // Counts as f64 lanes (exact integers) and conditions as 1.0 / 0.0 indicator lanes,
-    // every kind of set by a call with constant indices and no early exit, so that the
-    // compiler keeps them in vector registers (bool arrays would be packed into bytes).
-    let ind = |b: bool| if b { 1.0 } else { 0.0 };
-    let okj = lanes(|l| ind(ok_j[l]));
-    let mut full = [0.0f64; LANES];
-    let mut n_svd = lanes(|l| okj[l] * f64::from(u32::from(counts.other)));
-    // Macros rather than closures: a closure called six times is not inlined, and its
-    // arguments would stop being constants.
-    macro_rules! single {
-        ($h:expr) => {{
-            let h: usize = $h;
-            let n = f64::from(counts.one_jam[h]);
-            if n != 0.0 {
-                let ok = lanes(|l| ind(p.ok1[h][l]));
-                let (s, r) = (p.sigma1[h], p.rel1[h]);
-                worst = lanes(|l| worst[l].min(if p.ok1[h][l] { s[l] } else { f64::INFINITY }));
-                min_rel = lanes(|l| min_rel[l].min(if p.ok1[h][l] { r[l] } else { f64::INFINITY }));
-                full = lanes(|l| full[l] + okj[l] * ok[l] * n);
-                n_svd = lanes(|l| n_svd[l] + okj[l] * (1.0 - ok[l]) * n);
-            }
-        }};
-    }
-    single!(0);
-    single!(1);
-    single!(2);
-    single!(3);
-    let (v, lim, sw2, atol2) = (p.v, p.lim, p.sw2, p.atol2);
-    // The pair tests of the per-set path (same operations, see `prepare`).
-    macro_rules! pair {
-        ($pi:expr, $a:expr, $bb:expr) => {{
-            let (pi, a, bb): (usize, usize, usize) = ($pi, $a, $bb);
-            let n = f64::from(counts.pair_left[pi]);
-            if n != 0.0 {
-                let nv = &p.x[pi];
-                let xx = p.x2[pi];
-                let t = lanes(|l| p.n2[a][l] + p.n2[bb][l]);
-                let nl = lanes(|l| (nv[0][l] * v[0] + nv[1][l] * v[1] + nv[2][l] * v[2]).abs());
-                let well = lanes(|l| ind(pair_well_conditioned(xx[l], t[l], sw2, atol2)));
-                let limx = lanes(|l| lim * xx[l]);
-                let is_full =
-                    lanes(|l| ind(pair_full([nv[0][l], nv[1][l], nv[2][l]], nl[l], limx[l])));
-                full = lanes(|l| full[l] + okj[l] * well[l] * is_full[l] * n);
-                n_svd = lanes(|l| n_svd[l] + okj[l] * (1.0 - well[l]) * n);
-            }
-        }};
-    }
-    pair!(0, 0, 1);
-    pair!(1, 0, 2);
-    pair!(2, 0, 3);
-    pair!(3, 1, 2);
-    pair!(4, 1, 3);
-    pair!(5, 2, 3);
-    let rank_atol = tol.rank_atol;
-    macro_rules! one {
-        ($a:expr) => {{
-            let a: usize = $a;
-            let n = f64::from(counts.one_left[a]);
-            if n != 0.0 {
-                let ca = &p.c[a];
-                let n2a = p.n2[a];
-                let well = lanes(|l| ind(n2a[l].sqrt() > rank_atol));
-                let k = lanes(|l| (ca[0][l] * v[0] + ca[1][l] * v[1] + ca[2][l] * v[2]) / n2a[l]);
-                let dv: [Lanes; 3] = std::array::from_fn(|r| lanes(|q| v[r] - ca[r][q] * k[q]));
-                let is_full =
-                    lanes(|l| ind(full_if(&[dv[0][l], dv[1][l], dv[2][l]], lim) == Verdict::Full));
-                full = lanes(|l| full[l] + okj[l] * well[l] * is_full[l] * n);
-                n_svd = lanes(|l| n_svd[l] + okj[l] * (1.0 - well[l]) * n);
-            }
-        }};
-    }
-    one!(0);
-    one!(1);
-    one!(2);
-    one!(3);
-    let rank0_full = ind(full_if(&p.v, p.lim) == Verdict::Full) * f64::from(counts.rank0);
-    full = lanes(|l| full[l] + okj[l] * rank0_full);
-    // Exact integers below 2^53: the conversion is exact.
-    let n_full: [u32; LANES] = std::array::from_fn(|l| full[l] as u32);
-    let worst = lanes(|l| if ok_j[l] { worst[l] } else { f64::INFINITY });
-    let min_rel = lanes(|l| if ok_j[l] { min_rel[l] } else { f64::INFINITY });
-    let need = n_svd.iter().any(|&n| n != 0.0);
-    // Rare: the sets some lane hands to the SVD, in the order of `sets` (as the per-set
-    // kernel reports them).
-    if need {
-        for &mask in sets {
-            let free = !mask & 0xf;
-            for l in (0..LANES).filter(|&l| ok_j[l]) {
-                let needs = mask > 0xf
-                    || match mask.count_ones() {
-                        1 => !p.ok1[mask.trailing_zeros() as usize][l],
-                        2 => {
-                            let a = free.trailing_zeros() as usize;
-                            let b = 15 - free.leading_zeros() as usize;
-                            let t = p.n2[a][l] + p.n2[b][l];
-                            !pair_well_conditioned(p.x2[PAIR[a][b]][l], t, p.sw2, p.atol2)
-                        }
-                        3 => !(p.n2[free.trailing_zeros() as usize][l].sqrt() > tol.rank_atol),
-                        _ => false,
-                    };
-                if needs {
-                    svd(l, mask);
-                }
-            }
-        }
-    }
-    LegAggregates {
-        ok_j,
-        worst_sigma_min: worst,
-        min_relative_manipulability: min_rel,
-        n_full,
     }
 }

@@ -1,0 +1,454 @@
+//! [`super::eval_aggregates_batch`] on AVX2, written with `std::arch` intrinsics: one
+//! `ymm` register per quantity (4 poses, one `f64` lane each), so that every step of the
+//! portable per-set kernel ([`super::eval_sets_batch`]) is one vector instruction here.
+//! The portable form over `[f64; 4]` arrays, which this replaces for the aggregates, was
+//! compiled into 128-bit halves with about 40% of its instructions moving data (the
+//! transposition of the 4 [`LegState`]s, spills of arrays that did not fit in registers;
+//! 2,230 instructions per call of 40 evaluations under callgrind).
+//!
+//! Bit for bit the per-set kernel's numbers: the same operations in the same order
+//! (the Gram quantities through the same generic [`invariants`], implemented here for
+//! [`V`]), no fused multiply-add (`_mm256_mul_pd` then `_mm256_add_pd`), ordered
+//! compares (false for NaN, as Rust's `>` and `<=`), `min` with the accumulator as the
+//! second operand (what `f64::min(acc, x)` gives for every value the kernel can
+//! produce: no NaN and no signed zero reaches a `min`, see [`aggregates`]).
+//!
+//! Frames and units as in [`super::super::kernel`].
+
+// `!(x > t)` on purpose: a NaN from degenerate input takes the SVD path.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
+use std::arch::x86_64::{
+    __m256d, _mm256_add_pd, _mm256_and_pd, _mm256_andnot_pd, _mm256_blendv_pd, _mm256_cmp_pd,
+    _mm256_div_pd, _mm256_loadu_pd, _mm256_min_pd, _mm256_movemask_pd, _mm256_mul_pd, _mm256_or_pd,
+    _mm256_permute2f128_pd, _mm256_set1_pd, _mm256_setzero_pd, _mm256_sqrt_pd, _mm256_storeu_pd,
+    _mm256_sub_pd, _mm256_unpackhi_pd, _mm256_unpacklo_pd, _CMP_EQ_OQ, _CMP_GT_OQ, _CMP_LE_OQ,
+    _CMP_LT_OQ,
+};
+
+use crate::linalg::Tolerances;
+use crate::recovery::Verdict;
+
+use super::super::kernel::{
+    full_if, invariants, pair_well_conditioned, Invariants, Lane, LegState, OTHER_PAIRS, PAIR,
+};
+use super::{LegAggregates, SetPlan, LANES, PAIR_COLS, PRUNE_MARGIN};
+
+// SAFETY (every `unsafe` block of this module): the intrinsics need AVX; every function
+// here but `aggregates` is private and `#[inline(always)]`, reached only from
+// `aggregates`, a `#[target_feature(enable = "avx2,fma")]` function its caller runs only
+// after run-time detection of both features. The loads read 12 `f64`s of a
+// `[[f64; 3]; 4]` (contiguous, no padding).
+
+/// Four `f64` lanes (one per pose of the batch) in one AVX register; a mask is a `V`
+/// whose lanes are all ones (true) or zero (false).
+#[derive(Clone, Copy)]
+struct V(__m256d);
+
+impl Lane for V {
+    #[inline(always)]
+    fn add(self, o: Self) -> Self {
+        V(unsafe { _mm256_add_pd(self.0, o.0) })
+    }
+    #[inline(always)]
+    fn sub(self, o: Self) -> Self {
+        V(unsafe { _mm256_sub_pd(self.0, o.0) })
+    }
+    #[inline(always)]
+    fn mul(self, o: Self) -> Self {
+        V(unsafe { _mm256_mul_pd(self.0, o.0) })
+    }
+}
+
+#[inline(always)]
+fn splat(x: f64) -> V {
+    V(unsafe { _mm256_set1_pd(x) })
+}
+
+#[inline(always)]
+fn zero() -> V {
+    V(unsafe { _mm256_setzero_pd() })
+}
+
+#[inline(always)]
+fn div(a: V, b: V) -> V {
+    V(unsafe { _mm256_div_pd(a.0, b.0) })
+}
+
+#[inline(always)]
+fn sqrt(a: V) -> V {
+    V(unsafe { _mm256_sqrt_pd(a.0) })
+}
+
+/// `|a|` per lane (the sign bit cleared, as `f64::abs`).
+#[inline(always)]
+fn abs(a: V) -> V {
+    V(unsafe { _mm256_andnot_pd(_mm256_set1_pd(-0.0), a.0) })
+}
+
+/// Lanes where `a > b` (false for NaN).
+#[inline(always)]
+fn gt(a: V, b: V) -> V {
+    V(unsafe { _mm256_cmp_pd::<_CMP_GT_OQ>(a.0, b.0) })
+}
+
+/// Lanes where `a < b` (false for NaN).
+#[inline(always)]
+fn lt(a: V, b: V) -> V {
+    V(unsafe { _mm256_cmp_pd::<_CMP_LT_OQ>(a.0, b.0) })
+}
+
+/// Lanes where `a <= b` (false for NaN).
+#[inline(always)]
+fn le(a: V, b: V) -> V {
+    V(unsafe { _mm256_cmp_pd::<_CMP_LE_OQ>(a.0, b.0) })
+}
+
+/// Lanes where `a == b` (false for NaN).
+#[inline(always)]
+fn eq(a: V, b: V) -> V {
+    V(unsafe { _mm256_cmp_pd::<_CMP_EQ_OQ>(a.0, b.0) })
+}
+
+#[inline(always)]
+fn and(a: V, b: V) -> V {
+    V(unsafe { _mm256_and_pd(a.0, b.0) })
+}
+
+#[inline(always)]
+fn or(a: V, b: V) -> V {
+    V(unsafe { _mm256_or_pd(a.0, b.0) })
+}
+
+/// `a & !b`.
+#[inline(always)]
+fn and_not(a: V, b: V) -> V {
+    V(unsafe { _mm256_andnot_pd(b.0, a.0) })
+}
+
+/// Per lane `a` where the mask `m` is set, else `b`.
+#[inline(always)]
+fn blend(m: V, a: V, b: V) -> V {
+    V(unsafe { _mm256_blendv_pd(b.0, a.0, m.0) })
+}
+
+/// `min(x, acc)` per lane, `acc` where `x` is NaN (as `f64::min(acc, x)`).
+#[inline(always)]
+fn min(x: V, acc: V) -> V {
+    V(unsafe { _mm256_min_pd(x.0, acc.0) })
+}
+
+/// The lanes of a mask as bits (bit `l` for lane `l`).
+#[inline(always)]
+fn bits(m: V) -> u32 {
+    (unsafe { _mm256_movemask_pd(m.0) }) as u32
+}
+
+#[inline(always)]
+fn store(a: V) -> [f64; LANES] {
+    let mut out = [0.0; LANES];
+    unsafe { _mm256_storeu_pd(out.as_mut_ptr(), a.0) };
+    out
+}
+
+/// The lanes of the 4 x 4 values `r[l]` (pose `l`) transposed: element `j` of every pose.
+#[inline(always)]
+fn transpose(r: [__m256d; 4]) -> [V; 4] {
+    unsafe {
+        let t0 = _mm256_unpacklo_pd(r[0], r[1]);
+        let t1 = _mm256_unpackhi_pd(r[0], r[1]);
+        let t2 = _mm256_unpacklo_pd(r[2], r[3]);
+        let t3 = _mm256_unpackhi_pd(r[2], r[3]);
+        [
+            V(_mm256_permute2f128_pd::<0x20>(t0, t2)),
+            V(_mm256_permute2f128_pd::<0x20>(t1, t3)),
+            V(_mm256_permute2f128_pd::<0x31>(t0, t2)),
+            V(_mm256_permute2f128_pd::<0x31>(t1, t3)),
+        ]
+    }
+}
+
+/// The Jacobian columns of the 4 poses as lanes: `c[k][r]`, row `r` of column `k`
+/// (3 loads of 4 `f64`s per pose and three 4 x 4 transpositions).
+#[inline(always)]
+fn columns(states: &[LegState; LANES]) -> [[V; 3]; 4] {
+    let chunk = |i: usize| -> [V; 4] {
+        transpose(std::array::from_fn(|l| unsafe {
+            _mm256_loadu_pd(states[l].cols.as_ptr().cast::<f64>().add(4 * i))
+        }))
+    };
+    let e = [chunk(0), chunk(1), chunk(2)];
+    // flat index 3 k + r of the column-major [[f64; 3]; 4] is element (3k + r) % 4 of
+    // chunk (3k + r) / 4.
+    std::array::from_fn(|k| std::array::from_fn(|r| e[(3 * k + r) / 4][(3 * k + r) % 4]))
+}
+
+/// The per-set kernel's Halley step for `lambda^3 - t lambda^2 + c lambda - d` at `lv`.
+#[inline(always)]
+fn halley_step(t: V, cc: V, dd: V, lv: V) -> V {
+    let p = lv.sub(t).mul(lv).add(cc).mul(lv).sub(dd);
+    let dp = splat(3.0).mul(lv).sub(splat(2.0).mul(t)).mul(lv).add(cc);
+    let ddp = splat(6.0).mul(lv).sub(splat(2.0).mul(t));
+    div(
+        splat(2.0).mul(p).mul(dp),
+        splat(2.0).mul(dp).mul(dp).sub(p.mul(ddp)),
+    )
+}
+
+/// The per-set kernel's Halley iteration of `H` cubics where `active` is set, each
+/// (cubic, lane) to its own convergence (`|step| <= 1e-6 lambda`, at most 60 steps; see
+/// [`super::super::kernel::eval_sets`]). Returns the converged masks.
+#[inline(always)]
+fn halley<const H: usize>(
+    t: &[V; H],
+    cc: &[V; H],
+    dd: &[V; H],
+    lam: &mut [V; H],
+    mut active: [V; H],
+) -> [V; H] {
+    let mut converged = [zero(); H];
+    for _ in 0..60 {
+        if bits(active.iter().fold(zero(), |a, &m| or(a, m))) == 0 {
+            break;
+        }
+        for h in 0..H {
+            let lh = lam[h];
+            let step = halley_step(t[h], cc[h], dd[h], lh);
+            let nl = lh.sub(step);
+            let act = active[h];
+            lam[h] = blend(act, nl, lh);
+            let now = and(le(abs(step), splat(1e-6).mul(nl)), act);
+            converged[h] = or(converged[h], now);
+            active[h] = and_not(act, now);
+        }
+    }
+    converged
+}
+
+/// `sigma_min = |det A| / sqrt(c - lambda (t - lambda))`.
+#[inline(always)]
+fn sigma_of(det: V, cc: V, t: V, lam: V) -> V {
+    div(abs(det), sqrt(cc.sub(lam.mul(t.sub(lam)))))
+}
+
+/// [`super::eval_aggregates_batch`] on AVX2: what the portable per-set batch kernel
+/// computes for the aggregates of a map row, in vector registers.
+///
+/// The single jams: per lane only the cubic that can be the leg's smallest `sigma_min`
+/// is iterated; a cubic shown not to be the minimum (pruned) counts as trusted with
+/// `sigma_min = +inf`. The candidate is the cubic with the smallest start `d / c` among
+/// those with a well-conditioned start; it is iterated alone (one vector for the four
+/// lanes, the same steps as on the per-set path: each cubic stops at its own
+/// convergence, so its `lambda` is the per-set path's bit for bit), giving `sigma*`.
+/// Another cubic h is pruned when `d_h > sigma*^2 c_h (1 + PRUNE_MARGIN)`, and only when
+/// the candidate is itself trusted (converged, `sigma* > rank_atol`). Why that is exact:
+/// - its `sigma1` would not be below `sigma*`: for any iterate `0 <= lambda <= t`,
+///   `c - lambda (t - lambda) <= c` and every rounded operation is monotone, so the
+///   per-set path's `sigma1_h = |det_h| / sqrt(c_h - lambda (t_h - lambda))` is at least
+///   `fl(|det_h| / fl(sqrt(c_h)))`, which is `sqrt(d_h / c_h)` within 3 roundings, above
+///   `sigma*` by the test and its margin; the converged iterate is the smallest root,
+///   below `t_h / 3`. So `min` over the trusted cubics is the candidate's or another
+///   unpruned one's, and `sigma1_h > sigma* > rank_atol`: the per-set path trusts h;
+/// - the per-set path's `converged` flag of h is true: its start is well conditioned
+///   (`lambda_0 = d / c > svd_switch^2 t`), `A^T A` is symmetric positive definite so
+///   the cubic's roots are real and positive, and the start lies within a factor 3
+///   below the smallest root (`lambda_2 lambda_3 >= c / 3`); from there Halley's steps
+///   increase to the root, cubically (linearly with ratio 1/3 at a double root, still
+///   below `1e-6 lambda` within ~15 steps), far inside the 60 steps. (A cubic whose
+///   start is not finite fails the start test or the pruning test.)
+///
+/// The cubics that are neither the candidate nor pruned (another single jam with a
+/// nearly equal `sigma_min`, or an untrusted candidate) are iterated as on the per-set
+/// path, in a second pass, only when some lane has one.
+///
+/// The `min`s: a trusted single jam has `sigma_min > rank_atol >= 0` (or `+inf` when
+/// pruned), so neither NaN nor a signed zero reaches them; the relative manipulability
+/// `|det| / sqrt(sum det^2)` is not NaN for finite columns, and a NaN would be skipped
+/// as `f64::min` skips it.
+#[target_feature(enable = "avx2,fma")]
+pub(super) fn aggregates(
+    states: &[LegState; LANES],
+    v: &nalgebra::Vector3<f64>,
+    plan: &SetPlan,
+    tol: &Tolerances,
+    svd_switch: f64,
+    svd: &mut impl FnMut(usize, u16),
+) -> LegAggregates {
+    let inf = splat(f64::INFINITY);
+    let c = columns(states);
+    let Invariants {
+        n2,
+        x,
+        x2,
+        det,
+        sum_d2,
+        tr_g,
+        c2_g,
+    } = invariants(&c);
+    let (sw2, atol2) = (svd_switch * svd_switch, tol.rank_atol * tol.rank_atol);
+    let (sw2v, atol2v) = (splat(sw2), splat(atol2));
+    // The scalar kernel's test of J (`j_well_conditioned`), per pose.
+    let okj = and(
+        gt(sum_d2, sw2v.mul(tr_g).mul(c2_g)),
+        gt(sum_d2, atol2v.mul(c2_g)),
+    );
+    let okj_bits = bits(okj);
+    if okj_bits == 0 {
+        return LegAggregates {
+            ok_j: [false; LANES],
+            worst_sigma_min: [f64::INFINITY; LANES],
+            min_relative_manipulability: [f64::INFINITY; LANES],
+            n_full: [0; LANES],
+        };
+    }
+    let vs = [v[0], v[1], v[2]];
+    let vv = vs.map(splat);
+    let lim = tol.zero_atol + tol.zero_rtol * vs[0].abs().max(vs[1].abs()).max(vs[2].abs());
+    let limv = splat(lim);
+    let rank_atol = splat(tol.rank_atol);
+
+    // Single jams: the cubics' coefficients and starts, as in the per-set kernel.
+    let t1: [V; 4] = std::array::from_fn(|h| tr_g.sub(n2[h]));
+    let c1: [V; 4] = std::array::from_fn(|h| {
+        let o = OTHER_PAIRS[h];
+        x2[o[0]].add(x2[o[1]]).add(x2[o[2]])
+    });
+    let d1: [V; 4] = std::array::from_fn(|h| det[h].mul(det[h]));
+    let lam0: [V; 4] = std::array::from_fn(|h| div(d1[h], c1[h]));
+    let start: [V; 4] = std::array::from_fn(|h| and(gt(lam0[h], sw2v.mul(t1[h])), okj));
+    // The candidate: smallest start among the trusted starts, the first one on ties.
+    let key: [V; 4] = std::array::from_fn(|h| blend(start[h], lam0[h], inf));
+    let (mut best, mut idx) = (key[0], zero());
+    let (mut tc, mut cc, mut dc, mut detc) = (t1[0], c1[0], d1[0], det[0]);
+    for h in 1..4 {
+        let m = lt(key[h], best);
+        best = blend(m, key[h], best);
+        idx = blend(m, splat(h as f64), idx);
+        tc = blend(m, t1[h], tc);
+        cc = blend(m, c1[h], cc);
+        dc = blend(m, d1[h], dc);
+        detc = blend(m, det[h], detc);
+    }
+    let has = lt(best, inf);
+    let mut lc = [best];
+    let conv = halley(&[tc], &[cc], &[dc], &mut lc, [has]);
+    let sc = sigma_of(detc, cc, tc, lc[0]);
+    let okc = and(and(has, conv[0]), gt(sc, rank_atol));
+    let thr = sc.mul(sc).mul(splat(1.0 + PRUNE_MARGIN));
+    let is_cand: [V; 4] = std::array::from_fn(|h| and(eq(idx, splat(h as f64)), has));
+    let pruned: [V; 4] = std::array::from_fn(|h| {
+        let m = and(and_not(okc, is_cand[h]), start[h]);
+        and(and(m, lt(lam0[h], inf)), gt(d1[h], thr.mul(c1[h])))
+    });
+    let need: [V; 4] = std::array::from_fn(|h| and_not(and_not(start[h], is_cand[h]), pruned[h]));
+    let mut sigma1: [V; 4] = std::array::from_fn(|h| blend(is_cand[h], sc, inf));
+    let mut ok1: [V; 4] = std::array::from_fn(|h| or(and(is_cand[h], okc), pruned[h]));
+    // Rare: the cubics that may be the minimum too, as on the per-set path.
+    if bits(or(or(need[0], need[1]), or(need[2], need[3]))) != 0 {
+        let mut lam = lam0;
+        let converged = halley(&t1, &c1, &d1, &mut lam, need);
+        for h in 0..4 {
+            let s = sigma_of(det[h], c1[h], t1[h], lam[h]);
+            sigma1[h] = blend(need[h], s, sigma1[h]);
+            ok1[h] = or(ok1[h], and(and(need[h], converged[h]), gt(s, rank_atol)));
+        }
+    }
+
+    // The aggregates: counts as f64 lanes (exact integers, `n` or 0 by a mask).
+    let mut worst = inf;
+    let mut min_rel = inf;
+    let mut full = zero();
+    let mut n_svd = and(okj, splat(f64::from(u32::from(plan.other))));
+    let inv_prod_j = div(splat(1.0), sqrt(sum_d2));
+    for h in 0..4 {
+        let n = f64::from(plan.one_jam[h]);
+        if n != 0.0 {
+            let ok = ok1[h];
+            worst = min(blend(ok, sigma1[h], inf), worst);
+            let rel = abs(det[h]).mul(inv_prod_j);
+            min_rel = min(blend(ok, rel, inf), min_rel);
+            full = full.add(and(and(okj, ok), splat(n)));
+            n_svd = n_svd.add(and(and_not(okj, ok), splat(n)));
+        }
+    }
+    // Two columns left (`pair_well_conditioned`, `pair_full` of the per-set kernel).
+    for (pi, &(a, b)) in PAIR_COLS.iter().enumerate() {
+        let n = f64::from(plan.pair_left[pi]);
+        if n != 0.0 {
+            let nv = &x[pi];
+            let xx = x2[pi];
+            let t = n2[a].add(n2[b]);
+            let nl = abs(nv[0].mul(vv[0]).add(nv[1].mul(vv[1])).add(nv[2].mul(vv[2])));
+            let well = and(gt(xx, sw2v.mul(t).mul(t)), gt(xx, atol2v.mul(t)));
+            let limx = limv.mul(xx);
+            let is_full = and(
+                and(le(abs(nv[0]).mul(nl), limx), le(abs(nv[1]).mul(nl), limx)),
+                le(abs(nv[2]).mul(nl), limx),
+            );
+            full = full.add(and(and(and(okj, well), is_full), splat(n)));
+            n_svd = n_svd.add(and(and_not(okj, well), splat(n)));
+        }
+    }
+    // One column left: the projection on it.
+    for a in 0..4 {
+        let n = f64::from(plan.one_left[a]);
+        if n != 0.0 {
+            let ca = &c[a];
+            let well = gt(sqrt(n2[a]), rank_atol);
+            let k = div(
+                ca[0].mul(vv[0]).add(ca[1].mul(vv[1])).add(ca[2].mul(vv[2])),
+                n2[a],
+            );
+            let dv: [V; 3] = std::array::from_fn(|r| vv[r].sub(ca[r].mul(k)));
+            let is_full = and(
+                and(le(abs(dv[0]), limv), le(abs(dv[1]), limv)),
+                le(abs(dv[2]), limv),
+            );
+            full = full.add(and(and(and(okj, well), is_full), splat(n)));
+            n_svd = n_svd.add(and(and_not(okj, well), splat(n)));
+        }
+    }
+    let rank0_full = if full_if(&vs, lim) == Verdict::Full {
+        f64::from(plan.rank0)
+    } else {
+        0.0
+    };
+    full = full.add(and(okj, splat(rank0_full)));
+    // Exact integers below 2^53: the conversion is exact.
+    let n_full = store(full).map(|f| f as u32);
+    let worst = store(blend(okj, worst, inf));
+    let min_rel = store(blend(okj, min_rel, inf));
+    let ok_j: [bool; LANES] = std::array::from_fn(|l| okj_bits >> l & 1 != 0);
+    // Rare: the sets some lane hands to the SVD, in the order of the sets (as the
+    // per-set kernel reports them).
+    if bits(gt(n_svd, zero())) != 0 {
+        let ok1: [u32; 4] = ok1.map(bits);
+        let (n2, x2) = (n2.map(store), x2.map(store));
+        for &mask in plan.sets() {
+            let free = !mask & 0xf;
+            for l in (0..LANES).filter(|&l| ok_j[l]) {
+                let needs = mask > 0xf
+                    || match mask.count_ones() {
+                        1 => ok1[mask.trailing_zeros() as usize] >> l & 1 == 0,
+                        2 => {
+                            let a = free.trailing_zeros() as usize;
+                            let b = 15 - free.leading_zeros() as usize;
+                            let t = n2[a][l] + n2[b][l];
+                            !pair_well_conditioned(x2[PAIR[a][b]][l], t, sw2, atol2)
+                        }
+                        3 => !(n2[free.trailing_zeros() as usize][l].sqrt() > tol.rank_atol),
+                        _ => false,
+                    };
+                if needs {
+                    svd(l, mask);
+                }
+            }
+        }
+    }
+    LegAggregates {
+        ok_j,
+        worst_sigma_min: worst,
+        min_relative_manipulability: min_rel,
+        n_full,
+    }
+}
