@@ -32,7 +32,7 @@ use crate::recovery::Verdict;
 use super::super::kernel::{
     full_if, invariants, pair_well_conditioned, Invariants, Lane, LegState, OTHER_PAIRS, PAIR,
 };
-use super::{LegAggregates, SetPlan, LANES, PAIR_COLS, PRUNE_MARGIN};
+use super::{LegAggregates, SetPlan, LANES, PRUNE_MARGIN};
 
 // SAFETY (every `unsafe` block of this module): the intrinsics need AVX; every function
 // here but `aggregates` is private and `#[inline(always)]`, reached only from
@@ -307,6 +307,69 @@ pub(super) fn aggregates(
     let limv = splat(lim);
     let rank_atol = splat(tol.rank_atol);
 
+    // The counts: `full` sums `n` (the number of sets of a kind) where a kind's set is
+    // full, as f64 lanes (exact integers), without the `J` switch `okj`, applied once at
+    // the end (`okj` is the same for every set of a lane); `bad` the lanes that hand
+    // some set to the SVD. The pairs and single columns first, so that the cross
+    // products are dead before the Halley loop (fewer spills around it).
+    let mut full = zero();
+    let mut bad = if plan.other { okj } else { zero() };
+    // Two columns left (`pair_well_conditioned`, `pair_full` of the per-set kernel).
+    // Macros, not closures: a closure called six times is not inlined (and then not
+    // compiled for AVX2).
+    macro_rules! pair {
+        ($pi:expr, $a:expr, $b:expr) => {{
+            let (pi, a, b): (usize, usize, usize) = ($pi, $a, $b);
+            let n = f64::from(plan.pair_left[pi]);
+            if n != 0.0 {
+                let nv = &x[pi];
+                let xx = x2[pi];
+                let t = n2[a].add(n2[b]);
+                let nl = abs(nv[0].mul(vv[0]).add(nv[1].mul(vv[1])).add(nv[2].mul(vv[2])));
+                let well = and(gt(xx, sw2v.mul(t).mul(t)), gt(xx, atol2v.mul(t)));
+                let limx = limv.mul(xx);
+                let is_full = and(
+                    and(le(abs(nv[0]).mul(nl), limx), le(abs(nv[1]).mul(nl), limx)),
+                    le(abs(nv[2]).mul(nl), limx),
+                );
+                full = full.add(and(and(well, is_full), splat(n)));
+                bad = or(bad, and_not(okj, well));
+            }
+        }};
+    }
+    pair!(0, 0, 1);
+    pair!(1, 0, 2);
+    pair!(2, 0, 3);
+    pair!(3, 1, 2);
+    pair!(4, 1, 3);
+    pair!(5, 2, 3);
+    // One column left: the projection on it.
+    macro_rules! one {
+        ($a:expr) => {{
+            let a: usize = $a;
+            let n = f64::from(plan.one_left[a]);
+            if n != 0.0 {
+                let ca = &c[a];
+                let well = gt(sqrt(n2[a]), rank_atol);
+                let k = div(
+                    ca[0].mul(vv[0]).add(ca[1].mul(vv[1])).add(ca[2].mul(vv[2])),
+                    n2[a],
+                );
+                let dv: [V; 3] = std::array::from_fn(|r| vv[r].sub(ca[r].mul(k)));
+                let is_full = and(
+                    and(le(abs(dv[0]), limv), le(abs(dv[1]), limv)),
+                    le(abs(dv[2]), limv),
+                );
+                full = full.add(and(and(well, is_full), splat(n)));
+                bad = or(bad, and_not(okj, well));
+            }
+        }};
+    }
+    one!(0);
+    one!(1);
+    one!(2);
+    one!(3);
+
     // Single jams: the cubics' coefficients and starts, as in the per-set kernel.
     let t1: [V; 4] = std::array::from_fn(|h| tr_g.sub(n2[h]));
     let c1: [V; 4] = std::array::from_fn(|h| {
@@ -354,11 +417,9 @@ pub(super) fn aggregates(
         }
     }
 
-    // The aggregates: counts as f64 lanes (exact integers, `n` or 0 by a mask).
+    // The single jams' aggregates (a trusted single jam is full; `ok1` implies `okj`).
     let mut worst = inf;
     let mut min_rel = inf;
-    let mut full = zero();
-    let mut n_svd = and(okj, splat(f64::from(u32::from(plan.other))));
     let inv_prod_j = div(splat(1.0), sqrt(sum_d2));
     for h in 0..4 {
         let n = f64::from(plan.one_jam[h]);
@@ -367,45 +428,8 @@ pub(super) fn aggregates(
             worst = min(blend(ok, sigma1[h], inf), worst);
             let rel = abs(det[h]).mul(inv_prod_j);
             min_rel = min(blend(ok, rel, inf), min_rel);
-            full = full.add(and(and(okj, ok), splat(n)));
-            n_svd = n_svd.add(and(and_not(okj, ok), splat(n)));
-        }
-    }
-    // Two columns left (`pair_well_conditioned`, `pair_full` of the per-set kernel).
-    for (pi, &(a, b)) in PAIR_COLS.iter().enumerate() {
-        let n = f64::from(plan.pair_left[pi]);
-        if n != 0.0 {
-            let nv = &x[pi];
-            let xx = x2[pi];
-            let t = n2[a].add(n2[b]);
-            let nl = abs(nv[0].mul(vv[0]).add(nv[1].mul(vv[1])).add(nv[2].mul(vv[2])));
-            let well = and(gt(xx, sw2v.mul(t).mul(t)), gt(xx, atol2v.mul(t)));
-            let limx = limv.mul(xx);
-            let is_full = and(
-                and(le(abs(nv[0]).mul(nl), limx), le(abs(nv[1]).mul(nl), limx)),
-                le(abs(nv[2]).mul(nl), limx),
-            );
-            full = full.add(and(and(and(okj, well), is_full), splat(n)));
-            n_svd = n_svd.add(and(and_not(okj, well), splat(n)));
-        }
-    }
-    // One column left: the projection on it.
-    for a in 0..4 {
-        let n = f64::from(plan.one_left[a]);
-        if n != 0.0 {
-            let ca = &c[a];
-            let well = gt(sqrt(n2[a]), rank_atol);
-            let k = div(
-                ca[0].mul(vv[0]).add(ca[1].mul(vv[1])).add(ca[2].mul(vv[2])),
-                n2[a],
-            );
-            let dv: [V; 3] = std::array::from_fn(|r| vv[r].sub(ca[r].mul(k)));
-            let is_full = and(
-                and(le(abs(dv[0]), limv), le(abs(dv[1]), limv)),
-                le(abs(dv[2]), limv),
-            );
-            full = full.add(and(and(and(okj, well), is_full), splat(n)));
-            n_svd = n_svd.add(and(and_not(okj, well), splat(n)));
+            full = full.add(and(ok, splat(n)));
+            bad = or(bad, and_not(okj, ok));
         }
     }
     let rank0_full = if full_if(&vs, lim) == Verdict::Full {
@@ -413,7 +437,7 @@ pub(super) fn aggregates(
     } else {
         0.0
     };
-    full = full.add(and(okj, splat(rank0_full)));
+    let full = and(okj, full.add(splat(rank0_full)));
     // Exact integers below 2^53: the conversion is exact.
     let n_full = store(full).map(|f| f as u32);
     let worst = store(blend(okj, worst, inf));
@@ -421,7 +445,7 @@ pub(super) fn aggregates(
     let ok_j: [bool; LANES] = std::array::from_fn(|l| okj_bits >> l & 1 != 0);
     // Rare: the sets some lane hands to the SVD, in the order of the sets (as the
     // per-set kernel reports them).
-    if bits(gt(n_svd, zero())) != 0 {
+    if bits(bad) != 0 {
         let ok1: [u32; 4] = ok1.map(bits);
         let (n2, x2) = (n2.map(store), x2.map(store));
         for &mask in plan.sets() {
