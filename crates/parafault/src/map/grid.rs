@@ -470,6 +470,8 @@ pub struct PoseCursor {
     idx: Vec<usize>,
     /// Per axis: its coordinate value at `p` (m or rad).
     val: Vec<f64>,
+    /// Per axis: its step `(max - min) / (n - 1)` ([`Axis::value`]'s, computed once).
+    step: Vec<f64>,
 }
 
 impl PoseCursor {
@@ -484,11 +486,17 @@ impl PoseCursor {
             idx.push(i);
             val.push(a.axis.value(i));
         }
+        let step = grid
+            .axes
+            .iter()
+            .map(|a| (a.axis.max - a.axis.min) / (a.axis.n.max(2) - 1) as f64)
+            .collect();
         PoseCursor {
             axes: grid.axes.clone(),
             p,
             idx,
             val,
+            step,
         }
     }
 
@@ -497,18 +505,26 @@ impl PoseCursor {
         self.p
     }
 
-    /// Moves to pose index `pose() + 1`.
+    /// Moves to pose index `pose() + 1` (the values of [`Axis::value`], bit for bit,
+    /// with its step computed once instead of a division per step).
     #[inline]
     pub fn advance(&mut self) {
         self.p = self.p.wrapping_add(1);
-        for ((a, i), v) in self.axes.iter().zip(&mut self.idx).zip(&mut self.val) {
+        let it = self.axes.iter().zip(&self.step);
+        for ((a, &step), (i, v)) in it.zip(self.idx.iter_mut().zip(&mut self.val)) {
+            let ax = &a.axis;
             *i += 1;
-            if *i < a.axis.n {
-                *v = a.axis.value(*i);
+            if *i < ax.n {
+                // Axis::value(i) for 0 < i < n
+                *v = if *i + 1 == ax.n {
+                    ax.max
+                } else {
+                    *i as f64 * step + ax.min
+                };
                 return;
             }
             *i = 0;
-            *v = a.axis.value(0);
+            *v = ax.value(0);
         }
     }
 

@@ -59,7 +59,9 @@ pub enum KernelPath {
 
 impl KernelPath {
     /// Whether this CPU can run [`KernelPath::Avx2`] (run-time detection; false on
-    /// other architectures).
+    /// other architectures). Inlined: a load and a test of the standard library's cache
+    /// of the detected features.
+    #[inline]
     pub fn avx2_available() -> bool {
         #[cfg(target_arch = "x86_64")]
         {
@@ -531,10 +533,11 @@ pub fn eval_aggregates_batch(
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct SetPlan {
     sets: Vec<u16>,
-    one_jam: [u32; 4],
-    pair_left: [u32; 6],
-    one_left: [u32; 4],
-    rank0: u32,
+    // Counts as f64 (exact integers), the form the AVX2 kernel adds them in.
+    one_jam: [f64; 4],
+    pair_left: [f64; 6],
+    one_left: [f64; 4],
+    rank0: f64,
     other: bool,
 }
 
@@ -552,14 +555,14 @@ impl SetPlan {
             }
             let free = !mask & 0xf;
             match mask.count_ones() {
-                1 => c.one_jam[mask.trailing_zeros() as usize] += 1,
+                1 => c.one_jam[mask.trailing_zeros() as usize] += 1.0,
                 2 => {
                     let a = free.trailing_zeros() as usize;
                     let b = 15 - free.leading_zeros() as usize;
-                    c.pair_left[PAIR[a][b]] += 1;
+                    c.pair_left[PAIR[a][b]] += 1.0;
                 }
-                3 => c.one_left[free.trailing_zeros() as usize] += 1,
-                _ => c.rank0 += 1,
+                3 => c.one_left[free.trailing_zeros() as usize] += 1.0,
+                _ => c.rank0 += 1.0,
             }
         }
         c

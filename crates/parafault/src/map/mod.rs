@@ -985,12 +985,14 @@ impl<'a, const M: usize> Sweep<'a, M> {
                 let Ok(part) = <&mut [PoseResult; kernel_simd::LANES]>::try_from(part) else {
                     break;
                 };
-                let xy: [(f64, f64); kernel_simd::LANES] = std::array::from_fn(|_| {
+                // (a loop: `array::from_fn` over this closure was not inlined)
+                let mut xy = [(0.0, 0.0); kernel_simd::LANES];
+                for slot in &mut xy {
                     let mut c = self.opts.fixed;
                     at.fill(c.as_mut_slice());
                     at.advance();
-                    (c[0], c[1])
-                });
+                    *slot = (c[0], c[1]);
+                }
                 // one instance per number of legs: the leg states on the stack, no more
                 let done = match self.paths.len() {
                     1 => self.evaluate_batch::<1>(start + k, &xy, path, part)?,

@@ -320,7 +320,7 @@ pub(super) fn aggregates(
     macro_rules! pair {
         ($pi:expr, $a:expr, $b:expr) => {{
             let (pi, a, b): (usize, usize, usize) = ($pi, $a, $b);
-            let n = f64::from(plan.pair_left[pi]);
+            let n = plan.pair_left[pi];
             if n != 0.0 {
                 let nv = &x[pi];
                 let xx = x2[pi];
@@ -347,7 +347,7 @@ pub(super) fn aggregates(
     macro_rules! one {
         ($a:expr) => {{
             let a: usize = $a;
-            let n = f64::from(plan.one_left[a]);
+            let n = plan.one_left[a];
             if n != 0.0 {
                 let ca = &c[a];
                 let well = gt(sqrt(n2[a]), rank_atol);
@@ -422,7 +422,7 @@ pub(super) fn aggregates(
     let mut min_rel = inf;
     let inv_prod_j = div(splat(1.0), sqrt(sum_d2));
     for h in 0..4 {
-        let n = f64::from(plan.one_jam[h]);
+        let n = plan.one_jam[h];
         if n != 0.0 {
             let ok = ok1[h];
             worst = min(blend(ok, sigma1[h], inf), worst);
@@ -433,7 +433,7 @@ pub(super) fn aggregates(
         }
     }
     let rank0_full = if full_if(&vs, lim) == Verdict::Full {
-        f64::from(plan.rank0)
+        plan.rank0
     } else {
         0.0
     };
