@@ -452,3 +452,77 @@ fn aggregates_where_the_smallest_single_jam_is_at_a_switch() {
     }
     assert!(n_svd > 0, "no set at the switches was handed to the SVD");
 }
+
+/// Columns along the vertices of a regular tetrahedron (rotated by `angles`, scaled by
+/// `scale`), column k moved by `e` along a fixed direction of its own: the four single
+/// jams are congruent (equal `sigma_min`) up to `e`.
+fn tetrahedron(e: f64, angles: (f64, f64, f64), scale: f64) -> LegState {
+    let r = parafault::nalgebra::Rotation3::from_euler_angles(angles.0, angles.1, angles.2);
+    let verts = [
+        [1.0, 1.0, 1.0],
+        [1.0, -1.0, -1.0],
+        [-1.0, 1.0, -1.0],
+        [-1.0, -1.0, 1.0],
+    ];
+    let moves = [
+        [0.3, -0.7, 0.2],
+        [-0.5, 0.1, 0.9],
+        [0.8, 0.4, -0.3],
+        [0.2, 0.6, 0.5],
+    ];
+    LegState::from_columns(std::array::from_fn(|k| {
+        let c = r * Vector3::from(verts[k]) + e * Vector3::from(moves[k]);
+        [c.x * scale, c.y * scale, c.z * scale]
+    }))
+}
+
+#[test]
+fn aggregates_where_all_four_single_jams_are_nearly_equal() {
+    // All four single jams congruent up to e: within the pruning margin the aggregate
+    // path iterates the three that are not the candidate in a second pass, one cubic per
+    // lane and pass (up to three passes); lanes that need 3, 2, 1 or no further cubic
+    // are mixed in one batch. The aggregates must equal those of the per-set outcomes.
+    let (_, tol, v, sets) = w1();
+    let es = [0.0, 1e-16, 1e-13, 1e-11, 3e-10, 1e-8, 1e-5, 1e-2];
+    let (mut all_within, mut some_outside) = (0, 0);
+    for angles in [(0.0, 0.0, 0.0), (0.3, -1.1, 2.0), (2.5, 0.7, -0.4)] {
+        for scale in [1.0, 1e-4, 3e3] {
+            let states: Vec<LegState> = es.iter().map(|&e| tetrahedron(e, angles, scale)).collect();
+            for st in &states {
+                let (out, _) = outcomes_scalar(st, &v, &[1, 2, 4, 8], &tol, 1e-6);
+                let s: Vec<f64> = out
+                    .iter()
+                    .filter_map(|o| match o {
+                        Outcome::Done(r) => Some(r.sigma_min),
+                        Outcome::NeedsSvd(_) => None,
+                    })
+                    .collect();
+                assert_eq!(
+                    s.len(),
+                    4,
+                    "a tetrahedron's single jams are well conditioned"
+                );
+                let (lo, hi) = s
+                    .iter()
+                    .fold((f64::INFINITY, 0.0f64), |(a, b), &x| (a.min(x), b.max(x)));
+                all_within += usize::from((hi - lo) / lo <= 1e-9);
+                some_outside += usize::from((hi - lo) / lo > 1e-9);
+            }
+            for win in states.windows(LANES) {
+                let st: [LegState; LANES] = win.try_into().unwrap();
+                for path in [KernelPath::Avx2, KernelPath::Scalar] {
+                    compare(path, &st, &v, &sets, &tol, 1e-6)
+                        .unwrap_or_else(|e| panic!("{angles:?}, scale = {scale}: {e}"));
+                }
+            }
+        }
+    }
+    assert!(
+        all_within >= 9,
+        "{all_within} lanes with all four within the margin"
+    );
+    assert!(
+        some_outside >= 9,
+        "{some_outside} lanes with some outside the margin"
+    );
+}

@@ -225,6 +225,16 @@ fn halley<const H: usize>(
     converged
 }
 
+/// Per lane `q[h]` of the cubic h whose mask `sel[h]` is set (`q[0]` where none is).
+#[inline(always)]
+fn gather(sel: &[V; 4], q: &[V; 4]) -> V {
+    let mut r = q[0];
+    for h in 1..4 {
+        r = blend(sel[h], q[h], r);
+    }
+    r
+}
+
 /// `sigma_min = |det A| / sqrt(c - lambda (t - lambda))`.
 #[inline(always)]
 fn sigma_of(det: V, cc: V, t: V, lam: V) -> V {
@@ -259,7 +269,8 @@ fn sigma_of(det: V, cc: V, t: V, lam: V) -> V {
 ///
 /// The cubics that are neither the candidate nor pruned (another single jam with a
 /// nearly equal `sigma_min`, or an untrusted candidate) are iterated as on the per-set
-/// path, in a second pass, only when some lane has one.
+/// path afterwards, only when some lane has one: one cubic per lane and pass, gathered
+/// into one vector (a lane's cubic takes the same steps alone as beside others).
 ///
 /// The `min`s: a trusted single jam has `sigma_min > rank_atol >= 0` (or `+inf` when
 /// pruned), so neither NaN nor a signed zero reaches them; the relative manipulability
@@ -406,14 +417,30 @@ pub(super) fn aggregates(
     let need: [V; 4] = std::array::from_fn(|h| and_not(and_not(start[h], is_cand[h]), pruned[h]));
     let mut sigma1: [V; 4] = std::array::from_fn(|h| blend(is_cand[h], sc, inf));
     let mut ok1: [V; 4] = std::array::from_fn(|h| or(and(is_cand[h], okc), pruned[h]));
-    // Rare: the cubics that may be the minimum too, as on the per-set path.
-    if bits(or(or(need[0], need[1]), or(need[2], need[3]))) != 0 {
-        let mut lam = lam0;
-        let converged = halley(&t1, &c1, &d1, &mut lam, need);
+    // Rare: the cubics that may be the minimum too, iterated as on the per-set path, one
+    // per lane and pass (each lane's lowest h left, gathered into one vector by blends;
+    // at most three passes): a lane with a near-equal twin does not make the other
+    // lanes' cubics step.
+    let mut left = need;
+    loop {
+        let mut taken = zero();
+        let mut sel = [zero(); 4];
         for h in 0..4 {
-            let s = sigma_of(det[h], c1[h], t1[h], lam[h]);
-            sigma1[h] = blend(need[h], s, sigma1[h]);
-            ok1[h] = or(ok1[h], and(and(need[h], converged[h]), gt(s, rank_atol)));
+            sel[h] = and_not(left[h], taken);
+            taken = or(taken, sel[h]);
+        }
+        if bits(taken) == 0 {
+            break;
+        }
+        let (tg, cg, dg) = (gather(&sel, &t1), gather(&sel, &c1), gather(&sel, &d1));
+        let mut lg = [gather(&sel, &lam0)];
+        let converged = halley(&[tg], &[cg], &[dg], &mut lg, [taken]);
+        let s = sigma_of(gather(&sel, &det), cg, tg, lg[0]);
+        let ok = and(converged[0], gt(s, rank_atol));
+        for h in 0..4 {
+            sigma1[h] = blend(sel[h], s, sigma1[h]);
+            ok1[h] = or(ok1[h], and(sel[h], ok));
+            left[h] = and_not(left[h], sel[h]);
         }
     }
 
