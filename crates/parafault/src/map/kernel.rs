@@ -341,8 +341,9 @@ impl<const N: usize> Lane for [f64; N] {
     }
 }
 
+/// `a x b` (the order of operations every kernel shares).
 #[inline(always)]
-fn cross<T: Lane>(a: &[T; 3], b: &[T; 3]) -> [T; 3] {
+pub(super) fn cross<T: Lane>(a: &[T; 3], b: &[T; 3]) -> [T; 3] {
     [
         a[1].mul(b[2]).sub(a[2].mul(b[1])),
         a[2].mul(b[0]).sub(a[0].mul(b[2])),
@@ -350,8 +351,9 @@ fn cross<T: Lane>(a: &[T; 3], b: &[T; 3]) -> [T; 3] {
     ]
 }
 
+/// `a . b` (the order of operations every kernel shares).
 #[inline(always)]
-fn dot<T: Lane>(a: &[T; 3], b: &[T; 3]) -> T {
+pub(super) fn dot<T: Lane>(a: &[T; 3], b: &[T; 3]) -> T {
     a[0].mul(b[0]).add(a[1].mul(b[1])).add(a[2].mul(b[2]))
 }
 

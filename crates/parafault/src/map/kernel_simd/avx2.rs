@@ -19,18 +19,18 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 use std::arch::x86_64::{
-    __m256d, _mm256_add_pd, _mm256_and_pd, _mm256_andnot_pd, _mm256_blendv_pd, _mm256_cmp_pd,
-    _mm256_div_pd, _mm256_loadu_pd, _mm256_min_pd, _mm256_movemask_pd, _mm256_mul_pd, _mm256_or_pd,
-    _mm256_permute2f128_pd, _mm256_set1_pd, _mm256_setzero_pd, _mm256_sqrt_pd, _mm256_storeu_pd,
-    _mm256_sub_pd, _mm256_unpackhi_pd, _mm256_unpacklo_pd, _CMP_EQ_OQ, _CMP_GT_OQ, _CMP_LE_OQ,
-    _CMP_LT_OQ,
+    __m128i, __m256d, _mm256_add_pd, _mm256_and_pd, _mm256_andnot_pd, _mm256_blendv_pd,
+    _mm256_cmp_pd, _mm256_cvttpd_epi32, _mm256_div_pd, _mm256_loadu_pd, _mm256_min_pd,
+    _mm256_movemask_pd, _mm256_mul_pd, _mm256_or_pd, _mm256_permute2f128_pd, _mm256_set1_pd,
+    _mm256_setzero_pd, _mm256_sqrt_pd, _mm256_storeu_pd, _mm256_sub_pd, _mm256_unpackhi_pd,
+    _mm256_unpacklo_pd, _mm_storeu_si128, _CMP_EQ_OQ, _CMP_GT_OQ, _CMP_LE_OQ, _CMP_LT_OQ,
 };
 
 use crate::linalg::Tolerances;
 use crate::recovery::Verdict;
 
 use super::super::kernel::{
-    full_if, invariants, pair_well_conditioned, Invariants, Lane, LegState, OTHER_PAIRS, PAIR,
+    cross, dot, full_if, pair_well_conditioned, Lane, LegState, OTHER_PAIRS, PAIR,
 };
 use super::{LegAggregates, SetPlan, LANES, PRUNE_MARGIN};
 
@@ -104,6 +104,13 @@ fn le(a: V, b: V) -> V {
     V(unsafe { _mm256_cmp_pd::<_CMP_LE_OQ>(a.0, b.0) })
 }
 
+/// All lanes set.
+#[inline(always)]
+fn ones() -> V {
+    let z = zero();
+    eq(z, z)
+}
+
 /// Lanes where `a == b` (false for NaN).
 #[inline(always)]
 fn eq(a: V, b: V) -> V {
@@ -148,6 +155,14 @@ fn bits(m: V) -> u32 {
 fn store(a: V) -> [f64; LANES] {
     let mut out = [0.0; LANES];
     unsafe { _mm256_storeu_pd(out.as_mut_ptr(), a.0) };
+    out
+}
+
+/// Exact small non-negative integers (below 2^31) as `u32`s (truncating conversion).
+#[inline(always)]
+fn counts(a: V) -> [u32; LANES] {
+    let mut out = [0u32; LANES];
+    unsafe { _mm_storeu_si128(out.as_mut_ptr().cast::<__m128i>(), _mm256_cvttpd_epi32(a.0)) };
     out
 }
 
@@ -287,54 +302,38 @@ pub(super) fn aggregates(
 ) -> LegAggregates {
     let inf = splat(f64::INFINITY);
     let c = columns(states);
-    let Invariants {
-        n2,
-        x,
-        x2,
-        det,
-        sum_d2,
-        tr_g,
-        c2_g,
-    } = invariants(&c);
     let (sw2, atol2) = (svd_switch * svd_switch, tol.rank_atol * tol.rank_atol);
     let (sw2v, atol2v) = (splat(sw2), splat(atol2));
-    // The scalar kernel's test of J (`j_well_conditioned`), per pose.
-    let okj = and(
-        gt(sum_d2, sw2v.mul(tr_g).mul(c2_g)),
-        gt(sum_d2, atol2v.mul(c2_g)),
-    );
-    let okj_bits = bits(okj);
-    if okj_bits == 0 {
-        return LegAggregates {
-            ok_j: [false; LANES],
-            worst_sigma_min: [f64::INFINITY; LANES],
-            min_relative_manipulability: [f64::INFINITY; LANES],
-            n_full: [0; LANES],
-        };
-    }
     let vs = [v[0], v[1], v[2]];
     let vv = vs.map(splat);
     let lim = tol.zero_atol + tol.zero_rtol * vs[0].abs().max(vs[1].abs()).max(vs[2].abs());
     let limv = splat(lim);
     let rank_atol = splat(tol.rank_atol);
 
+    // The Gram quantities of `invariants` (the same operations: `cross`, `dot` and the
+    // same sums), written out so that each cross product is used as soon as it is made
+    // (its pair test, its determinants) and then dead: fewer values live at once, fewer
+    // spills.
+    let n2: [V; 4] = std::array::from_fn(|k| dot(&c[k], &c[k]));
     // The counts: `full` sums `n` (the number of sets of a kind) where a kind's set is
     // full, as f64 lanes (exact integers), without the `J` switch `okj`, applied once at
-    // the end (`okj` is the same for every set of a lane); `bad` the lanes that hand
-    // some set to the SVD. The pairs and single columns first, so that the cross
-    // products are dead before the Halley loop (fewer spills around it).
+    // the end (`okj` is the same for every set of a lane); `well` the lanes where every
+    // pair and single column of the plan is well conditioned (else the lane hands some
+    // set to the SVD).
     let mut full = zero();
-    let mut bad = if plan.other { okj } else { zero() };
+    let mut well_all = if plan.other { zero() } else { ones() };
+    let mut x2 = [zero(); 6];
     // Two columns left (`pair_well_conditioned`, `pair_full` of the per-set kernel).
     // Macros, not closures: a closure called six times is not inlined (and then not
     // compiled for AVX2).
     macro_rules! pair {
         ($pi:expr, $a:expr, $b:expr) => {{
             let (pi, a, b): (usize, usize, usize) = ($pi, $a, $b);
+            let nv = cross(&c[a], &c[b]);
+            let xx = dot(&nv, &nv);
+            x2[pi] = xx;
             let n = plan.pair_left[pi];
             if n != 0.0 {
-                let nv = &x[pi];
-                let xx = x2[pi];
                 let t = n2[a].add(n2[b]);
                 let nl = abs(nv[0].mul(vv[0]).add(nv[1].mul(vv[1])).add(nv[2].mul(vv[2])));
                 let well = and(gt(xx, sw2v.mul(t).mul(t)), gt(xx, atol2v.mul(t)));
@@ -344,16 +343,21 @@ pub(super) fn aggregates(
                     le(abs(nv[2]).mul(nl), limx),
                 );
                 full = full.add(and(and(well, is_full), splat(n)));
-                bad = or(bad, and_not(okj, well));
+                well_all = and(well_all, well);
             }
+            nv
         }};
     }
     pair!(0, 0, 1);
     pair!(1, 0, 2);
     pair!(2, 0, 3);
-    pair!(3, 1, 2);
-    pair!(4, 1, 3);
-    pair!(5, 2, 3);
+    // det of the 3 columns left when joint h is dropped (`invariants`).
+    let x3 = pair!(3, 1, 2);
+    let det3 = dot(&c[0], &x3);
+    let x4 = pair!(4, 1, 3);
+    let det2 = dot(&c[0], &x4);
+    let x5 = pair!(5, 2, 3);
+    let det = [dot(&c[1], &x5), dot(&c[0], &x5), det2, det3];
     // One column left: the projection on it.
     macro_rules! one {
         ($a:expr) => {{
@@ -372,7 +376,7 @@ pub(super) fn aggregates(
                     le(abs(dv[2]), limv),
                 );
                 full = full.add(and(and(well, is_full), splat(n)));
-                bad = or(bad, and_not(okj, well));
+                well_all = and(well_all, well);
             }
         }};
     }
@@ -380,6 +384,29 @@ pub(super) fn aggregates(
     one!(1);
     one!(2);
     one!(3);
+    let sum_d2 = det[0]
+        .mul(det[0])
+        .add(det[1].mul(det[1]))
+        .add(det[2].mul(det[2]))
+        .add(det[3].mul(det[3]));
+    let tr_g = n2[0].add(n2[1]).add(n2[2]).add(n2[3]);
+    let c2_g = x2[0].add(x2[1]).add(x2[2]).add(x2[3]).add(x2[4]).add(x2[5]);
+    // The scalar kernel's test of J (`j_well_conditioned`), per pose.
+    let okj = and(
+        gt(sum_d2, sw2v.mul(tr_g).mul(c2_g)),
+        gt(sum_d2, atol2v.mul(c2_g)),
+    );
+    let okj_bits = bits(okj);
+    if okj_bits == 0 {
+        return LegAggregates {
+            ok_j: [false; LANES],
+            worst_sigma_min: [f64::INFINITY; LANES],
+            min_relative_manipulability: [f64::INFINITY; LANES],
+            n_full: [0; LANES],
+        };
+    }
+    // The lanes that hand some set to the SVD.
+    let mut bad = and_not(okj, well_all);
 
     // Single jams: the cubics' coefficients and starts, as in the per-set kernel.
     let t1: [V; 4] = std::array::from_fn(|h| tr_g.sub(n2[h]));
@@ -466,7 +493,7 @@ pub(super) fn aggregates(
     };
     let full = and(okj, full.add(splat(rank0_full)));
     // Exact integers below 2^53: the conversion is exact.
-    let n_full = store(full).map(|f| f as u32);
+    let n_full = counts(full);
     let worst = store(blend(okj, worst, inf));
     let min_rel = store(blend(okj, min_rel, inf));
     let ok_j: [bool; LANES] = std::array::from_fn(|l| okj_bits >> l & 1 != 0);
