@@ -19,8 +19,10 @@
 //! row needs ([`LegAggregates`]: vector `min`s and counts over the sets, counted by kind
 //! once per sweep in a [`SetPlan`]), a callback only for the sets that need the SVD; of
 //! the four single-jam cubics per pose it iterates only the one that can be the minimum
-//! (the others are pruned by a lower bound, see `smallest_single`);
-//! [`eval_sets_batch`] gives one [`Outcome`] per (pose, set) (tests, per-set output).
+//! (the others are pruned by a lower bound, see `avx2::aggregates`). On AVX2 it is
+//! written with `std::arch` intrinsics (one `ymm` register per quantity, module
+//! `avx2`); [`eval_sets_batch`] (tests, per-set output) is portable code over `[f64; 4]`
+//! arrays that the compiler vectorises, and gives one [`Outcome`] per (pose, set).
 //!
 //! Units and frames as in [`super::kernel`]: planar twists `[vx, vy, wz]` (m/s, rad/s)
 //! at P in the base frame, Jacobian columns per unit joint rate.

@@ -7,8 +7,9 @@
 //! 2,230 instructions per call of 40 evaluations under callgrind).
 //!
 //! Bit for bit the per-set kernel's numbers: the same operations in the same order
-//! (the Gram quantities through the same generic [`invariants`], implemented here for
-//! [`V`]), no fused multiply-add (`_mm256_mul_pd` then `_mm256_add_pd`), ordered
+//! (the Gram quantities through the kernels' shared `cross` and `dot`, generic over
+//! [`Lane`], implemented here for [`V`], and the sums of `invariants` written in the
+//! same order), no fused multiply-add (`_mm256_mul_pd` then `_mm256_add_pd`), ordered
 //! compares (false for NaN, as Rust's `>` and `<=`), `min` with the accumulator as the
 //! second operand (what `f64::min(acc, x)` gives for every value the kernel can
 //! produce: no NaN and no signed zero reaches a `min`, see [`aggregates`]).
