@@ -1644,10 +1644,8 @@ impl Writers {
         if self.at.pose() != start {
             self.at = self.grid.cursor(start);
         }
-        for row in rows {
-            self.stats.add_pose_at(&self.at, &row.r);
-            self.at.advance();
-        }
+        self.stats
+            .add_run(&mut self.at, rows.iter().map(|row| &row.r));
         let c = &mut self.cols;
         c.x.extend(rows.iter().map(|row| row.x));
         c.y.extend(rows.iter().map(|row| row.y));

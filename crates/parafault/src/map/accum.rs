@@ -221,9 +221,16 @@ impl Histogram {
     /// Adds one value.
     pub fn add(&mut self, x: f64) {
         self.n += 1;
-        self.sum.add(x);
         self.min = lower(self.min, x);
         self.max = higher(self.max, x);
+        self.add_sum_and_bin(x);
+    }
+
+    /// [`Histogram::add`] but for the count, minimum and maximum (a [`RunExtremes`] folds
+    /// those): the exact sum and the bin of `x`.
+    #[inline]
+    fn add_sum_and_bin(&mut self, x: f64) {
+        self.sum.add(x);
         let n = self.counts.len();
         let bin = if self.log {
             // the edges as values where they are those of these bins and x is not near one
@@ -252,6 +259,20 @@ impl Histogram {
                 }
             }
         }
+    }
+
+    /// Whether the bins are one per integer `0 ..= bins - 1` (linear, `lo = -0.5`, `hi =
+    /// bins - 0.5`, as the `n_full` histograms): then [`bin_of`] puts an integer `k` in
+    /// bin `k` below `bins` and over at or past it, so [`RunCounts`] counts it without a
+    /// float. (`t - lo = k + 0.5` is exact; the division by `bins` and the product by
+    /// `bins` round it by less than `(k + 0.5) 2^-52 < 0.5`, so the floor is `k`; for
+    /// `k >= bins`, `k >= hi`.)
+    fn integer_bins(&self) -> bool {
+        let n = self.counts.len();
+        !self.log
+            && n < 1 << 32
+            && self.lo.to_bits() == (-0.5f64).to_bits()
+            && self.hi.to_bits() == (n as f64 - 0.5).to_bits()
     }
 
     /// `(lo, hi, bins)` of [`LogEdges::of`].
@@ -286,6 +307,94 @@ impl Histogram {
     /// empty: the same bits whatever the order the values or partial histograms came in.
     pub fn mean(&self) -> Option<f64> {
         (self.n > 0).then(|| self.sum.value() / self.n as f64)
+    }
+}
+
+/// The count, minimum and maximum of the values a run of poses adds to one [`Histogram`]
+/// (by [`Histogram::add_sum_and_bin`]), folded in registers and added once by
+/// [`RunExtremes::finish`]: [`lower`] and [`higher`] are order independent (a minimum
+/// of the run's minimum is the minimum of the values), so the histogram is the one of
+/// [`Histogram::add`] per value, to the bit.
+#[derive(Clone, Copy)]
+struct RunExtremes {
+    n: u64,
+    min: f64,
+    max: f64,
+}
+
+impl RunExtremes {
+    fn new() -> Self {
+        RunExtremes {
+            n: 0,
+            min: f64::INFINITY,
+            max: f64::NEG_INFINITY,
+        }
+    }
+
+    #[inline]
+    fn add(&mut self, x: f64) {
+        self.n += 1;
+        self.min = lower(self.min, x);
+        self.max = higher(self.max, x);
+    }
+
+    fn finish(self, h: &mut Histogram) {
+        h.n += self.n;
+        h.min = lower(h.min, self.min);
+        h.max = higher(h.max, self.max);
+    }
+}
+
+/// Integer values added to a [`Histogram`] with [`Histogram::integer_bins`] by a run of
+/// poses: each counted in its bin at once, their count, integer sum, minimum and maximum
+/// kept here and added once by [`RunCounts::finish`] (the sum by
+/// [`ExactSum::add_integer`]: the exact sum of integers is their integer sum, so the
+/// histogram is the one of [`Histogram::add`] per value, to the bit).
+#[derive(Clone, Copy)]
+struct RunCounts {
+    n: u64,
+    sum: u64,
+    min: u32,
+    max: u32,
+}
+
+impl RunCounts {
+    fn new() -> Self {
+        RunCounts {
+            n: 0,
+            sum: 0,
+            min: u32::MAX,
+            max: 0,
+        }
+    }
+
+    /// Counts `k` in its bin of `h` (which has [`Histogram::integer_bins`]).
+    #[inline]
+    fn add(&mut self, k: u32, h: &mut Histogram) {
+        match h.counts.get_mut(k as usize) {
+            Some(c) => *c += 1,
+            None => h.over += 1,
+        }
+        self.n += 1;
+        let (s, overflow) = self.sum.overflowing_add(u64::from(k));
+        if overflow {
+            h.sum.add_integer(self.sum);
+            self.sum = u64::from(k);
+        } else {
+            self.sum = s;
+        }
+        self.min = self.min.min(k);
+        self.max = self.max.max(k);
+    }
+
+    fn finish(self, h: &mut Histogram) {
+        if self.n == 0 {
+            return;
+        }
+        h.n += self.n;
+        h.sum.add_integer(self.sum);
+        h.min = lower(h.min, f64::from(self.min));
+        h.max = higher(h.max, f64::from(self.max));
     }
 }
 
@@ -385,6 +494,18 @@ impl ExactSum {
         self.n_pending += 1;
         if self.n_pending >= PENDING {
             self.carry();
+        }
+    }
+
+    /// Adds the integer `v` exactly: as its high and low 32 bits, each an exact `f64`
+    /// (the same fixed-point integer as adding `v` ones, or any integers summing to `v`).
+    pub fn add_integer(&mut self, v: u64) {
+        let (hi, lo) = (v >> 32 << 32, v & 0xffff_ffff);
+        if hi != 0 {
+            self.add(hi as f64);
+        }
+        if lo != 0 {
+            self.add(lo as f64);
         }
     }
 
@@ -921,6 +1042,78 @@ impl MapStats {
         if let Some(pn) = self.panels.as_mut() {
             pn.add(ix, iy, at.index(pn.axis), r);
         }
+    }
+
+    /// [`MapStats::add_pose_at`] of the results `rs` of the consecutive poses from the
+    /// cursor `at` on, which it advances past them: the same statistics to the last bit,
+    /// with the counts, minima and maxima of the run folded in registers and the `n_full`
+    /// histograms counted as integers ([`RunCounts`], [`RunExtremes`]).
+    pub fn add_run<'a>(
+        &mut self,
+        at: &mut PoseCursor,
+        rs: impl IntoIterator<Item = &'a PoseResult>,
+    ) {
+        let int_full = self.n_full.integer_bins();
+        let int_lim = self.n_full_limited.integer_bins();
+        let same_cells = self.n_full_raster.same_cells(&self.sigma_raster);
+        let (mut sigma, mut rel) = (RunExtremes::new(), RunExtremes::new());
+        let (mut full, mut lim) = (RunCounts::new(), RunCounts::new());
+        let (mut poses, mut reachable, mut sft, mut sft_lim) = (0u64, 0u64, 0u64, 0u64);
+        for r in rs {
+            let (ix, iy) = at.plane_indices();
+            for (k, m) in self.marginals.iter_mut().enumerate() {
+                if let Some(c) = m.get_mut(at.index(k)) {
+                    tally(c, r);
+                }
+            }
+            if let Some(pn) = self.panels.as_mut() {
+                pn.add(ix, iy, at.index(pn.axis), r);
+            }
+            at.advance();
+            poses += 1;
+            if !r.reachable {
+                continue;
+            }
+            reachable += 1;
+            sft += r.all_single_full as u64;
+            sigma.add(r.worst_sigma_min);
+            self.sigma_min.add_sum_and_bin(r.worst_sigma_min);
+            rel.add(r.min_relative_manipulability);
+            self.relative_manipulability
+                .add_sum_and_bin(r.min_relative_manipulability);
+            if int_full {
+                full.add(r.n_full, &mut self.n_full);
+            } else {
+                self.n_full.add(r.n_full as f64);
+            }
+            if let Some(n) = r.n_full_limited {
+                if int_lim {
+                    lim.add(n, &mut self.n_full_limited);
+                } else {
+                    self.n_full_limited.add(n as f64);
+                }
+            }
+            if let Some(x) = r.min_scale {
+                self.min_scale.add(x);
+            }
+            sft_lim += (r.all_single_full_limited == Some(true)) as u64;
+            let i = self.sigma_raster.cell(ix, iy);
+            let j = if same_cells {
+                i
+            } else {
+                self.n_full_raster.cell(ix, iy)
+            };
+            self.sigma_raster.add_cell(i, r.worst_sigma_min);
+            self.n_full_raster.add_cell(j, r.n_full as f64);
+        }
+        self.poses += poses;
+        self.reachable += reachable;
+        self.single_fault_tolerant += sft;
+        self.single_fault_tolerant_limited += sft_lim;
+        sigma.finish(&mut self.sigma_min);
+        rel.finish(&mut self.relative_manipulability);
+        full.finish(&mut self.n_full);
+        lim.finish(&mut self.n_full_limited);
     }
 
     /// Adds the result of grid point (ix, iy).
@@ -1550,6 +1743,163 @@ mod tests {
             // included, which `==` on the struct would not call equal)
             assert_eq!(by_cursor.encode(), by_index.encode());
             assert_eq!(by_cursor.poses, g.len() as u64);
+        }
+    }
+
+    #[test]
+    fn integer_bins_put_every_integer_in_its_bin_by_the_formula() {
+        for n in (1..=300).chain([1000, 4095, 65_537, 1 << 20, (1 << 31) + 3]) {
+            let h = Histogram::new(-0.5, n as f64 - 0.5, n, false);
+            assert!(h.integer_bins());
+            let ks = (0..n.min(400)).chain((n.saturating_sub(400)..n + 3).rev());
+            for k in ks {
+                let want = if k < n { Ok(k) } else { Err(true) };
+                assert_eq!(bin_of(k as f64, h.lo, h.hi, n), want, "{k} of {n}");
+            }
+        }
+        // not one bin per integer: the general path
+        assert!(!Histogram::new(-0.5, 9.5, 11, false).integer_bins());
+        assert!(!Histogram::new(0.0, 10.0, 10, false).integer_bins());
+        assert!(!Histogram::new(-0.5, 9.5, 10, true).integer_bins());
+    }
+
+    #[test]
+    fn an_integer_adds_as_the_powers_of_two_it_is_made_of() {
+        let mut s = 0x9e37_79b9_7f4a_7c15u64;
+        let mut vs = vec![
+            0,
+            1,
+            u64::MAX,
+            1 << 53,
+            (1 << 53) + 1,
+            u32::MAX as u64,
+            1 << 63,
+        ];
+        for _ in 0..200 {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            vs.push(s >> (s % 64));
+        }
+        let mut all = (ExactSum::default(), ExactSum::default());
+        for &v in &vs {
+            let mut a = ExactSum::default();
+            a.add_integer(v);
+            let mut b = ExactSum::default();
+            for bit in (0..64).filter(|b| v >> b & 1 == 1) {
+                b.add((1u64 << bit) as f64);
+            }
+            assert_eq!(a, b, "{v}");
+            assert_eq!(a.value(), v as f64);
+            all.0.add_integer(v);
+            all.1.merge(&b);
+        }
+        assert_eq!(all.0, all.1);
+    }
+
+    /// Pose results of every kind from the values `xs`: unreachable ones, signed zeros,
+    /// NaN and infinite measures, `n_full` in, at the end of and past the bins of `sets`.
+    fn results(xs: &[f64], sets: u32, limits: bool, seed: u64) -> Vec<PoseResult> {
+        let mut s = seed;
+        xs.iter()
+            .enumerate()
+            .map(|(p, &x)| {
+                s ^= s << 13;
+                s ^= s >> 7;
+                s ^= s << 17;
+                let special = [f64::NAN, -0.0, 0.0, f64::INFINITY, -f64::INFINITY, 1e-300];
+                let pick = |k: u64| match (s >> k) % 16 {
+                    0 => special[((s >> (k + 4)) % 6) as usize],
+                    1..=5 => x.abs(),
+                    6..=10 => (x.abs() / 1e9).min(1.0),
+                    _ => x,
+                };
+                let n_full = match s % 9 {
+                    0 => sets,
+                    1 => sets + 1 + (s >> 40) as u32 % 3,
+                    2 => u32::MAX - (s >> 50) as u32 % 2,
+                    _ => (s >> 8) as u32 % (sets + 1),
+                };
+                let lim = (s >> 20) as u32 % (sets + 2);
+                PoseResult {
+                    reachable: p % 7 != 3,
+                    worst_sigma_min: pick(1),
+                    min_relative_manipulability: pick(9),
+                    n_full,
+                    all_single_full: s & 1 << 30 != 0,
+                    n_full_limited: (limits && s & 1 << 31 != 0).then_some(lim),
+                    min_scale: (limits && s & 1 << 32 != 0).then_some(pick(33)),
+                    all_single_full_limited: (limits && s & 1 << 34 != 0)
+                        .then_some(s & 1 << 35 != 0),
+                    ..PoseResult::default()
+                }
+            })
+            .collect()
+    }
+
+    #[test]
+    fn statistics_of_runs_equal_those_pose_by_pose() {
+        let ax = |coord, n| super::super::GridAxis {
+            coord,
+            axis: super::super::Axis::new(-1.0, 1.0, n).unwrap(),
+        };
+        let grids = [
+            PoseGrid::new(vec![ax(0, 7), ax(1, 5)], 3).unwrap(),
+            PoseGrid::new(vec![ax(0, 40), ax(1, 31)], 3).unwrap(),
+            PoseGrid::new(vec![ax(0, 5), ax(2, 3), ax(1, 4), ax(3, 2)], 6).unwrap(),
+        ];
+        for (gi, g) in grids.iter().enumerate() {
+            for (vi, xs) in [values(g.len(), 5 + gi as u64), adversarial(g.len(), 17)]
+                .iter()
+                .enumerate()
+            {
+                for (limits, general) in [(false, false), (true, false), (true, true)] {
+                    let sets = 9;
+                    let rs = results(xs, sets, limits, 31 + vi as u64);
+                    let fresh = || {
+                        let mut s = MapStats::with_axes(g, &g.plane(&[]), sets as usize, 6);
+                        s.keep_panels(g);
+                        if general {
+                            // bins that are not one per integer: the general path
+                            s.n_full = Histogram::new(-0.25, 9.75, 10, false);
+                            s.n_full_limited = Histogram::new(0.0, 10.0, 7, false);
+                        }
+                        s
+                    };
+                    let (mut by_pose, mut by_run) = (fresh(), fresh());
+                    let mut at = g.cursor(0);
+                    for r in &rs {
+                        by_pose.add_pose_at(&at, r);
+                        at.advance();
+                    }
+                    // runs of 0, 1, ... poses (empty runs included)
+                    let mut at = g.cursor(0);
+                    let (mut p, mut len) = (0, 0);
+                    while p < rs.len() {
+                        let end = (p + len).min(rs.len());
+                        by_run.add_run(&mut at, &rs[p..end]);
+                        assert_eq!(at.pose(), end);
+                        p = end;
+                        len = (len * 7 + 3) % 50;
+                    }
+                    let what = format!("grid {gi}, values {vi}, limits {limits}, {general}");
+                    assert_eq!(by_run.encode(), by_pose.encode(), "{what}");
+                    // the sums are equal as integers, not only as their rounded value
+                    for (a, b) in [
+                        (&by_run.n_full, &by_pose.n_full),
+                        (&by_run.n_full_limited, &by_pose.n_full_limited),
+                        (&by_run.sigma_min, &by_pose.sigma_min),
+                        (
+                            &by_run.relative_manipulability,
+                            &by_pose.relative_manipulability,
+                        ),
+                    ] {
+                        assert_eq!(a.sum, b.sum, "{what}");
+                        assert_eq!(a.n, b.n);
+                    }
+                    assert!(by_pose.n_full.over > 0 && by_pose.n_full.n > 0, "{what}");
+                }
+            }
         }
     }
 
