@@ -1138,6 +1138,29 @@ impl RowText {
     }
 }
 
+/// CSV text of a batch from which [`Writers::push_batch`] writes it to the file directly
+/// (vectored) rather than through the 1 MB buffer.
+const CSV_DIRECT: usize = 1 << 16;
+
+/// Writes all of `texts`, in order, by vectored writes (as many as the file takes).
+fn write_all_vectored(out: &mut impl Write, texts: &[Vec<u8>]) -> std::io::Result<()> {
+    let mut slices: Vec<std::io::IoSlice<'_>> = texts
+        .iter()
+        .filter(|t| !t.is_empty())
+        .map(|t| std::io::IoSlice::new(t))
+        .collect();
+    let mut rest = &mut slices[..];
+    while !rest.is_empty() {
+        match out.write_vectored(rest) {
+            Ok(0) => return Err(std::io::ErrorKind::WriteZero.into()),
+            Ok(n) => std::io::IoSlice::advance_slices(&mut rest, n),
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+            Err(e) => return Err(e),
+        }
+    }
+    Ok(())
+}
+
 /// The streaming writers of map.csv, map.parquet and the statistics.
 pub struct Writers {
     /// `map.csv`; none for a Parquet part of a dataset ([`Writers::parquet_only`]).
@@ -1620,6 +1643,25 @@ impl Writers {
         self.record(start, rows)
     }
 
+    /// [`Writers::push_formatted`] of a batch: the rows of pose indices `start ..` and
+    /// `texts`, the CSV lines of the rows in order (one text per chunk of rows). From
+    /// [`CSV_DIRECT`] bytes on, the texts go to map.csv by vectored writes on the file
+    /// (the buffer flushed before), without a copy into the buffer; the same bytes.
+    pub fn push_batch(&mut self, start: usize, rows: &[Row], texts: &[Vec<u8>]) -> Result<()> {
+        if let Some(csv) = self.csv.as_mut() {
+            let total: usize = texts.iter().map(Vec::len).sum();
+            if total >= CSV_DIRECT {
+                csv.flush().map_err(Error::file("map.csv"))?;
+                write_all_vectored(csv.get_mut(), texts).map_err(Error::file("map.csv"))?;
+            } else {
+                for t in texts {
+                    csv.write_all(t).map_err(Error::file("map.csv"))?;
+                }
+            }
+        }
+        self.record(start, rows)
+    }
+
     /// The statistics and the parquet columns of the rows of pose indices `start ..`, in
     /// row groups of [`ROW_GROUP`] rows.
     fn record(&mut self, start: usize, rows: &[Row]) -> Result<()> {
@@ -1645,7 +1687,7 @@ impl Writers {
             self.at = self.grid.cursor(start);
         }
         self.stats
-            .add_run(&mut self.at, rows.iter().map(|row| &row.r));
+            .add_run(&self.grid, &mut self.at, rows.iter().map(|row| &row.r));
         let c = &mut self.cols;
         c.x.extend(rows.iter().map(|row| row.x));
         c.y.extend(rows.iter().map(|row| row.y));
@@ -1975,6 +2017,26 @@ pub trait MapSink<const M: usize>: Send {
     /// A file that cannot be written, a pose of `sweep` that cannot be evaluated again.
     fn append(&mut self, sweep: &Sweep<M>, start: usize, rows: &[Row], text: &[u8]) -> Result<()>;
 
+    /// Appends a batch: the rows of poses `start .. start + rows.len()` and, per chunk of
+    /// 512 of them in order, its CSV text (`texts`, one per chunk). By default
+    /// [`MapSink::append`] per chunk.
+    ///
+    /// # Errors
+    ///
+    /// As [`MapSink::append`].
+    fn append_batch(
+        &mut self,
+        sweep: &Sweep<M>,
+        start: usize,
+        rows: &[Row],
+        texts: &[Vec<u8>],
+    ) -> Result<()> {
+        for (c, (rows, text)) in rows.chunks(CHUNK).zip(texts).enumerate() {
+            self.append(sweep, start + c * CHUNK, rows, text)?;
+        }
+        Ok(())
+    }
+
     /// Whether [`MapSink::append`] reads the CSV text; when `false` the workers do not
     /// format it and `text` is empty.
     fn wants_text(&self) -> bool {
@@ -1985,6 +2047,16 @@ pub trait MapSink<const M: usize>: Send {
 impl<const M: usize> MapSink<M> for Writers {
     fn append(&mut self, _: &Sweep<M>, start: usize, rows: &[Row], text: &[u8]) -> Result<()> {
         self.push_formatted(start, rows, text)
+    }
+
+    fn append_batch(
+        &mut self,
+        _: &Sweep<M>,
+        start: usize,
+        rows: &[Row],
+        texts: &[Vec<u8>],
+    ) -> Result<()> {
+        self.push_batch(start, rows, texts)
     }
 
     fn wants_text(&self) -> bool {
@@ -2003,6 +2075,22 @@ pub struct MapFiles {
 impl<const M: usize> MapSink<M> for MapFiles {
     fn append(&mut self, sweep: &Sweep<M>, start: usize, rows: &[Row], text: &[u8]) -> Result<()> {
         self.rows.push_formatted(start, rows, text)?;
+        if let Some(sw) = self.sets.as_mut() {
+            for p in start..start + rows.len() {
+                sw.write(sweep, p)?;
+            }
+        }
+        Ok(())
+    }
+
+    fn append_batch(
+        &mut self,
+        sweep: &Sweep<M>,
+        start: usize,
+        rows: &[Row],
+        texts: &[Vec<u8>],
+    ) -> Result<()> {
+        self.rows.push_batch(start, rows, texts)?;
         if let Some(sw) = self.sets.as_mut() {
             for p in start..start + rows.len() {
                 sw.write(sweep, p)?;
@@ -2039,10 +2127,7 @@ impl Batch {
 
     /// Hands the rows and text to the sink, in grid order.
     fn write<const M: usize>(&self, sweep: &Sweep<M>, sink: &mut impl MapSink<M>) -> Result<()> {
-        for (c, (rows, text)) in self.rows.chunks(CHUNK).zip(&self.text).enumerate() {
-            sink.append(sweep, self.start + c * CHUNK, rows, text)?;
-        }
-        Ok(())
+        sink.append_batch(sweep, self.start, &self.rows, &self.text)
     }
 }
 

@@ -230,15 +230,26 @@ impl Histogram {
     /// those): the exact sum and the bin of `x`.
     #[inline]
     fn add_sum_and_bin(&mut self, x: f64) {
+        self.add_sum_and_bin_with(x, self.edges_current());
+    }
+
+    /// Whether [`Histogram::edges`] are those of the histogram's bins (`lo`, `hi` and the
+    /// bin count, pub fields that may have changed since they were made).
+    fn edges_current(&self) -> bool {
+        self.edges.as_ref().is_some_and(|e| e.of == self.of())
+    }
+
+    /// [`Histogram::add_sum_and_bin`] with [`Histogram::edges_current`] given (a run of
+    /// adds checks it once: the bins do not change within it).
+    #[inline(always)]
+    fn add_sum_and_bin_with(&mut self, x: f64, edges_current: bool) {
         self.sum.add(x);
         let n = self.counts.len();
         let bin = if self.log {
             // the edges as values where they are those of these bins and x is not near one
             let fast = match &self.edges {
                 // x > 0 and finite: its bits in 1 ..= the largest finite
-                Some(e)
-                    if x.to_bits().wrapping_sub(1) < f64::MAX.to_bits() && e.of == self.of() =>
-                {
+                Some(e) if edges_current && x.to_bits().wrapping_sub(1) < f64::MAX.to_bits() => {
                     e.lookup(x, self.lo)
                 }
                 _ => None,
@@ -331,11 +342,18 @@ impl RunExtremes {
         }
     }
 
+    /// [`lower`] and [`higher`] without their NaN test of the kept value: `min` and
+    /// `max` start at the infinities and take only values that compare (never NaN), so
+    /// that test is false here and the result the same.
     #[inline]
     fn add(&mut self, x: f64) {
         self.n += 1;
-        self.min = lower(self.min, x);
-        self.max = higher(self.max, x);
+        if x < self.min || (x == self.min && x.is_sign_negative()) {
+            self.min = x;
+        }
+        if x > self.max || (x == self.max && x.is_sign_positive()) {
+            self.max = x;
+        }
     }
 
     fn finish(self, h: &mut Histogram) {
@@ -935,6 +953,10 @@ fn tally(c: &mut [u64; 3], r: &PoseResult) {
     c[2] += (r.reachable && r.all_single_full) as u64;
 }
 
+/// Most axes of a grid whose indices [`MapStats::add_run`] steps itself (past that, by
+/// the cursor per pose).
+const RUN_AXES: usize = 8;
+
 /// Everything a map keeps besides its rows.
 #[derive(Clone, Debug, PartialEq)]
 pub struct MapStats {
@@ -1044,32 +1066,64 @@ impl MapStats {
         }
     }
 
-    /// [`MapStats::add_pose_at`] of the results `rs` of the consecutive poses from the
-    /// cursor `at` on, which it advances past them: the same statistics to the last bit,
-    /// with the counts, minima and maxima of the run folded in registers and the `n_full`
-    /// histograms counted as integers ([`RunCounts`], [`RunExtremes`]).
+    /// [`MapStats::add_pose_at`] of the results `rs` of the consecutive poses of `grid`
+    /// from the cursor `at` (of `grid`) on, which it moves past them: the same statistics
+    /// to the last bit, with the counts, minima and maxima of the run folded in registers
+    /// and the `n_full` histograms counted as integers ([`RunCounts`], [`RunExtremes`]),
+    /// the grid indices stepped here (no coordinate values) and the cursor made once at
+    /// the end.
     pub fn add_run<'a>(
         &mut self,
+        grid: &PoseGrid,
         at: &mut PoseCursor,
         rs: impl IntoIterator<Item = &'a PoseResult>,
     ) {
+        let axes = grid.axes();
+        if axes.len() > RUN_AXES {
+            for r in rs {
+                self.add_pose_at(at, r);
+                at.advance();
+            }
+            return;
+        }
+        // per axis its index and length; slot RUN_AXES stays 0 (a plane axis not in the
+        // grid: index 0, as `PoseCursor::plane_indices`)
+        let (mut idx, mut len) = ([0usize; RUN_AXES + 1], [1usize; RUN_AXES + 1]);
+        for (k, a) in axes.iter().enumerate() {
+            idx[k] = at.index(k);
+            len[k] = a.axis.n;
+        }
+        let na = axes.len();
+        let kx = axes.iter().rposition(|a| a.coord == 0).unwrap_or(RUN_AXES);
+        let ky = axes.iter().rposition(|a| a.coord == 1).unwrap_or(RUN_AXES);
+        let mut p = at.pose();
         let int_full = self.n_full.integer_bins();
         let int_lim = self.n_full_limited.integer_bins();
         let same_cells = self.n_full_raster.same_cells(&self.sigma_raster);
+        let sigma_edges = self.sigma_min.edges_current();
+        let rel_edges = self.relative_manipulability.edges_current();
         let (mut sigma, mut rel) = (RunExtremes::new(), RunExtremes::new());
         let (mut full, mut lim) = (RunCounts::new(), RunCounts::new());
         let (mut poses, mut reachable, mut sft, mut sft_lim) = (0u64, 0u64, 0u64, 0u64);
         for r in rs {
-            let (ix, iy) = at.plane_indices();
-            for (k, m) in self.marginals.iter_mut().enumerate() {
-                if let Some(c) = m.get_mut(at.index(k)) {
+            let (ix, iy) = (idx[kx], idx[ky]);
+            for (m, &i) in self.marginals.iter_mut().zip(&idx[..na]) {
+                if let Some(c) = m.get_mut(i) {
                     tally(c, r);
                 }
             }
             if let Some(pn) = self.panels.as_mut() {
-                pn.add(ix, iy, at.index(pn.axis), r);
+                pn.add(ix, iy, idx.get(pn.axis).copied().unwrap_or(0), r);
             }
-            at.advance();
+            // the next pose: the first axis fastest
+            p = p.wrapping_add(1);
+            for (i, &n) in idx[..na].iter_mut().zip(&len[..na]) {
+                *i += 1;
+                if *i < n {
+                    break;
+                }
+                *i = 0;
+            }
             poses += 1;
             if !r.reachable {
                 continue;
@@ -1077,10 +1131,11 @@ impl MapStats {
             reachable += 1;
             sft += r.all_single_full as u64;
             sigma.add(r.worst_sigma_min);
-            self.sigma_min.add_sum_and_bin(r.worst_sigma_min);
+            self.sigma_min
+                .add_sum_and_bin_with(r.worst_sigma_min, sigma_edges);
             rel.add(r.min_relative_manipulability);
             self.relative_manipulability
-                .add_sum_and_bin(r.min_relative_manipulability);
+                .add_sum_and_bin_with(r.min_relative_manipulability, rel_edges);
             if int_full {
                 full.add(r.n_full, &mut self.n_full);
             } else {
@@ -1105,6 +1160,9 @@ impl MapStats {
             };
             self.sigma_raster.add_cell(i, r.worst_sigma_min);
             self.n_full_raster.add_cell(j, r.n_full as f64);
+        }
+        if poses > 0 {
+            *at = grid.cursor(p);
         }
         self.poses += poses;
         self.reachable += reachable;
@@ -1863,6 +1921,8 @@ mod tests {
                             // bins that are not one per integer: the general path
                             s.n_full = Histogram::new(-0.25, 9.75, 10, false);
                             s.n_full_limited = Histogram::new(0.0, 10.0, 7, false);
+                            // log bins whose edges are not those of the bins: log10
+                            s.sigma_min.hi = 1.5;
                         }
                         s
                     };
@@ -1877,7 +1937,7 @@ mod tests {
                     let (mut p, mut len) = (0, 0);
                     while p < rs.len() {
                         let end = (p + len).min(rs.len());
-                        by_run.add_run(&mut at, &rs[p..end]);
+                        by_run.add_run(g, &mut at, &rs[p..end]);
                         assert_eq!(at.pose(), end);
                         p = end;
                         len = (len * 7 + 3) % 50;
