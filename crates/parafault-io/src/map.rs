@@ -1645,7 +1645,7 @@ impl Writers {
 
     /// [`Writers::push_formatted`] of a batch: the rows of pose indices `start ..` and
     /// `texts`, the CSV lines of the rows in order (one text per chunk of rows). From
-    /// [`CSV_DIRECT`] bytes on, the texts go to map.csv by vectored writes on the file
+    /// 64 kB on, the texts go to map.csv by vectored writes on the file
     /// (the buffer flushed before), without a copy into the buffer; the same bytes.
     pub fn push_batch(&mut self, start: usize, rows: &[Row], texts: &[Vec<u8>]) -> Result<()> {
         if let Some(csv) = self.csv.as_mut() {

@@ -1069,7 +1069,7 @@ impl MapStats {
     /// [`MapStats::add_pose_at`] of the results `rs` of the consecutive poses of `grid`
     /// from the cursor `at` (of `grid`) on, which it moves past them: the same statistics
     /// to the last bit, with the counts, minima and maxima of the run folded in registers
-    /// and the `n_full` histograms counted as integers ([`RunCounts`], [`RunExtremes`]),
+    /// and the `n_full` histograms counted as integers (`RunCounts`, `RunExtremes`),
     /// the grid indices stepped here (no coordinate values) and the cursor made once at
     /// the end.
     pub fn add_run<'a>(
