@@ -150,23 +150,165 @@ pub fn wrench_context(meta: &MapMeta, w: &WrenchMeta) -> String {
 /// A viridis-like colour for `t` in [0, 1] (non-finite `t`: the colour of 0), the
 /// scale of every heatmap here.
 pub fn colour(t: f64) -> RGBColor {
-    const STOPS: [(f64, f64, f64); 5] = [
-        (68.0, 1.0, 84.0),
-        (59.0, 82.0, 139.0),
-        (33.0, 145.0, 140.0),
-        (94.0, 201.0, 98.0),
-        (253.0, 231.0, 37.0),
-    ];
+    ramp(t).1
+}
+
+/// The five stops of the scale of [`colour`], at t = 0, 1/4, 1/2, 3/4 and 1 (RGB, 0-255).
+const STOPS: [(f64, f64, f64); 5] = [
+    (68.0, 1.0, 84.0),
+    (59.0, 82.0, 139.0),
+    (33.0, 145.0, 140.0),
+    (94.0, 201.0, 98.0),
+    (253.0, 231.0, 37.0),
+];
+
+/// [`colour`] of `t` and the segment of the scale it falls in (0 to 3: between stops i and
+/// i + 1). Within one segment every channel is a monotone function of `t` (a linear
+/// interpolation, rounded), which [`LogColours`] relies on.
+fn ramp(t: f64) -> (usize, RGBColor) {
     let t = if t.is_finite() {
         t.clamp(0.0, 1.0)
     } else {
         0.0
     } * 4.0;
-    let i = (t.floor() as usize).min(3);
+    // t is in [0, 4] (finite, not negative): truncation is its floor
+    let i = (t as usize).min(3);
     let f = t - i as f64;
     let (a, b) = (STOPS[i], STOPS[i + 1]);
-    let m = |x: f64, y: f64| (x + (y - x) * f).round() as u8;
-    RGBColor(m(a.0, b.0), m(a.1, b.1), m(a.2, b.2))
+    let m = |x: f64, y: f64| round_u8(x + (y - x) * f);
+    (i, RGBColor(m(a.0, b.0), m(a.1, b.1), m(a.2, b.2)))
+}
+
+/// `v.round() as u8` (round half away from zero, then the saturating cast) without a call
+/// of libm's `round` (the default x86-64 target has no rounding instruction): for `v` in
+/// [0, 2^52) the truncation `k = v as u64` is the floor and `v - k` is exact (`k <= v <
+/// k + 1 <= 2k` for k >= 1, Sterbenz; `v` itself for k = 0), so the rounding is `k + 1`
+/// when that remainder is at least 0.5 and `k` otherwise; every other `v` (negative,
+/// NaN, large, infinite) goes to `f64::round`.
+fn round_u8(v: f64) -> u8 {
+    if (0.0..4_503_599_627_370_496.0).contains(&v) {
+        let k = v as u64;
+        let k = k + u64::from(v - k as f64 >= 0.5);
+        k.min(255) as u8
+    } else {
+        v.round() as u8
+    }
+}
+
+/// The position on the colour scale of the sigma_min heatmap of a raster value `v`: log10
+/// of `v` (non-positive values at `lo`) from `lo` (0) to `hi` (1), 0.5 when `hi <= lo`;
+/// `None` for NaN (no pose in the cell).
+fn log_scale(v: f32, (lo, hi): (f64, f64)) -> Option<f64> {
+    let v = f64::from(v);
+    if v.is_nan() {
+        return None;
+    }
+    let t = if v > 0.0 { v.log10() } else { lo };
+    Some(if hi > lo { (t - lo) / (hi - lo) } else { 0.5 })
+}
+
+/// The colours of the sigma_min heatmap, `colour(log_scale(v))` per raster value `v`
+/// (an `f32`), looked up in a table of buckets of consecutive positive finite `f32`s (the
+/// values with the same bits above `shift`) instead of a `log10` per grid point. A bucket
+/// is classified on first use from its two ends `a <= b`: when both are on the scale
+/// (finite), in the same segment of the ramp ([`ramp`]) and of the same colour, every
+/// value between has that colour, because the colour is a monotone function of `v` per
+/// channel within a segment: `log10` of `f32` inputs is strictly increasing in `v` (two
+/// consecutive `f32`s differ by at least 2^-24 relatively, so their log10 by more than
+/// 2.5e-8, far more than the 2 ulp (< 2e-14 for |log10 v| < 46) error bound of glibc's
+/// `log10`), the subtraction of `lo`, the division by `hi - lo > 0`, the clamp and the
+/// interpolation of a segment are monotone, and the rounding too. Any other bucket
+/// (mixed), and every value that is not positive and finite, takes the formula itself:
+/// the colours are the formula's, bit for bit.
+struct LogColours<'a> {
+    /// The scale's ends (log10 of sigma_min).
+    range: (f64, f64),
+    /// Bits of an `f32` below the bucket index.
+    shift: u32,
+    /// Per bucket: [`UNKNOWN`], [`MIXED`] or [`UNIFORM`] | 0xRRGGBB.
+    buckets: &'a [std::cell::Cell<u32>],
+}
+
+/// A bucket of [`LogColours`] not classified yet.
+const UNKNOWN: u32 = 0;
+/// A bucket of [`LogColours`] with more than one colour (or off the scale at an end).
+const MIXED: u32 = 1;
+/// The flag of a bucket of [`LogColours`] of one colour (the low 24 bits).
+const UNIFORM: u32 = 1 << 24;
+/// The bits of the largest finite `f32`.
+const MAX_FINITE_BITS: u32 = 0x7F7F_FFFF;
+
+impl<'a> LogColours<'a> {
+    /// The bucket width (`shift`) for the scale `(lo, hi)`: about an eighth of the log10
+    /// distance between two colour steps (about 650 steps from 0 to 1), 2^12 to 2^20
+    /// `f32`s (a relative width of 2^-11 to 2^-3).
+    fn shift_for((lo, hi): (f64, f64)) -> u32 {
+        let step = if hi > lo { (hi - lo) / 650.0 } else { 1.0 };
+        // a bucket of 2^shift f32s spans at most 2^(shift - 23) relatively, that is
+        // 2^(shift - 23) / ln 10 in log10
+        let s = (step * std::f64::consts::LN_10 / 8.0).log2().floor() + 23.0;
+        if s.is_nan() {
+            12
+        } else {
+            s.clamp(12.0, 20.0) as u32
+        }
+    }
+
+    /// The number of buckets of `shift` (every positive finite `f32`).
+    fn len(shift: u32) -> usize {
+        (MAX_FINITE_BITS >> shift) as usize + 1
+    }
+
+    /// The table over `buckets` (all [`UNKNOWN`], [`LogColours::len`] of them).
+    fn new(range: (f64, f64), shift: u32, buckets: &'a [std::cell::Cell<u32>]) -> Self {
+        LogColours {
+            range,
+            shift,
+            buckets,
+        }
+    }
+
+    /// The colour of `v` by the formula (`None`: NaN, grey).
+    fn exact(&self, v: f32) -> Option<RGBColor> {
+        log_scale(v, self.range).map(colour)
+    }
+
+    /// The class of bucket `k` ([`MIXED`] or [`UNIFORM`] | colour) from its two ends.
+    fn classify(&self, k: u32) -> u32 {
+        let a = (k << self.shift).max(1);
+        let b = ((k << self.shift) | ((1 << self.shift) - 1)).min(MAX_FINITE_BITS);
+        let end = |bits: u32| {
+            log_scale(f32::from_bits(bits), self.range)
+                .filter(|t| t.is_finite())
+                .map(ramp)
+        };
+        match (end(a), end(b)) {
+            (Some(x), Some(y)) if x == y => {
+                let RGBColor(r, g, b) = x.1;
+                UNIFORM | (u32::from(r) << 16) | (u32::from(g) << 8) | u32::from(b)
+            }
+            _ => MIXED,
+        }
+    }
+
+    /// The colour of raster value `v` (`None`: NaN), equal to [`LogColours::exact`].
+    fn get(&self, v: f32) -> Option<RGBColor> {
+        let bits = v.to_bits();
+        // positive and finite: bits 1 to MAX_FINITE_BITS
+        if bits.wrapping_sub(1) < MAX_FINITE_BITS {
+            if let Some(cell) = self.buckets.get((bits >> self.shift) as usize) {
+                let mut e = cell.get();
+                if e == UNKNOWN {
+                    e = self.classify(bits >> self.shift);
+                    cell.set(e);
+                }
+                if e != MIXED {
+                    return Some(RGBColor((e >> 16) as u8, (e >> 8) as u8, e as u8));
+                }
+            }
+        }
+        self.exact(v)
+    }
 }
 
 /// Writes both heatmaps into `dir`, on two threads when `threads` is at least 2;
@@ -378,10 +520,21 @@ where
         let cols: Vec<Option<usize>> = (xr.start..xr.end)
             .map(|i| rt(i, j0).and_then(|(x, _)| cell((x - grid.x.min) / dx, grid.x.n)))
             .collect();
-        // the colours of the pixel row of grid row `iy`: neighbouring pixels, and
-        // neighbouring pixel rows, mostly show the same grid point, whose colour is then
-        // asked once
-        let mut row: Vec<RGBColor> = vec![grey; cols.len()];
+        // the runs of consecutive pixel columns inside the grid, (first, end) indices
+        // into `cols` (one run unless the unmapping is not monotone)
+        let mut runs: Vec<(usize, usize)> = Vec::new();
+        for (k, ix) in cols.iter().enumerate() {
+            match (ix, runs.last_mut()) {
+                (None, _) => {}
+                (Some(_), Some((_, e))) if *e == k => *e = k + 1,
+                (Some(_), _) => runs.push((k, k + 1)),
+            }
+        }
+        // the colours (RGB bytes) of the pixel row of grid row `iy`: neighbouring pixels,
+        // and neighbouring pixel rows, mostly show the same grid point, whose colour is
+        // then asked once; the row is copied into the picture run by run (a bitmap blit:
+        // each pixel written once, as a pixel of full opacity would be)
+        let mut row: Vec<u8> = vec![0; 3 * cols.len()];
         let mut row_of: Option<usize> = None;
         for j in yr.start..yr.end {
             let Some(iy) = rt(i0, j).and_then(|(_, y)| cell((y - grid.y.min) / dy, grid.y.n))
@@ -390,9 +543,9 @@ where
             };
             if row_of != Some(iy) {
                 let mut last: Option<(usize, RGBColor)> = None;
-                for (c, ix) in row.iter_mut().zip(&cols) {
+                for (px, ix) in row.chunks_exact_mut(3).zip(&cols) {
                     let Some(ix) = *ix else { continue };
-                    *c = match last {
+                    let c = match last {
                         Some((k, c)) if k == ix => c,
                         _ => {
                             let c = colour_at(ix, iy).unwrap_or(grey);
@@ -400,13 +553,16 @@ where
                             c
                         }
                     };
+                    px.copy_from_slice(&[c.0, c.1, c.2]);
                 }
                 row_of = Some(iy);
             }
-            for ((i, ix), c) in (xr.start..xr.end).zip(&cols).zip(&row) {
-                if ix.is_some() {
-                    root.draw_pixel((i, j), c).map_err(|e| err(&e))?;
-                }
+            for &(s, e) in &runs {
+                let at = (xr.start + s as i32, j);
+                let size = ((e - s) as u32, 1);
+                let bitmap = BitMapElement::<(i32, i32)>::with_ref(at, size, &row[3 * s..3 * e])
+                    .ok_or_else(|| err(&"pixel row shorter than its run"))?;
+                root.draw(&bitmap).map_err(|e| err(&e))?;
             }
         }
     }
@@ -445,13 +601,15 @@ fn heatmap(
     png_file(path, (960, 760), |root| {
         root.fill(&WHITE).map_err(|e| err(&e))?;
         let (left, right) = root.split_horizontally(820);
+        let shift = LogColours::shift_for((lo, hi));
+        let mut buckets = vec![0u32; LogColours::len(shift)];
+        let colours = LogColours::new(
+            (lo, hi),
+            shift,
+            std::cell::Cell::from_mut(buckets.as_mut_slice()).as_slice_of_cells(),
+        );
         let at = |ix: usize, iy: usize| {
-            let v = raster.get(ix * raster.cx / grid.x.n, iy * raster.cy / grid.y.n) as f64;
-            if v.is_nan() {
-                return None;
-            }
-            let t = if v > 0.0 { v.log10() } else { lo };
-            Some(colour(if hi > lo { (t - lo) / (hi - lo) } else { 0.5 }))
+            colours.get(raster.get(ix * raster.cx / grid.x.n, iy * raster.cy / grid.y.n))
         };
         plane(path, &left, grid, base, title, &at)?;
         let (blo, bhi) = if hi > lo {
@@ -581,7 +739,14 @@ fn labelled_heatmap(
         let (left, right) = root.split_horizontally(820);
         let n = max.max(1) as f64;
         let discrete = |k: u32| colour(k as f64 / n);
-        let at = |ix: usize, iy: usize| count_at(ix, iy).map(discrete);
+        // the colour of every count up to `max` (at most 4096 of them), computed once
+        let table: Vec<RGBColor> = (0..=max.min(4096)).map(discrete).collect();
+        let at = |ix: usize, iy: usize| {
+            count_at(ix, iy).map(|k| match table.get(k as usize) {
+                Some(&c) => c,
+                None => discrete(k),
+            })
+        };
         plane(path, &left, grid, base, title, &at)?;
         let top = max as f64 + 0.5;
         let every = (max / 20).max(1);
