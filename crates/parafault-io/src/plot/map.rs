@@ -338,15 +338,15 @@ pub fn heatmaps(
             (lo, hi),
         )
     };
-    let counts = |ix: usize, iy: usize| {
-        let v = s.n_full_raster.get(
-            ix * s.n_full_raster.cx / grid.x.n,
-            iy * s.n_full_raster.cy / grid.y.n,
-        );
-        (!v.is_nan()).then(|| v.max(0.0) as u32)
-    };
+    let counts = Mapped(
+        RasterValues {
+            raster: &s.n_full_raster,
+            grid,
+        },
+        |v: f32| Some(v.max(0.0) as u32),
+    );
     let recoverable = || {
-        count_heatmap(
+        labelled_heatmap(
             &dir.join("recoverable.png"),
             grid,
             base,
@@ -354,6 +354,7 @@ pub fn heatmaps(
             &format!("failure sets fully recovered (of {sets})"),
             u32::try_from(sets).unwrap_or(u32::MAX),
             &counts,
+            None,
         )
     };
     if threads < 2 {
@@ -380,14 +381,13 @@ pub fn mode_heatmap(
     start: usize,
     context: &str,
 ) -> Result<()> {
-    let counts = |ix: usize, iy: usize| {
-        let p = iy * grid.x.n + ix;
-        match p.checked_sub(start).and_then(|k| m.counts.get(k)) {
-            Some(&k) if k != u32::MAX => Some(k),
-            _ => None,
-        }
+    let counts = PoseValues {
+        values: &m.counts,
+        nx: grid.x.n,
+        start,
+        none: u32::MAX,
     };
-    count_heatmap(
+    labelled_heatmap(
         path,
         grid,
         base,
@@ -398,6 +398,7 @@ pub fn mode_heatmap(
         &format!("single '{}' failures full (of {})", m.name, m.singles),
         m.singles,
         &counts,
+        None,
     )
 }
 
@@ -443,16 +444,128 @@ fn hull(pts: &[(f64, f64)]) -> Vec<(f64, f64)> {
     h
 }
 
+/// The values of a heatmap's grid points for [`plane`], read through a key of the grid
+/// column and one of the grid row, each found once (per pixel column, per pixel row)
+/// instead of once per pixel.
+trait GridValues {
+    /// What the value of a point needs of its grid column.
+    type Col: Copy;
+    /// What the value of a point needs of its grid row.
+    type Row: Copy;
+    /// The value of a grid point.
+    type Value;
+    /// The key of grid column `ix`.
+    fn col(&self, ix: usize) -> Self::Col;
+    /// The key of grid row `iy`.
+    fn row(&self, iy: usize) -> Self::Row;
+    /// The value of the grid point of `row` and `col` (`None`: none, drawn grey).
+    fn at(&self, row: Self::Row, col: Self::Col) -> Option<Self::Value>;
+}
+
+/// The cells of a [`Raster`] over `grid`: grid point (ix, iy) reads cell
+/// (ix cx / nx, iy cy / ny); NaN (no pose in the cell) is no value.
+struct RasterValues<'a> {
+    raster: &'a Raster,
+    grid: &'a Grid,
+}
+
+impl GridValues for RasterValues<'_> {
+    type Col = usize;
+    type Row = usize;
+    type Value = f32;
+    fn col(&self, ix: usize) -> usize {
+        ix * self.raster.cx / self.grid.x.n
+    }
+    fn row(&self, iy: usize) -> usize {
+        iy * self.raster.cy / self.grid.y.n * self.raster.cx
+    }
+    fn at(&self, row: usize, col: usize) -> Option<f32> {
+        let v = self
+            .raster
+            .values
+            .get(row + col)
+            .copied()
+            .unwrap_or(f32::NAN);
+        (!v.is_nan()).then_some(v)
+    }
+}
+
+/// Per-pose values of a map (or of a shard's part of it, from pose index `start`):
+/// grid point (ix, iy) is pose iy nx + ix; `none` marks a pose without a value.
+struct PoseValues<'a, T> {
+    values: &'a [T],
+    nx: usize,
+    start: usize,
+    none: T,
+}
+
+impl<T: Copy + PartialEq> GridValues for PoseValues<'_, T> {
+    type Col = usize;
+    type Row = usize;
+    type Value = T;
+    fn col(&self, ix: usize) -> usize {
+        ix
+    }
+    fn row(&self, iy: usize) -> usize {
+        iy * self.nx
+    }
+    fn at(&self, row: usize, col: usize) -> Option<T> {
+        (row + col)
+            .checked_sub(self.start)
+            .and_then(|k| self.values.get(k))
+            .copied()
+            .filter(|&v| v != self.none)
+    }
+}
+
+/// The values of a function of (ix, iy).
+struct FnValues<'a>(&'a dyn Fn(usize, usize) -> Option<u32>);
+
+impl GridValues for FnValues<'_> {
+    type Col = usize;
+    type Row = usize;
+    type Value = u32;
+    fn col(&self, ix: usize) -> usize {
+        ix
+    }
+    fn row(&self, iy: usize) -> usize {
+        iy
+    }
+    fn at(&self, iy: usize, ix: usize) -> Option<u32> {
+        (self.0)(ix, iy)
+    }
+}
+
+/// The values of `G` mapped by `F` (`None`: no value).
+struct Mapped<G, F>(G, F);
+
+impl<G: GridValues, U, F: Fn(G::Value) -> Option<U>> GridValues for Mapped<G, F> {
+    type Col = G::Col;
+    type Row = G::Row;
+    type Value = U;
+    fn col(&self, ix: usize) -> G::Col {
+        self.0.col(ix)
+    }
+    fn row(&self, iy: usize) -> G::Row {
+        self.0.row(iy)
+    }
+    fn at(&self, row: G::Row, col: G::Col) -> Option<U> {
+        self.0.at(row, col).and_then(&self.1)
+    }
+}
+
 /// Draws the plane of a heatmap on the left 820 pixels of `root`: the axes in m (the grid
-/// and the base points with a margin), one pixel colour per grid point from `colour_at`
-/// (`None`: grey), the convex hull of the base points and the points A_i.
-fn plane<DB: DrawingBackend>(
+/// and the base points with a margin), one pixel colour per grid point, `colour` of its
+/// value in `values` (no value or `None`: grey), the convex hull of the base points and
+/// the points A_i.
+fn plane<DB: DrawingBackend, G: GridValues>(
     path: &Path,
     root: &DrawingArea<DB, plotters::coord::Shift>,
     grid: &Grid,
     base: &[[f64; 2]],
     title: &str,
-    colour_at: &dyn Fn(usize, usize) -> Option<RGBColor>,
+    values: &G,
+    colour: impl Fn(G::Value) -> Option<RGBColor>,
 ) -> Result<()>
 where
     DB::ErrorType: 'static,
@@ -534,6 +647,18 @@ where
         // and neighbouring pixel rows, mostly show the same grid point, whose colour is
         // then asked once; the row is copied into the picture run by run (a bitmap blit:
         // each pixel written once, as a pixel of full opacity would be)
+        // the spans of consecutive pixel columns of one grid column within the runs,
+        // (column key, first, end)
+        let mut spans: Vec<(G::Col, usize, usize, usize)> = Vec::new();
+        for &(s, e) in &runs {
+            for (k, ix) in cols.iter().enumerate().take(e).skip(s) {
+                let Some(ix) = *ix else { continue };
+                match spans.last_mut() {
+                    Some((_, last, _, end)) if *last == ix && *end == k => *end = k + 1,
+                    _ => spans.push((values.col(ix), ix, k, k + 1)),
+                }
+            }
+        }
         let mut row: Vec<u8> = vec![0; 3 * cols.len()];
         let mut row_of: Option<usize> = None;
         for j in yr.start..yr.end {
@@ -542,18 +667,12 @@ where
                 continue;
             };
             if row_of != Some(iy) {
-                let mut last: Option<(usize, RGBColor)> = None;
-                for (px, ix) in row.chunks_exact_mut(3).zip(&cols) {
-                    let Some(ix) = *ix else { continue };
-                    let c = match last {
-                        Some((k, c)) if k == ix => c,
-                        _ => {
-                            let c = colour_at(ix, iy).unwrap_or(grey);
-                            last = Some((ix, c));
-                            c
-                        }
-                    };
-                    px.copy_from_slice(&[c.0, c.1, c.2]);
+                let r = values.row(iy);
+                for &(c, _, s, e) in &spans {
+                    let RGBColor(cr, cg, cb) = values.at(r, c).and_then(&colour).unwrap_or(grey);
+                    for px in row[3 * s..3 * e].chunks_exact_mut(3) {
+                        px.copy_from_slice(&[cr, cg, cb]);
+                    }
                 }
                 row_of = Some(iy);
             }
@@ -608,10 +727,8 @@ fn heatmap(
             shift,
             std::cell::Cell::from_mut(buckets.as_mut_slice()).as_slice_of_cells(),
         );
-        let at = |ix: usize, iy: usize| {
-            colours.get(raster.get(ix * raster.cx / grid.x.n, iy * raster.cy / grid.y.n))
-        };
-        plane(path, &left, grid, base, title, &at)?;
+        let cells = RasterValues { raster, grid };
+        plane(path, &left, grid, base, title, &cells, |v| colours.get(v))?;
         let (blo, bhi) = if hi > lo {
             (lo, hi)
         } else {
@@ -658,7 +775,7 @@ pub fn count_heatmap(
     max: u32,
     count_at: &dyn Fn(usize, usize) -> Option<u32>,
 ) -> Result<()> {
-    labelled_heatmap(path, grid, base, title, bar, max, count_at, None)
+    labelled_heatmap(path, grid, base, title, bar, max, &FnValues(count_at), None)
 }
 
 /// The heatmaps of `map --wrench`: `wrench_feasible.png` (where W is held within the
@@ -675,13 +792,15 @@ pub fn wrench_heatmaps(
     start: usize,
     context: &str,
 ) -> Result<()> {
-    let at_pose = |ix: usize, iy: usize| (iy * grid.x.n + ix).checked_sub(start);
-    let held = |ix: usize, iy: usize| {
-        at_pose(ix, iy)
-            .and_then(|k| w.held.get(k))
-            .filter(|&&v| v != WrenchColumns::NONE)
-            .map(|&v| u32::from(v))
-    };
+    let held = Mapped(
+        PoseValues {
+            values: &w.held,
+            nx: grid.x.n,
+            start,
+            none: WrenchColumns::NONE,
+        },
+        |v: u8| Some(u32::from(v)),
+    );
     let yes_no: &[&str] = &["no", "yes"];
     labelled_heatmap(
         &dir.join("wrench_feasible.png"),
@@ -696,11 +815,13 @@ pub fn wrench_heatmaps(
     for m in &w.modes {
         // The count per pose: the tolerant part (every single failure survived) is the
         // top colour, the rest shows how many of them are.
-        let counts = |ix: usize, iy: usize| match at_pose(ix, iy).and_then(|k| m.counts.get(k)) {
-            Some(&k) if k != u32::MAX => Some(k),
-            _ => None,
+        let counts = PoseValues {
+            values: &m.counts,
+            nx: grid.x.n,
+            start,
+            none: u32::MAX,
         };
-        count_heatmap(
+        labelled_heatmap(
             &dir.join(format!("tolerant_wrench_{}.png", m.name)),
             grid,
             base,
@@ -714,6 +835,7 @@ pub fn wrench_heatmaps(
             ),
             m.singles,
             &counts,
+            None,
         )?;
     }
     Ok(())
@@ -722,14 +844,14 @@ pub fn wrench_heatmaps(
 /// [`count_heatmap`], the colour bar's blocks labelled `labels[k]` instead of the counts
 /// when given (one label per count from 0 to `max`).
 #[allow(clippy::too_many_arguments)]
-fn labelled_heatmap(
+fn labelled_heatmap<G: GridValues<Value = u32>>(
     path: &Path,
     grid: &Grid,
     base: &[[f64; 2]],
     title: &str,
     bar: &str,
     max: u32,
-    count_at: &dyn Fn(usize, usize) -> Option<u32>,
+    counts: &G,
     labels: Option<&[&str]>,
 ) -> Result<()> {
     init_fonts();
@@ -741,13 +863,13 @@ fn labelled_heatmap(
         let discrete = |k: u32| colour(k as f64 / n);
         // the colour of every count up to `max` (at most 4096 of them), computed once
         let table: Vec<RGBColor> = (0..=max.min(4096)).map(discrete).collect();
-        let at = |ix: usize, iy: usize| {
-            count_at(ix, iy).map(|k| match table.get(k as usize) {
+        let at = |k: u32| {
+            Some(match table.get(k as usize) {
                 Some(&c) => c,
                 None => discrete(k),
             })
         };
-        plane(path, &left, grid, base, title, &at)?;
+        plane(path, &left, grid, base, title, counts, at)?;
         let top = max as f64 + 0.5;
         let every = (max / 20).max(1);
         let mut cb = ChartBuilder::on(&right)
