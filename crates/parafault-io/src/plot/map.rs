@@ -916,3 +916,485 @@ fn labelled_heatmap<G: GridValues<Value = u32>>(
         Ok(())
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `colour` as it was written before (libm `floor` and `round`): the reference.
+    fn colour_reference(t: f64) -> RGBColor {
+        let t = if t.is_finite() {
+            t.clamp(0.0, 1.0)
+        } else {
+            0.0
+        } * 4.0;
+        let i = (t.floor() as usize).min(3);
+        let f = t - i as f64;
+        let (a, b) = (STOPS[i], STOPS[i + 1]);
+        let m = |x: f64, y: f64| (x + (y - x) * f).round() as u8;
+        RGBColor(m(a.0, b.0), m(a.1, b.1), m(a.2, b.2))
+    }
+
+    /// The sigma_min colour of raster value `v` as `heatmap` computed it before.
+    fn sigma_reference(v: f32, (lo, hi): (f64, f64)) -> Option<RGBColor> {
+        let v = v as f64;
+        if v.is_nan() {
+            return None;
+        }
+        let t = if v > 0.0 { v.log10() } else { lo };
+        Some(colour_reference(if hi > lo {
+            (t - lo) / (hi - lo)
+        } else {
+            0.5
+        }))
+    }
+
+    /// A small deterministic generator (xorshift64*).
+    struct Rng(u64);
+    impl Rng {
+        fn next(&mut self) -> u64 {
+            self.0 ^= self.0 >> 12;
+            self.0 ^= self.0 << 25;
+            self.0 ^= self.0 >> 27;
+            self.0.wrapping_mul(0x2545_F491_4F6C_DD1D)
+        }
+        fn unit(&mut self) -> f64 {
+            (self.next() >> 11) as f64 / (1u64 << 53) as f64
+        }
+    }
+
+    #[test]
+    fn round_u8_is_round_then_the_saturating_cast_on_every_value_class() {
+        let mut xs: Vec<f64> = vec![
+            0.0,
+            -0.0,
+            f64::NAN,
+            -f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::MIN_POSITIVE,
+            f64::MIN_POSITIVE / 4.0,
+            -f64::MIN_POSITIVE,
+            f64::MAX,
+            f64::MIN,
+            4_503_599_627_370_496.0,
+            4_503_599_627_370_495.5,
+            4_503_599_627_370_497.0,
+            9_007_199_254_740_993.0,
+            1e300,
+            255.0,
+            255.49999999999997,
+            255.5,
+            256.0,
+            1e3,
+            -0.5,
+            -0.49999999999999994,
+            -1.5,
+            -255.5,
+            0.49999999999999994,
+        ];
+        // every half, integer and their neighbours up to 300
+        for k in 0..=600 {
+            let h = k as f64 * 0.5;
+            xs.extend([
+                h,
+                h.next_up(),
+                h.next_down(),
+                -h,
+                (-h).next_up(),
+                (-h).next_down(),
+            ]);
+        }
+        let mut rng = Rng(0x9E37_79B9_7F4A_7C15);
+        for _ in 0..200_000 {
+            xs.push(rng.unit() * 300.0 - 20.0);
+            xs.push(f64::from_bits(rng.next()));
+        }
+        for &x in &xs {
+            assert_eq!(
+                round_u8(x),
+                x.round() as u8,
+                "x = {x:e} ({:#x})",
+                x.to_bits()
+            );
+        }
+    }
+
+    #[test]
+    fn colour_without_libm_is_the_colour_of_the_reference_formula() {
+        let mut ts: Vec<f64> = vec![
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            -0.0,
+            0.0,
+            -1e-300,
+            1.0,
+            1.0 + f64::EPSILON,
+            2.0,
+            -3.0,
+            f64::MAX,
+            f64::MIN_POSITIVE,
+        ];
+        for q in 0..=4 {
+            let b = q as f64 / 4.0;
+            ts.extend([b, b.next_up(), b.next_down()]);
+        }
+        // dense: every 1/4096 step and its neighbours, then random points
+        for k in 0..=4096 {
+            let t = k as f64 / 4096.0;
+            ts.extend([t, t.next_up(), t.next_down()]);
+        }
+        let mut rng = Rng(7);
+        for _ in 0..200_000 {
+            ts.push(rng.unit() * 1.2 - 0.1);
+        }
+        for &t in &ts {
+            assert_eq!(colour(t), colour_reference(t), "t = {t:e}");
+            let (i, c) = ramp(t);
+            assert_eq!(c, colour_reference(t));
+            assert!(i <= 3);
+        }
+    }
+
+    /// `LogColours::get` of `v` over the scale `range` equals the formula.
+    fn check_log_colours(range: (f64, f64), values: &[f32]) {
+        let shift = LogColours::shift_for(range);
+        let mut raw = vec![0u32; LogColours::len(shift)];
+        let t = LogColours::new(
+            range,
+            shift,
+            std::cell::Cell::from_mut(raw.as_mut_slice()).as_slice_of_cells(),
+        );
+        for &v in values {
+            // twice: the first classifies the bucket, the second reads the table
+            for _ in 0..2 {
+                assert_eq!(
+                    t.get(v),
+                    sigma_reference(v, range),
+                    "v = {v:e} ({:#x}), range {range:?}, shift {shift}",
+                    v.to_bits()
+                );
+            }
+        }
+        assert!(
+            raw.iter().any(|&e| e & UNIFORM != 0),
+            "some bucket of {range:?} is of one colour"
+        );
+    }
+
+    #[test]
+    fn log_colour_table_is_the_formula_on_every_value_class() {
+        let ranges: [(f64, f64); 6] = [
+            // W1's sigma_min range, a narrow one, an empty one (hi = lo), the default
+            // (-6, 0), a very wide one and one with lo > hi
+            (-3.313_592_754_938_124, 0.104_853_299_384_215_88),
+            (-0.2, -0.19),
+            (-1.0, -1.0),
+            (-6.0, 0.0),
+            (-44.0, 38.0),
+            (1.0, -1.0),
+        ];
+        let mut vs: Vec<f32> = vec![
+            0.0,
+            -0.0,
+            f32::NAN,
+            -f32::NAN,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            f32::MIN_POSITIVE,
+            f32::from_bits(1),
+            f32::from_bits(0x007F_FFFF),
+            f32::MAX,
+            f32::MIN,
+            -1.0,
+            -1e-30,
+            1.0,
+        ];
+        // every 3,001st bit pattern of each sign (more than 1.4 million values: subnormal,
+        // normal, infinite, NaN)
+        let mut b = 0u32;
+        while let Some(next) = b.checked_add(3001) {
+            vs.push(f32::from_bits(b));
+            b = next;
+        }
+        let mut rng = Rng(11);
+        for &(lo, hi) in &ranges {
+            let mut more = vs.clone();
+            // every f32 near the colour steps of the range: the values of the scale's
+            // 4096 quantiles and their neighbours, and random values over the range
+            // (with a margin)
+            let (a, z) = (lo.min(hi) - 0.5, lo.max(hi) + 0.5);
+            for k in 0..=4096 {
+                let v = 10f64.powf(a + (z - a) * k as f64 / 4096.0) as f32;
+                let bits = v.to_bits();
+                more.extend((bits.saturating_sub(3)..=bits.saturating_add(3)).map(f32::from_bits));
+            }
+            for _ in 0..100_000 {
+                more.push(10f64.powf(a + (z - a) * rng.unit()) as f32);
+            }
+            check_log_colours((lo, hi), &more);
+        }
+    }
+
+    #[test]
+    fn every_f32_of_a_bucket_has_the_colour_of_its_class() {
+        // every value of a few thousand buckets across W1's range, each bucket whole
+        let range = (-3.313_592_754_938_124, 0.104_853_299_384_215_88);
+        let shift = LogColours::shift_for(range);
+        let start = (10f32.powf(-3.4).to_bits()) >> shift;
+        let mut values = Vec::new();
+        for k in (start..start + 3000).step_by(7) {
+            values.extend((k << shift..(k + 1) << shift).map(f32::from_bits));
+        }
+        check_log_colours(range, &values);
+    }
+
+    /// `plane` as it was before: one `draw_pixel` per pixel, one `colour_at` per run.
+    fn plane_reference<DB: DrawingBackend>(
+        path: &Path,
+        root: &DrawingArea<DB, plotters::coord::Shift>,
+        grid: &Grid,
+        base: &[[f64; 2]],
+        title: &str,
+        colour_at: &dyn Fn(usize, usize) -> Option<RGBColor>,
+    ) -> Result<()>
+    where
+        DB::ErrorType: 'static,
+    {
+        let err = PlotError::draw(path);
+        let mut xs = vec![grid.x.min, grid.x.max];
+        let mut ys = vec![grid.y.min, grid.y.max];
+        for b in base {
+            xs.push(b[0]);
+            ys.push(b[1]);
+        }
+        let lohi = |v: &[f64]| {
+            v.iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+                    (a.min(x), b.max(x))
+                })
+        };
+        let ((x0, x1), (y0, y1)) = (lohi(&xs), lohi(&ys));
+        let margin = 0.05 * ((x1 - x0).max(y1 - y0)).max(1e-3);
+        let (title, sub) = title.split_once('\n').unwrap_or((title, ""));
+        let (top, body) = root.split_vertically(34);
+        top.titled(title, ("sans-serif", 22)).map_err(|e| err(&e))?;
+        let mut chart = ChartBuilder::on(&body)
+            .caption(sub, ("sans-serif", 16))
+            .margin(12)
+            .x_label_area_size(45)
+            .y_label_area_size(60)
+            .build_cartesian_2d((x0 - margin)..(x1 + margin), (y0 - margin)..(y1 + margin))
+            .map_err(|e| err(&e))?;
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .x_desc("x (m)")
+            .y_desc("y (m)")
+            .x_label_formatter(&tick)
+            .y_label_formatter(&tick)
+            .label_style(("sans-serif", 15))
+            .draw()
+            .map_err(|e| err(&e))?;
+        let area = chart.plotting_area();
+        let (xr, yr) = area.get_pixel_range();
+        let spec = chart.as_coord_spec().clone();
+        let span = |a: &parafault::map::Axis| {
+            if a.n > 1 {
+                (a.max - a.min) / (a.n - 1) as f64
+            } else {
+                1.0
+            }
+        };
+        let (dx, dy) = (span(&grid.x), span(&grid.y));
+        let grey = RGBColor(200, 200, 200);
+        // The Cartesian coordinates unmap x and y apart, so the grid column of each pixel
+        // column and the grid row of each pixel row are found once (not once per pixel);
+        // `None`: outside the plotting area or the grid.
+        let rt = |i: i32, j: i32| {
+            plotters::coord::ReverseCoordTranslate::reverse_translate(&spec, (i, j))
+        };
+        let cell = |f: f64, n: usize| {
+            (f >= -0.5 && f <= n as f64 - 0.5).then(|| (f.round().max(0.0) as usize).min(n - 1))
+        };
+        let valid_row =
+            (yr.start..yr.end).find(|&j| (xr.start..xr.end).any(|i| rt(i, j).is_some()));
+        if let Some(j0) = valid_row {
+            let i0 = (xr.start..xr.end)
+                .find(|&i| rt(i, j0).is_some())
+                .unwrap_or(xr.start);
+            let cols: Vec<Option<usize>> = (xr.start..xr.end)
+                .map(|i| rt(i, j0).and_then(|(x, _)| cell((x - grid.x.min) / dx, grid.x.n)))
+                .collect();
+            // the colours of the pixel row of grid row `iy`: neighbouring pixels, and
+            // neighbouring pixel rows, mostly show the same grid point, whose colour is then
+            // asked once
+            let mut row: Vec<RGBColor> = vec![grey; cols.len()];
+            let mut row_of: Option<usize> = None;
+            for j in yr.start..yr.end {
+                let Some(iy) = rt(i0, j).and_then(|(_, y)| cell((y - grid.y.min) / dy, grid.y.n))
+                else {
+                    continue;
+                };
+                if row_of != Some(iy) {
+                    let mut last: Option<(usize, RGBColor)> = None;
+                    for (c, ix) in row.iter_mut().zip(&cols) {
+                        let Some(ix) = *ix else { continue };
+                        *c = match last {
+                            Some((k, c)) if k == ix => c,
+                            _ => {
+                                let c = colour_at(ix, iy).unwrap_or(grey);
+                                last = Some((ix, c));
+                                c
+                            }
+                        };
+                    }
+                    row_of = Some(iy);
+                }
+                for ((i, ix), c) in (xr.start..xr.end).zip(&cols).zip(&row) {
+                    if ix.is_some() {
+                        root.draw_pixel((i, j), c).map_err(|e| err(&e))?;
+                    }
+                }
+            }
+        }
+        // The base: the convex hull of the attachment points A_i (their leg order need not go
+        // round it), then the points.
+        let pts: Vec<(f64, f64)> = base.iter().map(|b| (b[0], b[1])).collect();
+        chart
+            .draw_series(std::iter::once(PathElement::new(
+                hull(&pts),
+                BLACK.stroke_width(2),
+            )))
+            .map_err(|e| err(&e))?;
+        chart
+            .draw_series(base.iter().enumerate().map(|(i, b)| {
+                EmptyElement::at((b[0], b[1]))
+                    + TriangleMarker::new((0, 0), 8, BLACK.filled())
+                    + Text::new(format!("A{}", i + 1), (8, -18), ("sans-serif", 16))
+            }))
+            .map_err(|e| err(&e))?;
+        Ok(())
+    }
+
+    /// `plane` drawn into a 960 x 760 picture (left part, as the heatmaps do).
+    fn picture(
+        draw: impl FnOnce(&DrawingArea<BitMapBackend<'_>, plotters::coord::Shift>),
+    ) -> Vec<u8> {
+        init_fonts();
+        let mut px = vec![0u8; 960 * 760 * 3];
+        {
+            let root = BitMapBackend::with_buffer(&mut px, (960, 760)).into_drawing_area();
+            root.fill(&WHITE).unwrap();
+            let (left, _) = root.split_horizontally(820);
+            draw(&left);
+            root.present().unwrap();
+        }
+        px
+    }
+
+    #[test]
+    fn plane_pixels_are_those_of_the_per_pixel_reference() {
+        let path = Path::new("test.png");
+        let base = [[-1.0, 0.5], [1.2, 0.4], [0.1, -1.1]];
+        let title = "title\nsub";
+        let mut rng = Rng(3);
+        for &(nx, ny, x0, x1, y0, y1) in &[
+            (1000, 1000, -1.5, 1.5, -1.2, 1.2),
+            (200, 150, -1.5, 1.5, -1.2, 1.2),
+            (7, 5, -1.5, 1.5, -1.2, 1.2),
+            (1, 300, 0.3, 0.3, -1.2, 1.2),
+            (300, 1, -1.5, 1.5, 0.1, 0.1),
+            (1, 1, 0.3, 0.3, 0.1, 0.1),
+            (2000, 3, -0.2, 0.2, -0.2, 0.2),
+        ] {
+            let grid = Grid {
+                x: parafault::map::Axis::new(x0, x1, nx).unwrap(),
+                y: parafault::map::Axis::new(y0, y1, ny).unwrap(),
+            };
+            // a smooth field over six decades, with empty cells, zeros, negatives and
+            // infinities
+            let mut raster = Raster::new(&grid, 800);
+            let (cx, cy) = (raster.cx, raster.cy);
+            for j in 0..cy {
+                for i in 0..cx {
+                    let (u, w) = (i as f64 / cx as f64, j as f64 / cy as f64);
+                    let r = rng.unit();
+                    raster.values[j * cx + i] = if r < 0.02 {
+                        f32::NAN
+                    } else if r < 0.03 {
+                        0.0
+                    } else if r < 0.035 {
+                        -1.0
+                    } else if r < 0.037 {
+                        f32::INFINITY
+                    } else {
+                        10f64.powf(-5.0 + 6.0 * (u * u + w * 0.7 + 0.1 * (9.0 * u).sin())) as f32
+                    };
+                }
+            }
+            let range = (-4.6, 0.8);
+            let shift = LogColours::shift_for(range);
+            let mut raw = vec![0u32; LogColours::len(shift)];
+            let colours = LogColours::new(
+                range,
+                shift,
+                std::cell::Cell::from_mut(raw.as_mut_slice()).as_slice_of_cells(),
+            );
+            let new = picture(|a| {
+                let cells = RasterValues {
+                    raster: &raster,
+                    grid: &grid,
+                };
+                plane(path, a, &grid, &base, title, &cells, |v| colours.get(v)).unwrap();
+            });
+            let old = picture(|a| {
+                let at = |ix: usize, iy: usize| {
+                    sigma_reference(
+                        raster.get(ix * raster.cx / grid.x.n, iy * raster.cy / grid.y.n),
+                        range,
+                    )
+                };
+                plane_reference(path, a, &grid, &base, title, &at).unwrap();
+            });
+            assert!(new == old, "sigma pixels of the {nx} x {ny} grid");
+            // a count per pose of a shard starting at pose 5, with poses without a count
+            let counts: Vec<u32> = (0..nx * ny)
+                .map(|_| match rng.next() % 40 {
+                    0 => u32::MAX,
+                    k => (k % 31) as u32,
+                })
+                .collect();
+            let max = 30u32;
+            let table: Vec<RGBColor> = (0..=max).map(|k| colour(k as f64 / 30.0)).collect();
+            let new = picture(|a| {
+                let v = PoseValues {
+                    values: &counts,
+                    nx,
+                    start: 5,
+                    none: u32::MAX,
+                };
+                plane(path, a, &grid, &base, title, &v, |k| {
+                    table.get(k as usize).copied()
+                })
+                .unwrap();
+            });
+            let old = picture(|a| {
+                let at = |ix: usize, iy: usize| match (iy * nx + ix)
+                    .checked_sub(5)
+                    .and_then(|k| counts.get(k))
+                {
+                    Some(&k) if k != u32::MAX => Some(colour_reference(k as f64 / 30.0)),
+                    _ => None,
+                };
+                plane_reference(path, a, &grid, &base, title, &at).unwrap();
+            });
+            assert!(new == old, "count pixels of the {nx} x {ny} grid");
+            assert!(
+                new.chunks_exact(3).any(|p| p == [200, 200, 200]),
+                "some grey"
+            );
+        }
+    }
+}
