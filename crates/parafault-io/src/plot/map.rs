@@ -717,8 +717,8 @@ fn heatmap(
 ) -> Result<()> {
     init_fonts();
     let err = PlotError::draw(path);
+    // the picture starts white (`png_file`): no fill
     png_file(path, (960, 760), |root| {
-        root.fill(&WHITE).map_err(|e| err(&e))?;
         let (left, right) = root.split_horizontally(820);
         let shift = LogColours::shift_for((lo, hi));
         let mut buckets = vec![0u32; LogColours::len(shift)];
@@ -856,8 +856,8 @@ fn labelled_heatmap<G: GridValues<Value = u32>>(
 ) -> Result<()> {
     init_fonts();
     let err = PlotError::draw(path);
+    // the picture starts white (`png_file`): no fill
     png_file(path, (960, 760), |root| {
-        root.fill(&WHITE).map_err(|e| err(&e))?;
         let (left, right) = root.split_horizontally(820);
         let n = max.max(1) as f64;
         let discrete = |k: u32| colour(k as f64 / n);

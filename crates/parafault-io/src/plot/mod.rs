@@ -67,7 +67,8 @@ pub(crate) fn png_file(
     ) -> Result<(), PlotError>,
 ) -> Result<(), PlotError> {
     let err = PlotError::draw(path);
-    let mut pixels = vec![0u8; w as usize * h as usize * 3];
+    // white (every byte 255), what `fill(&WHITE)` of the whole picture writes
+    let mut pixels = vec![255u8; w as usize * h as usize * 3];
     {
         let root = plotters::drawing::IntoDrawingArea::into_drawing_area(
             plotters::backend::BitMapBackend::with_buffer(&mut pixels, (w, h)),
