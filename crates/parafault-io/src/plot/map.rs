@@ -150,23 +150,165 @@ pub fn wrench_context(meta: &MapMeta, w: &WrenchMeta) -> String {
 /// A viridis-like colour for `t` in [0, 1] (non-finite `t`: the colour of 0), the
 /// scale of every heatmap here.
 pub fn colour(t: f64) -> RGBColor {
-    const STOPS: [(f64, f64, f64); 5] = [
-        (68.0, 1.0, 84.0),
-        (59.0, 82.0, 139.0),
-        (33.0, 145.0, 140.0),
-        (94.0, 201.0, 98.0),
-        (253.0, 231.0, 37.0),
-    ];
+    ramp(t).1
+}
+
+/// The five stops of the scale of [`colour`], at t = 0, 1/4, 1/2, 3/4 and 1 (RGB, 0-255).
+const STOPS: [(f64, f64, f64); 5] = [
+    (68.0, 1.0, 84.0),
+    (59.0, 82.0, 139.0),
+    (33.0, 145.0, 140.0),
+    (94.0, 201.0, 98.0),
+    (253.0, 231.0, 37.0),
+];
+
+/// [`colour`] of `t` and the segment of the scale it falls in (0 to 3: between stops i and
+/// i + 1). Within one segment every channel is a monotone function of `t` (a linear
+/// interpolation, rounded), which [`LogColours`] relies on.
+fn ramp(t: f64) -> (usize, RGBColor) {
     let t = if t.is_finite() {
         t.clamp(0.0, 1.0)
     } else {
         0.0
     } * 4.0;
-    let i = (t.floor() as usize).min(3);
+    // t is in [0, 4] (finite, not negative): truncation is its floor
+    let i = (t as usize).min(3);
     let f = t - i as f64;
     let (a, b) = (STOPS[i], STOPS[i + 1]);
-    let m = |x: f64, y: f64| (x + (y - x) * f).round() as u8;
-    RGBColor(m(a.0, b.0), m(a.1, b.1), m(a.2, b.2))
+    let m = |x: f64, y: f64| round_u8(x + (y - x) * f);
+    (i, RGBColor(m(a.0, b.0), m(a.1, b.1), m(a.2, b.2)))
+}
+
+/// `v.round() as u8` (round half away from zero, then the saturating cast) without a call
+/// of libm's `round` (the default x86-64 target has no rounding instruction): for `v` in
+/// [0, 2^52) the truncation `k = v as u64` is the floor and `v - k` is exact (`k <= v <
+/// k + 1 <= 2k` for k >= 1, Sterbenz; `v` itself for k = 0), so the rounding is `k + 1`
+/// when that remainder is at least 0.5 and `k` otherwise; every other `v` (negative,
+/// NaN, large, infinite) goes to `f64::round`.
+fn round_u8(v: f64) -> u8 {
+    if (0.0..4_503_599_627_370_496.0).contains(&v) {
+        let k = v as u64;
+        let k = k + u64::from(v - k as f64 >= 0.5);
+        k.min(255) as u8
+    } else {
+        v.round() as u8
+    }
+}
+
+/// The position on the colour scale of the sigma_min heatmap of a raster value `v`: log10
+/// of `v` (non-positive values at `lo`) from `lo` (0) to `hi` (1), 0.5 when `hi <= lo`;
+/// `None` for NaN (no pose in the cell).
+fn log_scale(v: f32, (lo, hi): (f64, f64)) -> Option<f64> {
+    let v = f64::from(v);
+    if v.is_nan() {
+        return None;
+    }
+    let t = if v > 0.0 { v.log10() } else { lo };
+    Some(if hi > lo { (t - lo) / (hi - lo) } else { 0.5 })
+}
+
+/// The colours of the sigma_min heatmap, `colour(log_scale(v))` per raster value `v`
+/// (an `f32`), looked up in a table of buckets of consecutive positive finite `f32`s (the
+/// values with the same bits above `shift`) instead of a `log10` per grid point. A bucket
+/// is classified on first use from its two ends `a <= b`: when both are on the scale
+/// (finite), in the same segment of the ramp ([`ramp`]) and of the same colour, every
+/// value between has that colour, because the colour is a monotone function of `v` per
+/// channel within a segment: `log10` of `f32` inputs is strictly increasing in `v` (two
+/// consecutive `f32`s differ by at least 2^-24 relatively, so their log10 by more than
+/// 2.5e-8, far more than the 2 ulp (< 2e-14 for |log10 v| < 46) error bound of glibc's
+/// `log10`), the subtraction of `lo`, the division by `hi - lo > 0`, the clamp and the
+/// interpolation of a segment are monotone, and the rounding too. Any other bucket
+/// (mixed), and every value that is not positive and finite, takes the formula itself:
+/// the colours are the formula's, bit for bit.
+struct LogColours<'a> {
+    /// The scale's ends (log10 of sigma_min).
+    range: (f64, f64),
+    /// Bits of an `f32` below the bucket index.
+    shift: u32,
+    /// Per bucket: [`UNKNOWN`], [`MIXED`] or [`UNIFORM`] | 0xRRGGBB.
+    buckets: &'a [std::cell::Cell<u32>],
+}
+
+/// A bucket of [`LogColours`] not classified yet.
+const UNKNOWN: u32 = 0;
+/// A bucket of [`LogColours`] with more than one colour (or off the scale at an end).
+const MIXED: u32 = 1;
+/// The flag of a bucket of [`LogColours`] of one colour (the low 24 bits).
+const UNIFORM: u32 = 1 << 24;
+/// The bits of the largest finite `f32`.
+const MAX_FINITE_BITS: u32 = 0x7F7F_FFFF;
+
+impl<'a> LogColours<'a> {
+    /// The bucket width (`shift`) for the scale `(lo, hi)`: about an eighth of the log10
+    /// distance between two colour steps (about 650 steps from 0 to 1), 2^12 to 2^20
+    /// `f32`s (a relative width of 2^-11 to 2^-3).
+    fn shift_for((lo, hi): (f64, f64)) -> u32 {
+        let step = if hi > lo { (hi - lo) / 650.0 } else { 1.0 };
+        // a bucket of 2^shift f32s spans at most 2^(shift - 23) relatively, that is
+        // 2^(shift - 23) / ln 10 in log10
+        let s = (step * std::f64::consts::LN_10 / 8.0).log2().floor() + 23.0;
+        if s.is_nan() {
+            12
+        } else {
+            s.clamp(12.0, 20.0) as u32
+        }
+    }
+
+    /// The number of buckets of `shift` (every positive finite `f32`).
+    fn len(shift: u32) -> usize {
+        (MAX_FINITE_BITS >> shift) as usize + 1
+    }
+
+    /// The table over `buckets` (all [`UNKNOWN`], [`LogColours::len`] of them).
+    fn new(range: (f64, f64), shift: u32, buckets: &'a [std::cell::Cell<u32>]) -> Self {
+        LogColours {
+            range,
+            shift,
+            buckets,
+        }
+    }
+
+    /// The colour of `v` by the formula (`None`: NaN, grey).
+    fn exact(&self, v: f32) -> Option<RGBColor> {
+        log_scale(v, self.range).map(colour)
+    }
+
+    /// The class of bucket `k` ([`MIXED`] or [`UNIFORM`] | colour) from its two ends.
+    fn classify(&self, k: u32) -> u32 {
+        let a = (k << self.shift).max(1);
+        let b = ((k << self.shift) | ((1 << self.shift) - 1)).min(MAX_FINITE_BITS);
+        let end = |bits: u32| {
+            log_scale(f32::from_bits(bits), self.range)
+                .filter(|t| t.is_finite())
+                .map(ramp)
+        };
+        match (end(a), end(b)) {
+            (Some(x), Some(y)) if x == y => {
+                let RGBColor(r, g, b) = x.1;
+                UNIFORM | (u32::from(r) << 16) | (u32::from(g) << 8) | u32::from(b)
+            }
+            _ => MIXED,
+        }
+    }
+
+    /// The colour of raster value `v` (`None`: NaN), equal to [`LogColours::exact`].
+    fn get(&self, v: f32) -> Option<RGBColor> {
+        let bits = v.to_bits();
+        // positive and finite: bits 1 to MAX_FINITE_BITS
+        if bits.wrapping_sub(1) < MAX_FINITE_BITS {
+            if let Some(cell) = self.buckets.get((bits >> self.shift) as usize) {
+                let mut e = cell.get();
+                if e == UNKNOWN {
+                    e = self.classify(bits >> self.shift);
+                    cell.set(e);
+                }
+                if e != MIXED {
+                    return Some(RGBColor((e >> 16) as u8, (e >> 8) as u8, e as u8));
+                }
+            }
+        }
+        self.exact(v)
+    }
 }
 
 /// Writes both heatmaps into `dir`, on two threads when `threads` is at least 2;
@@ -196,15 +338,15 @@ pub fn heatmaps(
             (lo, hi),
         )
     };
-    let counts = |ix: usize, iy: usize| {
-        let v = s.n_full_raster.get(
-            ix * s.n_full_raster.cx / grid.x.n,
-            iy * s.n_full_raster.cy / grid.y.n,
-        );
-        (!v.is_nan()).then(|| v.max(0.0) as u32)
-    };
+    let counts = Mapped(
+        RasterValues {
+            raster: &s.n_full_raster,
+            grid,
+        },
+        |v: f32| Some(v.max(0.0) as u32),
+    );
     let recoverable = || {
-        count_heatmap(
+        labelled_heatmap(
             &dir.join("recoverable.png"),
             grid,
             base,
@@ -212,6 +354,7 @@ pub fn heatmaps(
             &format!("failure sets fully recovered (of {sets})"),
             u32::try_from(sets).unwrap_or(u32::MAX),
             &counts,
+            None,
         )
     };
     if threads < 2 {
@@ -238,14 +381,13 @@ pub fn mode_heatmap(
     start: usize,
     context: &str,
 ) -> Result<()> {
-    let counts = |ix: usize, iy: usize| {
-        let p = iy * grid.x.n + ix;
-        match p.checked_sub(start).and_then(|k| m.counts.get(k)) {
-            Some(&k) if k != u32::MAX => Some(k),
-            _ => None,
-        }
+    let counts = PoseValues {
+        values: &m.counts,
+        nx: grid.x.n,
+        start,
+        none: u32::MAX,
     };
-    count_heatmap(
+    labelled_heatmap(
         path,
         grid,
         base,
@@ -256,6 +398,7 @@ pub fn mode_heatmap(
         &format!("single '{}' failures full (of {})", m.name, m.singles),
         m.singles,
         &counts,
+        None,
     )
 }
 
@@ -301,16 +444,128 @@ fn hull(pts: &[(f64, f64)]) -> Vec<(f64, f64)> {
     h
 }
 
+/// The values of a heatmap's grid points for [`plane`], read through a key of the grid
+/// column and one of the grid row, each found once (per pixel column, per pixel row)
+/// instead of once per pixel.
+trait GridValues {
+    /// What the value of a point needs of its grid column.
+    type Col: Copy;
+    /// What the value of a point needs of its grid row.
+    type Row: Copy;
+    /// The value of a grid point.
+    type Value;
+    /// The key of grid column `ix`.
+    fn col(&self, ix: usize) -> Self::Col;
+    /// The key of grid row `iy`.
+    fn row(&self, iy: usize) -> Self::Row;
+    /// The value of the grid point of `row` and `col` (`None`: none, drawn grey).
+    fn at(&self, row: Self::Row, col: Self::Col) -> Option<Self::Value>;
+}
+
+/// The cells of a [`Raster`] over `grid`: grid point (ix, iy) reads cell
+/// (ix cx / nx, iy cy / ny); NaN (no pose in the cell) is no value.
+struct RasterValues<'a> {
+    raster: &'a Raster,
+    grid: &'a Grid,
+}
+
+impl GridValues for RasterValues<'_> {
+    type Col = usize;
+    type Row = usize;
+    type Value = f32;
+    fn col(&self, ix: usize) -> usize {
+        ix * self.raster.cx / self.grid.x.n
+    }
+    fn row(&self, iy: usize) -> usize {
+        iy * self.raster.cy / self.grid.y.n * self.raster.cx
+    }
+    fn at(&self, row: usize, col: usize) -> Option<f32> {
+        let v = self
+            .raster
+            .values
+            .get(row + col)
+            .copied()
+            .unwrap_or(f32::NAN);
+        (!v.is_nan()).then_some(v)
+    }
+}
+
+/// Per-pose values of a map (or of a shard's part of it, from pose index `start`):
+/// grid point (ix, iy) is pose iy nx + ix; `none` marks a pose without a value.
+struct PoseValues<'a, T> {
+    values: &'a [T],
+    nx: usize,
+    start: usize,
+    none: T,
+}
+
+impl<T: Copy + PartialEq> GridValues for PoseValues<'_, T> {
+    type Col = usize;
+    type Row = usize;
+    type Value = T;
+    fn col(&self, ix: usize) -> usize {
+        ix
+    }
+    fn row(&self, iy: usize) -> usize {
+        iy * self.nx
+    }
+    fn at(&self, row: usize, col: usize) -> Option<T> {
+        (row + col)
+            .checked_sub(self.start)
+            .and_then(|k| self.values.get(k))
+            .copied()
+            .filter(|&v| v != self.none)
+    }
+}
+
+/// The values of a function of (ix, iy).
+struct FnValues<'a>(&'a dyn Fn(usize, usize) -> Option<u32>);
+
+impl GridValues for FnValues<'_> {
+    type Col = usize;
+    type Row = usize;
+    type Value = u32;
+    fn col(&self, ix: usize) -> usize {
+        ix
+    }
+    fn row(&self, iy: usize) -> usize {
+        iy
+    }
+    fn at(&self, iy: usize, ix: usize) -> Option<u32> {
+        (self.0)(ix, iy)
+    }
+}
+
+/// The values of `G` mapped by `F` (`None`: no value).
+struct Mapped<G, F>(G, F);
+
+impl<G: GridValues, U, F: Fn(G::Value) -> Option<U>> GridValues for Mapped<G, F> {
+    type Col = G::Col;
+    type Row = G::Row;
+    type Value = U;
+    fn col(&self, ix: usize) -> G::Col {
+        self.0.col(ix)
+    }
+    fn row(&self, iy: usize) -> G::Row {
+        self.0.row(iy)
+    }
+    fn at(&self, row: G::Row, col: G::Col) -> Option<U> {
+        self.0.at(row, col).and_then(&self.1)
+    }
+}
+
 /// Draws the plane of a heatmap on the left 820 pixels of `root`: the axes in m (the grid
-/// and the base points with a margin), one pixel colour per grid point from `colour_at`
-/// (`None`: grey), the convex hull of the base points and the points A_i.
-fn plane<DB: DrawingBackend>(
+/// and the base points with a margin), one pixel colour per grid point, `colour` of its
+/// value in `values` (no value or `None`: grey), the convex hull of the base points and
+/// the points A_i.
+fn plane<DB: DrawingBackend, G: GridValues>(
     path: &Path,
     root: &DrawingArea<DB, plotters::coord::Shift>,
     grid: &Grid,
     base: &[[f64; 2]],
     title: &str,
-    colour_at: &dyn Fn(usize, usize) -> Option<RGBColor>,
+    values: &G,
+    colour: impl Fn(G::Value) -> Option<RGBColor>,
 ) -> Result<()>
 where
     DB::ErrorType: 'static,
@@ -378,10 +633,33 @@ where
         let cols: Vec<Option<usize>> = (xr.start..xr.end)
             .map(|i| rt(i, j0).and_then(|(x, _)| cell((x - grid.x.min) / dx, grid.x.n)))
             .collect();
-        // the colours of the pixel row of grid row `iy`: neighbouring pixels, and
-        // neighbouring pixel rows, mostly show the same grid point, whose colour is then
-        // asked once
-        let mut row: Vec<RGBColor> = vec![grey; cols.len()];
+        // the runs of consecutive pixel columns inside the grid, (first, end) indices
+        // into `cols` (one run unless the unmapping is not monotone)
+        let mut runs: Vec<(usize, usize)> = Vec::new();
+        for (k, ix) in cols.iter().enumerate() {
+            match (ix, runs.last_mut()) {
+                (None, _) => {}
+                (Some(_), Some((_, e))) if *e == k => *e = k + 1,
+                (Some(_), _) => runs.push((k, k + 1)),
+            }
+        }
+        // the colours (RGB bytes) of the pixel row of grid row `iy`: neighbouring pixels,
+        // and neighbouring pixel rows, mostly show the same grid point, whose colour is
+        // then asked once; the row is copied into the picture run by run (a bitmap blit:
+        // each pixel written once, as a pixel of full opacity would be)
+        // the spans of consecutive pixel columns of one grid column within the runs,
+        // (column key, first, end)
+        let mut spans: Vec<(G::Col, usize, usize, usize)> = Vec::new();
+        for &(s, e) in &runs {
+            for (k, ix) in cols.iter().enumerate().take(e).skip(s) {
+                let Some(ix) = *ix else { continue };
+                match spans.last_mut() {
+                    Some((_, last, _, end)) if *last == ix && *end == k => *end = k + 1,
+                    _ => spans.push((values.col(ix), ix, k, k + 1)),
+                }
+            }
+        }
+        let mut row: Vec<u8> = vec![0; 3 * cols.len()];
         let mut row_of: Option<usize> = None;
         for j in yr.start..yr.end {
             let Some(iy) = rt(i0, j).and_then(|(_, y)| cell((y - grid.y.min) / dy, grid.y.n))
@@ -389,24 +667,21 @@ where
                 continue;
             };
             if row_of != Some(iy) {
-                let mut last: Option<(usize, RGBColor)> = None;
-                for (c, ix) in row.iter_mut().zip(&cols) {
-                    let Some(ix) = *ix else { continue };
-                    *c = match last {
-                        Some((k, c)) if k == ix => c,
-                        _ => {
-                            let c = colour_at(ix, iy).unwrap_or(grey);
-                            last = Some((ix, c));
-                            c
-                        }
-                    };
+                let r = values.row(iy);
+                for &(c, _, s, e) in &spans {
+                    let RGBColor(cr, cg, cb) = values.at(r, c).and_then(&colour).unwrap_or(grey);
+                    for px in row[3 * s..3 * e].chunks_exact_mut(3) {
+                        px.copy_from_slice(&[cr, cg, cb]);
+                    }
                 }
                 row_of = Some(iy);
             }
-            for ((i, ix), c) in (xr.start..xr.end).zip(&cols).zip(&row) {
-                if ix.is_some() {
-                    root.draw_pixel((i, j), c).map_err(|e| err(&e))?;
-                }
+            for &(s, e) in &runs {
+                let at = (xr.start + s as i32, j);
+                let size = ((e - s) as u32, 1);
+                let bitmap = BitMapElement::<(i32, i32)>::with_ref(at, size, &row[3 * s..3 * e])
+                    .ok_or_else(|| err(&"pixel row shorter than its run"))?;
+                root.draw(&bitmap).map_err(|e| err(&e))?;
             }
         }
     }
@@ -442,18 +717,18 @@ fn heatmap(
 ) -> Result<()> {
     init_fonts();
     let err = PlotError::draw(path);
+    // the picture starts white (`png_file`): no fill
     png_file(path, (960, 760), |root| {
-        root.fill(&WHITE).map_err(|e| err(&e))?;
         let (left, right) = root.split_horizontally(820);
-        let at = |ix: usize, iy: usize| {
-            let v = raster.get(ix * raster.cx / grid.x.n, iy * raster.cy / grid.y.n) as f64;
-            if v.is_nan() {
-                return None;
-            }
-            let t = if v > 0.0 { v.log10() } else { lo };
-            Some(colour(if hi > lo { (t - lo) / (hi - lo) } else { 0.5 }))
-        };
-        plane(path, &left, grid, base, title, &at)?;
+        let shift = LogColours::shift_for((lo, hi));
+        let mut buckets = vec![0u32; LogColours::len(shift)];
+        let colours = LogColours::new(
+            (lo, hi),
+            shift,
+            std::cell::Cell::from_mut(buckets.as_mut_slice()).as_slice_of_cells(),
+        );
+        let cells = RasterValues { raster, grid };
+        plane(path, &left, grid, base, title, &cells, |v| colours.get(v))?;
         let (blo, bhi) = if hi > lo {
             (lo, hi)
         } else {
@@ -500,7 +775,7 @@ pub fn count_heatmap(
     max: u32,
     count_at: &dyn Fn(usize, usize) -> Option<u32>,
 ) -> Result<()> {
-    labelled_heatmap(path, grid, base, title, bar, max, count_at, None)
+    labelled_heatmap(path, grid, base, title, bar, max, &FnValues(count_at), None)
 }
 
 /// The heatmaps of `map --wrench`: `wrench_feasible.png` (where W is held within the
@@ -517,13 +792,15 @@ pub fn wrench_heatmaps(
     start: usize,
     context: &str,
 ) -> Result<()> {
-    let at_pose = |ix: usize, iy: usize| (iy * grid.x.n + ix).checked_sub(start);
-    let held = |ix: usize, iy: usize| {
-        at_pose(ix, iy)
-            .and_then(|k| w.held.get(k))
-            .filter(|&&v| v != WrenchColumns::NONE)
-            .map(|&v| u32::from(v))
-    };
+    let held = Mapped(
+        PoseValues {
+            values: &w.held,
+            nx: grid.x.n,
+            start,
+            none: WrenchColumns::NONE,
+        },
+        |v: u8| Some(u32::from(v)),
+    );
     let yes_no: &[&str] = &["no", "yes"];
     labelled_heatmap(
         &dir.join("wrench_feasible.png"),
@@ -538,11 +815,13 @@ pub fn wrench_heatmaps(
     for m in &w.modes {
         // The count per pose: the tolerant part (every single failure survived) is the
         // top colour, the rest shows how many of them are.
-        let counts = |ix: usize, iy: usize| match at_pose(ix, iy).and_then(|k| m.counts.get(k)) {
-            Some(&k) if k != u32::MAX => Some(k),
-            _ => None,
+        let counts = PoseValues {
+            values: &m.counts,
+            nx: grid.x.n,
+            start,
+            none: u32::MAX,
         };
-        count_heatmap(
+        labelled_heatmap(
             &dir.join(format!("tolerant_wrench_{}.png", m.name)),
             grid,
             base,
@@ -556,6 +835,7 @@ pub fn wrench_heatmaps(
             ),
             m.singles,
             &counts,
+            None,
         )?;
     }
     Ok(())
@@ -564,25 +844,32 @@ pub fn wrench_heatmaps(
 /// [`count_heatmap`], the colour bar's blocks labelled `labels[k]` instead of the counts
 /// when given (one label per count from 0 to `max`).
 #[allow(clippy::too_many_arguments)]
-fn labelled_heatmap(
+fn labelled_heatmap<G: GridValues<Value = u32>>(
     path: &Path,
     grid: &Grid,
     base: &[[f64; 2]],
     title: &str,
     bar: &str,
     max: u32,
-    count_at: &dyn Fn(usize, usize) -> Option<u32>,
+    counts: &G,
     labels: Option<&[&str]>,
 ) -> Result<()> {
     init_fonts();
     let err = PlotError::draw(path);
+    // the picture starts white (`png_file`): no fill
     png_file(path, (960, 760), |root| {
-        root.fill(&WHITE).map_err(|e| err(&e))?;
         let (left, right) = root.split_horizontally(820);
         let n = max.max(1) as f64;
         let discrete = |k: u32| colour(k as f64 / n);
-        let at = |ix: usize, iy: usize| count_at(ix, iy).map(discrete);
-        plane(path, &left, grid, base, title, &at)?;
+        // the colour of every count up to `max` (at most 4096 of them), computed once
+        let table: Vec<RGBColor> = (0..=max.min(4096)).map(discrete).collect();
+        let at = |k: u32| {
+            Some(match table.get(k as usize) {
+                Some(&c) => c,
+                None => discrete(k),
+            })
+        };
+        plane(path, &left, grid, base, title, counts, at)?;
         let top = max as f64 + 0.5;
         let every = (max / 20).max(1);
         let mut cb = ChartBuilder::on(&right)
@@ -628,4 +915,486 @@ fn labelled_heatmap(
         .map_err(|e| err(&e))?;
         Ok(())
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `colour` as it was written before (libm `floor` and `round`): the reference.
+    fn colour_reference(t: f64) -> RGBColor {
+        let t = if t.is_finite() {
+            t.clamp(0.0, 1.0)
+        } else {
+            0.0
+        } * 4.0;
+        let i = (t.floor() as usize).min(3);
+        let f = t - i as f64;
+        let (a, b) = (STOPS[i], STOPS[i + 1]);
+        let m = |x: f64, y: f64| (x + (y - x) * f).round() as u8;
+        RGBColor(m(a.0, b.0), m(a.1, b.1), m(a.2, b.2))
+    }
+
+    /// The sigma_min colour of raster value `v` as `heatmap` computed it before.
+    fn sigma_reference(v: f32, (lo, hi): (f64, f64)) -> Option<RGBColor> {
+        let v = v as f64;
+        if v.is_nan() {
+            return None;
+        }
+        let t = if v > 0.0 { v.log10() } else { lo };
+        Some(colour_reference(if hi > lo {
+            (t - lo) / (hi - lo)
+        } else {
+            0.5
+        }))
+    }
+
+    /// A small deterministic generator (xorshift64*).
+    struct Rng(u64);
+    impl Rng {
+        fn next(&mut self) -> u64 {
+            self.0 ^= self.0 >> 12;
+            self.0 ^= self.0 << 25;
+            self.0 ^= self.0 >> 27;
+            self.0.wrapping_mul(0x2545_F491_4F6C_DD1D)
+        }
+        fn unit(&mut self) -> f64 {
+            (self.next() >> 11) as f64 / (1u64 << 53) as f64
+        }
+    }
+
+    #[test]
+    fn round_u8_is_round_then_the_saturating_cast_on_every_value_class() {
+        let mut xs: Vec<f64> = vec![
+            0.0,
+            -0.0,
+            f64::NAN,
+            -f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::MIN_POSITIVE,
+            f64::MIN_POSITIVE / 4.0,
+            -f64::MIN_POSITIVE,
+            f64::MAX,
+            f64::MIN,
+            4_503_599_627_370_496.0,
+            4_503_599_627_370_495.5,
+            4_503_599_627_370_497.0,
+            9_007_199_254_740_993.0,
+            1e300,
+            255.0,
+            255.49999999999997,
+            255.5,
+            256.0,
+            1e3,
+            -0.5,
+            -0.49999999999999994,
+            -1.5,
+            -255.5,
+            0.49999999999999994,
+        ];
+        // every half, integer and their neighbours up to 300
+        for k in 0..=600 {
+            let h = k as f64 * 0.5;
+            xs.extend([
+                h,
+                h.next_up(),
+                h.next_down(),
+                -h,
+                (-h).next_up(),
+                (-h).next_down(),
+            ]);
+        }
+        let mut rng = Rng(0x9E37_79B9_7F4A_7C15);
+        for _ in 0..200_000 {
+            xs.push(rng.unit() * 300.0 - 20.0);
+            xs.push(f64::from_bits(rng.next()));
+        }
+        for &x in &xs {
+            assert_eq!(
+                round_u8(x),
+                x.round() as u8,
+                "x = {x:e} ({:#x})",
+                x.to_bits()
+            );
+        }
+    }
+
+    #[test]
+    fn colour_without_libm_is_the_colour_of_the_reference_formula() {
+        let mut ts: Vec<f64> = vec![
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            -0.0,
+            0.0,
+            -1e-300,
+            1.0,
+            1.0 + f64::EPSILON,
+            2.0,
+            -3.0,
+            f64::MAX,
+            f64::MIN_POSITIVE,
+        ];
+        for q in 0..=4 {
+            let b = q as f64 / 4.0;
+            ts.extend([b, b.next_up(), b.next_down()]);
+        }
+        // dense: every 1/4096 step and its neighbours, then random points
+        for k in 0..=4096 {
+            let t = k as f64 / 4096.0;
+            ts.extend([t, t.next_up(), t.next_down()]);
+        }
+        let mut rng = Rng(7);
+        for _ in 0..200_000 {
+            ts.push(rng.unit() * 1.2 - 0.1);
+        }
+        for &t in &ts {
+            assert_eq!(colour(t), colour_reference(t), "t = {t:e}");
+            let (i, c) = ramp(t);
+            assert_eq!(c, colour_reference(t));
+            assert!(i <= 3);
+        }
+    }
+
+    /// `LogColours::get` of `v` over the scale `range` equals the formula.
+    fn check_log_colours(range: (f64, f64), values: &[f32]) {
+        let shift = LogColours::shift_for(range);
+        let mut raw = vec![0u32; LogColours::len(shift)];
+        let t = LogColours::new(
+            range,
+            shift,
+            std::cell::Cell::from_mut(raw.as_mut_slice()).as_slice_of_cells(),
+        );
+        for &v in values {
+            // twice: the first classifies the bucket, the second reads the table
+            for _ in 0..2 {
+                assert_eq!(
+                    t.get(v),
+                    sigma_reference(v, range),
+                    "v = {v:e} ({:#x}), range {range:?}, shift {shift}",
+                    v.to_bits()
+                );
+            }
+        }
+        assert!(
+            raw.iter().any(|&e| e & UNIFORM != 0),
+            "some bucket of {range:?} is of one colour"
+        );
+    }
+
+    #[test]
+    fn log_colour_table_is_the_formula_on_every_value_class() {
+        let ranges: [(f64, f64); 6] = [
+            // W1's sigma_min range, a narrow one, an empty one (hi = lo), the default
+            // (-6, 0), a very wide one and one with lo > hi
+            (-3.313_592_754_938_124, 0.104_853_299_384_215_88),
+            (-0.2, -0.19),
+            (-1.0, -1.0),
+            (-6.0, 0.0),
+            (-44.0, 38.0),
+            (1.0, -1.0),
+        ];
+        let mut vs: Vec<f32> = vec![
+            0.0,
+            -0.0,
+            f32::NAN,
+            -f32::NAN,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            f32::MIN_POSITIVE,
+            f32::from_bits(1),
+            f32::from_bits(0x007F_FFFF),
+            f32::MAX,
+            f32::MIN,
+            -1.0,
+            -1e-30,
+            1.0,
+        ];
+        // every 3,001st bit pattern of each sign (more than 1.4 million values: subnormal,
+        // normal, infinite, NaN)
+        let mut b = 0u32;
+        while let Some(next) = b.checked_add(3001) {
+            vs.push(f32::from_bits(b));
+            b = next;
+        }
+        let mut rng = Rng(11);
+        for &(lo, hi) in &ranges {
+            let mut more = vs.clone();
+            // every f32 near the colour steps of the range: the values of the scale's
+            // 4096 quantiles and their neighbours, and random values over the range
+            // (with a margin)
+            let (a, z) = (lo.min(hi) - 0.5, lo.max(hi) + 0.5);
+            for k in 0..=4096 {
+                let v = 10f64.powf(a + (z - a) * k as f64 / 4096.0) as f32;
+                let bits = v.to_bits();
+                more.extend((bits.saturating_sub(3)..=bits.saturating_add(3)).map(f32::from_bits));
+            }
+            for _ in 0..100_000 {
+                more.push(10f64.powf(a + (z - a) * rng.unit()) as f32);
+            }
+            check_log_colours((lo, hi), &more);
+        }
+    }
+
+    #[test]
+    fn every_f32_of_a_bucket_has_the_colour_of_its_class() {
+        // every value of a few thousand buckets across W1's range, each bucket whole
+        let range = (-3.313_592_754_938_124, 0.104_853_299_384_215_88);
+        let shift = LogColours::shift_for(range);
+        let start = (10f32.powf(-3.4).to_bits()) >> shift;
+        let mut values = Vec::new();
+        for k in (start..start + 3000).step_by(7) {
+            values.extend((k << shift..(k + 1) << shift).map(f32::from_bits));
+        }
+        check_log_colours(range, &values);
+    }
+
+    /// `plane` as it was before: one `draw_pixel` per pixel, one `colour_at` per run.
+    fn plane_reference<DB: DrawingBackend>(
+        path: &Path,
+        root: &DrawingArea<DB, plotters::coord::Shift>,
+        grid: &Grid,
+        base: &[[f64; 2]],
+        title: &str,
+        colour_at: &dyn Fn(usize, usize) -> Option<RGBColor>,
+    ) -> Result<()>
+    where
+        DB::ErrorType: 'static,
+    {
+        let err = PlotError::draw(path);
+        let mut xs = vec![grid.x.min, grid.x.max];
+        let mut ys = vec![grid.y.min, grid.y.max];
+        for b in base {
+            xs.push(b[0]);
+            ys.push(b[1]);
+        }
+        let lohi = |v: &[f64]| {
+            v.iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+                    (a.min(x), b.max(x))
+                })
+        };
+        let ((x0, x1), (y0, y1)) = (lohi(&xs), lohi(&ys));
+        let margin = 0.05 * ((x1 - x0).max(y1 - y0)).max(1e-3);
+        let (title, sub) = title.split_once('\n').unwrap_or((title, ""));
+        let (top, body) = root.split_vertically(34);
+        top.titled(title, ("sans-serif", 22)).map_err(|e| err(&e))?;
+        let mut chart = ChartBuilder::on(&body)
+            .caption(sub, ("sans-serif", 16))
+            .margin(12)
+            .x_label_area_size(45)
+            .y_label_area_size(60)
+            .build_cartesian_2d((x0 - margin)..(x1 + margin), (y0 - margin)..(y1 + margin))
+            .map_err(|e| err(&e))?;
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .x_desc("x (m)")
+            .y_desc("y (m)")
+            .x_label_formatter(&tick)
+            .y_label_formatter(&tick)
+            .label_style(("sans-serif", 15))
+            .draw()
+            .map_err(|e| err(&e))?;
+        let area = chart.plotting_area();
+        let (xr, yr) = area.get_pixel_range();
+        let spec = chart.as_coord_spec().clone();
+        let span = |a: &parafault::map::Axis| {
+            if a.n > 1 {
+                (a.max - a.min) / (a.n - 1) as f64
+            } else {
+                1.0
+            }
+        };
+        let (dx, dy) = (span(&grid.x), span(&grid.y));
+        let grey = RGBColor(200, 200, 200);
+        // The Cartesian coordinates unmap x and y apart, so the grid column of each pixel
+        // column and the grid row of each pixel row are found once (not once per pixel);
+        // `None`: outside the plotting area or the grid.
+        let rt = |i: i32, j: i32| {
+            plotters::coord::ReverseCoordTranslate::reverse_translate(&spec, (i, j))
+        };
+        let cell = |f: f64, n: usize| {
+            (f >= -0.5 && f <= n as f64 - 0.5).then(|| (f.round().max(0.0) as usize).min(n - 1))
+        };
+        let valid_row =
+            (yr.start..yr.end).find(|&j| (xr.start..xr.end).any(|i| rt(i, j).is_some()));
+        if let Some(j0) = valid_row {
+            let i0 = (xr.start..xr.end)
+                .find(|&i| rt(i, j0).is_some())
+                .unwrap_or(xr.start);
+            let cols: Vec<Option<usize>> = (xr.start..xr.end)
+                .map(|i| rt(i, j0).and_then(|(x, _)| cell((x - grid.x.min) / dx, grid.x.n)))
+                .collect();
+            // the colours of the pixel row of grid row `iy`: neighbouring pixels, and
+            // neighbouring pixel rows, mostly show the same grid point, whose colour is then
+            // asked once
+            let mut row: Vec<RGBColor> = vec![grey; cols.len()];
+            let mut row_of: Option<usize> = None;
+            for j in yr.start..yr.end {
+                let Some(iy) = rt(i0, j).and_then(|(_, y)| cell((y - grid.y.min) / dy, grid.y.n))
+                else {
+                    continue;
+                };
+                if row_of != Some(iy) {
+                    let mut last: Option<(usize, RGBColor)> = None;
+                    for (c, ix) in row.iter_mut().zip(&cols) {
+                        let Some(ix) = *ix else { continue };
+                        *c = match last {
+                            Some((k, c)) if k == ix => c,
+                            _ => {
+                                let c = colour_at(ix, iy).unwrap_or(grey);
+                                last = Some((ix, c));
+                                c
+                            }
+                        };
+                    }
+                    row_of = Some(iy);
+                }
+                for ((i, ix), c) in (xr.start..xr.end).zip(&cols).zip(&row) {
+                    if ix.is_some() {
+                        root.draw_pixel((i, j), c).map_err(|e| err(&e))?;
+                    }
+                }
+            }
+        }
+        // The base: the convex hull of the attachment points A_i (their leg order need not go
+        // round it), then the points.
+        let pts: Vec<(f64, f64)> = base.iter().map(|b| (b[0], b[1])).collect();
+        chart
+            .draw_series(std::iter::once(PathElement::new(
+                hull(&pts),
+                BLACK.stroke_width(2),
+            )))
+            .map_err(|e| err(&e))?;
+        chart
+            .draw_series(base.iter().enumerate().map(|(i, b)| {
+                EmptyElement::at((b[0], b[1]))
+                    + TriangleMarker::new((0, 0), 8, BLACK.filled())
+                    + Text::new(format!("A{}", i + 1), (8, -18), ("sans-serif", 16))
+            }))
+            .map_err(|e| err(&e))?;
+        Ok(())
+    }
+
+    /// `plane` drawn into a 960 x 760 picture (left part, as the heatmaps do).
+    fn picture(
+        draw: impl FnOnce(&DrawingArea<BitMapBackend<'_>, plotters::coord::Shift>),
+    ) -> Vec<u8> {
+        init_fonts();
+        let mut px = vec![0u8; 960 * 760 * 3];
+        {
+            let root = BitMapBackend::with_buffer(&mut px, (960, 760)).into_drawing_area();
+            root.fill(&WHITE).unwrap();
+            let (left, _) = root.split_horizontally(820);
+            draw(&left);
+            root.present().unwrap();
+        }
+        px
+    }
+
+    #[test]
+    fn plane_pixels_are_those_of_the_per_pixel_reference() {
+        let path = Path::new("test.png");
+        let base = [[-1.0, 0.5], [1.2, 0.4], [0.1, -1.1]];
+        let title = "title\nsub";
+        let mut rng = Rng(3);
+        for &(nx, ny, x0, x1, y0, y1) in &[
+            (1000, 1000, -1.5, 1.5, -1.2, 1.2),
+            (200, 150, -1.5, 1.5, -1.2, 1.2),
+            (7, 5, -1.5, 1.5, -1.2, 1.2),
+            (1, 300, 0.3, 0.3, -1.2, 1.2),
+            (300, 1, -1.5, 1.5, 0.1, 0.1),
+            (1, 1, 0.3, 0.3, 0.1, 0.1),
+            (2000, 3, -0.2, 0.2, -0.2, 0.2),
+        ] {
+            let grid = Grid {
+                x: parafault::map::Axis::new(x0, x1, nx).unwrap(),
+                y: parafault::map::Axis::new(y0, y1, ny).unwrap(),
+            };
+            // a smooth field over six decades, with empty cells, zeros, negatives and
+            // infinities
+            let mut raster = Raster::new(&grid, 800);
+            let (cx, cy) = (raster.cx, raster.cy);
+            for j in 0..cy {
+                for i in 0..cx {
+                    let (u, w) = (i as f64 / cx as f64, j as f64 / cy as f64);
+                    let r = rng.unit();
+                    raster.values[j * cx + i] = if r < 0.02 {
+                        f32::NAN
+                    } else if r < 0.03 {
+                        0.0
+                    } else if r < 0.035 {
+                        -1.0
+                    } else if r < 0.037 {
+                        f32::INFINITY
+                    } else {
+                        10f64.powf(-5.0 + 6.0 * (u * u + w * 0.7 + 0.1 * (9.0 * u).sin())) as f32
+                    };
+                }
+            }
+            let range = (-4.6, 0.8);
+            let shift = LogColours::shift_for(range);
+            let mut raw = vec![0u32; LogColours::len(shift)];
+            let colours = LogColours::new(
+                range,
+                shift,
+                std::cell::Cell::from_mut(raw.as_mut_slice()).as_slice_of_cells(),
+            );
+            let new = picture(|a| {
+                let cells = RasterValues {
+                    raster: &raster,
+                    grid: &grid,
+                };
+                plane(path, a, &grid, &base, title, &cells, |v| colours.get(v)).unwrap();
+            });
+            let old = picture(|a| {
+                let at = |ix: usize, iy: usize| {
+                    sigma_reference(
+                        raster.get(ix * raster.cx / grid.x.n, iy * raster.cy / grid.y.n),
+                        range,
+                    )
+                };
+                plane_reference(path, a, &grid, &base, title, &at).unwrap();
+            });
+            assert!(new == old, "sigma pixels of the {nx} x {ny} grid");
+            // a count per pose of a shard starting at pose 5, with poses without a count
+            let counts: Vec<u32> = (0..nx * ny)
+                .map(|_| match rng.next() % 40 {
+                    0 => u32::MAX,
+                    k => (k % 31) as u32,
+                })
+                .collect();
+            let max = 30u32;
+            let table: Vec<RGBColor> = (0..=max).map(|k| colour(k as f64 / 30.0)).collect();
+            let new = picture(|a| {
+                let v = PoseValues {
+                    values: &counts,
+                    nx,
+                    start: 5,
+                    none: u32::MAX,
+                };
+                plane(path, a, &grid, &base, title, &v, |k| {
+                    table.get(k as usize).copied()
+                })
+                .unwrap();
+            });
+            let old = picture(|a| {
+                let at = |ix: usize, iy: usize| match (iy * nx + ix)
+                    .checked_sub(5)
+                    .and_then(|k| counts.get(k))
+                {
+                    Some(&k) if k != u32::MAX => Some(colour_reference(k as f64 / 30.0)),
+                    _ => None,
+                };
+                plane_reference(path, a, &grid, &base, title, &at).unwrap();
+            });
+            assert!(new == old, "count pixels of the {nx} x {ny} grid");
+            assert!(
+                new.chunks_exact(3).any(|p| p == [200, 200, 200]),
+                "some grey"
+            );
+        }
+    }
 }
