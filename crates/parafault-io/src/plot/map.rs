@@ -554,18 +554,17 @@ impl<G: GridValues, U, F: Fn(G::Value) -> Option<U>> GridValues for Mapped<G, F>
     }
 }
 
-/// Draws the plane of a heatmap on the left 820 pixels of `root`: the axes in m (the grid
-/// and the base points with a margin), one pixel colour per grid point, `colour` of its
-/// value in `values` (no value or `None`: grey), the convex hull of the base points and
-/// the points A_i.
-fn plane<DB: DrawingBackend, G: GridValues>(
+/// The axes of a heatmap's plane on `root` (in m: the grid and the base points with a
+/// margin; `title`'s first line above, its second as the caption), then `pixels` (the
+/// grid's colours, drawn on `root` inside the chart's plotting area), then on top the
+/// convex hull of the base points and the points A_i.
+fn plane_frame<DB: DrawingBackend>(
     path: &Path,
     root: &DrawingArea<DB, plotters::coord::Shift>,
     grid: &Grid,
     base: &[[f64; 2]],
     title: &str,
-    values: &G,
-    colour: impl Fn(G::Value) -> Option<RGBColor>,
+    pixels: impl FnOnce(&PlaneChart<'_, DB>) -> Result<()>,
 ) -> Result<()>
 where
     DB::ErrorType: 'static,
@@ -605,86 +604,7 @@ where
         .label_style(("sans-serif", 15))
         .draw()
         .map_err(|e| err(&e))?;
-    let area = chart.plotting_area();
-    let (xr, yr) = area.get_pixel_range();
-    let spec = chart.as_coord_spec().clone();
-    let span = |a: &parafault::map::Axis| {
-        if a.n > 1 {
-            (a.max - a.min) / (a.n - 1) as f64
-        } else {
-            1.0
-        }
-    };
-    let (dx, dy) = (span(&grid.x), span(&grid.y));
-    let grey = RGBColor(200, 200, 200);
-    // The Cartesian coordinates unmap x and y apart, so the grid column of each pixel
-    // column and the grid row of each pixel row are found once (not once per pixel);
-    // `None`: outside the plotting area or the grid.
-    let rt =
-        |i: i32, j: i32| plotters::coord::ReverseCoordTranslate::reverse_translate(&spec, (i, j));
-    let cell = |f: f64, n: usize| {
-        (f >= -0.5 && f <= n as f64 - 0.5).then(|| (f.round().max(0.0) as usize).min(n - 1))
-    };
-    let valid_row = (yr.start..yr.end).find(|&j| (xr.start..xr.end).any(|i| rt(i, j).is_some()));
-    if let Some(j0) = valid_row {
-        let i0 = (xr.start..xr.end)
-            .find(|&i| rt(i, j0).is_some())
-            .unwrap_or(xr.start);
-        let cols: Vec<Option<usize>> = (xr.start..xr.end)
-            .map(|i| rt(i, j0).and_then(|(x, _)| cell((x - grid.x.min) / dx, grid.x.n)))
-            .collect();
-        // the runs of consecutive pixel columns inside the grid, (first, end) indices
-        // into `cols` (one run unless the unmapping is not monotone)
-        let mut runs: Vec<(usize, usize)> = Vec::new();
-        for (k, ix) in cols.iter().enumerate() {
-            match (ix, runs.last_mut()) {
-                (None, _) => {}
-                (Some(_), Some((_, e))) if *e == k => *e = k + 1,
-                (Some(_), _) => runs.push((k, k + 1)),
-            }
-        }
-        // the colours (RGB bytes) of the pixel row of grid row `iy`: neighbouring pixels,
-        // and neighbouring pixel rows, mostly show the same grid point, whose colour is
-        // then asked once; the row is copied into the picture run by run (a bitmap blit:
-        // each pixel written once, as a pixel of full opacity would be)
-        // the spans of consecutive pixel columns of one grid column within the runs,
-        // (column key, first, end)
-        let mut spans: Vec<(G::Col, usize, usize, usize)> = Vec::new();
-        for &(s, e) in &runs {
-            for (k, ix) in cols.iter().enumerate().take(e).skip(s) {
-                let Some(ix) = *ix else { continue };
-                match spans.last_mut() {
-                    Some((_, last, _, end)) if *last == ix && *end == k => *end = k + 1,
-                    _ => spans.push((values.col(ix), ix, k, k + 1)),
-                }
-            }
-        }
-        let mut row: Vec<u8> = vec![0; 3 * cols.len()];
-        let mut row_of: Option<usize> = None;
-        for j in yr.start..yr.end {
-            let Some(iy) = rt(i0, j).and_then(|(_, y)| cell((y - grid.y.min) / dy, grid.y.n))
-            else {
-                continue;
-            };
-            if row_of != Some(iy) {
-                let r = values.row(iy);
-                for &(c, _, s, e) in &spans {
-                    let RGBColor(cr, cg, cb) = values.at(r, c).and_then(&colour).unwrap_or(grey);
-                    for px in row[3 * s..3 * e].chunks_exact_mut(3) {
-                        px.copy_from_slice(&[cr, cg, cb]);
-                    }
-                }
-                row_of = Some(iy);
-            }
-            for &(s, e) in &runs {
-                let at = (xr.start + s as i32, j);
-                let size = ((e - s) as u32, 1);
-                let bitmap = BitMapElement::<(i32, i32)>::with_ref(at, size, &row[3 * s..3 * e])
-                    .ok_or_else(|| err(&"pixel row shorter than its run"))?;
-                root.draw(&bitmap).map_err(|e| err(&e))?;
-            }
-        }
-    }
+    pixels(&chart)?;
     // The base: the convex hull of the attachment points A_i (their leg order need not go
     // round it), then the points.
     let pts: Vec<(f64, f64)> = base.iter().map(|b| (b[0], b[1])).collect();
@@ -702,6 +622,119 @@ where
         }))
         .map_err(|e| err(&e))?;
     Ok(())
+}
+
+/// The chart of [`plane_frame`] (axes in m).
+type PlaneChart<'a, DB> = ChartContext<
+    'a,
+    DB,
+    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+>;
+
+/// Draws the plane of a heatmap on the left 820 pixels of `root`: the axes in m (the grid
+/// and the base points with a margin), one pixel colour per grid point, `colour` of its
+/// value in `values` (no value or `None`: grey), the convex hull of the base points and
+/// the points A_i.
+fn plane<DB: DrawingBackend, G: GridValues>(
+    path: &Path,
+    root: &DrawingArea<DB, plotters::coord::Shift>,
+    grid: &Grid,
+    base: &[[f64; 2]],
+    title: &str,
+    values: &G,
+    colour: impl Fn(G::Value) -> Option<RGBColor>,
+) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    plane_frame(path, root, grid, base, title, |chart| {
+        let err = PlotError::draw(path);
+        let area = chart.plotting_area();
+        let (xr, yr) = area.get_pixel_range();
+        let spec = chart.as_coord_spec().clone();
+        let span = |a: &parafault::map::Axis| {
+            if a.n > 1 {
+                (a.max - a.min) / (a.n - 1) as f64
+            } else {
+                1.0
+            }
+        };
+        let (dx, dy) = (span(&grid.x), span(&grid.y));
+        let grey = RGBColor(200, 200, 200);
+        // The Cartesian coordinates unmap x and y apart, so the grid column of each pixel
+        // column and the grid row of each pixel row are found once (not once per pixel);
+        // `None`: outside the plotting area or the grid.
+        let rt = |i: i32, j: i32| {
+            plotters::coord::ReverseCoordTranslate::reverse_translate(&spec, (i, j))
+        };
+        let cell = |f: f64, n: usize| {
+            (f >= -0.5 && f <= n as f64 - 0.5).then(|| (f.round().max(0.0) as usize).min(n - 1))
+        };
+        let valid_row =
+            (yr.start..yr.end).find(|&j| (xr.start..xr.end).any(|i| rt(i, j).is_some()));
+        if let Some(j0) = valid_row {
+            let i0 = (xr.start..xr.end)
+                .find(|&i| rt(i, j0).is_some())
+                .unwrap_or(xr.start);
+            let cols: Vec<Option<usize>> = (xr.start..xr.end)
+                .map(|i| rt(i, j0).and_then(|(x, _)| cell((x - grid.x.min) / dx, grid.x.n)))
+                .collect();
+            // the runs of consecutive pixel columns inside the grid, (first, end) indices
+            // into `cols` (one run unless the unmapping is not monotone)
+            let mut runs: Vec<(usize, usize)> = Vec::new();
+            for (k, ix) in cols.iter().enumerate() {
+                match (ix, runs.last_mut()) {
+                    (None, _) => {}
+                    (Some(_), Some((_, e))) if *e == k => *e = k + 1,
+                    (Some(_), _) => runs.push((k, k + 1)),
+                }
+            }
+            // the colours (RGB bytes) of the pixel row of grid row `iy`: neighbouring pixels,
+            // and neighbouring pixel rows, mostly show the same grid point, whose colour is
+            // then asked once; the row is copied into the picture run by run (a bitmap blit:
+            // each pixel written once, as a pixel of full opacity would be)
+            // the spans of consecutive pixel columns of one grid column within the runs,
+            // (column key, first, end)
+            let mut spans: Vec<(G::Col, usize, usize, usize)> = Vec::new();
+            for &(s, e) in &runs {
+                for (k, ix) in cols.iter().enumerate().take(e).skip(s) {
+                    let Some(ix) = *ix else { continue };
+                    match spans.last_mut() {
+                        Some((_, last, _, end)) if *last == ix && *end == k => *end = k + 1,
+                        _ => spans.push((values.col(ix), ix, k, k + 1)),
+                    }
+                }
+            }
+            let mut row: Vec<u8> = vec![0; 3 * cols.len()];
+            let mut row_of: Option<usize> = None;
+            for j in yr.start..yr.end {
+                let Some(iy) = rt(i0, j).and_then(|(_, y)| cell((y - grid.y.min) / dy, grid.y.n))
+                else {
+                    continue;
+                };
+                if row_of != Some(iy) {
+                    let r = values.row(iy);
+                    for &(c, _, s, e) in &spans {
+                        let RGBColor(cr, cg, cb) =
+                            values.at(r, c).and_then(&colour).unwrap_or(grey);
+                        for px in row[3 * s..3 * e].chunks_exact_mut(3) {
+                            px.copy_from_slice(&[cr, cg, cb]);
+                        }
+                    }
+                    row_of = Some(iy);
+                }
+                for &(s, e) in &runs {
+                    let at = (xr.start + s as i32, j);
+                    let size = ((e - s) as u32, 1);
+                    let bitmap =
+                        BitMapElement::<(i32, i32)>::with_ref(at, size, &row[3 * s..3 * e])
+                            .ok_or_else(|| err(&"pixel row shorter than its run"))?;
+                    root.draw(&bitmap).map_err(|e| err(&e))?;
+                }
+            }
+        }
+        Ok(())
+    })
 }
 
 /// A heatmap of a continuous measure: `raster` values, log10 (non-positive values at
@@ -1150,7 +1183,8 @@ mod tests {
         check_log_colours(range, &values);
     }
 
-    /// `plane` as it was before: one `draw_pixel` per pixel, one `colour_at` per run.
+    /// `plane`'s pixels as they were drawn before: one `draw_pixel` per pixel, one
+    /// `colour_at` per run (in the same frame, [`plane_frame`]).
     fn plane_reference<DB: DrawingBackend>(
         path: &Path,
         root: &DrawingArea<DB, plotters::coord::Shift>,
@@ -1162,120 +1196,73 @@ mod tests {
     where
         DB::ErrorType: 'static,
     {
-        let err = PlotError::draw(path);
-        let mut xs = vec![grid.x.min, grid.x.max];
-        let mut ys = vec![grid.y.min, grid.y.max];
-        for b in base {
-            xs.push(b[0]);
-            ys.push(b[1]);
-        }
-        let lohi = |v: &[f64]| {
-            v.iter()
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
-                    (a.min(x), b.max(x))
-                })
-        };
-        let ((x0, x1), (y0, y1)) = (lohi(&xs), lohi(&ys));
-        let margin = 0.05 * ((x1 - x0).max(y1 - y0)).max(1e-3);
-        let (title, sub) = title.split_once('\n').unwrap_or((title, ""));
-        let (top, body) = root.split_vertically(34);
-        top.titled(title, ("sans-serif", 22)).map_err(|e| err(&e))?;
-        let mut chart = ChartBuilder::on(&body)
-            .caption(sub, ("sans-serif", 16))
-            .margin(12)
-            .x_label_area_size(45)
-            .y_label_area_size(60)
-            .build_cartesian_2d((x0 - margin)..(x1 + margin), (y0 - margin)..(y1 + margin))
-            .map_err(|e| err(&e))?;
-        chart
-            .configure_mesh()
-            .disable_mesh()
-            .x_desc("x (m)")
-            .y_desc("y (m)")
-            .x_label_formatter(&tick)
-            .y_label_formatter(&tick)
-            .label_style(("sans-serif", 15))
-            .draw()
-            .map_err(|e| err(&e))?;
-        let area = chart.plotting_area();
-        let (xr, yr) = area.get_pixel_range();
-        let spec = chart.as_coord_spec().clone();
-        let span = |a: &parafault::map::Axis| {
-            if a.n > 1 {
-                (a.max - a.min) / (a.n - 1) as f64
-            } else {
-                1.0
-            }
-        };
-        let (dx, dy) = (span(&grid.x), span(&grid.y));
-        let grey = RGBColor(200, 200, 200);
-        // The Cartesian coordinates unmap x and y apart, so the grid column of each pixel
-        // column and the grid row of each pixel row are found once (not once per pixel);
-        // `None`: outside the plotting area or the grid.
-        let rt = |i: i32, j: i32| {
-            plotters::coord::ReverseCoordTranslate::reverse_translate(&spec, (i, j))
-        };
-        let cell = |f: f64, n: usize| {
-            (f >= -0.5 && f <= n as f64 - 0.5).then(|| (f.round().max(0.0) as usize).min(n - 1))
-        };
-        let valid_row =
-            (yr.start..yr.end).find(|&j| (xr.start..xr.end).any(|i| rt(i, j).is_some()));
-        if let Some(j0) = valid_row {
-            let i0 = (xr.start..xr.end)
-                .find(|&i| rt(i, j0).is_some())
-                .unwrap_or(xr.start);
-            let cols: Vec<Option<usize>> = (xr.start..xr.end)
-                .map(|i| rt(i, j0).and_then(|(x, _)| cell((x - grid.x.min) / dx, grid.x.n)))
-                .collect();
-            // the colours of the pixel row of grid row `iy`: neighbouring pixels, and
-            // neighbouring pixel rows, mostly show the same grid point, whose colour is then
-            // asked once
-            let mut row: Vec<RGBColor> = vec![grey; cols.len()];
-            let mut row_of: Option<usize> = None;
-            for j in yr.start..yr.end {
-                let Some(iy) = rt(i0, j).and_then(|(_, y)| cell((y - grid.y.min) / dy, grid.y.n))
-                else {
-                    continue;
-                };
-                if row_of != Some(iy) {
-                    let mut last: Option<(usize, RGBColor)> = None;
-                    for (c, ix) in row.iter_mut().zip(&cols) {
-                        let Some(ix) = *ix else { continue };
-                        *c = match last {
-                            Some((k, c)) if k == ix => c,
-                            _ => {
-                                let c = colour_at(ix, iy).unwrap_or(grey);
-                                last = Some((ix, c));
-                                c
-                            }
-                        };
-                    }
-                    row_of = Some(iy);
+        plane_frame(path, root, grid, base, title, |chart| {
+            let err = PlotError::draw(path);
+            let area = chart.plotting_area();
+            let (xr, yr) = area.get_pixel_range();
+            let spec = chart.as_coord_spec().clone();
+            let span = |a: &parafault::map::Axis| {
+                if a.n > 1 {
+                    (a.max - a.min) / (a.n - 1) as f64
+                } else {
+                    1.0
                 }
-                for ((i, ix), c) in (xr.start..xr.end).zip(&cols).zip(&row) {
-                    if ix.is_some() {
-                        root.draw_pixel((i, j), c).map_err(|e| err(&e))?;
+            };
+            let (dx, dy) = (span(&grid.x), span(&grid.y));
+            let grey = RGBColor(200, 200, 200);
+            // The Cartesian coordinates unmap x and y apart, so the grid column of each pixel
+            // column and the grid row of each pixel row are found once (not once per pixel);
+            // `None`: outside the plotting area or the grid.
+            let rt = |i: i32, j: i32| {
+                plotters::coord::ReverseCoordTranslate::reverse_translate(&spec, (i, j))
+            };
+            let cell = |f: f64, n: usize| {
+                (f >= -0.5 && f <= n as f64 - 0.5).then(|| (f.round().max(0.0) as usize).min(n - 1))
+            };
+            let valid_row =
+                (yr.start..yr.end).find(|&j| (xr.start..xr.end).any(|i| rt(i, j).is_some()));
+            if let Some(j0) = valid_row {
+                let i0 = (xr.start..xr.end)
+                    .find(|&i| rt(i, j0).is_some())
+                    .unwrap_or(xr.start);
+                let cols: Vec<Option<usize>> = (xr.start..xr.end)
+                    .map(|i| rt(i, j0).and_then(|(x, _)| cell((x - grid.x.min) / dx, grid.x.n)))
+                    .collect();
+                // the colours of the pixel row of grid row `iy`: neighbouring pixels, and
+                // neighbouring pixel rows, mostly show the same grid point, whose colour is then
+                // asked once
+                let mut row: Vec<RGBColor> = vec![grey; cols.len()];
+                let mut row_of: Option<usize> = None;
+                for j in yr.start..yr.end {
+                    let Some(iy) =
+                        rt(i0, j).and_then(|(_, y)| cell((y - grid.y.min) / dy, grid.y.n))
+                    else {
+                        continue;
+                    };
+                    if row_of != Some(iy) {
+                        let mut last: Option<(usize, RGBColor)> = None;
+                        for (c, ix) in row.iter_mut().zip(&cols) {
+                            let Some(ix) = *ix else { continue };
+                            *c = match last {
+                                Some((k, c)) if k == ix => c,
+                                _ => {
+                                    let c = colour_at(ix, iy).unwrap_or(grey);
+                                    last = Some((ix, c));
+                                    c
+                                }
+                            };
+                        }
+                        row_of = Some(iy);
+                    }
+                    for ((i, ix), c) in (xr.start..xr.end).zip(&cols).zip(&row) {
+                        if ix.is_some() {
+                            root.draw_pixel((i, j), c).map_err(|e| err(&e))?;
+                        }
                     }
                 }
             }
-        }
-        // The base: the convex hull of the attachment points A_i (their leg order need not go
-        // round it), then the points.
-        let pts: Vec<(f64, f64)> = base.iter().map(|b| (b[0], b[1])).collect();
-        chart
-            .draw_series(std::iter::once(PathElement::new(
-                hull(&pts),
-                BLACK.stroke_width(2),
-            )))
-            .map_err(|e| err(&e))?;
-        chart
-            .draw_series(base.iter().enumerate().map(|(i, b)| {
-                EmptyElement::at((b[0], b[1]))
-                    + TriangleMarker::new((0, 0), 8, BLACK.filled())
-                    + Text::new(format!("A{}", i + 1), (8, -18), ("sans-serif", 16))
-            }))
-            .map_err(|e| err(&e))?;
-        Ok(())
+            Ok(())
+        })
     }
 
     /// `plane` drawn into a 960 x 760 picture (left part, as the heatmaps do).
