@@ -402,13 +402,7 @@ pub(super) fn invariants<T: Lane>(c: &[[T; 3]; 4]) -> Invariants<T> {
         dot(&c[0], &x[4]),
         dot(&c[0], &x[3]),
     ];
-    let sum_d2 = det[0]
-        .mul(det[0])
-        .add(det[1].mul(det[1]))
-        .add(det[2].mul(det[2]))
-        .add(det[3].mul(det[3]));
-    let tr_g = n2[0].add(n2[1]).add(n2[2]).add(n2[3]);
-    let c2_g = x2[0].add(x2[1]).add(x2[2]).add(x2[3]).add(x2[4]).add(x2[5]);
+    let (sum_d2, tr_g, c2_g) = gram_sums(&det, &n2, &x2);
     Invariants {
         n2,
         x,
@@ -418,6 +412,21 @@ pub(super) fn invariants<T: Lane>(c: &[[T; 3]; 4]) -> Invariants<T> {
         tr_g,
         c2_g,
     }
+}
+
+/// `(det G, tr G, c_2(G))` of [`Invariants`] from the determinants `det`, the squared
+/// column norms `n2` and the cross products' squared norms `x2`, summed in this order by
+/// every kernel (so that the SIMD kernels' values are the scalar kernel's bit for bit).
+#[inline(always)]
+pub(super) fn gram_sums<T: Lane>(det: &[T; 4], n2: &[T; 4], x2: &[T; 6]) -> (T, T, T) {
+    let sum_d2 = det[0]
+        .mul(det[0])
+        .add(det[1].mul(det[1]))
+        .add(det[2].mul(det[2]))
+        .add(det[3].mul(det[3]));
+    let tr_g = n2[0].add(n2[1]).add(n2[2]).add(n2[3]);
+    let c2_g = x2[0].add(x2[1]).add(x2[2]).add(x2[3]).add(x2[4]).add(x2[5]);
+    (sum_d2, tr_g, c2_g)
 }
 
 /// `J` is well conditioned for the closed forms: `sigma_3(J)^2 >= det(G) / c2(G)` and

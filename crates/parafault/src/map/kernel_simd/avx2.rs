@@ -31,7 +31,7 @@ use crate::linalg::Tolerances;
 use crate::recovery::Verdict;
 
 use super::super::kernel::{
-    cross, dot, full_if, pair_well_conditioned, Lane, LegState, OTHER_PAIRS, PAIR,
+    cross, dot, full_if, gram_sums, pair_well_conditioned, Lane, LegState, OTHER_PAIRS, PAIR,
 };
 use super::{LegAggregates, SetPlan, LANES, PRUNE_MARGIN};
 
@@ -385,13 +385,7 @@ pub(super) fn aggregates(
     one!(1);
     one!(2);
     one!(3);
-    let sum_d2 = det[0]
-        .mul(det[0])
-        .add(det[1].mul(det[1]))
-        .add(det[2].mul(det[2]))
-        .add(det[3].mul(det[3]));
-    let tr_g = n2[0].add(n2[1]).add(n2[2]).add(n2[3]);
-    let c2_g = x2[0].add(x2[1]).add(x2[2]).add(x2[3]).add(x2[4]).add(x2[5]);
+    let (sum_d2, tr_g, c2_g) = gram_sums(&det, &n2, &x2);
     // The scalar kernel's test of J (`j_well_conditioned`), per pose.
     let okj = and(
         gt(sum_d2, sw2v.mul(tr_g).mul(c2_g)),
