@@ -387,10 +387,18 @@ enum LegPath {
 
 /// The leg Jacobians at one pose on [`Sweep::evaluate_tally`]'s path, one per leg.
 struct TallyScratch<const M: usize> {
-    /// From [`spatial_ik`] (where `library` is `None`).
+    /// From [`spatial_ik`] (where `library` is `None`; then the same columns as `library`
+    /// once the pose's factorizations are made).
     fast: Vec<spatial_kernel::SpatialJacobian>,
     /// From the library's inverse kinematics.
     library: Vec<Option<LegJacobian<M>>>,
+    /// The factorization of each leg at the pose, refilled from pose to pose.
+    factors: Vec<spatial_kernel::LegFactor>,
+    /// Whether `factors` holds the leg's factorization at this pose (false where the leg
+    /// needs the SVD or is not of 6 or 7 joints).
+    factored: Vec<bool>,
+    /// The single jams of each leg's sets (bit mask).
+    singles: Vec<u16>,
 }
 
 /// A configured sweep of one manipulator over a grid.
@@ -971,6 +979,15 @@ impl<'a, const M: usize> Sweep<'a, M> {
             let mut legs = TallyScratch {
                 fast: vec![spatial_kernel::SpatialJacobian::default(); self.paths.len()],
                 library: (0..self.paths.len()).map(|_| None).collect(),
+                factors: (0..self.paths.len())
+                    .map(|_| spatial_kernel::LegFactor::default())
+                    .collect(),
+                factored: vec![false; self.paths.len()],
+                singles: self
+                    .sets
+                    .iter()
+                    .map(|s| spatial_kernel::single_jams(s))
+                    .collect(),
             };
             for (j, o) in out.iter_mut().enumerate() {
                 *o = self.evaluate_tally(start + j, &mut legs)?;
@@ -1056,44 +1073,68 @@ impl<'a, const M: usize> Sweep<'a, M> {
         }
         let tw = self.twist();
         let v: [f64; 6] = std::array::from_fn(|r| tw[r]);
+        // Every leg's factorization first, and the largest lower bound of lambda =
+        // 1 / sigma_min^2 over the single jams of the pose (LegFactor): the jams whose
+        // upper bound is below it are not the minimum.
+        let TallyScratch {
+            fast,
+            library,
+            factors,
+            factored,
+            singles,
+        } = legs;
+        let mut floor = 0.0f64;
+        for (i, (((fast, library), factor), ok)) in fast
+            .iter_mut()
+            .zip(&*library)
+            .zip(factors.iter_mut())
+            .zip(factored.iter_mut())
+            .enumerate()
+        {
+            *ok = false;
+            if let Some(j) = library {
+                // A leg not of 6 or 7 joints: no factorization, the whole leg on the
+                // library path below.
+                let Some(jac) =
+                    spatial_kernel::SpatialJacobian::from_fn(j.ncols(), |r, c| j[(r, c)])
+                else {
+                    continue;
+                };
+                *fast = jac;
+            }
+            *ok = factor.factor(fast, &v, tol, self.opts.svd_switch, singles[i]);
+            if *ok {
+                floor = floor.max(factor.floor(singles[i]));
+            }
+        }
         let mut tally = SetTally::default();
-        for (i, (fast, library)) in legs.fast.iter().zip(&legs.library).enumerate() {
-            let from_library;
-            let (jac, j) = match library {
-                None => (fast, None),
-                Some(j) => {
-                    match spatial_kernel::SpatialJacobian::from_fn(j.ncols(), |r, c| j[(r, c)]) {
-                        Some(jac) => {
-                            from_library = jac;
-                            (&from_library, Some(j))
-                        }
-                        None => {
-                            self.general_sets(p, i, j, None, &mut |r| tally.add(&r))?;
-                            continue;
-                        }
-                    }
-                }
-            };
+        for (i, (((jac, library), factor), &ok)) in fast
+            .iter()
+            .zip(&*library)
+            .zip(factors.iter_mut())
+            .zip(&*factored)
+            .enumerate()
+        {
             let mut pending = [0u16; 128];
             let mut n_pending = 0;
-            let done = spatial_kernel::eval_tally(
-                jac,
-                &v,
-                &self.sets[i],
-                tol,
-                self.opts.svd_switch,
-                &mut tally,
-                &mut |mask| {
+            if ok {
+                factor.tally(&v, &self.sets[i], tol, floor, &mut tally, &mut |mask| {
                     // At most 127 sets for 7 joints: the list cannot overflow.
                     if let Some(slot) = pending.get_mut(n_pending) {
                         *slot = mask;
                         n_pending += 1;
                     }
-                },
-            );
-            self.spatial_hand_on(p, i, jac, j, done, &pending[..n_pending], &mut |r| {
-                tally.add(&r)
-            })?;
+                });
+            }
+            self.spatial_hand_on(
+                p,
+                i,
+                jac,
+                library.as_ref(),
+                ok,
+                &pending[..n_pending],
+                &mut |r| tally.add(&r),
+            )?;
         }
         Ok(tally.pose_result())
     }

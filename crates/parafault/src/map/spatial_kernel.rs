@@ -448,6 +448,12 @@ fn secular_max(d: &[f64; 6], u: &[f64; 6]) -> Option<f64> {
     // Two Rayleigh quotients (of e_imax and of u) are lower bounds of the root.
     let rq_u = (0..6).map(|i| d[i] * u2[i]).sum::<f64>() / nu2 + nu2;
     let mut lam = (dmax + u2[imax]).max(rq_u);
+    if !(lam > dmax) && (0..6).any(|i| u2[i] != 0.0 && d[i] == dmax) {
+        // u_i^2 (d_i = dmax) below half an ulp of dmax and the Rayleigh quotient not above
+        // dmax: the root is above dmax (f -> -inf there), so the next float is at most
+        // one ulp right of it (then returned). (The loop below would stop at g = 0.)
+        lam = dmax.next_up();
+    }
     let upper = dmax + nu2;
     for _ in 0..100 {
         let mut f = 1.0;
@@ -482,9 +488,27 @@ fn secular_max(d: &[f64; 6], u: &[f64; 6]) -> Option<f64> {
     None
 }
 
+/// `H = X X^T` for an upper triangular `X` (`H = P^T P` for `X = R^-1`).
+#[inline(always)]
+fn h_matrix(x: &[[f64; 6]; 6]) -> [[f64; 6]; 6] {
+    let mut hm = [[0.0f64; 6]; 6];
+    for a in 0..6 {
+        for b in a..6 {
+            let mut s = 0.0;
+            for m in b..6 {
+                s += x[a][m] * x[b][m];
+            }
+            hm[a][b] = s;
+            hm[b][a] = s;
+        }
+    }
+    hm
+}
+
 /// The factorization of one leg's Jacobian at one pose that its failure sets share (see
 /// the module docs): `P = J^+` from `J^T = Q R`, the bounds, and for `l = 7` the null
 /// vector and `|B_k^-1|_F^2`.
+#[derive(Default)]
 struct Factor {
     /// Number of joints (6 or 7).
     l: usize,
@@ -514,6 +538,8 @@ struct Factor {
 /// What the sets of a leg compute once, on the first set that needs it.
 #[derive(Default)]
 struct Lazy {
+    /// `l = 7`: `H = P^T P` where the bounds of [`LegFactor`] computed it.
+    h: Option<[[f64; 6]; 6]>,
     /// `l = 7`, single jams: the eigendecomposition of `H = P^T P`.
     eig: Option<Option<Eigen6>>,
     /// `l = 6`, pairs and triples: the Gram matrix `P P^T` of the rows of `J^-1`.
@@ -529,10 +555,37 @@ fn factor(
     tol: &Tolerances,
     svd_switch: f64,
 ) -> Option<Factor> {
+    let mut f = Factor::default();
+    factor_into(jac, v, tol, svd_switch, &mut f).then_some(f)
+}
+
+/// [`factor`] written into `out` (no copy of it on the way); false, with `out`
+/// unspecified, where [`factor`] is `None`.
+#[inline(always)]
+fn factor_into(
+    jac: &SpatialJacobian,
+    v: &[f64; 6],
+    tol: &Tolerances,
+    svd_switch: f64,
+    out: &mut Factor,
+) -> bool {
     let l = jac.l;
     if !(MIN_JOINTS..=MAX_JOINTS).contains(&l) {
-        return None;
+        return false;
     }
+    let Factor {
+        l: out_l,
+        sw2: out_sw2,
+        atol2: out_atol2,
+        jf2: out_jf2,
+        x,
+        p,
+        pk2,
+        pv,
+        z,
+        inv2,
+        lim: out_lim,
+    } = out;
     let c = &jac.cols;
     let sw = svd_switch.max(tol.rank_rtol);
     let sw2 = sw * sw;
@@ -547,8 +600,8 @@ fn factor(
             jf2 += c[k][r] * c[k][r];
         }
     }
-    let mut x = [[0.0f64; 6]; 6];
-    let mut p = [[0.0f64; 6]; MAX_JOINTS];
+    *x = [[0.0f64; 6]; 6];
+    *p = [[0.0f64; 6]; MAX_JOINTS];
     // J^T = Q R, classical Gram-Schmidt twice.
     let mut rr = [[0.0f64; 6]; 6];
     for i in 0..6 {
@@ -563,7 +616,7 @@ fn factor(
         }
         let nn = dot(&q[i], &q[i]).sqrt();
         if !(nn > 0.0) || !nn.is_finite() {
-            return None;
+            return false;
         }
         rr[i][i] = nn;
         let inv_nn = 1.0 / nn;
@@ -592,7 +645,7 @@ fn factor(
             p[k][r] = s;
         }
     }
-    let mut pk2 = [0.0f64; MAX_JOINTS];
+    *pk2 = [0.0f64; MAX_JOINTS];
     let mut pf2 = 0.0;
     for k in 0..l {
         pk2[k] = dot(&p[k], &p[k]);
@@ -600,12 +653,12 @@ fn factor(
     }
     // sigma_1(J) <= |J|_F and sigma_6(J) >= 1 / |P|_F.
     if !(jf2 * pf2 * sw2 < 1.0 && pf2 * atol2 < 1.0) {
-        return None;
+        return false;
     }
     // The null vector of J (l = 7): the coordinate direction least covered by Q,
     // orthogonalised twice against it.
-    let mut z = [0.0f64; 8];
-    let mut inv2 = [pf2; MAX_JOINTS];
+    *z = [0.0f64; 8];
+    *inv2 = [pf2; MAX_JOINTS];
     if l == 7 {
         let mut best = 0;
         let mut best_cover = f64::INFINITY;
@@ -619,15 +672,15 @@ fn factor(
         z[best] = 1.0;
         for _ in 0..2 {
             for m in 0..6 {
-                let s = dot(&q[m], &z);
+                let s = dot(&q[m], z);
                 for k in 0..8 {
                     z[k] -= s * q[m][k];
                 }
             }
         }
-        let nz = dot(&z, &z).sqrt();
+        let nz = dot(z, z).sqrt();
         if !(nz > 0.1) {
-            return None;
+            return false;
         }
         for zk in z.iter_mut() {
             *zk /= nz;
@@ -637,23 +690,16 @@ fn factor(
         }
     }
     let lim = tol.zero_atol + tol.zero_rtol * v.iter().fold(0.0f64, |a, x| a.max(x.abs()));
-    let mut pv = [0.0f64; 6];
+    *pv = [0.0f64; 6];
     if l == 6 {
-        pv = std::array::from_fn(|a| dot(&p[a], v));
+        *pv = std::array::from_fn(|a| dot(&p[a], v));
     }
-    Some(Factor {
-        l,
-        sw2,
-        atol2,
-        jf2,
-        x,
-        p,
-        pk2,
-        pv,
-        z,
-        inv2,
-        lim,
-    })
+    *out_l = l;
+    *out_sw2 = sw2;
+    *out_atol2 = atol2;
+    *out_jf2 = jf2;
+    *out_lim = lim;
+    true
 }
 
 impl Factor {
@@ -685,13 +731,40 @@ impl Factor {
         })
     }
 
+    /// `l = 7`: `sigma_min` of the single jam of joint `k` (`1 / sqrt(lambda_max(H + w
+    /// w^T))`, `w = p_k / z_k`, from the eigendecomposition of `H` computed on the first
+    /// call), `None` when the set needs the SVD (`sigma_min` may be below `s sigma_1` or
+    /// `rank_atol`, or an iteration did not converge).
+    #[inline(always)]
+    fn single7(&self, k: usize, tol: &Tolerances, lazy: &mut Lazy) -> Option<f64> {
+        let (p, x, z) = (&self.p, &self.x, &self.z);
+        let h = &lazy.h;
+        let e = lazy
+            .eig
+            .get_or_insert_with(|| sym_eigen(h.unwrap_or_else(|| h_matrix(x))));
+        let sigma = e.as_ref().and_then(|(d, u)| {
+            let zk = z[k];
+            if !(zk.abs() > 0.0) {
+                return None;
+            }
+            let w: [f64; 6] = std::array::from_fn(|r| p[k][r] / zk);
+            let uw: [f64; 6] = std::array::from_fn(|i| (0..6).map(|r| u[r][i] * w[r]).sum());
+            secular_max(d, &uw).map(|lam| 1.0 / lam.sqrt())
+        });
+        match sigma {
+            // sigma_1(B_k) <= |J|_F.
+            Some(s) if s * s > self.sw2 * self.jf2 && s > tol.rank_atol => Some(s),
+            _ => None,
+        }
+    }
+
     /// The outcome of the set `mask` (bit `k` = joint `k` jammed) for the twist `v`
     /// (inlined into the loops over sets: a call per set, with its `SetResult` returned
     /// through memory, cost ~3% of the 7-joint legs' instructions).
     #[inline(always)]
     fn set_outcome(&self, mask: u16, v: &[f64; 6], tol: &Tolerances, lazy: &mut Lazy) -> Outcome {
         let l = self.l;
-        let (p, x, z) = (&self.p, &self.x, &self.z);
+        let (p, z) = (&self.p, &self.z);
         let h = match SET_SIZE.get(mask as usize) {
             Some(&h) => h as usize,
             None => mask.count_ones() as usize,
@@ -712,42 +785,16 @@ impl Factor {
         }
         if l == 7 && h == 1 {
             let k = mask.trailing_zeros() as usize;
-            let e = lazy.eig.get_or_insert_with(|| {
-                let mut hm = [[0.0f64; 6]; 6];
-                for a in 0..6 {
-                    for b in a..6 {
-                        let mut s = 0.0;
-                        for m in b..6 {
-                            s += x[a][m] * x[b][m];
-                        }
-                        hm[a][b] = s;
-                        hm[b][a] = s;
-                    }
-                }
-                sym_eigen(hm)
-            });
-            let sigma = e.as_ref().and_then(|(d, u)| {
-                let zk = z[k];
-                if !(zk.abs() > 0.0) {
-                    return None;
-                }
-                let w: [f64; 6] = std::array::from_fn(|r| p[k][r] / zk);
-                let uw: [f64; 6] = std::array::from_fn(|i| (0..6).map(|r| u[r][i] * w[r]).sum());
-                secular_max(d, &uw).map(|lam| 1.0 / lam.sqrt())
-            });
-            return match sigma {
-                // sigma_1(B_k) <= |J|_F.
-                Some(s) if s * s > self.sw2 * self.jf2 && s > tol.rank_atol => {
-                    Outcome::Done(SetResult {
-                        leg: 0,
-                        joints: mask,
-                        rank: 6,
-                        sigma_min: s,
-                        relative_manipulability: z[k].abs(),
-                        verdict: Verdict::Full,
-                    })
-                }
-                _ => Outcome::NeedsSvd(mask),
+            return match self.single7(k, tol, lazy) {
+                Some(s) => Outcome::Done(SetResult {
+                    leg: 0,
+                    joints: mask,
+                    rank: 6,
+                    sigma_min: s,
+                    relative_manipulability: z[k].abs(),
+                    verdict: Verdict::Full,
+                }),
+                None => Outcome::NeedsSvd(mask),
             };
         }
         // l = 6, pairs and triples: the closed form on the Gram matrix of rows F of J^-1
@@ -897,7 +944,7 @@ pub fn eval_sets(
 }
 
 /// One set on the path of [`eval_sets`], added to `tally` (or handed to `pending`); out
-/// of line (the sets of 6-joint legs that [`eval_tally`] does not do itself).
+/// of line (the sets that [`LegFactor::tally`] does not do in its own loops).
 #[inline(never)]
 fn general_set(
     fa: &Factor,
@@ -914,15 +961,481 @@ fn general_set(
     }
 }
 
+/// Relative margin of the bounds of [`LegFactor`]: a single jam of a 7-joint leg is
+/// left out of the minimum of `sigma_min` only when its `lambda` is below the largest
+/// lower bound by more than this (rounding moves the bounds and the computed values by
+/// ~1e-13 relative), and taken as well conditioned only when its upper bound is below the
+/// switch by more than this.
+pub const BOUND_MARGIN: f64 = 1e-6;
+
+/// One leg's factorization at one pose (`J^T = Q R`, `P = J^+`, see the module docs) with what its
+/// sets compute once, and, for 7-joint legs, bounds of `lambda_k = 1 / sigma_min^2` of
+/// each single jam `k` (the largest eigenvalue of `H + w w^T`, `w = p_k / z_k`):
+/// - below by the Rayleigh quotient of `w`: `lambda_k >= p_k^T H p_k / |p_k|^2 + |w|^2`
+///   (`p_k^T H p_k = |X^T p_k|^2`, `X = R^-1`);
+/// - above by Weyl: `lambda_k <= lambda_max(H) + |w|^2`, with `lambda_max(H) <=
+///   min(|H|_F, trace(H^4)^(1/4))` (`trace(H^4) = |H^2|_F^2`).
+///
+/// Bounds are kept only for jams whose upper bound shows them well conditioned (they are
+/// surely computed by the secular equation, not handed on). The per-pose aggregate is
+/// the smallest `sigma_min` over the single jams of every leg, i.e. the largest `lambda`:
+/// a jam whose upper bound is below the largest lower bound of the pose (the `floor` of
+/// [`LegFactor::tally`], by more than [`BOUND_MARGIN`]) is not the minimum, and as its
+/// upper bound also shows it well conditioned (so that
+/// [`eval_sets`] computes it, rank 6, verdict full, relative manipulability `|z_k|`) it is
+/// counted with those values without its `sigma_min`: the eigendecomposition of `H` is
+/// computed only for the legs that have a jam that can be the minimum, the secular
+/// equation only for those jams. The aggregates are those of [`eval_sets`] to the last
+/// bit (the minimum of the computed values is the same value).
+///
+/// A `LegFactor` is made once and refilled at each pose ([`LegFactor::factor`]): the
+/// scratch of its sets (rows of `B_k^-1`, the pairs' Gram steps) is not reset.
+pub struct LegFactor {
+    fa: Factor,
+    lazy: Lazy,
+    /// Lower bounds of `lambda_k` (`l = 7`, where the upper bound shows the jam well
+    /// conditioned; 0 otherwise).
+    lam_lo: [f64; MAX_JOINTS],
+    /// Upper bounds of `lambda_k` (`l = 7`, where they show the jam well conditioned;
+    /// `+inf` otherwise).
+    lam_hi: [f64; MAX_JOINTS],
+    /// `l = 7`: rows of `B_k^-1` by `7 k + j`, written on first use at a pose.
+    rows: [RowB; 49],
+    /// `l = 6`: the pairs' steps of [`gram_solve`] by `6 a + b` (see
+    /// [`LegFactor::tally6`]), written on the first pair or triple at a pose.
+    pairs: Pairs6,
+}
+
+/// The steps of [`gram_solve`] on rows `a < b` of the Gram matrix of a 6-joint leg that
+/// its pairs and triples share (index `6 a + b`), and `pv_a / g_aa` per row.
+struct Pairs6 {
+    l: [f64; 36],
+    d1: [f64; 36],
+    y1: [f64; 36],
+    c1: [f64; 36],
+    dd: [f64; 36],
+    rg: [f64; 36],
+    pvg: [f64; 6],
+}
+
+impl Default for LegFactor {
+    fn default() -> Self {
+        LegFactor {
+            fa: Factor::default(),
+            lazy: Lazy::default(),
+            lam_lo: [0.0; MAX_JOINTS],
+            lam_hi: [f64::INFINITY; MAX_JOINTS],
+            rows: [RowB::default(); 49],
+            pairs: Pairs6 {
+                l: [0.0; 36],
+                d1: [0.0; 36],
+                y1: [0.0; 36],
+                c1: [0.0; 36],
+                dd: [0.0; 36],
+                rg: [0.0; 36],
+                pvg: [0.0; 6],
+            },
+        }
+    }
+}
+
+/// A cached vector of a set of a 7-joint leg: the row `b = p_j - (z_j / z_k) p_k` of
+/// `B_k^-1`, `|b|^2` and `b . V` (the same operations as [`Factor::set_outcome`]).
+#[derive(Clone, Copy, Default)]
+struct RowB {
+    b: [f64; 6],
+    bb: f64,
+    bv: f64,
+}
+
+/// The bit mask of the single jams among `sets`.
+pub fn single_jams(sets: &[u16]) -> u16 {
+    sets.iter()
+        .filter(|m| m.is_power_of_two())
+        .fold(0, |a, &m| a | m)
+}
+
+impl LegFactor {
+    /// The factorization of the leg with Jacobian `jac` (6 or 7 joints) for the twist `v`
+    /// (at P, base frame), with the bounds of the single jams `singles` (bit mask);
+    /// `None` when `J` itself may be near rank loss (the whole leg then needs the SVD).
+    pub fn new(
+        jac: &SpatialJacobian,
+        v: &[f64; 6],
+        tol: &Tolerances,
+        svd_switch: f64,
+        singles: u16,
+    ) -> Option<LegFactor> {
+        let mut lf = LegFactor::default();
+        lf.factor(jac, v, tol, svd_switch, singles).then_some(lf)
+    }
+
+    /// [`LegFactor::new`] in place (for the next pose); false, with nothing to tally,
+    /// where it is `None`.
+    pub fn factor(
+        &mut self,
+        jac: &SpatialJacobian,
+        v: &[f64; 6],
+        tol: &Tolerances,
+        svd_switch: f64,
+        singles: u16,
+    ) -> bool {
+        self.lazy.h = None;
+        self.lazy.eig = None;
+        self.lazy.gp = None;
+        if !factor_into(jac, v, tol, svd_switch, &mut self.fa) {
+            return false;
+        }
+        self.lam_lo = [0.0; MAX_JOINTS];
+        self.lam_hi = [f64::INFINITY; MAX_JOINTS];
+        if self.fa.l == 7 && singles & 0x7f != 0 {
+            self.bounds(singles);
+        }
+        true
+    }
+
+    /// The bounds of `lambda_k` for the single jams `singles` of a 7-joint leg.
+    fn bounds(&mut self, singles: u16) {
+        let fa = &self.fa;
+        let (x, p, z, pk2) = (&fa.x, &fa.p, &fa.z, &fa.pk2);
+        let hm = h_matrix(x);
+        let (mut f2, mut s2) = (0.0f64, 0.0f64);
+        for a in 0..6 {
+            for b in a..6 {
+                let s = dot(&hm[a], &hm[b]);
+                let (h, s) = if a == b {
+                    (hm[a][a] * hm[a][a], s * s)
+                } else {
+                    (2.0 * hm[a][b] * hm[a][b], 2.0 * s * s)
+                };
+                f2 += h;
+                s2 += s;
+            }
+        }
+        let hu = f2.sqrt().min(s2.sqrt().sqrt());
+        for k in 0..7 {
+            if singles & (1 << k) == 0 {
+                continue;
+            }
+            let pk = &p[k];
+            // X^T p_k (X upper triangular).
+            let mut xp = [0.0f64; 6];
+            for m in 0..6 {
+                let mut s = 0.0;
+                for a in 0..=m {
+                    s += x[a][m] * pk[a];
+                }
+                xp[m] = s;
+            }
+            let ww = pk2[k] / (z[k] * z[k]);
+            let hi = hu + ww;
+            // Only a jam that is surely computed (well conditioned by its upper bound)
+            // sets the floor: the jams left out are then above a value in the tally.
+            let keep = 1.0 - BOUND_MARGIN;
+            if hi * fa.sw2 * fa.jf2 < keep && hi * fa.atol2 < keep {
+                self.lam_lo[k] = dot(&xp, &xp) / pk2[k] + ww;
+                self.lam_hi[k] = hi;
+            }
+        }
+        // The eigendecomposition, when a jam needs it, starts from the same H.
+        self.lazy.h = Some(hm);
+    }
+
+    /// The largest lower bound of `lambda` over the single jams `singles` of this leg (0
+    /// when there is none, or for a 6-joint leg): the `floor` of [`LegFactor::tally`] is
+    /// the largest of these over the legs of a pose.
+    pub fn floor(&self, singles: u16) -> f64 {
+        let mut f = 0.0f64;
+        for k in 0..MAX_JOINTS {
+            if singles & (1 << k) != 0 && self.lam_lo[k] > f {
+                f = self.lam_lo[k];
+            }
+        }
+        f
+    }
+
+    /// The sets `sets` (bit masks of jammed joints) of this leg for the twist `v` (the
+    /// one given to [`LegFactor::new`]) reduced into `tally` in the order of `sets`, the
+    /// sets that need the SVD to `pending` (in the order of `sets`), as [`eval_tally`].
+    /// `floor`: a lower bound of the largest `lambda = 1 / sigma_min^2` over the single
+    /// jams whose minimum `tally` is to hold, at most the largest computed one (the
+    /// largest [`LegFactor::floor`] of the legs of the pose, or 0): single jams of a
+    /// 7-joint leg whose upper bound is below it are added with `sigma_min = +inf` (they
+    /// are not the minimum).
+    pub fn tally(
+        &mut self,
+        v: &[f64; 6],
+        sets: &[u16],
+        tol: &Tolerances,
+        floor: f64,
+        tally: &mut SetTally,
+        pending: &mut impl FnMut(u16),
+    ) {
+        if self.fa.l == 7 {
+            self.tally7(v, sets, tol, floor, tally, pending);
+        } else {
+            self.tally6(v, sets, tol, tally, pending);
+        }
+    }
+
+    /// [`LegFactor::tally`] for a 7-joint leg: single jams from the bounds or the secular
+    /// equation, pairs (one row of `B_k^-1`) and triples (two rows, the closed form on
+    /// their Gram matrix) in this loop with the rows cached, the same operations as
+    /// [`Factor::set_outcome`]; the other sets (and ill-conditioned triples) on its path.
+    #[inline(always)]
+    fn tally7(
+        &mut self,
+        v: &[f64; 6],
+        sets: &[u16],
+        tol: &Tolerances,
+        floor: f64,
+        tally: &mut SetTally,
+        pending: &mut impl FnMut(u16),
+    ) {
+        let LegFactor {
+            fa,
+            lazy,
+            lam_hi,
+            rows,
+            ..
+        } = self;
+        let (p, z, inv2, lim) = (&fa.p, &fa.z, &fa.inv2, fa.lim);
+        // The pivot test of set_outcome, per joint.
+        let ok: [bool; 7] =
+            std::array::from_fn(|k| fa.jf2 * inv2[k] * fa.sw2 < 1.0 && inv2[k] * fa.atol2 < 1.0);
+        let keep = 1.0 - BOUND_MARGIN;
+        // lam_hi is finite only where it shows the jam well conditioned.
+        let skip: [bool; 7] = std::array::from_fn(|k| lam_hi[k] < floor * keep);
+        // Rows of B_k^-1 by (k, j), computed on first use.
+        let mut have = 0u64;
+        let mut row = |k: usize, j: usize| -> RowB {
+            let i = 7 * k + j;
+            if have & (1 << i) == 0 {
+                let r = z[j] / z[k];
+                let b: [f64; 6] = std::array::from_fn(|i| p[j][i] - r * p[k][i]);
+                rows[i] = RowB {
+                    b,
+                    bb: dot(&b, &b),
+                    bv: dot(&b, v),
+                };
+                have |= 1 << i;
+            }
+            rows[i]
+        };
+        for &mask in sets {
+            if mask == 0 || mask >> 7 != 0 {
+                general_set(fa, mask, v, tol, lazy, tally, pending);
+                continue;
+            }
+            let j0 = mask.trailing_zeros() as usize;
+            let m1 = mask & (mask - 1);
+            if m1 == 0 {
+                // A single jam: rank 6, verdict full, relative manipulability |z_k|.
+                let k = j0 % 7;
+                if skip[k] {
+                    tally.add_single(true, f64::INFINITY, z[k].abs());
+                    continue;
+                }
+                match fa.single7(k, tol, lazy) {
+                    Some(s) => tally.add_single(true, s, z[k].abs()),
+                    None => pending(mask),
+                }
+                continue;
+            }
+            let j1 = (m1.trailing_zeros() as usize) % 7;
+            let m2 = m1 & (m1 - 1);
+            if m2 == 0 {
+                // A pair: the pivot is the joint of smaller |B_k^-1|_F (the first on a
+                // tie), V_perp the projection on the one row of the other.
+                let (k, j) = if inv2[j1] < inv2[j0] {
+                    (j1, j0)
+                } else {
+                    (j0, j1)
+                };
+                if !ok[k] {
+                    pending(mask);
+                    continue;
+                }
+                let rb = row(k, j);
+                let (bb, bv) = (rb.bb, rb.bv.abs());
+                if !(bb > 0.0) {
+                    pending(mask);
+                    continue;
+                }
+                let full = rb.b.iter().all(|x| x.abs() * bv <= lim * bb);
+                tally.add_multiple(full);
+                continue;
+            }
+            if m2 & (m2 - 1) != 0 {
+                general_set(fa, mask, v, tol, lazy, tally, pending); // four jams or more
+                continue;
+            }
+            let j2 = (m2.trailing_zeros() as usize) % 7;
+            let mut k = j0;
+            if inv2[j1] < inv2[k] {
+                k = j1;
+            }
+            if inv2[j2] < inv2[k] {
+                k = j2;
+            }
+            if !ok[k] {
+                pending(mask);
+                continue;
+            }
+            let (a, b) = match k {
+                _ if k == j0 => (j1, j2),
+                _ if k == j1 => (j0, j2),
+                _ => (j0, j1),
+            };
+            let (ra, rb) = (row(k, a), row(k, b));
+            let g01 = dot(&ra.b, &rb.b);
+            match gram_solve::<2>(&[[ra.bb, g01], [0.0, rb.bb]], &[ra.bv, rb.bv]) {
+                Some(c) => {
+                    let full = (0..6).all(|i| (c[0] * ra.b[i] + c[1] * rb.b[i]).abs() <= lim);
+                    tally.add_multiple(full);
+                }
+                // Ill conditioned: the Gram-Schmidt path of set_outcome.
+                None => general_set(fa, mask, v, tol, lazy, tally, pending),
+            }
+        }
+    }
+
+    /// [`LegFactor::tally`] for a 6-joint leg: single jams, pairs and triples in this
+    /// loop (the one-vector projection and the closed forms of [`gram_solve`] on rows of
+    /// the Gram matrix `P P^T`, the same operations in the same order, with what pairs
+    /// and triples share computed once per pair of rows); the other sets and the
+    /// ill-conditioned ones on the path of [`Factor::set_outcome`].
+    #[inline(always)]
+    fn tally6(
+        &mut self,
+        v: &[f64; 6],
+        sets: &[u16],
+        tol: &Tolerances,
+        tally: &mut SetTally,
+        pending: &mut impl FnMut(u16),
+    ) {
+        let LegFactor {
+            fa, lazy, pairs, ..
+        } = self;
+        let (p, pk2, pv, lim) = (&fa.p, &fa.pk2, &fa.pv, fa.lim);
+        // Per pair a < b of rows (index 6 a + b), the first steps of gram_solve on rows
+        // a, b (and of gram_solve::<3> on a, b, c): l = g_ab / g_aa, d1 = g_bb - l g_ab,
+        // y1 = pv_b - l pv_a, c1 = y1 / d1, the products d_a d1 and R g_aa g_bb of the
+        // conditioning test; per row pv_a / g_aa.
+        let Pairs6 {
+            l: gl,
+            d1: gd1,
+            y1: gy1,
+            c1: gc1,
+            dd: gdd,
+            rg: grg,
+            pvg,
+        } = pairs;
+        let mut have_gram = false;
+        for &mask in sets {
+            if mask == 0 || mask >> 6 != 0 {
+                general_set(fa, mask, v, tol, lazy, tally, pending);
+                continue;
+            }
+            let j0 = mask.trailing_zeros() as usize % 6;
+            let m1 = mask & (mask - 1);
+            if m1 == 0 {
+                // A single jam j0: the one-vector projection of set_outcome, with |b|^2
+                // and b . V from the factorization (the same dot products).
+                let b = &p[j0];
+                let bb = pk2[j0];
+                let bv = pv[j0].abs();
+                if !(bb > 0.0) {
+                    pending(mask);
+                    continue;
+                }
+                let full = b.iter().all(|x| x.abs() * bv <= lim * bb);
+                tally.add_single(full, 0.0, 0.0);
+                continue;
+            }
+            let m2 = m1 & (m1 - 1);
+            if m2 & m2.wrapping_sub(1) != 0 {
+                general_set(fa, mask, v, tol, lazy, tally, pending); // four jams or more
+                continue;
+            }
+            if !have_gram {
+                let g6 = fa.gram(lazy);
+                for a in 0..6 {
+                    pvg[a] = pv[a] / pk2[a];
+                    for b in a + 1..6 {
+                        let i = 6 * a + b;
+                        let (d0, g01, g11) = (g6[a][a], g6[a][b], g6[b][b]);
+                        let l10 = g01 / d0;
+                        let d1 = g11 - l10 * g01;
+                        let y1 = pv[b] - l10 * pv[a];
+                        gl[i] = l10;
+                        gd1[i] = d1;
+                        gy1[i] = y1;
+                        gc1[i] = y1 / d1;
+                        gdd[i] = d0 * d1;
+                        grg[i] = GRAM_MIN_RATIO * d0 * g11;
+                    }
+                }
+                have_gram = true;
+            }
+            let Some(g6) = &lazy.gp else {
+                general_set(fa, mask, v, tol, lazy, tally, pending);
+                continue;
+            };
+            let j1 = (m1.trailing_zeros() as usize) % 6;
+            let i01 = 6 * j0 + j1;
+            let (d0, d1) = (g6[j0][j0], gd1[i01]);
+            if m2 == 0 {
+                // A pair j0 < j1: gram_solve::<2> on rows j0, j1.
+                if !(d0 > 0.0 && d1 > 0.0 && gdd[i01] >= grg[i01]) {
+                    general_set(fa, mask, v, tol, lazy, tally, pending); // ill conditioned
+                    continue;
+                }
+                let c1 = gc1[i01];
+                let c0 = pvg[j0] - gl[i01] * c1;
+                if !(c0.is_finite() && c1.is_finite()) {
+                    general_set(fa, mask, v, tol, lazy, tally, pending);
+                    continue;
+                }
+                let full = (0..6).all(|i| (c0 * p[j0][i] + c1 * p[j1][i]).abs() <= lim);
+                tally.add_multiple(full);
+                continue;
+            }
+            // A triple j0 < j1 < j2: gram_solve::<3> on rows j0, j1, j2.
+            let j2 = (m2.trailing_zeros() as usize) % 6;
+            let i02 = 6 * j0 + j2;
+            let (l10, l20) = (gl[i01], gl[i02]);
+            let e12 = g6[j1][j2] - l20 * g6[j0][j1];
+            let l21 = e12 / d1;
+            // g22 - l20 g02 - l21 e12, with g22 - l20 g02 the d1 of the pair (j0, j2).
+            let d2 = gd1[i02] - l21 * e12;
+            if !(d0 > 0.0 && d1 > 0.0 && d2 > 0.0 && gdd[i01] * d2 >= grg[i01] * g6[j2][j2]) {
+                general_set(fa, mask, v, tol, lazy, tally, pending); // ill conditioned
+                continue;
+            }
+            let y1 = gy1[i01];
+            let y2 = gy1[i02] - l21 * y1;
+            let c2 = y2 / d2;
+            let c1 = y1 / d1 - l21 * c2;
+            let c0 = pvg[j0] - l10 * c1 - l20 * c2;
+            if !(c0.is_finite() && c1.is_finite() && c2.is_finite()) {
+                general_set(fa, mask, v, tol, lazy, tally, pending);
+                continue;
+            }
+            let full = (0..6).all(|i| (c0 * p[j0][i] + c1 * p[j1][i] + c2 * p[j2][i]).abs() <= lim);
+            tally.add_multiple(full);
+        }
+    }
+}
+
 /// [`eval_sets`] reduced into `tally` (the sets in the order of `sets`) instead of
 /// reported one by one; the sets that need the SVD go to `pending` (in the order of
 /// `sets`), for the caller to add after the leg's other sets as [`super::Sweep::visit`]
 /// reports them. Returns false, having added nothing, when the whole leg needs the SVD.
 ///
-/// The same results as [`eval_sets`], to the last bit (the same operations on the same
-/// values): for 6-joint legs the single jams take `|p_j|^2` and `p_j . V` from the
-/// factorization instead of recomputing them, pairs the closed form on the Gram matrix
-/// with `(p_j . V) / |p_j|^2` computed once per row; no [`SetResult`] is built for them.
+/// The same aggregates as [`eval_sets`], to the last bit (the same operations on the
+/// same values, see [`LegFactor`]): [`LegFactor::new`], then [`LegFactor::tally`] with
+/// the leg's own floor.
 pub fn eval_tally(
     jac: &SpatialJacobian,
     v: &[f64; 6],
@@ -932,85 +1445,12 @@ pub fn eval_tally(
     tally: &mut SetTally,
     pending: &mut impl FnMut(u16),
 ) -> bool {
-    let Some(fa) = factor(jac, v, tol, svd_switch) else {
+    let singles = single_jams(sets);
+    let Some(mut lf) = LegFactor::new(jac, v, tol, svd_switch, singles) else {
         return false;
     };
-    let mut lazy = Lazy::default();
-    if fa.l != 6 {
-        for &mask in sets {
-            match fa.set_outcome(mask, v, tol, &mut lazy) {
-                Outcome::Done(r) => tally.add(&r),
-                Outcome::NeedsSvd(m) => pending(m),
-            }
-        }
-        return true;
-    }
-    // A set of a 6-joint leg on the path of eval_sets (triples, ill-conditioned pairs).
-    let general =
-        |mask: u16, lazy: &mut Lazy, tally: &mut SetTally, pending: &mut dyn FnMut(u16)| {
-            general_set(&fa, mask, v, tol, lazy, tally, pending)
-        };
-    let (p, pk2, pv) = (&fa.p, &fa.pk2, &fa.pv);
-    // Per row (p_j . V) / |p_j|^2: the first term of the pairs' coefficient c_0
-    // (gram_solve's r_0 / d_0).
-    let mut pvg = [0.0f64; 6];
-    let mut have_gram = false;
-    for &mask in sets {
-        if mask == 0 || mask >> 6 != 0 {
-            general(mask, &mut lazy, tally, pending);
-            continue;
-        }
-        let j0 = mask.trailing_zeros() as usize;
-        let m1 = mask & mask.wrapping_sub(1);
-        if m1 == 0 {
-            // A single jam j0 (mask != 0): the one-vector projection of set_outcome, with
-            // |b|^2 and b . V from the factorization (the same dot products).
-            let b = &p[j0 % 6];
-            let bb = pk2[j0 % 6];
-            let bv = pv[j0 % 6].abs();
-            if !(bb > 0.0) {
-                pending(mask);
-                continue;
-            }
-            let full = b.iter().all(|x| x.abs() * bv <= fa.lim * bb);
-            tally.add_single(full, 0.0, 0.0);
-            continue;
-        }
-        if m1 & m1.wrapping_sub(1) != 0 {
-            general(mask, &mut lazy, tally, pending); // three jams or more
-            continue;
-        }
-        // A pair j0 < j1: gram_solve::<2> on rows j0, j1 of the Gram matrix, the same
-        // operations in the same order.
-        let j1 = (m1.trailing_zeros() as usize) % 6;
-        if !have_gram {
-            fa.gram(&mut lazy);
-            for j in 0..6 {
-                pvg[j] = pv[j] / pk2[j];
-            }
-            have_gram = true;
-        }
-        let Some(g6) = &lazy.gp else {
-            general(mask, &mut lazy, tally, pending);
-            continue;
-        };
-        let (d0, g01, g11) = (g6[j0][j0], g6[j0][j1], g6[j1][j1]);
-        let l10 = g01 / d0;
-        let d1 = g11 - l10 * g01;
-        if !(d0 > 0.0 && d1 > 0.0 && d0 * d1 >= GRAM_MIN_RATIO * d0 * g11) {
-            general(mask, &mut lazy, tally, pending); // ill conditioned: Gram-Schmidt (or the SVD)
-            continue;
-        }
-        let y1 = pv[j1] - l10 * pv[j0];
-        let c1 = y1 / d1;
-        let c0 = pvg[j0] - l10 * c1;
-        if !(c0.is_finite() && c1.is_finite()) {
-            general(mask, &mut lazy, tally, pending);
-            continue;
-        }
-        let full = (0..6).all(|i| (c0 * p[j0][i] + c1 * p[j1][i]).abs() <= fa.lim);
-        tally.add_multiple(full);
-    }
+    let floor = lf.floor(singles);
+    lf.tally(v, sets, tol, floor, tally, pending);
     true
 }
 
@@ -1033,6 +1473,121 @@ mod tests {
         let want = e.iter().cloned().fold(f64::MIN, f64::max);
         let got = secular_max(&d, &u).unwrap();
         assert!((got - want).abs() <= 1e-13 * want, "{got} vs {want}");
+    }
+
+    #[test]
+    fn secular_root_where_u_is_orthogonal_to_the_top_eigenvector_to_rounding() {
+        // u_imax^2 below half an ulp of dmax and a Rayleigh quotient below dmax: the start
+        // is dmax itself (the loop used to stop there and hand the set on); the root
+        // returned is the largest eigenvalue (Jacobi) to rounding.
+        let d = [0.5, 2.0, 1.0, 0.1, 3.0, 0.7];
+        let u = [0.1, 0.1, 0.1, 0.1, 1e-9, 0.1];
+        let mut a = [[0.0; 6]; 6];
+        for i in 0..6 {
+            for j in 0..6 {
+                a[i][j] = u[i] * u[j] + if i == j { d[i] } else { 0.0 };
+            }
+        }
+        let (e, _) = sym_eigen_jacobi(a).unwrap();
+        let want = e.iter().cloned().fold(f64::MIN, f64::max);
+        let got = secular_max(&d, &u).unwrap();
+        assert!(
+            got > 3.0 && (got - want).abs() <= 4.0 * f64::EPSILON * want,
+            "{got} vs {want}"
+        );
+    }
+
+    #[test]
+    fn single_jam_bounds_bracket_lambda_and_the_pose_floor_keeps_the_minimum() {
+        // redundant-6pups over its W2 region (and tilted): per single jam the bounds of
+        // LegFactor bracket lambda = 1 / sigma_min^2 of the secular equation; per pose the
+        // legs tallied with the pose's floor give the aggregates of eval_sets over all
+        // legs to the last bit, while most legs skip the eigendecomposition.
+        use crate::model::{self, AnyManipulator};
+        let AnyManipulator::Spatial(r) = model::load("redundant-6pups").unwrap().manipulator else {
+            panic!("spatial model expected")
+        };
+        let tol = r.tolerances;
+        let v = [0.1, 0.0, 0.05, 0.0, 0.0, 0.2];
+        let (mut legs, mut no_eigen, mut skipped, mut poses) = (0, 0, 0, 0);
+        for n in 0..200 {
+            let (x, y) = (
+                -0.1 + 0.2 * (n % 14) as f64 / 13.0,
+                -0.1 + 0.2 * (n / 14) as f64 / 13.0,
+            );
+            let ang = if n % 3 == 0 {
+                0.0
+            } else {
+                0.05 * ((n % 7) as f64 - 3.0)
+            };
+            let c = nalgebra::SVector::<f64, 6>::new(x, y, 1.0 + 0.01 * ang, ang, -ang, 0.5 * ang);
+            let Ok(cfg) = r.inverse_kinematics(&r.pose(&c), &[], None) else {
+                continue;
+            };
+            poses += 1;
+            let jacs: Vec<SpatialJacobian> = r
+                .leg_jacobians(&cfg)
+                .iter()
+                .map(|j| SpatialJacobian::from_fn(j.ncols(), |a, b| j[(a, b)]).unwrap())
+                .collect();
+            for k in [1, 2] {
+                let sets = crate::map::failure_sets(7, k);
+                let singles = single_jams(&sets);
+                let mut lfs: Vec<LegFactor> = jacs
+                    .iter()
+                    .map(|j| LegFactor::new(j, &v, &tol, 1e-6, singles).unwrap())
+                    .collect();
+                let floor = lfs.iter().map(|f| f.floor(singles)).fold(0.0, f64::max);
+                let (mut a, mut b) = (SetTally::default(), SetTally::default());
+                for (j, lf) in jacs.iter().zip(lfs.iter_mut()) {
+                    assert!(eval_sets(j, &v, &sets, &tol, 1e-6, &mut |o| match o {
+                        Outcome::Done(r) => {
+                            if r.joints.is_power_of_two() {
+                                let k = r.joints.trailing_zeros() as usize;
+                                let lam = 1.0 / (r.sigma_min * r.sigma_min);
+                                assert!(
+                                    lf.lam_lo[k] <= lam * (1.0 + 1e-12),
+                                    "{lam} {:?}",
+                                    lf.lam_lo
+                                );
+                                assert!(
+                                    lf.lam_hi[k] >= lam * (1.0 - 1e-12),
+                                    "{lam} {:?}",
+                                    lf.lam_hi
+                                );
+                            }
+                            a.add(&r)
+                        }
+                        Outcome::NeedsSvd(m) => panic!("set {m:#b} handed on"),
+                    }));
+                    lf.tally(&v, &sets, &tol, floor, &mut b, &mut |m| {
+                        panic!("{m:#b} handed on")
+                    });
+                    legs += 1;
+                    no_eigen += lf.lazy.eig.is_none() as usize;
+                    skipped += (lf
+                        .lam_hi
+                        .iter()
+                        .filter(|&&h| h < floor * (1.0 - BOUND_MARGIN)))
+                    .count();
+                }
+                assert_eq!((a.n_full, a.all_single_full), (b.n_full, b.all_single_full));
+                assert_eq!(
+                    a.worst_sigma_min.to_bits(),
+                    b.worst_sigma_min.to_bits(),
+                    "pose {c:?}"
+                );
+                assert_eq!(
+                    a.min_relative_manipulability.to_bits(),
+                    b.min_relative_manipulability.to_bits()
+                );
+            }
+        }
+        assert!(poses > 150, "{poses} poses");
+        assert!(
+            no_eigen * 2 > legs && skipped * 2 > 7 * legs,
+            "{no_eigen} {skipped} of {legs} legs"
+        );
     }
 
     /// A small deterministic generator (xorshift), uniform in [-1, 1).
