@@ -631,6 +631,54 @@ type PlaneChart<'a, DB> = ChartContext<
     Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
 >;
 
+/// Which grid point each pixel of a plane's plotting area shows (`None`: outside the
+/// plotting area or the grid): the Cartesian coordinates unmap x and y apart, so the grid
+/// column of each pixel column and the grid row of each pixel row are found once, not
+/// once per pixel.
+struct PixelCells {
+    /// The plotting area's pixel columns and rows.
+    xr: std::ops::Range<i32>,
+    yr: std::ops::Range<i32>,
+    /// Per pixel column of `xr`, the grid column it shows.
+    cols: Vec<Option<usize>>,
+    /// Per pixel row of `yr`, the grid row it shows.
+    rows: Vec<Option<usize>>,
+}
+
+impl PixelCells {
+    /// The pixels of `chart`'s plotting area on `grid` (its x and y axes, the grid points
+    /// at the centres of their cells); `None` when no pixel unmaps into the chart.
+    fn of<DB: DrawingBackend>(chart: &PlaneChart<'_, DB>, grid: &Grid) -> Option<Self> {
+        let (xr, yr) = chart.plotting_area().get_pixel_range();
+        let spec = chart.as_coord_spec().clone();
+        let span = |a: &parafault::map::Axis| {
+            if a.n > 1 {
+                (a.max - a.min) / (a.n - 1) as f64
+            } else {
+                1.0
+            }
+        };
+        let (dx, dy) = (span(&grid.x), span(&grid.y));
+        let rt = |i: i32, j: i32| {
+            plotters::coord::ReverseCoordTranslate::reverse_translate(&spec, (i, j))
+        };
+        let cell = |f: f64, n: usize| {
+            (f >= -0.5 && f <= n as f64 - 0.5).then(|| (f.round().max(0.0) as usize).min(n - 1))
+        };
+        let j0 = (yr.start..yr.end).find(|&j| (xr.start..xr.end).any(|i| rt(i, j).is_some()))?;
+        let i0 = (xr.start..xr.end)
+            .find(|&i| rt(i, j0).is_some())
+            .unwrap_or(xr.start);
+        let cols = (xr.start..xr.end)
+            .map(|i| rt(i, j0).and_then(|(x, _)| cell((x - grid.x.min) / dx, grid.x.n)))
+            .collect();
+        let rows = (yr.start..yr.end)
+            .map(|j| rt(i0, j).and_then(|(_, y)| cell((y - grid.y.min) / dy, grid.y.n)))
+            .collect();
+        Some(PixelCells { xr, yr, cols, rows })
+    }
+}
+
 /// Draws the plane of a heatmap on the left 820 pixels of `root`: the axes in m (the grid
 /// and the base points with a margin), one pixel colour per grid point, `colour` of its
 /// value in `values` (no value or `None`: grey), the convex hull of the base points and
@@ -649,36 +697,9 @@ where
 {
     plane_frame(path, root, grid, base, title, |chart| {
         let err = PlotError::draw(path);
-        let area = chart.plotting_area();
-        let (xr, yr) = area.get_pixel_range();
-        let spec = chart.as_coord_spec().clone();
-        let span = |a: &parafault::map::Axis| {
-            if a.n > 1 {
-                (a.max - a.min) / (a.n - 1) as f64
-            } else {
-                1.0
-            }
-        };
-        let (dx, dy) = (span(&grid.x), span(&grid.y));
         let grey = RGBColor(200, 200, 200);
-        // The Cartesian coordinates unmap x and y apart, so the grid column of each pixel
-        // column and the grid row of each pixel row are found once (not once per pixel);
-        // `None`: outside the plotting area or the grid.
-        let rt = |i: i32, j: i32| {
-            plotters::coord::ReverseCoordTranslate::reverse_translate(&spec, (i, j))
-        };
-        let cell = |f: f64, n: usize| {
-            (f >= -0.5 && f <= n as f64 - 0.5).then(|| (f.round().max(0.0) as usize).min(n - 1))
-        };
-        let valid_row =
-            (yr.start..yr.end).find(|&j| (xr.start..xr.end).any(|i| rt(i, j).is_some()));
-        if let Some(j0) = valid_row {
-            let i0 = (xr.start..xr.end)
-                .find(|&i| rt(i, j0).is_some())
-                .unwrap_or(xr.start);
-            let cols: Vec<Option<usize>> = (xr.start..xr.end)
-                .map(|i| rt(i, j0).and_then(|(x, _)| cell((x - grid.x.min) / dx, grid.x.n)))
-                .collect();
+        if let Some(cells) = PixelCells::of(chart, grid) {
+            let PixelCells { xr, yr, cols, rows } = cells;
             // the runs of consecutive pixel columns inside the grid, (first, end) indices
             // into `cols` (one run unless the unmapping is not monotone)
             let mut runs: Vec<(usize, usize)> = Vec::new();
@@ -707,11 +728,8 @@ where
             }
             let mut row: Vec<u8> = vec![0; 3 * cols.len()];
             let mut row_of: Option<usize> = None;
-            for j in yr.start..yr.end {
-                let Some(iy) = rt(i0, j).and_then(|(_, y)| cell((y - grid.y.min) / dy, grid.y.n))
-                else {
-                    continue;
-                };
+            for (j, iy) in (yr.start..yr.end).zip(&rows) {
+                let Some(iy) = *iy else { continue };
                 if row_of != Some(iy) {
                     let r = values.row(iy);
                     for &(c, _, s, e) in &spans {
@@ -1198,47 +1216,16 @@ mod tests {
     {
         plane_frame(path, root, grid, base, title, |chart| {
             let err = PlotError::draw(path);
-            let area = chart.plotting_area();
-            let (xr, yr) = area.get_pixel_range();
-            let spec = chart.as_coord_spec().clone();
-            let span = |a: &parafault::map::Axis| {
-                if a.n > 1 {
-                    (a.max - a.min) / (a.n - 1) as f64
-                } else {
-                    1.0
-                }
-            };
-            let (dx, dy) = (span(&grid.x), span(&grid.y));
             let grey = RGBColor(200, 200, 200);
-            // The Cartesian coordinates unmap x and y apart, so the grid column of each pixel
-            // column and the grid row of each pixel row are found once (not once per pixel);
-            // `None`: outside the plotting area or the grid.
-            let rt = |i: i32, j: i32| {
-                plotters::coord::ReverseCoordTranslate::reverse_translate(&spec, (i, j))
-            };
-            let cell = |f: f64, n: usize| {
-                (f >= -0.5 && f <= n as f64 - 0.5).then(|| (f.round().max(0.0) as usize).min(n - 1))
-            };
-            let valid_row =
-                (yr.start..yr.end).find(|&j| (xr.start..xr.end).any(|i| rt(i, j).is_some()));
-            if let Some(j0) = valid_row {
-                let i0 = (xr.start..xr.end)
-                    .find(|&i| rt(i, j0).is_some())
-                    .unwrap_or(xr.start);
-                let cols: Vec<Option<usize>> = (xr.start..xr.end)
-                    .map(|i| rt(i, j0).and_then(|(x, _)| cell((x - grid.x.min) / dx, grid.x.n)))
-                    .collect();
+            if let Some(cells) = PixelCells::of(chart, grid) {
+                let PixelCells { xr, yr, cols, rows } = cells;
                 // the colours of the pixel row of grid row `iy`: neighbouring pixels, and
                 // neighbouring pixel rows, mostly show the same grid point, whose colour is then
                 // asked once
                 let mut row: Vec<RGBColor> = vec![grey; cols.len()];
                 let mut row_of: Option<usize> = None;
-                for j in yr.start..yr.end {
-                    let Some(iy) =
-                        rt(i0, j).and_then(|(_, y)| cell((y - grid.y.min) / dy, grid.y.n))
-                    else {
-                        continue;
-                    };
+                for (j, iy) in (yr.start..yr.end).zip(&rows) {
+                    let Some(iy) = *iy else { continue };
                     if row_of != Some(iy) {
                         let mut last: Option<(usize, RGBColor)> = None;
                         for (c, ix) in row.iter_mut().zip(&cols) {

@@ -1458,17 +1458,19 @@ pub fn eval_tally(
 mod tests {
     use super::*;
 
+    /// `diag(d) + u u^T`.
+    fn diag_plus_outer(d: &[f64; 6], u: &[f64; 6]) -> [[f64; 6]; 6] {
+        std::array::from_fn(|i| {
+            std::array::from_fn(|j| u[i] * u[j] + if i == j { d[i] } else { 0.0 })
+        })
+    }
+
     #[test]
     fn secular_root_is_the_largest_eigenvalue() {
         // diag(d) + u u^T with a known largest eigenvalue, checked against Jacobi.
         let d = [0.5, 2.0, 1.0, 0.1, 3.0, 0.7];
         let u = [0.3, -0.2, 0.9, 0.05, 0.4, -1.1];
-        let mut a = [[0.0; 6]; 6];
-        for i in 0..6 {
-            for j in 0..6 {
-                a[i][j] = u[i] * u[j] + if i == j { d[i] } else { 0.0 };
-            }
-        }
+        let a = diag_plus_outer(&d, &u);
         let (e, _) = sym_eigen(a).unwrap();
         let want = e.iter().cloned().fold(f64::MIN, f64::max);
         let got = secular_max(&d, &u).unwrap();
@@ -1482,12 +1484,7 @@ mod tests {
         // returned is the largest eigenvalue (Jacobi) to rounding.
         let d = [0.5, 2.0, 1.0, 0.1, 3.0, 0.7];
         let u = [0.1, 0.1, 0.1, 0.1, 1e-9, 0.1];
-        let mut a = [[0.0; 6]; 6];
-        for i in 0..6 {
-            for j in 0..6 {
-                a[i][j] = u[i] * u[j] + if i == j { d[i] } else { 0.0 };
-            }
-        }
+        let a = diag_plus_outer(&d, &u);
         let (e, _) = sym_eigen_jacobi(a).unwrap();
         let want = e.iter().cloned().fold(f64::MIN, f64::max);
         let got = secular_max(&d, &u).unwrap();
