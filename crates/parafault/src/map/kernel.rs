@@ -234,7 +234,7 @@ impl PrprLeg {
 
     /// Jacobian columns at the platform position (px, py), or `None` when a leg joint
     /// leaves its range (the pose is unreachable).
-    #[inline]
+    #[inline(always)]
     pub fn solve(&self, px: f64, py: f64) -> Option<LegState> {
         if self.held_out_of_range {
             return None;
