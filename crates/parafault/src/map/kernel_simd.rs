@@ -479,6 +479,17 @@ pub struct LegAggregates {
     pub n_full: [u32; LANES],
 }
 
+impl LegAggregates {
+    /// No pose counted: every `J` untrusted, `+inf` minima, no set full (the value before
+    /// any set is added, and the kernel's answer when no lane's `J` is trusted).
+    pub(super) const NONE: LegAggregates = LegAggregates {
+        ok_j: [false; LANES],
+        worst_sigma_min: [f64::INFINITY; LANES],
+        min_relative_manipulability: [f64::INFINITY; LANES],
+        n_full: [0; LANES],
+    };
+}
+
 /// [`eval_sets_batch`] reduced to per-pose aggregates: the same sets, the same tests and
 /// numbers (`plan` holds the sets), but instead of one [`Outcome`] per (pose, set), vector `min`s and mask counts
 /// per pose ([`LegAggregates`]); `svd(l, mask)` is called only for the sets of pose `l`
@@ -503,12 +514,7 @@ pub fn eval_aggregates_batch(
         return unsafe { avx2::aggregates(states, v, plan, tol, svd_switch, svd) };
     }
     let _ = path;
-    let mut a = LegAggregates {
-        ok_j: [false; LANES],
-        worst_sigma_min: [f64::INFINITY; LANES],
-        min_relative_manipulability: [f64::INFINITY; LANES],
-        n_full: [0; LANES],
-    };
+    let mut a = LegAggregates::NONE;
     for (l, state) in states.iter().enumerate() {
         let (mut worst, mut min_rel, mut n_full) = (f64::INFINITY, f64::INFINITY, 0u32);
         a.ok_j[l] = eval_sets(state, v, plan.sets(), tol, svd_switch, &mut |o| match o {

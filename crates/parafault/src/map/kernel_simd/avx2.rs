@@ -393,12 +393,7 @@ pub(super) fn aggregates(
     );
     let okj_bits = bits(okj);
     if okj_bits == 0 {
-        return LegAggregates {
-            ok_j: [false; LANES],
-            worst_sigma_min: [f64::INFINITY; LANES],
-            min_relative_manipulability: [f64::INFINITY; LANES],
-            n_full: [0; LANES],
-        };
+        return LegAggregates::NONE;
     }
     // The lanes that hand some set to the SVD.
     let mut bad = and_not(okj, well_all);
