@@ -2075,12 +2075,7 @@ pub struct MapFiles {
 impl<const M: usize> MapSink<M> for MapFiles {
     fn append(&mut self, sweep: &Sweep<M>, start: usize, rows: &[Row], text: &[u8]) -> Result<()> {
         self.rows.push_formatted(start, rows, text)?;
-        if let Some(sw) = self.sets.as_mut() {
-            for p in start..start + rows.len() {
-                sw.write(sweep, p)?;
-            }
-        }
-        Ok(())
+        self.write_sets(sweep, start, rows.len())
     }
 
     fn append_batch(
@@ -2091,8 +2086,20 @@ impl<const M: usize> MapSink<M> for MapFiles {
         texts: &[Vec<u8>],
     ) -> Result<()> {
         self.rows.push_batch(start, rows, texts)?;
+        self.write_sets(sweep, start, rows.len())
+    }
+}
+
+impl MapFiles {
+    /// With `--per-set`, the `sets.csv` lines of the `n` poses from index `start`.
+    fn write_sets<const M: usize>(
+        &mut self,
+        sweep: &Sweep<M>,
+        start: usize,
+        n: usize,
+    ) -> Result<()> {
         if let Some(sw) = self.sets.as_mut() {
-            for p in start..start + rows.len() {
+            for p in start..start + n {
                 sw.write(sweep, p)?;
             }
         }
