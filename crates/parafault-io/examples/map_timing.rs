@@ -34,12 +34,10 @@ impl MapSink<3> for Stats {
         rows: &[Row],
         _: &[u8],
     ) -> parafault_io::Result<()> {
-        // as the CLI's writers: consecutive poses by a cursor
+        // as the CLI's writers: the statistics of the run of consecutive poses
         let mut at = self.grid.cursor(start);
-        for row in rows {
-            self.stats.add_pose_at(&at, &row.r);
-            at.advance();
-        }
+        self.stats
+            .add_run(&self.grid, &mut at, rows.iter().map(|row| &row.r));
         Ok(())
     }
 

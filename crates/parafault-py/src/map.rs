@@ -104,11 +104,11 @@ impl<const M: usize> MapSink<M> for Collect {
                 sw.write(sweep, p)?;
             }
         }
-        // consecutive poses: their grid indices by a cursor, as the CLI's writers
+        // the statistics of the run of consecutive poses, as the CLI's writers
         let mut at = self.rows.grid().cursor(start);
+        self.stats
+            .add_run(self.rows.grid(), &mut at, rows.iter().map(|row| &row.r));
         for row in rows {
-            self.stats.add_pose_at(&at, &row.r);
-            at.advance();
             for (j, mc) in self.modes.iter_mut().enumerate() {
                 mc.add(
                     row.r
