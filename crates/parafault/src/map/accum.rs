@@ -96,6 +96,17 @@ fn bin_of(t: f64, lo: f64, hi: f64, n: usize) -> Result<usize, bool> {
     }
 }
 
+/// The log bin of `x` in bins `[lo, hi)` (log10) of `n` bins by its `log10` (zero and
+/// negative values under).
+fn log_bin(x: f64, lo: f64, hi: f64, n: usize) -> Result<usize, bool> {
+    let t = if x > 0.0 {
+        x.log10()
+    } else {
+        f64::NEG_INFINITY
+    };
+    bin_of(t, lo, hi, n)
+}
+
 impl LogEdges {
     /// The edges of the bins `[lo, hi)` of `n` bins when they are log bins (`log`);
     /// `None` for linear bins or when the edges are not all normal floats well within
@@ -293,12 +304,7 @@ impl Histogram {
 
     /// The log bin of `x` by its `log10` (zero and negative values under).
     fn log_bin(&self, x: f64) -> Result<usize, bool> {
-        let t = if x > 0.0 {
-            x.log10()
-        } else {
-            f64::NEG_INFINITY
-        };
-        bin_of(t, self.lo, self.hi, self.counts.len())
+        log_bin(x, self.lo, self.hi, self.counts.len())
     }
 
     /// Adds the counts of another histogram with the same bins.
@@ -322,44 +328,206 @@ impl Histogram {
 }
 
 /// The count, minimum and maximum of the values a run of poses adds to one [`Histogram`]
-/// (by [`Histogram::add_sum_and_bin`]), folded in registers and added once by
-/// [`RunExtremes::finish`]: [`lower`] and [`higher`] are order independent (a minimum
-/// of the run's minimum is the minimum of the values), so the histogram is the one of
-/// [`Histogram::add`] per value, to the bit.
+/// (by [`RunHist`]), folded in registers and added once by [`RunExtremes::finish`]:
+/// [`lower`] and [`higher`] are order independent (a minimum of the run's minimum is the
+/// minimum of the values), so the histogram is the one of [`Histogram::add`] per value,
+/// to the bit. The minimum and maximum are kept as [`order_key`]s, without a branch.
 #[derive(Clone, Copy)]
 struct RunExtremes {
     n: u64,
-    min: f64,
-    max: f64,
+    /// [`order_key`] of the smallest value (of `+inf` when none).
+    min: i64,
+    /// [`order_key`] of the largest value (of `-inf` when none).
+    max: i64,
+}
+
+/// The key of `x` in the total order of [`f64::total_cmp`] (-NaN < -inf < ... < -0 <
+/// +0 < ... < +inf < +NaN) as an `i64`: on values that are not NaN, the order of
+/// [`lower`] and [`higher`] (-0 below +0). Its own inverse ([`from_order_key`]).
+#[inline(always)]
+fn order_key(x: f64) -> i64 {
+    let b = x.to_bits() as i64;
+    b ^ (((b >> 63) as u64) >> 1) as i64
+}
+
+/// The value of an [`order_key`].
+#[inline]
+fn from_order_key(k: i64) -> f64 {
+    f64::from_bits((k ^ (((k >> 63) as u64) >> 1) as i64) as u64)
 }
 
 impl RunExtremes {
     fn new() -> Self {
         RunExtremes {
             n: 0,
-            min: f64::INFINITY,
-            max: f64::NEG_INFINITY,
+            min: order_key(f64::INFINITY),
+            max: order_key(f64::NEG_INFINITY),
         }
     }
 
-    /// [`lower`] and [`higher`] without their NaN test of the kept value: `min` and
-    /// `max` start at the infinities and take only values that compare (never NaN), so
-    /// that test is false here and the result the same.
-    #[inline]
+    /// [`lower`] and [`higher`] of `x` into the run's minimum and maximum: by the keys,
+    /// NaN left out (it never replaces a kept value there, and the kept values here
+    /// start at the infinities, never NaN).
+    #[inline(always)]
     fn add(&mut self, x: f64) {
         self.n += 1;
-        if x < self.min || (x == self.min && x.is_sign_negative()) {
-            self.min = x;
-        }
-        if x > self.max || (x == self.max && x.is_sign_positive()) {
-            self.max = x;
+        let k = order_key(x);
+        let nan = x.is_nan();
+        self.min = self.min.min(if nan { i64::MAX } else { k });
+        self.max = self.max.max(if nan { i64::MIN } else { k });
+    }
+
+    fn finish(self, n: &mut u64, min: &mut f64, max: &mut f64) {
+        *n += self.n;
+        *min = lower(*min, from_order_key(self.min));
+        *max = higher(*max, from_order_key(self.max));
+    }
+}
+
+/// How a [`RunHist`] finds the bin of a value, chosen once per run.
+#[derive(Clone, Copy)]
+enum RunBins<'a> {
+    /// Log bins with current edges and a table ([`LogEdges::lookup`] without its
+    /// `Option`s: the table's class, the edges or `log10` where it has none).
+    Table(&'a LogEdges),
+    /// Linear bins: [`bin_of`] with `hi - lo` and the bin count as a float hoisted.
+    Linear { width: f64, bins: f64 },
+    /// Log bins by the edges where they are current ([`LogEdges::bin`]), else `log10`.
+    Log(Option<&'a LogEdges>),
+}
+
+/// The log bin of `x` in bins `[lo, hi)` of `n` bins by the edges `e` (given for `x > 0`
+/// finite) and, near an edge or without them, by `log10` ([`log_bin`]).
+#[inline(never)]
+fn near_edge(x: f64, e: Option<&LogEdges>, lo: f64, hi: f64, n: usize) -> Result<usize, bool> {
+    e.and_then(|e| e.bin(x, lo))
+        .unwrap_or_else(|| log_bin(x, lo, hi, n))
+}
+
+/// The adds of a run of values to one float [`Histogram`] ([`Histogram::add`] per value,
+/// to the bit): its parts borrowed apart, the count, minimum and maximum folded
+/// ([`RunExtremes`]), the exact sum's pending state in locals ([`RunSum`]) and the way
+/// to the bin chosen once ([`RunBins`]).
+struct RunHist<'a> {
+    lo: f64,
+    hi: f64,
+    counts: &'a mut [u64],
+    under: &'a mut u64,
+    over: &'a mut u64,
+    n: &'a mut u64,
+    min: &'a mut f64,
+    max: &'a mut f64,
+    ext: RunExtremes,
+    sum: RunSum<'a>,
+    bins: RunBins<'a>,
+}
+
+impl<'a> RunHist<'a> {
+    fn new(h: &'a mut Histogram) -> Self {
+        let current = h.edges_current();
+        let Histogram {
+            lo,
+            hi,
+            log,
+            counts,
+            under,
+            over,
+            n,
+            sum,
+            min,
+            max,
+            edges,
+        } = h;
+        let bins = match (edges.as_deref(), *log) {
+            (_, false) => RunBins::Linear {
+                width: *hi - *lo,
+                bins: counts.len() as f64,
+            },
+            (Some(e), true) if current && !e.table.is_empty() => RunBins::Table(e),
+            (Some(e), true) if current => RunBins::Log(Some(e)),
+            (_, true) => RunBins::Log(None),
+        };
+        RunHist {
+            lo: *lo,
+            hi: *hi,
+            counts,
+            under,
+            over,
+            n,
+            min,
+            max,
+            ext: RunExtremes::new(),
+            sum: RunSum::new(sum),
+            bins,
         }
     }
 
-    fn finish(self, h: &mut Histogram) {
-        h.n += self.n;
-        h.min = lower(h.min, self.min);
-        h.max = higher(h.max, self.max);
+    /// [`Histogram::add`] of `x`.
+    #[inline(always)]
+    fn add(&mut self, x: f64) {
+        self.ext.add(x);
+        self.sum.add(x);
+        let bin = match self.bins {
+            RunBins::Table(e) => {
+                let bits = x.to_bits();
+                // x > 0 and finite: its bits in 1 ..= the largest finite
+                if bits.wrapping_sub(1) < f64::MAX.to_bits() {
+                    let top = bits >> (52 - SUB_BITS);
+                    if top < e.first {
+                        Err(false)
+                    } else {
+                        let class = usize::try_from(top - e.first)
+                            .ok()
+                            .and_then(|i| e.table.get(i));
+                        match class {
+                            None => Err(true),
+                            Some(1) => Err(false),
+                            Some(2) => Err(true),
+                            Some(0) => self.near_edge(x, Some(e)),
+                            Some(&c) => Ok(usize::from(c - 3)),
+                        }
+                    }
+                } else {
+                    self.near_edge(x, None)
+                }
+            }
+            RunBins::Linear { width, bins } => {
+                if x < self.lo || x.is_nan() {
+                    Err(false)
+                } else if x >= self.hi {
+                    Err(true)
+                } else {
+                    // `as usize` of bin_of: saturating, NaN and below 0 to 0
+                    let b = (((x - self.lo) / width * bins) as i64).max(0) as usize;
+                    Ok(b.min(self.counts.len().saturating_sub(1)))
+                }
+            }
+            RunBins::Log(e) => {
+                let e = e.filter(|_| x.to_bits().wrapping_sub(1) < f64::MAX.to_bits());
+                self.near_edge(x, e)
+            }
+        };
+        match bin {
+            Err(false) => *self.under += 1,
+            Err(true) => *self.over += 1,
+            Ok(b) => {
+                if let Some(c) = self.counts.get_mut(b) {
+                    *c += 1;
+                }
+            }
+        }
+    }
+
+    /// [`near_edge`] of `x` in these bins (a call by value: the run's state stays in
+    /// registers).
+    #[inline(always)]
+    fn near_edge(&self, x: f64, e: Option<&LogEdges>) -> Result<usize, bool> {
+        near_edge(x, e, self.lo, self.hi, self.counts.len())
+    }
+
+    fn finish(self) {
+        self.ext.finish(self.n, self.min, self.max);
+        self.sum.finish();
     }
 }
 
@@ -531,12 +699,7 @@ impl ExactSum {
     #[cold]
     #[inline(never)]
     fn carry(&mut self) {
-        carry_into(&mut self.limbs, &self.pending, self.touched);
-        for g in Groups(self.touched) {
-            if let Some(b) = self.pending.get_mut(64 * g..64 * g + 64) {
-                b.fill(0);
-            }
-        }
+        carry_and_clear(&mut self.limbs, &mut self.pending, self.touched);
         self.touched = 0;
         self.n_pending = 0;
     }
@@ -655,6 +818,81 @@ impl ExactSum {
         }
         s.special = w.next()?;
         Some(s)
+    }
+}
+
+/// Carries the pending sums of the groups `touched` into `limbs` ([`carry_into`]) and
+/// clears them.
+#[cold]
+#[inline(never)]
+fn carry_and_clear(limbs: &mut [u64; LIMBS], pending: &mut [u64; BUCKETS], touched: u64) {
+    carry_into(limbs, pending, touched);
+    for g in Groups(touched) {
+        if let Some(b) = pending.get_mut(64 * g..64 * g + 64) {
+            b.fill(0);
+        }
+    }
+}
+
+/// [`ExactSum::add`] over a run of values with the sum's pending state (touched groups,
+/// adds since the carry) in locals, written back by [`RunSum::finish`]: the same
+/// buckets, carries and limbs as an [`ExactSum::add`] per value.
+struct RunSum<'a> {
+    limbs: &'a mut [u64; LIMBS],
+    special: &'a mut u64,
+    pending: &'a mut [u64; BUCKETS],
+    touched_at: &'a mut u64,
+    n_at: &'a mut u32,
+    touched: u64,
+    n: u32,
+}
+
+impl<'a> RunSum<'a> {
+    fn new(s: &'a mut ExactSum) -> Self {
+        let ExactSum {
+            limbs,
+            special,
+            pending,
+            touched,
+            n_pending,
+        } = s;
+        RunSum {
+            touched: *touched,
+            n: *n_pending,
+            limbs,
+            special,
+            pending,
+            touched_at: touched,
+            n_at: n_pending,
+        }
+    }
+
+    /// [`ExactSum::add`] of `x`.
+    #[inline(always)]
+    fn add(&mut self, x: f64) {
+        let bits = x.to_bits();
+        let top = (bits >> 52) as usize;
+        let exp = top & 0x7ff;
+        if exp == 0x7ff {
+            *self.special = (f64::from_bits(*self.special) + x).to_bits();
+            return;
+        }
+        let m = (bits & ((1u64 << 52) - 1)) | (u64::from(exp != 0) << 52);
+        if let Some(slot) = self.pending.get_mut(top) {
+            *slot += m;
+        }
+        self.touched |= 1 << (top / 64);
+        self.n += 1;
+        if self.n >= PENDING {
+            carry_and_clear(self.limbs, self.pending, self.touched);
+            self.touched = 0;
+            self.n = 0;
+        }
+    }
+
+    fn finish(self) {
+        *self.touched_at = self.touched;
+        *self.n_at = self.n;
     }
 }
 
@@ -1071,13 +1309,16 @@ impl MapStats {
     /// to the last bit, with the counts, minima and maxima of the run folded in registers
     /// and the `n_full` histograms counted as integers (`RunCounts`, `RunExtremes`),
     /// the grid indices stepped here (no coordinate values) and the cursor made once at
-    /// the end.
-    pub fn add_run<'a>(
-        &mut self,
-        grid: &PoseGrid,
-        at: &mut PoseCursor,
-        rs: impl IntoIterator<Item = &'a PoseResult>,
-    ) {
+    /// the end. The results are read in passes (the grid's: counters, marginals, small
+    /// multiples, rasters and limits; then one per histogram of the reachable poses,
+    /// [`RunHist`]), each with few values live: every statistic is added to in the order
+    /// of the poses as before, so each is the same.
+    pub fn add_run<'a, I>(&mut self, grid: &PoseGrid, at: &mut PoseCursor, rs: I)
+    where
+        I: IntoIterator<Item = &'a PoseResult>,
+        I::IntoIter: Clone,
+    {
+        let rs = rs.into_iter();
         let axes = grid.axes();
         if axes.len() > RUN_AXES {
             for r in rs {
@@ -1100,16 +1341,48 @@ impl MapStats {
         let int_full = self.n_full.integer_bins();
         let int_lim = self.n_full_limited.integer_bins();
         let same_cells = self.n_full_raster.same_cells(&self.sigma_raster);
-        let sigma_edges = self.sigma_min.edges_current();
-        let rel_edges = self.relative_manipulability.edges_current();
-        let (mut sigma, mut rel) = (RunExtremes::new(), RunExtremes::new());
-        let (mut full, mut lim) = (RunCounts::new(), RunCounts::new());
+        let mut lim = RunCounts::new();
         let (mut poses, mut reachable, mut sft, mut sft_lim) = (0u64, 0u64, 0u64, 0u64);
-        for r in rs {
+        // the marginals: axis 0's per pose, those of every slower axis k summed in
+        // `acc[k]` while its index stays and added at its cell when it moves on (and at
+        // the end), its sum then carried to `acc[k + 1]`: the same counts
+        let (mut m0, m_rest) = match self.marginals.split_first_mut() {
+            Some((m0, rest)) => (Some(m0), rest),
+            None => (None, &mut [][..]),
+        };
+        let mut acc = [[0u64; 3]; RUN_AXES];
+        // adds `acc[k]` to axis k's marginal at `idx[k]` and carries it to `acc[k + 1]`
+        let flush =
+            |k: usize, idx: usize, acc: &mut [[u64; 3]; RUN_AXES], m: &mut [Vec<[u64; 3]>]| {
+                let a = std::mem::take(&mut acc[k]);
+                if let Some(c) = m.get_mut(k - 1).and_then(|m| m.get_mut(idx)) {
+                    for (c, a) in c.iter_mut().zip(a) {
+                        *c += a;
+                    }
+                }
+                if let Some(next) = acc.get_mut(k + 1) {
+                    for (n, a) in next.iter_mut().zip(a) {
+                        *n += a;
+                    }
+                }
+            };
+        let (sigma_raster, n_full_raster) = (&mut self.sigma_raster, &mut self.n_full_raster);
+        // the grid's pass: counters, marginals, small multiples, rasters, limits
+        for r in rs.clone() {
             let (ix, iy) = (idx[kx], idx[ky]);
-            for (m, &i) in self.marginals.iter_mut().zip(&idx[..na]) {
-                if let Some(c) = m.get_mut(i) {
-                    tally(c, r);
+            let t = [
+                1,
+                r.reachable as u64,
+                (r.reachable && r.all_single_full) as u64,
+            ];
+            if let Some(m0) = m0.as_deref_mut() {
+                if let Some(c) = m0.get_mut(idx[0]) {
+                    for (c, t) in c.iter_mut().zip(t) {
+                        *c += t;
+                    }
+                }
+                for (a, t) in acc[1].iter_mut().zip(t) {
+                    *a += t;
                 }
             }
             if let Some(pn) = self.panels.as_mut() {
@@ -1117,12 +1390,19 @@ impl MapStats {
             }
             // the next pose: the first axis fastest
             p = p.wrapping_add(1);
-            for (i, &n) in idx[..na].iter_mut().zip(&len[..na]) {
-                *i += 1;
-                if *i < n {
-                    break;
+            if na > 0 {
+                idx[0] += 1;
+                if idx[0] >= len[0] {
+                    idx[0] = 0;
+                    for k in 1..na {
+                        flush(k, idx[k], &mut acc, m_rest);
+                        idx[k] += 1;
+                        if idx[k] < len[k] {
+                            break;
+                        }
+                        idx[k] = 0;
+                    }
                 }
-                *i = 0;
             }
             poses += 1;
             if !r.reachable {
@@ -1130,15 +1410,7 @@ impl MapStats {
             }
             reachable += 1;
             sft += r.all_single_full as u64;
-            sigma.add(r.worst_sigma_min);
-            self.sigma_min
-                .add_sum_and_bin_with(r.worst_sigma_min, sigma_edges);
-            rel.add(r.min_relative_manipulability);
-            self.relative_manipulability
-                .add_sum_and_bin_with(r.min_relative_manipulability, rel_edges);
-            if int_full {
-                full.add(r.n_full, &mut self.n_full);
-            } else {
+            if !int_full {
                 self.n_full.add(r.n_full as f64);
             }
             if let Some(n) = r.n_full_limited {
@@ -1152,14 +1424,17 @@ impl MapStats {
                 self.min_scale.add(x);
             }
             sft_lim += (r.all_single_full_limited == Some(true)) as u64;
-            let i = self.sigma_raster.cell(ix, iy);
+            let i = sigma_raster.cell(ix, iy);
             let j = if same_cells {
                 i
             } else {
-                self.n_full_raster.cell(ix, iy)
+                n_full_raster.cell(ix, iy)
             };
-            self.sigma_raster.add_cell(i, r.worst_sigma_min);
-            self.n_full_raster.add_cell(j, r.n_full as f64);
+            sigma_raster.add_cell(i, r.worst_sigma_min);
+            n_full_raster.add_cell(j, r.n_full as f64);
+        }
+        for (k, &i) in idx.iter().enumerate().take(na).skip(1) {
+            flush(k, i, &mut acc, m_rest);
         }
         if poses > 0 {
             *at = grid.cursor(p);
@@ -1168,10 +1443,28 @@ impl MapStats {
         self.reachable += reachable;
         self.single_fault_tolerant += sft;
         self.single_fault_tolerant_limited += sft_lim;
-        sigma.finish(&mut self.sigma_min);
-        rel.finish(&mut self.relative_manipulability);
-        full.finish(&mut self.n_full);
         lim.finish(&mut self.n_full_limited);
+        if reachable == 0 {
+            return;
+        }
+        // a pass per histogram of every reachable pose: few values live, in registers
+        let mut sigma = RunHist::new(&mut self.sigma_min);
+        for r in rs.clone().filter(|r| r.reachable) {
+            sigma.add(r.worst_sigma_min);
+        }
+        sigma.finish();
+        let mut rel = RunHist::new(&mut self.relative_manipulability);
+        for r in rs.clone().filter(|r| r.reachable) {
+            rel.add(r.min_relative_manipulability);
+        }
+        rel.finish();
+        if int_full {
+            let mut full = RunCounts::new();
+            for r in rs.filter(|r| r.reachable) {
+                full.add(r.n_full, &mut self.n_full);
+            }
+            full.finish(&mut self.n_full);
+        }
     }
 
     /// Adds the result of grid point (ix, iy).
@@ -1774,6 +2067,10 @@ mod tests {
             PoseGrid::new(vec![ax(0, 7), ax(1, 5)], 3).unwrap(),
             PoseGrid::new(vec![ax(0, 13), ax(1, 9)], 3).unwrap(),
             PoseGrid::new(vec![ax(0, 5), ax(2, 3), ax(1, 4), ax(3, 2)], 6).unwrap(),
+            // more values than an exact sum holds pending (2,048): carries within runs
+            PoseGrid::new(vec![ax(0, 90), ax(1, 60)], 3).unwrap(),
+            // an axis of one point, y fastest
+            PoseGrid::new(vec![ax(1, 3), ax(2, 1), ax(0, 4)], 6).unwrap(),
         ];
         for g in &grids {
             let xs = values(g.len(), 11);
@@ -1905,24 +2202,40 @@ mod tests {
             PoseGrid::new(vec![ax(0, 7), ax(1, 5)], 3).unwrap(),
             PoseGrid::new(vec![ax(0, 40), ax(1, 31)], 3).unwrap(),
             PoseGrid::new(vec![ax(0, 5), ax(2, 3), ax(1, 4), ax(3, 2)], 6).unwrap(),
+            // more values than an exact sum holds pending (2,048): carries within runs
+            PoseGrid::new(vec![ax(0, 90), ax(1, 60)], 3).unwrap(),
+            // an axis of one point, y fastest
+            PoseGrid::new(vec![ax(1, 3), ax(2, 1), ax(0, 4)], 6).unwrap(),
         ];
         for (gi, g) in grids.iter().enumerate() {
             for (vi, xs) in [values(g.len(), 5 + gi as u64), adversarial(g.len(), 17)]
                 .iter()
                 .enumerate()
             {
-                for (limits, general) in [(false, false), (true, false), (true, true)] {
+                for (limits, general) in [(false, 0), (true, 0), (true, 1), (false, 2), (true, 3)] {
                     let sets = 9;
                     let rs = results(xs, sets, limits, 31 + vi as u64);
                     let fresh = || {
                         let mut s = MapStats::with_axes(g, &g.plane(&[]), sets as usize, 6);
                         s.keep_panels(g);
-                        if general {
+                        if general == 1 {
                             // bins that are not one per integer: the general path
                             s.n_full = Histogram::new(-0.25, 9.75, 10, false);
                             s.n_full_limited = Histogram::new(0.0, 10.0, 7, false);
                             // log bins whose edges are not those of the bins: log10
                             s.sigma_min.hi = 1.5;
+                        }
+                        if general == 2 {
+                            // linear sigma_min bins, log bins by a table for the other
+                            s.sigma_min = Histogram::new(0.0, 2.0, 13, false);
+                            s.relative_manipulability = Histogram::new(-3.0, 0.0, 30, true);
+                        }
+                        if general == 3 {
+                            // log bins by the edges without a table (> 252 bins), linear
+                            // bins with hi < lo (negative positions) and an infinite lo
+                            s.sigma_min = Histogram::new(-6.0, 2.0, 300, true);
+                            s.relative_manipulability = Histogram::new(1.0, 0.0, 5, false);
+                            s.min_scale = Histogram::new(f64::NEG_INFINITY, 1.0, 4, false);
                         }
                         s
                     };
@@ -1940,7 +2253,11 @@ mod tests {
                         by_run.add_run(g, &mut at, &rs[p..end]);
                         assert_eq!(at.pose(), end);
                         p = end;
-                        len = (len * 7 + 3) % 50;
+                        len = if gi == 3 && p < 3000 {
+                            2500 + p
+                        } else {
+                            (len * 7 + 3) % 50
+                        };
                     }
                     let what = format!("grid {gi}, values {vi}, limits {limits}, {general}");
                     assert_eq!(by_run.encode(), by_pose.encode(), "{what}");
