@@ -1167,7 +1167,9 @@ pub struct Writers {
     csv: Option<BufWriter<File>>,
     line: Vec<u8>,
     text: RowText,
-    pq: SerializedFileWriter<BufWriter<File>>,
+    /// On the file itself: the writer's own 8 kB buffer takes the small writes (page
+    /// headers, metadata) and its pages (~160 kB) go to the file without a copy.
+    pq: SerializedFileWriter<File>,
     cols: Columns,
     /// The columns, in file order.
     columns: Vec<Column>,
@@ -1593,10 +1595,7 @@ impl Writers {
                 .set_dictionary_enabled(false)
                 .build(),
         );
-        let file = BufWriter::with_capacity(
-            1 << 20,
-            File::create(parquet).map_err(Error::file(format!("cannot create {name}")))?,
-        );
+        let file = File::create(parquet).map_err(Error::file(format!("cannot create {name}")))?;
         let pq = SerializedFileWriter::new(file, schema, props)?;
         let n_modes = modes.0.len();
         Ok(Writers {
@@ -1686,30 +1685,33 @@ impl Writers {
         if self.at.pose() != start {
             self.at = self.grid.cursor(start);
         }
+        let reachable_before = self.stats.reachable;
         self.stats
             .add_run(&self.grid, &mut self.at, rows.iter().map(|row| &row.r));
         let c = &mut self.cols;
-        c.x.extend(rows.iter().map(|row| row.x));
-        c.y.extend(rows.iter().map(|row| row.y));
-        c.phi.extend(rows.iter().map(|row| row.phi));
         if self.zrp {
             for (k, v) in c.zrp.iter_mut().enumerate() {
                 v.extend(rows.iter().map(|row| row.zrp[k]));
             }
         }
+        c.x.extend(rows.iter().map(|row| row.x));
+        c.y.extend(rows.iter().map(|row| row.y));
+        c.phi.extend(rows.iter().map(|row| row.phi));
         c.reachable.extend(rows.iter().map(|row| row.r.reachable));
         c.def.extend(rows.iter().map(|row| row.r.reachable as i16));
-        let reachable = rows.iter().filter(|row| row.r.reachable);
-        c.sigma
-            .extend(reachable.clone().map(|row| row.r.worst_sigma_min));
-        c.rel.extend(
-            reachable
-                .clone()
-                .map(|row| row.r.min_relative_manipulability),
-        );
-        c.n_full
-            .extend(reachable.clone().map(|row| row.r.n_full as i32));
-        c.sft.extend(reachable.map(|row| row.r.all_single_full));
+        // the columns of the reachable rows in one pass (their number is the one the
+        // statistics just counted: room made once)
+        let nr = usize::try_from(self.stats.reachable - reachable_before).unwrap_or(0);
+        c.sigma.reserve(nr);
+        c.rel.reserve(nr);
+        c.n_full.reserve(nr);
+        c.sft.reserve(nr);
+        for row in rows.iter().filter(|row| row.r.reachable) {
+            c.sigma.push(row.r.worst_sigma_min);
+            c.rel.push(row.r.min_relative_manipulability);
+            c.n_full.push(row.r.n_full as i32);
+            c.sft.push(row.r.all_single_full);
+        }
         if self.limits || !self.modes.is_empty() || self.wrench.is_some() {
             for row in rows {
                 self.record_extras(row);
