@@ -2182,8 +2182,9 @@ fn fill_chunk<const M: usize>(
     text.clear();
     // consecutive poses: their coordinates by a cursor (no division per pose)
     let mut at = sweep.pose_grid().cursor(start);
+    // the fixed coordinates once: the cursor writes those of the grid's axes per row
+    let mut c = sweep.options().fixed;
     for (row, r) in rows.iter_mut().zip(res.iter()) {
-        let mut c = sweep.options().fixed;
         at.fill(c.as_mut_slice());
         let ix = at.index(0);
         at.advance();

@@ -462,51 +462,94 @@ impl<'a> RunHist<'a> {
         }
     }
 
-    /// [`Histogram::add`] of `x`.
-    #[inline(always)]
-    fn add(&mut self, x: f64) {
-        self.ext.add(x);
-        self.sum.add(x);
-        let bin = match self.bins {
+    /// [`Histogram::add`] of the values `f(r)` of the reachable results `rs`, by a loop
+    /// per way to the bin ([`RunBins`], chosen once), then [`RunHist::finish`].
+    fn add_reachable<'r>(
+        mut self,
+        rs: impl Iterator<Item = &'r PoseResult>,
+        f: impl Fn(&PoseResult) -> f64,
+    ) {
+        let rs = rs.filter(|r| r.reachable);
+        match self.bins {
             RunBins::Table(e) => {
-                let bits = x.to_bits();
-                // x > 0 and finite: its bits in 1 ..= the largest finite
-                if bits.wrapping_sub(1) < f64::MAX.to_bits() {
-                    let top = bits >> (52 - SUB_BITS);
-                    if top < e.first {
-                        Err(false)
-                    } else {
-                        let class = usize::try_from(top - e.first)
-                            .ok()
-                            .and_then(|i| e.table.get(i));
-                        match class {
-                            None => Err(true),
-                            Some(1) => Err(false),
-                            Some(2) => Err(true),
-                            Some(0) => self.near_edge(x, Some(e)),
-                            Some(&c) => Ok(usize::from(c - 3)),
-                        }
-                    }
-                } else {
-                    self.near_edge(x, None)
+                for r in rs {
+                    let x = f(r);
+                    self.fold(x);
+                    let b = self.table_bin(x, e);
+                    self.count(b);
                 }
             }
             RunBins::Linear { width, bins } => {
-                if x < self.lo || x.is_nan() {
-                    Err(false)
-                } else if x >= self.hi {
-                    Err(true)
-                } else {
-                    // `as usize` of bin_of: saturating, NaN and below 0 to 0
-                    let b = (((x - self.lo) / width * bins) as i64).max(0) as usize;
-                    Ok(b.min(self.counts.len().saturating_sub(1)))
+                for r in rs {
+                    let x = f(r);
+                    self.fold(x);
+                    let b = self.linear_bin(x, width, bins);
+                    self.count(b);
                 }
             }
             RunBins::Log(e) => {
-                let e = e.filter(|_| x.to_bits().wrapping_sub(1) < f64::MAX.to_bits());
-                self.near_edge(x, e)
+                for r in rs {
+                    let x = f(r);
+                    self.fold(x);
+                    let e = e.filter(|_| x.to_bits().wrapping_sub(1) < f64::MAX.to_bits());
+                    let b = self.near_edge(x, e);
+                    self.count(b);
+                }
             }
-        };
+        }
+        self.finish();
+    }
+
+    /// The count, minimum, maximum and exact sum of [`Histogram::add`] of `x`.
+    #[inline(always)]
+    fn fold(&mut self, x: f64) {
+        self.ext.add(x);
+        self.sum.add(x);
+    }
+
+    /// The bin of `x` by [`LogEdges::lookup`] (its table, the edges, `log10`).
+    #[inline(always)]
+    fn table_bin(&self, x: f64, e: &LogEdges) -> Result<usize, bool> {
+        let bits = x.to_bits();
+        // x > 0 and finite: its bits in 1 ..= the largest finite
+        if bits.wrapping_sub(1) < f64::MAX.to_bits() {
+            let top = bits >> (52 - SUB_BITS);
+            if top < e.first {
+                Err(false)
+            } else {
+                let class = usize::try_from(top - e.first)
+                    .ok()
+                    .and_then(|i| e.table.get(i));
+                match class {
+                    None => Err(true),
+                    Some(1) => Err(false),
+                    Some(2) => Err(true),
+                    Some(0) => self.near_edge(x, Some(e)),
+                    Some(&c) => Ok(usize::from(c - 3)),
+                }
+            }
+        } else {
+            self.near_edge(x, None)
+        }
+    }
+
+    /// [`bin_of`] of `x` with `hi - lo` = `width` and the bin count as `bins`.
+    #[inline(always)]
+    fn linear_bin(&self, x: f64, width: f64, bins: f64) -> Result<usize, bool> {
+        if x < self.lo || x.is_nan() {
+            Err(false)
+        } else if x >= self.hi {
+            Err(true)
+        } else {
+            // `as usize` of bin_of: saturating, NaN and below 0 to 0
+            let b = (((x - self.lo) / width * bins) as i64).max(0) as usize;
+            Ok(b.min(self.counts.len().saturating_sub(1)))
+        }
+    }
+
+    /// Counts a value in `bin` (under, over or a bin).
+    #[inline(always)]
+    fn count(&mut self, bin: Result<usize, bool>) {
         match bin {
             Err(false) => *self.under += 1,
             Err(true) => *self.over += 1,
@@ -1367,6 +1410,12 @@ impl MapStats {
                 }
             };
         let (sigma_raster, n_full_raster) = (&mut self.sigma_raster, &mut self.n_full_raster);
+        // axis 1's sum `acc[1]` is the counters' growth since its index last moved
+        let mut mark = [0u64; 3];
+        // the raster cells without a division or a test per pose where there is one cell
+        // per grid point and both rasters have the same cells (as `Raster::cell`)
+        let direct =
+            same_cells && sigma_raster.cx == sigma_raster.nx && sigma_raster.cy == sigma_raster.ny;
         // the grid's pass: counters, marginals, small multiples, rasters, limits
         for r in rs.clone() {
             let (ix, iy) = (idx[kx], idx[ky]);
@@ -1375,14 +1424,14 @@ impl MapStats {
                 r.reachable as u64,
                 (r.reachable && r.all_single_full) as u64,
             ];
+            poses += 1;
+            reachable += t[1];
+            sft += t[2];
             if let Some(m0) = m0.as_deref_mut() {
                 if let Some(c) = m0.get_mut(idx[0]) {
                     for (c, t) in c.iter_mut().zip(t) {
                         *c += t;
                     }
-                }
-                for (a, t) in acc[1].iter_mut().zip(t) {
-                    *a += t;
                 }
             }
             if let Some(pn) = self.panels.as_mut() {
@@ -1394,6 +1443,11 @@ impl MapStats {
                 idx[0] += 1;
                 if idx[0] >= len[0] {
                     idx[0] = 0;
+                    let now = [poses, reachable, sft];
+                    for ((a, n), m) in acc[1].iter_mut().zip(now).zip(&mut mark) {
+                        *a = n - *m;
+                        *m = n;
+                    }
                     for k in 1..na {
                         flush(k, idx[k], &mut acc, m_rest);
                         idx[k] += 1;
@@ -1404,12 +1458,9 @@ impl MapStats {
                     }
                 }
             }
-            poses += 1;
             if !r.reachable {
                 continue;
             }
-            reachable += 1;
-            sft += r.all_single_full as u64;
             if !int_full {
                 self.n_full.add(r.n_full as f64);
             }
@@ -1424,14 +1475,24 @@ impl MapStats {
                 self.min_scale.add(x);
             }
             sft_lim += (r.all_single_full_limited == Some(true)) as u64;
-            let i = sigma_raster.cell(ix, iy);
-            let j = if same_cells {
-                i
+            let (i, j) = if direct {
+                let i = iy * sigma_raster.cx + ix;
+                (i, i)
             } else {
-                n_full_raster.cell(ix, iy)
+                let i = sigma_raster.cell(ix, iy);
+                let j = if same_cells {
+                    i
+                } else {
+                    n_full_raster.cell(ix, iy)
+                };
+                (i, j)
             };
             sigma_raster.add_cell(i, r.worst_sigma_min);
             n_full_raster.add_cell(j, r.n_full as f64);
+        }
+        let now = [poses, reachable, sft];
+        for ((a, n), m) in acc[1].iter_mut().zip(now).zip(&mark) {
+            *a = n - *m;
         }
         for (k, &i) in idx.iter().enumerate().take(na).skip(1) {
             flush(k, i, &mut acc, m_rest);
@@ -1448,16 +1509,9 @@ impl MapStats {
             return;
         }
         // a pass per histogram of every reachable pose: few values live, in registers
-        let mut sigma = RunHist::new(&mut self.sigma_min);
-        for r in rs.clone().filter(|r| r.reachable) {
-            sigma.add(r.worst_sigma_min);
-        }
-        sigma.finish();
-        let mut rel = RunHist::new(&mut self.relative_manipulability);
-        for r in rs.clone().filter(|r| r.reachable) {
-            rel.add(r.min_relative_manipulability);
-        }
-        rel.finish();
+        RunHist::new(&mut self.sigma_min).add_reachable(rs.clone(), |r| r.worst_sigma_min);
+        RunHist::new(&mut self.relative_manipulability)
+            .add_reachable(rs.clone(), |r| r.min_relative_manipulability);
         if int_full {
             let mut full = RunCounts::new();
             for r in rs.filter(|r| r.reachable) {
