@@ -1354,7 +1354,7 @@ impl MapStats {
     /// the grid indices stepped here (no coordinate values) and the cursor made once at
     /// the end. The results are read in passes (the grid's: counters, marginals, small
     /// multiples, rasters and limits; then one per histogram of the reachable poses,
-    /// [`RunHist`]), each with few values live: every statistic is added to in the order
+    /// `RunHist`), each with few values live: every statistic is added to in the order
     /// of the poses as before, so each is the same.
     pub fn add_run<'a, I>(&mut self, grid: &PoseGrid, at: &mut PoseCursor, rs: I)
     where
