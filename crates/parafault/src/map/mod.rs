@@ -28,6 +28,7 @@
 //! recovered within the joint velocity limits ([`crate::limits::limited_failures`]).
 
 pub mod accum;
+mod exact_sum;
 pub mod grid;
 pub mod kernel;
 pub mod kernel_simd;
