@@ -5,8 +5,8 @@
 //! per pose, V = [1, 2, 0.873]) evaluated `REPS` times, on the scalar kernel
 //! (`map::kernel::eval_sets`, pose by pose) or the AVX2 batch kernel
 //! (`map::kernel_simd::eval_sets_batch`, 4 poses at once, one outcome per set) or the
-//! AVX2 per-pose aggregates (`map::kernel_simd::eval_aggregates_batch`, `avx2-agg`: what
-//! `parafault map` runs).
+//! AVX2 per-pose aggregates (`map::kernel_simd::eval_aggregates_lanes`, `avx2-agg`: what
+//! `parafault map` runs, on the columns in lane layout precomputed as well).
 //!
 //!     cargo run --release -p parafault --example w1_kernel -- scalar|avx2|avx2-agg REPS
 //!
@@ -19,7 +19,7 @@ use std::time::Instant;
 
 use parafault::map::kernel::{eval_sets, LegState, Outcome, PrprLeg};
 use parafault::map::kernel_simd::{
-    eval_aggregates_batch, eval_sets_batch, KernelPath, SetPlan, LANES,
+    eval_aggregates_lanes, eval_sets_batch, KernelPath, LegLanes, SetPlan, LANES,
 };
 use parafault::map::{failure_sets, Axis, Grid};
 use parafault::model::{self, AnyManipulator};
@@ -59,6 +59,15 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             s.push(k.solve(x, y).ok_or("unreachable W1 pose")?);
         }
     }
+    // The same columns in lane layout, as `parafault map` computes them (batch IK).
+    let lanes: Vec<Vec<LegLanes>> = states
+        .iter()
+        .map(|leg| {
+            leg.chunks_exact(LANES)
+                .map(|c| c.try_into().map(LegLanes::from_states))
+                .collect::<Result<Vec<_>, _>>()
+        })
+        .collect::<Result<_, _>>()?;
     let sets = failure_sets(4, 2);
     let plan = SetPlan::new(&sets);
     let tol = robot.tolerances;
@@ -67,7 +76,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut n_svd = 0u64;
     let t0 = Instant::now();
     for _ in 0..reps {
-        for leg in &states {
+        for (leg, leg_lanes) in states.iter().zip(&lanes) {
             match path {
                 KernelPath::Scalar => {
                     for s in leg {
@@ -87,12 +96,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     if !chunks.remainder().is_empty() {
                         return Err("the grid is not a multiple of the batch".into());
                     }
-                    for c in chunks {
+                    for (c, cl) in chunks.zip(leg_lanes) {
                         let c: &[LegState; LANES] = c.try_into()?;
                         if aggregates {
-                            let a = eval_aggregates_batch(
+                            let a = eval_aggregates_lanes(
                                 path,
-                                c,
+                                cl,
                                 &v,
                                 &plan,
                                 &tol,

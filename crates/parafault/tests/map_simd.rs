@@ -10,7 +10,8 @@ use parafault::linalg::Tolerances;
 use parafault::manipulator::Manipulator;
 use parafault::map::kernel::{eval_sets, LegState, Outcome, PrprLeg};
 use parafault::map::kernel_simd::{
-    eval_aggregates_batch, eval_sets_batch, KernelPath, LegAggregates, SetPlan, LANES,
+    eval_aggregates_batch, eval_aggregates_lanes, eval_sets_batch, solve_lanes, KernelPath,
+    LegAggregates, LegLanes, SetPlan, LANES,
 };
 use parafault::map::{failure_sets, Axis, Grid, MapOptions, PoseResult, Sweep};
 use parafault::model::{self, AnyManipulator};
@@ -524,5 +525,227 @@ fn aggregates_where_all_four_single_jams_are_nearly_equal() {
     assert!(
         some_outside >= 9,
         "{some_outside} lanes with some outside the margin"
+    );
+}
+
+/// `paper-3prpr` with leg length ranges on both sides of zero and a revolute range:
+/// leg 1 `l` in [0.9, 2.1], leg 2 the prismatic axis reversed with `l` in [-2.3, -0.8]
+/// (the negative branch), leg 3 `alpha` in [-1, 2] (the batch form does not cover it:
+/// `solve` lane by lane).
+fn ranged_robot() -> Manipulator<3> {
+    let text = include_str!("../models/paper-3prpr.toml");
+    let mut parts: Vec<String> = text.split("[[legs]]").map(str::to_string).collect();
+    assert_eq!(parts.len(), 4);
+    parts[1] = parts[1].replace("home = 1.0, min = 0.0", "home = 1.0, min = 0.9, max = 2.1");
+    parts[2] = parts[2].replace(
+        "axis = [-1.0, 0.0], actuation = \"active\", home = 1.0, min = 0.0",
+        "axis = [1.0, 0.0], actuation = \"active\", home = -1.0, min = -2.3, max = -0.8",
+    );
+    parts[3] = parts[3].replace(
+        "{ name = \"alpha\", type = \"revolute\" }",
+        "{ name = \"alpha\", type = \"revolute\", min = -1.0, max = 2.0 }",
+    );
+    let text = parts.join("[[legs]]");
+    match model::parse(&text, "ranged.toml").unwrap().manipulator {
+        AnyManipulator::Planar(r) => r,
+        _ => panic!("planar model expected"),
+    }
+}
+
+/// The legs of [`ranged_robot`] and of `paper-3prpr` at phi = -30 deg.
+fn lane_legs() -> Vec<PrprLeg> {
+    let phi = (-30.0f64).to_radians();
+    let mut legs: Vec<PrprLeg> = Vec::new();
+    for r in [robot("paper-3prpr"), ranged_robot()] {
+        for l in r.legs() {
+            legs.push(PrprLeg::detect(l, phi).expect("a 3-PRPR leg"));
+        }
+    }
+    legs
+}
+
+/// `solve_lanes` on both paths against `PrprLeg::solve` lane by lane: the same reached
+/// lanes, and there the same columns bit for bit. Returns the number of reached lanes.
+fn check_lanes(k: &PrprLeg, px: [f64; LANES], py: [f64; LANES]) -> Result<usize, String> {
+    let mut reached = 0;
+    for path in [KernelPath::Avx2, KernelPath::Scalar] {
+        let mut out = LegLanes::ZERO;
+        let bits = solve_lanes(path, k, &px, &py, &mut out);
+        if bits >> LANES != 0 {
+            return Err(format!("{path:?}: bits {bits:b} past the lanes"));
+        }
+        for l in 0..LANES {
+            let got = bits >> l & 1 == 1;
+            let want = k.solve(px[l], py[l]);
+            if got != want.is_some() {
+                return Err(format!(
+                    "{path:?} lane {l} at ({:e}, {:e}): reached {got} vs {}",
+                    px[l],
+                    py[l],
+                    want.is_some()
+                ));
+            }
+            if let Some(s) = want {
+                reached += 1;
+                let (a, b) = (out.state(l).columns(), s.columns());
+                let same = a
+                    .iter()
+                    .flatten()
+                    .zip(b.iter().flatten())
+                    .all(|(x, y)| x.to_bits() == y.to_bits());
+                if !same {
+                    return Err(format!("{path:?} lane {l}: {a:?} vs {b:?}"));
+                }
+            }
+        }
+    }
+    Ok(reached)
+}
+
+/// Where the leg's two revolute axes meet (`D = C`, length 0), from the columns at a
+/// reachable pose (column 1 gives `C`, column 3 gives `D - P`), and a unit direction.
+fn leg_center(k: &PrprLeg) -> (f64, f64) {
+    for i in 0..400 {
+        let (x, y) = (-2.0 + 0.01 * i as f64, 0.37 - 0.003 * i as f64);
+        if let Some(s) = k.solve(x, y) {
+            let c = s.columns();
+            let (s1, s3) = (c[1][2], c[3][2]);
+            let (cx, cy) = (x - c[1][1] / s1, y + c[1][0] / s1);
+            let (dx, dy) = (x - c[3][1] / s3, y + c[3][0] / s3);
+            return (cx - (dx - x), cy - (dy - y));
+        }
+    }
+    panic!("no reachable pose found");
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(512))]
+
+    #[test]
+    fn batch_ik_equals_solve_on_random_poses(
+        xy in prop::array::uniform4((-3.0f64..3.0, -3.0f64..3.0)),
+        leg in 0usize..6,
+    ) {
+        let k = &lane_legs()[leg];
+        let px = xy.map(|p| p.0);
+        let py = xy.map(|p| p.1);
+        check_lanes(k, px, py).map_err(TestCaseError::fail)?;
+    }
+
+    #[test]
+    fn batch_ik_equals_solve_at_length_limits_and_near_zero_length(
+        angles in prop::array::uniform4(-3.2f64..3.2),
+        which in prop::array::uniform4(0usize..4),
+        ulps in prop::array::uniform4(-8i64..8),
+        leg in 0usize..6,
+    ) {
+        // Lanes mixing reachable and unreachable poses: at the length limits 0.9, 2.1
+        // and 0.8, 2.3 (the slack 1e-12 beyond them, a few ulps either side), at
+        // MIN_LENGTH = 1e-12 and at length 0.
+        let k = &lane_legs()[leg];
+        let (x0, y0) = leg_center(k);
+        let mut px = [0.0; LANES];
+        let mut py = [0.0; LANES];
+        for l in 0..LANES {
+            // leg 4 (index 1 of the ranged robot) has |l| in [0.8, 2.3]
+            let (lo, hi) = if leg == 4 { (0.8, 2.3) } else { (0.9, 2.1) };
+            let r: f64 = [lo - 1e-12, hi + 1e-12, 1e-12, 0.0][which[l]];
+            let r = f64::from_bits(r.to_bits().saturating_add_signed(ulps[l]));
+            px[l] = x0 + r * angles[l].cos();
+            py[l] = y0 + r * angles[l].sin();
+        }
+        check_lanes(k, px, py).map_err(TestCaseError::fail)?;
+    }
+}
+
+#[test]
+fn batch_ik_covers_reachable_unreachable_and_mixed_lanes() {
+    // A fixed sweep through every leg's workspace boundary: some batches all reached,
+    // some none, some mixed, on every leg (the ranged ones included).
+    for (i, k) in lane_legs().iter().enumerate() {
+        let (mut all, mut none, mut mixed) = (0, 0, 0);
+        for b in 0..2000 {
+            let t = b as f64 * 0.0031;
+            // a point on a Lissajous curve over [-3, 3] x [-2.5, 2.5], the lanes 4 cm apart
+            let (x, y) = (3.0 * (t * 1.7).sin(), 2.5 * (t * 2.3).cos());
+            let px: [f64; LANES] = std::array::from_fn(|l| x + 0.04 * l as f64);
+            let py: [f64; LANES] = std::array::from_fn(|l| y - 0.03 * l as f64);
+            let n = check_lanes(k, px, py).unwrap() / 2;
+            match n {
+                0 => none += 1,
+                LANES => all += 1,
+                _ => mixed += 1,
+            }
+        }
+        // paper-3prpr's legs (length >= 0, no maximum) reach every pose here; the
+        // ranged ones do not.
+        let ranged = i >= 3;
+        assert!(
+            all > 0 && (!ranged || (none > 0 && mixed > 0)),
+            "leg {i}: {all} all, {none} none, {mixed} mixed"
+        );
+    }
+}
+
+#[test]
+fn aggregates_of_lanes_equal_aggregates_of_states() {
+    // eval_aggregates_lanes on what solve_lanes writes equals eval_aggregates_batch on
+    // the leg states (the transposition it replaces) on both paths, at W1 poses.
+    let (legs, tol, v, _) = w1();
+    let plan = SetPlan::new(&failure_sets(4, 2));
+    let mut n = 0;
+    for b in 0..500 {
+        let px: [f64; LANES] =
+            std::array::from_fn(|l| -1.5 + 0.0061 * (b * LANES + l) as f64 % 3.0);
+        let py: [f64; LANES] =
+            std::array::from_fn(|l| -1.2 + 0.37 * ((b + l) as f64).sin().abs() * 2.4);
+        for k in &legs {
+            let mut cols = LegLanes::ZERO;
+            if solve_lanes(KernelPath::detect(), k, &px, &py, &mut cols) != 0b1111 {
+                continue;
+            }
+            let states: [LegState; LANES] = std::array::from_fn(|l| k.solve(px[l], py[l]).unwrap());
+            assert_eq!(LegLanes::from_states(&states), cols);
+            for path in [KernelPath::Avx2, KernelPath::Scalar] {
+                let (mut s1, mut s2) = (Vec::new(), Vec::new());
+                let a = eval_aggregates_lanes(path, &cols, &v, &plan, &tol, 1e-6, &mut |l, m| {
+                    s1.push((l, m))
+                });
+                let b = eval_aggregates_batch(path, &states, &v, &plan, &tol, 1e-6, &mut |l, m| {
+                    s2.push((l, m))
+                });
+                assert_eq!(a, b);
+                assert_eq!(s1, s2);
+            }
+            n += 1;
+        }
+    }
+    assert!(n > 300, "{n} batches");
+}
+
+#[test]
+fn sweep_with_ranged_legs_equals_the_pose_by_pose_sweep() {
+    // Sweep::evaluate_into (batch IK where the leg has no revolute range, solve lane by
+    // lane for leg 3) equals Sweep::evaluate pose by pose, bit for bit, on a grid
+    // crossing the length limits.
+    let r = ranged_robot();
+    let grid = Grid {
+        x: Axis::new(-2.0, 2.0, 41).unwrap(),
+        y: Axis::new(-1.6, 1.6, 29).unwrap(),
+    };
+    let phi = (-30.0f64).to_radians();
+    let opts = MapOptions::new(Vector3::new(1.0, 2.0, 0.873), Vector3::new(0.0, 0.0, phi));
+    let fast = Sweep::new(&r, grid, opts).unwrap();
+    assert!((0..3).all(|i| fast.is_fast(i)));
+    let mut out = vec![PoseResult::default(); grid.len() - 2];
+    fast.evaluate_into(2, &mut out).unwrap();
+    let mut reachable = 0;
+    for (k, o) in out.iter().enumerate() {
+        assert_eq!(*o, fast.evaluate(2 + k).unwrap(), "pose {}", 2 + k);
+        reachable += usize::from(o.reachable);
+    }
+    assert!(
+        reachable > 20 && reachable < out.len() - 20,
+        "{reachable} reachable"
     );
 }

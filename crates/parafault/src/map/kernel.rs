@@ -44,29 +44,29 @@ use crate::screw::wrap_angle;
 use super::SetResult;
 
 /// A leg whose two revolute axes are closer than this (m) has no defined direction.
-const MIN_LENGTH: f64 = 1e-12;
+pub(super) const MIN_LENGTH: f64 = 1e-12;
 
 /// A planar leg of the 3-PRPR type, with everything that does not depend on the pose
 /// precomputed for the grid's orientation `phi`.
 #[derive(Clone, Debug)]
 pub struct PrprLeg {
     /// Held prismatic joint axis (base frame, planar).
-    u0: [f64; 2],
+    pub(super) u0: [f64; 2],
     /// The rail point C (first revolute axis), base frame (m).
-    c: [f64; 2],
+    pub(super) c: [f64; 2],
     /// Sign of the first revolute axis along z.
-    s1: f64,
+    pub(super) s1: f64,
     /// Sign of the last revolute axis along z.
-    s3: f64,
+    pub(super) s3: f64,
     /// Prismatic axis in the link frame (planar, unit).
     u2: [f64; 2],
     /// Sign of the leg length allowed by its range (+1 or -1).
-    l_sign: f64,
+    pub(super) l_sign: f64,
     /// Range of the leg length (m).
-    l_range: (f64, f64),
+    pub(super) l_range: (f64, f64),
     /// Ranges of the two revolute joints, when they have one.
-    alpha_range: Option<(f64, f64)>,
-    beta_range: Option<(f64, f64)>,
+    pub(super) alpha_range: Option<(f64, f64)>,
+    pub(super) beta_range: Option<(f64, f64)>,
     /// Platform angle over the link angle, `rho` (rad).
     rho: f64,
     /// Platform point b_i (platform frame) and the end offset e (last link frame).
@@ -74,9 +74,9 @@ pub struct PrprLeg {
     e: [f64; 2],
     /// Grid orientation phi (rad) and `delta = R(phi) b - R(phi - rho) e`: D = P + delta.
     phi: f64,
-    delta: [f64; 2],
+    pub(super) delta: [f64; 2],
     /// The held joint is outside its own range: nothing is reachable.
-    held_out_of_range: bool,
+    pub(super) held_out_of_range: bool,
 }
 
 /// The Jacobian columns of a leg at one pose (planar `[vx, vy, wz]`).

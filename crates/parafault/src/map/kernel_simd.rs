@@ -37,7 +37,7 @@ use crate::recovery::Verdict;
 
 use super::kernel::{
     eval_sets, full_if, invariants, j_well_conditioned, pair_full, pair_well_conditioned, verdict,
-    Invariants, LegState, Outcome, OTHER_PAIRS, PAIR,
+    Invariants, LegState, Outcome, PrprLeg, OTHER_PAIRS, PAIR,
 };
 use super::SetResult;
 
@@ -458,6 +458,83 @@ fn batch_body(
     ok_j
 }
 
+/// The Jacobian columns of one leg at [`LANES`] poses in lane layout (structure of
+/// arrays): `c[k][r][l]` is row `r` (`[vx, vy, wz]`, base frame at P) of the column of
+/// joint `k` (eq. 23, per unit joint rate) at pose `l`, the layout the AVX2 kernel
+/// computes in (one register per entry). [`solve_lanes`] writes it straight from the
+/// inverse kinematics; [`LegLanes::from_states`] transposes [`LegState`]s into it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(C, align(32))]
+pub struct LegLanes {
+    pub(super) c: [[Lanes; 3]; 4],
+}
+
+impl LegLanes {
+    /// Every entry zero.
+    pub const ZERO: LegLanes = LegLanes {
+        c: [[[0.0; LANES]; 3]; 4],
+    };
+
+    /// The columns of `states[l]` in lane `l`.
+    pub fn from_states(states: &[LegState; LANES]) -> Self {
+        LegLanes {
+            c: std::array::from_fn(|k| std::array::from_fn(|r| lanes(|l| states[l].cols[k][r]))),
+        }
+    }
+
+    /// The leg state of lane `l` (`l < LANES`; lane 0 past it).
+    pub fn state(&self, l: usize) -> LegState {
+        let l = if l < LANES { l } else { 0 };
+        LegState::from_columns(std::array::from_fn(|k| {
+            std::array::from_fn(|r| self.c[k][r][l])
+        }))
+    }
+}
+
+/// [`PrprLeg::solve`] at the [`LANES`] platform positions `(px[l], py[l])` (m, base
+/// frame; the leg's grid orientation): the Jacobian columns written into `out` in lane
+/// layout, and as the result the bits of the lanes where the leg reaches the pose (bit
+/// `l` for lane `l`; `solve` gives `Some` exactly there). Reached lanes hold `solve`'s
+/// columns bit for bit; the other lanes hold unspecified values.
+///
+/// On [`KernelPath::Avx2`] (when the CPU has it) the closed form of `solve` in vector
+/// registers: the same operations in the same order, with the correctly rounded vector
+/// square root and division (so the same bits), the range checks as a lane mask. A leg
+/// with revolute joint ranges (their test needs the angles: `atan2`), and every leg on
+/// [`KernelPath::Scalar`], takes `solve` lane by lane.
+#[inline]
+pub fn solve_lanes(
+    path: KernelPath,
+    leg: &PrprLeg,
+    px: &[f64; LANES],
+    py: &[f64; LANES],
+    out: &mut LegLanes,
+) -> u32 {
+    #[cfg(target_arch = "x86_64")]
+    if path == KernelPath::Avx2
+        && leg.alpha_range.is_none()
+        && leg.beta_range.is_none()
+        && KernelPath::avx2_available()
+    {
+        // SAFETY: `avx2::solve` only needs the CPU features of its `target_feature`
+        // attribute, detected at run time on the line above.
+        return unsafe { avx2::solve(leg, px, py, out) };
+    }
+    let _ = path;
+    let mut reached = 0;
+    for l in 0..LANES {
+        if let Some(s) = leg.solve(px[l], py[l]) {
+            reached |= 1 << l;
+            for (k, col) in s.cols.iter().enumerate() {
+                for (r, &x) in col.iter().enumerate() {
+                    out.c[k][r][l] = x;
+                }
+            }
+        }
+    }
+    reached
+}
+
 /// What a map row takes from the failure sets of one leg, per pose of a batch
 /// ([`eval_aggregates_batch`]): the [`super::PoseResult`] fields over the sets the kernel
 /// computed in closed form. The sets handed to the SVD (through the callback) are not in
@@ -496,7 +573,7 @@ impl LegAggregates {
 /// that need the SVD path, in the order of `sets` (what `eval_sets_batch` reports as
 /// [`Outcome::NeedsSvd`]). Masks of joints past the fourth go to `svd` too. The aggregates
 /// equal those of the outcomes of [`eval_sets_batch`] bit for bit (`min` and counts do not
-/// depend on the order).
+/// depend on the order). [`eval_aggregates_lanes`] of the states in lane layout.
 #[inline]
 pub fn eval_aggregates_batch(
     path: KernelPath,
@@ -507,17 +584,34 @@ pub fn eval_aggregates_batch(
     svd_switch: f64,
     svd: &mut impl FnMut(usize, u16),
 ) -> LegAggregates {
+    let cols = LegLanes::from_states(states);
+    eval_aggregates_lanes(path, &cols, v, plan, tol, svd_switch, svd)
+}
+
+/// [`eval_aggregates_batch`] of the leg columns in lane layout (as [`solve_lanes`]
+/// writes them): lane `l` is pose `l`.
+#[inline]
+pub fn eval_aggregates_lanes(
+    path: KernelPath,
+    cols: &LegLanes,
+    v: &nalgebra::Vector3<f64>,
+    plan: &SetPlan,
+    tol: &Tolerances,
+    svd_switch: f64,
+    svd: &mut impl FnMut(usize, u16),
+) -> LegAggregates {
     #[cfg(target_arch = "x86_64")]
     if path == KernelPath::Avx2 && KernelPath::avx2_available() {
         // SAFETY: `avx2::aggregates` only needs the CPU features of its `target_feature`
         // attribute, detected at run time on the line above.
-        return unsafe { avx2::aggregates(states, v, plan, tol, svd_switch, svd) };
+        return unsafe { avx2::aggregates(cols, v, plan, tol, svd_switch, svd) };
     }
     let _ = path;
     let mut a = LegAggregates::NONE;
-    for (l, state) in states.iter().enumerate() {
+    for l in 0..LANES {
+        let state = cols.state(l);
         let (mut worst, mut min_rel, mut n_full) = (f64::INFINITY, f64::INFINITY, 0u32);
-        a.ok_j[l] = eval_sets(state, v, plan.sets(), tol, svd_switch, &mut |o| match o {
+        a.ok_j[l] = eval_sets(&state, v, plan.sets(), tol, svd_switch, &mut |o| match o {
             Outcome::Done(r) => {
                 n_full += u32::from(r.verdict == Verdict::Full);
                 if r.joints.is_power_of_two() {

@@ -401,6 +401,20 @@ struct TallyScratch<const M: usize> {
     singles: Vec<u16>,
 }
 
+/// Legs of the largest sweep the batch path of [`Sweep::evaluate_into`] takes.
+const MAX_BATCH_LEGS: usize = 8;
+
+/// The batch path's scratch of [`Sweep::evaluate_into`], reused from batch to batch
+/// (nothing in it is zeroed per batch).
+struct BatchScratch {
+    /// Per leg: its Jacobian columns at the batch's poses, in lane layout.
+    cols: [kernel_simd::LegLanes; MAX_BATCH_LEGS],
+    /// Per pose: the sets of the current leg the kernel hands to the SVD path (the first
+    /// `n_pending[l]` of `evaluate_batch`; at most 10 sets per leg of 4 joints with 2 jams,
+    /// 15 with 4).
+    pending: [[u16; 16]; kernel_simd::LANES],
+}
+
 /// A configured sweep of one manipulator over a grid.
 pub struct Sweep<'a, const M: usize> {
     robot: &'a Manipulator<M>,
@@ -996,30 +1010,38 @@ impl<'a, const M: usize> Sweep<'a, M> {
         }
         let mut k = 0;
         if batch {
+            const L: usize = kernel_simd::LANES;
+            // Reused from batch to batch: nothing zeroed per batch.
+            let mut scratch = BatchScratch {
+                cols: [kernel_simd::LegLanes::ZERO; MAX_BATCH_LEGS],
+                pending: [[0; 16]; L],
+            };
             // consecutive poses: their coordinates by a cursor (no division per pose)
             let mut at = self.grid.cursor(start);
-            while let Some(part) = out.get_mut(k..k + kernel_simd::LANES) {
-                let Ok(part) = <&mut [PoseResult; kernel_simd::LANES]>::try_from(part) else {
+            while let Some(part) = out.get_mut(k..k + L) {
+                let Ok(part) = <&mut [PoseResult; L]>::try_from(part) else {
                     break;
                 };
                 // (a loop: `array::from_fn` over this closure was not inlined)
-                let mut xy = [(0.0, 0.0); kernel_simd::LANES];
-                for slot in &mut xy {
+                let (mut px, mut py) = ([0.0; L], [0.0; L]);
+                for (x, y) in px.iter_mut().zip(&mut py) {
                     let mut c = self.opts.fixed;
                     at.fill(c.as_mut_slice());
                     at.advance();
-                    *slot = (c[0], c[1]);
+                    (*x, *y) = (c[0], c[1]);
                 }
-                // one instance per number of legs: the leg states on the stack, no more
+                let xy = (&px, &py);
+                let s = &mut scratch;
+                // one instance per number of legs: the leg columns in `scratch`
                 let done = match self.paths.len() {
-                    1 => self.evaluate_batch::<1>(start + k, &xy, path, part)?,
-                    2 => self.evaluate_batch::<2>(start + k, &xy, path, part)?,
-                    3 => self.evaluate_batch::<3>(start + k, &xy, path, part)?,
-                    4 => self.evaluate_batch::<4>(start + k, &xy, path, part)?,
-                    5 => self.evaluate_batch::<5>(start + k, &xy, path, part)?,
-                    6 => self.evaluate_batch::<6>(start + k, &xy, path, part)?,
-                    7 => self.evaluate_batch::<7>(start + k, &xy, path, part)?,
-                    8 => self.evaluate_batch::<8>(start + k, &xy, path, part)?,
+                    1 => self.evaluate_batch::<1>(start + k, xy, path, part, s)?,
+                    2 => self.evaluate_batch::<2>(start + k, xy, path, part, s)?,
+                    3 => self.evaluate_batch::<3>(start + k, xy, path, part, s)?,
+                    4 => self.evaluate_batch::<4>(start + k, xy, path, part, s)?,
+                    5 => self.evaluate_batch::<5>(start + k, xy, path, part, s)?,
+                    6 => self.evaluate_batch::<6>(start + k, xy, path, part, s)?,
+                    7 => self.evaluate_batch::<7>(start + k, xy, path, part, s)?,
+                    8 => self.evaluate_batch::<8>(start + k, xy, path, part, s)?,
                     _ => false,
                 };
                 if !done {
@@ -1027,7 +1049,7 @@ impl<'a, const M: usize> Sweep<'a, M> {
                         *o = self.evaluate(start + k + j)?;
                     }
                 }
-                k += kernel_simd::LANES;
+                k += L;
             }
         }
         for (j, o) in out[k..].iter_mut().enumerate() {
@@ -1142,49 +1164,55 @@ impl<'a, const M: usize> Sweep<'a, M> {
     }
 
     /// [`Sweep::evaluate`] of the poses `start .. start + LANES` at the platform positions
-    /// `xy` through the batch kernel (`N` legs, every one on [`kernel`], a twist, no
-    /// limits: checked by the caller); false, having written nothing, when there are not
-    /// `N` legs on the kernel or some leg does not reach one of the poses (the caller then
-    /// evaluates them one by one).
+    /// `xy = (px, py)` through the batch kernel (`N` legs, every one on [`kernel`], a
+    /// twist, no limits: checked by the caller): the batch inverse kinematics
+    /// ([`kernel_simd::solve_lanes`], the columns in lane layout in `scratch`), then per
+    /// leg [`kernel_simd::eval_aggregates_lanes`]; false, having written nothing, when
+    /// there are not `N` legs on the kernel or some leg does not reach one of the poses
+    /// (the caller then evaluates them one by one).
     fn evaluate_batch<const N: usize>(
         &self,
         start: usize,
-        xy: &[(f64, f64); kernel_simd::LANES],
+        xy: (&[f64; kernel_simd::LANES], &[f64; kernel_simd::LANES]),
         path: kernel_simd::KernelPath,
         out: &mut [PoseResult; kernel_simd::LANES],
+        scratch: &mut BatchScratch,
     ) -> Result<bool, MapError> {
         const L: usize = kernel_simd::LANES;
+        const ALL: u32 = (1 << L) - 1;
+        let (px, py) = xy;
         if self.paths.len() != N {
             return Ok(false);
         }
+        let BatchScratch { cols, pending } = scratch;
+        let Some(cols) = cols.get_mut(..N) else {
+            return Ok(false);
+        };
         // Every leg at every pose first (nothing is evaluated when one misses a pose).
-        let mut states = [[kernel::LegState::from_columns([[0.0; 3]; 4]); L]; N];
-        for (path, st) in self.paths.iter().zip(states.iter_mut()) {
-            let LegPath::Fast(k) = path else {
+        for (path_i, c) in self.paths.iter().zip(cols.iter_mut()) {
+            let LegPath::Fast(k) = path_i else {
                 return Ok(false);
             };
-            for (slot, &(x, y)) in st.iter_mut().zip(xy) {
-                match k.solve(x, y) {
-                    Some(s) => *slot = s,
-                    None => return Ok(false),
-                }
+            if kernel_simd::solve_lanes(path, k, px, py, c) != ALL {
+                return Ok(false);
             }
         }
         let tw = self.twist();
         let v = Twist::<3>::from_fn(|r, _| tw[r]);
         let tol = &self.robot.tolerances;
         let mut tally = [SetTally::default(); L];
-        for (i, (p, st)) in self.paths.iter().zip(&states).enumerate() {
+        for (i, (p, c)) in self.paths.iter().zip(&*cols).enumerate() {
             let LegPath::Fast(k) = p else {
                 return Ok(false);
             };
-            let mut pending = [[0u16; 16]; L];
+            // `pending[l][..n_pending[l]]`: the sets of pose `l` handed on (the rest of
+            // the arrays is stale, never read).
             let mut n_pending = [0usize; L];
             // Per-pose aggregates (vector mins and counts); a callback only for the sets
             // that need the SVD.
-            let agg = kernel_simd::eval_aggregates_batch(
+            let agg = kernel_simd::eval_aggregates_lanes(
                 path,
-                st,
+                c,
                 &v,
                 &self.plans[i],
                 tol,
@@ -1210,7 +1238,7 @@ impl<'a, const M: usize> Sweep<'a, M> {
                 if n_pending[l] == 0 && done[l] {
                     continue;
                 }
-                let j = k.jacobian::<M>(xy[l].0, xy[l].1);
+                let j = k.jacobian::<M>(px[l], py[l]);
                 let t = &mut tally[l];
                 let mut g = |r: SetResult| t.add(&r);
                 for &mask in &pending[l][..n_pending[l]] {

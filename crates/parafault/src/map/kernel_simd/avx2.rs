@@ -3,8 +3,10 @@
 //! portable per-set kernel ([`super::eval_sets_batch`]) is one vector instruction here.
 //! The portable form over `[f64; 4]` arrays, which this replaces for the aggregates, was
 //! compiled into 128-bit halves with about 40% of its instructions moving data (the
-//! transposition of the 4 [`LegState`]s, spills of arrays that did not fit in registers;
-//! 2,230 instructions per call of 40 evaluations under callgrind).
+//! transposition of the 4 [`LegState`](super::super::kernel::LegState)s, spills of arrays
+//! that did not fit in registers; 2,230 instructions per call of 40 evaluations under
+//! callgrind). The columns come in lane layout ([`LegLanes`]), as [`solve`], the batch
+//! inverse kinematics, writes them: no transposition.
 //!
 //! Bit for bit the per-set kernel's numbers: the same operations in the same order
 //! (the Gram quantities through the kernels' shared `cross` and `dot`, generic over
@@ -21,25 +23,29 @@
 
 use std::arch::x86_64::{
     __m128i, __m256d, _mm256_add_pd, _mm256_and_pd, _mm256_andnot_pd, _mm256_blendv_pd,
-    _mm256_cmp_pd, _mm256_cvttpd_epi32, _mm256_div_pd, _mm256_loadu_pd, _mm256_min_pd,
-    _mm256_movemask_pd, _mm256_mul_pd, _mm256_or_pd, _mm256_permute2f128_pd, _mm256_set1_pd,
-    _mm256_setzero_pd, _mm256_sqrt_pd, _mm256_storeu_pd, _mm256_sub_pd, _mm256_unpackhi_pd,
-    _mm256_unpacklo_pd, _mm_storeu_si128, _CMP_EQ_OQ, _CMP_GT_OQ, _CMP_LE_OQ, _CMP_LT_OQ,
+    _mm256_cmp_pd, _mm256_cvttpd_epi32, _mm256_div_pd, _mm256_load_pd, _mm256_loadu_pd,
+    _mm256_min_pd, _mm256_movemask_pd, _mm256_mul_pd, _mm256_or_pd, _mm256_set1_pd,
+    _mm256_setzero_pd, _mm256_sqrt_pd, _mm256_store_pd, _mm256_storeu_pd, _mm256_sub_pd,
+    _mm_storeu_si128, _CMP_EQ_OQ, _CMP_GE_OQ, _CMP_GT_OQ, _CMP_LE_OQ, _CMP_LT_OQ,
 };
 
 use crate::linalg::Tolerances;
 use crate::recovery::Verdict;
 
+use crate::joint::RANGE_SLACK;
+
 use super::super::kernel::{
-    cross, dot, full_if, gram_sums, pair_well_conditioned, Lane, LegState, OTHER_PAIRS, PAIR,
+    cross, dot, full_if, gram_sums, pair_well_conditioned, Lane, PrprLeg, MIN_LENGTH, OTHER_PAIRS,
+    PAIR,
 };
-use super::{LegAggregates, SetPlan, LANES, PRUNE_MARGIN};
+use super::{LegAggregates, LegLanes, SetPlan, LANES, PRUNE_MARGIN};
 
 // SAFETY (every `unsafe` block of this module): the intrinsics need AVX; every function
 // here but `aggregates` is private and `#[inline(always)]`, reached only from
 // `aggregates`, a `#[target_feature(enable = "avx2,fma")]` function its caller runs only
-// after run-time detection of both features. The loads read 12 `f64`s of a
-// `[[f64; 3]; 4]` (contiguous, no padding).
+// after run-time detection of both features. The aligned loads and stores of a
+// [`LegLanes`] address its `[f64; 4]` lanes, 32-byte aligned (`repr(C, align(32))`, every
+// lane 32 bytes); the other loads and stores read or write one `[f64; 4]`.
 
 /// Four `f64` lanes (one per pose of the batch) in one AVX register; a mask is a `V`
 /// whose lanes are all ones (true) or zero (false).
@@ -167,36 +173,72 @@ fn counts(a: V) -> [u32; LANES] {
     out
 }
 
-/// The lanes of the 4 x 4 values `r[l]` (pose `l`) transposed: element `j` of every pose.
+/// One lane array as a register.
 #[inline(always)]
-fn transpose(r: [__m256d; 4]) -> [V; 4] {
-    unsafe {
-        let t0 = _mm256_unpacklo_pd(r[0], r[1]);
-        let t1 = _mm256_unpackhi_pd(r[0], r[1]);
-        let t2 = _mm256_unpacklo_pd(r[2], r[3]);
-        let t3 = _mm256_unpackhi_pd(r[2], r[3]);
-        [
-            V(_mm256_permute2f128_pd::<0x20>(t0, t2)),
-            V(_mm256_permute2f128_pd::<0x20>(t1, t3)),
-            V(_mm256_permute2f128_pd::<0x31>(t0, t2)),
-            V(_mm256_permute2f128_pd::<0x31>(t1, t3)),
-        ]
-    }
+fn load(a: &[f64; LANES]) -> V {
+    V(unsafe { _mm256_loadu_pd(a.as_ptr()) })
+}
+
+/// Lanes where `a >= b` (false for NaN).
+#[inline(always)]
+fn ge(a: V, b: V) -> V {
+    V(unsafe { _mm256_cmp_pd::<_CMP_GE_OQ>(a.0, b.0) })
 }
 
 /// The Jacobian columns of the 4 poses as lanes: `c[k][r]`, row `r` of column `k`
-/// (3 loads of 4 `f64`s per pose and three 4 x 4 transpositions).
+/// (12 aligned loads).
 #[inline(always)]
-fn columns(states: &[LegState; LANES]) -> [[V; 3]; 4] {
-    let chunk = |i: usize| -> [V; 4] {
-        transpose(std::array::from_fn(|l| unsafe {
-            _mm256_loadu_pd(states[l].cols.as_ptr().cast::<f64>().add(4 * i))
-        }))
-    };
-    let e = [chunk(0), chunk(1), chunk(2)];
-    // flat index 3 k + r of the column-major [[f64; 3]; 4] is element (3k + r) % 4 of
-    // chunk (3k + r) / 4.
-    std::array::from_fn(|k| std::array::from_fn(|r| e[(3 * k + r) / 4][(3 * k + r) % 4]))
+fn columns(cols: &LegLanes) -> [[V; 3]; 4] {
+    std::array::from_fn(|k| {
+        std::array::from_fn(|r| V(unsafe { _mm256_load_pd(cols.c[k][r].as_ptr()) }))
+    })
+}
+
+/// [`super::solve_lanes`] on AVX2: [`PrprLeg::solve`] for the 4 poses `(px[l], py[l])` in
+/// vector registers, the same operations in the same order (`D = P + delta`, `w = D - C`,
+/// `l = l_sign sqrt(w . w)` with the correctly rounded `vsqrtpd`, the columns of eq. 23
+/// with `vdivpd`), the range checks of `solve` as a lane mask (ordered compares: a NaN
+/// length is not reached). Written into `out` (every lane); returns the reached lanes'
+/// bits. The caller has checked that the leg has no revolute joint range.
+#[target_feature(enable = "avx2,fma")]
+pub(super) fn solve(k: &PrprLeg, px: &[f64; LANES], py: &[f64; LANES], out: &mut LegLanes) -> u32 {
+    let (px, py) = (load(px), load(py));
+    let dx = px.add(splat(k.delta[0]));
+    let dy = py.add(splat(k.delta[1]));
+    let w = [dx.sub(splat(k.c[0])), dy.sub(splat(k.c[1]))];
+    let l = splat(k.l_sign).mul(sqrt(w[0].mul(w[0]).add(w[1].mul(w[1]))));
+    // solve: unreachable if !(|l| >= MIN_LENGTH) || l < lo - slack || l > hi + slack
+    let reach = and_not(
+        and_not(
+            ge(abs(l), splat(MIN_LENGTH)),
+            lt(l, splat(k.l_range.0 - RANGE_SLACK)),
+        ),
+        gt(l, splat(k.l_range.1 + RANGE_SLACK)),
+    );
+    let cols = [
+        [splat(k.u0[0]), splat(k.u0[1]), zero()],
+        [
+            splat(-k.s1).mul(py.sub(splat(k.c[1]))),
+            splat(k.s1).mul(px.sub(splat(k.c[0]))),
+            splat(k.s1),
+        ],
+        [div(w[0], l), div(w[1], l), zero()],
+        [
+            splat(-k.s3).mul(py.sub(dy)),
+            splat(k.s3).mul(px.sub(dx)),
+            splat(k.s3),
+        ],
+    ];
+    for (o, c) in out.c.iter_mut().zip(&cols) {
+        for (o, c) in o.iter_mut().zip(c) {
+            unsafe { _mm256_store_pd(o.as_mut_ptr(), c.0) };
+        }
+    }
+    if k.held_out_of_range {
+        0
+    } else {
+        bits(reach)
+    }
 }
 
 /// The per-set kernel's Halley step for `lambda^3 - t lambda^2 + c lambda - d` at `lv`.
@@ -294,7 +336,7 @@ fn sigma_of(det: V, cc: V, t: V, lam: V) -> V {
 /// as `f64::min` skips it.
 #[target_feature(enable = "avx2,fma")]
 pub(super) fn aggregates(
-    states: &[LegState; LANES],
+    cols: &LegLanes,
     v: &nalgebra::Vector3<f64>,
     plan: &SetPlan,
     tol: &Tolerances,
@@ -302,7 +344,7 @@ pub(super) fn aggregates(
     svd: &mut impl FnMut(usize, u16),
 ) -> LegAggregates {
     let inf = splat(f64::INFINITY);
-    let c = columns(states);
+    let c = columns(cols);
     let (sw2, atol2) = (svd_switch * svd_switch, tol.rank_atol * tol.rank_atol);
     let (sw2v, atol2v) = (splat(sw2), splat(atol2));
     let vs = [v[0], v[1], v[2]];
