@@ -528,6 +528,63 @@ impl PoseCursor {
         }
     }
 
+    /// The platform positions of the next `N` poses, advancing past them: `(px[l],
+    /// py[l])` are coordinates 0 and 1 (x, y) of what [`PoseCursor::fill`] writes over
+    /// `fixed` at pose `pose() + l` (`fixed[0]`, `fixed[1]` where no axis sets them; 0
+    /// past `fixed`'s length), then [`PoseCursor::advance`] `N` times; the same values bit
+    /// for bit. Where the first (fastest) axis is x and does not wrap within the `N`
+    /// poses, only its index moves: `N` values of [`Axis::value`]'s arithmetic (with the
+    /// step computed once) and no per-pose loop over the axes.
+    #[inline(always)]
+    pub fn take_xy<const N: usize>(&mut self, fixed: &[f64], px: &mut [f64; N], py: &mut [f64; N]) {
+        let fx = fixed.first().copied().unwrap_or(0.0);
+        let fy = fixed.get(1).copied().unwrap_or(0.0);
+        if let (Some(a0), Some(&i0), Some(&step)) =
+            (self.axes.first(), self.idx.first(), self.step.first())
+        {
+            let ax = &a0.axis;
+            if a0.coord == 0 && i0 + N < ax.n {
+                // y: the axis of coordinate 1 (at most one), constant over the N poses
+                let mut y = fy;
+                for k in 1..self.axes.len().min(self.val.len()) {
+                    if self.axes[k].coord == 1 {
+                        y = self.val[k];
+                    }
+                }
+                // Axis::value(j) for 0 < j < n, as `advance` computes it (`jf = j as f64`,
+                // exact: `i0 as f64 + l` is the integer `i0 + l` below 2^53)
+                let last = ax.n - 1;
+                let value = |j: usize, jf: f64| {
+                    if j == last {
+                        ax.max
+                    } else {
+                        jf * step + ax.min
+                    }
+                };
+                let f0 = i0 as f64;
+                for (l, (x, yl)) in px.iter_mut().zip(py.iter_mut()).enumerate() {
+                    *x = if l == 0 {
+                        self.val[0]
+                    } else {
+                        value(i0 + l, f0 + l as f64)
+                    };
+                    *yl = y;
+                }
+                self.idx[0] = i0 + N;
+                self.val[0] = value(i0 + N, f0 + N as f64);
+                self.p = self.p.wrapping_add(N);
+                return;
+            }
+        }
+        let mut c = [fx, fy];
+        for (x, y) in px.iter_mut().zip(py.iter_mut()) {
+            (c[0], c[1]) = (fx, fy);
+            self.fill(&mut c);
+            self.advance();
+            (*x, *y) = (c[0], c[1]);
+        }
+    }
+
     /// [`PoseGrid::fill`] at the cursor's pose index.
     #[inline]
     pub fn fill(&self, c: &mut [f64]) {
@@ -602,6 +659,67 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn take_xy_equals_fill_and_advance() {
+        // Batches of 4 poses by take_xy (fast where x is the first axis and does not
+        // wrap) against fill + advance pose by pose, bit for bit, on grids with x first
+        // (7 and 9 points: batches that end at, straddle and skip the row end), x not
+        // first, no x axis, a single x point, and y before x.
+        let ax = |coord, min, max, n| GridAxis {
+            coord,
+            axis: Axis::new(min, max, n).unwrap(),
+        };
+        let grids = [
+            PoseGrid::new(vec![ax(0, -1.5, 1.5, 7), ax(1, -1.2, 1.2, 5)], 3).unwrap(),
+            PoseGrid::new(
+                vec![ax(0, -0.0, 1.0, 9), ax(2, 0.1, 0.2, 2), ax(1, -1.0, 1.0, 3)],
+                3,
+            )
+            .unwrap(),
+            PoseGrid::new(
+                vec![ax(2, 0.9, 1.1, 3), ax(0, -0.2, 0.3, 4), ax(1, 0.0, 1.0, 6)],
+                3,
+            )
+            .unwrap(),
+            PoseGrid::new(vec![ax(1, -1.2, 1.2, 11)], 3).unwrap(),
+            PoseGrid::new(vec![ax(0, 0.5, 0.5, 1), ax(1, -1.2, 1.2, 11)], 3).unwrap(),
+            PoseGrid::new(vec![ax(1, -1.2, 1.2, 3), ax(0, -1.5, 1.5, 10)], 3).unwrap(),
+        ];
+        let fixed = [0.25, -0.75, 0.3];
+        let mut fast = 0;
+        for g in &grids {
+            let n = g.len();
+            for start in [0, 1, 2, 3, 5, n - 1] {
+                let mut cur = g.cursor(start);
+                let mut one = g.cursor(start);
+                for _ in 0..(2 * n + 3) / 4 {
+                    let before = cur.index(0);
+                    let (mut px, mut py) = ([9.0; 4], [9.0; 4]);
+                    cur.take_xy(&fixed, &mut px, &mut py);
+                    fast += usize::from(cur.index(0) == before + 4);
+                    for l in 0..4 {
+                        let mut c = fixed;
+                        one.fill(&mut c);
+                        one.advance();
+                        assert_eq!(
+                            (px[l].to_bits(), py[l].to_bits()),
+                            (c[0].to_bits(), c[1].to_bits()),
+                            "pose {} lane {l}",
+                            one.pose() - 1
+                        );
+                    }
+                    assert_eq!(cur.pose(), one.pose());
+                    let (mut a, mut b) = ([7.0; 3], [7.0; 3]);
+                    cur.fill(&mut a);
+                    one.fill(&mut b);
+                    assert_eq!(a.map(f64::to_bits), b.map(f64::to_bits));
+                    assert_eq!(cur.plane_indices(), one.plane_indices());
+                }
+            }
+        }
+        assert!(fast > 20, "{fast} fast batches");
     }
 
     #[test]

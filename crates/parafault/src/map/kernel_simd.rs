@@ -535,6 +535,32 @@ pub fn solve_lanes(
     reached
 }
 
+/// [`solve_lanes`] of every leg of `legs` into `out` (`out[i]` for `legs[i]`, at most
+/// `out.len()` legs) at the same [`LANES`] poses, with one dispatch for all of them:
+/// true when every leg reaches every pose (else the contents of `out` are unspecified,
+/// and the legs after the first that misses a pose are not solved).
+#[inline]
+pub fn solve_lanes_all(
+    path: KernelPath,
+    legs: &[&PrprLeg],
+    px: &[f64; LANES],
+    py: &[f64; LANES],
+    out: &mut [LegLanes],
+) -> bool {
+    #[cfg(target_arch = "x86_64")]
+    if path == KernelPath::Avx2 && KernelPath::avx2_available() {
+        // SAFETY: `avx2::solve_all` only needs the CPU features of its `target_feature`
+        // attribute, detected at run time on the line above.
+        return unsafe { avx2::solve_all(legs, px, py, out) };
+    }
+    legs.iter()
+        .zip(out)
+        .all(|(k, o)| solve_lanes(path, k, px, py, o) == ALL_LANES)
+}
+
+/// The bits of every lane (what [`solve_lanes`] returns when all poses are reached).
+pub const ALL_LANES: u32 = (1 << LANES) - 1;
+
 /// What a map row takes from the failure sets of one leg, per pose of a batch
 /// ([`eval_aggregates_batch`]): the [`super::PoseResult`] fields over the sets the kernel
 /// computed in closed form. The sets handed to the SVD (through the callback) are not in

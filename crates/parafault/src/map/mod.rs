@@ -1016,32 +1016,35 @@ impl<'a, const M: usize> Sweep<'a, M> {
                 cols: [kernel_simd::LegLanes::ZERO; MAX_BATCH_LEGS],
                 pending: [[0; 16]; L],
             };
+            // The legs (every one on the kernel: `batch`).
+            let legs: Vec<&kernel::PrprLeg> = self
+                .paths
+                .iter()
+                .filter_map(|p| match p {
+                    LegPath::Fast(k) => Some(k),
+                    _ => None,
+                })
+                .collect();
             // consecutive poses: their coordinates by a cursor (no division per pose)
             let mut at = self.grid.cursor(start);
             while let Some(part) = out.get_mut(k..k + L) {
                 let Ok(part) = <&mut [PoseResult; L]>::try_from(part) else {
                     break;
                 };
-                // (a loop: `array::from_fn` over this closure was not inlined)
                 let (mut px, mut py) = ([0.0; L], [0.0; L]);
-                for (x, y) in px.iter_mut().zip(&mut py) {
-                    let mut c = self.opts.fixed;
-                    at.fill(c.as_mut_slice());
-                    at.advance();
-                    (*x, *y) = (c[0], c[1]);
-                }
+                at.take_xy(self.opts.fixed.as_slice(), &mut px, &mut py);
                 let xy = (&px, &py);
-                let s = &mut scratch;
+                let (s, lg) = (&mut scratch, legs.as_slice());
                 // one instance per number of legs: the leg columns in `scratch`
-                let done = match self.paths.len() {
-                    1 => self.evaluate_batch::<1>(start + k, xy, path, part, s)?,
-                    2 => self.evaluate_batch::<2>(start + k, xy, path, part, s)?,
-                    3 => self.evaluate_batch::<3>(start + k, xy, path, part, s)?,
-                    4 => self.evaluate_batch::<4>(start + k, xy, path, part, s)?,
-                    5 => self.evaluate_batch::<5>(start + k, xy, path, part, s)?,
-                    6 => self.evaluate_batch::<6>(start + k, xy, path, part, s)?,
-                    7 => self.evaluate_batch::<7>(start + k, xy, path, part, s)?,
-                    8 => self.evaluate_batch::<8>(start + k, xy, path, part, s)?,
+                let done = match legs.len() {
+                    1 => self.evaluate_batch::<1>(start + k, lg, xy, path, part, s)?,
+                    2 => self.evaluate_batch::<2>(start + k, lg, xy, path, part, s)?,
+                    3 => self.evaluate_batch::<3>(start + k, lg, xy, path, part, s)?,
+                    4 => self.evaluate_batch::<4>(start + k, lg, xy, path, part, s)?,
+                    5 => self.evaluate_batch::<5>(start + k, lg, xy, path, part, s)?,
+                    6 => self.evaluate_batch::<6>(start + k, lg, xy, path, part, s)?,
+                    7 => self.evaluate_batch::<7>(start + k, lg, xy, path, part, s)?,
+                    8 => self.evaluate_batch::<8>(start + k, lg, xy, path, part, s)?,
                     _ => false,
                 };
                 if !done {
@@ -1164,50 +1167,46 @@ impl<'a, const M: usize> Sweep<'a, M> {
     }
 
     /// [`Sweep::evaluate`] of the poses `start .. start + LANES` at the platform positions
-    /// `xy = (px, py)` through the batch kernel (`N` legs, every one on [`kernel`], a
-    /// twist, no limits: checked by the caller): the batch inverse kinematics
-    /// ([`kernel_simd::solve_lanes`], the columns in lane layout in `scratch`), then per
+    /// `xy = (px, py)` through the batch kernel (`N` legs `legs`, every leg of the sweep on
+    /// [`kernel`], a twist, no limits: checked by the caller): the batch inverse kinematics
+    /// ([`kernel_simd::solve_lanes_all`], the columns in lane layout in `scratch`), then per
     /// leg [`kernel_simd::eval_aggregates_lanes`]; false, having written nothing, when
     /// there are not `N` legs on the kernel or some leg does not reach one of the poses
     /// (the caller then evaluates them one by one).
     fn evaluate_batch<const N: usize>(
         &self,
         start: usize,
+        legs: &[&kernel::PrprLeg],
         xy: (&[f64; kernel_simd::LANES], &[f64; kernel_simd::LANES]),
         path: kernel_simd::KernelPath,
         out: &mut [PoseResult; kernel_simd::LANES],
         scratch: &mut BatchScratch,
     ) -> Result<bool, MapError> {
         const L: usize = kernel_simd::LANES;
-        const ALL: u32 = (1 << L) - 1;
         let (px, py) = xy;
-        if self.paths.len() != N {
+        let (Ok(legs), true) = (
+            <&[&kernel::PrprLeg; N]>::try_from(legs),
+            self.paths.len() == N,
+        ) else {
             return Ok(false);
-        }
+        };
         let BatchScratch { cols, pending } = scratch;
         let Some(cols) = cols.get_mut(..N) else {
             return Ok(false);
         };
         // Every leg at every pose first (nothing is evaluated when one misses a pose).
-        for (path_i, c) in self.paths.iter().zip(cols.iter_mut()) {
-            let LegPath::Fast(k) = path_i else {
-                return Ok(false);
-            };
-            if kernel_simd::solve_lanes(path, k, px, py, c) != ALL {
-                return Ok(false);
-            }
+        if !kernel_simd::solve_lanes_all(path, legs, px, py, cols) {
+            return Ok(false);
         }
         let tw = self.twist();
         let v = Twist::<3>::from_fn(|r, _| tw[r]);
         let tol = &self.robot.tolerances;
         let mut tally = [SetTally::default(); L];
-        for (i, (p, c)) in self.paths.iter().zip(&*cols).enumerate() {
-            let LegPath::Fast(k) = p else {
-                return Ok(false);
-            };
+        for (i, (k, c)) in legs.iter().zip(&*cols).enumerate() {
             // `pending[l][..n_pending[l]]`: the sets of pose `l` handed on (the rest of
             // the arrays is stale, never read).
             let mut n_pending = [0usize; L];
+            let mut handed_on = false;
             // Per-pose aggregates (vector mins and counts); a callback only for the sets
             // that need the SVD.
             let agg = kernel_simd::eval_aggregates_lanes(
@@ -1221,6 +1220,7 @@ impl<'a, const M: usize> Sweep<'a, M> {
                     if let Some(slot) = pending[l].get_mut(n_pending[l]) {
                         *slot = mask;
                         n_pending[l] += 1;
+                        handed_on = true;
                     }
                 },
             );
@@ -1233,7 +1233,10 @@ impl<'a, const M: usize> Sweep<'a, M> {
                 );
             }
             // The library path, as in Sweep::visit, for the sets (or legs) the kernel
-            // hands on.
+            // hands on (rare: one test when there are none).
+            if !handed_on && done == [true; L] {
+                continue;
+            }
             for l in 0..L {
                 if n_pending[l] == 0 && done[l] {
                     continue;

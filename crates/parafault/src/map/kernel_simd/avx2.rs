@@ -202,6 +202,34 @@ fn columns(cols: &LegLanes) -> [[V; 3]; 4] {
 /// bits. The caller has checked that the leg has no revolute joint range.
 #[target_feature(enable = "avx2,fma")]
 pub(super) fn solve(k: &PrprLeg, px: &[f64; LANES], py: &[f64; LANES], out: &mut LegLanes) -> u32 {
+    solve_body(k, px, py, out)
+}
+
+/// [`super::solve_lanes_all`] on AVX2: [`solve`] leg after leg (a leg with a revolute
+/// joint range takes [`PrprLeg::solve`] lane by lane, as in [`super::solve_lanes`]).
+#[target_feature(enable = "avx2,fma")]
+pub(super) fn solve_all(
+    legs: &[&PrprLeg],
+    px: &[f64; LANES],
+    py: &[f64; LANES],
+    out: &mut [LegLanes],
+) -> bool {
+    for (k, o) in legs.iter().zip(out) {
+        let reached = if k.alpha_range.is_none() && k.beta_range.is_none() {
+            solve_body(k, px, py, o)
+        } else {
+            super::solve_lanes(super::KernelPath::Scalar, k, px, py, o)
+        };
+        if reached != super::ALL_LANES {
+            return false;
+        }
+    }
+    true
+}
+
+/// The body of [`solve`].
+#[inline(always)]
+fn solve_body(k: &PrprLeg, px: &[f64; LANES], py: &[f64; LANES], out: &mut LegLanes) -> u32 {
     let (px, py) = (load(px), load(py));
     let dx = px.add(splat(k.delta[0]));
     let dy = py.add(splat(k.delta[1]));
