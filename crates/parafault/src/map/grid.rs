@@ -694,7 +694,7 @@ mod tests {
             for start in [0, 1, 2, 3, 5, n - 1] {
                 let mut cur = g.cursor(start);
                 let mut one = g.cursor(start);
-                for _ in 0..(2 * n + 3) / 4 {
+                for _ in 0..(2 * n + 3).div_ceil(4) {
                     let before = cur.index(0);
                     let (mut px, mut py) = ([9.0; 4], [9.0; 4]);
                     cur.take_xy(&fixed, &mut px, &mut py);
