@@ -10,8 +10,8 @@ use parafault::linalg::Tolerances;
 use parafault::manipulator::Manipulator;
 use parafault::map::kernel::{eval_sets, LegState, Outcome, PrprLeg};
 use parafault::map::kernel_simd::{
-    eval_aggregates_batch, eval_aggregates_lanes, eval_sets_batch, solve_lanes, KernelPath,
-    LegAggregates, LegLanes, SetPlan, LANES,
+    eval_aggregates_batch, eval_aggregates_lanes, eval_aggregates_lanes_into, eval_sets_batch,
+    solve_lanes, KernelPath, LegAggregates, LegLanes, SetPlan, LANES,
 };
 use parafault::map::{failure_sets, Axis, Grid, MapOptions, PoseResult, Sweep};
 use parafault::model::{self, AnyManipulator};
@@ -748,4 +748,91 @@ fn sweep_with_ranged_legs_equals_the_pose_by_pose_sweep() {
         reachable > 20 && reachable < out.len() - 20,
         "{reachable} reachable"
     );
+}
+
+#[test]
+fn aggregates_added_into_an_accumulator_equal_f64_min_and_sums() {
+    // eval_aggregates_lanes_into over the three W1 legs and random matrices (some lanes
+    // with J rejected) from a start holding NaN, 0, +inf and finite values: n_full summed
+    // and the minima as f64::min(acc, leg's) lane by lane, bit for bit, on both paths.
+    let (legs, tol, v, _) = w1();
+    let plan = SetPlan::new(&failure_sets(4, 2));
+    let start = LegAggregates {
+        ok_j: [true, false, true, false],
+        worst_sigma_min: [f64::NAN, 0.0, f64::INFINITY, 2e-3],
+        min_relative_manipulability: [0.5, f64::NAN, 1e-9, f64::INFINITY],
+        n_full: [3, 0, 7, 1],
+    };
+    let mut rng = 0x2545f4914f6cdd1du64;
+    let mut next = move || {
+        rng ^= rng << 13;
+        rng ^= rng >> 7;
+        rng ^= rng << 17;
+        (rng >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    };
+    let mut rejected = 0;
+    for b in 0..200 {
+        let px: [f64; LANES] = std::array::from_fn(|_| 1.5 * next());
+        let py: [f64; LANES] = std::array::from_fn(|_| 1.2 * next());
+        let mut cols: Vec<LegLanes> = Vec::new();
+        for k in &legs {
+            let mut c = LegLanes::ZERO;
+            solve_lanes(KernelPath::detect(), k, &px, &py, &mut c);
+            cols.push(c);
+        }
+        // a random leg too, one lane rank deficient (J rejected)
+        let mut st: [LegState; LANES] = std::array::from_fn(|_| {
+            LegState::from_columns(std::array::from_fn(|_| {
+                std::array::from_fn(|_| 2.0 * next())
+            }))
+        });
+        let mut c = st[b % LANES].columns();
+        c[2] = c[0];
+        c[3] = c[1];
+        st[b % LANES] = LegState::from_columns(c);
+        cols.push(LegLanes::from_states(&st));
+        for path in [KernelPath::Avx2, KernelPath::Scalar] {
+            let mut acc = start;
+            let mut want = start;
+            for c in &cols {
+                let (mut s1, mut s2) = (Vec::new(), Vec::new());
+                let ok = eval_aggregates_lanes_into(
+                    path,
+                    c,
+                    &v,
+                    &plan,
+                    &tol,
+                    1e-6,
+                    &mut acc,
+                    &mut |l, m| s1.push((l, m)),
+                );
+                let a = eval_aggregates_lanes(path, c, &v, &plan, &tol, 1e-6, &mut |l, m| {
+                    s2.push((l, m))
+                });
+                assert_eq!(ok, a.ok_j);
+                assert_eq!(s1, s2);
+                rejected += a.ok_j.iter().filter(|&&o| !o).count();
+                for l in 0..LANES {
+                    want.n_full[l] += a.n_full[l];
+                    want.worst_sigma_min[l] = want.worst_sigma_min[l].min(a.worst_sigma_min[l]);
+                    want.min_relative_manipulability[l] =
+                        want.min_relative_manipulability[l].min(a.min_relative_manipulability[l]);
+                }
+            }
+            assert_eq!(acc.ok_j, start.ok_j);
+            assert_eq!(acc.n_full, want.n_full);
+            let bits = |x: [f64; LANES]| x.map(f64::to_bits);
+            assert_eq!(
+                bits(acc.worst_sigma_min),
+                bits(want.worst_sigma_min),
+                "{path:?}"
+            );
+            assert_eq!(
+                bits(acc.min_relative_manipulability),
+                bits(want.min_relative_manipulability),
+                "{path:?}"
+            );
+        }
+    }
+    assert!(rejected >= 200, "{rejected} lanes with J rejected");
 }

@@ -626,18 +626,41 @@ pub fn eval_aggregates_lanes(
     svd_switch: f64,
     svd: &mut impl FnMut(usize, u16),
 ) -> LegAggregates {
+    let mut a = LegAggregates::NONE;
+    a.ok_j = eval_aggregates_lanes_into(path, cols, v, plan, tol, svd_switch, &mut a, svd);
+    a
+}
+
+/// [`eval_aggregates_lanes`] added into `acc` (the legs of a pose reduced in registers,
+/// as [`super::SetTally`] adds a leg's sets): per lane `l` where the leg's `J` is
+/// trusted, `acc.n_full[l]` grows by the leg's count and `acc.worst_sigma_min[l]`,
+/// `acc.min_relative_manipulability[l]` become `f64::min(acc, leg's)`, bit for bit (a
+/// lane whose `J` is not trusted adds 0 and `+inf`). Returns the leg's `ok_j`
+/// (`acc.ok_j` is left as it was).
+#[inline]
+#[allow(clippy::too_many_arguments)]
+pub fn eval_aggregates_lanes_into(
+    path: KernelPath,
+    cols: &LegLanes,
+    v: &nalgebra::Vector3<f64>,
+    plan: &SetPlan,
+    tol: &Tolerances,
+    svd_switch: f64,
+    acc: &mut LegAggregates,
+    svd: &mut impl FnMut(usize, u16),
+) -> [bool; LANES] {
     #[cfg(target_arch = "x86_64")]
     if path == KernelPath::Avx2 && KernelPath::avx2_available() {
         // SAFETY: `avx2::aggregates` only needs the CPU features of its `target_feature`
         // attribute, detected at run time on the line above.
-        return unsafe { avx2::aggregates(cols, v, plan, tol, svd_switch, svd) };
+        return unsafe { avx2::aggregates(cols, v, plan, tol, svd_switch, acc, svd) };
     }
     let _ = path;
-    let mut a = LegAggregates::NONE;
-    for l in 0..LANES {
+    let mut ok_j = [false; LANES];
+    for (l, ok) in ok_j.iter_mut().enumerate() {
         let state = cols.state(l);
         let (mut worst, mut min_rel, mut n_full) = (f64::INFINITY, f64::INFINITY, 0u32);
-        a.ok_j[l] = eval_sets(&state, v, plan.sets(), tol, svd_switch, &mut |o| match o {
+        *ok = eval_sets(&state, v, plan.sets(), tol, svd_switch, &mut |o| match o {
             Outcome::Done(r) => {
                 n_full += u32::from(r.verdict == Verdict::Full);
                 if r.joints.is_power_of_two() {
@@ -647,11 +670,11 @@ pub fn eval_aggregates_lanes(
             }
             Outcome::NeedsSvd(mask) => svd(l, mask),
         });
-        a.worst_sigma_min[l] = worst;
-        a.min_relative_manipulability[l] = min_rel;
-        a.n_full[l] = n_full;
+        acc.n_full[l] += n_full;
+        acc.worst_sigma_min[l] = acc.worst_sigma_min[l].min(worst);
+        acc.min_relative_manipulability[l] = acc.min_relative_manipulability[l].min(min_rel);
     }
-    a
+    ok_j
 }
 
 /// The failure sets of one leg (bit masks of jammed joints, the same at every pose) and

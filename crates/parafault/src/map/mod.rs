@@ -279,16 +279,6 @@ impl SetTally {
         self.all_single_full &= full;
     }
 
-    /// Adds `n_full` sets fully recovered of which the single jams (all fully recovered)
-    /// have the smallest `sigma_min` `worst` and relative manipulability `min_rel`: what
-    /// [`kernel_simd::LegAggregates`] holds for one pose.
-    #[inline(always)]
-    pub(super) fn add_counted(&mut self, n_full: u32, worst: f64, min_rel: f64) {
-        self.n_full += n_full;
-        self.worst_sigma_min = self.worst_sigma_min.min(worst);
-        self.min_relative_manipulability = self.min_relative_manipulability.min(min_rel);
-    }
-
     /// Adds a set of two or more jammed joints (or none).
     #[inline(always)]
     pub(super) fn add_multiple(&mut self, full: bool) {
@@ -1201,21 +1191,26 @@ impl<'a, const M: usize> Sweep<'a, M> {
         let tw = self.twist();
         let v = Twist::<3>::from_fn(|r, _| tw[r]);
         let tol = &self.robot.tolerances;
-        let mut tally = [SetTally::default(); L];
+        // The pose tallies (SetTally) in lanes: what the kernel adds in registers
+        // (n_full and the minima), and `all_single_full` (only the library path's sets
+        // change it).
+        let mut acc = kernel_simd::LegAggregates::NONE;
+        let mut all_single_full = [true; L];
         for (i, (k, c)) in legs.iter().zip(&*cols).enumerate() {
             // `pending[l][..n_pending[l]]`: the sets of pose `l` handed on (the rest of
             // the arrays is stale, never read).
             let mut n_pending = [0usize; L];
             let mut handed_on = false;
-            // Per-pose aggregates (vector mins and counts); a callback only for the sets
-            // that need the SVD.
-            let agg = kernel_simd::eval_aggregates_lanes(
+            // Per-pose aggregates (vector mins and counts) added into `acc` as
+            // SetTally adds them; a callback only for the sets that need the SVD.
+            let done = kernel_simd::eval_aggregates_lanes_into(
                 path,
                 c,
                 &v,
                 &self.plans[i],
                 tol,
                 self.opts.svd_switch,
+                &mut acc,
                 &mut |l, mask| {
                     if let Some(slot) = pending[l].get_mut(n_pending[l]) {
                         *slot = mask;
@@ -1224,16 +1219,8 @@ impl<'a, const M: usize> Sweep<'a, M> {
                     }
                 },
             );
-            let done = agg.ok_j;
-            for (l, t) in tally.iter_mut().enumerate() {
-                t.add_counted(
-                    agg.n_full[l],
-                    agg.worst_sigma_min[l],
-                    agg.min_relative_manipulability[l],
-                );
-            }
             // The library path, as in Sweep::visit, for the sets (or legs) the kernel
-            // hands on (rare: one test when there are none).
+            // hands on (rare: one test when there are none), after the leg's kernel sets.
             if !handed_on && done == [true; L] {
                 continue;
             }
@@ -1242,7 +1229,12 @@ impl<'a, const M: usize> Sweep<'a, M> {
                     continue;
                 }
                 let j = k.jacobian::<M>(px[l], py[l]);
-                let t = &mut tally[l];
+                let mut t = SetTally {
+                    n_full: acc.n_full[l],
+                    worst_sigma_min: acc.worst_sigma_min[l],
+                    min_relative_manipulability: acc.min_relative_manipulability[l],
+                    all_single_full: all_single_full[l],
+                };
                 let mut g = |r: SetResult| t.add(&r);
                 for &mask in &pending[l][..n_pending[l]] {
                     self.general_sets(start + l, i, &j, Some(mask), &mut g)?;
@@ -1250,9 +1242,19 @@ impl<'a, const M: usize> Sweep<'a, M> {
                 if !done[l] {
                     self.general_sets(start + l, i, &j, None, &mut g)?;
                 }
+                acc.n_full[l] = t.n_full;
+                acc.worst_sigma_min[l] = t.worst_sigma_min;
+                acc.min_relative_manipulability[l] = t.min_relative_manipulability;
+                all_single_full[l] = t.all_single_full;
             }
         }
-        for (o, t) in out.iter_mut().zip(&tally) {
+        for (l, o) in out.iter_mut().enumerate() {
+            let t = SetTally {
+                n_full: acc.n_full[l],
+                worst_sigma_min: acc.worst_sigma_min[l],
+                min_relative_manipulability: acc.min_relative_manipulability[l],
+                all_single_full: all_single_full[l],
+            };
             *o = t.pose_result();
         }
         Ok(true)

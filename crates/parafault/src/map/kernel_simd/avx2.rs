@@ -26,7 +26,7 @@ use std::arch::x86_64::{
     _mm256_cmp_pd, _mm256_cvttpd_epi32, _mm256_div_pd, _mm256_load_pd, _mm256_loadu_pd,
     _mm256_min_pd, _mm256_movemask_pd, _mm256_mul_pd, _mm256_or_pd, _mm256_set1_pd,
     _mm256_setzero_pd, _mm256_sqrt_pd, _mm256_store_pd, _mm256_storeu_pd, _mm256_sub_pd,
-    _mm_storeu_si128, _CMP_EQ_OQ, _CMP_GE_OQ, _CMP_GT_OQ, _CMP_LE_OQ, _CMP_LT_OQ,
+    _mm_storeu_si128, _CMP_EQ_OQ, _CMP_GE_OQ, _CMP_GT_OQ, _CMP_LE_OQ, _CMP_LT_OQ, _CMP_UNORD_Q,
 };
 
 use crate::linalg::Tolerances;
@@ -116,6 +116,21 @@ fn le(a: V, b: V) -> V {
 fn ones() -> V {
     let z = zero();
     eq(z, z)
+}
+
+/// `acc[l] = f64::min(acc[l], x[l])` per lane: `min(x, acc)` is `acc` where either is
+/// NaN; where `acc` is NaN (and `x` is not) `f64::min` gives `x`.
+#[inline(always)]
+fn add_min(acc: &mut [f64; LANES], x: V) {
+    let a = load(acc);
+    let m = blend(unordered(a, a), x, min(x, a));
+    unsafe { _mm256_storeu_pd(acc.as_mut_ptr(), m.0) };
+}
+
+/// Lanes where `a` or `b` is NaN.
+#[inline(always)]
+fn unordered(a: V, b: V) -> V {
+    V(unsafe { _mm256_cmp_pd::<_CMP_UNORD_Q>(a.0, b.0) })
 }
 
 /// Lanes where `a == b` (false for NaN).
@@ -369,8 +384,9 @@ pub(super) fn aggregates(
     plan: &SetPlan,
     tol: &Tolerances,
     svd_switch: f64,
+    acc: &mut LegAggregates,
     svd: &mut impl FnMut(usize, u16),
-) -> LegAggregates {
+) -> [bool; LANES] {
     let inf = splat(f64::INFINITY);
     let c = columns(cols);
     let (sw2, atol2) = (svd_switch * svd_switch, tol.rank_atol * tol.rank_atol);
@@ -463,7 +479,8 @@ pub(super) fn aggregates(
     );
     let okj_bits = bits(okj);
     if okj_bits == 0 {
-        return LegAggregates::NONE;
+        // nothing added: n_full + 0, min(acc, +inf) = acc
+        return [false; LANES];
     }
     // The lanes that hand some set to the SVD.
     let mut bad = and_not(okj, well_all);
@@ -554,8 +571,14 @@ pub(super) fn aggregates(
     let full = and(okj, full.add(splat(rank0_full)));
     // Exact integers below 2^53: the conversion is exact.
     let n_full = counts(full);
-    let worst = store(blend(okj, worst, inf));
-    let min_rel = store(blend(okj, min_rel, inf));
+    for (a, n) in acc.n_full.iter_mut().zip(n_full) {
+        *a += n;
+    }
+    add_min(&mut acc.worst_sigma_min, blend(okj, worst, inf));
+    add_min(
+        &mut acc.min_relative_manipulability,
+        blend(okj, min_rel, inf),
+    );
     let ok_j: [bool; LANES] = std::array::from_fn(|l| okj_bits >> l & 1 != 0);
     // Rare: the sets some lane hands to the SVD, in the order of the sets (as the
     // per-set kernel reports them).
@@ -583,10 +606,5 @@ pub(super) fn aggregates(
             }
         }
     }
-    LegAggregates {
-        ok_j,
-        worst_sigma_min: worst,
-        min_relative_manipulability: min_rel,
-        n_full,
-    }
+    ok_j
 }
