@@ -539,7 +539,7 @@ pub fn solve_lanes(
 /// `out.len()` legs) at the same [`LANES`] poses, with one dispatch for all of them:
 /// true when every leg reaches every pose (else the contents of `out` are unspecified,
 /// and the legs after the first that misses a pose are not solved).
-#[inline]
+#[inline(always)]
 pub fn solve_lanes_all(
     path: KernelPath,
     legs: &[&PrprLeg],

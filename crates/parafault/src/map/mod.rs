@@ -391,14 +391,12 @@ struct TallyScratch<const M: usize> {
     singles: Vec<u16>,
 }
 
-/// Legs of the largest sweep the batch path of [`Sweep::evaluate_into`] takes.
-const MAX_BATCH_LEGS: usize = 8;
-
 /// The batch path's scratch of [`Sweep::evaluate_into`], reused from batch to batch
 /// (nothing in it is zeroed per batch).
 struct BatchScratch {
-    /// Per leg: its Jacobian columns at the batch's poses, in lane layout.
-    cols: [kernel_simd::LegLanes; MAX_BATCH_LEGS],
+    /// Per leg: its Jacobian columns at the batch's poses, in lane layout (one per leg,
+    /// allocated once per call: a fixed array for the largest sweep cost a 3 kB memset).
+    cols: Vec<kernel_simd::LegLanes>,
     /// Per pose: the sets of the current leg the kernel hands to the SVD path (the first
     /// `n_pending[l]` of `evaluate_batch`; at most 10 sets per leg of 4 joints with 2 jams,
     /// 15 with 4).
@@ -1003,7 +1001,7 @@ impl<'a, const M: usize> Sweep<'a, M> {
             const L: usize = kernel_simd::LANES;
             // Reused from batch to batch: nothing zeroed per batch.
             let mut scratch = BatchScratch {
-                cols: [kernel_simd::LegLanes::ZERO; MAX_BATCH_LEGS],
+                cols: vec![kernel_simd::LegLanes::ZERO; self.paths.len()],
                 pending: [[0; 16]; L],
             };
             // The legs (every one on the kernel: `batch`).
