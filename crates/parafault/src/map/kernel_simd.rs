@@ -15,8 +15,10 @@
 //! nothing and returns false, a set that may be ill conditioned comes back as
 //! [`Outcome::NeedsSvd`] for the caller's library path.
 //!
-//! Maps take [`eval_aggregates_batch`]: the same numbers reduced per pose to what a map
-//! row needs ([`LegAggregates`]: vector `min`s and counts over the sets, counted by kind
+//! Maps take [`solve_lanes_all`] (the legs' inverse kinematics for the batch, the
+//! Jacobian columns written straight in lane layout, [`LegLanes`]) and then per leg
+//! [`eval_aggregates_lanes_into`] ([`eval_aggregates_batch`] of `LegState`s for other
+//! callers): the same numbers reduced per pose to what a map row needs ([`LegAggregates`]: vector `min`s and counts over the sets, counted by kind
 //! once per sweep in a [`SetPlan`]), a callback only for the sets that need the SVD; of
 //! the four single-jam cubics per pose it iterates only the one that can be the minimum
 //! (the others are pruned by a lower bound, see `avx2::aggregates`). On AVX2 it is
