@@ -280,16 +280,6 @@ impl SetTally {
         self.all_single_full &= full;
     }
 
-    /// Adds `n_full` sets fully recovered of which the single jams (all fully recovered)
-    /// have the smallest `sigma_min` `worst` and relative manipulability `min_rel`: what
-    /// [`kernel_simd::LegAggregates`] holds for one pose.
-    #[inline(always)]
-    pub(super) fn add_counted(&mut self, n_full: u32, worst: f64, min_rel: f64) {
-        self.n_full += n_full;
-        self.worst_sigma_min = self.worst_sigma_min.min(worst);
-        self.min_relative_manipulability = self.min_relative_manipulability.min(min_rel);
-    }
-
     /// Adds a set of two or more jammed joints (or none).
     #[inline(always)]
     pub(super) fn add_multiple(&mut self, full: bool) {
@@ -400,6 +390,18 @@ struct TallyScratch<const M: usize> {
     factored: Vec<bool>,
     /// The single jams of each leg's sets (bit mask).
     singles: Vec<u16>,
+}
+
+/// The batch path's scratch of [`Sweep::evaluate_into`], reused from batch to batch
+/// (nothing in it is zeroed per batch).
+struct BatchScratch {
+    /// Per leg: its Jacobian columns at the batch's poses, in lane layout (one per leg,
+    /// allocated once per call: a fixed array for the largest sweep cost a 3 kB memset).
+    cols: Vec<kernel_simd::LegLanes>,
+    /// Per pose: the sets of the current leg the kernel hands to the SVD path (the first
+    /// `n_pending[l]` of `evaluate_batch`; at most 10 sets per leg of 4 joints with 2 jams,
+    /// 15 with 4).
+    pending: [[u16; 16]; kernel_simd::LANES],
 }
 
 /// A configured sweep of one manipulator over a grid.
@@ -997,30 +999,41 @@ impl<'a, const M: usize> Sweep<'a, M> {
         }
         let mut k = 0;
         if batch {
+            const L: usize = kernel_simd::LANES;
+            // Reused from batch to batch: nothing zeroed per batch.
+            let mut scratch = BatchScratch {
+                cols: vec![kernel_simd::LegLanes::ZERO; self.paths.len()],
+                pending: [[0; 16]; L],
+            };
+            // The legs (every one on the kernel: `batch`).
+            let legs: Vec<&kernel::PrprLeg> = self
+                .paths
+                .iter()
+                .filter_map(|p| match p {
+                    LegPath::Fast(k) => Some(k),
+                    _ => None,
+                })
+                .collect();
             // consecutive poses: their coordinates by a cursor (no division per pose)
             let mut at = self.grid.cursor(start);
-            while let Some(part) = out.get_mut(k..k + kernel_simd::LANES) {
-                let Ok(part) = <&mut [PoseResult; kernel_simd::LANES]>::try_from(part) else {
+            while let Some(part) = out.get_mut(k..k + L) {
+                let Ok(part) = <&mut [PoseResult; L]>::try_from(part) else {
                     break;
                 };
-                // (a loop: `array::from_fn` over this closure was not inlined)
-                let mut xy = [(0.0, 0.0); kernel_simd::LANES];
-                for slot in &mut xy {
-                    let mut c = self.opts.fixed;
-                    at.fill(c.as_mut_slice());
-                    at.advance();
-                    *slot = (c[0], c[1]);
-                }
-                // one instance per number of legs: the leg states on the stack, no more
-                let done = match self.paths.len() {
-                    1 => self.evaluate_batch::<1>(start + k, &xy, path, part)?,
-                    2 => self.evaluate_batch::<2>(start + k, &xy, path, part)?,
-                    3 => self.evaluate_batch::<3>(start + k, &xy, path, part)?,
-                    4 => self.evaluate_batch::<4>(start + k, &xy, path, part)?,
-                    5 => self.evaluate_batch::<5>(start + k, &xy, path, part)?,
-                    6 => self.evaluate_batch::<6>(start + k, &xy, path, part)?,
-                    7 => self.evaluate_batch::<7>(start + k, &xy, path, part)?,
-                    8 => self.evaluate_batch::<8>(start + k, &xy, path, part)?,
+                let (mut px, mut py) = ([0.0; L], [0.0; L]);
+                at.take_xy(self.opts.fixed.as_slice(), &mut px, &mut py);
+                let xy = (&px, &py);
+                let (s, lg) = (&mut scratch, legs.as_slice());
+                // one instance per number of legs: the leg columns in `scratch`
+                let done = match legs.len() {
+                    1 => self.evaluate_batch::<1>(start + k, lg, xy, path, part, s)?,
+                    2 => self.evaluate_batch::<2>(start + k, lg, xy, path, part, s)?,
+                    3 => self.evaluate_batch::<3>(start + k, lg, xy, path, part, s)?,
+                    4 => self.evaluate_batch::<4>(start + k, lg, xy, path, part, s)?,
+                    5 => self.evaluate_batch::<5>(start + k, lg, xy, path, part, s)?,
+                    6 => self.evaluate_batch::<6>(start + k, lg, xy, path, part, s)?,
+                    7 => self.evaluate_batch::<7>(start + k, lg, xy, path, part, s)?,
+                    8 => self.evaluate_batch::<8>(start + k, lg, xy, path, part, s)?,
                     _ => false,
                 };
                 if !done {
@@ -1028,7 +1041,7 @@ impl<'a, const M: usize> Sweep<'a, M> {
                         *o = self.evaluate(start + k + j)?;
                     }
                 }
-                k += kernel_simd::LANES;
+                k += L;
             }
         }
         for (j, o) in out[k..].iter_mut().enumerate() {
@@ -1143,76 +1156,84 @@ impl<'a, const M: usize> Sweep<'a, M> {
     }
 
     /// [`Sweep::evaluate`] of the poses `start .. start + LANES` at the platform positions
-    /// `xy` through the batch kernel (`N` legs, every one on [`kernel`], a twist, no
-    /// limits: checked by the caller); false, having written nothing, when there are not
-    /// `N` legs on the kernel or some leg does not reach one of the poses (the caller then
-    /// evaluates them one by one).
+    /// `xy = (px, py)` through the batch kernel (`N` legs `legs`, every leg of the sweep on
+    /// [`kernel`], a twist, no limits: checked by the caller): the batch inverse kinematics
+    /// ([`kernel_simd::solve_lanes_all`], the columns in lane layout in `scratch`), then per
+    /// leg [`kernel_simd::eval_aggregates_lanes`]; false, having written nothing, when
+    /// there are not `N` legs on the kernel or some leg does not reach one of the poses
+    /// (the caller then evaluates them one by one).
     fn evaluate_batch<const N: usize>(
         &self,
         start: usize,
-        xy: &[(f64, f64); kernel_simd::LANES],
+        legs: &[&kernel::PrprLeg],
+        xy: (&[f64; kernel_simd::LANES], &[f64; kernel_simd::LANES]),
         path: kernel_simd::KernelPath,
         out: &mut [PoseResult; kernel_simd::LANES],
+        scratch: &mut BatchScratch,
     ) -> Result<bool, MapError> {
         const L: usize = kernel_simd::LANES;
-        if self.paths.len() != N {
+        let (px, py) = xy;
+        let (Ok(legs), true) = (
+            <&[&kernel::PrprLeg; N]>::try_from(legs),
+            self.paths.len() == N,
+        ) else {
             return Ok(false);
-        }
+        };
+        let BatchScratch { cols, pending } = scratch;
+        let Some(cols) = cols.get_mut(..N) else {
+            return Ok(false);
+        };
         // Every leg at every pose first (nothing is evaluated when one misses a pose).
-        let mut states = [[kernel::LegState::from_columns([[0.0; 3]; 4]); L]; N];
-        for (path, st) in self.paths.iter().zip(states.iter_mut()) {
-            let LegPath::Fast(k) = path else {
-                return Ok(false);
-            };
-            for (slot, &(x, y)) in st.iter_mut().zip(xy) {
-                match k.solve(x, y) {
-                    Some(s) => *slot = s,
-                    None => return Ok(false),
-                }
-            }
+        if !kernel_simd::solve_lanes_all(path, legs, px, py, cols) {
+            return Ok(false);
         }
         let tw = self.twist();
         let v = Twist::<3>::from_fn(|r, _| tw[r]);
         let tol = &self.robot.tolerances;
-        let mut tally = [SetTally::default(); L];
-        for (i, (p, st)) in self.paths.iter().zip(&states).enumerate() {
-            let LegPath::Fast(k) = p else {
-                return Ok(false);
-            };
-            let mut pending = [[0u16; 16]; L];
+        // The pose tallies (SetTally) in lanes: what the kernel adds in registers
+        // (n_full and the minima), and `all_single_full` (only the library path's sets
+        // change it).
+        let mut acc = kernel_simd::LegAggregates::NONE;
+        let mut all_single_full = [true; L];
+        for (i, (k, c)) in legs.iter().zip(&*cols).enumerate() {
+            // `pending[l][..n_pending[l]]`: the sets of pose `l` handed on (the rest of
+            // the arrays is stale, never read).
             let mut n_pending = [0usize; L];
-            // Per-pose aggregates (vector mins and counts); a callback only for the sets
-            // that need the SVD.
-            let agg = kernel_simd::eval_aggregates_batch(
+            let mut handed_on = false;
+            // Per-pose aggregates (vector mins and counts) added into `acc` as
+            // SetTally adds them; a callback only for the sets that need the SVD.
+            let done = kernel_simd::eval_aggregates_lanes_into(
                 path,
-                st,
+                c,
                 &v,
                 &self.plans[i],
                 tol,
                 self.opts.svd_switch,
+                &mut acc,
                 &mut |l, mask| {
                     if let Some(slot) = pending[l].get_mut(n_pending[l]) {
                         *slot = mask;
                         n_pending[l] += 1;
+                        handed_on = true;
                     }
                 },
             );
-            let done = agg.ok_j;
-            for (l, t) in tally.iter_mut().enumerate() {
-                t.add_counted(
-                    agg.n_full[l],
-                    agg.worst_sigma_min[l],
-                    agg.min_relative_manipulability[l],
-                );
-            }
             // The library path, as in Sweep::visit, for the sets (or legs) the kernel
-            // hands on.
+            // hands on (rare: one test when there are none), after the leg's kernel sets.
+            if !handed_on && done == [true; L] {
+                continue;
+            }
             for l in 0..L {
                 if n_pending[l] == 0 && done[l] {
                     continue;
                 }
-                let j = k.jacobian::<M>(xy[l].0, xy[l].1);
-                let t = &mut tally[l];
+                let j = k.jacobian::<M>(px[l], py[l]);
+                let mut t = SetTally {
+                    n_full: acc.n_full[l],
+                    worst_sigma_min: acc.worst_sigma_min[l],
+                    min_relative_manipulability: acc.min_relative_manipulability[l],
+                    all_single_full: all_single_full[l],
+                };
                 let mut g = |r: SetResult| t.add(&r);
                 for &mask in &pending[l][..n_pending[l]] {
                     self.general_sets(start + l, i, &j, Some(mask), &mut g)?;
@@ -1220,9 +1241,19 @@ impl<'a, const M: usize> Sweep<'a, M> {
                 if !done[l] {
                     self.general_sets(start + l, i, &j, None, &mut g)?;
                 }
+                acc.n_full[l] = t.n_full;
+                acc.worst_sigma_min[l] = t.worst_sigma_min;
+                acc.min_relative_manipulability[l] = t.min_relative_manipulability;
+                all_single_full[l] = t.all_single_full;
             }
         }
-        for (o, t) in out.iter_mut().zip(&tally) {
+        for (l, o) in out.iter_mut().enumerate() {
+            let t = SetTally {
+                n_full: acc.n_full[l],
+                worst_sigma_min: acc.worst_sigma_min[l],
+                min_relative_manipulability: acc.min_relative_manipulability[l],
+                all_single_full: all_single_full[l],
+            };
             *o = t.pose_result();
         }
         Ok(true)
