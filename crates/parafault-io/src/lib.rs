@@ -21,6 +21,7 @@ pub mod report;
 pub mod simulate;
 pub mod size;
 pub mod store;
+mod text;
 
 /// What can go wrong while writing the files.
 #[derive(Debug, thiserror::Error)]

@@ -19,6 +19,7 @@ use parquet::file::writer::SerializedFileWriter;
 use serde::ser::SerializeMap;
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
+use crate::text::{Grow, Line, Out, LINE, WIDEST};
 use crate::{Error, Result};
 
 /// Cells per axis of the heatmap raster (memory: 2 x 800 x 800 x 4 bytes at most).
@@ -868,10 +869,10 @@ impl Row {
 const NO_BITS: u64 = 0x7ff8_dead_beef_0001;
 
 /// Grid indices along the first axis whose x text [`RowText::format_at`] keeps.
-const X_CACHE: usize = 4096;
+pub(crate) const X_CACHE: usize = 4096;
 
-/// Up to `N` bytes of cached text and their length, appended by fixed-size copies (no
-/// call of `memcpy` per cell).
+/// Up to `N` bytes of cached text and their length, written into the line by one
+/// fixed-size copy (no call of `memcpy` per cell).
 #[derive(Clone, Copy)]
 struct Cell<const N: usize> {
     bytes: [u8; N],
@@ -897,71 +898,34 @@ impl<const N: usize> Cell<N> {
         c
     }
 
-    /// Appends the text to `l`: `N` bytes copied, then the tail cut.
-    #[inline]
-    fn append_to(&self, l: &mut Vec<u8>) {
-        let at = l.len();
-        l.extend_from_slice(&self.bytes);
-        l.truncate(at + self.len as usize);
-    }
-}
-
-/// Appends `s` to `l`; a text of 8 to 32 bytes (a float's shortest text) by two
-/// overlapping fixed-size copies instead of a call of `memcpy` for a variable length.
-#[inline]
-fn append_short(l: &mut Vec<u8>, s: &[u8]) {
-    let n = s.len();
-    let at = l.len();
-    if !(8..=32).contains(&n) {
-        l.extend_from_slice(s);
-        return;
-    }
-    l.resize(at + 32, 0);
-    if let Some(d) = l.get_mut(at..at + 32) {
-        if n <= 16 {
-            copy_fixed::<8>(d, s, 0);
-            copy_fixed::<8>(d, s, n - 8);
-        } else {
-            copy_fixed::<16>(d, s, 0);
-            copy_fixed::<16>(d, s, n - 16);
-        }
-    }
-    l.truncate(at + n);
-}
-
-/// Copies `s[from .. from + K]` to `d[from .. from + K]` (`K` constant: no `memcpy`
-/// call); nothing when either is too short.
-#[inline(always)]
-fn copy_fixed<const K: usize>(d: &mut [u8], s: &[u8], from: usize) {
-    if let (Some(d), Some(s)) = (d.get_mut(from..from + K), s.get(from..from + K)) {
-        if let (Ok(d), Ok(s)) = (<&mut [u8; K]>::try_from(d), <&[u8; K]>::try_from(s)) {
-            *d = *s;
-        }
-    }
-}
-
-/// Appends the decimal text of `n` to `l` (as `itoa`), one or two digits directly.
-#[inline]
-fn append_count(l: &mut Vec<u8>, n: u32) {
-    if n < 10 {
-        l.push(b'0' + n as u8);
-    } else if n < 100 {
-        l.extend_from_slice(&[b'0' + (n / 10) as u8, b'0' + (n % 10) as u8]);
-    } else {
-        l.extend_from_slice(itoa::Buffer::new().format(n).as_bytes());
+    /// Writes the text into `line`: `N` bytes copied, the cursor advanced by its length.
+    #[inline(always)]
+    fn put(&self, line: &mut impl Out) {
+        line.put::<N>(&self.bytes, self.len as usize);
     }
 }
 
 /// The CSV text of rows: per row and independent of the others, so the workers of the
 /// pool run it on their own chunks and the writer only appends the bytes in grid order.
+///
+/// A line is written into a fixed buffer (constant-size copies, no capacity
+/// check per cell) and appended to the output once.
 pub struct RowText {
     num: zmij::Buffer,
+    /// The buffer of the line being written.
+    line: [u8; LINE + WIDEST],
     /// y and phi change once per grid row or never: the bits of the two and the text
     /// `,<y>,<phi>` are kept.
     yphi: (u64, u64, Cell<64>),
     /// [`RowText::format_at`]: per index along the grid's first axis (below
     /// [`X_CACHE`]), the bits of x and its text, formatted once per value.
     x_cache: Vec<(u64, Cell<32>)>,
+    cols: TextColumns,
+}
+
+/// The optional columns of the lines of a [`RowText`].
+#[derive(Clone, Copy)]
+struct TextColumns {
     limits: bool,
     modes: usize,
     /// Whether the `z, roll, pitch` columns follow `phi` ([`columns_full`]).
@@ -976,65 +940,40 @@ impl RowText {
     pub fn new(limits: bool, modes: usize) -> Self {
         RowText {
             num: zmij::Buffer::new(),
+            line: [0; LINE + WIDEST],
             // no text yet: the bits of no float of a row (a NaN payload)
             yphi: (NO_BITS, NO_BITS, Cell::default()),
             x_cache: Vec::new(),
-            limits,
-            modes,
-            zrp: false,
-            wrench: None,
+            cols: TextColumns {
+                limits,
+                modes,
+                zrp: false,
+                wrench: None,
+            },
         }
     }
 
     /// This formatter with the `--wrench` columns (`Some(number of --modes)`) or without.
-    pub fn with_wrench(self, wrench: Option<usize>) -> Self {
-        RowText { wrench, ..self }
-    }
-
-    /// The `--wrench` cells of `r` (each after a comma): `wrench_feasible,wrench_scale`,
-    /// then per mode `n_full_wrench_<mode>,tolerant_wrench_<mode>`; empty where there is
-    /// no result (an unreachable pose).
-    fn wrench_cells(&mut self, r: &PoseResult, l: &mut Vec<u8>) {
-        let Some(n) = self.wrench else {
-            return;
-        };
-        match r.wrench.filter(|_| r.reachable) {
-            Some(w) => {
-                l.extend_from_slice(if w.feasible { b",true," } else { b",false," });
-                if let Some(x) = w.scale {
-                    l.extend_from_slice(self.num.format(x).as_bytes());
-                }
-                for m in w.modes.iter().take(n) {
-                    l.push(b',');
-                    if let Some(m) = m {
-                        l.extend_from_slice(itoa::Buffer::new().format(m.n_full).as_bytes());
-                        l.extend_from_slice(if m.tolerant { b",true" } else { b",false" });
-                    } else {
-                        l.push(b',');
-                    }
-                }
-            }
-            None => {
-                l.extend_from_slice(b",,");
-                for _ in 0..n {
-                    l.extend_from_slice(b",,");
-                }
-            }
-        }
+    pub fn with_wrench(mut self, wrench: Option<usize>) -> Self {
+        self.cols.wrench = wrench;
+        self
     }
 
     /// [`RowText::new`] with (`zrp`) or without the `z, roll, pitch` columns.
     pub fn with_zrp(limits: bool, modes: usize, zrp: bool) -> Self {
-        RowText {
-            zrp,
-            ..RowText::new(limits, modes)
-        }
+        let mut t = RowText::new(limits, modes);
+        t.cols.zrp = zrp;
+        t
     }
 
     /// Appends the CSV line of `row` (with its newline) to `l`.
     pub fn format(&mut self, row: &Row, l: &mut Vec<u8>) {
-        l.extend_from_slice(self.num.format(row.x).as_bytes());
-        self.format_rest(row, l);
+        let mut line = Line::new(&mut self.line);
+        line.text(self.num.format(row.x).as_bytes());
+        write_rest(&mut self.num, &mut self.yphi, self.cols, row, &mut line);
+        if !line.append_to(l) {
+            self.format_long(row, l);
+        }
     }
 
     /// [`RowText::format`] of a row at index `ix` along the grid's first axis: the text
@@ -1042,7 +981,10 @@ impl RowText {
     /// are formatted once, not once per row. The same bytes as [`RowText::format`].
     pub fn format_at(&mut self, ix: usize, row: &Row, l: &mut Vec<u8>) {
         let bits = row.x.to_bits();
-        if ix < X_CACHE {
+        let mut line = Line::new(&mut self.line);
+        if ix >= X_CACHE {
+            line.text(self.num.format(row.x).as_bytes());
+        } else {
             if self.x_cache.len() <= ix {
                 self.x_cache.resize(ix + 1, (NO_BITS, Cell::default()));
             }
@@ -1050,92 +992,142 @@ impl RowText {
                 if slot.0 != bits {
                     *slot = (bits, Cell::new(self.num.format(row.x).as_bytes()));
                 }
-                slot.1.append_to(l);
-                self.format_rest(row, l);
-                return;
+                slot.1.put(&mut line);
             }
         }
-        self.format(row, l);
+        write_rest(&mut self.num, &mut self.yphi, self.cols, row, &mut line);
+        if !line.append_to(l) {
+            self.format_long(row, l);
+        }
     }
 
-    /// The cells after x, with the newline.
-    fn format_rest(&mut self, row: &Row, l: &mut Vec<u8>) {
-        let r = &row.r;
-        // Shortest round-trip decimal text of each float (zmij; parses back exactly).
-        if (self.yphi.0, self.yphi.1) != (row.y.to_bits(), row.phi.to_bits()) {
-            let mut t = [0u8; 64];
-            let mut n = 0;
-            for v in [row.y, row.phi] {
-                let s = self.num.format(v).as_bytes();
-                if let Some(d) = t.get_mut(n..n + 1 + s.len()) {
-                    d[0] = b',';
-                    d[1..].copy_from_slice(s);
-                }
-                n += 1 + s.len();
-            }
-            self.yphi = (
-                row.y.to_bits(),
-                row.phi.to_bits(),
-                Cell::new(&t[..n.min(64)]),
-            );
-        }
-        self.yphi.2.append_to(l);
-        if self.zrp {
-            for v in row.zrp {
-                l.push(b',');
-                l.extend_from_slice(self.num.format(v).as_bytes());
-            }
-        }
-        if r.reachable {
-            l.extend_from_slice(b",true,");
-            append_short(l, self.num.format(r.worst_sigma_min).as_bytes());
-            l.push(b',');
-            append_short(l, self.num.format(r.min_relative_manipulability).as_bytes());
-            l.push(b',');
-            append_count(l, r.n_full);
-            l.extend_from_slice(if r.all_single_full {
-                b",true"
-            } else {
-                b",false"
-            });
-            if self.limits {
-                l.push(b',');
-                if let Some(n) = r.n_full_limited {
-                    l.extend_from_slice(itoa::Buffer::new().format(n).as_bytes());
-                }
-                l.push(b',');
-                if let Some(x) = r.min_scale {
-                    l.extend_from_slice(self.num.format(x).as_bytes());
-                }
-                l.push(b',');
-                if let Some(b) = r.all_single_full_limited {
-                    l.extend_from_slice(if b { b"true" } else { b"false" });
-                }
-            }
-            for m in r.modes.iter().take(self.modes) {
-                l.push(b',');
-                if let Some(m) = m {
-                    l.extend_from_slice(itoa::Buffer::new().format(m.n_full).as_bytes());
-                    l.extend_from_slice(if m.tolerant { b",true" } else { b",false" });
-                } else {
-                    l.push(b',');
-                }
-            }
-            self.wrench_cells(r, l);
-            l.push(b'\n');
-        } else {
-            l.extend_from_slice(if self.limits {
-                b",false,,,,,,,"
-            } else {
-                b",false,,,,"
-            });
-            for _ in 0..self.modes {
-                l.extend_from_slice(b",,");
-            }
-            self.wrench_cells(r, l);
-            l.push(b'\n');
+    /// A line longer than the buffer (more modes than a sweep has), written straight
+    /// into `l` by the same code.
+    #[cold]
+    #[inline(never)]
+    fn format_long(&mut self, row: &Row, l: &mut Vec<u8>) {
+        let mut out = Grow(l);
+        out.text(self.num.format(row.x).as_bytes());
+        write_rest(&mut self.num, &mut self.yphi, self.cols, row, &mut out);
+    }
+}
+
+/// Writes the cells of `row` after x, with the newline, into `line`; `yphi` is the kept
+/// text of `,<y>,<phi>` ([`RowText`]).
+#[inline(always)]
+fn write_rest(
+    num: &mut zmij::Buffer,
+    yphi: &mut (u64, u64, Cell<64>),
+    cols: TextColumns,
+    row: &Row,
+    line: &mut impl Out,
+) {
+    let r = &row.r;
+    // Shortest round-trip decimal text of each float (zmij; parses back exactly).
+    if (yphi.0, yphi.1) != (row.y.to_bits(), row.phi.to_bits()) {
+        new_yphi(num, yphi, row.y, row.phi);
+    }
+    yphi.2.put(line);
+    if cols.zrp {
+        for v in row.zrp {
+            line.byte(b',');
+            line.text(num.format(v).as_bytes());
         }
     }
+    if r.reachable {
+        line.put::<8>(b",true,\0\0", 6);
+        line.text(num.format(r.worst_sigma_min).as_bytes());
+        line.byte(b',');
+        line.text(num.format(r.min_relative_manipulability).as_bytes());
+        line.byte(b',');
+        line.count(r.n_full);
+        line.flag(r.all_single_full);
+        if cols.limits {
+            line.byte(b',');
+            if let Some(n) = r.n_full_limited {
+                line.count(n);
+            }
+            line.byte(b',');
+            if let Some(x) = r.min_scale {
+                line.text(num.format(x).as_bytes());
+            }
+            match r.all_single_full_limited {
+                Some(b) => line.flag(b),
+                None => line.byte(b','),
+            }
+        }
+        for m in r.modes.iter().take(cols.modes) {
+            mode_cells(line, m);
+        }
+    } else {
+        if cols.limits {
+            line.put::<16>(b",false,,,,,,,\0\0\0", 13);
+        } else {
+            line.put::<16>(b",false,,,,\0\0\0\0\0\0", 10);
+        }
+        for _ in 0..cols.modes {
+            line.put::<2>(b",,", 2);
+        }
+    }
+    if let Some(n) = cols.wrench {
+        wrench_cells(num, r, n, line);
+    }
+    line.byte(b'\n');
+}
+
+/// `,<n_full>,<tolerant>` of a mode, or `,,` without a result.
+#[inline(always)]
+fn mode_cells(line: &mut impl Out, m: &Option<ModeResult>) {
+    match m {
+        Some(m) => {
+            line.byte(b',');
+            line.count(m.n_full);
+            line.flag(m.tolerant);
+        }
+        None => line.put::<2>(b",,", 2),
+    }
+}
+
+/// The `--wrench` cells of `r` (each after a comma): `wrench_feasible,wrench_scale`, then
+/// per mode (`n` of them) `n_full_wrench_<mode>,tolerant_wrench_<mode>`; empty where there
+/// is no result (an unreachable pose).
+#[inline(always)]
+fn wrench_cells(num: &mut zmij::Buffer, r: &PoseResult, n: usize, line: &mut impl Out) {
+    match r.wrench.filter(|_| r.reachable) {
+        Some(w) => {
+            line.flag(w.feasible);
+            line.byte(b',');
+            if let Some(x) = w.scale {
+                line.text(num.format(x).as_bytes());
+            }
+            for m in w.modes.iter().take(n) {
+                mode_cells(line, m);
+            }
+        }
+        None => {
+            line.put::<2>(b",,", 2);
+            for _ in 0..n {
+                line.put::<2>(b",,", 2);
+            }
+        }
+    }
+}
+
+/// Formats and keeps the text `,<y>,<phi>` in `yphi` (once per grid row).
+#[cold]
+#[inline(never)]
+fn new_yphi(num: &mut zmij::Buffer, yphi: &mut (u64, u64, Cell<64>), y: f64, phi: f64) {
+    let mut t = [0u8; 64];
+    let mut n = 0;
+    for v in [y, phi] {
+        let s = num.format(v).as_bytes();
+        if let Some(d) = t.get_mut(n..n + 1 + s.len()) {
+            d[0] = b',';
+            d[1..].copy_from_slice(s);
+        }
+        n += 1 + s.len();
+    }
+    *yphi = (y.to_bits(), phi.to_bits(), Cell::new(&t[..n.min(64)]));
 }
 
 /// CSV text of a batch from which [`Writers::push_batch`] writes it to the file directly
@@ -2455,25 +2447,6 @@ mod tests {
                     assert!(parse_row(line.trim_end(), n + 1).is_none(), "{line}");
                 }
             }
-        }
-    }
-
-    #[test]
-    fn short_appends_and_counts_give_the_bytes_of_extend_and_itoa() {
-        let text: Vec<u8> = (0..40u8).map(|k| b'a' + k % 26).collect();
-        for pre in [0, 1, 7, 30] {
-            for n in 0..=40 {
-                let mut want = text[..pre].to_vec();
-                want.extend_from_slice(&text[pre..pre + n.min(40 - pre)]);
-                let mut got = text[..pre].to_vec();
-                append_short(&mut got, &text[pre..pre + n.min(40 - pre)]);
-                assert_eq!(got, want, "pre {pre} n {n}");
-            }
-        }
-        for n in (0..300).chain([999, 1000, u32::MAX]) {
-            let mut got = b"x".to_vec();
-            append_count(&mut got, n);
-            assert_eq!(got, format!("x{n}").into_bytes());
         }
     }
 
