@@ -174,6 +174,286 @@ pub(crate) fn copy_fixed<const K: usize>(d: &mut [u8], s: &[u8], from: usize) {
     }
 }
 
+/// The formatter of main at 6706c22 (before the line buffer), kept as the reference the
+/// new one is compared with byte for byte and timed against.
+#[cfg(test)]
+#[allow(dead_code)]
+mod old {
+    use crate::map::Row;
+    use parafault::map::PoseResult;
+
+    const NO_BITS: u64 = 0x7ff8_dead_beef_0001;
+    const X_CACHE: usize = crate::map::X_CACHE;
+
+    /// Up to `N` bytes of cached text and their length, appended by fixed-size copies (no
+    /// call of `memcpy` per cell).
+    #[derive(Clone, Copy)]
+    struct Cell<const N: usize> {
+        bytes: [u8; N],
+        len: u8,
+    }
+
+    impl<const N: usize> Default for Cell<N> {
+        fn default() -> Self {
+            Cell {
+                bytes: [0; N],
+                len: 0,
+            }
+        }
+    }
+
+    impl<const N: usize> Cell<N> {
+        /// The first `N` bytes of `s` (shortest float texts have at most 24, `,y,phi` 50).
+        fn new(s: &[u8]) -> Self {
+            let mut c = Cell::default();
+            let n = s.len().min(N);
+            c.bytes[..n].copy_from_slice(&s[..n]);
+            c.len = n as u8;
+            c
+        }
+
+        /// Appends the text to `l`: `N` bytes copied, then the tail cut.
+        #[inline]
+        fn append_to(&self, l: &mut Vec<u8>) {
+            let at = l.len();
+            l.extend_from_slice(&self.bytes);
+            l.truncate(at + self.len as usize);
+        }
+    }
+
+    /// Appends `s` to `l`; a text of 8 to 32 bytes (a float's shortest text) by two
+    /// overlapping fixed-size copies instead of a call of `memcpy` for a variable length.
+    #[inline]
+    fn append_short(l: &mut Vec<u8>, s: &[u8]) {
+        let n = s.len();
+        let at = l.len();
+        if !(8..=32).contains(&n) {
+            l.extend_from_slice(s);
+            return;
+        }
+        l.resize(at + 32, 0);
+        if let Some(d) = l.get_mut(at..at + 32) {
+            if n <= 16 {
+                copy_fixed::<8>(d, s, 0);
+                copy_fixed::<8>(d, s, n - 8);
+            } else {
+                copy_fixed::<16>(d, s, 0);
+                copy_fixed::<16>(d, s, n - 16);
+            }
+        }
+        l.truncate(at + n);
+    }
+
+    /// Copies `s[from .. from + K]` to `d[from .. from + K]` (`K` constant: no `memcpy`
+    /// call); nothing when either is too short.
+    #[inline(always)]
+    fn copy_fixed<const K: usize>(d: &mut [u8], s: &[u8], from: usize) {
+        if let (Some(d), Some(s)) = (d.get_mut(from..from + K), s.get(from..from + K)) {
+            if let (Ok(d), Ok(s)) = (<&mut [u8; K]>::try_from(d), <&[u8; K]>::try_from(s)) {
+                *d = *s;
+            }
+        }
+    }
+
+    /// Appends the decimal text of `n` to `l` (as `itoa`), one or two digits directly.
+    #[inline]
+    fn append_count(l: &mut Vec<u8>, n: u32) {
+        if n < 10 {
+            l.push(b'0' + n as u8);
+        } else if n < 100 {
+            l.extend_from_slice(&[b'0' + (n / 10) as u8, b'0' + (n % 10) as u8]);
+        } else {
+            l.extend_from_slice(itoa::Buffer::new().format(n).as_bytes());
+        }
+    }
+
+    /// The CSV text of rows: per row and independent of the others, so the workers of the
+    /// pool run it on their own chunks and the writer only appends the bytes in grid order.
+    pub(crate) struct OldRowText {
+        num: zmij::Buffer,
+        /// y and phi change once per grid row or never: the bits of the two and the text
+        /// `,<y>,<phi>` are kept.
+        yphi: (u64, u64, Cell<64>),
+        /// [`RowText::format_at`]: per index along the grid's first axis (below
+        /// [`X_CACHE`]), the bits of x and its text, formatted once per value.
+        x_cache: Vec<(u64, Cell<32>)>,
+        limits: bool,
+        modes: usize,
+        /// Whether the `z, roll, pitch` columns follow `phi` ([`columns_full`]).
+        zrp: bool,
+        /// With `--wrench`: its `--modes` count ([`columns_full`]).
+        wrench: Option<usize>,
+    }
+
+    impl OldRowText {
+        /// A formatter for rows with (`limits`) or without the `--limits` columns, and the
+        /// `modes` pairs of `--modes` columns (`n_full_<mode>,tolerant_<mode>`) at the end.
+        pub(crate) fn new(limits: bool, modes: usize) -> Self {
+            OldRowText {
+                num: zmij::Buffer::new(),
+                // no text yet: the bits of no float of a row (a NaN payload)
+                yphi: (NO_BITS, NO_BITS, Cell::default()),
+                x_cache: Vec::new(),
+                limits,
+                modes,
+                zrp: false,
+                wrench: None,
+            }
+        }
+
+        /// This formatter with the `--wrench` columns (`Some(number of --modes)`) or without.
+        pub(crate) fn with_wrench(self, wrench: Option<usize>) -> Self {
+            OldRowText { wrench, ..self }
+        }
+
+        /// The `--wrench` cells of `r` (each after a comma): `wrench_feasible,wrench_scale`,
+        /// then per mode `n_full_wrench_<mode>,tolerant_wrench_<mode>`; empty where there is
+        /// no result (an unreachable pose).
+        fn wrench_cells(&mut self, r: &PoseResult, l: &mut Vec<u8>) {
+            let Some(n) = self.wrench else {
+                return;
+            };
+            match r.wrench.filter(|_| r.reachable) {
+                Some(w) => {
+                    l.extend_from_slice(if w.feasible { b",true," } else { b",false," });
+                    if let Some(x) = w.scale {
+                        l.extend_from_slice(self.num.format(x).as_bytes());
+                    }
+                    for m in w.modes.iter().take(n) {
+                        l.push(b',');
+                        if let Some(m) = m {
+                            l.extend_from_slice(itoa::Buffer::new().format(m.n_full).as_bytes());
+                            l.extend_from_slice(if m.tolerant { b",true" } else { b",false" });
+                        } else {
+                            l.push(b',');
+                        }
+                    }
+                }
+                None => {
+                    l.extend_from_slice(b",,");
+                    for _ in 0..n {
+                        l.extend_from_slice(b",,");
+                    }
+                }
+            }
+        }
+
+        /// [`RowText::new`] with (`zrp`) or without the `z, roll, pitch` columns.
+        pub(crate) fn with_zrp(limits: bool, modes: usize, zrp: bool) -> Self {
+            OldRowText {
+                zrp,
+                ..OldRowText::new(limits, modes)
+            }
+        }
+
+        /// Appends the CSV line of `row` (with its newline) to `l`.
+        pub(crate) fn format(&mut self, row: &Row, l: &mut Vec<u8>) {
+            l.extend_from_slice(self.num.format(row.x).as_bytes());
+            self.format_rest(row, l);
+        }
+
+        /// [`RowText::format`] of a row at index `ix` along the grid's first axis: the text
+        /// of x is kept per index (checked against the bits of x), so a grid row's x values
+        /// are formatted once, not once per row. The same bytes as [`RowText::format`].
+        pub(crate) fn format_at(&mut self, ix: usize, row: &Row, l: &mut Vec<u8>) {
+            let bits = row.x.to_bits();
+            if ix < X_CACHE {
+                if self.x_cache.len() <= ix {
+                    self.x_cache.resize(ix + 1, (NO_BITS, Cell::default()));
+                }
+                if let Some(slot) = self.x_cache.get_mut(ix) {
+                    if slot.0 != bits {
+                        *slot = (bits, Cell::new(self.num.format(row.x).as_bytes()));
+                    }
+                    slot.1.append_to(l);
+                    self.format_rest(row, l);
+                    return;
+                }
+            }
+            self.format(row, l);
+        }
+
+        /// The cells after x, with the newline.
+        fn format_rest(&mut self, row: &Row, l: &mut Vec<u8>) {
+            let r = &row.r;
+            // Shortest round-trip decimal text of each float (zmij; parses back exactly).
+            if (self.yphi.0, self.yphi.1) != (row.y.to_bits(), row.phi.to_bits()) {
+                let mut t = [0u8; 64];
+                let mut n = 0;
+                for v in [row.y, row.phi] {
+                    let s = self.num.format(v).as_bytes();
+                    if let Some(d) = t.get_mut(n..n + 1 + s.len()) {
+                        d[0] = b',';
+                        d[1..].copy_from_slice(s);
+                    }
+                    n += 1 + s.len();
+                }
+                self.yphi = (
+                    row.y.to_bits(),
+                    row.phi.to_bits(),
+                    Cell::new(&t[..n.min(64)]),
+                );
+            }
+            self.yphi.2.append_to(l);
+            if self.zrp {
+                for v in row.zrp {
+                    l.push(b',');
+                    l.extend_from_slice(self.num.format(v).as_bytes());
+                }
+            }
+            if r.reachable {
+                l.extend_from_slice(b",true,");
+                append_short(l, self.num.format(r.worst_sigma_min).as_bytes());
+                l.push(b',');
+                append_short(l, self.num.format(r.min_relative_manipulability).as_bytes());
+                l.push(b',');
+                append_count(l, r.n_full);
+                l.extend_from_slice(if r.all_single_full {
+                    b",true"
+                } else {
+                    b",false"
+                });
+                if self.limits {
+                    l.push(b',');
+                    if let Some(n) = r.n_full_limited {
+                        l.extend_from_slice(itoa::Buffer::new().format(n).as_bytes());
+                    }
+                    l.push(b',');
+                    if let Some(x) = r.min_scale {
+                        l.extend_from_slice(self.num.format(x).as_bytes());
+                    }
+                    l.push(b',');
+                    if let Some(b) = r.all_single_full_limited {
+                        l.extend_from_slice(if b { b"true" } else { b"false" });
+                    }
+                }
+                for m in r.modes.iter().take(self.modes) {
+                    l.push(b',');
+                    if let Some(m) = m {
+                        l.extend_from_slice(itoa::Buffer::new().format(m.n_full).as_bytes());
+                        l.extend_from_slice(if m.tolerant { b",true" } else { b",false" });
+                    } else {
+                        l.push(b',');
+                    }
+                }
+                self.wrench_cells(r, l);
+                l.push(b'\n');
+            } else {
+                l.extend_from_slice(if self.limits {
+                    b",false,,,,,,,"
+                } else {
+                    b",false,,,,"
+                });
+                for _ in 0..self.modes {
+                    l.extend_from_slice(b",,");
+                }
+                self.wrench_cells(r, l);
+                l.push(b'\n');
+            }
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -447,5 +727,108 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn row_text_gives_the_bytes_of_the_old_formatter() {
+        let mut rng = Rng(0x2545_f491_4f6c_dd1d);
+        for limits in [false, true] {
+            for modes in [0, 1, 3, 250] {
+                for zrp in [false, true] {
+                    for wrench in [None, Some(0), Some(3)] {
+                        let mut new = RowText::with_zrp(limits, modes, zrp).with_wrench(wrench);
+                        let mut old = super::old::OldRowText::with_zrp(limits, modes, zrp)
+                            .with_wrench(wrench);
+                        let (mut a, mut b) = (Vec::new(), Vec::new());
+                        for k in 0..400 {
+                            let mut row = rng.row();
+                            if k % 5 != 0 {
+                                row.y = -1.2;
+                                row.phi = 0.3;
+                            }
+                            let ix = rng.below(2 * crate::map::X_CACHE as u64) as usize % 9;
+                            if k % 2 == 0 {
+                                new.format_at(ix, &row, &mut a);
+                                old.format_at(ix, &row, &mut b);
+                            } else {
+                                new.format(&row, &mut a);
+                                old.format(&row, &mut b);
+                            }
+                            assert_eq!(
+                                String::from_utf8_lossy(&a),
+                                String::from_utf8_lossy(&b),
+                                "limits {limits} modes {modes} zrp {zrp} wrench {wrench:?}"
+                            );
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// W1 rows (1000 x 1000 grid, the measures in (0.001, 0.1)) formatted in chunks of
+    /// 512 as `fill_chunk` does, by the new and the old formatter, interleaved; prints the
+    /// minimum ns per row of each. `cargo test --release --workspace --lib -- --ignored
+    /// --nocapture time_row_text`.
+    #[test]
+    #[ignore]
+    fn time_row_text_against_the_old_formatter() {
+        let mut rng = Rng(7);
+        let n = 1000;
+        let rows: Vec<(usize, Row)> = (0..n * n)
+            .map(|k| {
+                let (ix, iy) = (k % n, k / n);
+                let r = PoseResult {
+                    reachable: true,
+                    worst_sigma_min: 0.001 + 0.1 * (rng.next() >> 11) as f64 / (1u64 << 53) as f64,
+                    min_relative_manipulability: 0.001
+                        + 0.1 * (rng.next() >> 11) as f64 / (1u64 << 53) as f64,
+                    n_full: 10 + rng.below(21) as u32,
+                    all_single_full: rng.below(2) == 0,
+                    ..PoseResult::default()
+                };
+                let row = Row::at(
+                    &[
+                        -1.5 + 3.0 * ix as f64 / (n - 1) as f64,
+                        -1.2 + 2.4 * iy as f64 / (n - 1) as f64,
+                        (-30.0f64).to_radians(),
+                    ],
+                    r,
+                );
+                (ix, row)
+            })
+            .collect();
+        let mut new = RowText::new(false, 0);
+        let mut old = super::old::OldRowText::new(false, 0);
+        let (mut best_new, mut best_old) = (f64::INFINITY, f64::INFINITY);
+        let mut text = Vec::new();
+        let mut total = (0usize, 0usize);
+        for _ in 0..7 {
+            let t = std::time::Instant::now();
+            for chunk in rows.chunks(512) {
+                text.clear();
+                for (ix, row) in chunk {
+                    new.format_at(*ix, row, &mut text);
+                }
+                total.0 += text.len();
+            }
+            best_new = best_new.min(t.elapsed().as_secs_f64());
+            let t = std::time::Instant::now();
+            for chunk in rows.chunks(512) {
+                text.clear();
+                for (ix, row) in chunk {
+                    old.format_at(*ix, row, &mut text);
+                }
+                total.1 += text.len();
+            }
+            best_old = best_old.min(t.elapsed().as_secs_f64());
+        }
+        assert_eq!(total.0, total.1);
+        let per = |s: f64| s * 1e9 / rows.len() as f64;
+        println!(
+            "ns per row: new {:.2}, old {:.2}",
+            per(best_new),
+            per(best_old)
+        );
     }
 }
