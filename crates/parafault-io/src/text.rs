@@ -768,16 +768,17 @@ mod tests {
 
     /// W1 rows (1000 x 1000 grid, the measures in (0.001, 0.1)) formatted in chunks of
     /// 512 as `fill_chunk` does, by the new and the old formatter, interleaved; prints the
-    /// minimum ns per row of each. `cargo test --release --workspace --lib -- --ignored
+    /// times per row of each. `cargo test --release --workspace --lib -- --ignored
     /// --nocapture time_row_text`.
     #[test]
     #[ignore]
     fn time_row_text_against_the_old_formatter() {
         let mut rng = Rng(7);
         let n = 1000;
-        let rows: Vec<(usize, Row)> = (0..n * n)
-            .map(|k| {
-                let (ix, iy) = (k % n, k / n);
+        // one grid row of rows (in cache, as a chunk is in `fill_chunk`), its y set per
+        // grid row
+        let mut rows: Vec<(usize, Row)> = (0..n)
+            .map(|ix| {
                 let r = PoseResult {
                     reachable: true,
                     worst_sigma_min: 0.001 + 0.1 * (rng.next() >> 11) as f64 / (1u64 << 53) as f64,
@@ -787,48 +788,68 @@ mod tests {
                     all_single_full: rng.below(2) == 0,
                     ..PoseResult::default()
                 };
-                let row = Row::at(
-                    &[
-                        -1.5 + 3.0 * ix as f64 / (n - 1) as f64,
-                        -1.2 + 2.4 * iy as f64 / (n - 1) as f64,
-                        (-30.0f64).to_radians(),
-                    ],
-                    r,
-                );
-                (ix, row)
+                let c = [
+                    -1.5 + 3.0 * ix as f64 / (n - 1) as f64,
+                    0.0,
+                    (-30.0f64).to_radians(),
+                ];
+                (ix, Row::at(&c, r))
             })
             .collect();
         let mut new = RowText::new(false, 0);
         let mut old = super::old::OldRowText::new(false, 0);
-        let (mut best_new, mut best_old) = (f64::INFINITY, f64::INFINITY);
+        // new and old alternate per grid row (the same noise for both); the minimum,
+        // lower quartile and median of the per-grid-row times of each
+        let mut times: [Vec<f64>; 2] = [Vec::new(), Vec::new()];
         let mut text = Vec::new();
         let mut total = (0usize, 0usize);
-        for _ in 0..7 {
-            let t = std::time::Instant::now();
-            for chunk in rows.chunks(512) {
-                text.clear();
-                for (ix, row) in chunk {
-                    new.format_at(*ix, row, &mut text);
+        for rep in 0..5 {
+            for iy in 0..n {
+                let y = -1.2 + 2.4 * iy as f64 / (n - 1) as f64;
+                for (_, row) in rows.iter_mut() {
+                    row.y = y;
                 }
-                total.0 += text.len();
-            }
-            best_new = best_new.min(t.elapsed().as_secs_f64());
-            let t = std::time::Instant::now();
-            for chunk in rows.chunks(512) {
-                text.clear();
-                for (ix, row) in chunk {
-                    old.format_at(*ix, row, &mut text);
+                for pass in 0..2 {
+                    let fmt_new = (pass + iy + rep) % 2 == 0;
+                    let t = std::time::Instant::now();
+                    let mut len = 0;
+                    for chunk in rows.chunks(500) {
+                        text.clear();
+                        for (ix, row) in chunk {
+                            if fmt_new {
+                                new.format_at(*ix, row, &mut text);
+                            } else {
+                                old.format_at(*ix, row, &mut text);
+                            }
+                        }
+                        len += text.len();
+                    }
+                    times[usize::from(!fmt_new)].push(t.elapsed().as_secs_f64());
+                    if fmt_new {
+                        total.0 += len;
+                    } else {
+                        total.1 += len;
+                    }
                 }
-                total.1 += text.len();
             }
-            best_old = best_old.min(t.elapsed().as_secs_f64());
         }
         assert_eq!(total.0, total.1);
-        let per = |s: f64| s * 1e9 / rows.len() as f64;
+        let per = |v: &mut Vec<f64>| {
+            v.sort_by(f64::total_cmp);
+            let ns = |s: f64| s * 1e9 / n as f64;
+            format!(
+                "{:.2} {:.2} {:.2}",
+                ns(v[0]),
+                ns(v[v.len() / 4]),
+                ns(v[v.len() / 2])
+            )
+        };
+        let k = times[0].len();
+        let (a, b) = times.split_at_mut(1);
         println!(
-            "ns per row: new {:.2}, old {:.2}",
-            per(best_new),
-            per(best_old)
+            "ns per row (min, lower quartile, median of {k} grid rows): new {}, old {}",
+            per(&mut a[0]),
+            per(&mut b[0])
         );
     }
 }
