@@ -620,12 +620,16 @@ impl PoseCursor {
 mod tests {
     use super::*;
 
-    #[test]
-    fn cursor_walks_as_fill_index_and_plane_indices() {
-        let ax = |coord, min, max, n| GridAxis {
+    /// The axis of pose coordinate `coord`: `n` points from `min` to `max`.
+    fn ax(coord: usize, min: f64, max: f64, n: usize) -> GridAxis {
+        GridAxis {
             coord,
             axis: Axis::new(min, max, n).unwrap(),
-        };
+        }
+    }
+
+    #[test]
+    fn cursor_walks_as_fill_index_and_plane_indices() {
         let grids = [
             PoseGrid::new(vec![ax(0, -1.5, 1.5, 7), ax(1, -1.2, 1.2, 5)], 3).unwrap(),
             PoseGrid::new(
@@ -667,10 +671,6 @@ mod tests {
         // wrap) against fill + advance pose by pose, bit for bit, on grids with x first
         // (7 and 9 points: batches that end at, straddle and skip the row end), x not
         // first, no x axis, a single x point, and y before x.
-        let ax = |coord, min, max, n| GridAxis {
-            coord,
-            axis: Axis::new(min, max, n).unwrap(),
-        };
         let grids = [
             PoseGrid::new(vec![ax(0, -1.5, 1.5, 7), ax(1, -1.2, 1.2, 5)], 3).unwrap(),
             PoseGrid::new(
@@ -745,10 +745,6 @@ mod tests {
 
     #[test]
     fn an_nd_grid_runs_first_axis_fastest() {
-        let ax = |coord, min, max, n| GridAxis {
-            coord,
-            axis: Axis::new(min, max, n).unwrap(),
-        };
         let g = PoseGrid::new(
             vec![ax(2, 0.8, 1.2, 3), ax(0, -1.0, 1.0, 2), ax(5, 0.0, 0.5, 2)],
             6,
