@@ -21,6 +21,8 @@ pub mod report;
 pub mod simulate;
 pub mod size;
 pub mod store;
+#[cfg(test)]
+mod test_rng;
 mod text;
 
 /// What can go wrong while writing the files.

@@ -250,21 +250,10 @@ mod tests {
     use crate::map::{Row, RowText};
     use parafault::map::{ModeResult, PoseResult, WrenchResult};
 
-    /// xorshift64*: the test's own random numbers (no dependency).
-    struct Rng(u64);
+    use crate::test_rng::Rng;
 
+    /// Random pieces of rows for these tests.
     impl Rng {
-        fn next(&mut self) -> u64 {
-            self.0 ^= self.0 >> 12;
-            self.0 ^= self.0 << 25;
-            self.0 ^= self.0 >> 27;
-            self.0.wrapping_mul(0x2545_f491_4f6c_dd1d)
-        }
-
-        fn below(&mut self, n: u64) -> u64 {
-            self.next() % n
-        }
-
         /// Floats of every kind: the texts of every length and form (fixed and
         /// exponent notation, subnormals, signed zeros, infinities, NaN).
         fn float(&mut self) -> f64 {
