@@ -1254,6 +1254,12 @@ impl Histogram {
         let n = w.len(1 << 24)?;
         let counts = (0..n).map(|_| w.next()).collect::<Option<Vec<_>>>()?;
         let (under, over, n, min, max) = (w.next()?, w.next()?, w.next()?, w.f()?, w.f()?);
+        // The extremes of what was added are never NaN (`lower` and `higher` skip NaN
+        // from the infinities), and the run form relies on it (`RunExtremes::finish`):
+        // words with a NaN there are not statistics of this version.
+        if min.is_nan() || max.is_nan() {
+            return None;
+        }
         Some(Histogram {
             edges: LogEdges::new(log, lo, hi, counts.len()),
             lo,
@@ -1488,6 +1494,25 @@ mod tests {
         // out of the normal range: no edges
         assert!(Histogram::new(-400.0, 2.0, 8, true).edges.is_none());
         assert!(Histogram::new(0.0, 1.0, 8, false).edges.is_none());
+    }
+
+    #[test]
+    fn words_of_a_histogram_with_a_nan_extreme_are_refused() {
+        let mut h = Histogram::new(-3.0, 1.0, 8, true);
+        for x in [0.5, f64::NAN, 1e-2, 0.0] {
+            h.add(x);
+        }
+        assert!(!h.min.is_nan() && !h.max.is_nan());
+        let mut w = Vec::new();
+        h.encode(&mut w);
+        assert_eq!(Histogram::decode(&mut Words(&w)), Some(h));
+        // lo, hi, log, the bin count, the bins, under, over, n, then min and max
+        let at = 4 + 8 + 3;
+        for k in [at, at + 1] {
+            let mut bad = w.clone();
+            bad[k] = f64::NAN.to_bits();
+            assert_eq!(Histogram::decode(&mut Words(&bad)), None, "word {k}");
+        }
     }
 
     #[test]

@@ -274,6 +274,8 @@ fn solve_body(k: &PrprLeg, px: &[f64; LANES], py: &[f64; LANES], out: &mut LegLa
     ];
     for (o, c) in out.c.iter_mut().zip(&cols) {
         for (o, c) in o.iter_mut().zip(c) {
+            // SAFETY: the aligned store needs 32-byte alignment: `LegLanes` is
+            // `align(32)` and each entry is 4 f64 (32 bytes) at a multiple of 32.
             unsafe { _mm256_store_pd(o.as_mut_ptr(), c.0) };
         }
     }
