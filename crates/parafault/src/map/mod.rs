@@ -30,6 +30,7 @@
 pub mod accum;
 mod exact_sum;
 pub mod grid;
+mod histogram;
 pub mod kernel;
 pub mod kernel_simd;
 pub mod spatial_ik;
