@@ -86,13 +86,43 @@ const MAX_TABLE: u64 = 1 << 16;
 /// `Err(false)` under (or NaN), `Err(true)` at or over `hi`.
 #[inline]
 fn bin_of(t: f64, lo: f64, hi: f64, n: usize) -> Result<usize, bool> {
+    bin_in(t, lo, hi, hi - lo, n as f64, n)
+}
+
+/// [`bin_of`] with `hi - lo` given as `width` and `n` as the float `bins` (a run of adds
+/// computes them once).
+#[inline(always)]
+fn bin_in(t: f64, lo: f64, hi: f64, width: f64, bins: f64, n: usize) -> Result<usize, bool> {
     if t < lo || t.is_nan() {
         Err(false)
     } else if t >= hi {
         Err(true)
     } else {
-        let b = ((t - lo) / (hi - lo) * n as f64) as usize;
+        // `as i64`, then at least 0: the value of `as usize` (saturating, NaN to 0; the
+        // quotient is not negative here) by one conversion instruction
+        let b = (((t - lo) / width * bins) as i64).max(0) as usize;
         Ok(b.min(n.saturating_sub(1)))
+    }
+}
+
+/// Whether `x` is positive and finite (its bits in 1 ..= those of the largest finite):
+/// the values [`LogEdges`] bin.
+#[inline(always)]
+fn positive_finite(x: f64) -> bool {
+    x.to_bits().wrapping_sub(1) < f64::MAX.to_bits()
+}
+
+/// Counts a value in `bin` of `counts`, or `under` / `over` (`Err(false)` / `Err(true)`).
+#[inline(always)]
+fn count_bin(bin: Result<usize, bool>, counts: &mut [u64], under: &mut u64, over: &mut u64) {
+    match bin {
+        Err(false) => *under += 1,
+        Err(true) => *over += 1,
+        Ok(b) => {
+            if let Some(c) = counts.get_mut(b) {
+                *c += 1;
+            }
+        }
     }
 }
 
@@ -259,10 +289,7 @@ impl Histogram {
         let bin = if self.log {
             // the edges as values where they are those of these bins and x is not near one
             let fast = match &self.edges {
-                // x > 0 and finite: its bits in 1 ..= the largest finite
-                Some(e) if edges_current && x.to_bits().wrapping_sub(1) < f64::MAX.to_bits() => {
-                    e.lookup(x, self.lo)
-                }
+                Some(e) if edges_current && positive_finite(x) => e.lookup(x, self.lo),
                 _ => None,
             };
             match fast {
@@ -272,15 +299,7 @@ impl Histogram {
         } else {
             bin_of(x, self.lo, self.hi, n)
         };
-        match bin {
-            Err(false) => self.under += 1,
-            Err(true) => self.over += 1,
-            Ok(b) => {
-                if let Some(c) = self.counts.get_mut(b) {
-                    *c += 1;
-                }
-            }
-        }
+        count_bin(bin, &mut self.counts, &mut self.under, &mut self.over);
     }
 
     /// Whether the bins are one per integer `0 ..= bins - 1` (linear, `lo = -0.5`, `hi =
@@ -491,7 +510,7 @@ impl<'a> RunHist<'a> {
                 for r in rs {
                     let x = f(r);
                     self.fold(x);
-                    let e = e.filter(|_| x.to_bits().wrapping_sub(1) < f64::MAX.to_bits());
+                    let e = e.filter(|_| positive_finite(x));
                     let b = self.near_edge(x, e);
                     self.count(b);
                 }
@@ -507,13 +526,13 @@ impl<'a> RunHist<'a> {
         self.sum.add(x);
     }
 
-    /// The bin of `x` by [`LogEdges::lookup`] (its table, the edges, `log10`).
+    /// The bin of `x` by [`LogEdges::lookup`] (its table, the edges, `log10`). The table's
+    /// classes are read here again rather than through `lookup`'s `Option`: that form
+    /// cost 12 more instructions per pose in W1 (callgrind), on the hot path of a run.
     #[inline(always)]
     fn table_bin(&self, x: f64, e: &LogEdges) -> Result<usize, bool> {
-        let bits = x.to_bits();
-        // x > 0 and finite: its bits in 1 ..= the largest finite
-        if bits.wrapping_sub(1) < f64::MAX.to_bits() {
-            let top = bits >> (52 - SUB_BITS);
+        if positive_finite(x) {
+            let top = x.to_bits() >> (52 - SUB_BITS);
             if top < e.first {
                 Err(false)
             } else {
@@ -536,29 +555,13 @@ impl<'a> RunHist<'a> {
     /// [`bin_of`] of `x` with `hi - lo` = `width` and the bin count as `bins`.
     #[inline(always)]
     fn linear_bin(&self, x: f64, width: f64, bins: f64) -> Result<usize, bool> {
-        if x < self.lo || x.is_nan() {
-            Err(false)
-        } else if x >= self.hi {
-            Err(true)
-        } else {
-            // `as usize` of bin_of: saturating, NaN and below 0 to 0
-            let b = (((x - self.lo) / width * bins) as i64).max(0) as usize;
-            Ok(b.min(self.counts.len().saturating_sub(1)))
-        }
+        bin_in(x, self.lo, self.hi, width, bins, self.counts.len())
     }
 
     /// Counts a value in `bin` (under, over or a bin).
     #[inline(always)]
     fn count(&mut self, bin: Result<usize, bool>) {
-        match bin {
-            Err(false) => *self.under += 1,
-            Err(true) => *self.over += 1,
-            Ok(b) => {
-                if let Some(c) = self.counts.get_mut(b) {
-                    *c += 1;
-                }
-            }
-        }
+        count_bin(bin, self.counts, self.under, self.over);
     }
 
     /// [`near_edge`] of `x` in these bins (a call by value: the run's state stays in
