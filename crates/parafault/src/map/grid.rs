@@ -49,7 +49,19 @@ impl Axis {
             return self.max;
         }
         let step = (self.max - self.min) / (self.n - 1) as f64;
-        i as f64 * step + self.min
+        self.value_at_step(i, i as f64, step)
+    }
+
+    /// [`Axis::value`] of `i` (`i_f` = `i as f64`, exact) for an axis of more than one
+    /// point with its `step` = `(max - min) / (n - 1)` computed once (the pose cursor's
+    /// form: no division per pose).
+    #[inline(always)]
+    pub(crate) fn value_at_step(&self, i: usize, i_f: f64, step: f64) -> f64 {
+        if i + 1 == self.n {
+            self.max
+        } else {
+            i_f * step + self.min
+        }
     }
 }
 
@@ -516,11 +528,7 @@ impl PoseCursor {
             *i += 1;
             if *i < ax.n {
                 // Axis::value(i) for 0 < i < n
-                *v = if *i + 1 == ax.n {
-                    ax.max
-                } else {
-                    *i as f64 * step + ax.min
-                };
+                *v = ax.value_at_step(*i, *i as f64, step);
                 return;
             }
             *i = 0;
@@ -553,14 +561,7 @@ impl PoseCursor {
                 }
                 // Axis::value(j) for 0 < j < n, as `advance` computes it (`jf = j as f64`,
                 // exact: `i0 as f64 + l` is the integer `i0 + l` below 2^53)
-                let last = ax.n - 1;
-                let value = |j: usize, jf: f64| {
-                    if j == last {
-                        ax.max
-                    } else {
-                        jf * step + ax.min
-                    }
-                };
+                let value = |j: usize, jf: f64| ax.value_at_step(j, jf, step);
                 let f0 = i0 as f64;
                 for (l, (x, yl)) in px.iter_mut().zip(py.iter_mut()).enumerate() {
                     *x = if l == 0 {
